@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import sys
 import time
-from dataclasses import asdict, dataclass, field
+import copy
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -46,9 +47,26 @@ class Result:
     convergence: dict
     warnings: list[str] = field(default_factory=list)
     status: int = 0
+    state: "EquilibriumState | None" = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """The JSON-able measures (everything but ``state``)."""
+        return {f.name: copy.deepcopy(getattr(self, f.name)) for f in fields(self) if f.name != "state"}
+
+
+@dataclass
+class EquilibriumState:
+    """The relaxed field and what it lives on, for analysis, rendering and warm starts.
+
+    ``grid`` is the (possibly mirror-reduced) box, ``phi`` the order parameter
+    on it, ``mirrors`` the symmetry in use; ``model`` the energy model.
+    """
+
+    scene: Any
+    grid: Any
+    phi: np.ndarray
+    mirrors: Any
+    model: Any
 
 
 def _progress_printer(factor=1, stream=sys.stderr):
@@ -197,6 +215,7 @@ def simulate(scene, *, restart=None, snapshot_path: str | Path | None = None,
                      "solve_time_s": res.wall_time_s},
         warnings=warnings,
         status=0 if (res.converged and not warnings) else 1,
+        state=EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors, model=model),
     )
     if snapshot_path:
         _snapshot_writer(scene, g, snapshot_path, model, h, eps, mirrors)(res.iterations, phi, {}, result=result)
