@@ -67,6 +67,53 @@ class SolverSettings:
     time_step: float | None = None        # Cahn-Hilliard only: initial step (adaptive)
 
 
+SWEEP_DIRECTIONS = ("radial", "inward")
+
+
+@dataclass(frozen=True)
+class SweepSettings:
+    """A quasi-static sweep: the spheres ``move`` are displaced by
+    ``lambda * direction`` for lambda = step, 2 step, ... up to
+    ``max_displacement`` (lengths in scene units), each step relaxed from the
+    previous equilibrium.
+
+    ``direction`` is a vector (normalised), ``"radial"`` (each moved sphere
+    away from the centroid of all sphere centres at the start) or
+    ``"inward"`` (towards it).  A rupture between two steps is located by
+    bisection to ``rupture_tolerance`` in lambda (default: step / 64).
+    """
+
+    move: tuple[int, ...]
+    direction: tuple[float, float, float] | str
+    step: float
+    max_displacement: float
+    stop_at_rupture: bool = True
+    rupture_tolerance: float | None = None
+    locate_rupture: bool = True
+
+    @property
+    def tolerance(self) -> float:
+        return self.rupture_tolerance if self.rupture_tolerance is not None else self.step / 64.0
+
+    def unit_directions(self, centers: np.ndarray) -> np.ndarray:
+        """Displacement per unit lambda of every sphere, shape (n_spheres, 3) (zero for spheres that stay)."""
+        centers = np.asarray(centers, float)
+        out = np.zeros_like(centers)
+        centroid = centers.mean(axis=0)
+        for s in self.move:
+            if isinstance(self.direction, str):
+                v = centers[s] - centroid
+                norm = np.linalg.norm(v)
+                if norm == 0:
+                    raise ValueError(f"sphere {s} sits at the centroid of the spheres: it has no radial direction")
+                v = v / norm * (1.0 if self.direction == "radial" else -1.0)
+            else:
+                v = np.asarray(self.direction, float)
+                v = v / np.linalg.norm(v)
+            out[s] = v
+        return out
+
+
 @dataclass(frozen=True)
 class Scene:
     """A validated description of a capillary problem.
@@ -81,7 +128,21 @@ class Scene:
     surface_tension: float = 1.0
     grid: GridSettings = field(default_factory=GridSettings)
     solver: SolverSettings = field(default_factory=SolverSettings)
+    sweep: SweepSettings | None = None
     config: dict[str, Any] = field(default_factory=dict)  # the config as given, for snapshots
+
+    def moved(self, displacements: np.ndarray) -> "Scene":
+        """The same scene with sphere s moved by ``displacements[s]`` (no sweep, config updated)."""
+        import dataclasses
+
+        spheres = tuple(dataclasses.replace(sp, center=tuple(float(c) for c in np.asarray(sp.center) + d))
+                        for sp, d in zip(self.spheres, np.asarray(displacements, float)))
+        config = dict(self.config)
+        config.pop("sweep", None)
+        if "spheres" in config:
+            config["spheres"] = [{"center": list(sp.center), "radius": sp.radius, "contact_angle": sp.contact_angle}
+                                 for sp in spheres]
+        return dataclasses.replace(self, spheres=spheres, sweep=None, config=config)
 
     @property
     def mode(self) -> str:

@@ -112,13 +112,16 @@ def _restart_grid(scene, snapshot, h, eps):
     return g, phi
 
 
-def simulate(scene, *, restart=None, snapshot_path: str | Path | None = None,
+def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path | None = None,
              progress: bool = False) -> Result:
     """Relax ``scene`` to equilibrium and measure it.
 
     ``restart`` is a :class:`~phasefield.io.snapshot.Snapshot` to continue
-    from; ``snapshot_path`` gets an HDF5 snapshot at every convergence check
-    and at the end (written atomically).
+    from; ``warm_start`` a pair (:class:`EquilibriumState`, displacements of
+    shape (n_spheres, 3)): the equilibrium of the same spheres before they were
+    moved, carried onto ``scene`` (:mod:`phasefield.remap`).
+    ``snapshot_path`` gets an HDF5 snapshot at every convergence check and at
+    the end (written atomically).
     """
     t_start = time.perf_counter()
     h, eps = gridmod.resolve_resolution(scene)
@@ -130,6 +133,11 @@ def simulate(scene, *, restart=None, snapshot_path: str | Path | None = None,
     if restart is not None:
         g, phi = _restart_grid(scene, restart, h, eps)
         start_iteration = int(restart.iteration)
+    elif warm_start is not None:
+        from .remap import carry
+
+        state, displacements = warm_start
+        g, phi = carry(state, scene, displacements, h, eps, mirrors)
     else:
         reach = gridmod.choose_initial_reach(scene)
         lo, hi = mirrors.clip_box(*gridmod.initial_box(scene, h, eps, reach))

@@ -19,9 +19,17 @@ from ..symmetry import NO_MIRRORS
 
 STRUCTURE = ndimage.generate_binary_structure(3, 3)   # face, edge and corner neighbours
 
+MORPHOLOGIES = {0: "free droplet", 1: "isolated drop", 2: "pendular ring", 3: "trimer"}
+
+
+def morphology(n_spheres: int) -> str:
+    """The name of a liquid body by the number of spheres it binds:
+    free droplet (0), isolated drop (1), pendular ring (2), trimer (3), cluster (4 or more)."""
+    return MORPHOLOGIES.get(n_spheres, "cluster")
+
 
 def liquid_bodies(scene, grid, phi, mirrors=NO_MIRRORS) -> list[dict]:
-    """[{"volume": V_b, "spheres": [indices]}, ...] of the full scene, largest body first.
+    """[{"volume": V_b, "spheres": [indices], "morphology": name}, ...] of the full scene, largest body first.
 
     On a reduced (mirror) box, a body that touches a mirror plane is joined to
     its image across it; every other image is a body of its own.  A body
@@ -51,6 +59,7 @@ def liquid_bodies(scene, grid, phi, mirrors=NO_MIRRORS) -> list[dict]:
             key = axes - touched          # images differing by touched planes are one body
             full.setdefault(key, set()).update(perm[s] for s in wets)
         for spheres in full.values():
-            bodies.append({"volume": float(volumes[b - 1]) * 2 ** len(touched), "spheres": sorted(spheres)})
+            bodies.append({"volume": float(volumes[b - 1]) * 2 ** len(touched), "spheres": sorted(spheres),
+                           "morphology": morphology(len(spheres))})
     bodies.sort(key=lambda x: -x["volume"])
     return bodies

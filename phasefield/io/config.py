@@ -32,7 +32,7 @@ import numpy as np
 import yaml
 
 from ..errors import ConfigError
-from ..scene import GridSettings, Scene, SolverSettings, Sphere
+from ..scene import SWEEP_DIRECTIONS, GridSettings, Scene, SolverSettings, Sphere, SweepSettings
 
 __all__ = [
     "MAX_OVERLAP",
@@ -52,7 +52,10 @@ SOLVER_METHODS: tuple[str, ...] = ("lbfgs", "cahn-hilliard")
 #: spheres with rounded coordinates; more is almost surely a typo.
 MAX_OVERLAP = 0.05
 
-_TOP_KEYS = ("spheres", "liquid", "surface_tension", "grid", "solver")
+_TOP_KEYS = ("spheres", "liquid", "surface_tension", "grid", "solver", "sweep")
+_SWEEP_KEYS = ("move", "direction", "step", "max_displacement", "stop_at_rupture", "rupture_tolerance",
+               "locate_rupture")
+_SWEEP_REQUIRED = ("move", "direction", "step", "max_displacement")
 _TOP_REQUIRED = ("spheres", "liquid")
 # contact_angle is required although Sphere has a default: the wetting of the
 # spheres decides the answer, so a forgotten angle must not silently mean 0.
@@ -386,6 +389,51 @@ def _parse_liquid(value: Any) -> tuple[float | None, float | None]:
     return None, number()(block["pressure"], "liquid.pressure")
 
 
+def _parse_sweep(value: Any, n_spheres: int) -> SweepSettings | None:
+    """The ``sweep`` block: which spheres move, along what, how far, in what steps."""
+    if value is None:
+        return None
+    block = _mapping(value, "sweep")
+    _check_keys(block, "sweep", _SWEEP_KEYS, required=_SWEEP_REQUIRED)
+    move = block["move"]
+    if isinstance(move, bool) or not isinstance(move, (list, tuple)) or not move:
+        raise ConfigError("sweep.move", f"expected a non-empty list of sphere indices, got {_describe(move)}")
+    indices = []
+    for i, m in enumerate(move):
+        if isinstance(m, bool) or not isinstance(m, (int, np.integer)):
+            raise ConfigError(f"sweep.move[{i}]", f"expected a sphere index (integer), got {_describe(m)}")
+        if not 0 <= int(m) < n_spheres:
+            raise ConfigError(f"sweep.move[{i}]", f"sphere index {m} is out of range (the scene has {n_spheres} "
+                                                  f"sphere{'s' if n_spheres != 1 else ''}, indices 0..{n_spheres - 1})")
+        indices.append(int(m))
+    if len(set(indices)) != len(indices):
+        raise ConfigError("sweep.move", "a sphere index is listed twice")
+    direction = block["direction"]
+    if isinstance(direction, str):
+        if direction not in SWEEP_DIRECTIONS:
+            raise ConfigError("sweep.direction", f"expected a vector [x, y, z] or one of {', '.join(SWEEP_DIRECTIONS)}, "
+                                                 f"got {direction!r}{_suggest(direction, SWEEP_DIRECTIONS)}")
+        if n_spheres < 2:
+            raise ConfigError("sweep.direction", f"'{direction}' needs at least two spheres (it is relative to their centroid)")
+    else:
+        direction = _parse_center(direction, "sweep.direction")
+        if math.hypot(*direction) == 0:
+            raise ConfigError("sweep.direction", "the direction vector is zero")
+    step = number(gt=0)(block["step"], "sweep.step")
+    max_displacement = number(gt=0)(block["max_displacement"], "sweep.max_displacement")
+    if step > max_displacement:
+        raise ConfigError("sweep.step", f"{_fmt(step)} is larger than sweep.max_displacement ({_fmt(max_displacement)})")
+    tol = number(gt=0, optional=True)(block.get("rupture_tolerance"), "sweep.rupture_tolerance")
+    if tol is not None and tol >= step:
+        raise ConfigError("sweep.rupture_tolerance", f"{_fmt(tol)} must be smaller than sweep.step ({_fmt(step)})")
+    return SweepSettings(
+        move=tuple(indices), direction=direction, step=step, max_displacement=max_displacement,
+        stop_at_rupture=boolean()(block.get("stop_at_rupture", True), "sweep.stop_at_rupture"),
+        rupture_tolerance=tol,
+        locate_rupture=boolean()(block.get("locate_rupture", True), "sweep.locate_rupture"),
+    )
+
+
 def _parse_settings(value: Any, field: str, spec: Mapping[str, Validator], cls: type) -> Any:
     """A flat block of settings (``grid`` or ``solver``) into its dataclass; missing keys take defaults."""
     if value is None:  # "grid:" with nothing under it
@@ -412,6 +460,12 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
     surface_tension = number(gt=0)(raw.get("surface_tension", 1.0), "surface_tension")
     grid = _parse_settings(raw.get("grid"), "grid", GRID_SPEC, GridSettings)
     solver = _parse_settings(raw.get("solver"), "solver", SOLVER_SPEC, SolverSettings)
+    sweep = _parse_sweep(raw.get("sweep"), len(spheres))
+    if sweep is not None and isinstance(sweep.direction, str):
+        try:
+            sweep.unit_directions(np.array([s.center for s in spheres]))
+        except ValueError as exc:
+            raise ConfigError("sweep.direction", str(exc)) from None
     return Scene(
         spheres=spheres,
         volume=volume,
@@ -419,6 +473,7 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
         surface_tension=surface_tension,
         grid=grid,
         solver=solver,
+        sweep=sweep,
         # A copy, so that later edits of the caller's dict cannot change what the scene was built from.
         config=copy.deepcopy(dict(raw)),
     )
@@ -469,4 +524,13 @@ def scene_to_config(scene: Scene) -> dict[str, Any]:
         "surface_tension": float(scene.surface_tension),
         "grid": {f.name: _plain(getattr(scene.grid, f.name)) for f in dataclasses.fields(scene.grid)},
         "solver": {f.name: _plain(getattr(scene.solver, f.name)) for f in dataclasses.fields(scene.solver)},
+        **({"sweep": _sweep_config(scene.sweep)} if scene.sweep is not None else {}),
     }
+
+
+def _sweep_config(sweep: SweepSettings) -> dict[str, Any]:
+    out = {f.name: _plain(getattr(sweep, f.name)) for f in dataclasses.fields(sweep)}
+    out["move"] = list(sweep.move)
+    if not isinstance(sweep.direction, str):
+        out["direction"] = [float(c) for c in sweep.direction]
+    return out

@@ -1,0 +1,79 @@
+r"""Carry a relaxed field onto a scene whose spheres have moved (warm start of a sweep step).
+
+When sphere s moves by :math:`\Delta_s`, the liquid attached to it moves with
+it while the liquid in a bridge is stretched between its spheres.  The field is
+carried along the smooth displacement field
+
+.. math::  u(x) = \frac{\sum_s w_s(x)\,\Delta_s}{\sum_s w_s(x)},\qquad
+           w_s(x) = \frac{1}{(\max(d_s(x), 0) + \epsilon)^2},
+
+(:math:`d_s` the signed distance to sphere s of the *new* scene), i.e.
+:math:`\phi_{new}(x) = \phi_{old}(x - u(x))`.  Inside and next to a sphere
+:math:`u \approx \Delta_s`; midway between two spheres it is their mean.  The
+volume is not exactly that of the old field; the fixed-volume solver projects
+it back onto the constraint before its first step.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from . import grid as gridmod
+from .analysis import measures
+
+
+def displacement_field(scene, points: np.ndarray, displacements: np.ndarray, eps: float) -> np.ndarray:
+    """u(x) at ``points`` (..., 3) for sphere displacements (n_spheres, 3); see the module docstring."""
+    disp = np.asarray(displacements, float)
+    num = np.zeros(points.shape)
+    den = np.zeros(points.shape[:-1])
+    for s, sph in enumerate(scene.spheres):
+        d = np.linalg.norm(points - np.asarray(sph.center), axis=-1) - sph.radius
+        w = 1.0 / (np.maximum(d, 0.0) + eps) ** 2
+        num += w[..., None] * disp[s]
+        den += w
+    return num / den[..., None]
+
+
+def needed_box(scene_old, grid, phi, mirrors, displacements, h, eps):
+    """Box [lo, hi] (full-scene coordinates) for the moved scene: the old liquid
+    (phi > -0.9) and the diffuse wall beneath it (``solid_margin`` widths into
+    the solids), unfolded across the mirrors, shifted by the sphere
+    displacements and padded by ``box_margin`` widths plus 15% of the liquid's extent.
+    """
+    act = grid.active.astype(bool)
+    liquid = act & (phi > -0.9)
+    if not liquid.any():
+        raise ValueError("no liquid left to carry")
+    dmin = grid.distances(scene_old).min(axis=0)
+    depth = scene_old.grid.solid_margin * eps
+    near = ndimage.distance_transform_edt(~liquid) * grid.spacing <= depth + grid.spacing
+    region = liquid | (near & (dmin < 0) & (dmin > -depth - grid.spacing))
+    idx = np.argwhere(region)
+    lo = grid.origin + (idx.min(axis=0)) * grid.spacing
+    hi = grid.origin + (idx.max(axis=0) + 1) * grid.spacing
+    idx_l = np.argwhere(liquid)
+    extent = (idx_l.max(axis=0) - idx_l.min(axis=0) + 1) * grid.spacing
+    for a in mirrors.axes:
+        m = mirrors.planes[a]
+        lo[a] = min(lo[a], 2 * m - hi[a])
+        extent[a] = 2 * (grid.origin[a] + (idx_l[:, a].max() + 1) * grid.spacing - m)
+    disp = np.asarray(displacements, float)
+    lo = lo + np.minimum(disp.min(axis=0), 0.0)
+    hi = hi + np.maximum(disp.max(axis=0), 0.0)
+    pad = scene_old.grid.box_margin * eps + 0.15 * float(extent.max()) + 2 * h
+    return lo - pad, hi + pad
+
+
+def carry(state, scene_new, displacements, h, eps, mirrors_new):
+    """(grid, phi) for ``scene_new`` = the state's scene with spheres moved by
+    ``displacements``: a box from :func:`needed_box`, cut at the new mirror
+    planes, and the old field carried along u(x)."""
+    lo, hi = needed_box(state.scene, state.grid, state.phi, state.mirrors, displacements, h, eps)
+    lo, hi = mirrors_new.clip_box(lo, hi)
+    g = gridmod.build_grid(scene_new, h, eps, lo, hi)
+    pts = g.points()
+    u = displacement_field(scene_new, pts, displacements, eps)
+    phi = measures.sample(state.grid, state.phi, pts - u, state.mirrors)
+    phi[g.active == 0] = -1.0
+    return g, phi

@@ -1,0 +1,277 @@
+r"""Quasi-static sweeps: move spheres step by step, relax each step from the previous one.
+
+A sweep (the scene's ``sweep:`` block, :class:`~phasefield.scene.SweepSettings`)
+displaces the spheres ``move`` by :math:`\lambda\,\hat e_s` for
+:math:`\lambda = 0, \delta, 2\delta, \dots \le \lambda_{max}`.  Each step starts
+from the previous equilibrium carried onto the moved spheres
+(:mod:`phasefield.remap`) and relaxes under the scene's condition (fixed volume
+or fixed pressure), so the sweep follows one branch of equilibria the way an
+experiment pulling grains apart slowly does, and a metastable bridge survives
+until its branch ends.
+
+Topology events between consecutive states are read off the liquid bodies
+(:func:`phasefield.analysis.topology.liquid_bodies`):
+
+* **rupture**: a pair of spheres bridged before is no longer joined by liquid,
+  or a body splits into several;
+* **coalescence**: a new pair is joined, or bodies merge.
+
+When a rupture appears between :math:`\lambda_k` and :math:`\lambda_{k+1}`,
+the sweep bisects: each midpoint is relaxed from the last *bridged* state (the
+branch that exists up to the fold), until the bracket is narrower than
+``rupture_tolerance``; ``rupture_displacement`` is the bracket's midpoint, its
+half-width the uncertainty.  (With fixed volume the pieces after a split share
+one volume constraint, i.e. they may exchange liquid at equal pressure; for
+symmetric splits this equals keeping each piece's volume.)
+"""
+from __future__ import annotations
+
+import csv
+import io
+import itertools
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .errors import PhasefieldError
+
+
+@dataclass
+class SweepResult:
+    """Everything a sweep measured; ``to_dict`` is the content of sweep.json."""
+
+    steps: list[dict]
+    events: list[dict]
+    rupture_displacement: float | None
+    rupture_uncertainty: float | None
+    rupture_gaps: dict[str, float] | None
+    settings: dict
+    wall_time_s: float
+    warnings: list[str] = field(default_factory=list)
+    status: int = 0
+    last_state: Any = field(default=None, repr=False, compare=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "rupture_displacement": self.rupture_displacement,
+            "rupture_uncertainty": self.rupture_uncertainty,
+            "rupture_gaps": self.rupture_gaps,
+            "events": self.events,
+            "steps": self.steps,
+            "settings": self.settings,
+            "wall_time_s": self.wall_time_s,
+            "warnings": self.warnings,
+            "status": self.status,
+        }
+
+
+def pair_key(i: int, j: int) -> str:
+    return f"{min(i, j)}-{max(i, j)}"
+
+
+def surface_gaps(scene) -> dict[str, float]:
+    """Surface-to-surface distance |c_i - c_j| - R_i - R_j of every pair of spheres."""
+    c, r = scene.centers, scene.radii
+    return {pair_key(i, j): float(np.linalg.norm(c[j] - c[i]) - r[i] - r[j])
+            for i, j in itertools.combinations(range(len(r)), 2)}
+
+
+def bridged_pairs(bodies: list[dict]) -> set[tuple[int, int]]:
+    """Pairs of spheres wetted by one liquid body."""
+    out = set()
+    for b in bodies:
+        out.update(itertools.combinations(sorted(b["spheres"]), 2))
+    return out
+
+
+def topology_events(before: list[dict], after: list[dict]) -> list[dict]:
+    """Rupture and coalescence events between two lists of liquid bodies (module docstring)."""
+    events = []
+    pb, pa = bridged_pairs(before), bridged_pairs(after)
+    for i, j in sorted(pb - pa):
+        events.append({"type": "rupture", "what": "bridge lost", "spheres": [i, j]})
+    for i, j in sorted(pa - pb):
+        events.append({"type": "coalescence", "what": "bridge formed", "spheres": [i, j]})
+    wet_b = [frozenset(b["spheres"]) for b in before if b["spheres"]]
+    wet_a = [frozenset(b["spheres"]) for b in after if b["spheres"]]
+    for old in wet_b:
+        parts = [new for new in wet_a if new <= old]
+        if len(parts) > 1:
+            events.append({"type": "rupture", "what": "body split",
+                           "spheres": sorted(old), "into": [sorted(p) for p in parts]})
+    for new in wet_a:
+        parts = [old for old in wet_b if old <= new]
+        if len(parts) > 1:
+            events.append({"type": "coalescence", "what": "bodies merged",
+                           "spheres": sorted(new), "from": [sorted(p) for p in parts]})
+    return events
+
+
+def _is_rupture(events: list[dict]) -> bool:
+    return any(e["type"] == "rupture" for e in events)
+
+
+def _step_record(index, kind, lam, scene, result) -> dict:
+    return {
+        "step": index,
+        "kind": kind,
+        "displacement": float(lam),
+        "gaps": surface_gaps(scene),
+        "forces": [s["force"] for s in result.spheres],
+        "laplace_pressure": result.laplace_pressure,
+        "volume": result.volume,
+        "energy": result.energy,
+        "bodies": [{"spheres": b["spheres"], "volume": b["volume"], "morphology": b.get("morphology")}
+                   for b in result.clusters],
+        "bridges": result.bridges,
+        "converged": result.converged,
+        "iterations": result.iterations,
+        "solve_time_s": result.wall_time_s,
+        "warnings": list(result.warnings),
+        "events": [],
+    }
+
+
+def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
+              on_step: Callable[[dict], None] | None = None) -> SweepResult:
+    """Run the scene's sweep (see the module docstring); ``on_step`` is called with every step record."""
+    from .simulate import simulate
+
+    sw = scene.sweep
+    if sw is None:
+        raise PhasefieldError("the scene has no sweep section")
+    t0 = time.perf_counter()
+    base = scene.moved(np.zeros((len(scene.spheres), 3)))
+    unit = sw.unit_directions(scene.centers)
+    n_steps = int(math.floor(sw.max_displacement / sw.step + 1e-9))
+    steps: list[dict] = []
+    events: list[dict] = []
+    warnings: list[str] = []
+
+    def solve(lam, state=None, lam_from=0.0):
+        sc = base.moved(unit * lam)
+        ws = None if state is None else (state, unit * (lam - lam_from))
+        return sc, simulate(sc, warm_start=ws)
+
+    def record(kind, lam, sc, res, evs):
+        rec = _step_record(len(steps), kind, lam, sc, res)
+        rec["events"] = evs
+        for e in evs:
+            events.append({**e, "step": rec["step"], "displacement": float(lam)})
+        steps.append(rec)
+        for w in res.warnings:
+            warnings.append(f"step {rec['step']} (displacement {lam:.6g}): {w}")
+        if progress:
+            f = np.linalg.norm(np.asarray(rec["forces"]), axis=1)
+            ev = "; ".join(f"{e['type']} {e['spheres']}" for e in evs)
+            stream.write(f"  {kind:9s} {rec['step']:4d}  displacement={lam:.6g}  dp={res.laplace_pressure:.6g}  "
+                         f"|F|={' '.join(f'{x:.5g}' for x in f)}  bodies={len(res.clusters)}  "
+                         f"its={res.iterations}  {res.wall_time_s:.1f}s  {ev}\n")
+            stream.flush()
+        if on_step:
+            on_step(rec)
+        return rec
+
+    sc, res = solve(0.0)
+    record("start", 0.0, sc, res, [])
+    lam_prev, res_prev = 0.0, res
+    rupture_lam = rupture_unc = None
+    rupture_gaps = None
+    for k in range(1, n_steps + 1):
+        lam = k * sw.step
+        sc, res = solve(lam, res_prev.state, lam_prev)
+        evs = topology_events(res_prev.clusters, res.clusters)
+        if _is_rupture(evs) and rupture_lam is None and sw.locate_rupture:
+            lo, hi, res_lo = lam_prev, lam, res_prev
+            while hi - lo > sw.tolerance:
+                mid = 0.5 * (lo + hi)
+                sc_m, res_m = solve(mid, res_lo.state, lo)
+                evs_m = topology_events(res_lo.clusters, res_m.clusters)
+                record("bisection", mid, sc_m, res_m, [])
+                if _is_rupture(evs_m):
+                    hi = mid
+                else:
+                    lo, res_lo = mid, res_m
+            rupture_lam, rupture_unc = 0.5 * (lo + hi), 0.5 * (hi - lo)
+            rupture_gaps = surface_gaps(base.moved(unit * rupture_lam))
+        elif _is_rupture(evs) and rupture_lam is None:
+            rupture_lam, rupture_unc = 0.5 * (lam_prev + lam), 0.5 * (lam - lam_prev)
+            rupture_gaps = surface_gaps(base.moved(unit * rupture_lam))
+        record("step", lam, sc, res, evs)
+        lam_prev, res_prev = lam, res
+        if rupture_lam is not None and sw.stop_at_rupture:
+            break
+    steps.sort(key=lambda r: (r["displacement"], r["step"]))
+    status = 0 if all(s["converged"] for s in steps) and not warnings else 1
+    settings = {"move": list(sw.move),
+                "direction": sw.direction if isinstance(sw.direction, str) else list(sw.direction),
+                "unit_directions": unit.tolist(), "step": sw.step, "max_displacement": sw.max_displacement,
+                "rupture_tolerance": sw.tolerance, "stop_at_rupture": sw.stop_at_rupture,
+                "mode": scene.mode, "grid": res.settings}
+    return SweepResult(steps=steps, events=events, rupture_displacement=rupture_lam,
+                       rupture_uncertainty=rupture_unc, rupture_gaps=rupture_gaps, settings=settings,
+                       wall_time_s=time.perf_counter() - t0, warnings=warnings, status=status,
+                       last_state=res_prev.state)
+
+
+def sweep_csv(result: SweepResult) -> str:
+    """One row per relaxed state, ordered by displacement: displacement, gaps, forces, pressure, volume, bodies, events."""
+    steps = result.steps
+    if not steps:
+        return ""
+    gap_keys = list(steps[0]["gaps"])
+    n = len(steps[0]["forces"])
+    header = (["step", "kind", "displacement"] + [f"gap_{k}" for k in gap_keys]
+              + [f"F{s}_{c}" for s in range(n) for c in "xyz"]
+              + ["laplace_pressure", "volume", "energy", "n_bodies", "bodies", "events", "converged", "iterations"])
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for r in steps:
+        bodies = " ".join("[" + ",".join(map(str, b["spheres"])) + "]" for b in r["bodies"])
+        evs = " ".join(f"{e['type']}[{','.join(map(str, e['spheres']))}]" for e in r["events"])
+        w.writerow([r["step"], r["kind"], repr(r["displacement"])] + [repr(r["gaps"][k]) for k in gap_keys]
+                   + [repr(v) for f in r["forces"] for v in f]
+                   + [repr(r["laplace_pressure"]), repr(r["volume"]), repr(r["energy"]), len(r["bodies"]), bodies, evs,
+                      int(r["converged"]), r["iterations"]])
+    return buf.getvalue()
+
+
+def plot_force_distance(result: SweepResult, path: str | Path) -> Path:
+    """Force-distance PNG: the force on each moved sphere along its direction of motion
+    (negative = pulled back, i.e. attraction) and the Laplace pressure, against the displacement."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .io.results import atomic_target
+
+    steps = result.steps
+    lam = np.array([r["displacement"] for r in steps])
+    forces = np.array([r["forces"] for r in steps])
+    unit = np.array(result.settings["unit_directions"])
+    fig, (ax, axp) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    for s in result.settings["move"]:
+        ax.plot(lam, -forces[:, s, :] @ unit[s], "o-", ms=3, label=f"sphere {s}: $-F\\cdot\\hat e$")
+    axp.plot(lam, [r["laplace_pressure"] for r in steps], "s-", ms=3, color="C3")
+    if result.rupture_displacement is not None:
+        for a in (ax, axp):
+            a.axvline(result.rupture_displacement, color="k", ls="--", lw=1)
+        ax.text(result.rupture_displacement, ax.get_ylim()[1], " rupture", va="top", ha="left", fontsize=9)
+    ax.set_ylabel("attractive force  $-F\\cdot\\hat e$  [$\\sigma R$]")
+    axp.set_ylabel("Laplace pressure  [$\\sigma/R$]")
+    axp.set_xlabel("displacement of the moved spheres  [$R$]")
+    ax.legend(fontsize=9)
+    ax.grid(alpha=0.3)
+    axp.grid(alpha=0.3)
+    fig.tight_layout()
+    path = Path(path)
+    with atomic_target(path) as tmp:
+        fig.savefig(tmp, dpi=120, format="png")
+    plt.close(fig)
+    return path
