@@ -1,4 +1,4 @@
-"""Command line: ``phasefield run CONFIG --out DIR``.
+"""Command line: ``phasefield run CONFIG --out DIR`` and ``phasefield render SNAPSHOT``.
 
 Errors in the user's input (:class:`~phasefield.errors.PhasefieldError`) are
 reported as one line ``phasefield: error: <message>`` on stderr with exit code
@@ -17,15 +17,31 @@ from typing import Any
 
 from .errors import ConfigError, OutputExistsError, PhasefieldError, SnapshotError
 from .io.config import load_scene, scene_to_config
-from .io.results import write_json_atomic
+from .io.results import atomic_target, write_json_atomic
 from .io.snapshot import Snapshot, phasefield_version, read_snapshot
 from .scene import Scene
 
 RESULT_NAME = "result.json"
 SNAPSHOT_NAME = "snapshot.h5"
+RENDER_NAME = "bridge.png"   # written by run --render
+SWEEP_JSON = "sweep.json"    # a scene with a sweep: section writes these instead of result.json
+SWEEP_CSV = "sweep.csv"
+SWEEP_PLOT = "force_distance.png"
+OUTPUT_NAMES = (RESULT_NAME, SNAPSHOT_NAME, SWEEP_JSON, SWEEP_CSV, SWEEP_PLOT)
+DEFAULT_PICTURE_SIZE = (1200, 900)
 EXIT_OK = 0
 EXIT_USER_ERROR = 2
 EXIT_INTERRUPTED = 130  # the shell convention for SIGINT
+
+
+def _picture_size(text: str) -> tuple[int, int]:
+    """``WxH`` (e.g. 800x600) as (width, height); argparse reports a bad value as a usage error."""
+    parts = text.lower().split("x")
+    if len(parts) == 2 and all(p.strip().isdigit() for p in parts):
+        w, h = int(parts[0]), int(parts[1])
+        if 16 <= w <= 8192 and 16 <= h <= 8192:
+            return w, h
+    raise argparse.ArgumentTypeError(f"{text!r}: expected WIDTHxHEIGHT in pixels, each 16 to 8192 (e.g. 800x600)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -52,7 +68,22 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--overwrite", action="store_true",
                      help=f"replace {RESULT_NAME} and {SNAPSHOT_NAME} already in DIR")
     run.add_argument("--quiet", "-q", action="store_true", help="no progress output and no summary")
+    run.add_argument("--render", action="store_true",
+                     help=f"also write DIR/{RENDER_NAME}, a picture of the spheres, the liquid and the contact lines")
     run.set_defaults(handler=cmd_run)
+
+    render = commands.add_parser(
+        "render",
+        help="draw a snapshot (spheres, liquid surface, contact lines) into a PNG",
+        description=("Draw the spheres, the liquid-gas surface and the contact lines of a snapshot off-screen "
+                     "into a PNG (no display needed)."),
+    )
+    render.add_argument("snapshot", metavar="SNAPSHOT", help="snapshot file written by phasefield run (HDF5)")
+    render.add_argument("--out", "-o", metavar="PNG", help="picture to write (default: beside SNAPSHOT, <stem>.png)")
+    render.add_argument("--overwrite", action="store_true", help="replace the PNG if it exists")
+    render.add_argument("--size", type=_picture_size, default=DEFAULT_PICTURE_SIZE, metavar="WxH",
+                        help=f"picture size in pixels (default {DEFAULT_PICTURE_SIZE[0]}x{DEFAULT_PICTURE_SIZE[1]})")
+    render.set_defaults(handler=cmd_render)
     return parser
 
 
@@ -80,7 +111,7 @@ def _prepare_output_dir(out: Path, *, overwrite: bool) -> Path:
     """
     if out.exists() and not out.is_dir():
         raise PhasefieldError(f"--out {out}: exists and is not a directory")
-    existing = [name for name in (RESULT_NAME, SNAPSHOT_NAME) if (out / name).exists()]
+    existing = [name for name in OUTPUT_NAMES if (out / name).exists()]
     if existing and not overwrite:
         raise OutputExistsError(
             f"{out} already holds {' and '.join(existing)}; pass --overwrite to replace, or choose another --out")
@@ -88,7 +119,8 @@ def _prepare_output_dir(out: Path, *, overwrite: bool) -> Path:
         out.mkdir(parents=True, exist_ok=True)
         # A stale result.json next to the new run's snapshot would describe another run.
         # (The old snapshot stays until the simulator replaces it atomically: it may be the restart.)
-        (out / RESULT_NAME).unlink(missing_ok=True)
+        for name in (RESULT_NAME, SWEEP_JSON, SWEEP_CSV, SWEEP_PLOT):
+            (out / name).unlink(missing_ok=True)
     except OSError as exc:
         raise PhasefieldError(f"--out {out}: cannot prepare the directory ({exc.strerror or exc})") from None
     return out
@@ -108,6 +140,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     snapshot = read_snapshot(args.restart) if args.restart else None
     scene = _scene_for_run(args.config, snapshot)
     out = _prepare_output_dir(Path(args.out), overwrite=args.overwrite)
+    render_path = out / RENDER_NAME if getattr(args, "render", False) else None
+    if render_path is not None and render_path.exists() and not args.overwrite:
+        raise OutputExistsError(f"{render_path} already exists; pass --overwrite to replace it, or choose another --out")
+
+    if scene.sweep is not None:
+        if snapshot is not None:
+            raise PhasefieldError("run: --restart continues a single relaxation, not a sweep; "
+                                  "rerun the sweep from its CONFIG")
+        return _run_sweep(scene, out, args, render_path)
 
     simulate = _simulator()
     started = time.perf_counter()
@@ -129,8 +170,108 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     for warning in data.get("warnings") or []:
         print(f"phasefield: warning: {warning}", file=sys.stderr)
+    status = EXIT_OK
+    if render_path is not None:
+        try:
+            _render_result(result, out / SNAPSHOT_NAME, render_path)
+        except PhasefieldError as exc:
+            print(f"phasefield: error: cannot render {render_path} (the results are written): {_one_line(exc)}",
+                  file=sys.stderr)
+            status = EXIT_USER_ERROR
     if not args.quiet:
         print(format_summary(data, scene, out))
+    return status
+
+
+def _run_sweep(scene: Scene, out: Path, args: argparse.Namespace, render_path: Path | None) -> int:
+    """A scene with a ``sweep:`` section: sweep.json and sweep.csv rewritten (atomically) after every
+    relaxed state, so an interrupted sweep keeps the steps it finished; then the force-distance plot."""
+    sweep = importlib.import_module("phasefield.sweep")
+    header = {"phasefield_version": phasefield_version(), "config": scene_to_config(scene)}
+    done: list[dict] = []
+
+    def save(partial: dict) -> None:
+        try:
+            write_json_atomic(out / SWEEP_JSON, {**partial, **header})
+            with atomic_target(out / SWEEP_CSV) as tmp:
+                tmp.write_text(sweep.sweep_csv(sweep.SweepResult(
+                    steps=sorted(done, key=lambda r: (r["displacement"], r["step"])), events=[],
+                    rupture_displacement=None, rupture_uncertainty=None, rupture_gaps=None, settings={},
+                    wall_time_s=0.0)), encoding="utf-8")
+        except OSError as exc:
+            raise PhasefieldError(f"cannot write to {out}: {exc.strerror or exc}") from None
+
+    def on_step(record: dict) -> None:
+        done.append(record)
+        save({"complete": False, "steps": sorted(done, key=lambda r: (r["displacement"], r["step"]))})
+
+    result = sweep.run_sweep(scene, progress=not args.quiet, on_step=on_step, snapshot_path=out / SNAPSHOT_NAME)
+    save({"complete": True, **result.to_dict()})
+    sweep.plot_force_distance(result, out / SWEEP_PLOT)
+    for warning in result.warnings:
+        print(f"phasefield: warning: {warning}", file=sys.stderr)
+    status = EXIT_OK
+    if render_path is not None and result.last_state is not None:
+        try:
+            st = result.last_state
+            _renderer().render_scene(st.scene, st.grid, st.phi, st.mirrors, render_path, overwrite=True)
+        except PhasefieldError as exc:
+            print(f"phasefield: error: cannot render {render_path} (the results are written): {_one_line(exc)}",
+                  file=sys.stderr)
+            status = EXIT_USER_ERROR
+    if not args.quiet:
+        print(format_sweep_summary(result.to_dict(), out))
+    return status
+
+
+def format_sweep_summary(data: dict[str, Any], out: Path | None = None) -> str:
+    """Human summary of a sweep: states relaxed, events, rupture displacement and gaps."""
+    steps = data.get("steps") or []
+    lines = [f"sweep:             {len(steps)} relaxed states in {data.get('wall_time_s', 0.0):.1f} s"]
+    for e in data.get("events") or []:
+        lines.append(f"  {e['type']:<12s} {e['what']:<14s} spheres {e['spheres']} at displacement "
+                     f"{e['displacement']:.6g} (step {e['step']})")
+    rup = data.get("rupture_displacement")
+    if rup is None:
+        lines.append("rupture:           none within the sweep")
+    else:
+        gaps = ", ".join(f"{k}: {v:.6g}" for k, v in (data.get("rupture_gaps") or {}).items())
+        lines.append(f"rupture:           displacement {rup:.6g} +- {data.get('rupture_uncertainty'):.2g}  (gaps {gaps})")
+    if out is not None:
+        written = [str(out / n) for n in (SWEEP_JSON, SWEEP_CSV, SWEEP_PLOT, SNAPSHOT_NAME, RENDER_NAME)
+                   if (out / n).exists()]
+        lines.append(f"output:            {', '.join(written)}")
+    return "\n".join(lines)
+
+
+def _renderer():
+    """``phasefield.render``, imported on use (it pulls in VTK)."""
+    return importlib.import_module("phasefield.render")
+
+
+def _render_result(result: Any, snapshot_path: Path, png: Path) -> Path:
+    """Picture of a finished run: from its in-memory state when it has one, else from its snapshot."""
+    render = _renderer()
+    state = getattr(result, "state", None)
+    if state is not None:
+        return render.render_scene(state.scene, state.grid, state.phi, state.mirrors, png, overwrite=True)
+    return render.render_snapshot(snapshot_path, png, overwrite=True)
+
+
+# --------------------------------------------------------------------------
+# render
+# --------------------------------------------------------------------------
+
+def cmd_render(args: argparse.Namespace) -> int:
+    """``phasefield render``: read the snapshot, draw it, write the PNG atomically."""
+    snapshot_path = Path(args.snapshot)
+    png = Path(args.out) if args.out else snapshot_path.with_suffix(".png")
+    snapshot = read_snapshot(snapshot_path)    # a bad snapshot is reported before anything else
+    if png.exists() and not args.overwrite:
+        raise OutputExistsError(f"{png} already exists; pass --overwrite to replace it, or choose another --out")
+    written = _renderer().render_snapshot(snapshot, png, overwrite=args.overwrite,
+                                          window_size=getattr(args, "size", DEFAULT_PICTURE_SIZE))
+    print(written)
     return EXIT_OK
 
 
@@ -208,7 +349,7 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
         lines.append("forces on the spheres:")
         lines.extend(_force_table(spheres))
     if out is not None:
-        written = [str(out / name) for name in (RESULT_NAME, SNAPSHOT_NAME) if (out / name).exists()]
+        written = [str(out / name) for name in (RESULT_NAME, SNAPSHOT_NAME, RENDER_NAME) if (out / name).exists()]
         lines.append(f"output:            {', '.join(written) if written else 'none'}")
     return "\n".join(lines)
 

@@ -29,8 +29,9 @@ DIAGONAL_FLOOR = 1e-3
 class DiscreteProblem:
     """Energy, volume, force of a field ``phi`` on ``grid`` for ``model``."""
 
-    def __init__(self, scene, grid: Grid, model: EnergyModel, mirrors=NO_MIRRORS):
+    def __init__(self, scene, grid: Grid, model: EnergyModel, mirrors=NO_MIRRORS, regions=None):
         self.scene = scene
+        self.regions = regions      # body index of every cell, when each body has its own pressure
         self.mirrors = mirrors
         self.grid = grid
         self.model = model
@@ -58,10 +59,24 @@ class DiscreteProblem:
     # -- measures ---------------------------------------------------------
     def forces(self, phi, dp) -> np.ndarray:
         """Virtual-work force on every sphere of the full scene, shape (n_spheres, 3)
-        (symmetrised over the mirror images when the grid is reduced)."""
+        (symmetrised over the mirror images when the grid is reduced).
+
+        ``dp`` is the Laplace pressure, or an array of one pressure per body
+        (region of ``self.regions``): d Omega/d psi is affine in dp, so the
+        weight is w(0) - dp_c (w(0) - w(1)) with dp_c the pressure of the cell's body.
+        """
         g, m = self.grid, self.model
-        kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width,
-                                      float(dp), self._work)
+        if np.ndim(dp) == 0:
+            kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width,
+                                          float(dp), self._work)
+        else:
+            if self.regions is None:
+                raise ValueError("one pressure per body needs the bodies' regions")
+            w1 = np.empty(g.shape)
+            kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, 0.0,
+                                          self._work)
+            kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, 1.0, w1)
+            self._work -= np.asarray(dp, float)[self.regions] * (self._work - w1)
         out = []
         for s in self.scene.spheres:
             out.append(kernels.sphere_force(phi, g.psi, g.active, self._work, g.origin, g.spacing,

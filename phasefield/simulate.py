@@ -24,6 +24,7 @@ from .discrete import DiscreteProblem
 from .errors import ConfigError, SnapshotError
 from .model import EnergyModel
 from .solvers import cahn_hilliard, lbfgs
+from .solvers.constraints import BodyVolumes, match_bodies, volume_density
 from .symmetry import NO_MIRRORS, detect_mirrors
 
 MAX_BOX_GROWTHS = 4
@@ -67,13 +68,15 @@ class EquilibriumState:
     phi: np.ndarray
     mirrors: Any
     model: Any
+    bodies: list | None = None      # the liquid bodies of the full scene (Result.clusters)
 
 
 def _progress_printer(factor=1, stream=sys.stderr):
     """One line per convergence check (energies of the full scene: the solver sees the reduced box)."""
     def show(it, phi, info):
         f = np.asarray(info["forces"])
-        stream.write(f"  iter {it:6d}  E={info['energy'] * factor:.8g}  dp={info['laplace_pressure']:.6g}  "
+        dp = " ".join(f"{x:.6g}" for x in np.atleast_1d(info["laplace_pressure"]))
+        stream.write(f"  iter {it:6d}  E={info['energy'] * factor:.8g}  dp={dp}  "
                      f"|F|max={np.max(np.linalg.norm(f, axis=1)):.6g}  spread={info['pressure_spread']:.1e}  "
                      f"dF={info['force_change']:.1e}\n")
         stream.flush()
@@ -130,6 +133,9 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
     model = EnergyModel.for_scene(scene, eps, kappa_scale=kappa_scale)
     mirrors = detect_mirrors(scene) if scene.grid.symmetry else NO_MIRRORS
     start_iteration = 0
+    constraint = None        # BodyVolumes: one fixed volume per liquid body (warm-started sweeps)
+    watch = None             # bridged pairs and body count to watch for a rupture during the relaxation
+    watch_field = (None, None)
     if restart is not None:
         g, phi = _restart_grid(scene, restart, h, eps)
         start_iteration = int(restart.iteration)
@@ -138,6 +144,11 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
 
         state, displacements = warm_start
         g, phi = carry(state, scene, displacements, h, eps, mirrors)
+        if scene.volume is not None and scene.solver.method == "lbfgs":
+            previous = state.bodies if state.bodies is not None else topology.liquid_bodies(
+                state.scene, state.grid, state.phi, state.mirrors)
+            constraint = _carried_body_volumes(scene, g, phi, mirrors, previous)
+            watch, watch_field = _topology_signature(scene, g, phi), (g, phi.copy())
     else:
         reach = gridmod.choose_initial_reach(scene)
         lo, hi = mirrors.clip_box(*gridmod.initial_box(scene, h, eps, reach))
@@ -151,22 +162,58 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
     iterations_total = start_iteration
     growths = 0
     problem = None
+    merges = splits = 0
     while True:
-        problem = DiscreteProblem(scene, g, model, mirrors)
+        problem = DiscreteProblem(scene, g, model, mirrors,
+                                  regions=constraint.regions if constraint is not None else None)
         writer = _snapshot_writer(scene, g, snapshot_path, model, h, eps, mirrors) if snapshot_path else None
 
-        def callback(it, phi_now, info, _w=writer):
+        ruptured = [False]
+        last_bridged = [watch_field[1] if watch_field[0] is g else None]
+
+        def callback(it, phi_now, info, _w=writer, _watch=watch):
             if show:
                 show(it, phi_now, info)
             if _w:
                 _w(it, phi_now, info)
+            if _watch is not None:
+                if _ruptures(_watch, _topology_signature(scene, g, phi_now)):
+                    ruptured[0] = True
+                    return True
+                last_bridged[0] = phi_now.copy()
             return False
 
         volume_target = None if scene.volume is None else scene.volume / mirrors.factor
+        if constraint is not None:
+            volume_target = constraint
         res = relax(problem, phi, scene.solver, volume_target=volume_target, pressure=scene.pressure,
                     start_iteration=iterations_total, callback=callback)
         iterations_total = res.iterations
         phi = res.phi
+        if ruptured[0]:
+            # A bridge broke during this relaxation.  With one shared volume constraint the pieces would
+            # exchange liquid until one drains into the other (it takes L-BFGS a few iterations); each
+            # piece keeps instead the liquid on its side of the neck of the bridge the step started
+            # from, and the relaxation starts again from there.
+            splits += 1
+            carried = last_bridged[0] if last_bridged[0] is not None else phi
+            split = _split_body_volumes(scene, g, carried, watch, _topology_signature(scene, g, phi), constraint,
+                                        scene.volume / mirrors.factor)
+            if split is not None:
+                # cut each broken bridge at its neck, or the pieces' constraints would hold it together
+                constraint, within = split
+                phi = topology.cut_at_region_boundaries(g, carried, constraint.regions, eps, within=within)
+            else:
+                phi = carried
+            watch = None
+            continue
+        if constraint is not None:
+            merged = _merged_body_volumes(scene, g, phi, constraint)
+            if merged is not None and merges < MAX_BOX_GROWTHS:
+                # bodies coalesced: they now share one volume; relax again with that constraint
+                merges += 1
+                constraint = merged if merged.count > 1 else None
+                continue
         faces = measures.boundary_liquid(g, phi)
         for a in mirrors.axes:
             faces[2 * a] = False      # the mirror plane is no boundary
@@ -177,13 +224,27 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
                             f"{MAX_BOX_GROWTHS} box enlargements: results are not those of a free liquid")
             break
         growths += 1
+        bodies_before = topology.liquid_bodies(scene, g, phi, mirrors) if constraint is not None else None
         g, phi = _grow_box(scene, g, phi, faces, h, eps, mirrors)
+        if constraint is not None:
+            constraint = _carried_body_volumes(scene, g, phi, mirrors, bodies_before, constraint.total)
         if g.n_cells > scene.grid.max_cells:
             raise ConfigError("grid.max_cells", f"the liquid spreads beyond a box of {scene.grid.max_cells:,} cells")
 
     forces = res.forces
     areas = measures.wetted_areas(scene, g, phi, mirrors)
     bodies = topology.liquid_bodies(scene, g, phi, mirrors)
+    pressures = res.laplace_pressure
+    if np.ndim(pressures) == 0:
+        for b in bodies:
+            b["laplace_pressure"] = float(pressures)
+    else:
+        # one pressure per constraint region; a body lies in the region that holds most of its liquid
+        _, _, _, labels = topology.body_regions(scene, g, phi)
+        for b in bodies:
+            held = constraint.regions[labels == b["region"] + 1]
+            b["laplace_pressure"] = float(pressures[int(np.bincount(held).argmax())]) if held.size else None
+        pressures = bodies[0]["laplace_pressure"] if bodies else float(pressures[0])
     bridges = []
     for b in bodies:
         ss = b["spheres"]
@@ -196,6 +257,18 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         if br["neck_radius"] is not None and br["neck_radius"] < 4 * eps:
             warnings.append(f"bridge {br['spheres']}: neck radius {br['neck_radius']:.4g} is below 4 interface "
                             f"widths ({4 * eps:.4g}); refine to spacing <= {br['neck_radius'] / (4 * cells_per_width):.3g}")
+    # sharp-interface shape measures and their consistency checks (phasefield.analysis.contact, docs/shape.md)
+    from .analysis import contact
+
+    t_shape = time.perf_counter()
+    try:
+        shape = contact.shape_measures(scene, g, phi, mirrors, float(pressures), bodies=bodies)
+        if np.all(np.isfinite(forces)):
+            warnings.extend(contact.consistency_warnings(scene, shape, forces))
+    except Exception as exc:  # a failed measurement must not lose the relaxation
+        shape = {"spheres": [dict.fromkeys(contact.SHAPE_KEYS) for _ in scene.spheres], "settings": {}}
+        warnings.append(f"the sharp shape measures failed: {type(exc).__name__}: {exc}")
+    shape["settings"]["time_s"] = time.perf_counter() - t_shape
     if not res.converged:
         warnings.append(f"not converged after {res.iterations} iterations ({res.reason})")
     if not res.energy_monotone:
@@ -209,25 +282,159 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         wall_time_s=time.perf_counter() - t_start,
         mode=scene.mode,
         volume=float(res.volume) * mirrors.factor,
-        laplace_pressure=float(res.laplace_pressure),
+        laplace_pressure=float(pressures),
         energy=float(res.energy) * mirrors.factor,
-        spheres=[{"force": [float(v) for v in forces[s]], "wetted_area": float(areas[s])}
+        spheres=[{"force": [float(v) for v in forces[s]], "wetted_area": float(areas[s]), **shape["spheres"][s]}
                  for s in range(len(scene.spheres))],
         clusters=bodies,
         bridges=bridges,
         settings={"method": method, **g.describe(), "symmetry": mirrors.describe(), "cells_per_width": cells_per_width,
-                  "kappa_lattice_correction": kappa_scale, "box_enlargements": growths},
+                  "kappa_lattice_correction": kappa_scale, "box_enlargements": growths,
+                  "volume_constraints": 1 if constraint is None else constraint.count,
+                  "shape_measures": shape["settings"]},
         convergence={"reason": res.reason, "pressure_spread": last.get("pressure_spread"),
                      "energy_change": last.get("energy_change"), "force_change": last.get("force_change"),
                      "energy_monotone": bool(res.energy_monotone), "evaluations": int(res.evaluations),
                      "solve_time_s": res.wall_time_s},
         warnings=warnings,
         status=0 if (res.converged and not warnings) else 1,
-        state=EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors, model=model),
+        state=EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors, model=model, bodies=bodies),
     )
     if snapshot_path:
         _snapshot_writer(scene, g, snapshot_path, model, h, eps, mirrors)(res.iterations, phi, {}, result=result)
     return result
+
+
+def _carried_body_volumes(scene, g, phi, mirrors, previous, total=None):
+    """One volume constraint per liquid body of the carried field ``phi`` on ``g``
+    (:mod:`phasefield.solvers.constraints`): each body keeps the volume of the
+    body of ``previous`` (full-scene bodies) it continues.  Targets are scaled
+    to add up to the scene's volume exactly.  None when there is at most one body.
+    """
+    regions, volumes, _, _ = topology.body_regions(scene, g, phi)
+    if regions is None or len(volumes) < 2:
+        return None
+    carried = topology.liquid_bodies(scene, g, phi, mirrors)
+    matched = match_bodies(previous or [], carried)
+    targets = np.array(volumes, dtype=float)
+    images: dict[int, list[float]] = {}
+    for b, target in zip(carried, matched):
+        if target is not None and b["volume"] > 0:
+            # a full-scene body is 2^|touched mirrors| times its region in the reduced box
+            images.setdefault(b["region"], []).append(target * volumes[b["region"]] / b["volume"])
+    for r, ts in images.items():
+        targets[r] = float(np.mean(ts))
+    total = scene.volume / mirrors.factor if total is None else total
+    targets *= total / targets.sum()
+    return BodyVolumes(regions, targets)
+
+
+def _topology_signature(scene, g, phi):
+    """(number of bodies, pairs of spheres bridged, spheres of each body) of the box ``g`` itself."""
+    _, volumes, wets, _ = topology.body_regions(scene, g, phi)
+    pairs = {(i, j) for w in wets for i in w for j in w if i < j}
+    return len(volumes), frozenset(pairs), [list(w) for w in wets]
+
+
+def _ruptures(before, after) -> bool:
+    """A body split or a bridged pair lost between two signatures."""
+    return after[0] > before[0] or bool(before[1] - after[1])
+
+
+def _split_body_volumes(scene, g, carried, before, after, constraint, total):
+    """(constraint, old regions) for the pieces of the bodies that broke, or None if none did.
+
+    ``before`` and ``after`` are topology signatures of the carried field and
+    of the field that showed the rupture.  Each body of ``carried`` whose
+    bridges were lost is cut by :func:`~phasefield.analysis.topology.neck_partition`
+    into the groups of its spheres that stay joined; each piece gets the share
+    of the body's volume that lies on its side of the neck.  Other bodies keep
+    their regions and volumes.
+    """
+    regions, volumes, wets, _ = topology.body_regions(scene, g, carried)
+    if regions is None:
+        return None
+    density = volume_density(carried, g.psi, g.active.astype(bool), g.spacing)
+    old = constraint.targets if constraint is not None and constraint.count == len(volumes) else volumes
+    kept = before[1] & after[1]
+    new = regions.copy()
+    targets = [float(v) for v in old]
+    for b, spheres in enumerate(wets):
+        groups = _joined_groups(spheres, kept)
+        if len(groups) < 2:
+            continue
+        inside = regions == b
+        sub = topology.neck_partition(scene, g, np.where(inside, carried, -1.0), groups)
+        share = np.bincount(sub[inside], weights=density[inside], minlength=len(groups))
+        if np.count_nonzero(share > 0) < 2:
+            continue
+        body_target = targets[b]
+        for k in range(len(groups)):
+            if k == 0:
+                targets[b] = body_target * share[0] / share.sum()
+            else:
+                new[inside & (sub == k)] = len(targets)
+                targets.append(body_target * share[k] / share.sum())
+    if len(targets) == len(volumes):
+        return None
+    targets = np.array(targets)
+    return BodyVolumes(new, targets * (total / targets.sum())), regions
+
+
+def _joined_groups(spheres, pairs) -> list[list[int]]:
+    """Connected components of ``spheres`` under the bridged ``pairs``."""
+    parent = {s: s for s in spheres}
+
+    def root(a):
+        while parent[a] != a:
+            a = parent[a]
+        return a
+
+    for i, j in pairs:
+        if i in parent and j in parent:
+            parent[root(i)] = root(j)
+    comps: dict[int, list[int]] = {}
+    for s in spheres:
+        comps.setdefault(root(s), []).append(s)
+    return sorted(comps.values())
+
+
+def _merged_body_volumes(scene, g, phi, constraint):
+    """The constraint for the relaxed field if bodies merged across constraint regions (else None).
+
+    Regions joined by a body become one group holding the sum of their
+    volumes; a group holding several bodies (a split in the same relaxation)
+    shares its volume among them in proportion to their present volumes.
+    """
+    regions, volumes, _, labels = topology.body_regions(scene, g, phi)
+    if regions is None:
+        return None
+    parent = list(range(constraint.count))
+
+    def root(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    spans = [np.unique(constraint.regions[labels == k + 1]) for k in range(len(volumes))]
+    if all(len(sp) <= 1 for sp in spans):
+        return None
+    for sp in spans:
+        for r in sp[1:]:
+            parent[root(int(r))] = root(int(sp[0]))
+    group_target: dict[int, float] = {}
+    for r in range(constraint.count):
+        group_target[root(r)] = group_target.get(root(r), 0.0) + float(constraint.targets[r])
+    group_of_body = [root(int(sp[0])) if len(sp) else None for sp in spans]
+    targets = np.array(volumes, dtype=float)
+    for grp, tot in group_target.items():
+        members = [k for k, gk in enumerate(group_of_body) if gk == grp]
+        held = sum(volumes[k] for k in members)
+        for k in members:
+            targets[k] = tot * volumes[k] / held if held > 0 else tot / len(members)
+    targets *= constraint.total / targets.sum()
+    return BodyVolumes(regions, targets)
 
 
 def _snapshot_writer(scene, g, path, model, h, eps, mirrors):

@@ -20,9 +20,14 @@ When a rupture appears between :math:`\lambda_k` and :math:`\lambda_{k+1}`,
 the sweep bisects: each midpoint is relaxed from the last *bridged* state (the
 branch that exists up to the fold), until the bracket is narrower than
 ``rupture_tolerance``; ``rupture_displacement`` is the bracket's midpoint, its
-half-width the uncertainty.  (With fixed volume the pieces after a split share
-one volume constraint, i.e. they may exchange liquid at equal pressure; for
-symmetric splits this equals keeping each piece's volume.)
+half-width the uncertainty, and the step past the rupture is relaxed from the
+first ruptured state of the bisection.
+
+At fixed volume each liquid body keeps its own volume from step to step (one
+volume constraint per body, :mod:`phasefield.solvers.constraints`); when a
+bridge breaks, each piece keeps the liquid on its side of the neck (the
+watershed of :func:`phasefield.analysis.topology.neck_partition`) of the last
+bridged field, and bodies that coalesce pool their volumes.
 """
 from __future__ import annotations
 
@@ -138,8 +143,12 @@ def _step_record(index, kind, lam, scene, result) -> dict:
 
 
 def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
-              on_step: Callable[[dict], None] | None = None) -> SweepResult:
-    """Run the scene's sweep (see the module docstring); ``on_step`` is called with every step record."""
+              on_step: Callable[[dict], None] | None = None, snapshot_path=None) -> SweepResult:
+    """Run the scene's sweep (see the module docstring).
+
+    ``on_step`` is called with every step record; ``snapshot_path`` receives
+    the snapshot of every relaxed state in turn (at the end: the last step's).
+    """
     from .simulate import simulate
 
     sw = scene.sweep
@@ -156,7 +165,7 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     def solve(lam, state=None, lam_from=0.0):
         sc = base.moved(unit * lam)
         ws = None if state is None else (state, unit * (lam - lam_from))
-        return sc, simulate(sc, warm_start=ws)
+        return sc, simulate(sc, warm_start=ws, snapshot_path=snapshot_path)
 
     def record(kind, lam, sc, res, evs):
         rec = _step_record(len(steps), kind, lam, sc, res)
@@ -187,18 +196,23 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
         sc, res = solve(lam, res_prev.state, lam_prev)
         evs = topology_events(res_prev.clusters, res.clusters)
         if _is_rupture(evs) and rupture_lam is None and sw.locate_rupture:
-            lo, hi, res_lo = lam_prev, lam, res_prev
+            lo, hi, res_lo, res_hi = lam_prev, lam, res_prev, None
             while hi - lo > sw.tolerance:
                 mid = 0.5 * (lo + hi)
                 sc_m, res_m = solve(mid, res_lo.state, lo)
                 evs_m = topology_events(res_lo.clusters, res_m.clusters)
                 record("bisection", mid, sc_m, res_m, [])
                 if _is_rupture(evs_m):
-                    hi = mid
+                    hi, res_hi = mid, res_m
                 else:
                     lo, res_lo = mid, res_m
             rupture_lam, rupture_unc = 0.5 * (lo + hi), 0.5 * (hi - lo)
             rupture_gaps = surface_gaps(base.moved(unit * rupture_lam))
+            if res_hi is not None:
+                # the pieces keep the liquid they took when the bridge broke just past the last
+                # bridged state (within the tolerance of the fold), not that of a break a whole step later
+                sc, res = solve(lam, res_hi.state, hi)
+                evs = topology_events(res_prev.clusters, res.clusters)
         elif _is_rupture(evs) and rupture_lam is None:
             rupture_lam, rupture_unc = 0.5 * (lam_prev + lam), 0.5 * (lam - lam_prev)
             rupture_gaps = surface_gaps(base.moved(unit * rupture_lam))

@@ -62,3 +62,43 @@ def test_restart_continues_to_the_same_equilibrium(scene_file, tmp_path):
     assert resumed["iterations"] > 20
     np.testing.assert_allclose(resumed["spheres"][1]["force"], direct["spheres"][1]["force"], rtol=2e-3, atol=1e-6)
     assert resumed["laplace_pressure"] == pytest.approx(direct["laplace_pressure"], rel=2e-3)
+
+
+def test_run_with_a_sweep_writes_sweep_files(tmp_path, capsys):
+    """A pull-off sweep from the command line: sweep.json (rupture located by bisection, gaps at
+    rupture, every step's forces and bodies), sweep.csv, the force-distance plot and the snapshot."""
+    import csv
+
+    scene = dict(SCENE)
+    scene["spheres"] = [{"center": [0, 0, -1.15], "radius": 1.0, "contact_angle": 20},
+                        {"center": [0, 0, 1.15], "radius": 1.0, "contact_angle": 20}]
+    scene["grid"] = {"cells_per_meniscus": 8}
+    scene["sweep"] = {"move": [0, 1], "direction": "radial", "step": 0.1, "max_displacement": 0.4,
+                      "rupture_tolerance": 0.02}
+    path = tmp_path / "sweep.yaml"
+    path.write_text(yaml.safe_dump(scene))
+    out = tmp_path / "run"
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 0
+    data = json.loads((out / "sweep.json").read_text())
+    assert data["complete"] is True
+    # both spheres move: the gap grows by twice the displacement; this bridge breaks near gap 0.45
+    rup = data["rupture_displacement"]
+    assert rup is not None and 0.0 < rup < 0.4
+    assert data["rupture_uncertainty"] <= 0.01 + 1e-12
+    assert data["rupture_gaps"]["0-1"] == pytest.approx(0.3 + 2 * rup)
+    assert [e["type"] for e in data["events"]] == ["rupture", "rupture"]     # bridge lost, body split
+    kinds = [s["kind"] for s in data["steps"]]
+    assert kinds[0] == "start" and "bisection" in kinds
+    for s in data["steps"]:
+        assert s["volume"] == pytest.approx(0.04, rel=1e-9)
+        assert len(s["forces"]) == 2
+    bridged = [s for s in data["steps"] if s["displacement"] < rup]
+    ruptured = [s for s in data["steps"] if s["displacement"] > rup]
+    assert all(len(s["bodies"]) == 1 and s["bodies"][0]["morphology"] == "pendular ring" for s in bridged)
+    assert all(len(s["bodies"]) == 2 for s in ruptured)
+    assert all(abs(s["forces"][1][2]) < 0.02 * abs(bridged[0]["forces"][1][2]) for s in ruptured)
+    rows = list(csv.DictReader((out / "sweep.csv").open()))
+    assert len(rows) == len(data["steps"]) and "gap_0-1" in rows[0] and "F1_z" in rows[0]
+    assert (out / "force_distance.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert read_snapshot(out / "snapshot.h5").phi.ndim == 3
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 2      # not overwritten unasked

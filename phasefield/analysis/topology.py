@@ -1,13 +1,18 @@
 """Connected liquid bodies and the spheres each one wets.
 
-A body is a connected set of liquid cells, phi > 0, clear of the diffuse walls (psi > 0.9, i.e. more than
-about 1.5 wall widths from every solid).  Inside the walls phi is raised by
-adsorption on wetting solids (at 0 deg a wall layer thinner than the interface
-reaches phi > 0); such layers are not liquid bodies, and counting them would
-report spurious droplets.  Each liquid-carrying cell (h(phi) > 0) outside the
-bodies is given to the nearest body, so that the body volumes add up to the
-total.  A sphere is wetted by a body when the body comes within 3 interface
-widths plus 2 cells of its surface.
+A body is a connected set of liquid cells: phi > 0 on the fluid side of the
+sharp sphere surfaces (psi > 1/2), after a morphological opening by one cell
+(3x3x3).  The opening removes the wall layers that adsorption raises to
+phi > 0 on strongly wetting solids (at 0 deg a layer thinner than the
+interface): they are not liquid bodies, and would otherwise join every body on
+a sphere into one and report spurious droplets.  A body thicker than about two
+interface widths (every resolved neck, ring or drop) survives the opening.
+(Requiring cells clear of the diffuse wall instead, psi > 0.9, loses the thin
+liquid of a ring between nearly touching spheres at coarse resolution and
+breaks it into fragments.)  Each liquid-carrying cell (h(phi) > 0) outside
+the bodies is given to the nearest body, so that the body volumes add up to
+the total.  A sphere is wetted by a body when the body comes within 3
+interface widths plus 2 cells of its surface.
 """
 from __future__ import annotations
 
@@ -28,38 +33,114 @@ def morphology(n_spheres: int) -> str:
     return MORPHOLOGIES.get(n_spheres, "cluster")
 
 
+def body_regions(scene, grid, phi):
+    r"""Bodies of the box ``grid`` itself (no mirror images): (regions, volumes, wets, core).
+
+    ``regions`` is an int array over the grid, the index 0..n-1 of the body
+    each cell belongs to (its own body for cells of a body, the nearest body
+    for every other cell, so the regions tile the box); ``volumes[b]`` is the
+    liquid volume :math:`\sum_{c \in b} h^3\psi_c h(\phi_c)` of region b;
+    ``wets[b]`` the sorted spheres body b wets; ``core`` the labelled body
+    cells (0 = none, b + 1 = body b).  ``regions`` is None when there is no body.
+    """
+    act = grid.active.astype(bool)
+    core = ndimage.binary_opening(act & (phi > 0) & (grid.psi > 0.5), structure=STRUCTURE)
+    joined, n = ndimage.label(ndimage.binary_dilation(core, structure=STRUCTURE), structure=STRUCTURE)
+    labels = np.where(core, joined, 0)
+    if n == 0:
+        return None, np.zeros(0), [], labels
+    # labels of the dilated components that hold no core cell are dropped
+    present = np.unique(labels[labels > 0])
+    if len(present) < n:
+        remap = np.zeros(n + 1, dtype=labels.dtype)
+        remap[present] = np.arange(1, len(present) + 1)
+        labels = remap[labels]
+        n = len(present)
+    _, nearest = ndimage.distance_transform_edt(labels == 0, return_indices=True)
+    regions = labels[tuple(nearest)] - 1
+    dv = np.where(act, grid.spacing ** 3 * grid.psi * liquid_fraction(phi), 0.0)
+    volumes = np.bincount(regions.ravel(), weights=dv.ravel(), minlength=n)
+    reach = 3.0 * grid.interface_width + 2.0 * grid.spacing
+    d = grid.distances(scene)
+    wets = [[s for s in range(len(scene.spheres)) if np.any(d[s][labels == b + 1] < reach)] for b in range(n)]
+    return regions, volumes, wets, labels
+
+
 def liquid_bodies(scene, grid, phi, mirrors=NO_MIRRORS) -> list[dict]:
     """[{"volume": V_b, "spheres": [indices], "morphology": name}, ...] of the full scene, largest body first.
 
     On a reduced (mirror) box, a body that touches a mirror plane is joined to
     its image across it; every other image is a body of its own.  A body
     touching the planes K stands for 2^(k - |K|) bodies of the full scene,
-    each of volume 2^|K| V_b.
+    each of volume 2^|K| V_b.  Each entry also has ``region``, the index of
+    the body in :func:`body_regions` of the box (shared by its images).
     """
-    act = grid.active.astype(bool)
-    core = act & (phi > 0) & (grid.psi > 0.9)
-    joined, n = ndimage.label(ndimage.binary_dilation(core, structure=STRUCTURE), structure=STRUCTURE)
-    labels = np.where(core, joined, 0)
-    if n == 0:
+    regions, volumes, wets, labels = body_regions(scene, grid, phi)
+    if regions is None:
         return []
-    _, nearest = ndimage.distance_transform_edt(labels == 0, return_indices=True)
-    owner = labels[tuple(nearest)]
-    dv = np.where(act, grid.spacing ** 3 * grid.psi * liquid_fraction(phi), 0.0)
-    volumes = ndimage.sum(dv, owner, index=np.arange(1, n + 1))
-    reach = 3.0 * grid.interface_width + 2.0 * grid.spacing
-    d = grid.distances(scene)
     bodies = []
     images = mirrors.images(len(scene.spheres), with_axes=True)
-    for b in range(1, n + 1):
-        cells = labels == b
-        wets = [s for s in range(len(scene.spheres)) if np.any(d[s][cells] < reach)]
+    for b in range(len(volumes)):
+        cells = labels == b + 1
         touched = frozenset(a for a in mirrors.axes if np.any(np.take(cells, 0, axis=a)))
         full = {}
         for _, perm, axes in images:
             key = axes - touched          # images differing by touched planes are one body
-            full.setdefault(key, set()).update(perm[s] for s in wets)
+            full.setdefault(key, set()).update(perm[s] for s in wets[b])
         for spheres in full.values():
-            bodies.append({"volume": float(volumes[b - 1]) * 2 ** len(touched), "spheres": sorted(spheres),
-                           "morphology": morphology(len(spheres))})
+            bodies.append({"volume": float(volumes[b]) * 2 ** len(touched), "spheres": sorted(spheres),
+                           "morphology": morphology(len(spheres)), "region": b})
     bodies.sort(key=lambda x: -x["volume"])
     return bodies
+
+
+def neck_partition(scene, grid, phi, groups) -> np.ndarray:
+    r"""Regions that cut the liquid of ``phi`` at its necks into pieces, one per group of spheres.
+
+    Used when a bridge ruptures: ``groups`` are the sets of spheres that stay
+    together (e.g. [[0], [1]] when the bridge 0-1 breaks).  The neck of a bridge
+    is where the liquid is thinnest, i.e. a saddle of the inscribed distance
+    :math:`d(x)` (distance from a liquid cell to the nearest gas cell): the
+    liquid is split by a watershed of :math:`-d` flooded from the cells next
+    to each group's spheres, so the boundary between two pieces runs through
+    the narrowest section between them.  Every other cell goes to the nearest
+    piece.  Returns an int array over the grid, the group index of each cell.
+    """
+    from skimage.segmentation import watershed
+
+    act = grid.active.astype(bool)
+    liquid = act & (phi > 0)
+    gas = act & (phi <= 0) & (grid.psi > 0.5)
+    depth = ndimage.distance_transform_edt(~gas)
+    d = grid.distances(scene)
+    reach = 3.0 * grid.interface_width + 2.0 * grid.spacing
+    owner = np.argmin(d, axis=0)                     # nearest sphere of every cell
+    markers = np.zeros(phi.shape, dtype=np.int32)
+    for k, group in enumerate(groups):
+        for s in group:
+            markers[liquid & (owner == s) & (d[s] < reach)] = k + 1
+    if not markers.any():
+        return np.zeros(phi.shape, dtype=np.intp)
+    pieces = watershed(-depth, markers, mask=liquid | (markers > 0))
+    _, nearest = ndimage.distance_transform_edt(pieces == 0, return_indices=True)
+    return (pieces[tuple(nearest)] - 1).astype(np.intp)
+
+
+def cut_at_region_boundaries(grid, phi, regions, width, within=None) -> np.ndarray:
+    """``phi`` with gas (-1) within ``width`` of every boundary between two regions (a copy);
+    with ``within`` (another region array), only of boundaries inside one of its regions."""
+    boundary = np.zeros(phi.shape, dtype=bool)
+    for a in range(3):
+        lo = [slice(None)] * 3
+        hi = [slice(None)] * 3
+        lo[a], hi[a] = slice(0, -1), slice(1, None)
+        diff = regions[tuple(lo)] != regions[tuple(hi)]
+        if within is not None:
+            diff &= within[tuple(lo)] == within[tuple(hi)]
+        boundary[tuple(lo)] |= diff
+        boundary[tuple(hi)] |= diff
+    if not boundary.any():
+        return np.array(phi, copy=True)
+    n = max(1, int(np.ceil(width / grid.spacing)))
+    band = ndimage.binary_dilation(boundary, iterations=n)
+    return np.where(band & grid.active.astype(bool), -1.0, phi)

@@ -42,6 +42,7 @@ import numpy as np
 from scipy import fft
 
 from . import convergence
+from .constraints import BodyVolumes
 from .lbfgs import RelaxResult, _Objective, _dot
 
 
@@ -67,6 +68,10 @@ def relax_cahn_hilliard(problem, phi, settings, *, volume_target=None, pressure=
     evals0 = problem.evaluations
     g = problem.grid
     m = problem.model
+    if isinstance(volume_target, BodyVolumes):
+        if volume_target.count > 1:
+            raise ValueError("the Cahn-Hilliard scheme keeps one total volume; use lbfgs for one volume per body")
+        volume_target = volume_target.total
     obj = _Objective(problem, volume_target, pressure)
     fixed_volume = volume_target is not None
     # dimensionless operators on the unit lattice (u-space, see module docstring)

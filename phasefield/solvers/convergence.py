@@ -36,16 +36,20 @@ def check(problem, settings, phi, *, iteration, objective, parts, laplace_pressu
     sigma = scene.surface_tension
     forces = problem.forces(phi, laplace_pressure)
     spread = np.sqrt(_dot(grad_u, grad_u) / max(_dot(normal_u, normal_u), 1e-300))
-    p_scale = max(abs(laplace_pressure), sigma / rmin)
+    # one pressure, or one per liquid body (one volume constraint per body)
+    dp_all = np.atleast_1d(np.asarray(laplace_pressure, float))
+    p_scale = max(float(np.max(np.abs(dp_all))), sigma / rmin)
     spread_rel = spread / p_scale
-    dp_rel = abs(laplace_pressure - previous_pressure) / p_scale
+    dp_rel = float(np.max(np.abs(dp_all - np.asarray(previous_pressure, float)))) / p_scale
     e_scale = max(abs(objective), sigma * rmin ** 2 * 1e-3)
     de_rel = abs(previous_objective - objective) / e_scale / settings.check_every
     f_scale = max(float(np.max(np.linalg.norm(forces, axis=1), initial=0.0)), sigma * rmin * 1e-3)
     df_rel = float(np.max(np.linalg.norm(forces - previous_forces, axis=1), initial=0.0)) / f_scale
     info = {"iteration": iteration, "objective": objective,
             "energy": parts["bulk"] + parts["gradient"] + parts["wall"],
-            "volume": parts["volume"], "laplace_pressure": laplace_pressure, "pressure_spread": spread_rel,
+            "volume": parts["volume"],
+            "laplace_pressure": float(dp_all[0]) if np.ndim(laplace_pressure) == 0 else dp_all.tolist(),
+            "pressure_spread": spread_rel,
             "energy_change": de_rel, "force_change": df_rel, "pressure_change": dp_rel, **extra,
             "forces": forces.tolist(), "time_s": time.perf_counter() - t0}
     ok = (spread_rel < settings.pressure_tol and de_rel < settings.energy_tol

@@ -37,6 +37,7 @@ import numpy as np
 
 from .. import kernels
 from . import convergence
+from .constraints import BodyVolumes, volume_density
 
 
 # relative round-off of the energy sums: a decrease smaller than this cannot be verified
@@ -69,6 +70,12 @@ class _Objective:
 
     def __init__(self, problem, volume_target, pressure):
         self.p = problem
+        # one volume per body (a BodyVolumes with several regions) or one total volume
+        self.bodies = None
+        if isinstance(volume_target, BodyVolumes):
+            if volume_target.count > 1:
+                self.bodies = volume_target
+            volume_target = volume_target.total
         self.v0 = volume_target
         self.dp = 0.0 if volume_target is not None else float(pressure)
         d = problem.diagonal_scale()
@@ -83,6 +90,8 @@ class _Objective:
         """Newton steps along D^{-1} n until V_h(phi) = V_0 (relative 1e-13)."""
         if self.v0 is None:
             return
+        if self.bodies is not None:
+            return self._retract_bodies(phi, max_newton)
         pf, nf, wf = phi.ravel(), self.n.ravel(), self.dm2.ravel()
         for _ in range(max_newton):
             vol = self.p.volume_gradient(phi, self.n)
@@ -94,14 +103,43 @@ class _Objective:
                 break
             kernels.axpy_weighted(pf, r / nn, nf, wf)
 
+    def _retract_bodies(self, phi, max_newton):
+        """Newton steps along D^{-1} n_b, independently in every region (disjoint supports)."""
+        b, g = self.bodies, self.p.grid
+        for _ in range(max_newton):
+            self.p.volume_gradient(phi, self.n)
+            r = b.targets - b.sums(volume_density(phi, g.psi, g.active.astype(bool), g.spacing))
+            if np.all(np.abs(r) <= 1e-13 * abs(self.v0)):
+                break
+            nn = b.sums(self.n * self.n * self.dm2)
+            step = np.divide(r, nn, out=np.zeros_like(r), where=nn > 0)
+            phi += b.spread(step) * self.dm2 * self.n
+
+    def project(self, d, nu):
+        """d <- d minus its component along the constraint normal(s) nu (u-space)."""
+        if self.bodies is None:
+            kernels.axpy(d.ravel(), -_dot(d, nu) / max(_dot(nu, nu), 1e-300), nu.ravel())
+            return
+        b = self.bodies
+        c = b.sums(d * nu) / np.maximum(b.sums(nu * nu), 1e-300)
+        d -= b.spread(c) * nu
+
     def evaluate(self, phi, gp_out, nu_out):
-        """Objective, multiplier and parts; projected u-gradient into ``gp_out``
-        and the u-normal into ``nu_out`` (fixed volume only)."""
+        """Objective, multiplier(s) and parts; projected u-gradient into ``gp_out``
+        and the u-normal into ``nu_out`` (fixed volume only).  With one volume
+        per body the multiplier is the array of the bodies' Laplace pressures."""
         omega, parts = self.p.energy_gradient(phi, self.dp, self.g)
         gf, nf = self.g.ravel(), self.n.ravel()
         if self.v0 is None:
             np.multiply(self.g, self.dm, out=gp_out)
             return omega, self.dp, parts
+        if self.bodies is not None:
+            b = self.bodies
+            self.p.volume_gradient(phi, self.n)
+            lam = b.sums(self.g * self.n * self.dm2) / np.maximum(b.sums(self.n * self.n * self.dm2), 1e-300)
+            np.multiply(self.g - b.spread(lam) * self.n, self.dm, out=gp_out)
+            np.multiply(self.n, self.dm, out=nu_out)
+            return omega, lam, parts
         self.p.volume_gradient(phi, self.n)
         gn, nn = kernels.weighted_dots(gf, nf, self.dm2.ravel())
         lam = gn / max(nn, 1e-300)
@@ -113,6 +151,11 @@ class _Objective:
         self.p.volume_gradient(phi, self.n)
         np.multiply(self.n, self.dm, out=out)
         return out
+
+
+def _pressure(lam):
+    """The multiplier as reported: a float, or a list of the bodies' Laplace pressures."""
+    return float(lam) if np.ndim(lam) == 0 else [float(x) for x in lam]
 
 
 def _two_loop(q, S, Y, rho):
@@ -178,7 +221,7 @@ def relax_lbfgs(problem, phi, settings, *, volume_target=None, pressure=None,
         _two_loop(d, S, Y, rho)
         np.negative(d, out=d)
         if fixed_volume:
-            kernels.axpy(d.ravel(), -_dot(d, nu) / max(_dot(nu, nu), 1e-300), nu.ravel())
+            obj.project(d, nu)
         slope = _dot(gp, d)
         if slope >= 0:
             spare.extend(S + Y)
@@ -253,7 +296,7 @@ def relax_lbfgs(problem, phi, settings, *, volume_target=None, pressure=None,
                 converged, reason = why == "converged", why
                 break
     forces = problem.forces(phi, lam)
-    return RelaxResult(phi=phi, converged=converged, iterations=it, reason=reason, laplace_pressure=float(lam),
+    return RelaxResult(phi=phi, converged=converged, iterations=it, reason=reason, laplace_pressure=_pressure(lam),
                        energy=parts["bulk"] + parts["gradient"] + parts["wall"], volume=parts["volume"],
                        forces=forces, energy_monotone=monotone, history=monitor.history, objectives=objectives,
                        wall_time_s=time.perf_counter() - t0, evaluations=problem.evaluations - evals0)

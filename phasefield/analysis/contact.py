@@ -1,0 +1,792 @@
+r"""Sharp-interface shape measures of a relaxed diffuse field: contact lines, wetted areas, forces.
+
+The diffuse areas of :mod:`phasefield.analysis.measures` are first-order wrong in
+the interface width: near a wall the interface lives inside the diffuse wall,
+and the wall-density weighting smears the contact line over a few widths.
+Away from the walls the phi = 0 surface is a sharp Young-Laplace meniscus
+(mean curvature :math:`\Delta p/\sigma`).  The measures here use only that
+outer meniscus and continue it to the sphere as a sharp meniscus would go
+(``docs/shape.md``: derivation, measured errors, tolerances).
+
+Contact line of sphere s (:func:`contact_lines`)
+------------------------------------------------
+* Wet caps: phi sampled on the shell :math:`|x - c_s| = R_s + \delta_c`
+  (:math:`\delta_c` = CAP_DELTA wall widths; points nearer than
+  :math:`\delta_c` to another sphere masked), wet components labelled
+  (periodic in azimuth, joined across the poles); each cap gets the pole
+  :math:`p` = its mean direction (none for a belt: "unresolved").
+* Crossings: at ``n_azimuth`` azimuths :math:`\varphi` about p, the polar angle
+  :math:`\alpha_k(\varphi)` where phi first changes from liquid to gas on
+  shells :math:`R_s + \delta_k`, sampled every SHELL_STEP wall widths up to
+  ``band[1]``, using only points at least :math:`\max(c, \delta_{lo})` from every
+  other sphere (c = ``clearance``).
+* Band: the shells fitted run from :math:`\delta_{lo}` to the reach
+  :math:`\delta_{hi}`, the farthest shell of the unbroken run on which
+  MIN_COVERAGE of the rays have a crossing, with
+  :math:`\delta_{lo} = \max(\texttt{band[0]}\,w, \tfrac12\delta_{hi})`
+  (:func:`_choose_band`; at least MIN_WIDTH wide; ``band[0]`` is lowered to
+  MIN_BAND when the meniscus is too short).  Starting at half the reach keeps
+  the band clear of the inner region of the diffuse contact line (a few wall
+  widths), whose residue biases the fit, and lets the band move out, in wall
+  widths, as the grid is refined.  Clearance from the other spheres of at
+  least :math:`\delta_{lo}` keeps their inner regions out the same way.
+* Continuation: in the plane of the ray, a Young-Laplace meridian about the cap
+  axis, :math:`dr/ds = \cos a,\ dz/ds = \sin a,\ da/ds = \Delta p/\sigma - \sin a/r`
+  (the conventions of :mod:`phasefield.exact.young_laplace`), is started on the
+  sphere at polar angle :math:`\beta` with :math:`a = \beta + \theta_{pl}` and
+  integrated outward (RK4); :math:`(\beta, \theta_{pl})` are fitted
+  (Gauss-Newton, all rays at once) to the crossings :math:`\alpha_k`; rays
+  whose residual exceeds RMS_TOLERANCE wall widths are not trusted.  The fit
+  gives the sharp contact point :math:`\beta(\varphi)` and the angle in the ray's
+  plane; the apparent contact angle is that angle in the plane normal to the
+  contact line, :math:`\tan\theta_{app} = \tan\theta_{pl}/\cos\gamma`,
+  :math:`\tan\gamma = \beta'(\varphi)/\sin\beta`.
+* Length :math:`L = \oint R\sqrt{\sin^2\beta + \beta'^2}\,d\varphi`, wetted
+  area :math:`A = R^2\oint (1 - \cos\beta)\,d\varphi` (periodic trapezoid rule).
+
+The axisymmetric form of the mean curvature (:math:`\sin a/r` about the cap
+axis) is exact for a bridge between two spheres and an approximation for
+non-circular contact lines; caps must be star-shaped about their pole.
+
+Forces
+------
+* :func:`section_forces`: the stress of a sharp-interface equilibrium is
+  divergence-free in the fluid, so the force on sphere s is the flux through any
+  closed surface around it in the fluid.  The surface used is the boundary of
+  the Laguerre (power) cell of s, whose faces are the radical planes with its
+  neighbours (for two equal spheres: the mid-plane).  With :math:`p_{gas} = 0`,
+
+  .. math:: F_s = \sum_{faces}\Big[-\Delta p\, A_{liquid}\, n
+            + \sigma\oint_{\phi=0} t\,dl\Big],
+
+  n out of the cell, t = n projected on the interface tangent plane, normalised.
+  Each face gives equal and opposite contributions to its two spheres.
+* :func:`contact_line_forces`: pressure on the sharp wetted cap plus tension
+  along the sharp contact line at the apparent angle,
+  :math:`F_s = -\Delta p\int_{cap} n_s\,dA + \sigma\oint m\,dl`,
+  :math:`m = -\cos\theta_{app}\,e + \sin\theta_{app}\,n_s` (e: outward normal
+  of the cap in the sphere surface).  For an axisymmetric cap this is the
+  first integral :math:`2\pi\sigma r\sin a - \pi r^2\Delta p` of the fitted
+  meridian, the same at every section of it: it checks the fit, not the
+  contact angle.
+
+With several liquid bodies (``bodies``), each cap and face takes the Laplace
+pressure of its own body (:class:`_Pressures`).
+:func:`shape_measures` collects everything per sphere (JSON-able) and
+:func:`consistency_warnings` gives the warnings of the consistency checks.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from skimage import measure as skmeasure
+
+from ..symmetry import NO_MIRRORS
+from .measures import sample
+
+DEFAULT_BAND = (2.5, 12.0)     # shells for the contact-line fit, in wall widths (lowest, farthest)
+CAP_DELTA = 0.5                # wet caps are found on the shell this many wall widths out
+MIN_BAND = 1.5                 # the lowest shell used when the meniscus is too short for band[0]
+SHELL_STEP = 0.25              # spacing of the sampled shells, in wall widths
+POLAR_STEP = 0.5               # sampling step along the shells, in grid spacings
+DEFAULT_CLEARANCE = 2.0        # crossings nearer than this (wall widths) to another sphere are not used
+DEFAULT_SHELLS = 8
+MIN_WIDTH = 1.0                # the band spans at least this many wall widths
+FAR_FRACTION = 0.5             # the band starts no nearer than this fraction of its reach
+MIN_COVERAGE = 0.75            # a shell is used when this fraction of the rays cross the meniscus on it
+DEFAULT_AZIMUTHS = 32
+RMS_TOLERANCE = 0.05           # rays whose fit misses the crossings by more (in wall widths) are dropped
+
+
+@dataclass
+class ContactLine:
+    """One closed contact line on sphere ``sphere`` (arrays over the rays, angles in radians).
+
+    ``points`` are the sharp contact points; ``beta`` their polar angle about
+    ``pole``; ``theta`` the apparent angle (normal section), ``theta_plane`` the
+    angle in the ray's plane; ``ok`` marks the rays whose fit is trusted
+    (``beta`` of the others is interpolated; ``theta`` is NaN there);
+    ``rms`` is the fit residual in units of the wall width.
+    """
+
+    sphere: int
+    pole: np.ndarray
+    azimuth: np.ndarray
+    beta: np.ndarray
+    theta: np.ndarray
+    theta_plane: np.ndarray
+    ok: np.ndarray
+    rms: np.ndarray
+    points: np.ndarray
+    dl: np.ndarray            # line element at each point
+    length: float
+    area: float               # of the cap it encloses
+    vector_area: np.ndarray   # int_cap n_s dA
+    tension: np.ndarray       # oint m dl (times sigma: the tension force)
+    band: tuple = (0.0, 0.0)  # shells used, in wall widths
+    n_shells: int = 0
+    laplace_pressure: float = 0.0   # of the liquid body the line bounds (used in the fit and the force)
+
+
+# --------------------------------------------------------------------------- #
+# helpers                                                                      #
+# --------------------------------------------------------------------------- #
+def _frame(p):
+    """Two unit vectors completing p to a right-handed orthonormal frame."""
+    p = np.asarray(p, float)
+    a = np.array([1.0, 0.0, 0.0]) if abs(p[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = np.cross(p, a)
+    e1 /= np.linalg.norm(e1)
+    return e1, np.cross(p, e1)
+
+
+def full_box(grid, mirrors=NO_MIRRORS):
+    """(lo, hi) of the full scene's box (the reduced box unfolded at the mirror planes)."""
+    lo = np.asarray(grid.origin, float).copy()
+    hi = lo + np.array(grid.shape) * grid.spacing
+    for a in mirrors.axes:
+        lo[a] = 2 * mirrors.planes[a] - hi[a]
+    return lo, hi
+
+
+def _gradient(grid, phi, points, mirrors):
+    """Central-difference gradient of the interpolated phi at ``points`` (..., 3)."""
+    step = 0.5 * grid.spacing
+    out = np.empty(np.shape(points))
+    for i in range(3):
+        e = np.zeros(3)
+        e[i] = step
+        out[..., i] = (sample(grid, phi, points + e, mirrors) - sample(grid, phi, points - e, mirrors)) / (2 * step)
+    return out
+
+
+def _neighbours(scene, s, reach):
+    c, r = scene.centers, scene.radii
+    d = np.linalg.norm(c - c[s], axis=1) - r - r[s]
+    return [j for j in range(len(r)) if j != s and d[j] < reach]
+
+
+def _clear_of(scene, others, points, delta):
+    """True where ``points`` are more than ``delta`` outside every sphere in ``others``."""
+    ok = np.ones(np.shape(points)[:-1], bool)
+    for j in others:
+        ok &= np.linalg.norm(points - scene.centers[j], axis=-1) - scene.radii[j] > delta
+    return ok
+
+
+def _representatives(n, mirrors):
+    """For every sphere, (t, R): a sphere t <= s it is the mirror image of and the reflection."""
+    rep = [(s, np.eye(3)) for s in range(n)]
+    for r, perm in mirrors.images(n) if mirrors.axes else []:
+        for s in range(n):
+            t = perm[s]
+            if t < rep[s][0]:
+                rep[s] = (t, r)
+    return rep
+
+
+# --------------------------------------------------------------------------- #
+# wet caps                                                                     #
+# --------------------------------------------------------------------------- #
+def _union_find_merge(labels, pairs):
+    parent = list(range(labels.max() + 1))
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for a, b in pairs:
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[max(ra, rb)] = min(ra, rb)
+    roots = np.array([find(a) for a in range(len(parent))])
+    return roots[labels]
+
+
+def wet_caps(scene, grid, phi, s, mirrors=NO_MIRRORS, delta=None, n_polar=90):
+    """Wet components (phi > 0) on the shell R_s + delta of sphere s (default
+    CAP_DELTA wall widths: close to the wall, so that a meniscus too short for
+    the fitting band is still seen), ignoring points within delta of another
+    sphere: a list of (pole, angular extent about the pole, fully wet?); the pole
+    is None for a fully wet sphere and for a wet region with no mean direction
+    (a belt), which is not star-shaped about any pole."""
+    w = grid.wall_width
+    delta = CAP_DELTA * w if delta is None else delta
+    c, R = scene.centers[s], scene.radii[s]
+    n_az = 2 * n_polar
+    pol = (np.arange(n_polar) + 0.5) * np.pi / n_polar
+    az = (np.arange(n_az) + 0.5) * 2 * np.pi / n_az
+    P, A = np.meshgrid(pol, az, indexing="ij")
+    dirs = np.stack([np.sin(P) * np.cos(A), np.sin(P) * np.sin(A), np.cos(P)], axis=-1)
+    pts = c + (R + delta) * dirs
+    valid = _clear_of(scene, _neighbours(scene, s, 2 * R + delta), pts, delta)
+    ph = sample(grid, phi, pts, mirrors)
+    wet = valid & (ph > 0)
+    if not wet.any():
+        return []
+    labels, n = ndimage.label(wet)
+    pairs = [(labels[i, 0], labels[i, -1]) for i in range(n_polar) if wet[i, 0] and wet[i, -1]]
+    for row in (0, n_polar - 1):
+        ls = np.unique(labels[row][wet[row]])
+        pairs += [(ls[0], l_) for l_ in ls[1:]]
+    labels = _union_find_merge(labels, pairs)
+    if not (valid & ~wet).any():
+        return [(None, np.pi, True)]
+    caps = []
+    weight = np.sin(P) * (2 * np.pi / n_az) * (np.pi / n_polar)
+    for lab in np.unique(labels[wet]):
+        m = labels == lab
+        if weight[m].sum() * R * R < (2 * w) ** 2:
+            continue             # a speck, not a cap
+        v = (dirs[m] * weight[m, None]).sum(axis=0)
+        if np.linalg.norm(v) < 0.2 * weight[m].sum():
+            caps.append((None, np.pi, False))      # a belt or a ring: no pole to see it from
+            continue
+        p = v / np.linalg.norm(v)
+        extent = float(np.max(np.arccos(np.clip(dirs[m] @ p, -1, 1))))
+        caps.append((p, extent, False))
+    return caps
+
+
+# --------------------------------------------------------------------------- #
+# the sharp meniscus continued from the sphere                                 #
+# --------------------------------------------------------------------------- #
+def _meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps):
+    r"""Polar angle at which the Young-Laplace meridian started on the sphere at
+    (beta, a = beta + theta) and integrated outward crosses each shell radius.
+
+    Vectorised over rays (arrays ``beta``, ``theta``); returns (n, K), NaN
+    where a shell is not reached.  ``curvature`` = dp / sigma.
+    """
+    n, K = beta.size, radii.size
+    r = R * np.sin(beta)
+    z = -R * np.cos(beta)
+    a = beta + theta
+    out = np.full((n, K), np.nan)
+    rho0 = np.hypot(r, z)
+    al0 = np.arctan2(r, -z)
+    h = -ds                  # outward = against the meridian's arc length
+
+    def f(r_, a_):
+        return np.cos(a_), np.sin(a_), curvature - np.sin(a_) / np.maximum(r_, 1e-12)
+
+    alive = np.ones(n, bool)
+    for _ in range(max_steps):
+        k1 = f(r, a)
+        k2 = f(r + 0.5 * h * k1[0], a + 0.5 * h * k1[2])
+        k3 = f(r + 0.5 * h * k2[0], a + 0.5 * h * k2[2])
+        k4 = f(r + h * k3[0], a + h * k3[2])
+        r = r + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        z = z + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        a = a + h / 6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
+        rho = np.hypot(r, z)
+        al = np.arctan2(r, -z)
+        alive &= (r > 0) & np.isfinite(rho)
+        cross = (rho0[:, None] < radii) & (rho[:, None] >= radii) & np.isnan(out) & alive[:, None]
+        if cross.any():
+            i, k = np.nonzero(cross)
+            t = (radii[k] - rho0[i]) / (rho[i] - rho0[i])
+            out[i, k] = al0[i] + t * (al[i] - al0[i])
+        rho0, al0 = rho, al
+        if not np.any(alive & np.isnan(out[:, -1])):
+            break
+    return out
+
+
+def _fit_meridians(alpha, radii, curvature, R, ds, max_steps, beta0, theta0, iterations=20):
+    """Gauss-Newton fit of (beta, theta) per ray to the shell crossings ``alpha`` (n, K; NaN = none).
+
+    Returns beta, theta, rms residual (length units)."""
+    b, t = beta0.copy(), theta0.copy()
+    n = b.size
+    eb, et = 1e-6, 1e-6
+    res = np.zeros_like(alpha)
+    ok = np.zeros_like(alpha, bool)
+    for _ in range(iterations):
+        m = _meridian_crossings(np.concatenate([b, b + eb, b]), np.concatenate([t, t, t + et]),
+                                curvature, R, radii, ds, max_steps)
+        m0, mb, mt = m[:n], m[n:2 * n], m[2 * n:]
+        res = (m0 - alpha) * radii
+        jb = (mb - m0) / eb * radii
+        jt = (mt - m0) / et * radii
+        ok = np.isfinite(res) & np.isfinite(jb) & np.isfinite(jt)
+        res = np.where(ok, res, 0.0)
+        jb = np.where(ok, jb, 0.0)
+        jt = np.where(ok, jt, 0.0)
+        a11, a12, a22 = (jb * jb).sum(1), (jb * jt).sum(1), (jt * jt).sum(1)
+        g1, g2 = (jb * res).sum(1), (jt * res).sum(1)
+        lam = 1e-9 * (a11 + a22) + 1e-30
+        a11, a22 = a11 + lam, a22 + lam
+        det = a11 * a22 - a12 * a12
+        db = -(a22 * g1 - a12 * g2) / det
+        dt = -(a11 * g2 - a12 * g1) / det
+        db = np.clip(np.nan_to_num(db), -0.05, 0.05)
+        dt = np.clip(np.nan_to_num(dt), -0.2, 0.2)
+        b, t = b + db, t + dt
+        if np.all(np.abs(db) < 1e-9) and np.all(np.abs(dt) < 1e-8):
+            break
+    cnt = ok.sum(1)
+    rms = np.sqrt((res ** 2).sum(1) / np.maximum(cnt, 1))
+    rms[cnt < 3] = np.inf
+    return b, t, rms
+
+
+# --------------------------------------------------------------------------- #
+# contact lines                                                                #
+# --------------------------------------------------------------------------- #
+def _periodic_fill(x, ok):
+    """Fill x where not ok by periodic linear interpolation over the index."""
+    if ok.all() or not ok.any():
+        return x.copy()
+    n = x.size
+    i = np.arange(n)
+    good = i[ok]
+    return np.interp(i, np.concatenate([good - n, good, good + n]), np.tile(x[ok], 3))
+
+
+class _ShellSamples:
+    """phi sampled along ``ray`` x polar angle on shells R_s + deltas[k] about ``pole``, and
+    the distance of each sample to the nearest other sphere."""
+
+    def __init__(self, scene, grid, phi, mirrors, s, pole, ray, extent, deltas):
+        c, R = scene.centers[s], scene.radii[s]
+        a_max = min(np.pi, extent + 0.3 + 3 * deltas[-1] / R)
+        self.dal = POLAR_STEP * grid.spacing / R
+        self.al = np.arange(0.0, a_max + self.dal, self.dal)
+        dirs = (np.cos(self.al)[None, :, None] * pole + np.sin(self.al)[None, :, None] * ray[:, None, :])
+        pts = c + (R + deltas)[:, None, None, None] * dirs[None]            # (K, n_az, n_al, 3)
+        self.ph = sample(grid, phi, pts, mirrors)
+        self.dist = np.full(self.ph.shape, np.inf)
+        for j in _neighbours(scene, s, 2 * R + deltas[-1]):
+            self.dist = np.minimum(self.dist, np.linalg.norm(pts - scene.centers[j], axis=-1) - scene.radii[j])
+
+    def crossings(self, clearance):
+        """alpha (n_az, K): the polar angle at which phi first changes from liquid to gas
+        along each ray on each shell, among samples at least ``clearance`` from every other
+        sphere (linear interpolation); NaN where there is none."""
+        ph, valid = self.ph, self.dist > clearance
+        cross = valid[..., :-1] & valid[..., 1:] & (ph[..., :-1] > 0) & (ph[..., 1:] <= 0)
+        has = cross.any(axis=-1)
+        k = np.argmax(cross, axis=-1)
+        p0 = np.take_along_axis(ph, k[..., None], -1)[..., 0]
+        p1 = np.take_along_axis(ph, k[..., None] + 1, -1)[..., 0]
+        return np.where(has, self.al[k] + self.dal * p0 / np.where(has, p0 - p1, 1.0), np.nan).T
+
+
+def _reach(good, first):
+    """Last index of the run of True in ``good`` that starts at ``first`` (None if good[first] is False)."""
+    if first >= len(good) or not good[first]:
+        return None
+    last = first
+    while last + 1 < len(good) and good[last + 1]:
+        last += 1
+    return last
+
+
+def _choose_band(samples, dense, lo, lo_min, clearance, min_width):
+    r"""The shells to fit (module docstring, *Band*).
+
+    For a start :math:`\delta_{lo}` the usable crossings are those at least
+    :math:`\max(c, \delta_{lo})` from every other sphere, and the reach is the
+    farthest shell of the unbroken run, from :math:`\delta_{lo}` out, on which
+    MIN_COVERAGE of the rays have one; then :math:`\delta_{lo} \leftarrow
+    \max(lo, f\,\delta_{reach})` (f = FAR_FRACTION), keeping the band at least
+    ``min_width`` wide, until it no longer moves.  Where no band of that width
+    exists from ``lo``, ``lo`` is lowered in shell steps down to ``lo_min``.
+    Returns (alpha (n_az, K_dense), first, last) or None.
+    """
+    tol = 1e-9 * (dense[-1] - dense[0] + 1.0)
+    step = dense[1] - dense[0] if len(dense) > 1 else 1.0
+    while lo >= lo_min - tol:
+        best = None
+        d_lo = lo
+        seen = set()
+        for _ in range(16):
+            seen.add(round(d_lo / step))
+            alpha = samples.crossings(max(clearance, d_lo))
+            good = np.isfinite(alpha).mean(axis=0) >= MIN_COVERAGE
+            first = int(np.searchsorted(dense, d_lo - tol))
+            last = _reach(good, first)
+            if last is None or dense[last] - dense[first] < min_width - tol:
+                break
+            best = (alpha, first, last)
+            target = min(max(lo, FAR_FRACTION * dense[last]), dense[last] - min_width)
+            d_new = dense[int(np.searchsorted(dense, target - tol))]
+            if round(d_new / step) in seen:
+                break
+            d_lo = d_new
+        if best is not None:
+            return best
+        lo -= step
+    return None
+
+
+def _fit_cap(alpha, deltas, curvature, R, w):
+    """Fit (beta, theta_plane) per ray to the crossings ``alpha`` (n_az, K) on shells R + deltas."""
+    n_azimuth = alpha.shape[0]
+    beta0 = np.full(n_azimuth, np.nan)
+    theta0 = np.full(n_azimuth, np.nan)
+    for i in range(n_azimuth):
+        kk = np.nonzero(np.isfinite(alpha[i]))[0]
+        if len(kk) < 3:
+            continue
+        # initial guess: straight line through the two lowest crossings
+        k0, k1 = kk[0], kk[1]
+        slope = (alpha[i, k1] - alpha[i, k0]) * R / (deltas[k1] - deltas[k0])
+        beta0[i] = alpha[i, k0] - slope * deltas[k0] / R
+        theta0[i] = math.atan2(1.0, -slope)
+    fit = np.isfinite(beta0)
+    beta = np.full(n_azimuth, np.nan)
+    theta_pl = np.full(n_azimuth, np.nan)
+    rms = np.full(n_azimuth, np.inf)
+    if fit.any():
+        ds = max(w / 8, deltas[-1] / 48)
+        max_steps = int(40 * deltas[-1] / ds) + 100
+        b, t, r_ = _fit_meridians(alpha[fit], R + deltas, curvature, R, ds, max_steps, beta0[fit], theta0[fit])
+        beta[fit], theta_pl[fit], rms[fit] = b, t, r_ / w
+    ok = np.isfinite(beta) & (rms < RMS_TOLERANCE) & (beta > 0) & (beta < np.pi) & (theta_pl > -0.5) \
+        & (theta_pl < np.pi + 0.5)
+    return beta, theta_pl, rms, ok
+
+
+def _cap_line(scene, grid, phi, mirrors, s, pole, extent, curvature, band, n_shells, n_azimuth, clearance, sigma):
+    """The :class:`ContactLine` of the cap of sphere s about ``pole`` (module docstring), None when
+    no band can be fitted or no ray's fit is trusted.  ``curvature`` = dp / sigma."""
+    w = grid.wall_width
+    c, R = scene.centers[s], scene.radii[s]
+    e1, e2 = _frame(pole)
+    phis = 2 * np.pi * np.arange(n_azimuth) / n_azimuth
+    ray = np.cos(phis)[:, None] * e1 + np.sin(phis)[:, None] * e2          # (n_az, 3)
+    # dense shells every SHELL_STEP wall widths from MIN_BAND to band[1]
+    b_min = min(MIN_BAND, band[0])
+    dense = np.arange(b_min, band[1] + 1e-9, SHELL_STEP) * w
+    samples = _ShellSamples(scene, grid, phi, mirrors, s, pole, ray, extent, dense)
+    chosen = _choose_band(samples, dense, band[0] * w, b_min * w, clearance * w, MIN_WIDTH * w)
+    if chosen is None:
+        return None
+    alpha, first, last = chosen
+    idx = np.unique(np.round(np.linspace(first, last, min(n_shells, last - first + 1))).astype(int))
+    deltas = dense[idx]
+    beta, theta_pl, rms, ok = _fit_cap(alpha[:, idx], deltas, curvature, R, w)
+    if not ok.any():
+        return None
+    beta = _periodic_fill(beta, ok)
+    # obliquity of the ray's plane to the contact line
+    dphi = 2 * np.pi / n_azimuth
+    dbeta = (np.roll(beta, -1) - np.roll(beta, 1)) / (2 * dphi)
+    cos_g = 1.0 / np.sqrt(1.0 + (dbeta / np.sin(beta)) ** 2)
+    theta = np.arctan2(np.sin(theta_pl), np.cos(theta_pl) * cos_g)
+    theta[~ok] = np.nan
+    # geometry of the sharp line
+    nrm = np.cos(beta)[:, None] * pole + np.sin(beta)[:, None] * ray       # sphere normals
+    pts_line = c + R * nrm
+    dl = R * np.sqrt(np.sin(beta) ** 2 + dbeta ** 2) * dphi               # |dx/dphi| dphi
+    length = float(dl.sum())
+    area = float(R * R * np.sum(1 - np.cos(beta)) * dphi)
+    vec_area = R * R * dphi * (np.sum(0.5 * np.sin(beta) ** 2) * pole
+                               + ((0.5 * beta - 0.25 * np.sin(2 * beta))[:, None] * ray).sum(axis=0))
+    tangent = np.roll(pts_line, -1, axis=0) - np.roll(pts_line, 1, axis=0)
+    e = np.cross(tangent, nrm)
+    u_beta = np.cos(beta)[:, None] * ray - np.sin(beta)[:, None] * pole
+    e *= np.sign(np.sum(e * u_beta, axis=1))[:, None]
+    e /= np.linalg.norm(e, axis=1, keepdims=True)
+    th = np.where(ok, theta, np.interp(np.arange(n_azimuth), np.nonzero(ok)[0], theta[ok], period=n_azimuth))
+    m = -np.cos(th)[:, None] * e + np.sin(th)[:, None] * nrm
+    tension = (m * dl[:, None]).sum(axis=0)
+    return ContactLine(sphere=s, pole=pole, azimuth=phis, beta=beta, theta=theta, theta_plane=theta_pl, ok=ok,
+                       rms=rms, points=pts_line, dl=dl, length=length, area=area, vector_area=vec_area,
+                       tension=tension, band=(float(deltas[0] / w), float(deltas[-1] / w)), n_shells=len(deltas),
+                       laplace_pressure=float(curvature * sigma))
+
+
+class _Pressures:
+    """The Laplace pressure of the liquid at a cap or a face: that of the body
+    wetting the sphere(s) (``bodies``: dicts with ``spheres`` and
+    ``laplace_pressure``), ``default`` where no body says."""
+
+    def __init__(self, scene, default, bodies=None):
+        self.scene, self.default = scene, float(default)
+        self.bodies = [b for b in (bodies or []) if b.get("laplace_pressure") is not None]
+
+    def cap(self, s, pole):
+        """Pressure of the body holding the cap of sphere s facing ``pole``: among the
+        bodies wetting s, the one with a partner sphere nearest that direction."""
+        cand = [b for b in self.bodies if s in b["spheres"]]
+        if not cand:
+            return self.default
+        c = self.scene.centers
+
+        def alignment(b):
+            others = [t for t in b["spheres"] if t != s]
+            if not others:
+                return -2.0
+            return max(float(pole @ (c[t] - c[s])) / float(np.linalg.norm(c[t] - c[s])) for t in others)
+        return float(max(cand, key=alignment)["laplace_pressure"])
+
+    def face(self, i, j):
+        """Pressure of the body bridging spheres i and j."""
+        for b in self.bodies:
+            if i in b["spheres"] and j in b["spheres"]:
+                return float(b["laplace_pressure"])
+        return self.default
+
+
+def contact_lines(scene, grid, phi, mirrors=NO_MIRRORS, laplace_pressure=0.0, surface_tension=None, *,
+                  spheres=None, band=DEFAULT_BAND, n_shells=DEFAULT_SHELLS, n_azimuth=DEFAULT_AZIMUTHS,
+                  clearance=DEFAULT_CLEARANCE, bodies=None):
+    """The sharp contact lines of each sphere (module docstring).
+
+    Returns a list over ``spheres`` (default: all): for each sphere a list with
+    one :class:`ContactLine` per wet cap (None for a cap whose meniscus could
+    not be fitted; an empty list for a dry sphere), or the string
+    ``"fully wet"``.  ``band`` (lowest start, farthest shell) and ``clearance``
+    are in wall widths.  ``bodies`` (optional, as in ``Result.clusters``: each
+    with ``spheres`` and ``laplace_pressure``) gives each liquid body its own
+    pressure; otherwise every line uses ``laplace_pressure``.
+    """
+    sigma = scene.surface_tension if surface_tension is None else surface_tension
+    pressure = _Pressures(scene, laplace_pressure, bodies)
+    spheres = range(len(scene.spheres)) if spheres is None else spheres
+    out = []
+    for s in spheres:
+        caps = wet_caps(scene, grid, phi, s, mirrors)
+        if any(full for _, _, full in caps):
+            out.append("fully wet")
+            continue
+        out.append([None if pole is None else
+                    _cap_line(scene, grid, phi, mirrors, s, pole, extent, pressure.cap(s, pole) / sigma, band,
+                              n_shells, n_azimuth, clearance, sigma) for pole, extent, _ in caps])
+    return out
+
+
+def contact_line_forces(scene, lines, surface_tension=None) -> np.ndarray:
+    r"""Contact-line force of each entry of ``lines`` (as returned by :func:`contact_lines`):
+
+    .. math:: F_s = -\Delta p \int_{cap} n_s\,dA + \sigma \oint m\,dl ,
+
+    summed over the sphere's caps, with the Laplace pressure of each line's
+    body; zero for a dry sphere, NaN for a fully wet one or one with an
+    unfitted cap.
+    """
+    sigma = scene.surface_tension if surface_tension is None else surface_tension
+    f = np.zeros((len(lines), 3))
+    for s, ls in enumerate(lines):
+        if isinstance(ls, str) or any(ln is None for ln in ls):
+            f[s] = np.nan
+            continue
+        for ln in ls:
+            f[s] += -ln.laplace_pressure * ln.vector_area + sigma * ln.tension
+    return f
+
+
+# --------------------------------------------------------------------------- #
+# section forces through the Laguerre cells                                    #
+# --------------------------------------------------------------------------- #
+def _face_contribution(scene, grid, phi, mirrors, i, j, dp, sigma, box, resolution):
+    """-dp A n + sigma oint t dl on the face of the power cells of i and j (n from i to j)."""
+    c, r = scene.centers, scene.radii
+    dvec = c[j] - c[i]
+    dist = float(np.linalg.norm(dvec))
+    n = dvec / dist
+    t0 = (dist * dist + r[i] ** 2 - r[j] ** 2) / (2 * dist)
+    o = c[i] + t0 * n
+    e1, e2 = _frame(n)
+    lo, hi = box
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]) - o
+    if np.all(corners @ n > 0) or np.all(corners @ n < 0):
+        return np.zeros(3)
+    h = grid.spacing
+    others = [k for k in range(len(r)) if k not in (i, j)]
+
+    def plane(u0, u1, v0, v1, step):
+        u = np.arange(u0 + 0.5 * step, u1, step)
+        v = np.arange(v0 + 0.5 * step, v1, step)
+        pts = o + u[:, None, None] * e1 + v[None, :, None] * e2
+        pw_i = np.sum((pts - c[i]) ** 2, axis=-1) - r[i] ** 2
+        face = np.ones(pts.shape[:2], bool)
+        for k in others:
+            face &= pw_i <= np.sum((pts - c[k]) ** 2, axis=-1) - r[k] ** 2
+        return u, v, pts, face, pw_i >= 0
+
+    uu, vv = corners @ e1, corners @ e2
+    step = 2 * h
+    u, v, pts, face, fluid = plane(uu.min(), uu.max(), vv.min(), vv.max(), step)
+    ph = sample(grid, phi, pts, mirrors)
+    wet = face & fluid & (ph > -0.9)
+    if not wet.any() or np.max(ph[face & fluid]) <= 0:
+        return np.zeros(3)
+    iu, iv = np.nonzero(wet)
+    pad = 2 * step + 3 * grid.interface_width
+    step = resolution * h
+    u, v, pts, face, fluid = plane(u[iu.min()] - pad, u[iu.max()] + pad, v[iv.min()] - pad, v[iv.max()] + pad, step)
+    ph = sample(grid, phi, pts, mirrors)
+    gu, gv = np.gradient(ph, step)
+    frac = np.clip(0.5 + ph / np.maximum(np.hypot(gu, gv) * step, 1e-300), 0.0, 1.0)
+    area = float(np.sum(frac[face & fluid])) * step * step
+    # the liquid-gas curves, away from the walls (where only solid-liquid boundaries are)
+    away = face & _clear_of(scene, range(len(r)), pts, grid.wall_width)
+    tvec = np.zeros(3)
+    for cnt in skmeasure.find_contours(ph, 0.0, mask=away):
+        p = (o + np.interp(cnt[:, 0], np.arange(len(u)), u)[:, None] * e1
+             + np.interp(cnt[:, 1], np.arange(len(v)), v)[:, None] * e2)
+        seg = np.diff(p, axis=0)
+        dl = np.linalg.norm(seg, axis=1)
+        mid = 0.5 * (p[1:] + p[:-1])
+        g = _gradient(grid, phi, mid, mirrors)
+        nu = g / np.maximum(np.linalg.norm(g, axis=1, keepdims=True), 1e-300)
+        t = n - (nu @ n)[:, None] * nu
+        t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-300)
+        tvec += (t * dl[:, None]).sum(axis=0)
+    return -dp * area * n + sigma * tvec
+
+
+def section_forces(scene, grid, phi, mirrors=NO_MIRRORS, laplace_pressure=0.0, surface_tension=None, *,
+                   resolution=0.5, bodies=None) -> np.ndarray:
+    """Sharp-interface force on every sphere from its Laguerre cell's faces (module docstring).
+
+    ``resolution`` is the sampling step on the faces in grid spacings.
+    """
+    sigma = scene.surface_tension if surface_tension is None else surface_tension
+    nsph = len(scene.spheres)
+    box = full_box(grid, mirrors)
+    pressure = _Pressures(scene, laplace_pressure, bodies)
+    f = np.zeros((nsph, 3))
+    for i in range(nsph):
+        for j in range(i + 1, nsph):
+            cij = _face_contribution(scene, grid, phi, mirrors, i, j, pressure.face(i, j), sigma, box, resolution)
+            f[i] += cij
+            f[j] -= cij
+    return f
+
+
+# --------------------------------------------------------------------------- #
+# entry point                                                                  #
+# --------------------------------------------------------------------------- #
+def _line_stats(lines):
+    """Length-weighted mean, standard deviation and [min, max] of the apparent angle (degrees)
+    over the trusted rays of ``lines``, and the fraction of trusted rays."""
+    ok = np.concatenate([ln.ok for ln in lines])
+    th = np.degrees(np.concatenate([ln.theta for ln in lines]))[ok]
+    wgt = np.concatenate([ln.dl for ln in lines])[ok]
+    mean = float(np.sum(th * wgt) / np.sum(wgt))
+    std = float(np.sqrt(np.sum(wgt * (th - mean) ** 2) / np.sum(wgt)))
+    return mean, std, [float(th.min()), float(th.max())], float(ok.mean())
+
+
+SHAPE_KEYS = ("contact_lines", "n_contact_lines", "contact_line_length", "wetted_area_sharp", "contact_angle_mean",
+              "contact_angle_std", "contact_angle_range", "contact_fit_rays_ok", "contact_fit_band",
+              "force_contact_line", "force_sharp")
+
+
+def shape_measures(scene, grid, phi, mirrors=NO_MIRRORS, laplace_pressure=0.0, surface_tension=None, *,
+                   band=DEFAULT_BAND, n_shells=DEFAULT_SHELLS, n_azimuth=DEFAULT_AZIMUTHS,
+                   clearance=DEFAULT_CLEARANCE, bodies=None) -> dict:
+    """Sharp-interface measures of every sphere of the full scene, JSON-able.
+
+    Returns ``{"spheres": [...], "settings": {...}}``.  Each sphere's entry
+    (keys :data:`SHAPE_KEYS`):
+
+    * ``contact_lines``: ``"dry"``, ``"fully wet"``, ``"ok"`` or ``"unresolved"``
+      (a wet cap whose meniscus could not be fitted: too short or too far from
+      the axisymmetric model); ``n_contact_lines``;
+    * ``contact_line_length`` L, ``wetted_area_sharp`` A (0 for a dry sphere,
+      4 pi R^2 for a fully wet one);
+    * ``contact_angle_mean``, ``contact_angle_std``, ``contact_angle_range``
+      ([min, max]): the apparent angle along the line(s), degrees through the
+      liquid, length-weighted; ``contact_fit_rays_ok`` (fraction of rays whose
+      fit is trusted) and ``contact_fit_band`` ([first, last] shell, wall widths);
+    * ``force_contact_line`` ([fx, fy, fz], :func:`contact_line_forces`) and
+      ``force_sharp`` (the section force, :func:`section_forces`).
+
+    Measures that do not apply are None.  Mirror images of a sphere are not
+    recomputed: scalars are copied, vectors reflected.
+    """
+    sigma = scene.surface_tension if surface_tension is None else surface_tension
+    n = len(scene.spheres)
+    rep = _representatives(n, mirrors)
+    todo = sorted({t for t, _ in rep})
+    lines = dict(zip(todo, contact_lines(scene, grid, phi, mirrors, laplace_pressure, sigma, spheres=todo,
+                                         band=band, n_shells=n_shells, n_azimuth=n_azimuth,
+                                         clearance=clearance, bodies=bodies)))
+    f_sec = section_forces(scene, grid, phi, mirrors, laplace_pressure, sigma, bodies=bodies)
+    per = {}
+    for t in todo:
+        ls = lines[t]
+        entry = dict.fromkeys(SHAPE_KEYS)
+        entry["n_contact_lines"] = 0
+        if isinstance(ls, str):
+            entry.update(contact_lines="fully wet", contact_line_length=0.0,
+                         wetted_area_sharp=float(4 * np.pi * scene.radii[t] ** 2))
+        elif not ls:
+            entry.update(contact_lines="dry", contact_line_length=0.0, wetted_area_sharp=0.0,
+                         force_contact_line=[0.0, 0.0, 0.0])
+        elif any(ln is None for ln in ls):
+            entry.update(contact_lines="unresolved", n_contact_lines=len(ls))
+        else:
+            mean, std, rng, frac = _line_stats(ls)
+            fcl = contact_line_forces(scene, [ls], sigma)[0]
+            entry.update(contact_lines="ok", n_contact_lines=len(ls),
+                         contact_line_length=float(sum(ln.length for ln in ls)),
+                         wetted_area_sharp=float(sum(ln.area for ln in ls)), contact_angle_mean=mean,
+                         contact_angle_std=std, contact_angle_range=rng, contact_fit_rays_ok=frac,
+                         contact_fit_band=[min(ln.band[0] for ln in ls), max(ln.band[1] for ln in ls)],
+                         force_contact_line=[float(x) for x in fcl])
+        per[t] = entry
+    out = []
+    for s in range(n):
+        t, refl = rep[s]
+        e = dict(per[t])
+        if e["force_contact_line"] is not None:
+            e["force_contact_line"] = [float(x) for x in refl @ np.asarray(e["force_contact_line"])]
+        e["force_sharp"] = [float(x) for x in f_sec[s]]
+        out.append(e)
+    return {"spheres": out,
+            "settings": {"band_wall_widths": [float(band[0]), float(band[1])], "clearance_wall_widths": float(clearance),
+                         "n_shells": int(n_shells), "n_azimuth": int(n_azimuth),
+                         "face_sampling_spacing": 0.5 * grid.spacing,
+                         "ray_sampling_spacing": POLAR_STEP * grid.spacing}}
+
+
+ANGLE_TOLERANCE = 3.0        # degrees: |mean apparent angle - Young's angle| that raises a warning
+ANGLE_CHECK_MIN = 15.0       # degrees: below this Young angle the apparent angle is not checked
+FORCE_TOLERANCE = 0.01       # relative: |section force - virtual-work force| that raises a warning
+
+
+def consistency_warnings(scene, shape, forces, tolerance_angle=ANGLE_TOLERANCE, tolerance_force=FORCE_TOLERANCE):
+    r"""Warnings of the internal consistency checks (see ``docs/shape.md``).
+
+    * apparent vs Young angle: :math:`|\bar\theta_{app} - \theta_s| >` ``tolerance_angle``
+      degrees, for Young angles in [ANGLE_CHECK_MIN, 180 - ANGLE_CHECK_MIN] (near 0
+      and 180 degrees the meniscus meets the wall almost tangentially and the
+      fitted angle is ill-conditioned); also a wet cap that could not be fitted;
+    * section vs virtual-work force: :math:`|F_{sharp} - F_{vw}| >` ``tolerance_force``
+      :math:`\cdot\max(|F_{vw}|, 0.1\cdot 2\pi\sigma R_s)` (the floor keeps
+      spheres without a bridge, where both vanish, from tripping it).
+
+    ``shape`` is the output of :func:`shape_measures`, ``forces`` the
+    virtual-work forces (n_spheres, 3).
+    """
+    out = []
+    sigma = scene.surface_tension
+    for s, (sph, e) in enumerate(zip(scene.spheres, shape["spheres"])):
+        th = sph.contact_angle
+        if e["contact_lines"] == "unresolved":
+            out.append(f"sphere {s}: a contact line could not be fitted (meniscus too short for the fitting band, "
+                       f"or far from axisymmetric); its sharp shape measures are not given")
+        elif (e["contact_angle_mean"] is not None and ANGLE_CHECK_MIN <= th <= 180 - ANGLE_CHECK_MIN
+              and abs(e["contact_angle_mean"] - th) > tolerance_angle):
+            out.append(f"sphere {s}: the mean apparent contact angle {e['contact_angle_mean']:.2f} deg differs from "
+                       f"the prescribed {th:g} deg by more than {tolerance_angle:g} deg (refine the grid)")
+        f_vw = np.asarray(forces[s], float)
+        f_sh = np.asarray(e["force_sharp"], float)
+        scale = max(float(np.linalg.norm(f_vw)), 0.1 * 2 * np.pi * sigma * float(sph.radius))
+        diff = float(np.linalg.norm(f_sh - f_vw))
+        if not np.isfinite(diff) or diff > tolerance_force * scale:
+            out.append(f"sphere {s}: the sharp section force differs from the virtual-work force by "
+                       f"{100 * diff / scale:.2f}% (> {100 * tolerance_force:g}%; refine the grid)")
+    return out

@@ -1,0 +1,82 @@
+r"""Volume constraints of a fixed-volume relaxation: one total volume, or one volume per liquid body.
+
+With a single constraint :math:`V_h(\phi) = V_0` the whole liquid shares one
+Lagrange multiplier (one Laplace pressure): separate bodies may exchange liquid
+through the constraint, which is the equilibrium of bodies connected by a
+vapour or a film, not of isolated drops.  After a bridge ruptures each piece
+keeps its own liquid, so a sweep continues with one constraint per body,
+
+.. math:: V_b(\phi) = \sum_{c \in R_b} h^3\,\psi_c\,h(\phi_c) = V_{b,0},
+          \qquad b = 1 \dots m,
+
+where the regions :math:`R_b` tile the box (each cell belongs to the nearest
+body, :func:`phasefield.analysis.topology.body_regions`).  Their supports are
+disjoint, so the constraint normals :math:`n_b = \nabla V_b` are orthogonal in
+the solver's diagonal metric and every operation (projection of the gradient,
+Newton retraction onto the constraint, multiplier :math:`\lambda_b = \Delta p_b`,
+the Laplace pressure of body b) splits into independent per-region sums.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class BodyVolumes:
+    """``targets[b]`` is the volume of region b; ``regions`` the region index (0..m-1) of every cell."""
+
+    regions: np.ndarray
+    targets: np.ndarray
+
+    def __post_init__(self):
+        self.regions = np.ascontiguousarray(self.regions, dtype=np.intp)
+        self.targets = np.asarray(self.targets, dtype=float)
+        if self.regions.size and (self.regions.min() < 0 or self.regions.max() >= len(self.targets)):
+            raise ValueError("every cell must belong to one of the regions")
+        self._flat = self.regions.ravel()
+
+    @property
+    def count(self) -> int:
+        return len(self.targets)
+
+    @property
+    def total(self) -> float:
+        return float(self.targets.sum())
+
+    def sums(self, values: np.ndarray) -> np.ndarray:
+        """sum over each region of ``values`` (grid-shaped)."""
+        return np.bincount(self._flat, weights=np.ravel(values), minlength=self.count)
+
+    def spread(self, per_region: np.ndarray) -> np.ndarray:
+        """The grid-shaped field equal to ``per_region[b]`` on region b."""
+        return np.asarray(per_region, float)[self.regions]
+
+
+def volume_density(phi, psi, active, h) -> np.ndarray:
+    r"""Per-cell liquid volume :math:`h^3\psi_c h(\phi_c)` (0 on inactive cells), as in V_h."""
+    return np.where(active, h ** 3 * psi * 0.25 * (2.0 + 3.0 * phi - phi ** 3), 0.0)
+
+
+def match_bodies(previous: list[dict], carried: list[dict]) -> list[float | None]:
+    """Target volume of each carried body: the volume of the previous body it continues.
+
+    Bodies are matched by the set of spheres they wet (several with the same
+    set: in order of volume).  ``previous`` and ``carried`` are lists of
+    ``{"spheres": [...], "volume": V}``; a carried body with no counterpart
+    gets None.
+    """
+    by_key: dict[tuple, list[int]] = {}
+    for k, b in enumerate(previous):
+        by_key.setdefault(tuple(b["spheres"]), []).append(k)
+    out: list[float | None] = [None] * len(carried)
+    groups: dict[tuple, list[int]] = {}
+    for k, b in enumerate(carried):
+        groups.setdefault(tuple(b["spheres"]), []).append(k)
+    for key, ks in groups.items():
+        prev = sorted(by_key.get(key, []), key=lambda k: -previous[k]["volume"])
+        ks = sorted(ks, key=lambda k: -carried[k]["volume"])
+        for k, p in zip(ks, prev):
+            out[k] = float(previous[p]["volume"])
+    return out

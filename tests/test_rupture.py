@@ -1,0 +1,87 @@
+"""Pull-off sweeps against the exact two-sphere solution: the force-gap curve and the rupture gap.
+
+A fixed-volume pendular bridge between two equal spheres ruptures at the fold
+of its Young-Laplace branch, the largest gap at which an equilibrium exists
+(:func:`phasefield.exact.young_laplace.rupture_gap`).  The sweep starts at 85%
+of that gap, steps past it and bisects the rupture down to 0.4% of the gap.
+
+Resolution: the default ``cells_per_meniscus`` = 22.  The diffuse bridge
+ruptures early by an amount first order in the interface width (measured with
+scripts/validate_rupture.py, theta 30 deg, V 0.05: -3.7% at 14 cells,
+-1.3% at 22); a wrong wetting condition or a wrong volume moves the fold by
+more than the 3% asked for (theta 30 -> 60 deg: +33%; V 0.05 -> 0.04: -9%).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from phasefield.exact import young_laplace as yl
+from phasefield.io.config import load_scene
+from phasefield.sweep import run_sweep
+
+LEVEL = 22.0
+RUPTURE_TOL = 0.03     # relative, on the gap
+FORCE_TOL = 0.035      # relative, the core validation tolerance, up to 90% of the rupture gap
+CASES = [(30.0, 0.05), (60.0, 0.05), (30.0, 0.01)]
+
+
+def pull_off(theta, volume, start, step, tolerance):
+    z = 1.0 + start / 2
+    return load_scene({
+        "spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": theta},
+                    {"center": [0, 0, z], "radius": 1.0, "contact_angle": theta}],
+        "liquid": {"volume": volume},
+        "grid": {"cells_per_meniscus": LEVEL},
+        "sweep": {"move": [1], "direction": [0, 0, 1], "step": step, "max_displacement": 2 * step,
+                  "rupture_tolerance": tolerance},
+    })
+
+
+@pytest.fixture(scope="module", params=CASES, ids=lambda c: f"theta{c[0]:g}-V{c[1]:g}")
+def sweep(request):
+    theta, volume = request.param
+    fold = yl.rupture_gap(volume, theta)
+    result = run_sweep(pull_off(theta, volume, 0.85 * fold.gap, 0.1 * fold.gap, 0.004 * fold.gap))
+    return theta, volume, fold, result
+
+
+def test_rupture_gap_is_the_fold(sweep):
+    theta, volume, fold, res = sweep
+    gap = res.rupture_gaps["0-1"]
+    assert res.rupture_displacement is not None
+    assert gap == pytest.approx(fold.gap, rel=RUPTURE_TOL)
+    assert res.rupture_uncertainty <= 0.002 * fold.gap + 1e-12
+    kinds = {e["what"] for e in res.events}
+    assert "bridge lost" in kinds
+
+
+def test_force_gap_curve_up_to_90_percent_of_the_fold(sweep):
+    theta, volume, fold, res = sweep
+    checked = 0
+    for rec in res.steps:
+        gap = rec["gaps"]["0-1"]
+        if gap > 0.9 * fold.gap:
+            continue
+        exact = yl.bridge_fixed_volume(volume, gap, theta)
+        force = 0.5 * (rec["forces"][0][2] - rec["forces"][1][2])
+        assert force == pytest.approx(exact.force, rel=FORCE_TOL), gap
+        assert rec["volume"] == pytest.approx(volume, rel=1e-9)
+        checked += 1
+    assert checked >= 1
+
+
+def test_the_bridge_survives_to_the_fold_neck(sweep):
+    """The diffuse bridge does not break early because its neck nears the interface width: the last
+    bridged state of the bisection has thinned to (nearly) the neck of the exact fold, which is only
+    a few interface widths here."""
+    theta, volume, fold, res = sweep
+    bridged = [r for r in res.steps if r["bridges"] and r["displacement"] < res.rupture_displacement]
+    last = max(bridged, key=lambda r: r["displacement"])
+    neck = last["bridges"][0]["neck_radius"]
+    eps = res.settings["grid"]["interface_width"]
+    assert neck < 1.15 * fold.neck_radius
+    assert fold.neck_radius < 8 * eps      # the test means something: the fold neck is only a few widths
+    after = [r for r in res.steps if r["displacement"] > res.rupture_displacement]
+    assert after and all(not r["bridges"] for r in after)
+    assert all(np.linalg.norm(r["forces"][1]) < 0.02 * abs(fold.force) for r in after)
