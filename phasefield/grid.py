@@ -67,6 +67,16 @@ class Grid:
         }
 
 
+def close_pairs(scene) -> int:
+    """Number of sphere pairs whose gap is within R_min / 2 of the smallest gap (at least 1)."""
+    c, r = scene.centers, scene.radii
+    gaps = [float(np.linalg.norm(c[i] - c[j]) - r[i] - r[j]) for i in range(len(r)) for j in range(i + 1, len(r))]
+    if not gaps:
+        return 1
+    g0 = max(min(gaps), 0.0)
+    return max(1, sum(1 for g in gaps if g <= g0 + 0.5 * float(r.min())))
+
+
 def meniscus_length(scene) -> float:
     r"""The smallest length the liquid shape must resolve.
 
@@ -74,11 +84,13 @@ def meniscus_length(scene) -> float:
     (meridional) radius scales as sqrt(V/R).  At fixed pressure the ring that
     holds suction dp has V ~ R sigma/|dp| / 4 over the range of the validation
     matrix, hence the length 0.5 sqrt(R sigma/|dp|).  The grid must resolve
-    this, not the sphere radius.
+    this, not the sphere radius.  With several spheres the volume is shared among
+    the rings of the close pairs (:func:`close_pairs`), and each ring must be resolved.
     """
     rmin = float(scene.radii.min())
     if scene.volume is not None:
-        return float(min(rmin, np.sqrt(scene.volume / rmin)))
+        # the liquid is shared among the pendular rings of all close pairs
+        return float(min(rmin, np.sqrt(scene.volume / (close_pairs(scene) * rmin))))
     return float(min(rmin, 0.5 * np.sqrt(rmin * scene.surface_tension / max(abs(scene.pressure), 1e-12))))
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy import ndimage
 
 from . import grid as gridmod
 from .analysis import measures, topology
@@ -48,6 +49,7 @@ class Result:
     convergence: dict
     warnings: list[str] = field(default_factory=list)
     status: int = 0
+    surface: dict | None = None
     state: "EquilibriumState | None" = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
@@ -253,6 +255,9 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
                 i, j = ss[a_i], ss[b_i]
                 r = measures.neck_radius(scene, g, phi, i, j, mirrors=mirrors)
                 bridges.append({"spheres": [i, j], "neck_radius": r})
+    if not bodies and (scene.volume or 0.0) > 0:
+        warnings.append("no liquid body is resolved: the liquid lies in films thinner than about two cells "
+                        f"(spacing {h:.3g}); refine the grid to see bodies, bridges and events")
     for br in bridges:
         if br["neck_radius"] is not None and br["neck_radius"] < 4 * eps:
             warnings.append(f"bridge {br['spheres']}: neck radius {br['neck_radius']:.4g} is below 4 interface "
@@ -269,6 +274,7 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         shape = {"spheres": [dict.fromkeys(contact.SHAPE_KEYS) for _ in scene.spheres], "settings": {}}
         warnings.append(f"the sharp shape measures failed: {type(exc).__name__}: {exc}")
     shape["settings"]["time_s"] = time.perf_counter() - t_shape
+    surface_info = _surface_measures(scene, g, phi, mirrors, warnings)
     if not res.converged:
         warnings.append(f"not converged after {res.iterations} iterations ({res.reason})")
     if not res.energy_monotone:
@@ -288,6 +294,7 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
                  for s in range(len(scene.spheres))],
         clusters=bodies,
         bridges=bridges,
+        surface=surface_info,
         settings={"method": method, **g.describe(), "symmetry": mirrors.describe(), "cells_per_width": cells_per_width,
                   "kappa_lattice_correction": kappa_scale, "box_enlargements": growths,
                   "volume_constraints": 1 if constraint is None else constraint.count,
@@ -305,13 +312,27 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
     return result
 
 
+def _surface_measures(scene, g, phi, mirrors, warnings):
+    """Area and topology of the liquid-gas isosurface (:mod:`phasefield.analysis.surface`)."""
+    t0 = time.perf_counter()
+    try:
+        from .analysis import surface
+
+        mesh = surface.liquid_surface(scene, g, phi, mirrors)
+        return {"liquid_gas_area": surface.liquid_gas_area(mesh), "pieces": surface.surface_topology(mesh),
+                "time_s": time.perf_counter() - t0}
+    except Exception as exc:  # a failed measurement must not lose the relaxation
+        warnings.append(f"the liquid surface could not be extracted: {type(exc).__name__}: {exc}")
+        return None
+
+
 def _carried_body_volumes(scene, g, phi, mirrors, previous, total=None):
     """One volume constraint per liquid body of the carried field ``phi`` on ``g``
     (:mod:`phasefield.solvers.constraints`): each body keeps the volume of the
     body of ``previous`` (full-scene bodies) it continues.  Targets are scaled
     to add up to the scene's volume exactly.  None when there is at most one body.
     """
-    regions, volumes, _, _ = topology.body_regions(scene, g, phi)
+    regions, volumes, _, labels = topology.body_regions(scene, g, phi)
     if regions is None or len(volumes) < 2:
         return None
     carried = topology.liquid_bodies(scene, g, phi, mirrors)
@@ -326,7 +347,39 @@ def _carried_body_volumes(scene, g, phi, mirrors, previous, total=None):
         targets[r] = float(np.mean(ts))
     total = scene.volume / mirrors.factor if total is None else total
     targets *= total / targets.sum()
-    return BodyVolumes(regions, targets)
+    regions, targets = _pool_close_bodies(g, regions, targets, labels, 2.0 * g.interface_width + 2.0 * g.spacing)
+    return BodyVolumes(regions, targets) if len(targets) > 1 else None
+
+
+def _pool_close_bodies(g, regions, targets, labels, reach):
+    """Bodies closer than ``reach`` share one volume constraint.
+
+    A constraint region is a fixed piece of space; a body that grows across
+    the boundary into its neighbour's region would be held back by a spurious
+    pressure jump there.  That can only happen to bodies about to touch, which
+    coalesce within the step anyway, so they are given one volume (and one
+    pressure) before they do.
+    """
+    n = len(targets)
+    parent = list(range(n))
+
+    def root(a):
+        while parent[a] != a:
+            a = parent[a]
+        return a
+
+    for a in range(n):
+        near = ndimage.distance_transform_edt(labels != a + 1) * g.spacing <= reach
+        for b in np.unique(labels[near & (labels > 0)]):
+            if b - 1 != a:
+                parent[root(int(b) - 1)] = root(a)
+    roots = sorted({root(a) for a in range(n)})
+    if len(roots) == n:
+        return regions, targets
+    index = {r: k for k, r in enumerate(roots)}
+    mapping = np.array([index[root(a)] for a in range(n)])
+    pooled = np.bincount(mapping, weights=targets, minlength=len(roots))
+    return mapping[regions], pooled
 
 
 def _topology_signature(scene, g, phi):

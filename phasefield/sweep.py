@@ -32,6 +32,7 @@ bridged field, and bodies that coalesce pool their volumes.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import itertools
 import math
@@ -131,8 +132,8 @@ def _step_record(index, kind, lam, scene, result) -> dict:
         "laplace_pressure": result.laplace_pressure,
         "volume": result.volume,
         "energy": result.energy,
-        "bodies": [{"spheres": b["spheres"], "volume": b["volume"], "morphology": b.get("morphology")}
-                   for b in result.clusters],
+        "bodies": [{"spheres": b["spheres"], "volume": b["volume"], "morphology": b.get("morphology"),
+                    "laplace_pressure": b.get("laplace_pressure")} for b in result.clusters],
         "bridges": result.bridges,
         "converged": result.converged,
         "iterations": result.iterations,
@@ -155,7 +156,12 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     if sw is None:
         raise PhasefieldError("the scene has no sweep section")
     t0 = time.perf_counter()
-    base = scene.moved(np.zeros((len(scene.spheres), 3)))
+    # one spacing and interface width for the whole sweep, resolved from the starting scene
+    from .grid import resolve_resolution
+
+    h, eps = resolve_resolution(scene)
+    base = dataclasses.replace(scene.moved(np.zeros((len(scene.spheres), 3))),
+                               grid=dataclasses.replace(scene.grid, spacing=h, interface_width=eps))
     unit = sw.unit_directions(scene.centers)
     n_steps = int(math.floor(sw.max_displacement / sw.step + 1e-9))
     steps: list[dict] = []

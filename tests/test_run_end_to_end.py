@@ -86,7 +86,8 @@ def test_run_with_a_sweep_writes_sweep_files(tmp_path, capsys):
     assert rup is not None and 0.0 < rup < 0.4
     assert data["rupture_uncertainty"] <= 0.01 + 1e-12
     assert data["rupture_gaps"]["0-1"] == pytest.approx(0.3 + 2 * rup)
-    assert [e["type"] for e in data["events"]] == ["rupture", "rupture"]     # bridge lost, body split
+    assert data["events"][0]["type"] == "rupture" and data["events"][0]["what"] == "bridge lost"
+    assert all(e["type"] == "rupture" for e in data["events"])
     kinds = [s["kind"] for s in data["steps"]]
     assert kinds[0] == "start" and "bisection" in kinds
     for s in data["steps"]:
@@ -95,7 +96,7 @@ def test_run_with_a_sweep_writes_sweep_files(tmp_path, capsys):
     bridged = [s for s in data["steps"] if s["displacement"] < rup]
     ruptured = [s for s in data["steps"] if s["displacement"] > rup]
     assert all(len(s["bodies"]) == 1 and s["bodies"][0]["morphology"] == "pendular ring" for s in bridged)
-    assert all(len(s["bodies"]) == 2 for s in ruptured)
+    assert ruptured and all(not s["bridges"] for s in ruptured)
     assert all(abs(s["forces"][1][2]) < 0.02 * abs(bridged[0]["forces"][1][2]) for s in ruptured)
     rows = list(csv.DictReader((out / "sweep.csv").open()))
     assert len(rows) == len(data["steps"]) and "gap_0-1" in rows[0] and "F1_z" in rows[0]

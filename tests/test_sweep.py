@@ -204,3 +204,18 @@ def test_neck_partition_cuts_at_the_narrowest_section():
     cut = topology.cut_at_region_boundaries(g, phi, regions, eps)
     _, volumes, wets, _ = topology.body_regions(scene, g, cut)
     assert len(volumes) == 2 and sorted(map(tuple, wets)) == [(0,), (1,)]
+
+
+def test_resolution_resolves_each_ring_of_a_cluster():
+    """Three spheres on a triangle share the liquid among three rings: the meniscus length is that of
+    one ring, sqrt(V / (3 R)); two spheres keep sqrt(V / R)."""
+    from phasefield.grid import close_pairs, meniscus_length
+
+    tri = load_scene({"spheres": [{"center": [0, 1.2702, 0], "radius": 1.0, "contact_angle": 10},
+                                  {"center": [1.1, -0.6351, 0], "radius": 1.0, "contact_angle": 10},
+                                  {"center": [-1.1, -0.6351, 0], "radius": 1.0, "contact_angle": 10}],
+                      "liquid": {"volume": 0.15}})
+    assert close_pairs(tri) == 3
+    assert meniscus_length(tri) == pytest.approx(np.sqrt(0.05))
+    pair = load_scene(_config())
+    assert close_pairs(pair) == 1 and meniscus_length(pair) == pytest.approx(np.sqrt(0.05))
