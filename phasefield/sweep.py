@@ -87,18 +87,31 @@ def surface_gaps(scene) -> dict[str, float]:
             for i, j in itertools.combinations(range(len(r)), 2)}
 
 
-def bridged_pairs(bodies: list[dict]) -> set[tuple[int, int]]:
-    """Pairs of spheres wetted by one liquid body."""
+def bridged_pairs(bodies: list[dict], bridges: list[dict] | None = None) -> set[tuple[int, int]]:
+    """Pairs of spheres joined by liquid.
+
+    With ``bridges`` (``Result.bridges``): the pairs with liquid across the
+    middle of their gap (a measured neck), i.e. a bridge of their own; two
+    rings that meet on a third sphere join the outer spheres into one body
+    but not by a bridge.  Without: every pair wetted by one body.
+    """
     out = set()
+    if bridges is not None:
+        for br in bridges:
+            if br.get("neck_radius") is not None:
+                out.add(tuple(sorted(br["spheres"])))
+        return out
     for b in bodies:
         out.update(itertools.combinations(sorted(b["spheres"]), 2))
     return out
 
 
-def topology_events(before: list[dict], after: list[dict]) -> list[dict]:
-    """Rupture and coalescence events between two lists of liquid bodies (module docstring)."""
+def topology_events(before: list[dict], after: list[dict], before_bridges: list[dict] | None = None,
+                    after_bridges: list[dict] | None = None) -> list[dict]:
+    """Rupture and coalescence events between two lists of liquid bodies (module docstring);
+    with the bridge lists, bridges are those of :func:`bridged_pairs`."""
     events = []
-    pb, pa = bridged_pairs(before), bridged_pairs(after)
+    pb, pa = bridged_pairs(before, before_bridges), bridged_pairs(after, after_bridges)
     for i, j in sorted(pb - pa):
         events.append({"type": "rupture", "what": "bridge lost", "spheres": [i, j]})
     for i, j in sorted(pa - pb):
@@ -116,6 +129,11 @@ def topology_events(before: list[dict], after: list[dict]) -> list[dict]:
             events.append({"type": "coalescence", "what": "bodies merged",
                            "spheres": sorted(new), "from": [sorted(p) for p in parts]})
     return events
+
+
+def _events(a, b) -> list[dict]:
+    """Events between two relaxed results."""
+    return topology_events(a.clusters, b.clusters, a.bridges, b.bridges)
 
 
 def _is_rupture(events: list[dict]) -> bool:
@@ -200,25 +218,29 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     for k in range(1, n_steps + 1):
         lam = k * sw.step
         sc, res = solve(lam, res_prev.state, lam_prev)
-        evs = topology_events(res_prev.clusters, res.clusters)
+        evs = _events(res_prev, res)
         if _is_rupture(evs) and rupture_lam is None and sw.locate_rupture:
-            lo, hi, res_lo, res_hi = lam_prev, lam, res_prev, None
+            lo, hi, res_lo, res_hi, rec_hi = lam_prev, lam, res_prev, None, None
             while hi - lo > sw.tolerance:
                 mid = 0.5 * (lo + hi)
                 sc_m, res_m = solve(mid, res_lo.state, lo)
-                evs_m = topology_events(res_lo.clusters, res_m.clusters)
-                record("bisection", mid, sc_m, res_m, [])
-                if _is_rupture(evs_m):
-                    hi, res_hi = mid, res_m
+                rec_m = record("bisection", mid, sc_m, res_m, [])
+                if _is_rupture(_events(res_lo, res_m)):
+                    hi, res_hi, rec_hi = mid, res_m, rec_m
                 else:
                     lo, res_lo = mid, res_m
+            if res_hi is not None:
+                # the rupture is recorded once, with the first ruptured state of the final bracket
+                rec_hi["events"] = _events(res_lo, res_hi)
+                events.extend({**e, "step": rec_hi["step"], "displacement": rec_hi["displacement"]}
+                              for e in rec_hi["events"])
             rupture_lam, rupture_unc = 0.5 * (lo + hi), 0.5 * (hi - lo)
             rupture_gaps = surface_gaps(base.moved(unit * rupture_lam))
             if res_hi is not None:
                 # the pieces keep the liquid they took when the bridge broke just past the last
                 # bridged state (within the tolerance of the fold), not that of a break a whole step later
                 sc, res = solve(lam, res_hi.state, hi)
-                evs = topology_events(res_prev.clusters, res.clusters)
+                evs = _events(res_hi, res)     # the rupture itself is recorded with the bisection state
         elif _is_rupture(evs) and rupture_lam is None:
             rupture_lam, rupture_unc = 0.5 * (lam_prev + lam), 0.5 * (lam - lam_prev)
             rupture_gaps = surface_gaps(base.moved(unit * rupture_lam))

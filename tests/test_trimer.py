@@ -1,0 +1,97 @@
+"""Three spheres: a funicular trimer splits into pendular rings when two spheres are pulled away.
+
+configs/trimer_split.yaml at coarse resolution (10 cells per ring meniscus), steps of 0.1 (quasi-static: with steps of 0.15 the
+rings stay joined over sphere 0 past 0.3, a metastable funicular state).  What is
+checked is the topology and the bookkeeping, which do not depend on the resolution: the start is one
+trimer binding all three spheres; the bridge between the two moving spheres breaks first, leaving two
+pendular rings that share the liquid equally (they are mirror images); the rupture is located by
+bisection and reported with the gaps; the volume is conserved to round-off at every state.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from phasefield.io.config import load_scene, read_config_file
+from phasefield.sweep import run_sweep
+
+CONFIG = Path(__file__).resolve().parents[1] / "configs" / "trimer_split.yaml"
+
+
+@pytest.fixture(scope="module")
+def split():
+    cfg = read_config_file(CONFIG)
+    cfg["grid"]["cells_per_meniscus"] = 10
+    cfg["sweep"].update(step=0.1, max_displacement=0.3, rupture_tolerance=0.02, stop_at_rupture=True)
+    return run_sweep(load_scene(cfg))
+
+
+def test_trimer_splits_into_two_pendular_rings(split):
+    first = split.steps[0]
+    assert [b["morphology"] for b in first["bodies"]] == ["trimer"]
+    assert first["bodies"][0]["spheres"] == [0, 1, 2]
+    lost = [e for e in split.events if e["what"] == "bridge lost"]
+    assert [e["spheres"] for e in lost] == [[1, 2]]
+    assert lost[0]["displacement"] > split.rupture_displacement
+    # past the rupture only the bridges to sphere 0 remain; the two rings may still touch on sphere 0
+    # (one body binding three spheres without a 1-2 bridge) or part (two pendular rings)
+    last = split.steps[-1]
+    assert {tuple(b["spheres"]) for b in last["bridges"] if b["neck_radius"] is not None} == {(0, 1), (0, 2)}
+    assert sum(b["volume"] for b in last["bodies"]) == pytest.approx(0.5, rel=1e-9)
+    if len(last["bodies"]) == 2:
+        assert sorted(b["spheres"] for b in last["bodies"]) == [[0, 1], [0, 2]]
+        assert last["bodies"][0]["volume"] == pytest.approx(last["bodies"][1]["volume"], rel=1e-9)
+
+
+def test_rupture_is_located_and_volume_conserved(split):
+    assert split.rupture_displacement is not None
+    assert split.rupture_uncertainty <= 0.01 + 1e-12
+    assert 0.1 < split.rupture_displacement < 0.3
+    gaps = split.rupture_gaps
+    # spheres 1 and 2 move radially away from the centroid of a touching triangle
+    assert gaps["1-2"] == pytest.approx(np.sqrt(3) * split.rupture_displacement, rel=1e-6)
+    assert gaps["0-1"] == pytest.approx(gaps["0-2"])
+    for rec in split.steps:
+        assert rec["volume"] == pytest.approx(0.5, rel=1e-9)
+    before = [r for r in split.steps if r["displacement"] < split.rupture_displacement]
+    after = [r for r in split.steps if r["displacement"] > split.rupture_displacement]
+    assert before and after
+    for r in before:
+        assert {tuple(b["spheres"]) for b in r["bridges"] if b["neck_radius"] is not None} == {(0, 1), (0, 2), (1, 2)}
+    # after the split sphere 1 is held by its ring to sphere 0 only: the force points at sphere 0
+    rec = after[-1]
+    centers = np.array([[0.0, 1.1547005, 0.0], [1.0, -0.5773503, 0.0], [-1.0, -0.5773503, 0.0]])
+    centers = centers + rec["displacement"] * np.array(split.settings["unit_directions"])
+    f1 = np.array(rec["forces"][1])
+    towards = (centers[0] - centers[1]) / np.linalg.norm(centers[0] - centers[1])
+    assert f1 @ towards > 0.99 * np.linalg.norm(f1) > 0
+
+
+def test_pendular_rings_coalesce_into_a_trimer():
+    """configs/trimer_coalesce.yaml from gap 0.08 (three rings, 0.08 of liquid each) one step closer,
+    to gap 0.04: the menisci meet in the middle and the rings merge into one trimer (measured with the
+    full sweep of that config at 10 cells per meniscus: rings at gaps 0.2 ... 0.08, a trimer at 0.04)."""
+    cfg = read_config_file(CONFIG.with_name("trimer_coalesce.yaml"))
+    cfg["grid"]["cells_per_meniscus"] = 10
+    start_gap, end_gap = 0.08, 0.04
+    rc = (2.0 + start_gap) / np.sqrt(3.0)
+    for s, sph in enumerate(cfg["spheres"]):
+        angle = np.pi / 2 + 2 * np.pi * s / 3
+        sph["center"] = [float(rc * np.cos(angle)), float(rc * np.sin(angle)), 0.0]
+    step = (start_gap - end_gap) / np.sqrt(3.0)
+    cfg["sweep"].update(step=step, max_displacement=step)
+    res = run_sweep(load_scene(cfg))
+    first, last = res.steps[0], res.steps[-1]
+    assert first["gaps"]["0-1"] == pytest.approx(start_gap) and last["gaps"]["1-2"] == pytest.approx(end_gap)
+    assert sorted(b["spheres"] for b in first["bodies"]) == [[0, 1], [0, 2], [1, 2]]
+    assert all(b["morphology"] == "pendular ring" for b in first["bodies"])
+    assert [(b["spheres"], b["morphology"]) for b in last["bodies"]] == [([0, 1, 2], "trimer")]
+    events = [e for e in res.events if e["type"] == "coalescence"]
+    assert events and events[0]["what"] == "bodies merged" and len(events[0]["from"]) == 3
+    assert not [e for e in res.events if e["type"] == "rupture"]
+    assert res.rupture_displacement is None
+    assert last["volume"] == pytest.approx(0.24, rel=1e-9)
+    # the trimer pulls harder than the rings did (a larger wetted area at a lower pressure)
+    assert np.linalg.norm(last["forces"][0]) > np.linalg.norm(first["forces"][0])
