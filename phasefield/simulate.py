@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy import ndimage
 
 from . import grid as gridmod
 from .analysis import measures, topology
@@ -25,7 +24,7 @@ from .discrete import DiscreteProblem
 from .errors import ConfigError, SnapshotError
 from .model import EnergyModel
 from .solvers import cahn_hilliard, lbfgs
-from .solvers.constraints import BodyVolumes, match_bodies, volume_density
+from . import body_volumes
 from .symmetry import NO_MIRRORS, detect_mirrors
 
 MAX_BOX_GROWTHS = 4
@@ -149,8 +148,8 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         if scene.volume is not None and scene.solver.method == "lbfgs":
             previous = state.bodies if state.bodies is not None else topology.liquid_bodies(
                 state.scene, state.grid, state.phi, state.mirrors)
-            constraint = _carried_body_volumes(scene, g, phi, mirrors, previous)
-            watch, watch_field = _topology_signature(scene, g, phi), (g, phi.copy())
+            constraint = body_volumes.carried_body_volumes(scene, g, phi, mirrors, previous)
+            watch, watch_field = body_volumes.topology_signature(scene, g, phi), (g, phi.copy())
     else:
         reach = gridmod.choose_initial_reach(scene)
         lo, hi = mirrors.clip_box(*gridmod.initial_box(scene, h, eps, reach))
@@ -179,7 +178,7 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
             if _w:
                 _w(it, phi_now, info)
             if _watch is not None:
-                if _ruptures(_watch, _topology_signature(scene, g, phi_now)):
+                if body_volumes.ruptures(_watch, body_volumes.topology_signature(scene, g, phi_now)):
                     ruptured[0] = True
                     return True
                 last_bridged[0] = phi_now.copy()
@@ -194,13 +193,14 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         phi = res.phi
         if ruptured[0]:
             # A bridge broke during this relaxation.  With one shared volume constraint the pieces would
-            # exchange liquid until one drains into the other (it takes L-BFGS a few iterations); each
-            # piece keeps instead the liquid on its side of the neck of the bridge the step started
-            # from, and the relaxation starts again from there.
+            # exchange liquid until one drains into the other (L-BFGS does it between two checks); each
+            # piece keeps instead the liquid on its side of the neck of the last field that was still
+            # bridged, and the relaxation starts again from there.
             splits += 1
             carried = last_bridged[0] if last_bridged[0] is not None else phi
-            split = _split_body_volumes(scene, g, carried, watch, _topology_signature(scene, g, phi), constraint,
-                                        scene.volume / mirrors.factor)
+            seen = body_volumes.topology_signature(scene, g, phi)
+            split = body_volumes.split_body_volumes(scene, g, carried, watch, seen, constraint,
+                                                    scene.volume / mirrors.factor)
             if split is not None:
                 # cut each broken bridge at its neck, or the pieces' constraints would hold it together
                 constraint, within = split
@@ -210,7 +210,7 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
             watch = None
             continue
         if constraint is not None:
-            merged = _merged_body_volumes(scene, g, phi, constraint)
+            merged = body_volumes.merged_body_volumes(scene, g, phi, constraint)
             if merged is not None and merges < MAX_BOX_GROWTHS:
                 # bodies coalesced: they now share one volume; relax again with that constraint
                 merges += 1
@@ -229,7 +229,7 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         bodies_before = topology.liquid_bodies(scene, g, phi, mirrors) if constraint is not None else None
         g, phi = _grow_box(scene, g, phi, faces, h, eps, mirrors)
         if constraint is not None:
-            constraint = _carried_body_volumes(scene, g, phi, mirrors, bodies_before, constraint.total)
+            constraint = body_volumes.carried_body_volumes(scene, g, phi, mirrors, bodies_before, constraint.total)
         if g.n_cells > scene.grid.max_cells:
             raise ConfigError("grid.max_cells", f"the liquid spreads beyond a box of {scene.grid.max_cells:,} cells")
 
@@ -324,170 +324,6 @@ def _surface_measures(scene, g, phi, mirrors, warnings):
     except Exception as exc:  # a failed measurement must not lose the relaxation
         warnings.append(f"the liquid surface could not be extracted: {type(exc).__name__}: {exc}")
         return None
-
-
-def _carried_body_volumes(scene, g, phi, mirrors, previous, total=None):
-    """One volume constraint per liquid body of the carried field ``phi`` on ``g``
-    (:mod:`phasefield.solvers.constraints`): each body keeps the volume of the
-    body of ``previous`` (full-scene bodies) it continues.  Targets are scaled
-    to add up to the scene's volume exactly.  None when there is at most one body.
-    """
-    regions, volumes, _, labels = topology.body_regions(scene, g, phi)
-    if regions is None or len(volumes) < 2:
-        return None
-    carried = topology.liquid_bodies(scene, g, phi, mirrors)
-    matched = match_bodies(previous or [], carried)
-    targets = np.array(volumes, dtype=float)
-    images: dict[int, list[float]] = {}
-    for b, target in zip(carried, matched):
-        if target is not None and b["volume"] > 0:
-            # a full-scene body is 2^|touched mirrors| times its region in the reduced box
-            images.setdefault(b["region"], []).append(target * volumes[b["region"]] / b["volume"])
-    for r, ts in images.items():
-        targets[r] = float(np.mean(ts))
-    total = scene.volume / mirrors.factor if total is None else total
-    targets *= total / targets.sum()
-    regions, targets = _pool_close_bodies(g, regions, targets, labels, 2.0 * g.interface_width + 2.0 * g.spacing)
-    return BodyVolumes(regions, targets) if len(targets) > 1 else None
-
-
-def _pool_close_bodies(g, regions, targets, labels, reach):
-    """Bodies closer than ``reach`` share one volume constraint.
-
-    A constraint region is a fixed piece of space; a body that grows across
-    the boundary into its neighbour's region would be held back by a spurious
-    pressure jump there.  That can only happen to bodies about to touch, which
-    coalesce within the step anyway, so they are given one volume (and one
-    pressure) before they do.
-    """
-    n = len(targets)
-    parent = list(range(n))
-
-    def root(a):
-        while parent[a] != a:
-            a = parent[a]
-        return a
-
-    for a in range(n):
-        near = ndimage.distance_transform_edt(labels != a + 1) * g.spacing <= reach
-        for b in np.unique(labels[near & (labels > 0)]):
-            if b - 1 != a:
-                parent[root(int(b) - 1)] = root(a)
-    roots = sorted({root(a) for a in range(n)})
-    if len(roots) == n:
-        return regions, targets
-    index = {r: k for k, r in enumerate(roots)}
-    mapping = np.array([index[root(a)] for a in range(n)])
-    pooled = np.bincount(mapping, weights=targets, minlength=len(roots))
-    return mapping[regions], pooled
-
-
-def _topology_signature(scene, g, phi):
-    """(number of bodies, pairs of spheres bridged, spheres of each body) of the box ``g`` itself."""
-    _, volumes, wets, _ = topology.body_regions(scene, g, phi)
-    pairs = {(i, j) for w in wets for i in w for j in w if i < j}
-    return len(volumes), frozenset(pairs), [list(w) for w in wets]
-
-
-def _ruptures(before, after) -> bool:
-    """A body split or a bridged pair lost between two signatures."""
-    return after[0] > before[0] or bool(before[1] - after[1])
-
-
-def _split_body_volumes(scene, g, carried, before, after, constraint, total):
-    """(constraint, old regions) for the pieces of the bodies that broke, or None if none did.
-
-    ``before`` and ``after`` are topology signatures of the carried field and
-    of the field that showed the rupture.  Each body of ``carried`` whose
-    bridges were lost is cut by :func:`~phasefield.analysis.topology.neck_partition`
-    into the groups of its spheres that stay joined; each piece gets the share
-    of the body's volume that lies on its side of the neck.  Other bodies keep
-    their regions and volumes.
-    """
-    regions, volumes, wets, _ = topology.body_regions(scene, g, carried)
-    if regions is None:
-        return None
-    density = volume_density(carried, g.psi, g.active.astype(bool), g.spacing)
-    old = constraint.targets if constraint is not None and constraint.count == len(volumes) else volumes
-    kept = before[1] & after[1]
-    new = regions.copy()
-    targets = [float(v) for v in old]
-    for b, spheres in enumerate(wets):
-        groups = _joined_groups(spheres, kept)
-        if len(groups) < 2:
-            continue
-        inside = regions == b
-        sub = topology.neck_partition(scene, g, np.where(inside, carried, -1.0), groups)
-        share = np.bincount(sub[inside], weights=density[inside], minlength=len(groups))
-        if np.count_nonzero(share > 0) < 2:
-            continue
-        body_target = targets[b]
-        for k in range(len(groups)):
-            if k == 0:
-                targets[b] = body_target * share[0] / share.sum()
-            else:
-                new[inside & (sub == k)] = len(targets)
-                targets.append(body_target * share[k] / share.sum())
-    if len(targets) == len(volumes):
-        return None
-    targets = np.array(targets)
-    return BodyVolumes(new, targets * (total / targets.sum())), regions
-
-
-def _joined_groups(spheres, pairs) -> list[list[int]]:
-    """Connected components of ``spheres`` under the bridged ``pairs``."""
-    parent = {s: s for s in spheres}
-
-    def root(a):
-        while parent[a] != a:
-            a = parent[a]
-        return a
-
-    for i, j in pairs:
-        if i in parent and j in parent:
-            parent[root(i)] = root(j)
-    comps: dict[int, list[int]] = {}
-    for s in spheres:
-        comps.setdefault(root(s), []).append(s)
-    return sorted(comps.values())
-
-
-def _merged_body_volumes(scene, g, phi, constraint):
-    """The constraint for the relaxed field if bodies merged across constraint regions (else None).
-
-    Regions joined by a body become one group holding the sum of their
-    volumes; a group holding several bodies (a split in the same relaxation)
-    shares its volume among them in proportion to their present volumes.
-    """
-    regions, volumes, _, labels = topology.body_regions(scene, g, phi)
-    if regions is None:
-        return None
-    parent = list(range(constraint.count))
-
-    def root(a):
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
-    spans = [np.unique(constraint.regions[labels == k + 1]) for k in range(len(volumes))]
-    if all(len(sp) <= 1 for sp in spans):
-        return None
-    for sp in spans:
-        for r in sp[1:]:
-            parent[root(int(r))] = root(int(sp[0]))
-    group_target: dict[int, float] = {}
-    for r in range(constraint.count):
-        group_target[root(r)] = group_target.get(root(r), 0.0) + float(constraint.targets[r])
-    group_of_body = [root(int(sp[0])) if len(sp) else None for sp in spans]
-    targets = np.array(volumes, dtype=float)
-    for grp, tot in group_target.items():
-        members = [k for k, gk in enumerate(group_of_body) if gk == grp]
-        held = sum(volumes[k] for k in members)
-        for k in members:
-            targets[k] = tot * volumes[k] / held if held > 0 else tot / len(members)
-    targets *= constraint.total / targets.sum()
-    return BodyVolumes(regions, targets)
 
 
 def _snapshot_writer(scene, g, path, model, h, eps, mirrors):

@@ -219,3 +219,10 @@ def test_resolution_resolves_each_ring_of_a_cluster():
     assert meniscus_length(tri) == pytest.approx(np.sqrt(0.05))
     pair = load_scene(_config())
     assert close_pairs(pair) == 1 and meniscus_length(pair) == pytest.approx(np.sqrt(0.05))
+
+
+def test_components():
+    from phasefield.solvers.constraints import components
+
+    assert components(5, [(0, 3), (3, 4)]).tolist() == [0, 1, 2, 0, 0]
+    assert components(3, []).tolist() == [0, 1, 2]

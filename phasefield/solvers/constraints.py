@@ -80,3 +80,19 @@ def match_bodies(previous: list[dict], carried: list[dict]) -> list[float | None
         for k, p in zip(ks, prev):
             out[k] = float(previous[p]["volume"])
     return out
+
+
+def components(n: int, edges) -> np.ndarray:
+    """Connected-component label (0, 1, ... in order of first appearance) of each of n items joined by ``edges``."""
+    parent = list(range(n))
+
+    def root(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for i, j in edges:
+        parent[root(i)] = root(j)
+    first: dict[int, int] = {}
+    return np.array([first.setdefault(root(a), len(first)) for a in range(n)], dtype=np.intp)
