@@ -84,6 +84,7 @@ import numpy as np
 from scipy import ndimage
 from skimage import measure as skmeasure
 
+from ..solvers.constraints import components
 from ..symmetry import NO_MIRRORS
 from .measures import sample
 
@@ -191,23 +192,6 @@ def _representatives(n, mirrors):
 # --------------------------------------------------------------------------- #
 # wet caps                                                                     #
 # --------------------------------------------------------------------------- #
-def _union_find_merge(labels, pairs):
-    parent = list(range(labels.max() + 1))
-
-    def find(a):
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
-    for a, b in pairs:
-        ra, rb = find(a), find(b)
-        if ra != rb:
-            parent[max(ra, rb)] = min(ra, rb)
-    roots = np.array([find(a) for a in range(len(parent))])
-    return roots[labels]
-
-
 def wet_caps(scene, grid, phi, s, mirrors=NO_MIRRORS, delta=None, n_polar=90):
     """Wet components (phi > 0) on the shell R_s + delta of sphere s (default
     CAP_DELTA wall widths: close to the wall, so that a meniscus too short for
@@ -234,7 +218,7 @@ def wet_caps(scene, grid, phi, s, mirrors=NO_MIRRORS, delta=None, n_polar=90):
     for row in (0, n_polar - 1):
         ls = np.unique(labels[row][wet[row]])
         pairs += [(ls[0], l_) for l_ in ls[1:]]
-    labels = _union_find_merge(labels, pairs)
+    labels = components(n + 1, [(int(a), int(b)) for a, b in pairs])[labels]   # 0 stays 0: it has no pairs
     if not (valid & ~wet).any():
         return [(None, np.pi, True)]
     caps = []
