@@ -258,6 +258,9 @@ def build_grid(scene, h, eps, lo, hi, wall_width=None) -> Grid:
     d = grid.distances(scene)
     grid.psi = geometry.fluid_indicator(d, wall_width)
     grid.wall = geometry.wall_energy_density(d, scene.cos_thetas, scene.surface_tension, wall_width)
+    # Where psi is clipped to 0 (only inside interpenetrating walls: the contact point of touching
+    # spheres) nothing bounds phi in the wall term -sigma cos(theta) g h(phi), h ~ -phi^3/4: drop it.
+    grid.wall[grid.psi <= 0.0] = 0.0
     grid.active = (d.min(axis=0) > -scene.grid.solid_margin * eps).astype(np.uint8)
     return grid
 

@@ -54,7 +54,10 @@ Forces
   divergence-free in the fluid, so the force on sphere s is the flux through any
   closed surface around it in the fluid.  The surface used is the boundary of
   the Laguerre (power) cell of s, whose faces are the radical planes with its
-  neighbours (for two equal spheres: the mid-plane).  With :math:`p_{gas} = 0`,
+  neighbours (for two equal spheres: the mid-plane); a face between spheres of
+  different radii is moved to the mid-gap plane, which keeps it clear of both
+  diffuse walls (the cells' faces then need not meet exactly where three
+  unequal spheres share one liquid body).  With :math:`p_{gas} = 0`,
 
   .. math:: F_s = \sum_{faces}\Big[-\Delta p\, A_{liquid}\, n
             + \sigma\oint_{\phi=0} t\,dl\Big],
@@ -577,7 +580,13 @@ def _face_contribution(scene, grid, phi, mirrors, i, j, dp, sigma, box, resoluti
     dvec = c[j] - c[i]
     dist = float(np.linalg.norm(dvec))
     n = dvec / dist
-    t0 = (dist * dist + r[i] ** 2 - r[j] ** 2) / (2 * dist)
+    if np.isclose(r[i], r[j], rtol=1e-9):
+        t0 = 0.5 * dist                    # the radical plane
+    else:
+        # Mid-gap plane.  The radical plane of very unequal spheres runs within a few interface widths
+        # of the larger sphere's surface (1:10, gap 0.05: 0.004 from it), where the meniscus is hidden
+        # by the diffuse wall; the section theorem holds on any plane, so cut the bridge mid-gap.
+        t0 = 0.5 * (dist + r[i] - r[j])
     o = c[i] + t0 * n
     e1, e2 = _frame(n)
     lo, hi = box

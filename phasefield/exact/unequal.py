@@ -1,31 +1,42 @@
-r"""Exact axisymmetric bridge between two equal spheres with *different* contact angles.
+r"""Exact axisymmetric bridge between two spheres of different radii and contact angles.
 
-A reference for the sharp shape measures (:mod:`phasefield.analysis.contact`)
-where :func:`phasefield.exact.bridge_fixed_volume` (one contact angle, mirror
-symmetric) does not apply.  Same conventions as
-:mod:`phasefield.exact.young_laplace`: spheres of radius R with centres at
-:math:`z = \mp(R + D/2)`, sphere 0 below with Young angle :math:`\theta_0`,
-sphere 1 above with :math:`\theta_1`; meridian :math:`(r(s), z(s))` with tangent
+A reference where :func:`phasefield.exact.bridge_fixed_volume` (equal spheres,
+one contact angle below 90 degrees, mirror symmetric) does not apply: the
+sharp shape measures (:mod:`phasefield.analysis.contact`), non-wetting
+spheres (convex bridges, repulsive forces), spheres of very different radii
+and slightly overlapping spheres (the hard cases of ``tests/test_hard_cases.py``).
+
+Conventions as in :mod:`phasefield.exact.young_laplace`, generalised: sphere 0
+(radius :math:`R_0`, Young angle :math:`\theta_0`) below with its centre at
+:math:`z = c_0 = -(R_0 + D/2)`, sphere 1 (:math:`R_1`, :math:`\theta_1`) above at
+:math:`c_1 = R_1 + D/2`; D is the surface gap, negative for overlapping spheres.
+Surface tension 1.  The meridian :math:`(r(s), z(s))` has tangent
 :math:`(\cos a, \sin a)`, liquid on the axis side,
 
 .. math:: \frac{dr}{ds} = \cos a,\quad \frac{dz}{ds} = \sin a,\quad
-          \frac{da}{ds} = \frac{\Delta p}{\sigma} - \frac{\sin a}{r}.
+          \frac{da}{ds} = \Delta p - \frac{\sin a}{r}.
 
 Shooting.  The meridian starts on sphere 0 at the filling angle
 :math:`\beta_0` (polar angle about :math:`c_0` from +z),
-:math:`(r, z) = (R\sin\beta_0, -R - D/2 + R\cos\beta_0)`, going up at
-:math:`a = \pi - \beta_0 - \theta_0` (Young's condition, the mirror image of
-the upper-sphere condition :math:`a_c = \beta + \theta`), and is integrated
+:math:`(r, z) = (R_0\sin\beta_0, c_0 + R_0\cos\beta_0)`, going up at
+:math:`a = \pi - \beta_0 - \theta_0` (Young's condition), and is integrated
 until it meets sphere 1, at filling angle :math:`\beta_1` (about :math:`c_1`
 from -z).  The two unknowns :math:`(\beta_0, \Delta p)` solve
 
 .. math:: a_{hit} - \beta_1 - \theta_1 = 0,\qquad
-          \int \pi r^2 \sin a\,ds - \sum_s \frac{\pi h_s^2 (3R - h_s)}{3} = V,
-          \quad h_s = R(1 - \cos\beta_s)
+          \int \pi r^2 \sin a\,ds - \sum_s \frac{\pi h_s^2 (3R_s - h_s)}{3} + V_{lens} = V,
+          \quad h_s = R_s(1 - \cos\beta_s),
 
-(Newton from the mirror-symmetric bridge of the mean angle).  The axial force
-on each sphere is the first integral :math:`F = 2\pi\sigma r\sin a - \pi r^2\Delta p`
-(attractive positive), the same at both contact lines and at every section.
+where :math:`V_{lens}` is the volume common to two overlapping spheres
+(counted twice by the two caps; zero for D >= 0).  Newton (``fsolve``) is
+started from the equal-sphere, mirror-symmetric bridge of
+:func:`~phasefield.exact.bridge_fixed_volume` at a wetting angle and carried
+to the asked radii and angles by continuation.  The axial force on each
+sphere is the first integral :math:`F = 2\pi r\sin a - \pi r^2\Delta p`
+(attractive positive), the same at both contact lines and at every section;
+for overlapping spheres the liquid does not press on the disk of radius
+:math:`a` inside their intersection circle (solid-solid contact), so the
+force the liquid exerts is :math:`F + \pi a^2\Delta p`.
 """
 from __future__ import annotations
 
@@ -42,20 +53,26 @@ from .young_laplace import bridge_fixed_volume
 
 
 MIN_ANGLE = 5.0
+MAX_ANGLE = 175.0
+#: the angle the continuation starts from when the asked angles are not wetting
+START_ANGLE = 60.0
 
 
 @dataclass(frozen=True)
 class UnequalBridge:
-    """Bridge between equal spheres of different contact angles (angles in degrees).
+    """Axisymmetric bridge between two spheres (angles in degrees, sigma = 1).
 
     Per-sphere tuples are (sphere 0 below, sphere 1 above).  ``force`` is the
-    attractive axial force on each sphere, ``force_spread`` the largest
-    difference of the first integral along the meridian (a check of the
-    integration).
+    attractive axial force on each sphere (negative: repulsive), ``force_spread``
+    the largest difference of the first integral along the meridian (a check
+    of the integration).  ``neck_radius`` is the smallest radius of the
+    meridian, ``bulge_radius`` the largest (equal to a contact radius when the
+    meridian has no interior extremum).
     """
 
     gap: float
     contact_angles: tuple[float, float]
+    radii: tuple[float, float]
     volume: float
     laplace_pressure: float
     force: float
@@ -64,67 +81,132 @@ class UnequalBridge:
     contact_line_lengths: tuple[float, float]
     wetted_areas: tuple[float, float]
     neck_radius: float
+    bulge_radius: float
     force_spread: float
 
 
-def _shoot(beta0, dp, gap, th0, th1):
-    c0, c1 = -(1.0 + gap / 2), 1.0 + gap / 2
-    y0 = [math.sin(beta0), c0 + math.cos(beta0), math.pi - beta0 - th0, 0.0]
+def _lens_volume(r0, r1, d):
+    """Volume common to two balls of radii r0, r1 with centres d apart (0 if disjoint)."""
+    if d >= r0 + r1:
+        return 0.0
+    if d <= abs(r0 - r1):
+        return 4.0 / 3.0 * math.pi * min(r0, r1) ** 3
+    return math.pi * (r0 + r1 - d) ** 2 * (d * d + 2 * d * (r0 + r1) - 3 * (r0 - r1) ** 2) / (12 * d)
+
+
+def _lens_radius(r0, r1, d):
+    """Radius of the circle where two overlapping spheres intersect (0 if they do not)."""
+    if d >= r0 + r1:
+        return 0.0
+    x0 = (d * d + r0 * r0 - r1 * r1) / (2 * d)
+    return math.sqrt(max(r0 * r0 - x0 * x0, 0.0))
+
+
+def _shoot(beta0, dp, gap, th0, th1, r0=1.0, r1=1.0):
+    c0, c1 = -(r0 + gap / 2), r1 + gap / 2
+    y0 = [r0 * math.sin(beta0), c0 + r0 * math.cos(beta0), math.pi - beta0 - th0, 0.0]
+    if not 0.0 < beta0 < math.pi or math.hypot(y0[0], y0[1] - c1) <= r1:
+        return None                      # off the sphere, or inside sphere 1 (overlap lens)
+    size = 4.0 * max(r0, r1)
 
     def rhs(s, y):
         r, z, a, _ = y
         return [math.cos(a), math.sin(a), dp - math.sin(a) / max(r, 1e-12), math.pi * r * r * math.sin(a)]
 
     def hit(s, y):
-        return math.hypot(y[0], y[1] - c1) - 1.0
+        return math.hypot(y[0], y[1] - c1) - r1
     hit.terminal, hit.direction = True, -1
 
     def lost(s, y):            # reached the axis, turned back or left the box: no bridge
-        return min(y[0] - 1e-3, 2.0 - y[0], y[2] + 0.5 * math.pi, 1.5 * math.pi - y[2], c1 + 1.0 - y[1])
+        return min(y[0] - 1e-3 * min(r0, r1), size - y[0], y[2] + 0.5 * math.pi, 1.5 * math.pi - y[2],
+                   c1 + r1 - y[1])
     lost.terminal = True
 
-    sol = solve_ivp(rhs, (0.0, 4.0), y0, events=(hit, lost), rtol=1e-11, atol=1e-13, dense_output=True,
-                    max_step=0.01)
+    step = 0.01 * min(r0, r1)
+    sol = solve_ivp(rhs, (0.0, 4.0 * size), y0, events=(hit, lost), rtol=1e-11, atol=1e-13, dense_output=True,
+                    max_step=step)
     if not len(sol.t_events[0]):
         return None
     s_end = sol.t_events[0][0]
     r, z, a, vol = sol.y_events[0][0]
     beta1 = math.atan2(r, c1 - z)
-    caps = sum(math.pi * hh * hh * (3.0 - hh) / 3.0 for hh in (1 - math.cos(beta0), 1 - math.cos(beta1)))
-    return sol, s_end, beta1, a - beta1 - th1, vol - caps
+    caps = sum(math.pi * hh * hh * (3.0 * rr - hh) / 3.0
+               for hh, rr in ((r0 * (1 - math.cos(beta0)), r0), (r1 * (1 - math.cos(beta1)), r1)))
+    return sol, s_end, beta1, a - beta1 - th1, vol - caps + _lens_volume(r0, r1, r0 + r1 + gap)
 
 
-def bridge_unequal_angles(volume, gap, theta0, theta1):
-    """The stable bridge of ``volume`` at ``gap`` between unit spheres (sigma = 1) with
-    contact angles ``theta0`` (lower) and ``theta1`` (upper), in degrees.
-
-    Near 0 degrees the meridian meets the sphere tangentially and the shooting
-    event is no longer a sign change, hence the lower bound ``MIN_ANGLE``."""
-    if not (MIN_ANGLE <= theta0 < 90 and MIN_ANGLE <= theta1 < 90):
-        raise PhasefieldError(f"contact angles must lie in [{MIN_ANGLE}, 90) degrees, got {theta0}, {theta1}")
-    th0, th1 = math.radians(theta0), math.radians(theta1)
-    guess = bridge_fixed_volume(volume, gap, 0.5 * (theta0 + theta1))
-    x0 = [math.radians(guess.half_filling_angle), guess.laplace_pressure]
-
+def _solve(x0, volume, gap, th0, th1, r0, r1):
     def f(x):
-        out = _shoot(x[0], x[1], gap, th0, th1)
+        out = _shoot(x[0], x[1], gap, th0, th1, r0, r1)
         if out is None:
             return [1.0, 1.0]
         return [out[3], (out[4] - volume) / volume]
 
     x, info, ier, msg = fsolve(f, x0, full_output=True, xtol=1e-12)
-    if ier != 1 or max(abs(v) for v in f(x)) > 1e-9:
-        raise PhasefieldError(f"unequal-angle bridge not found: {msg}")
-    beta0, dp = float(x[0]), float(x[1])
-    sol, s_end, beta1, _, _ = _shoot(beta0, dp, gap, th0, th1)
+    ok = ier == 1 and max(abs(v) for v in f(x)) <= 1e-9
+    return (float(x[0]), float(x[1])) if ok else None
+
+
+def bridge_axisymmetric(volume, gap, theta0, theta1, radius0=1.0, radius1=1.0, steps=8):
+    """The bridge of ``volume`` at surface ``gap`` (>= -5% of the smaller radius) between
+    spheres of radii ``radius0`` (lower) and ``radius1`` (upper) with contact angles
+    ``theta0`` and ``theta1`` in degrees; surface tension 1.
+
+    The solution is followed by continuation from the equal-sphere bridge at
+    (min(mean angle, 60 degrees), unit radii, gap max(gap, 0)) to the asked
+    parameters in ``steps`` steps (halved where Newton fails), so the branch found is
+    the one connected to the ordinary pendular bridge.  Near 0 degrees the meridian
+    meets the sphere tangentially and the shooting event is no longer a sign change,
+    hence the bounds [MIN_ANGLE, MAX_ANGLE].
+    """
+    for name, th in (("theta0", theta0), ("theta1", theta1)):
+        if not MIN_ANGLE <= th <= MAX_ANGLE:
+            raise PhasefieldError(f"{name} must lie in [{MIN_ANGLE}, {MAX_ANGLE}] degrees, got {th}")
+    if radius0 <= 0 or radius1 <= 0 or volume <= 0:
+        raise PhasefieldError("radii and volume must be > 0")
+    if gap < -0.05 * min(radius0, radius1):
+        raise PhasefieldError(f"gap {gap} overlaps the spheres by more than 5% of the smaller radius")
+    start_angle = min(0.5 * (theta0 + theta1), START_ANGLE)
+    start_gap = max(gap, 0.0)
+    guess = bridge_fixed_volume(volume, start_gap, start_angle)
+    x = (math.radians(guess.half_filling_angle), guess.laplace_pressure)
+    start = np.array([start_angle, start_angle, 0.0, 0.0, start_gap])
+    target = np.array([theta0, theta1, math.log(radius0), math.log(radius1), gap])
+    t, dt = 0.0, 1.0 / steps
+    while t < 1.0:
+        dt = min(dt, 1.0 - t)
+        p = start + (t + dt) * (target - start)
+        new = _solve(x, volume, p[4], math.radians(p[0]), math.radians(p[1]), math.exp(p[2]), math.exp(p[3]))
+        if new is None:
+            dt *= 0.5
+            if dt < 1e-3:
+                raise PhasefieldError(f"axisymmetric bridge not found (continuation stalled at "
+                                      f"angles {p[0]:.4g}, {p[1]:.4g}, radii {math.exp(p[2]):.4g}, "
+                                      f"{math.exp(p[3]):.4g}, gap {p[4]:.4g})")
+            continue
+        x, t = new, t + dt
+        dt *= 1.5
+    beta0, dp = x
+    th0, th1 = math.radians(theta0), math.radians(theta1)
+    sol, s_end, beta1, _, _ = _shoot(beta0, dp, gap, th0, th1, radius0, radius1)
     s = np.linspace(0.0, s_end, 2001)
     r, z, a, _ = sol.sol(s)
     first = 2 * math.pi * r * np.sin(a) - math.pi * r * r * dp
     betas = (beta0, beta1)
+    radii = (radius0, radius1)
+    # Overlapping spheres: the liquid presses on each sphere only outside the intersection circle
+    # (radius a); the disk inside it is solid-solid contact, through which the first integral passes.
+    lens = _lens_radius(radius0, radius1, radius0 + radius1 + gap)
     return UnequalBridge(
-        gap=gap, contact_angles=(theta0, theta1), volume=volume, laplace_pressure=dp,
-        force=float(first[0]), half_filling_angles=tuple(math.degrees(b) for b in betas),
-        contact_radii=tuple(math.sin(b) for b in betas),
-        contact_line_lengths=tuple(2 * math.pi * math.sin(b) for b in betas),
-        wetted_areas=tuple(2 * math.pi * (1 - math.cos(b)) for b in betas),
-        neck_radius=float(np.min(r)), force_spread=float(np.ptp(first)))
+        gap=gap, contact_angles=(theta0, theta1), radii=radii, volume=volume, laplace_pressure=dp,
+        force=float(first[0] + math.pi * lens * lens * dp), half_filling_angles=tuple(math.degrees(b) for b in betas),
+        contact_radii=tuple(R * math.sin(b) for R, b in zip(radii, betas)),
+        contact_line_lengths=tuple(2 * math.pi * R * math.sin(b) for R, b in zip(radii, betas)),
+        wetted_areas=tuple(2 * math.pi * R * R * (1 - math.cos(b)) for R, b in zip(radii, betas)),
+        neck_radius=float(np.min(r)), bulge_radius=float(np.max(r)), force_spread=float(np.ptp(first)))
+
+
+def bridge_unequal_angles(volume, gap, theta0, theta1):
+    """The bridge between unit spheres with contact angles ``theta0`` (lower) and
+    ``theta1`` (upper); :func:`bridge_axisymmetric` with equal radii."""
+    return bridge_axisymmetric(volume, gap, theta0, theta1)
