@@ -9,13 +9,14 @@ from __future__ import annotations
 import argparse
 import importlib
 import math
+import signal
 import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from .errors import ConfigError, OutputExistsError, PhasefieldError, SnapshotError
+from .errors import ConfigError, Interrupted, OutputExistsError, PhasefieldError, SnapshotError
 from .io.config import load_scene, scene_to_config
 from .io.results import atomic_target, write_json_atomic
 from .io.snapshot import Snapshot, phasefield_version, read_snapshot
@@ -31,7 +32,8 @@ OUTPUT_NAMES = (RESULT_NAME, SNAPSHOT_NAME, SWEEP_JSON, SWEEP_CSV, SWEEP_PLOT)
 DEFAULT_PICTURE_SIZE = (1200, 900)
 EXIT_OK = 0
 EXIT_USER_ERROR = 2
-EXIT_INTERRUPTED = 130  # the shell convention for SIGINT
+EXIT_INTERRUPTED = 130  # the shell convention for SIGINT (128 + 2)
+EXIT_TERMINATED = 143   # and for SIGTERM (128 + 15)
 
 
 def _picture_size(text: str) -> tuple[int, int]:
@@ -372,14 +374,36 @@ def main(argv: Sequence[str] | None = None) -> int:
         if exc.code is None:
             return EXIT_OK
         return exc.code if isinstance(exc.code, int) else EXIT_USER_ERROR
+    received = []
+
+    def terminate(signum, frame):
+        # SIGTERM (a batch scheduler, kill) unwinds like Ctrl-C: the simulator saves its last state
+        received.append(signum)
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, terminate)
+    except ValueError:          # not the main thread: leave signals alone
+        previous = None
     try:
         return args.handler(args)
     except PhasefieldError as exc:
         print(f"phasefield: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_USER_ERROR
-    except KeyboardInterrupt:
-        print("phasefield: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as exc:
+        name = "SIGTERM" if received else "SIGINT"
+        message = f"phasefield: interrupted by {name}"
+        sweep_json = Path(args.out) / SWEEP_JSON if getattr(args, "out", None) else None
+        if sweep_json is not None and sweep_json.exists():
+            message += f"; the finished sweep steps are in {sweep_json}"
+        elif isinstance(exc, Interrupted) and exc.snapshot is not None:
+            message += (f"; the last complete state (iteration {exc.iteration}) is in {exc.snapshot}; resume with: "
+                        f"phasefield run --restart {exc.snapshot} --out {Path(exc.snapshot).parent} --overwrite")
+        print(message, file=sys.stderr)
+        return EXIT_TERMINATED if received else EXIT_INTERRUPTED
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":  # python -m phasefield.cli

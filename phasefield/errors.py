@@ -29,3 +29,18 @@ class SnapshotError(PhasefieldError):
 
 class OutputExistsError(PhasefieldError):
     """The output directory already holds results and overwriting was not asked for."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """A run was stopped by SIGINT or SIGTERM.
+
+    ``snapshot`` is the file holding the last complete state (None when no
+    snapshot was asked for), ``iteration`` the iteration of that state; the
+    run resumes from it with ``phasefield run --restart``.
+    """
+
+    def __init__(self, snapshot=None, iteration=None):
+        self.snapshot = snapshot
+        self.iteration = iteration
+        where = f"; the last complete state (iteration {iteration}) is in {snapshot}" if snapshot else ""
+        super().__init__(f"interrupted{where}")

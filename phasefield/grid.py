@@ -243,16 +243,61 @@ def choose_initial_reach(scene) -> float:
     return 0.5 * (lo + hi)
 
 
+#: float64 grid-sized arrays a relaxation holds besides the L-BFGS history (counted in
+#: lbfgs.relax_lbfgs): the field and its copy, psi, wall, eight trial/gradient/normal/direction/step
+#: buffers, five of the objective (gradients and metric), the force work array and the snapshot's copy.
+ARRAYS_PER_CELL = 18
+
+
+def memory_estimate(n_cells: int, n_spheres: int, history: int) -> int:
+    """Bytes a relaxation on ``n_cells`` needs, at its peak: (ARRAYS_PER_CELL + 2 history) float64
+    arrays, plus the signed distances to every sphere while the grid is built."""
+    return int(n_cells) * 8 * (ARRAYS_PER_CELL + 2 * int(history) + int(n_spheres))
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to a new allocation (MemAvailable on Linux, else physical
+    memory), or None where the platform does not say."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        import os
+
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _gib(n_bytes: float) -> str:
+    return f"{n_bytes / 2 ** 30:.3g} GiB"
+
+
+def check_grid_size(scene, shape) -> None:
+    """Refuse, before anything is allocated, a box over ``grid.max_cells`` or one whose relaxation
+    would need more memory than the machine has available."""
+    n_cells = int(np.prod([int(n) for n in shape]))
+    if n_cells > scene.grid.max_cells:
+        raise ConfigError("grid.spacing", f"the box needs {n_cells:,} cells (> grid.max_cells = {scene.grid.max_cells:,}); "
+                          f"use a larger spacing")
+    need = memory_estimate(n_cells, len(scene.spheres), scene.solver.history)
+    have = available_memory()
+    if have is not None and need > have:
+        raise ConfigError("grid.spacing", f"the box needs {n_cells:,} cells, about {_gib(need)} of memory, more than "
+                          f"the {_gib(have)} available; use a larger spacing")
+
+
 def build_grid(scene, h, eps, lo, hi, wall_width=None) -> Grid:
     """Cells of spacing h over [lo, hi] with the spheres embedded (walls of
     width ``wall_width``, by default the scene's ``grid.wall_width`` times eps)."""
     if wall_width is None:
         wall_width = scene.grid.wall_width * eps
     shape = tuple(int(np.ceil((hi[a] - lo[a]) / h)) for a in range(3))
-    n_cells = int(np.prod(shape))
-    if n_cells > scene.grid.max_cells:
-        raise ConfigError("grid.spacing", f"the box needs {n_cells:,} cells (> grid.max_cells = {scene.grid.max_cells:,}); "
-                          f"use a larger spacing")
+    check_grid_size(scene, shape)
     grid = Grid(origin=np.asarray(lo, float), spacing=h, shape=shape, interface_width=eps,
                 psi=None, wall=None, active=None, wall_width=wall_width)
     d = grid.distances(scene)

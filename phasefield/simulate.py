@@ -21,7 +21,7 @@ from . import grid as gridmod
 from .analysis import measures, topology
 from .calibration import lattice_surface_tension
 from .discrete import DiscreteProblem
-from .errors import ConfigError, SnapshotError
+from .errors import ConfigError, Interrupted, SnapshotError
 from .model import EnergyModel
 from .solvers import cahn_hilliard, lbfgs
 from . import body_volumes
@@ -160,14 +160,160 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
     show = _progress_printer(mirrors.factor) if progress else None
     relax = lbfgs.relax_lbfgs if method == "lbfgs" else cahn_hilliard.relax_cahn_hilliard
     warnings: list[str] = []
-    iterations_total = start_iteration
-    growths = 0
-    problem = None
-    merges = splits = 0
+    writers: list = []
+    try:
+        res, g, phi, constraint, growths = _relax_to_equilibrium(
+            scene, g, phi, model, mirrors, relax, show, snapshot_path, constraint, watch, watch_field,
+            start_iteration, warnings, writers)
+    except KeyboardInterrupt:
+        # SIGINT/SIGTERM: save the last field the solver checked (a complete, resumable state), atomically
+        last = writers[-1].flush_last() if writers else None
+        raise Interrupted(snapshot_path if last is not None else None, last) from None
+    if res.reason == "non_finite":
+        warnings.append(f"the energy became non-finite at iteration {res.iterations}: stopped at the last finite "
+                        "state (reported and saved); try a smaller solver.time_step or a finer grid")
+
+    forces = res.forces
+    areas = measures.wetted_areas(scene, g, phi, mirrors)
+    bodies = topology.liquid_bodies(scene, g, phi, mirrors)
+    pressures = res.laplace_pressure
+    if np.ndim(pressures) == 0:
+        for b in bodies:
+            b["laplace_pressure"] = float(pressures)
+    else:
+        # one pressure per constraint region; a body lies in the region that holds most of its liquid
+        _, _, _, labels = topology.body_regions(scene, g, phi)
+        for b in bodies:
+            held = constraint.regions[labels == b["region"] + 1]
+            b["laplace_pressure"] = float(pressures[int(np.bincount(held).argmax())]) if held.size else None
+        pressures = bodies[0]["laplace_pressure"] if bodies else float(pressures[0])
+    bridges = []
+    for b in bodies:
+        ss = b["spheres"]
+        for a_i in range(len(ss)):
+            for b_i in range(a_i + 1, len(ss)):
+                i, j = ss[a_i], ss[b_i]
+                r = measures.neck_radius(scene, g, phi, i, j, mirrors=mirrors)
+                bridges.append({"spheres": [i, j], "neck_radius": r})
+    if not bodies and (scene.volume or 0.0) > 0:
+        warnings.append("no liquid body is resolved: the liquid lies in films thinner than about two cells "
+                        f"(spacing {h:.3g}); refine the grid to see bodies, bridges and events")
+    _resolution_warnings(scene, bridges, bodies, float(pressures), eps, cells_per_width, mirrors, warnings)
+    # sharp-interface shape measures and their consistency checks (phasefield.analysis.contact, docs/shape.md)
+    from .analysis import contact
+
+    t_shape = time.perf_counter()
+    try:
+        shape = contact.shape_measures(scene, g, phi, mirrors, float(pressures), bodies=bodies)
+        if np.all(np.isfinite(forces)):
+            warnings.extend(contact.consistency_warnings(scene, shape, forces))
+    except Exception as exc:  # a failed measurement must not lose the relaxation
+        shape = {"spheres": [dict.fromkeys(contact.SHAPE_KEYS) for _ in scene.spheres], "settings": {}}
+        warnings.append(f"the sharp shape measures failed: {type(exc).__name__}: {exc}")
+    shape["settings"]["time_s"] = time.perf_counter() - t_shape
+    surface_info = _surface_measures(scene, g, phi, mirrors, warnings)
+    if not res.converged:
+        warnings.append(f"not converged after {res.iterations} iterations ({res.reason})")
+    if not res.energy_monotone:
+        warnings.append("the energy increased during the relaxation")
+    if not np.all(np.isfinite(forces)):
+        warnings.append("non-finite force")
+    last = res.history[-1] if res.history else {}
+    result = Result(
+        converged=bool(res.converged),
+        iterations=int(res.iterations),
+        wall_time_s=time.perf_counter() - t_start,
+        mode=scene.mode,
+        volume=float(res.volume) * mirrors.factor,
+        laplace_pressure=float(pressures),
+        energy=float(res.energy) * mirrors.factor,
+        spheres=[{"force": [float(v) for v in forces[s]], "wetted_area": float(areas[s]), **shape["spheres"][s]}
+                 for s in range(len(scene.spheres))],
+        clusters=bodies,
+        bridges=bridges,
+        surface=surface_info,
+        settings={"method": method, **g.describe(), "symmetry": mirrors.describe(), "cells_per_width": cells_per_width,
+                  "kappa_lattice_correction": kappa_scale, "box_enlargements": growths,
+                  "volume_constraints": 1 if constraint is None else constraint.count,
+                  "shape_measures": shape["settings"]},
+        convergence={"reason": res.reason, "pressure_spread": last.get("pressure_spread"),
+                     "energy_change": last.get("energy_change"), "force_change": last.get("force_change"),
+                     "energy_monotone": bool(res.energy_monotone), "evaluations": int(res.evaluations),
+                     "solve_time_s": res.wall_time_s},
+        warnings=warnings,
+        status=0 if (res.converged and not warnings) else 1,
+        state=EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors, model=model, bodies=bodies),
+    )
+    if snapshot_path:
+        _SnapshotWriter(scene, g, snapshot_path, model, h, eps, mirrors)(res.iterations, phi, {}, result=result)
+    return result
+
+
+
+#: a neck narrower than this many interface widths, or a meniscus whose curvature radius is below
+#: MIN_MENISCUS_WIDTHS widths, is not resolved: the diffuse profile (about +-2 widths) fills it
+MIN_NECK_WIDTHS = 4.0
+MIN_MENISCUS_WIDTHS = 3.0
+
+
+def meniscus_radius(neck_radius, laplace_pressure, surface_tension):
+    r"""Meridional curvature radius of a bridge at its neck, from Young-Laplace there:
+    :math:`\Delta p/\sigma = 1/r_{neck} - 1/\rho`, so :math:`\rho = 1/(1/r_{neck} - \Delta p/\sigma)`
+    (positive for a concave, necked meniscus); its magnitude, or None when flat or unknown."""
+    if neck_radius is None or not neck_radius > 0:
+        return None
+    k = 1.0 / neck_radius - laplace_pressure / surface_tension
+    return None if k == 0 else abs(1.0 / k)
+
+
+def _resolution_warnings(scene, bridges, bodies, laplace_pressure, eps, cells_per_width, mirrors, warnings):
+    """Say where the field cannot be trusted, and what spacing would resolve it (never a silent number).
+
+    Each bridge gets its meniscus radius (:func:`meniscus_radius`); a neck below MIN_NECK_WIDTHS or a
+    meniscus below MIN_MENISCUS_WIDTHS interface widths is flagged with the spacing that would
+    resolve it at the same cells per width.  Non-wetting bridges and free droplets under mirror
+    symmetry are flagged too: the symmetry may hold a state the full scene would leave.
+    """
+    for br in bridges:
+        r = br["neck_radius"]
+        rho = meniscus_radius(r, laplace_pressure, scene.surface_tension)
+        br["meniscus_radius"] = rho
+        if r is not None and r < MIN_NECK_WIDTHS * eps:
+            warnings.append(f"under-resolved: bridge {br['spheres']} neck radius {r:.4g} is below {MIN_NECK_WIDTHS:g} "
+                            f"interface widths ({MIN_NECK_WIDTHS * eps:.4g}); refine to spacing <= "
+                            f"{r / (MIN_NECK_WIDTHS * cells_per_width):.3g}")
+        elif rho is not None and rho < MIN_MENISCUS_WIDTHS * eps:
+            warnings.append(f"under-resolved: bridge {br['spheres']} meniscus curvature radius {rho:.4g} is below "
+                            f"{MIN_MENISCUS_WIDTHS:g} interface widths ({MIN_MENISCUS_WIDTHS * eps:.4g}); refine to "
+                            f"spacing <= {rho / (MIN_MENISCUS_WIDTHS * cells_per_width):.3g}")
+    if mirrors.factor > 1:
+        wet_by = {s for br in bridges for s in br["spheres"]}
+        if any(scene.spheres[s].contact_angle > 90.0 for s in wet_by):
+            warnings.append("a bridge wets a non-wetting sphere (contact angle > 90 deg): its mirror-symmetric "
+                            "equilibrium may be unstable to the liquid escaping sideways, which the symmetry "
+                            "forbids; check with grid.symmetry: false")
+        if any(not b["spheres"] for b in bodies):
+            warnings.append("free droplets under mirror symmetry come in mirror-image copies the full scene "
+                            "need not have; check with grid.symmetry: false")
+
+
+def _relax_to_equilibrium(scene, g, phi, model, mirrors, relax, show, snapshot_path, constraint, watch,
+                          watch_field, iterations_total, warnings, writers):
+    """Relax, and relax again after each event that changes the problem: a rupture seen during the
+    relaxation (each piece then keeps its own volume, :mod:`phasefield.body_volumes`), bodies that
+    coalesced (they now share one volume), liquid reaching the box boundary (the box grows).
+
+    Returns (relaxation result, grid, phi, volume constraint, box enlargements).  Every snapshot
+    writer made is appended to ``writers`` (the last one holds the last checked state).
+    """
+    h, eps = g.spacing, g.interface_width
+    growths = merges = splits = 0
     while True:
         problem = DiscreteProblem(scene, g, model, mirrors,
                                   regions=constraint.regions if constraint is not None else None)
-        writer = _snapshot_writer(scene, g, snapshot_path, model, h, eps, mirrors) if snapshot_path else None
+        writer = _SnapshotWriter(scene, g, snapshot_path, model, h, eps, mirrors) if snapshot_path else None
+        if writer is not None:
+            writers.append(writer)
 
         ruptured = [False]
         last_bridged = [watch_field[1] if watch_field[0] is g else None]
@@ -220,11 +366,11 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         for a in mirrors.axes:
             faces[2 * a] = False      # the mirror plane is no boundary
         if not faces.any():
-            break
+            return res, g, phi, constraint, growths
         if growths >= MAX_BOX_GROWTHS:
             warnings.append("the liquid still reaches the box boundary after "
                             f"{MAX_BOX_GROWTHS} box enlargements: results are not those of a free liquid")
-            break
+            return res, g, phi, constraint, growths
         growths += 1
         bodies_before = topology.liquid_bodies(scene, g, phi, mirrors) if constraint is not None else None
         g, phi = _grow_box(scene, g, phi, faces, h, eps, mirrors)
@@ -232,84 +378,6 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
             constraint = body_volumes.carried_body_volumes(scene, g, phi, mirrors, bodies_before, constraint.total)
         if g.n_cells > scene.grid.max_cells:
             raise ConfigError("grid.max_cells", f"the liquid spreads beyond a box of {scene.grid.max_cells:,} cells")
-
-    forces = res.forces
-    areas = measures.wetted_areas(scene, g, phi, mirrors)
-    bodies = topology.liquid_bodies(scene, g, phi, mirrors)
-    pressures = res.laplace_pressure
-    if np.ndim(pressures) == 0:
-        for b in bodies:
-            b["laplace_pressure"] = float(pressures)
-    else:
-        # one pressure per constraint region; a body lies in the region that holds most of its liquid
-        _, _, _, labels = topology.body_regions(scene, g, phi)
-        for b in bodies:
-            held = constraint.regions[labels == b["region"] + 1]
-            b["laplace_pressure"] = float(pressures[int(np.bincount(held).argmax())]) if held.size else None
-        pressures = bodies[0]["laplace_pressure"] if bodies else float(pressures[0])
-    bridges = []
-    for b in bodies:
-        ss = b["spheres"]
-        for a_i in range(len(ss)):
-            for b_i in range(a_i + 1, len(ss)):
-                i, j = ss[a_i], ss[b_i]
-                r = measures.neck_radius(scene, g, phi, i, j, mirrors=mirrors)
-                bridges.append({"spheres": [i, j], "neck_radius": r})
-    if not bodies and (scene.volume or 0.0) > 0:
-        warnings.append("no liquid body is resolved: the liquid lies in films thinner than about two cells "
-                        f"(spacing {h:.3g}); refine the grid to see bodies, bridges and events")
-    for br in bridges:
-        if br["neck_radius"] is not None and br["neck_radius"] < 4 * eps:
-            warnings.append(f"bridge {br['spheres']}: neck radius {br['neck_radius']:.4g} is below 4 interface "
-                            f"widths ({4 * eps:.4g}); refine to spacing <= {br['neck_radius'] / (4 * cells_per_width):.3g}")
-    # sharp-interface shape measures and their consistency checks (phasefield.analysis.contact, docs/shape.md)
-    from .analysis import contact
-
-    t_shape = time.perf_counter()
-    try:
-        shape = contact.shape_measures(scene, g, phi, mirrors, float(pressures), bodies=bodies)
-        if np.all(np.isfinite(forces)):
-            warnings.extend(contact.consistency_warnings(scene, shape, forces))
-    except Exception as exc:  # a failed measurement must not lose the relaxation
-        shape = {"spheres": [dict.fromkeys(contact.SHAPE_KEYS) for _ in scene.spheres], "settings": {}}
-        warnings.append(f"the sharp shape measures failed: {type(exc).__name__}: {exc}")
-    shape["settings"]["time_s"] = time.perf_counter() - t_shape
-    surface_info = _surface_measures(scene, g, phi, mirrors, warnings)
-    if not res.converged:
-        warnings.append(f"not converged after {res.iterations} iterations ({res.reason})")
-    if not res.energy_monotone:
-        warnings.append("the energy increased during the relaxation")
-    if not np.all(np.isfinite(forces)):
-        warnings.append("non-finite force")
-    last = res.history[-1] if res.history else {}
-    result = Result(
-        converged=bool(res.converged),
-        iterations=int(res.iterations),
-        wall_time_s=time.perf_counter() - t_start,
-        mode=scene.mode,
-        volume=float(res.volume) * mirrors.factor,
-        laplace_pressure=float(pressures),
-        energy=float(res.energy) * mirrors.factor,
-        spheres=[{"force": [float(v) for v in forces[s]], "wetted_area": float(areas[s]), **shape["spheres"][s]}
-                 for s in range(len(scene.spheres))],
-        clusters=bodies,
-        bridges=bridges,
-        surface=surface_info,
-        settings={"method": method, **g.describe(), "symmetry": mirrors.describe(), "cells_per_width": cells_per_width,
-                  "kappa_lattice_correction": kappa_scale, "box_enlargements": growths,
-                  "volume_constraints": 1 if constraint is None else constraint.count,
-                  "shape_measures": shape["settings"]},
-        convergence={"reason": res.reason, "pressure_spread": last.get("pressure_spread"),
-                     "energy_change": last.get("energy_change"), "force_change": last.get("force_change"),
-                     "energy_monotone": bool(res.energy_monotone), "evaluations": int(res.evaluations),
-                     "solve_time_s": res.wall_time_s},
-        warnings=warnings,
-        status=0 if (res.converged and not warnings) else 1,
-        state=EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors, model=model, bodies=bodies),
-    )
-    if snapshot_path:
-        _snapshot_writer(scene, g, snapshot_path, model, h, eps, mirrors)(res.iterations, phi, {}, result=result)
-    return result
 
 
 def _surface_measures(scene, g, phi, mirrors, warnings):
@@ -326,23 +394,44 @@ def _surface_measures(scene, g, phi, mirrors, warnings):
         return None
 
 
-def _snapshot_writer(scene, g, path, model, h, eps, mirrors):
-    from .io.config import scene_to_config
-    from .io.snapshot import write_snapshot
+class _SnapshotWriter:
+    """Checkpoints of a relaxation: at most every 10 s of wall time, always the final state, and on
+    request (an interrupt) the last field the solver checked.  Every file is written atomically."""
 
-    config = scene_to_config(scene)
-    last = [-1e300]
+    def __init__(self, scene, g, path, model, h, eps, mirrors):
+        from .io.config import scene_to_config
 
-    def write(it, phi, info, result=None):
-        # checkpoints at most every 10 s of wall time; the final one always
+        self.scene, self.g, self.path, self.model, self.h, self.eps, self.mirrors = scene, g, path, model, h, eps, mirrors
+        self.config = scene_to_config(scene)
+        self.written = -1e300
+        self.last = None             # (iteration, phi copy, info) of the last check
+
+    def __call__(self, it, phi, info, result=None):
+        if result is None:
+            # the solver reuses its buffers: keep a copy for flush_last
+            self.last = (int(it), np.array(phi, copy=True), dict(info))
         now = time.perf_counter()
-        if result is None and now - last[0] < 10.0:
+        if result is None and now - self.written < 10.0:
             return
-        last[0] = now
-        measures_ = result.to_dict() if result is not None else {k: v for k, v in info.items()}
-        write_snapshot(path, config=config, phi=phi, grid_origin=g.origin, grid_spacing=h, iteration=int(it),
-                       solver_state={"method": scene.solver.method, "interface_width": eps,
-                                     "mirror_factor": mirrors.factor,
-                                     "kappa": model.kappa, "laplace_pressure": measures_.get("laplace_pressure")},
-                       measures=measures_, extra_arrays={"psi": g.psi, "active": g.active})
-    return write
+        self.written = now
+        self._write(it, phi, result.to_dict() if result is not None else dict(info))
+
+    def flush_last(self):
+        """Write the last checked state (if any) and return its iteration, else None."""
+        if self.last is None:
+            return None
+        it, phi, info = self.last
+        self._write(it, phi, {**info, "interrupted": True})
+        return it
+
+    def _write(self, it, phi, measures_):
+        from .io.snapshot import write_snapshot
+
+        write_snapshot(self.path, config=self.config, phi=phi, grid_origin=self.g.origin, grid_spacing=self.h,
+                       iteration=int(it),
+                       solver_state={"method": self.scene.solver.method, "interface_width": self.eps,
+                                     "mirror_factor": self.mirrors.factor, "kappa": self.model.kappa,
+                                     "laplace_pressure": measures_.get("laplace_pressure")},
+                       measures=measures_, extra_arrays={"psi": self.g.psi, "active": self.g.active})
+
+

@@ -291,3 +291,17 @@ def test_duration_formatting():
     assert cli._duration(125) == "2 min 05 s"
     assert cli._duration(3725) == "1 h 02 min 05 s"
     assert cli._duration(math.nan) == "n/a"
+
+
+def test_too_large_a_grid_is_one_line_exit_2(tmp_path, capsys, monkeypatch):
+    """Not the fake simulator: the real one refuses before allocating, and the CLI says so in one line."""
+    from phasefield import grid as gridmod
+
+    monkeypatch.setattr(gridmod, "available_memory", lambda: 2 ** 20)
+    cfg = tmp_path / "big.yaml"
+    cfg.write_text("spheres:\n  - {center: [0, 0, -1.05], radius: 1, contact_angle: 30}\n"
+                   "  - {center: [0, 0, 1.05], radius: 1, contact_angle: 30}\nliquid: {volume: 0.05}\n")
+    assert cli.main(["run", str(cfg), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("phasefield: error: grid.spacing:") and "GiB" in err[0]
+    assert not (tmp_path / "out" / "result.json").exists()

@@ -497,3 +497,48 @@ def test_random_invalid_configs_raise_config_error(case):
     err = error_of(config)
     assert err.field == field
     assert err.reason
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(valid_configs())
+def test_random_valid_scenes_build_a_grid(config):
+    """Every valid scene gets an initial grid and field, or a one-line refusal naming the field."""
+    from phasefield import grid as gridmod
+
+    config = copy.deepcopy(config)
+    rmax = max(s["radius"] for s in config["spheres"])
+    config["grid"] = {"spacing": rmax / 4, "max_cells": 300_000}     # coarse: the test is the plumbing
+    config.pop("solver", None)
+    scene = load_scene(config)
+    try:
+        h, eps = gridmod.resolve_resolution(scene)
+        reach = gridmod.choose_initial_reach(scene)
+        g = gridmod.build_grid(scene, h, eps, *gridmod.initial_box(scene, h, eps, reach))
+    except ConfigError as err:
+        assert err.field in ("grid.spacing", "liquid", "liquid.volume") and "\n" not in str(err), err
+        return
+    phi = gridmod.initial_field(scene, g, reach)
+    assert g.n_cells <= 300_000 and g.active.any()
+    assert np.all(np.isfinite(g.psi)) and g.psi.min() >= 0 and g.psi.max() <= 1
+    assert np.all(np.isfinite(g.wall)) and np.all(np.abs(phi) <= 1)
+
+
+def test_a_grid_larger_than_the_memory_is_refused_before_allocating(monkeypatch):
+    from phasefield import grid as gridmod
+    from phasefield.simulate import simulate
+
+    monkeypatch.setattr(gridmod, "available_memory", lambda: 50 * 2 ** 20)   # 50 MiB
+    scene = load_scene(dict(base(), grid={"cells_per_meniscus": 30}))
+    with pytest.raises(ConfigError) as info:
+        simulate(scene)
+    assert info.value.field == "grid.spacing"
+    assert "GiB of memory" in info.value.reason and "available" in info.value.reason
+    need = gridmod.memory_estimate(10 ** 6, 2, 10)
+    assert need == 10 ** 6 * 8 * (gridmod.ARRAYS_PER_CELL + 20 + 2)
+
+
+def test_available_memory_is_read():
+    from phasefield import grid as gridmod
+
+    mem = gridmod.available_memory()
+    assert mem is None or mem > 2 ** 20

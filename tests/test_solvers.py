@@ -103,3 +103,63 @@ def test_suction_does_not_shift_the_bulk_phases():
     gas = (g.active > 0) & (g.psi > 0.99) & (res.phi < 0)
     assert np.min(np.abs(res.phi[gas] + 1)) < 1e-9
     assert np.median(np.abs(res.phi[gas] + 1)) < 1e-3 * shift
+
+
+@pytest.mark.parametrize("time_step", [1e3, 1e6])
+def test_cahn_hilliard_rejects_steps_that_raise_the_energy(time_step):
+    """A first step far beyond the explicit parts' stability limit is rejected and retried smaller;
+    the energy never increases, and the relaxation reaches the same pressure as L-BFGS."""
+    scene, g, phi, model, mirrors, _ = _setup(max_iterations=3000, check_every=10)
+    prob = DiscreteProblem(scene, g, model, mirrors)
+    v0 = scene.volume / mirrors.factor
+    res = relax_cahn_hilliard(prob, phi, SolverSettings(max_iterations=3000, check_every=10, time_step=time_step),
+                              volume_target=v0)
+    assert res.history[0]["rejections"] > 0, "the huge first step was not rejected"
+    assert np.all(np.diff(res.objectives) <= 0.0)
+    assert res.volume == pytest.approx(v0, rel=1e-10)
+    ref = relax_lbfgs(DiscreteProblem(scene, g, model, mirrors), phi, scene.solver, volume_target=v0)
+    assert res.laplace_pressure == pytest.approx(ref.laplace_pressure, rel=0.01)
+
+
+class _PoisonedProblem(DiscreteProblem):
+    """Returns a NaN energy and gradient from the ``after``-th evaluation on (an overflow, a bug)."""
+
+    after = 40
+
+    def energy_gradient(self, phi, dp, grad):
+        omega, parts = super().energy_gradient(phi, dp, grad)
+        if self.evaluations > self.after:
+            grad[...] = np.nan
+            return float("nan"), {k: float("nan") for k in parts}
+        return omega, parts
+
+
+@pytest.mark.parametrize("relax", [relax_lbfgs, relax_cahn_hilliard])
+def test_a_non_finite_energy_stops_at_the_last_finite_state(relax):
+    scene, g, phi, model, mirrors, _ = _setup(max_iterations=400, check_every=10)
+    prob = _PoisonedProblem(scene, g, model, mirrors)
+    v0 = scene.volume / mirrors.factor
+    res = relax(prob, phi, scene.solver, volume_target=v0)
+    assert res.reason in ("non_finite", "step_rejected")
+    assert not res.converged
+    assert np.all(np.isfinite(res.phi)) and np.all(np.isfinite(res.forces))
+    assert np.isfinite(res.energy) and np.isfinite(res.laplace_pressure)
+    assert res.volume == pytest.approx(v0, rel=1e-10)
+    assert np.all(np.diff(res.objectives) <= 0.0)
+
+
+def test_simulate_reports_a_non_finite_energy_and_saves_the_last_good_state(tmp_path, monkeypatch):
+    import importlib
+
+    simmod = importlib.import_module("phasefield.simulate")
+    from phasefield.io.snapshot import read_snapshot
+
+    monkeypatch.setattr(simmod, "DiscreteProblem", _PoisonedProblem)
+    scene, *_ = _setup()
+    res = simmod.simulate(scene, snapshot_path=tmp_path / "s.h5")
+    assert res.status != 0 and not res.converged
+    assert any("non-finite" in w for w in res.warnings), res.warnings
+    assert res.convergence["reason"] == "non_finite"
+    snap = read_snapshot(tmp_path / "s.h5")
+    assert np.all(np.isfinite(snap.phi))
+    assert np.all(np.isfinite(res.spheres[0]["force"]))
