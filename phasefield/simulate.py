@@ -196,8 +196,10 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
                 r = measures.neck_radius(scene, g, phi, i, j, mirrors=mirrors)
                 bridges.append({"spheres": [i, j], "neck_radius": r})
     if not bodies and (scene.volume or 0.0) > 0:
-        warnings.append("no liquid body is resolved: the liquid lies in films thinner than about two cells "
-                        f"(spacing {h:.3g}); refine the grid to see bodies, bridges and events")
+        suggest = gridmod.meniscus_length(scene) / RESOLVING_CELLS_PER_MENISCUS
+        warnings.append("under-resolved: no liquid body is resolved, the liquid lies in films thinner than about "
+                        f"two cells (spacing {h:.3g}); refine to spacing <= {suggest:.3g} "
+                        f"({RESOLVING_CELLS_PER_MENISCUS:g} cells per meniscus length)")
     _resolution_warnings(scene, bridges, bodies, float(pressures), eps, cells_per_width, mirrors, warnings)
     # sharp-interface shape measures and their consistency checks (phasefield.analysis.contact, docs/shape.md)
     from .analysis import contact
@@ -253,6 +255,8 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
 #: a neck narrower than this many interface widths, or a meniscus whose curvature radius is below
 #: MIN_MENISCUS_WIDTHS widths, is not resolved: the diffuse profile (about +-2 widths) fills it
 MIN_NECK_WIDTHS = 4.0
+#: the coarsest resolution validated to about 3.5% in force (tests/test_pendular_bridge.py)
+RESOLVING_CELLS_PER_MENISCUS = 14.0
 MIN_MENISCUS_WIDTHS = 3.0
 
 

@@ -66,9 +66,18 @@ def test_force_gap_curve_up_to_90_percent_of_the_fold(sweep):
         exact = yl.bridge_fixed_volume(volume, gap, theta)
         force = 0.5 * (rec["forces"][0][2] - rec["forces"][1][2])
         assert force == pytest.approx(exact.force, rel=FORCE_TOL), gap
-        assert rec["volume"] == pytest.approx(volume, rel=1e-9)
         checked += 1
     assert checked >= 1
+
+
+def test_volume_is_conserved_across_the_whole_sweep_and_past_the_rupture(sweep):
+    """Every relaxed state, bisection steps and the split pieces after the rupture included: the
+    total liquid volume to 1e-8 relative, and the pieces' volumes add up to it."""
+    theta, volume, fold, res = sweep
+    assert any(r["displacement"] > res.rupture_displacement for r in res.steps)
+    for rec in res.steps:
+        assert rec["volume"] == pytest.approx(volume, rel=1e-8), rec["displacement"]
+        assert sum(b["volume"] for b in rec["bodies"]) == pytest.approx(volume, rel=1e-6)
 
 
 def test_the_bridge_survives_to_the_fold_neck(sweep):

@@ -1,0 +1,54 @@
+"""Ready-made scenes for scripts and tests: the two-sphere bridge in any placement.
+
+These build ordinary validated scenes (:func:`phasefield.io.config.load_scene`),
+so what they return is exactly what the same YAML would give.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from .io.config import load_scene
+from .scene import Scene
+
+
+def two_spheres(contact_angle: float | Sequence[float], gap: float, *, volume: float | None = None,
+                pressure: float | None = None, radii: Sequence[float] = (1.0, 1.0),
+                center: Sequence[float] = (0.0, 0.0, 0.0), axis: Sequence[float] = (0.0, 0.0, 1.0),
+                grid: Mapping[str, Any] | None = None, solver: Mapping[str, Any] | None = None,
+                sweep: Mapping[str, Any] | None = None) -> Scene:
+    """Two spheres whose surfaces are ``gap`` apart (negative: overlapping) along ``axis``.
+
+    Sphere 0 (radius ``radii[0]``) lies on the -axis side, sphere 1 on the +axis side, and the
+    point of the axis mid-way between their surfaces is ``center``; ``contact_angle`` is one angle
+    or a pair (sphere 0, sphere 1), in degrees.  Give exactly one of ``volume`` and ``pressure``.
+    """
+    angles = (contact_angle, contact_angle) if np.ndim(contact_angle) == 0 else tuple(contact_angle)
+    u = np.asarray(axis, float)
+    u = u / np.linalg.norm(u)
+    mid = np.asarray(center, float)
+    r0, r1 = float(radii[0]), float(radii[1])
+    c0 = mid - (r0 + gap / 2) * u
+    c1 = mid + (r1 + gap / 2) * u
+    liquid = {"volume": volume} if volume is not None else {}
+    if pressure is not None:
+        liquid["pressure"] = pressure
+    cfg: dict[str, Any] = {
+        "spheres": [{"center": [float(x) for x in c0], "radius": r0, "contact_angle": float(angles[0])},
+                    {"center": [float(x) for x in c1], "radius": r1, "contact_angle": float(angles[1])}],
+        "liquid": liquid,
+    }
+    for key, block in (("grid", grid), ("solver", solver), ("sweep", sweep)):
+        if block:
+            cfg[key] = dict(block)
+    return load_scene(cfg)
+
+
+def axial_force(result, axis: Sequence[float] = (0.0, 0.0, 1.0)) -> float:
+    """Attractive force of a two-sphere result along ``axis``: (F_0 - F_1) . u / 2."""
+    u = np.asarray(axis, float)
+    u = u / np.linalg.norm(u)
+    f0, f1 = (np.asarray(s["force"], float) for s in result.spheres[:2])
+    return float(0.5 * (f0 - f1) @ u)
