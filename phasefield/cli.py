@@ -174,15 +174,21 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(f"phasefield: warning: {warning}", file=sys.stderr)
     status = EXIT_OK
     if render_path is not None:
-        try:
-            _render_result(result, out / SNAPSHOT_NAME, render_path)
-        except PhasefieldError as exc:
-            print(f"phasefield: error: cannot render {render_path} (the results are written): {_one_line(exc)}",
-                  file=sys.stderr)
-            status = EXIT_USER_ERROR
+        status = _render_after_run(lambda: _render_result(result, out / SNAPSHOT_NAME, render_path), render_path)
     if not args.quiet:
         print(format_summary(data, scene, out))
     return status
+
+
+def _render_after_run(render: Callable[[], Any], render_path: Path) -> int:
+    """Draw the picture of a finished run; a failure is reported in one line but loses no results."""
+    try:
+        render()
+    except PhasefieldError as exc:
+        print(f"phasefield: error: cannot render {render_path} (the results are written): {_one_line(exc)}",
+              file=sys.stderr)
+        return EXIT_USER_ERROR
+    return EXIT_OK
 
 
 def _run_sweep(scene: Scene, out: Path, args: argparse.Namespace, render_path: Path | None) -> int:
@@ -214,13 +220,10 @@ def _run_sweep(scene: Scene, out: Path, args: argparse.Namespace, render_path: P
         print(f"phasefield: warning: {warning}", file=sys.stderr)
     status = EXIT_OK
     if render_path is not None and result.last_state is not None:
-        try:
-            st = result.last_state
-            _renderer().render_scene(st.scene, st.grid, st.phi, st.mirrors, render_path, overwrite=True)
-        except PhasefieldError as exc:
-            print(f"phasefield: error: cannot render {render_path} (the results are written): {_one_line(exc)}",
-                  file=sys.stderr)
-            status = EXIT_USER_ERROR
+        st = result.last_state
+        status = _render_after_run(
+            lambda: _renderer().render_scene(st.scene, st.grid, st.phi, st.mirrors, render_path, overwrite=True),
+            render_path)
     if not args.quiet:
         print(format_sweep_summary(result.to_dict(), out))
     return status

@@ -6,6 +6,7 @@ exact axisymmetric Young-Laplace bridge where one exists, the warnings raised, w
 
     python scripts/stress.py                 # 14 cells per meniscus (the tests' resolution)
     python scripts/stress.py --level 22 --csv stress.csv
+    python scripts/stress.py --slow          # adds a cold start past the diffuse fold (about 5 min)
 
 A warning in a row is the simulator saying what it cannot vouch for (under-resolution, a symmetry
 that may hold an unstable state); "expected" says what the physics is, so a row is judged by
@@ -27,9 +28,9 @@ from phasefield.sweep import run_sweep
 
 
 def _pair(label, theta, gap, volume, *, exact=None, radii=(1.0, 1.0), axis=(0, 0, 1), grid=None,
-          solver=None, expected=""):
+          solver=None, expected="", slow=False):
     return dict(label=label, theta=theta, gap=gap, volume=volume, exact=exact, radii=radii, axis=axis,
-                grid=grid or {}, solver=solver or {}, expected=expected)
+                grid=grid or {}, solver=solver or {}, expected=expected, slow=slow)
 
 
 def cases():
@@ -54,10 +55,12 @@ def cases():
         _pair("overlap 5%", 30.0, -0.05, 0.05, exact=axi((30, 30), -0.05, 0.05)),
         _pair("gap 0.3 cells", 30.0, 0.002, 0.01, exact=sym(30.0, 0.002, 0.01)),
         _pair("radii 1 : 10", 30.0, 0.05, 0.05, radii=(1.0, 10.0), exact=axi((30, 30), 0.05, 0.05, (1.0, 10.0))),
-        _pair("97% of the fold gap", 30.0, 0.97 * fold, 0.05, exact=sym(30.0, 0.97 * fold, 0.05),
-              expected="bridge held; force shifted by the 1.3% early diffuse fold"),
-        _pair("99% of the fold gap", 30.0, 0.99 * fold, 0.05, exact=sym(30.0, 0.99 * fold, 0.05),
-              expected="beyond the diffuse fold at this resolution: ruptures"),
+        # the diffuse fold is first order in the interface width: 3.7% early at 14 cells, 1.3% at 22
+        _pair("97% of the fold gap, 22 cells", 30.0, 0.97 * fold, 0.05, exact=sym(30.0, 0.97 * fold, 0.05),
+              grid={"cells_per_meniscus": 22.0}, expected="bridge held; force of the 1.3% early diffuse fold"),
+        _pair("99% of the fold gap, 22 cells", 30.0, 0.99 * fold, 0.05, exact=sym(30.0, 0.99 * fold, 0.05),
+              grid={"cells_per_meniscus": 22.0}, slow=True,
+              expected="past the diffuse fold (1.3% early): ruptures; remnants drift, box grows (warned)"),
         _pair("axis 30 deg to the grid", 30.0, 0.05, 0.05, axis=ax30, exact=sym(30.0, 0.05, 0.05)),
         _pair("Cahn-Hilliard, first step 1e6", 30.0, 0.05, 0.05, exact=sym(30.0, 0.05, 0.05),
               solver={"method": "cahn-hilliard", "time_step": 1e6}, expected="steps rejected until stable"),
@@ -118,7 +121,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--level", type=float, default=14.0, help="cells per meniscus length")
     ap.add_argument("--csv", help="also write the rows to this CSV file")
-    ap.add_argument("--no-sweep", action="store_true", help="skip the pull-off sweep (the slowest row)")
+    ap.add_argument("--no-sweep", action="store_true", help="skip the pull-off sweep")
+    ap.add_argument("--slow", action="store_true",
+                    help="add the cold start at 99%% of the fold (about 5 min: the ruptured remnants drift)")
     args = ap.parse_args(argv)
     rows = []
     head = (f"{'case':36s} {'conv':>5s} {'E mono':>6s} {'dV/V':>9s} {'force':>9s} {'exact':>9s} "
@@ -126,7 +131,7 @@ def main(argv=None):
     print(f"hard-case matrix, {args.level:g} cells per meniscus length")
     print(head)
     print("-" * len(head))
-    todo = [lambda c=c: run_case(c, args.level) for c in cases()]
+    todo = [lambda c=c: run_case(c, args.level) for c in cases() if args.slow or not c["slow"]]
     if not args.no_sweep:
         todo.append(lambda: sweep_row(22.0 if args.level < 22 else args.level))
     for job in todo:
