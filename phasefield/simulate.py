@@ -282,14 +282,15 @@ def _resolution_warnings(scene, bridges, bodies, laplace_pressure, eps, cells_pe
         r = br["neck_radius"]
         rho = meniscus_radius(r, laplace_pressure, scene.surface_tension)
         br["meniscus_radius"] = rho
-        if r is not None and r < MIN_NECK_WIDTHS * eps:
-            warnings.append(f"under-resolved: bridge {br['spheres']} neck radius {r:.4g} is below {MIN_NECK_WIDTHS:g} "
-                            f"interface widths ({MIN_NECK_WIDTHS * eps:.4g}); refine to spacing <= "
-                            f"{r / (MIN_NECK_WIDTHS * cells_per_width):.3g}")
-        elif rho is not None and rho < MIN_MENISCUS_WIDTHS * eps:
-            warnings.append(f"under-resolved: bridge {br['spheres']} meniscus curvature radius {rho:.4g} is below "
-                            f"{MIN_MENISCUS_WIDTHS:g} interface widths ({MIN_MENISCUS_WIDTHS * eps:.4g}); refine to "
-                            f"spacing <= {rho / (MIN_MENISCUS_WIDTHS * cells_per_width):.3g}")
+        short = [(name, x, k) for name, x, k in (("neck radius", r, MIN_NECK_WIDTHS),
+                                                 ("meniscus curvature radius", rho, MIN_MENISCUS_WIDTHS))
+                 if x is not None and x < k * eps]
+        if short:
+            # the spacing that satisfies every criterion at the same cells per width
+            suggest = min(x / (k * cells_per_width) for _, x, k in short)
+            what = " and ".join(f"{name} {x:.4g} is below {k:g} interface widths ({k * eps:.4g})"
+                                for name, x, k in short)
+            warnings.append(f"under-resolved: bridge {br['spheres']} {what}; refine to spacing <= {suggest:.3g}")
     if mirrors.factor > 1:
         wet_by = {s for br in bridges for s in br["spheres"]}
         if any(scene.spheres[s].contact_angle > 90.0 for s in wet_by):

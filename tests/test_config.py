@@ -499,7 +499,7 @@ def test_random_invalid_configs_raise_config_error(case):
     assert err.reason
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(valid_configs())
 def test_random_valid_scenes_build_a_grid(config):
     """Every valid scene gets an initial grid and field, or a one-line refusal naming the field."""

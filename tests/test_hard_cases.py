@@ -135,16 +135,17 @@ def test_radii_one_to_ten():
 
 
 def test_a_tiny_volume_is_flagged_and_the_suggested_spacing_resolves_it():
-    """V = 1e-3 on a grid meant for V ~ 0.1: the run says it is under-resolved (status 1) and
-    names a spacing; at that spacing the warning is gone and the force is the exact one."""
-    volume, theta = 1e-3, 30.0
+    """V = 0.01 on a grid of spacing 0.06 (the meniscus is 0.06 across): the run says it is
+    under-resolved (status 1; its force is 8% off) and names a spacing; at that spacing the
+    warning is gone and the force is the exact one."""
+    volume, theta = 0.01, 30.0
     exact = yl.bridge_fixed_volume(volume, 0.0, theta)
-    coarse = simulate(two_spheres(theta, 0.0, volume=volume, grid={"spacing": 0.03}))
+    coarse = simulate(two_spheres(theta, 0.0, volume=volume, grid={"spacing": 0.06}))
     assert coarse.status != 0
     flagged = [w for w in coarse.warnings if w.startswith("under-resolved")]
     assert flagged and "refine to spacing <= " in flagged[0]
     suggested = float(flagged[0].split("refine to spacing <= ")[1].split()[0])
-    assert suggested < 0.03
+    assert suggested < 0.06
     fine = simulate(two_spheres(theta, 0.0, volume=volume, grid={"spacing": suggested}))
     assert not [w for w in fine.warnings if w.startswith("under-resolved")], fine.warnings
     assert axial_force(fine) == pytest.approx(exact.force, rel=FORCE_TOL)

@@ -1,0 +1,93 @@
+"""Achieved memory bandwidth of the numba kernels against a STREAM-like triad measured in the same run.
+
+Every kernel here streams its arrays once per call, so its speed is set by memory bandwidth, not by
+arithmetic.  The figure of merit is the bandwidth a kernel achieves, counting the bytes it must move
+at least (each array read or written once; neighbours of a stencil come from cache), divided by the
+bandwidth of the triad a = b + s c (24 bytes per element, as STREAM counts it) on arrays of the same
+size, timed by the same numba threading layer in the same process.
+
+    python scripts/bench_kernels.py                  # 128^3 cells (16.8 MB per float64 array)
+    python scripts/bench_kernels.py --n 256 --repeat 20
+
+Arrays are made far larger than the last-level cache (the default needs about 200 MB), so the
+numbers are those of main memory.  Each timing is the best of ``--repeat`` calls after a warm-up
+(JIT compilation excluded); the best rather than the mean because other processes only slow a call.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numba as nb
+import numpy as np
+
+from phasefield import kernels
+
+
+@nb.njit(parallel=True, cache=True)
+def triad(a, b, c, s):
+    """a <- b + s c (STREAM triad)."""
+    for i in nb.prange(a.size):
+        a[i] = b[i] + s * c[i]
+
+
+def best_time(fn, repeat):
+    fn()                                     # warm-up: compilation, page faults
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--n", type=int, default=128, help="cells per axis of the cubic test grid")
+    ap.add_argument("--repeat", type=int, default=10)
+    args = ap.parse_args(argv)
+    n = args.n
+    shape = (n, n, n)
+    cells = n ** 3
+    rng = np.random.default_rng(0)
+    phi = rng.uniform(-1, 1, shape)
+    psi = rng.uniform(0, 1, shape)
+    wall = rng.uniform(-1, 1, shape)
+    active = np.ones(shape, np.uint8)
+    grad, out, w = np.empty(shape), np.empty(shape), rng.uniform(0.5, 1, shape)
+    x, y, z = (rng.uniform(-1, 1, cells) for _ in range(3))
+    h, kappa, eps = 0.01, 1.06, 0.015
+
+    t_triad = best_time(lambda: triad(x, y, z, 0.5), args.repeat)
+    stream = 24 * cells / t_triad
+    # (name, call, bytes moved at least: 8 per float64 array read or written, 1 per uint8 mask)
+    cases = [
+        ("energy_gradient", lambda: kernels.energy_gradient(phi, psi, wall, active, h, kappa, eps, 0.0, grad),
+         8 * 4 + 1),
+        ("volume_gradient", lambda: kernels.volume_gradient(phi, psi, active, h, out), 8 * 3 + 1),
+        ("psi_derivative_weight", lambda: kernels.psi_derivative_weight(phi, psi, active, h, kappa, eps, 0.0, out),
+         8 * 3 + 1),
+        ("dot", lambda: kernels.dot(x, y), 16),
+        ("axpy", lambda: kernels.axpy(x, 1e-9, y), 24),
+        ("axpy_dot", lambda: kernels.axpy_dot(x, 1e-9, y, z), 32),
+        ("lincomb", lambda: kernels.lincomb(x, y, 0.5, z), 24),
+        ("scaled_combination", lambda: kernels.scaled_combination(x, y, 0.5, z, w.ravel()), 32),
+        ("weighted_dots", lambda: kernels.weighted_dots(x, y, z), 24),
+        ("max_abs", lambda: kernels.max_abs(x), 8),
+    ]
+    print(f"grid {n}^3 = {cells:,} cells, numba threads {nb.get_num_threads()}, best of {args.repeat}")
+    print(f"STREAM-like triad: {stream / 1e9:6.2f} GB/s ({t_triad * 1e3:.2f} ms)")
+    print(f"{'kernel':24s} {'time/ms':>9s} {'ns/cell':>8s} {'bytes/cell':>10s} {'GB/s':>7s} {'of triad':>8s}")
+    ratios = []
+    for name, call, nbytes in cases:
+        t = best_time(call, args.repeat)
+        bw = nbytes * cells / t
+        ratios.append(bw / stream)
+        print(f"{name:24s} {t * 1e3:9.2f} {t / cells * 1e9:8.2f} {nbytes:10d} {bw / 1e9:7.2f} {bw / stream:8.0%}")
+    print(f"median ratio to the triad: {np.median(ratios):.0%} (target >= 60%)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
