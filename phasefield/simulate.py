@@ -255,9 +255,9 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
 #: a neck narrower than this many interface widths, or a meniscus whose curvature radius is below
 #: MIN_MENISCUS_WIDTHS widths, is not resolved: the diffuse profile (about +-2 widths) fills it
 MIN_NECK_WIDTHS = 4.0
+MIN_MENISCUS_WIDTHS = 3.0
 #: the coarsest resolution validated to about 3.5% in force (tests/test_pendular_bridge.py)
 RESOLVING_CELLS_PER_MENISCUS = 14.0
-MIN_MENISCUS_WIDTHS = 3.0
 
 
 def meniscus_radius(neck_radius, laplace_pressure, surface_tension):
