@@ -10,11 +10,12 @@ which is a no-flux condition at the box boundary and at the solid cut):
 .. math::
 
     \Omega_h = \sum_c h^3\Big[\kappa\psi_c\frac{W(\phi_c)}{\epsilon}
-               + (w_c - \Delta p\,\psi_c)\,h(\phi_c)\Big]
+               + w_c\,h(\bar\phi_c) - \Delta p\,\psi_c\,h(\phi_c)\Big]
              + \sum_{\text{faces } ab} h\,\frac{\kappa\epsilon}{2}\,
                \frac{\psi_a+\psi_b}{2}\,(\phi_b-\phi_a)^2 ,
 
-with the volume :math:`V_h = \sum_c h^3 \psi_c h(\phi_c)`.  At fixed volume
+with :math:`\bar\phi = \min(1, \max(-1, \phi))` in the wall term (the same for |phi| <= 1, and
+C^1 because h'(+-1) = 0) and the volume :math:`V_h = \sum_c h^3 \psi_c h(\phi_c)`.  At fixed volume
 ``dp`` is 0 in the energy and the multiplier is found by the solver.
 """
 from __future__ import annotations
@@ -52,10 +53,18 @@ def energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
                 p2 = p * p
                 hp = 0.25 * (2.0 + 3.0 * p - p2 * p)
                 dhp = 0.75 * (1.0 - p2)
+                # the wall sees h(clip(phi, -1, 1)) (C^1, as h'(+-1) = 0): bounded, so phi cannot run
+                # away where psi ~ 0 but the wall density is not (contact points, overlaps, thin walls)
+                if p > 1.0:
+                    hw, dhw = 1.0, 0.0
+                elif p < -1.0:
+                    hw, dhw = 0.0, 0.0
+                else:
+                    hw, dhw = hp, dhp
                 e_bulk += cb * s * 0.25 * (1.0 - p2) * (1.0 - p2)
-                e_wall += h3 * wall[i, j, k] * hp
+                e_wall += h3 * wall[i, j, k] * hw
                 vol += h3 * s * hp
-                g = cb * s * (p2 * p - p) + h3 * (wall[i, j, k] - dp * s) * dhp
+                g = cb * s * (p2 * p - p) + h3 * (wall[i, j, k] * dhw - dp * s * dhp)
                 # each face is visited from both sides: its energy is counted
                 # from the lower cell only, its gradient on both
                 if i + 1 < nx and active[i + 1, j, k]:
@@ -174,7 +183,7 @@ def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius,
                 t = np.tanh(u)
                 s1 = -(1.0 - t * t) / (2.0 * r2 * wall_width)
                 s2 = (1.0 - t * t) * t / (2.0 * wall_width * wall_width)
-                p = phi[i, j, k]
+                p = min(max(phi[i, j, k], -1.0), 1.0)      # the wall's h(clip(phi)), as in energy_gradient
                 hp = 0.25 * (2.0 + 3.0 * p - p * p * p)
                 dpsi = s1 if psi[i, j, k] > 0.0 else 0.0
                 dw = -sigma * cos_theta * s2

@@ -25,10 +25,13 @@ def energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
     act = active.astype(bool)
     h3 = h ** 3
     hp = liquid_fraction(phi)
+    inside = np.abs(phi) <= 1.0
+    # the wall term sees h(clip(phi, -1, 1)); its derivative vanishes outside [-1, 1]
     e_bulk = float(np.sum((h3 * kappa / eps * psi * double_well(phi))[act]))
-    e_wall = float(np.sum((h3 * wall * hp)[act]))
+    e_wall = float(np.sum((h3 * wall * liquid_fraction(np.clip(phi, -1.0, 1.0)))[act]))
     vol = float(np.sum((h3 * psi * hp)[act]))
-    g = h3 * kappa / eps * psi * double_well_prime(phi) + h3 * (wall - dp * psi) * liquid_fraction_prime(phi)
+    g = (h3 * kappa / eps * psi * double_well_prime(phi)
+         + h3 * (wall * np.where(inside, 1.0, 0.0) - dp * psi) * liquid_fraction_prime(phi))
     e_grad = 0.0
     for ax, face in enumerate(_faces(act)):
         lo, hi = _lo_hi(phi, ax)
@@ -78,5 +81,6 @@ def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius,
     t = np.tanh((rr - radius) / (np.sqrt(2.0) * wall_width))
     dpsi = np.where(psi > 0, -(1.0 - t * t) / (2.0 * np.sqrt(2.0) * wall_width), 0.0)
     dw = -sigma * cos_theta * (1.0 - t * t) * t / (2.0 * wall_width ** 2)
-    c = np.where(act & (rr > 0), -(dpsi_weight * dpsi + h ** 3 * liquid_fraction(phi) * dw) / np.where(rr > 0, rr, 1.0), 0.0)
+    hw = liquid_fraction(np.clip(phi, -1.0, 1.0))
+    c = np.where(act & (rr > 0), -(dpsi_weight * dpsi + h ** 3 * hw * dw) / np.where(rr > 0, rr, 1.0), 0.0)
     return np.array([np.sum(c * x), np.sum(c * y), np.sum(c * z)])

@@ -6,10 +6,11 @@ Cases: two equal spheres, contact angle 0, 30, 60 deg, volume 0.01 and 0.1 R^3, 
 length, interface width 1.5 cells, force_tol 1e-3):
 
 * spacing: ``cells_per_meniscus`` in --levels (interface width 1.5 cells, so the width shrinks too);
-* interface width at fixed spacing: ``cells_per_width`` in --widths (at level 22);
-* solver tolerance: ``force_tol`` in --tolerances (pressure_tol scaled with it, at level 22).
+* interface width at fixed spacing: ``cells_per_width`` in --widths (at --base-level, default 22);
+* solver tolerance: ``force_tol`` in --tolerances (pressure_tol 10x it, at --base-level).
 
-    python scripts/accuracy_cost.py                         # the map (about 20 min on 2 cores)
+    python scripts/accuracy_cost.py                         # the map (about 40 min on 2 cores)
+    python scripts/accuracy_cost.py --levels 10 14 22 --base-level 14     # about 15 min
     python scripts/accuracy_cost.py --quick                 # 4 cases, 3 levels (about 2 min)
     python scripts/accuracy_cost.py --csv map.csv --plot map.png
 
@@ -38,15 +39,16 @@ GAPS = (0.0, 0.1)
 DEFAULT = {"level": 22.0, "width": 1.5, "tol": 1e-3}
 
 
-def settings_grid(levels, widths, tolerances):
-    """One-at-a-time variations around DEFAULT, without repeats."""
+def settings_grid(levels, widths, tolerances, base_level=DEFAULT["level"]):
+    """One-at-a-time variations around DEFAULT (width and tolerance at ``base_level``), without repeats."""
     out = []
     for lv in levels:
         out.append(dict(DEFAULT, level=lv))
+    base = dict(DEFAULT, level=base_level)
     for w in widths:
-        out.append(dict(DEFAULT, width=w))
+        out.append(dict(base, width=w))
     for t in tolerances:
-        out.append(dict(DEFAULT, tol=t))
+        out.append(dict(base, tol=t))
     seen, unique = set(), []
     for s in out:
         key = (s["level"], s["width"], s["tol"])
@@ -149,12 +151,14 @@ def main(argv=None):
     ap.add_argument("--levels", type=float, nargs="+", default=[10.0, 14.0, 22.0, 30.0])
     ap.add_argument("--widths", type=float, nargs="+", default=[1.0, 1.5, 2.0])
     ap.add_argument("--tolerances", type=float, nargs="+", default=[1e-2, 1e-3, 1e-4])
+    ap.add_argument("--base-level", type=float, default=DEFAULT["level"],
+                    help="cells per meniscus at which width and tolerance are varied")
     ap.add_argument("--quick", action="store_true", help="4 cases, levels 10 14 22, no width/tolerance variations")
     ap.add_argument("--csv", default="accuracy_cost.csv")
     ap.add_argument("--plot", default="accuracy_cost.png")
     args = ap.parse_args(argv)
     cases = list(itertools.product(ANGLES, VOLUMES, GAPS))
-    settings = settings_grid(args.levels, args.widths, args.tolerances)
+    settings = settings_grid(args.levels, args.widths, args.tolerances, args.base_level)
     if args.quick:
         cases = [(0.0, 0.1, 0.0), (30.0, 0.01, 0.1), (60.0, 0.1, 0.1), (30.0, 0.1, 0.0)]
         settings = settings_grid([10.0, 14.0, 22.0], [], [])

@@ -6,11 +6,13 @@ at least (each array read or written once; neighbours of a stencil come from cac
 bandwidth of the triad a = b + s c (24 bytes per element, as STREAM counts it) on arrays of the same
 size, timed by the same numba threading layer in the same process.
 
-    python scripts/bench_kernels.py                  # 128^3 cells (16.8 MB per float64 array)
-    python scripts/bench_kernels.py --n 256 --repeat 20
+    python scripts/bench_kernels.py                  # 256^3 cells (134 MB per float64 array)
+    python scripts/bench_kernels.py --n 128          # 16.8 MB arrays: partly cache-resident
 
-Arrays are made far larger than the last-level cache (the default needs about 200 MB), so the
-numbers are those of main memory.  Each timing is the best of ``--repeat`` calls after a warm-up
+Bytes are counted as STREAM counts them: each array read or written once, no write-allocate.  A
+kernel that writes a fresh array (the triad, lincomb) moves a hidden extra 8 bytes per element for
+the write-allocate; one that updates in place (axpy) does not, so it can exceed 100% of the triad.
+Use arrays larger than the last-level cache; the default needs about 1 GB.  Each timing is the best of ``--repeat`` calls after a warm-up
 (JIT compilation excluded); the best rather than the mean because other processes only slow a call.
 """
 from __future__ import annotations
@@ -44,8 +46,8 @@ def best_time(fn, repeat):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--n", type=int, default=128, help="cells per axis of the cubic test grid")
-    ap.add_argument("--repeat", type=int, default=10)
+    ap.add_argument("--n", type=int, default=256, help="cells per axis of the cubic test grid")
+    ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args(argv)
     n = args.n
     shape = (n, n, n)

@@ -63,7 +63,7 @@ def cases():
               expected="past the diffuse fold (1.3% early): ruptures; remnants drift, box grows (warned)"),
         _pair("axis 30 deg to the grid", 30.0, 0.05, 0.05, axis=ax30, exact=sym(30.0, 0.05, 0.05)),
         _pair("Cahn-Hilliard, first step 1e6", 30.0, 0.05, 0.05, exact=sym(30.0, 0.05, 0.05),
-              solver={"method": "cahn-hilliard", "time_step": 1e6}, expected="steps rejected until stable"),
+              solver={"method": "cahn-hilliard", "time_step": 1e6}, expected="energy monotone, any rising step rejected"),
     ]
 
 

@@ -107,9 +107,11 @@ def test_suction_does_not_shift_the_bulk_phases():
 
 @pytest.mark.parametrize("time_step", [1e3, 1e6])
 def test_cahn_hilliard_rejects_steps_that_raise_the_energy(time_step):
-    """A first step far beyond the explicit parts' stability limit is rejected and retried smaller;
-    the energy never increases, and the relaxation reaches the same pressure as L-BFGS."""
+    """From a noisy field (amplitude 0.3), steps far beyond the explicit parts' stability limit are
+    rejected and retried smaller; the energy never increases, and the relaxation reaches the same
+    pressure as L-BFGS."""
     scene, g, phi, model, mirrors, _ = _setup(max_iterations=3000, check_every=10)
+    phi = np.clip(phi + 0.3 * np.random.default_rng(0).standard_normal(phi.shape) * g.active, -1.0, 1.0)
     prob = DiscreteProblem(scene, g, model, mirrors)
     v0 = scene.volume / mirrors.factor
     res = relax_cahn_hilliard(prob, phi, SolverSettings(max_iterations=3000, check_every=10, time_step=time_step),
