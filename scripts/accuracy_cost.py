@@ -111,7 +111,14 @@ def summarise(rows, settings):
                         "median_pressure_error": float(np.median(p)), "max_pressure_error": float(p.max()),
                         "median_time_s": float(np.median([r["wall_time_s"] for r in mine])),
                         "max_memory_mb": float(max(r["peak_memory_mb"] for r in mine))})
-    front = set(pareto([(s["median_time_s"], s["median_force_error"]) for s in summary]))
+    # a setting with a failed case (not converged, or any force error above 10%) is no candidate:
+    # its median would hide the failure
+    for s in summary:
+        mine = [r for r in rows if (r["cells_per_meniscus"], r["cells_per_width"], r["force_tol"])
+                == (s["level"], s["width"], s["tol"])]
+        s["failed"] = sum(1 for r in mine if not r["converged"] or not abs(r["force_error"]) < 0.1)
+    ok = [i for i, s in enumerate(summary) if not s["failed"]]
+    front = {ok[j] for j in pareto([(summary[i]["median_time_s"], summary[i]["median_force_error"]) for i in ok])}
     for i, s in enumerate(summary):
         s["pareto"] = i in front
     return summary
@@ -125,12 +132,15 @@ def plot(rows, summary, path):
 
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     cases = sorted({(r["theta"], r["volume"], r["gap"]) for r in rows})
-    for case in cases:
+    colours = plt.get_cmap("tab20")(np.linspace(0, 1, max(len(cases), 2)))
+    markers = {0.0: "o", 30.0: "s", 60.0: "^"}
+    for n_case, case in enumerate(cases):
         mine = sorted((r for r in rows if (r["theta"], r["volume"], r["gap"]) == case
                        and r["cells_per_width"] == DEFAULT["width"] and r["force_tol"] == DEFAULT["tol"]),
                       key=lambda r: r["wall_time_s"])
-        ax.loglog([r["wall_time_s"] for r in mine], [max(abs(r["force_error"]), 1e-5) for r in mine], "o-",
-                  lw=0.8, ms=3, label=f"θ={case[0]:g}°, V={case[1]:g}, D={case[2]:g}")
+        ax.loglog([r["wall_time_s"] for r in mine], [max(abs(r["force_error"]), 1e-5) for r in mine], "-",
+                  marker=markers.get(case[0], "o"), color=colours[n_case], lw=0.8, ms=3,
+                  label=f"θ={case[0]:g}°, V={case[1]:g}, D={case[2]:g}")
     t = [s["median_time_s"] for s in summary]
     e = [s["median_force_error"] for s in summary]
     ax.loglog(t, e, "ks", ms=5, mfc="none", label="median over cases, per setting")
@@ -177,12 +187,12 @@ def main(argv=None):
     summary = summarise(rows, settings)
     print("\nper setting, over the cases (|errors| in %):")
     print(f"{'c/men':>5s} {'c/w':>4s} {'tol':>6s} {'F med':>7s} {'F max':>7s} {'dp med':>7s} {'dp max':>7s} "
-          f"{'time med':>9s} {'MB max':>7s}  Pareto")
+          f"{'time med':>9s} {'MB max':>7s}  Pareto (x: a case failed)")
     for s in summary:
         print(f"{s['level']:5g} {s['width']:4g} {s['tol']:6.0e} {100 * s['median_force_error']:7.2f} "
               f"{100 * s['max_force_error']:7.2f} {100 * s['median_pressure_error']:7.2f} "
               f"{100 * s['max_pressure_error']:7.2f} {s['median_time_s']:8.2f}s {s['max_memory_mb']:7.0f}  "
-              f"{'*' if s['pareto'] else ''}")
+              f"{'*' if s['pareto'] else ''}{'x' * bool(s['failed'])}")
     with open(args.csv, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
