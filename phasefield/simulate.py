@@ -21,7 +21,7 @@ from . import grid as gridmod
 from .analysis import measures, topology
 from .calibration import lattice_surface_tension
 from .discrete import DiscreteProblem
-from .errors import ConfigError, Interrupted, SnapshotError
+from .errors import Interrupted, SnapshotError
 from .model import EnergyModel
 from .solvers import cahn_hilliard, lbfgs
 from . import body_volumes
@@ -312,7 +312,7 @@ def _relax_to_equilibrium(scene, g, phi, model, mirrors, relax, show, snapshot_p
     writer made is appended to ``writers`` (the last one holds the last checked state).
     """
     h, eps = g.spacing, g.interface_width
-    growths = merges = splits = 0
+    growths = merges = 0
     while True:
         problem = DiscreteProblem(scene, g, model, mirrors,
                                   regions=constraint.regions if constraint is not None else None)
@@ -347,7 +347,6 @@ def _relax_to_equilibrium(scene, g, phi, model, mirrors, relax, show, snapshot_p
             # exchange liquid until one drains into the other (L-BFGS does it between two checks); each
             # piece keeps instead the liquid on its side of the neck of the last field that was still
             # bridged, and the relaxation starts again from there.
-            splits += 1
             carried = last_bridged[0] if last_bridged[0] is not None else phi
             seen = body_volumes.topology_signature(scene, g, phi)
             split = body_volumes.split_body_volumes(scene, g, carried, watch, seen, constraint,
@@ -381,8 +380,6 @@ def _relax_to_equilibrium(scene, g, phi, model, mirrors, relax, show, snapshot_p
         g, phi = _grow_box(scene, g, phi, faces, h, eps, mirrors)
         if constraint is not None:
             constraint = body_volumes.carried_body_volumes(scene, g, phi, mirrors, bodies_before, constraint.total)
-        if g.n_cells > scene.grid.max_cells:
-            raise ConfigError("grid.max_cells", f"the liquid spreads beyond a box of {scene.grid.max_cells:,} cells")
 
 
 def _surface_measures(scene, g, phi, mirrors, warnings):
