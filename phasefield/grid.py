@@ -44,6 +44,11 @@ class Grid:
     def n_active(self) -> int:
         return int(self.active.sum())
 
+    @property
+    def cell_volume(self) -> float:
+        """h^3 (the axisymmetric grid has one volume per ring instead)."""
+        return self.spacing ** 3
+
     def axes(self):
         return [self.origin[a] + (np.arange(n) + 0.5) * self.spacing for a, n in enumerate(self.shape)]
 

@@ -268,3 +268,140 @@ def max_abs(a):
     for i in nb.prange(a.size):
         m = max(m, abs(a[i]))
     return m
+
+
+# -- the same energy on an axisymmetric (r, z) grid (phasefield.axisymmetric).
+# Cell (i, k) is the annulus r in [i h, (i + 1) h], z in [z0 + k h, z0 + (k + 1) h]: volume
+# 2 pi r_i h^2 with r_i = (i + 1/2) h.  The face between rings i and i+1 has area 2 pi (i + 1) h h,
+# the face between k and k+1 has area 2 pi r_i h; a face's gradient term is
+# (area / h) kappa eps / 2 psi_f (phi_b - phi_a)^2.  The axis r = 0 is a face of zero area, so it
+# needs no boundary condition.  These grids are small (10^3-10^5 cells): the kernels run serially.
+
+_OPTS_2D = dict(parallel=False, fastmath=False, cache=True, nogil=True)
+TWO_PI = 2.0 * np.pi
+
+
+@nb.njit(**_OPTS_2D)
+def axisym_energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
+    """Omega_h and its gradient on the (r, z) grid (into ``grad``); returns (E_bulk, E_gradient, E_wall, V)
+    as :func:`energy_gradient`, with cell volumes 2 pi r_i h^2 and face areas as above."""
+    nr, nz = phi.shape
+    e_bulk = 0.0
+    e_grad = 0.0
+    e_wall = 0.0
+    vol = 0.0
+    for i in range(nr):
+        vc = TWO_PI * (i + 0.5) * h * h * h
+        cr = TWO_PI * (i + 1.0) * h * kappa * eps       # radial face (i, i+1)
+        crm = TWO_PI * i * h * kappa * eps              # radial face (i-1, i)
+        cz = TWO_PI * (i + 0.5) * h * kappa * eps       # axial faces
+        cb = vc * kappa / eps
+        for k in range(nz):
+            if not active[i, k]:
+                grad[i, k] = 0.0
+                continue
+            p = phi[i, k]
+            s = psi[i, k]
+            p2 = p * p
+            hp = 0.25 * (2.0 + 3.0 * p - p2 * p)
+            dhp = 0.75 * (1.0 - p2)
+            if p > 1.0:
+                hw, dhw = 1.0, 0.0
+            elif p < -1.0:
+                hw, dhw = 0.0, 0.0
+            else:
+                hw, dhw = hp, dhp
+            e_bulk += cb * s * 0.25 * (1.0 - p2) * (1.0 - p2)
+            e_wall += vc * wall[i, k] * hw
+            vol += vc * s * hp
+            g = cb * s * (p2 * p - p) + vc * (wall[i, k] * dhw - dp * s * dhp)
+            if i + 1 < nr and active[i + 1, k]:
+                d = phi[i + 1, k] - p
+                sf = 0.5 * (s + psi[i + 1, k])
+                e_grad += 0.5 * cr * sf * d * d
+                g -= cr * sf * d
+            if i > 0 and active[i - 1, k]:
+                g -= crm * 0.5 * (s + psi[i - 1, k]) * (phi[i - 1, k] - p)
+            if k + 1 < nz and active[i, k + 1]:
+                d = phi[i, k + 1] - p
+                sf = 0.5 * (s + psi[i, k + 1])
+                e_grad += 0.5 * cz * sf * d * d
+                g -= cz * sf * d
+            if k > 0 and active[i, k - 1]:
+                g -= cz * 0.5 * (s + psi[i, k - 1]) * (phi[i, k - 1] - p)
+            grad[i, k] = g
+    return e_bulk, e_grad, e_wall, vol
+
+
+@nb.njit(**_OPTS_2D)
+def axisym_volume_gradient(phi, psi, active, h, out):
+    """V_h = sum 2 pi r_i h^2 psi h(phi) and its gradient (into ``out``) on the (r, z) grid."""
+    nr, nz = phi.shape
+    vol = 0.0
+    for i in range(nr):
+        vc = TWO_PI * (i + 0.5) * h * h * h
+        for k in range(nz):
+            if active[i, k]:
+                p = phi[i, k]
+                s = psi[i, k]
+                vol += vc * s * 0.25 * (2.0 + 3.0 * p - p * p * p)
+                out[i, k] = vc * s * 0.75 * (1.0 - p * p)
+            else:
+                out[i, k] = 0.0
+    return vol
+
+
+@nb.njit(**_OPTS_2D)
+def axisym_psi_derivative_weight(phi, psi, active, h, kappa, eps, dp, out):
+    r"""d Omega_h / d psi_c on the (r, z) grid (into ``out``):
+    V_c [kappa W(phi_c)/eps - dp h(phi_c)] + sum_{faces of c} (area/h) kappa eps (phi_b - phi_c)^2 / 4."""
+    nr, nz = phi.shape
+    for i in range(nr):
+        vc = TWO_PI * (i + 0.5) * h * h * h
+        cr = 0.25 * TWO_PI * (i + 1.0) * h * kappa * eps
+        crm = 0.25 * TWO_PI * i * h * kappa * eps
+        cz = 0.25 * TWO_PI * (i + 0.5) * h * kappa * eps
+        for k in range(nz):
+            if not active[i, k]:
+                out[i, k] = 0.0
+                continue
+            p = phi[i, k]
+            p2 = p * p
+            a = vc * (kappa / eps * 0.25 * (1.0 - p2) * (1.0 - p2) - dp * 0.25 * (2.0 + 3.0 * p - p2 * p))
+            if i + 1 < nr and active[i + 1, k]:
+                a += cr * (phi[i + 1, k] - p) ** 2
+            if i > 0 and active[i - 1, k]:
+                a += crm * (phi[i - 1, k] - p) ** 2
+            if k + 1 < nz and active[i, k + 1]:
+                a += cz * (phi[i, k + 1] - p) ** 2
+            if k > 0 and active[i, k - 1]:
+                a += cz * (phi[i, k - 1] - p) ** 2
+            out[i, k] = a
+
+
+@nb.njit(**_OPTS_2D)
+def axisym_sphere_force(phi, psi, active, dpsi_weight, z0, h, center_z, radius, cos_theta, sigma, wall_width):
+    r"""Axial virtual-work force F_z = -d Omega_h / d z_s on a sphere centred on the axis at ``center_z``:
+    the z-component of :func:`sphere_force` with cell volumes 2 pi r_i h^2 (the radial components
+    cancel by symmetry)."""
+    nr, nz = phi.shape
+    r2 = np.sqrt(2.0)
+    fz = 0.0
+    for i in range(nr):
+        r = (i + 0.5) * h
+        vc = TWO_PI * r * h * h
+        for k in range(nz):
+            if not active[i, k]:
+                continue
+            z = z0 + (k + 0.5) * h - center_z
+            rr = np.sqrt(r * r + z * z)
+            u = (rr - radius) / (r2 * wall_width)
+            t = np.tanh(u)
+            s1 = -(1.0 - t * t) / (2.0 * r2 * wall_width)
+            s2 = (1.0 - t * t) * t / (2.0 * wall_width * wall_width)
+            p = min(max(phi[i, k], -1.0), 1.0)
+            hp = 0.25 * (2.0 + 3.0 * p - p * p * p)
+            dpsi = s1 if psi[i, k] > 0.0 else 0.0
+            dw = -sigma * cos_theta * s2
+            fz += -(dpsi_weight[i, k] * dpsi + vc * hp * dw) * z / rr
+    return fz

@@ -84,3 +84,77 @@ def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius,
     hw = liquid_fraction(np.clip(phi, -1.0, 1.0))
     c = np.where(act & (rr > 0), -(dpsi_weight * dpsi + h ** 3 * hw * dw) / np.where(rr > 0, rr, 1.0), 0.0)
     return np.array([np.sum(c * x), np.sum(c * y), np.sum(c * z)])
+
+
+# -- the axisymmetric (r, z) kernels
+
+def _axisym_weights(shape, h):
+    """Cell volumes 2 pi r_i h^2 and the (area / h) of the radial and axial faces, broadcast to (nr, nz)."""
+    nr, nz = shape
+    r = (np.arange(nr) + 0.5) * h
+    vc = np.broadcast_to((2 * np.pi * r * h * h)[:, None], shape)
+    radial = np.broadcast_to((2 * np.pi * np.arange(1, nr) * h)[:, None], (nr - 1, nz))
+    axial = np.broadcast_to((2 * np.pi * r)[:, None], (nr, nz - 1))
+    return vc, (radial, axial)
+
+
+def axisym_energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
+    act = active.astype(bool)
+    vc, face_w = _axisym_weights(phi.shape, h)
+    inside = np.abs(phi) <= 1.0
+    e_bulk = float(np.sum((vc * kappa / eps * psi * double_well(phi))[act]))
+    e_wall = float(np.sum((vc * wall * liquid_fraction(np.clip(phi, -1.0, 1.0)))[act]))
+    vol = float(np.sum((vc * psi * liquid_fraction(phi))[act]))
+    g = vc * (kappa / eps * psi * double_well_prime(phi)
+              + (wall * np.where(inside, 1.0, 0.0) - dp * psi) * liquid_fraction_prime(phi))
+    e_grad = 0.0
+    for ax, face in enumerate(_faces(act)):
+        lo, hi = _lo_hi(phi, ax)
+        slo, shi = _lo_hi(psi, ax)
+        d = np.where(face, hi - lo, 0.0)
+        c = face_w[ax] * kappa * eps * 0.5 * (slo + shi) * d
+        e_grad += float(np.sum(0.5 * c * d))
+        idx_lo = [slice(None)] * 2
+        idx_hi = [slice(None)] * 2
+        idx_lo[ax] = slice(0, phi.shape[ax] - 1)
+        idx_hi[ax] = slice(1, phi.shape[ax])
+        g[tuple(idx_lo)] -= c
+        g[tuple(idx_hi)] += c
+    grad[...] = np.where(act, g, 0.0)
+    return e_bulk, e_grad, e_wall, vol
+
+
+def axisym_volume_gradient(phi, psi, active, h, out):
+    act = active.astype(bool)
+    vc, _ = _axisym_weights(phi.shape, h)
+    out[...] = np.where(act, vc * psi * liquid_fraction_prime(phi), 0.0)
+    return float(np.sum((vc * psi * liquid_fraction(phi))[act]))
+
+
+def axisym_psi_derivative_weight(phi, psi, active, h, kappa, eps, dp, out):
+    act = active.astype(bool)
+    vc, face_w = _axisym_weights(phi.shape, h)
+    a = vc * (kappa / eps * double_well(phi) - dp * liquid_fraction(phi))
+    for ax, face in enumerate(_faces(act)):
+        lo, hi = _lo_hi(phi, ax)
+        q = np.where(face, 0.25 * face_w[ax] * kappa * eps * (hi - lo) ** 2, 0.0)
+        idx_lo = [slice(None)] * 2
+        idx_hi = [slice(None)] * 2
+        idx_lo[ax] = slice(0, phi.shape[ax] - 1)
+        idx_hi[ax] = slice(1, phi.shape[ax])
+        a[tuple(idx_lo)] += q
+        a[tuple(idx_hi)] += q
+    out[...] = np.where(act, a, 0.0)
+
+
+def axisym_sphere_force(phi, psi, active, dpsi_weight, z0, h, center_z, radius, cos_theta, sigma, wall_width):
+    act = active.astype(bool)
+    vc, _ = _axisym_weights(phi.shape, h)
+    r = ((np.arange(phi.shape[0]) + 0.5) * h)[:, None]
+    z = (z0 + (np.arange(phi.shape[1]) + 0.5) * h - center_z)[None, :]
+    rr = np.sqrt(r * r + z * z)
+    t = np.tanh((rr - radius) / (np.sqrt(2.0) * wall_width))
+    dpsi = np.where(psi > 0, -(1.0 - t * t) / (2.0 * np.sqrt(2.0) * wall_width), 0.0)
+    dw = -sigma * cos_theta * (1.0 - t * t) * t / (2.0 * wall_width ** 2)
+    hw = liquid_fraction(np.clip(phi, -1.0, 1.0))
+    return float(np.sum(np.where(act, -(dpsi_weight * dpsi + vc * hw * dw) * z / rr, 0.0)))

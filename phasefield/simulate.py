@@ -21,8 +21,8 @@ from . import grid as gridmod
 from .analysis import measures, topology
 from .calibration import lattice_surface_tension
 from .discrete import DiscreteProblem
-from .errors import Interrupted, SnapshotError
-from .model import EnergyModel
+from .errors import ConfigError, Interrupted, SnapshotError
+from .model import EnergyModel, gradient_coefficient
 from .solvers import cahn_hilliard, lbfgs
 from . import body_volumes
 from .symmetry import NO_MIRRORS, detect_mirrors
@@ -128,6 +128,11 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
     the end (written atomically).
     """
     t_start = time.perf_counter()
+    if scene.grid.axisymmetric:
+        if restart is not None or warm_start is not None:
+            raise ConfigError("grid.axisymmetric", "an axisymmetric run starts afresh (it takes about a second): "
+                              "rerun it without --restart")
+        return _simulate_axisymmetric(scene, snapshot_path, progress, t_start)
     h, eps = gridmod.resolve_resolution(scene)
     cells_per_width = eps / h
     kappa_scale = 1.0 / lattice_surface_tension(cells_per_width)
@@ -173,9 +178,46 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         warnings.append(f"the energy became non-finite at iteration {res.iterations}: stopped at the last finite "
                         "state (reported and saved); try a smaller solver.time_step or a finer grid")
 
-    forces = res.forces
-    areas = measures.wetted_areas(scene, g, phi, mirrors)
-    bodies = topology.liquid_bodies(scene, g, phi, mirrors)
+    settings = {"method": method, **g.describe(), "symmetry": mirrors.describe(), "cells_per_width": cells_per_width,
+                "kappa_lattice_correction": kappa_scale, "box_enlargements": growths,
+                "volume_constraints": 1 if constraint is None else constraint.count}
+    return _measured_result(scene, g, phi, mirrors, model, res, forces=res.forces,
+                            areas=measures.wetted_areas(scene, g, phi, mirrors), constraint=constraint,
+                            settings=settings, warnings=warnings, t_start=t_start, snapshot_path=snapshot_path)
+
+
+def _simulate_axisymmetric(scene, snapshot_path, progress, t_start):
+    """The (r, z) relaxation (:mod:`phasefield.axisymmetric`), measured like a 3-D one: force,
+    pressure, volume, energy, wetted areas and liquid bodies come from the (r, z) field; necks, shape
+    and surface from that field revolved onto the scene's 3-D grid at the same spacing (and mirrors)."""
+    from . import axisymmetric
+
+    res = axisymmetric.relax_coaxial(scene, callback=_progress_printer() if progress else None)
+    mirrors = detect_mirrors(scene) if scene.grid.symmetry else NO_MIRRORS
+    g, phi = axisymmetric.revolve(scene, res, mirrors)
+    settings = {"method": scene.solver.method, **res.grid.describe(), "revolved_grid": g.describe(),
+                "symmetry": mirrors.describe(), "cells_per_width": res.grid.interface_width / res.grid.spacing,
+                "kappa_lattice_correction": res.model.kappa / gradient_coefficient(scene.surface_tension),
+                "box_enlargements": res.box_enlargements, "volume_constraints": 1}
+    return _measured_result(scene, g, phi, mirrors, res.model, res, forces=res.forces, areas=res.wetted_areas,
+                            constraint=None, settings=settings, warnings=list(res.warnings), t_start=t_start,
+                            snapshot_path=snapshot_path, factor=1,
+                            bodies=topology.liquid_bodies(res.canonical, res.grid, res.phi))
+
+
+def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, constraint, settings, warnings,
+                     t_start, snapshot_path, factor=None, bodies=None):
+    """Measure an equilibrium ``phi`` on the 3-D grid ``g`` (bodies, bridges, shape, surface, warnings)
+    and assemble the :class:`Result`; ``res`` is the relaxation result (for its convergence record and
+    its pressure, volume and energy, those of the reduced box), ``forces`` and ``areas`` those of the
+    full scene (``factor`` scales the relaxation's volume and energy to the full scene: by default
+    the mirrors' factor; ``bodies``, the liquid bodies when measured elsewhere).  Writes the final
+    snapshot when ``snapshot_path`` is given."""
+    h, eps = g.spacing, g.interface_width
+    factor = mirrors.factor if factor is None else factor
+    cells_per_width = eps / h
+    if bodies is None:
+        bodies = topology.liquid_bodies(scene, g, phi, mirrors)
     pressures = res.laplace_pressure
     if np.ndim(pressures) == 0:
         for b in bodies:
@@ -226,18 +268,15 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         iterations=int(res.iterations),
         wall_time_s=time.perf_counter() - t_start,
         mode=scene.mode,
-        volume=float(res.volume) * mirrors.factor,
+        volume=float(res.volume) * factor,
         laplace_pressure=float(pressures),
-        energy=float(res.energy) * mirrors.factor,
+        energy=float(res.energy) * factor,
         spheres=[{"force": [float(v) for v in forces[s]], "wetted_area": float(areas[s]), **shape["spheres"][s]}
                  for s in range(len(scene.spheres))],
         clusters=bodies,
         bridges=bridges,
         surface=surface_info,
-        settings={"method": method, **g.describe(), "symmetry": mirrors.describe(), "cells_per_width": cells_per_width,
-                  "kappa_lattice_correction": kappa_scale, "box_enlargements": growths,
-                  "volume_constraints": 1 if constraint is None else constraint.count,
-                  "shape_measures": shape["settings"]},
+        settings={**settings, "shape_measures": shape["settings"]},
         convergence={"reason": res.reason, "pressure_spread": last.get("pressure_spread"),
                      "energy_change": last.get("energy_change"), "force_change": last.get("force_change"),
                      "energy_monotone": bool(res.energy_monotone), "evaluations": int(res.evaluations),

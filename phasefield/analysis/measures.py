@@ -24,9 +24,9 @@ def wetted_areas(scene, grid, phi, mirrors=NO_MIRRORS) -> np.ndarray:
     """A_wet,s for every sphere of the full scene (see module docstring)."""
     act = grid.active.astype(bool)
     hp = np.where(act, liquid_fraction(phi), 0.0)
+    hp = hp * grid.cell_volume          # h^3, or the ring volumes of an axisymmetric grid
     d = grid.distances(scene)
-    h3 = grid.spacing ** 3
-    reduced = np.array([h3 * float(np.sum(-geometry.solid_indicator_prime(ds, grid.wall_width) * hp)) for ds in d])
+    reduced = np.array([float(np.sum(-geometry.solid_indicator_prime(ds, grid.wall_width) * hp)) for ds in d])
     return mirrors.symmetrize_scalars(reduced)
 
 

@@ -39,13 +39,16 @@ def body_regions(scene, grid, phi):
     ``regions`` is an int array over the grid, the index 0..n-1 of the body
     each cell belongs to (its own body for cells of a body, the nearest body
     for every other cell, so the regions tile the box); ``volumes[b]`` is the
-    liquid volume :math:`\sum_{c \in b} h^3\psi_c h(\phi_c)` of region b;
+    liquid volume :math:`\sum_{c \in b} V_c\psi_c h(\phi_c)` of region b (V_c = h^3, or the ring
+    volume on an axisymmetric grid);
     ``wets[b]`` the sorted spheres body b wets; ``core`` the labelled body
     cells (0 = none, b + 1 = body b).  ``regions`` is None when there is no body.
     """
     act = grid.active.astype(bool)
-    core = ndimage.binary_opening(act & (phi > 0) & (grid.psi > 0.5), structure=STRUCTURE)
-    joined, n = ndimage.label(ndimage.binary_dilation(core, structure=STRUCTURE), structure=STRUCTURE)
+    # the same rule on the (r, z) plane of an axisymmetric grid, whose connected sets revolve into bodies
+    structure = STRUCTURE if phi.ndim == 3 else ndimage.generate_binary_structure(phi.ndim, phi.ndim)
+    core = ndimage.binary_opening(act & (phi > 0) & (grid.psi > 0.5), structure=structure)
+    joined, n = ndimage.label(ndimage.binary_dilation(core, structure=structure), structure=structure)
     labels = np.where(core, joined, 0)
     if n == 0:
         return None, np.zeros(0), [], labels
@@ -58,7 +61,7 @@ def body_regions(scene, grid, phi):
         n = len(present)
     _, nearest = ndimage.distance_transform_edt(labels == 0, return_indices=True)
     regions = labels[tuple(nearest)] - 1
-    dv = np.where(act, grid.spacing ** 3 * grid.psi * liquid_fraction(phi), 0.0)
+    dv = np.where(act, grid.cell_volume * grid.psi * liquid_fraction(phi), 0.0)
     volumes = np.bincount(regions.ravel(), weights=dv.ravel(), minlength=n)
     reach = 3.0 * grid.interface_width + 2.0 * grid.spacing
     d = grid.distances(scene)

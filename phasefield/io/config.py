@@ -295,6 +295,7 @@ GRID_SPEC: dict[str, Validator] = {
     "box_margin": number(ge=0),
     "max_cells": integer(ge=1),
     "symmetry": boolean(),
+    "axisymmetric": boolean(),
 }
 
 SOLVER_SPEC: dict[str, Validator] = {
@@ -466,6 +467,8 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
             sweep.unit_directions(np.array([s.center for s in spheres]))
         except ValueError as exc:
             raise ConfigError("sweep.direction", str(exc)) from None
+    if grid.axisymmetric:
+        _check_axisymmetric(spheres, solver, sweep)
     return Scene(
         spheres=spheres,
         volume=volume,
@@ -477,6 +480,18 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
         # A copy, so that later edits of the caller's dict cannot change what the scene was built from.
         config=copy.deepcopy(dict(raw)),
     )
+
+
+def _check_axisymmetric(spheres, solver, sweep) -> None:
+    """grid.axisymmetric needs coaxial spheres, the L-BFGS solver and no sweep."""
+    from ..axisymmetric import coaxial_frame
+
+    if coaxial_frame(Scene(spheres=spheres, volume=1.0)) is None:
+        raise ConfigError("grid.axisymmetric", "needs at least two spheres whose centres lie on one line")
+    if solver.method != "lbfgs":
+        raise ConfigError("grid.axisymmetric", f"runs with solver.method 'lbfgs', not {solver.method!r}")
+    if sweep is not None:
+        raise ConfigError("grid.axisymmetric", "sweeps run on the 3-D grid: set grid.axisymmetric: false")
 
 
 def load_scene(source: str | os.PathLike | Mapping[str, Any]) -> Scene:

@@ -1,0 +1,508 @@
+r"""Coaxial scenes on an axisymmetric (r, z) grid: the same energy, one dimension fewer.
+
+When every sphere centre lies on one line (any two spheres; a chain of spheres) and nothing
+breaks the rotation symmetry about it (no gravity), the equilibrium the Young-Laplace solution
+describes is a surface of revolution.  Restricted to fields :math:`\phi(r, z)` the free energy of
+:mod:`phasefield.model` becomes
+
+.. math::
+
+    E[\phi] = \int_0^\infty\!\!\int 2\pi r\,\Big\{\psi\kappa\Big[\frac{W(\phi)}{\epsilon}
+              + \frac{\epsilon}{2}(\phi_r^2 + \phi_z^2)\Big] + w\,h(\phi)\Big\}\,dr\,dz ,
+
+discretised on cell-centred annuli (:mod:`phasefield.kernels`, ``axisym_*``): the volume of cell
+:math:`(i, k)` is :math:`2\pi r_i h^2` and each face carries its true area, so the discrete energy
+is the 3-D one of a field that does not depend on the azimuth, evaluated on rings instead of
+cubes.  The axis is a face of zero area (no boundary condition is needed there).  The solid
+indicator, the wall density, the volume constraint, the virtual-work force (its axial component;
+the others vanish by symmetry) and the L-BFGS relaxation are those of the 3-D solver.  A grid of
+:math:`10^3`-:math:`10^4` cells replaces one of :math:`10^5`-:math:`10^7`.
+
+A symmetry-breaking equilibrium (a bridge that slides off to one side) is not found, as with the
+mirror symmetries of the 3-D grid.
+
+The lattice correction of the gradient coefficient is measured on an axisymmetric drop on this
+lattice (:func:`lattice_surface_tension`), as :mod:`phasefield.calibration` does in 3-D.
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+from scipy import ndimage
+
+from . import geometry, kernels
+from .analysis import measures
+from . import grid as gridmod
+from .discrete import DIAGONAL_FLOOR
+from .errors import ConfigError
+from .model import SQRT2, EnergyModel
+from .solvers import lbfgs
+
+MAX_BOX_GROWTHS = 4
+
+
+# -- the frame -------------------------------------------------------------
+
+@dataclass(frozen=True)
+class CoaxialFrame:
+    """The symmetry axis of a coaxial scene: a point ``origin`` on it, the unit vector ``axis``
+    (from the first sphere to the last), and a unit vector ``normal`` perpendicular to it."""
+
+    origin: np.ndarray
+    axis: np.ndarray
+    normal: np.ndarray
+
+    def to_scene(self, r, z):
+        """Scene coordinates (..., 3) of the points at radius r in the direction ``normal``, height z."""
+        r, z = np.asarray(r, float), np.asarray(z, float)
+        return self.origin + z[..., None] * self.axis + r[..., None] * self.normal
+
+    def canonical(self, scene):
+        """The same scene with the axis on z and the origin at 0 (spheres at (0, 0, z_s))."""
+        spheres = tuple(dataclasses.replace(s, center=(0.0, 0.0, float((np.asarray(s.center) - self.origin)
+                                                                         @ self.axis)))
+                        for s in scene.spheres)
+        return dataclasses.replace(scene, spheres=spheres)
+
+
+def coaxial_frame(scene, tol: float = 1e-9) -> CoaxialFrame | None:
+    """The common axis of the sphere centres, or None when they do not lie on one line
+    (or there are fewer than two spheres)."""
+    c = scene.centers
+    if len(c) < 2:
+        return None
+    far = int(np.argmax(np.linalg.norm(c - c[0], axis=1)))
+    length = float(np.linalg.norm(c[far] - c[0]))
+    if length == 0.0:
+        return None
+    u = (c[far] - c[0]) / length
+    off = (c - c[0]) - np.outer((c - c[0]) @ u, u)
+    if np.max(np.linalg.norm(off, axis=1)) > tol * max(length, float(scene.radii.max())):
+        return None
+    # orient the axis from the lowest to the highest centre along it
+    order = np.argsort((c - c[0]) @ u)
+    u = (c[order[-1]] - c[order[0]]) / np.linalg.norm(c[order[-1]] - c[order[0]])
+    a = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    n = np.cross(u, a)
+    n /= np.linalg.norm(n)
+    return CoaxialFrame(origin=np.array(c[order[0]], float), axis=u, normal=n)
+
+
+# -- the grid ----------------------------------------------------------------
+
+@dataclass
+class AxisymmetricGrid:
+    """Cell-centred (r, z) grid: cell (i, k) at r = (i + 1/2) h, z = z0 + (k + 1/2) h, in the
+    canonical frame of :meth:`CoaxialFrame.canonical` (the axis is z)."""
+
+    z0: float
+    spacing: float
+    shape: tuple[int, int]
+    interface_width: float
+    psi: np.ndarray
+    wall: np.ndarray
+    active: np.ndarray
+    wall_width: float
+
+    @property
+    def origin(self) -> np.ndarray:
+        return np.array([0.0, self.z0])
+
+    @property
+    def n_cells(self) -> int:
+        return int(np.prod(self.shape))
+
+    @property
+    def n_active(self) -> int:
+        return int(self.active.sum())
+
+    @property
+    def cell_volume(self) -> np.ndarray:
+        """2 pi r_i h^2, shape (nr, 1) (broadcasts over the grid)."""
+        r = (np.arange(self.shape[0]) + 0.5) * self.spacing
+        return (2.0 * np.pi * r * self.spacing ** 2)[:, None]
+
+    def axes(self):
+        h = self.spacing
+        return (np.arange(self.shape[0]) + 0.5) * h, self.z0 + (np.arange(self.shape[1]) + 0.5) * h
+
+    def distances(self, scene) -> np.ndarray:
+        """Signed distances to every sphere of the canonical ``scene``, shape (n_spheres, nr, nz)."""
+        r, z = self.axes()
+        return np.stack([np.hypot(r[:, None], z[None, :] - s.center[2]) - s.radius for s in scene.spheres])
+
+    def describe(self) -> dict:
+        return {"geometry": "axisymmetric", "spacing": self.spacing, "interface_width": self.interface_width,
+                "wall_width": self.wall_width, "z0": self.z0, "shape": [int(n) for n in self.shape],
+                "cells": self.n_cells, "active_cells": self.n_active}
+
+
+def build_grid(canonical, h, eps, r_max, z_lo, z_hi, wall_width=None) -> AxisymmetricGrid:
+    """The (r, z) cells over [0, r_max] x [z_lo, z_hi] with the spheres embedded as in
+    :func:`phasefield.grid.build_grid`."""
+    if wall_width is None:
+        wall_width = canonical.grid.wall_width * eps
+    shape = (int(np.ceil(r_max / h)), int(np.ceil((z_hi - z_lo) / h)))
+    gridmod.check_grid_size(canonical, shape)
+    g = AxisymmetricGrid(z0=float(z_lo), spacing=float(h), shape=shape, interface_width=float(eps),
+                         psi=None, wall=None, active=None, wall_width=float(wall_width))
+    d = g.distances(canonical)
+    g.psi = geometry.fluid_indicator(d, wall_width)
+    g.wall = geometry.wall_energy_density(d, canonical.cos_thetas, canonical.surface_tension, wall_width)
+    g.wall[g.psi <= 0.0] = 0.0          # as in 3-D: nothing bounds phi where psi is clipped
+    g.active = (d.min(axis=0) > -canonical.grid.solid_margin * eps).astype(np.uint8)
+    return g
+
+
+def _lens_sample(canonical, reach, n=160):
+    """(r, z, mask of the initial lens outside the solids, sample step) on a 2-D sample of the
+    region :func:`phasefield.grid._sample_box` bounds."""
+    lo, hi = gridmod._sample_box(canonical, reach)
+    r_lim = float(max(hi[0], -lo[0]))
+    step = max(r_lim, hi[2] - lo[2]) / n
+    r = (np.arange(int(np.ceil(r_lim / step)) + 1) + 0.5) * step
+    z = lo[2] + np.arange(int(np.ceil((hi[2] - lo[2]) / step)) + 1) * step
+    R, Z = np.meshgrid(r, z, indexing="ij")
+    pts = np.stack([R, np.zeros_like(R), Z], axis=-1)
+    q = gridmod.initial_level(canonical, pts, reach)
+    outside = np.ones(R.shape, dtype=bool)
+    for s in canonical.spheres:
+        outside &= np.hypot(R, Z - s.center[2]) > s.radius
+    return R, Z, (q < 0) & outside, step
+
+
+def initial_reach(canonical) -> float:
+    """Reach of the initial lens (:func:`phasefield.grid.choose_initial_reach`), with the lens
+    volume integrated on rings (2 pi r dr dz) instead of a 3-D sample."""
+    if canonical.volume is None:
+        return gridmod.choose_initial_reach(canonical)
+    z = np.sort([s.center[2] for s in canonical.spheres])
+    r = canonical.radii[np.argsort([s.center[2] for s in canonical.spheres])]
+    min_gap = max(float(np.min(np.diff(z) - r[:-1] - r[1:])), 0.0)
+    rmin = float(canonical.radii.min())
+
+    def vol(t):
+        R, _, mask, step = _lens_sample(canonical, t)
+        return float(np.sum(2.0 * np.pi * R[mask])) * step ** 2
+
+    lo, hi = min_gap + 1e-6, min_gap + 0.05 * rmin
+    while vol(hi) < canonical.volume:
+        lo, hi = hi, min_gap + 2.0 * (hi - min_gap)
+        if hi - min_gap > 10 * rmin + 10 * canonical.volume ** (1 / 3):
+            raise ConfigError("liquid.volume", "cannot place this much liquid between the spheres")
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if vol(mid) < canonical.volume else (lo, mid)
+        if hi - lo < 1e-3 * rmin:
+            break
+    return 0.5 * (lo + hi)
+
+
+def initial_box(canonical, h, eps, reach):
+    """(r_max, z_lo, z_hi) around the initial lens: its extent grown by the wall margin
+    (``solid_margin`` widths, for the diffuse wall under the wetted caps) and padded by
+    ``box_margin`` widths plus 15% of the lens extent, as :func:`phasefield.grid.initial_box`."""
+    R, Z, mask, step = _lens_sample(canonical, reach)
+    if not mask.any():
+        raise ConfigError("liquid", "the initial liquid region is empty")
+    wall = canonical.grid.solid_margin * eps
+    extent = max(float(R[mask].max()), float(Z[mask].max() - Z[mask].min()))
+    pad = canonical.grid.box_margin * eps + 0.15 * extent + step + 2 * h
+    return (float(R[mask].max()) + wall + pad, float(Z[mask].min()) - wall - pad,
+            float(Z[mask].max()) + wall + pad)
+
+
+def initial_field(canonical, g: AxisymmetricGrid, reach) -> np.ndarray:
+    """phi_0 = -tanh(q / (sqrt2 eps)) of the lens level q (:func:`phasefield.grid.initial_field`)."""
+    r, z = g.axes()
+    R, Z = np.meshgrid(r, z, indexing="ij")
+    q = gridmod.initial_level(canonical, np.stack([R, np.zeros_like(R), Z], axis=-1), reach)
+    phi = -np.tanh(q / (SQRT2 * g.interface_width))
+    phi[g.active == 0] = -1.0
+    return phi
+
+
+def sample(g: AxisymmetricGrid, phi, r, z) -> np.ndarray:
+    """phi at points (r, z) (bilinear; gas outside the box; even in r about the axis)."""
+    r, z = np.broadcast_arrays(np.asarray(r, float), np.asarray(z, float))
+    ir = np.maximum(np.abs(r) / g.spacing - 0.5, 0.0)   # phi is even in r: flat between the axis and r_0
+    iz = (z - g.z0) / g.spacing - 0.5
+    return ndimage.map_coordinates(phi, np.stack([ir.ravel(), iz.ravel()]), order=1, mode="constant",
+                                   cval=-1.0).reshape(r.shape)
+
+
+# -- the discrete problem ------------------------------------------------------
+
+class AxisymmetricProblem:
+    """Energy, volume and axial forces of phi(r, z): the interface of
+    :class:`phasefield.discrete.DiscreteProblem`, for :func:`phasefield.solvers.lbfgs.relax_lbfgs`.
+
+    ``scene`` is the canonical scene; forces are returned in the frame of ``frame`` (scene
+    coordinates), or along z when ``frame`` is None."""
+
+    def __init__(self, scene, grid: AxisymmetricGrid, model: EnergyModel, frame: CoaxialFrame | None = None):
+        self.scene, self.grid, self.model, self.frame = scene, grid, model, frame
+        self.regions = None
+        self._work = np.zeros(grid.shape)
+        self.evaluations = 0
+
+    def energy_gradient(self, phi, dp, grad):
+        g, m = self.grid, self.model
+        e_b, e_g, e_w, vol = kernels.axisym_energy_gradient(phi, g.psi, g.wall, g.active, g.spacing, m.kappa,
+                                                             m.interface_width, float(dp), grad)
+        self.evaluations += 1
+        return e_b + e_g + e_w - dp * vol, {"bulk": e_b, "gradient": e_g, "wall": e_w, "volume": vol}
+
+    def volume_gradient(self, phi, out):
+        g = self.grid
+        return kernels.axisym_volume_gradient(phi, g.psi, g.active, g.spacing, out)
+
+    def axial_forces(self, phi, dp) -> np.ndarray:
+        """F_z,s = -d Omega_h / d z_s of every sphere (canonical frame)."""
+        g, m = self.grid, self.model
+        kernels.axisym_psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width,
+                                             float(dp), self._work)
+        return np.array([kernels.axisym_sphere_force(phi, g.psi, g.active, self._work, g.z0, g.spacing,
+                                                     float(s.center[2]), float(s.radius), s.cos_theta,
+                                                     m.surface_tension, g.wall_width)
+                         for s in self.scene.spheres])
+
+    def forces(self, phi, dp) -> np.ndarray:
+        """Force vectors (n_spheres, 3): the axial force along the axis of ``frame``."""
+        axis = self.frame.axis if self.frame is not None else np.array([0.0, 0.0, 1.0])
+        return np.outer(self.axial_forces(phi, dp), axis).reshape(-1, 3)
+
+    def diagonal_scale(self) -> np.ndarray:
+        r"""D_c = V_c kappa W''(1) psi_c / eps + kappa eps sum_faces (area/h) psi_f (cf. DiscreteProblem)."""
+        g, m = self.grid, self.model
+        h, psi = g.spacing, g.psi
+        act = g.active.astype(bool)
+        vc = g.cell_volume
+        r_face = (np.arange(1, g.shape[0]) * h)[:, None]
+        face_sum = np.zeros(g.shape)
+        both = act[:-1] & act[1:]
+        pf = np.where(both, 0.5 * (psi[:-1] + psi[1:]), 0.0) * 2 * np.pi * r_face
+        face_sum[:-1] += pf
+        face_sum[1:] += pf
+        both = act[:, :-1] & act[:, 1:]
+        pf = np.where(both, 0.5 * (psi[:, :-1] + psi[:, 1:]), 0.0) * (vc / h ** 2)
+        face_sum[:, :-1] += pf
+        face_sum[:, 1:] += pf
+        d = vc * m.kappa * 2.0 * psi / m.interface_width + m.kappa * m.interface_width * face_sum
+        d = np.where(act, d, 1.0)
+        floor = DIAGONAL_FLOOR * vc * m.kappa * 2.0 / m.interface_width
+        return np.maximum(d, floor)
+
+
+# -- the lattice's surface tension -----------------------------------------------
+
+#: cells per interface width -> sigma_h / sigma on the (r, z) lattice (measured by
+#: :func:`drop_surface_tension`; other ratios are measured on first use, well under a second)
+TABLE = {
+    1.5: 0.9944640618765268,
+    2.0: 0.9969100795360297,
+}
+
+
+def drop_surface_tension(cells_per_width: float, drop_radius: float = 15.0) -> float:
+    r"""sigma_h / sigma from the Laplace pressure of an axisymmetric drop of radius ``drop_radius``
+    interface widths on this lattice, centred on the axis with its mid-plane on a no-flux face:
+    sigma_h = dp R_V / 2 (:mod:`phasefield.calibration`)."""
+    from .scene import Scene, SolverSettings
+
+    h = 1.0
+    eps = float(cells_per_width)
+    r0 = drop_radius * eps
+    n = int(np.ceil((r0 + 10 * eps) / h))
+    shape = (n, n)
+    g = AxisymmetricGrid(z0=0.0, spacing=h, shape=shape, interface_width=eps, psi=np.ones(shape),
+                         wall=np.zeros(shape), active=np.ones(shape, np.uint8), wall_width=eps)
+    settings = SolverSettings(pressure_tol=1e-7, force_tol=1.0, energy_tol=1e-14, max_iterations=20000)
+    model = EnergyModel(surface_tension=1.0, interface_width=eps, kappa=3.0 / (2.0 * SQRT2), wetting=False,
+                        pressure=None)
+    r, z = g.axes()
+    phi = np.tanh((r0 - np.hypot(r[:, None], z[None, :])) / (SQRT2 * eps))
+    res = lbfgs.relax_lbfgs(AxisymmetricProblem(Scene(spheres=(), volume=1.0, solver=settings), g, model), phi,
+                            settings, volume_target=2.0 / 3.0 * np.pi * r0 ** 3)
+    radius = (3.0 * 2.0 * res.volume / (4.0 * np.pi)) ** (1.0 / 3.0)
+    return float(res.laplace_pressure * radius / 2.0)
+
+
+@lru_cache(maxsize=32)
+def lattice_surface_tension(cells_per_width: float) -> float:
+    """sigma_h / sigma of the (r, z) lattice for this eps/h: tabulated, else measured (cached)."""
+    for key, value in TABLE.items():
+        if abs(key - cells_per_width) < 1e-9:
+            return value
+    return drop_surface_tension(cells_per_width)
+
+
+# -- measures ------------------------------------------------------------------
+
+def neck_radius(canonical, g, phi, i, j) -> float | None:
+    """Radius of the phi = 0 contour in the plane midway between the surfaces of spheres i and j
+    (the definition of :func:`phasefield.analysis.measures.neck_radius`); None without liquid on the axis."""
+    (zi, ri), (zj, rj) = sorted([(canonical.spheres[i].center[2], canonical.radii[i]),
+                                 (canonical.spheres[j].center[2], canonical.radii[j])])
+    zm = zi + ri + 0.5 * ((zj - zi) - ri - rj)
+    r = np.arange(0.0, g.shape[0] * g.spacing, 0.25 * g.spacing)
+    vals = sample(g, phi, r, np.full_like(r, zm))
+    if vals[0] <= 0:
+        return None
+    neg = np.nonzero(vals <= 0)[0]
+    if len(neg) == 0:
+        return None
+    k = neg[0]
+    v0, v1 = vals[k - 1], vals[k]
+    return float(r[k - 1] + (r[k] - r[k - 1]) * v0 / (v0 - v1))
+
+
+def boundary_liquid(g, phi, layers=2, threshold=-0.9) -> tuple[bool, bool, bool]:
+    """Whether the liquid reaches the outer radius, the lower or the upper z face of the box."""
+    act = g.active.astype(bool)
+
+    def hit(sl):
+        sub = phi[sl][act[sl]]
+        return bool(sub.size and np.max(sub) > threshold)
+
+    return hit(np.s_[-layers:, :]), hit(np.s_[:, :layers]), hit(np.s_[:, -layers:])
+
+
+def revolve(scene, res, mirrors=None):
+    """The field of ``res`` revolved about its axis onto a 3-D grid of the same spacing in scene
+    coordinates: (grid, phi), the grid cut at the mirror planes of ``mirrors`` (as a 3-D run's)."""
+    from .symmetry import NO_MIRRORS
+
+    mirrors = NO_MIRRORS if mirrors is None else mirrors
+    g2, f = res.grid, res.frame
+    h = g2.spacing
+    z_lo, z_hi, r_max = g2.z0, g2.z0 + g2.shape[1] * h, g2.shape[0] * h
+    ends = np.array([f.origin + z_lo * f.axis, f.origin + z_hi * f.axis])
+    half = r_max * np.sqrt(np.maximum(1.0 - f.axis ** 2, 0.0))      # the disk's extent along each axis
+    lo, hi = mirrors.clip_box(ends.min(axis=0) - half, ends.max(axis=0) + half)
+    g = gridmod.build_grid(scene, h, g2.interface_width, lo, hi, wall_width=g2.wall_width)
+    rel = g.points() - f.origin
+    z = rel @ f.axis
+    r = np.linalg.norm(rel - z[..., None] * f.axis, axis=-1)
+    phi = sample(g2, res.phi, r, z)
+    phi[g.active == 0] = -1.0
+    return g, phi
+
+
+# -- relaxation ------------------------------------------------------------------
+
+@dataclass
+class AxisymmetricResult:
+    """An equilibrium on the (r, z) grid; forces are in scene coordinates."""
+
+    converged: bool
+    reason: str
+    iterations: int
+    laplace_pressure: float
+    volume: float
+    energy: float
+    forces: np.ndarray             # (n_spheres, 3)
+    axial_forces: np.ndarray       # (n_spheres,), along frame.axis
+    neck_radii: dict               # {(i, j): radius or None} for neighbouring spheres along the axis
+    wetted_areas: np.ndarray
+    energy_monotone: bool
+    frame: CoaxialFrame
+    grid: AxisymmetricGrid
+    phi: np.ndarray
+    canonical: object
+    model: EnergyModel
+    box_enlargements: int = 0
+    warnings: list = field(default_factory=list)
+    history: list = field(default_factory=list)
+    wall_time_s: float = 0.0
+    solve_time_s: float = 0.0
+    evaluations: int = 0
+
+
+def neighbour_pairs(canonical):
+    """Index pairs of spheres that are neighbours along the axis."""
+    order = np.argsort([s.center[2] for s in canonical.spheres])
+    return [tuple(sorted((int(a), int(b)))) for a, b in zip(order[:-1], order[1:])]
+
+
+def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, callback=None) -> AxisymmetricResult:
+    """Relax a coaxial ``scene`` on the (r, z) grid (module docstring) and measure it.
+
+    ``spacing`` and ``interface_width`` override the scene's grid settings (as
+    :func:`phasefield.grid.resolve_resolution` would derive them); ``initial`` is an earlier
+    :class:`AxisymmetricResult` of the same spheres to start from (its field is interpolated onto
+    the new grid: coarse-to-fine, or a warm start).  Fixed volume or fixed pressure, as the scene says;
+    the relaxation is :func:`phasefield.solvers.lbfgs.relax_lbfgs`.
+    """
+    t0 = time.perf_counter()
+    frame = coaxial_frame(scene)
+    if frame is None:
+        raise ConfigError("grid.axisymmetric", "the sphere centres do not lie on one line")
+    canonical = frame.canonical(scene)
+    h, eps = gridmod.resolve_resolution(scene)
+    if spacing is not None or interface_width is not None:
+        h = float(spacing) if spacing is not None else float(interface_width) / scene.grid.cells_per_width
+        eps = float(interface_width) if interface_width is not None else scene.grid.cells_per_width * h
+    kappa_scale = 1.0 / lattice_surface_tension(eps / h)
+    model = EnergyModel.for_scene(canonical, eps, kappa_scale=kappa_scale)
+    reach = initial_reach(canonical)
+    r_max, z_lo, z_hi = initial_box(canonical, h, eps, reach)
+    if initial is not None:
+        # the earlier box, on this spacing
+        r_max = max(r_max, initial.grid.shape[0] * initial.grid.spacing)
+        z_lo = min(z_lo, initial.grid.z0)
+        z_hi = max(z_hi, initial.grid.z0 + initial.grid.shape[1] * initial.grid.spacing)
+    g = build_grid(canonical, h, eps, r_max, z_lo, z_hi)
+    if initial is not None:
+        r, z = g.axes()
+        phi = sample(initial.grid, initial.phi, r[:, None], z[None, :])
+        phi[g.active == 0] = -1.0
+    else:
+        phi = initial_field(canonical, g, reach)
+    growths = 0
+    warnings: list[str] = []
+    solve_time, evaluations = 0.0, 0
+    while True:
+        problem = AxisymmetricProblem(canonical, g, model, frame)
+        res = lbfgs.relax_lbfgs(problem, phi, scene.solver, volume_target=scene.volume, pressure=scene.pressure,
+                                callback=callback)
+        solve_time += res.wall_time_s
+        evaluations += res.evaluations
+        phi = res.phi
+        out_r, out_lo, out_hi = boundary_liquid(g, phi)
+        if not (out_r or out_lo or out_hi):
+            break
+        if growths >= MAX_BOX_GROWTHS:
+            warnings.append(f"the liquid still reaches the box boundary after {MAX_BOX_GROWTHS} box "
+                            "enlargements: results are not those of a free liquid")
+            break
+        growths += 1
+        ext_r, ext_z = g.shape[0] * h, g.shape[1] * h
+        new = build_grid(canonical, h, eps, ext_r * (4 / 3 if out_r else 1.0),
+                         g.z0 - (ext_z / 3 if out_lo else 0.0),
+                         g.z0 + ext_z + (ext_z / 3 if out_hi else 0.0))
+        r, z = new.axes()
+        phi = sample(g, phi, r[:, None], z[None, :])
+        phi[new.active == 0] = -1.0
+        g = new
+    if res.reason == "non_finite":
+        warnings.append(f"the energy became non-finite at iteration {res.iterations}: stopped at the last "
+                        "finite state")
+    if not res.converged:
+        warnings.append(f"not converged after {res.iterations} iterations ({res.reason})")
+    if not res.energy_monotone:
+        warnings.append("the energy increased during the relaxation")
+    axial = np.asarray(res.forces) @ frame.axis
+    necks = {p: neck_radius(canonical, g, phi, *p) for p in neighbour_pairs(canonical)}
+    return AxisymmetricResult(
+        converged=bool(res.converged), reason=res.reason, iterations=int(res.iterations),
+        laplace_pressure=float(res.laplace_pressure), volume=float(res.volume), energy=float(res.energy),
+        forces=np.asarray(res.forces), axial_forces=axial, neck_radii=necks,
+        wetted_areas=measures.wetted_areas(canonical, g, phi), energy_monotone=bool(res.energy_monotone), frame=frame,
+        grid=g, phi=phi, canonical=canonical, model=model, box_enlargements=growths, warnings=warnings,
+        history=res.history, wall_time_s=time.perf_counter() - t0, solve_time_s=solve_time,
+        evaluations=evaluations)

@@ -1,0 +1,205 @@
+"""The axisymmetric (r, z) solver: its kernels against their numpy twins and against finite
+differences of the discrete energy, and its bridges against the exact Young-Laplace solution."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from phasefield import axisymmetric as ax
+from phasefield import kernels, kernels_reference
+from phasefield.errors import ConfigError
+from phasefield.exact import young_laplace as yl
+from phasefield.exact.unequal import bridge_axisymmetric
+from phasefield.model import EnergyModel
+from phasefield.scene import GridSettings, Scene, Sphere
+from phasefield.scenes import two_spheres
+from phasefield.simulate import simulate
+
+
+@pytest.fixture(scope="module")
+def small():
+    canonical = Scene(spheres=(Sphere((0.0, 0.0, -1.04), 1.0, 30.0), Sphere((0.0, 0.0, 1.06), 0.9, 70.0)),
+                      volume=0.05, grid=GridSettings(spacing=0.05))
+    eps = 0.075
+    g = ax.build_grid(canonical, 0.05, eps, 0.6, -0.9, 0.95)
+    rng = np.random.default_rng(2)
+    r, _ = g.axes()
+    phi = np.clip(np.tanh((0.3 - r[:, None]) / 0.1) + 0.1 * rng.standard_normal(g.shape), -1.2, 1.2)
+    phi[g.active == 0] = -1.0
+    return canonical, g, phi, EnergyModel.for_scene(canonical, eps)
+
+
+def test_grid_has_inactive_cells(small):
+    _, g, _, _ = small
+    assert 0 < g.n_active < g.n_cells
+
+
+@pytest.mark.parametrize("dp", [0.0, -3.0])
+def test_energy_gradient_matches_reference(small, dp):
+    _, g, phi, m = small
+    a, b = np.zeros(g.shape), np.zeros(g.shape)
+    args = (phi, g.psi, g.wall, g.active, g.spacing, m.kappa, m.interface_width, dp)
+    np.testing.assert_allclose(kernels.axisym_energy_gradient(*args, a),
+                               kernels_reference.axisym_energy_gradient(*args, b), rtol=1e-11)
+    np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-15)
+
+
+def test_volume_psi_weight_and_force_match_reference(small):
+    canonical, g, phi, m = small
+    a, b = np.zeros(g.shape), np.zeros(g.shape)
+    assert kernels.axisym_volume_gradient(phi, g.psi, g.active, g.spacing, a) == pytest.approx(
+        kernels_reference.axisym_volume_gradient(phi, g.psi, g.active, g.spacing, b), rel=1e-12)
+    np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-18)
+    args = (phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, -2.0)
+    kernels.axisym_psi_derivative_weight(*args, a)
+    kernels_reference.axisym_psi_derivative_weight(*args, b)
+    np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-18)
+    for s in canonical.spheres:
+        fargs = (phi, g.psi, g.active, a, g.z0, g.spacing, s.center[2], s.radius, s.cos_theta, 1.0, g.wall_width)
+        assert kernels.axisym_sphere_force(*fargs) == pytest.approx(kernels_reference.axisym_sphere_force(*fargs),
+                                                                    rel=1e-10)
+
+
+def test_ring_volumes_are_exact():
+    """V_h of phi = 1 in an all-fluid box is the cylinder's volume pi R^2 L, to round-off."""
+    shape = (17, 9)
+    h = 0.1
+    out = np.zeros(shape)
+    v = kernels.axisym_volume_gradient(np.ones(shape), np.ones(shape), np.ones(shape, np.uint8), h, out)
+    assert v == pytest.approx(np.pi * (17 * h) ** 2 * 9 * h, rel=1e-13)
+
+
+def test_gradient_is_derivative_of_energy(small):
+    _, g, phi, m = small
+    problem = ax.AxisymmetricProblem(small[0], g, m)
+    grad = np.zeros(g.shape)
+    problem.energy_gradient(phi, -1.5, grad)
+    scratch = np.zeros(g.shape)
+    for idx in [(0, 20), (5, 18), (9, 25)]:
+        assert g.active[idx]
+        d = 1e-6
+        p1, p2 = phi.copy(), phi.copy()
+        p1[idx] += d
+        p2[idx] -= d
+        fd = (problem.energy_gradient(p1, -1.5, scratch)[0] - problem.energy_gradient(p2, -1.5, scratch)[0]) / (2 * d)
+        assert grad[idx] == pytest.approx(fd, rel=1e-6, abs=1e-12)
+
+
+def test_force_is_minus_derivative_of_energy_in_sphere_position(small):
+    """F_z,s = -d Omega_h / d z_s at fixed phi: rebuild the walls with sphere s moved by +-dz."""
+    canonical, g, phi, m = small
+    dp = -1.5
+    forces = ax.AxisymmetricProblem(canonical, g, m).axial_forces(phi, dp)
+    for s in range(2):
+        omegas = []
+        for dz in (1e-5, -1e-5):
+            spheres = list(canonical.spheres)
+            c = spheres[s].center
+            spheres[s] = dataclasses.replace(spheres[s], center=(0.0, 0.0, c[2] + dz))
+            moved = dataclasses.replace(canonical, spheres=tuple(spheres))
+            gm = ax.build_grid(moved, g.spacing, g.interface_width, 0.6, -0.9, 0.95)
+            gm.active = g.active          # the same unknowns (the margin cut does not move with dz)
+            omegas.append(ax.AxisymmetricProblem(moved, gm, m).energy_gradient(phi, dp, np.zeros(g.shape))[0])
+        assert forces[s] == pytest.approx(-(omegas[0] - omegas[1]) / 2e-5, rel=2e-4)
+
+
+def test_lattice_table_is_measured():
+    for cpw, value in ax.TABLE.items():
+        assert ax.drop_surface_tension(cpw) == pytest.approx(value, rel=1e-9)
+
+
+# -- physics against the exact bridge ----------------------------------------
+
+def _axial(res):
+    return 0.5 * (res.axial_forces[0] - res.axial_forces[1])
+
+
+EQUAL_CASES = [(0.0, 0.01, 0.0), (30.0, 0.1, 0.1), (60.0, 0.1, 0.0)]
+
+
+@pytest.mark.parametrize("theta, volume, gap", EQUAL_CASES)
+def test_fixed_volume_bridge_matches_exact(theta, volume, gap):
+    """At 14 cells per meniscus length (interface width 1.5 cells): force within 1.5%, pressure
+    within 2% (of max(|dp|, sigma/R)), neck radius within 1%, volume held to 1e-10."""
+    ex = yl.bridge_fixed_volume(volume, gap, theta)
+    res = ax.relax_coaxial(two_spheres(theta, gap, volume=volume, grid={"cells_per_meniscus": 14}))
+    assert res.converged and not res.warnings
+    assert _axial(res) == pytest.approx(ex.force, rel=0.015)
+    assert abs(res.laplace_pressure - ex.laplace_pressure) < 0.02 * max(abs(ex.laplace_pressure), 1.0)
+    assert res.neck_radii[(0, 1)] == pytest.approx(ex.neck_radius, rel=0.01)
+    assert res.volume == pytest.approx(volume, rel=1e-10)
+    # Newton's third law holds to the solver tolerance
+    assert abs(res.axial_forces.sum()) < 1e-4 * abs(ex.force)
+
+
+def test_force_error_is_first_order_in_resolution():
+    """Halving the spacing (and the interface width with it) divides the force error by 2 to 4:
+    an observed order between 1 and 2 (about 1.5 here; docs in README "What accuracy costs")."""
+    ex = yl.bridge_fixed_volume(0.01, 0.1, 30.0)
+    errs = [abs(_axial(ax.relax_coaxial(two_spheres(30.0, 0.1, volume=0.01, grid={"cells_per_meniscus": n})))
+                / ex.force - 1) for n in (12, 24)]
+    assert 0.25 < errs[1] / errs[0] < 0.5
+
+
+def test_unequal_spheres_and_angles_match_exact():
+    ex = bridge_axisymmetric(0.05, 0.05, 20.0, 50.0, radius0=1.0, radius1=2.0)
+    sc = Scene(spheres=(Sphere((0.0, 0.0, -1.0), 1.0, 20.0), Sphere((0.0, 0.0, 2.05), 2.0, 50.0)), volume=0.05,
+               grid=GridSettings(cells_per_meniscus=16))
+    res = ax.relax_coaxial(sc)
+    assert res.converged
+    assert _axial(res) == pytest.approx(ex.force, rel=0.015)
+    assert abs(res.laplace_pressure - ex.laplace_pressure) < 0.02 * max(abs(ex.laplace_pressure), 1.0)
+
+
+def test_fixed_pressure_bridge_matches_exact():
+    ex = yl.bridge_fixed_pressure(-2.0, 0.05, 20.0)
+    res = ax.relax_coaxial(two_spheres(20.0, 0.05, pressure=-2.0, grid={"cells_per_meniscus": 16}))
+    assert res.converged
+    assert _axial(res) == pytest.approx(ex.force, rel=0.015)
+    assert res.volume == pytest.approx(ex.volume, rel=0.03)
+
+
+def test_placement_does_not_matter():
+    """The scene along a tilted axis, shifted off the origin: the same axial force, along that axis."""
+    base = ax.relax_coaxial(two_spheres(30.0, 0.1, volume=0.05, grid={"cells_per_meniscus": 14}))
+    u = np.array([1.0, 2.0, -0.5]) / np.linalg.norm([1.0, 2.0, -0.5])
+    tilted = ax.relax_coaxial(two_spheres(30.0, 0.1, volume=0.05, axis=u, center=(0.3, -1.1, 2.0),
+                                          grid={"cells_per_meniscus": 14}))
+    assert _axial(tilted) == pytest.approx(_axial(base), rel=1e-9)
+    np.testing.assert_allclose(tilted.forces[1], tilted.axial_forces[1] * u, atol=1e-12)
+
+
+def test_simulate_axisymmetric_agrees_with_3d():
+    """The same bridge on the 3-D grid and on the (r, z) grid, both through simulate(): two
+    discretisations of one energy agree within 1% in force and 2% in pressure; the (r, z) result
+    keeps the volume exactly and reports its shape measures from the revolved field."""
+    kw = dict(volume=0.05, grid={"cells_per_meniscus": 14})
+    r3 = simulate(two_spheres(40.0, 0.05, **kw))
+    r2 = simulate(two_spheres(40.0, 0.05, volume=0.05, grid={"cells_per_meniscus": 14, "axisymmetric": True}))
+    assert r2.converged and r2.status == 0
+    assert r2.settings["geometry"] == "axisymmetric"
+    f3 = r3.spheres[0]["force"][2]
+    assert r2.spheres[0]["force"][2] == pytest.approx(f3, rel=0.01)
+    assert r2.laplace_pressure == pytest.approx(r3.laplace_pressure, rel=0.02)
+    assert r2.volume == pytest.approx(0.05, rel=1e-10)
+    assert r2.clusters[0]["volume"] == pytest.approx(0.05, rel=1e-6)
+    assert r2.clusters[0]["morphology"] == "pendular ring"
+    assert r2.spheres[0]["contact_angle_mean"] == pytest.approx(40.0, abs=2.0)
+    assert r2.bridges[0]["neck_radius"] == pytest.approx(r3.bridges[0]["neck_radius"], rel=0.01)
+
+
+@pytest.mark.parametrize("cfg, reason", [
+    ({"spheres": [{"center": [0, 0, 0], "radius": 1, "contact_angle": 20}, {"center": [2.1, 0, 0], "radius": 1, "contact_angle": 20},
+                  {"center": [1, 1.9, 0], "radius": 1, "contact_angle": 20}]}, "one line"),
+    ({"solver": {"method": "cahn-hilliard"}}, "lbfgs"),
+    ({"sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2}}, "sweeps"),
+])
+def test_axisymmetric_config_errors(cfg, reason):
+    from phasefield.io.config import load_scene
+
+    raw = {"spheres": [{"center": [0, 0, -1.05], "radius": 1, "contact_angle": 20}, {"center": [0, 0, 1.05], "radius": 1, "contact_angle": 20}],
+           "liquid": {"volume": 0.05}, "grid": {"axisymmetric": True}}
+    raw.update(cfg)
+    with pytest.raises(ConfigError, match=reason) as info:
+        load_scene(raw)
+    assert info.value.field == "grid.axisymmetric"
