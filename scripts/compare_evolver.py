@@ -1,0 +1,166 @@
+"""phasefield against Surface Evolver on the same two-sphere bridges, at matched force accuracy.
+
+Both sides are scored against the exact Young-Laplace bridge (phasefield.exact).  Evolver solves one
+symmetric eighth of the bridge (scripts/evolver/bridge_eighth.fe: mirror planes as constraints,
+the wetted cap as contact-line integrals), started from a cylinder holding the volume, and every refinement level ends with two Hessian (Newton) steps; its force is the neck force
+2 pi r_n - pi r_n^2 dp of the whole bridge.  Its time at level k is Evolver's own clock after
+level k (the levels before it are part of the cost), and the whole process is timed too.
+phasefield solves the same bridge on the axisymmetric (r, z) grid (phasefield.axisymmetric) from
+its own initial lens, at a range of cells per meniscus length; its time is the wall time of
+``relax_coaxial`` (grid, relaxation, measures) in a process whose JIT cache is warm.  The start-up
+of a fresh process (imports and the cached JIT) is measured separately.
+
+For each target force error (1% and 0.3%) the table gives the cheapest setting on each side that
+meets it on that case, both times and their ratio (ours / Evolver's).
+
+    python scripts/compare_evolver.py            # skips cleanly when `evolver` is not installed
+
+Install Evolver on Debian/Ubuntu with ``apt-get install -y --no-install-recommends evolver-nox``.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+MODEL = Path(__file__).with_name("evolver") / "bridge_eighth.fe"
+CASES = [(30.0, 0.1, 0.1), (60.0, 0.1, 0.0), (30.0, 0.01, 0.1), (10.0, 0.01, 0.0)]
+LEVELS = (8, 10, 12, 14, 17, 20, 24, 28, 34, 40)
+TARGETS = (0.01, 0.003)
+
+
+def cylinder_guess(volume, gap):
+    """Half-filling angle beta of the cylinder r = sin(beta) between the two caps that holds ``volume``:
+    pi sin^2(beta) (gap + 2 (1 - cos beta)) - 2 cap(1 - cos beta) = V (the starting shape a user
+    would type in: no knowledge of the answer)."""
+    def vol(b):
+        hc = 1.0 - math.cos(b)
+        return math.pi * math.sin(b) ** 2 * (gap + 2 * hc) - 2 * math.pi * hc * hc * (3.0 - hc) / 3.0
+
+    lo, hi = 1e-6, 0.5 * math.pi
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if vol(mid) < volume else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def evolver_run(theta, volume, gap, levels):
+    """Run the eighth model through ``levels`` refinements from the cylinder of
+    :func:`cylinder_guess`; returns (rows, process wall time), rows = [(level, vertices, force,
+    pressure, clock_s)]."""
+    rc = math.sin(cylinder_guess(volume, gap))
+    params = {"gap": gap, "theta": theta, "vol": volume, "r0": rc, "rc": rc}
+    text = MODEL.read_text()
+    for k, v in params.items():
+        text, n = re.subn(rf"^parameter {k} = .*$", f"parameter {k} = {v!r}", text, flags=re.M)
+        assert n == 1, k
+    cmds = ["lev := 0", "g 5", "hessian", "hessian", "report"]
+    for k in range(1, levels + 1):
+        cmds += [f"lev := {k}", "level", "report"]
+    cmds.append("q")
+    with tempfile.TemporaryDirectory() as tmp:
+        fe = Path(tmp) / "bridge.fe"
+        fe.write_text(text)
+        cmd = Path(tmp) / "cmds.txt"
+        cmd.write_text("\n".join(cmds) + "\n")
+        t0 = time.perf_counter()
+        out = subprocess.run(["evolver", "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True,
+                             timeout=600).stdout
+        wall = time.perf_counter() - t0
+    rows = []
+    for m in re.finditer(r"^RESULT level (\d+) vertices (\d+) neck (\S+) pressure (\S+) force (\S+) energy (\S+) "
+                         r"seconds (\S+)", out, flags=re.M):
+        rows.append((int(m[1]), int(m[2]), float(m[5]), float(m[4]), float(m[7])))
+    if not rows:
+        raise RuntimeError("Evolver printed no result:\n" + out[-2000:])
+    return rows, wall
+
+
+def ours_run(theta, volume, gap, level):
+    from phasefield import axisymmetric
+    from phasefield.scenes import two_spheres
+
+    scene = two_spheres(theta, gap, volume=volume, grid={"cells_per_meniscus": level})
+    t0 = time.perf_counter()
+    res = axisymmetric.relax_coaxial(scene)
+    wall = time.perf_counter() - t0
+    return 0.5 * (res.axial_forces[0] - res.axial_forces[1]), res.laplace_pressure, wall, res
+
+
+def startup_time():
+    """Wall time of a fresh process that imports phasefield and solves one coarse bridge (warm JIT cache)."""
+    code = ("import time; t=time.perf_counter(); from phasefield import axisymmetric; "
+            "from phasefield.scenes import two_spheres; t1=time.perf_counter(); "
+            "axisymmetric.relax_coaxial(two_spheres(30.0, 0.1, volume=0.1, grid={'cells_per_meniscus': 10})); "
+            "print(t1-t, time.perf_counter()-t1)")
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    total = time.perf_counter() - t0
+    imp, solve = (float(x) for x in out.split())
+    return total, imp, solve
+
+
+def cheapest(rows, target):
+    """(setting, time, error) of the first row (rows in increasing cost) with |error| <= target."""
+    for setting, err, t in rows:
+        if abs(err) <= target:
+            return setting, t, err
+    return None
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--evolver-levels", type=int, default=4)
+    args = ap.parse_args(argv)
+    if shutil.which("evolver") is None:
+        print("compare_evolver: Surface Evolver (`evolver`) is not installed; skipping "
+              "(apt-get install -y --no-install-recommends evolver-nox)")
+        return 0
+    from phasefield.exact import young_laplace as yl
+
+    ours_run(30.0, 0.1, 0.1, 10)          # compile / load the JIT cache before timing
+    total, imp, solve = startup_time()
+    print(f"fresh-process start-up: {total:.3f} s wall (imports {imp:.3f} s, first coarse solve {solve:.3f} s)\n")
+    summary = []
+    for theta, volume, gap in CASES:
+        ex = yl.bridge_fixed_volume(volume, gap, theta)
+        print(f"case theta={theta:g} V={volume:g} gap={gap:g}: exact F={ex.force:.6f} dp={ex.laplace_pressure:.6f}")
+        ev, ev_wall = evolver_run(theta, volume, gap, args.evolver_levels)
+        ev_rows = []
+        for lev, nv, f, dp, clock in ev:
+            err = f / ex.force - 1
+            ev_rows.append((f"level {lev} ({nv} vertices)", err, clock))
+            print(f"  evolver  level {lev}  vertices {nv:6d}  force err {100 * err:+8.3f}%  "
+                  f"dp err {100 * (dp - ex.laplace_pressure) / max(abs(ex.laplace_pressure), 1):+8.3f}%  "
+                  f"clock {clock:.4f} s")
+        print(f"  evolver  whole process {ev_wall:.3f} s")
+        our_rows = []
+        for level in LEVELS:
+            f, dp, wall, res = ours_run(theta, volume, gap, level)
+            err = f / ex.force - 1
+            our_rows.append((f"{level} cells/meniscus ({res.grid.n_active} cells)", err, wall))
+            print(f"  ours     {level:3d} cells/meniscus  cells {res.grid.n_active:6d}  force err {100 * err:+8.3f}%  "
+                  f"dp err {100 * (dp - ex.laplace_pressure) / max(abs(ex.laplace_pressure), 1):+8.3f}%  "
+                  f"time {wall:.4f} s  iterations {res.iterations}")
+        for target in TARGETS:
+            summary.append(((theta, volume, gap), target, cheapest(ev_rows, target), cheapest(our_rows, target)))
+        print()
+    print(f"{'case':>18} {'target':>7} {'evolver setting':>26} {'time s':>8} {'ours setting':>32} {'time s':>8} "
+          f"{'ratio':>6}")
+    for case, target, e, o in summary:
+        name = "{:g}deg V{:g} g{:g}".format(*case)
+        es = f"{e[0]:>26} {e[1]:8.4f}" if e else f"{'not reached':>26} {'':>8}"
+        os_ = f"{o[0]:>32} {o[1]:8.4f}" if o else f"{'not reached':>32} {'':>8}"
+        ratio = f"{o[1] / e[1]:6.2f}" if e and o else f"{'':>6}"
+        print(f"{name:>18} {100 * target:6.1f}% {es} {os_} {ratio}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
