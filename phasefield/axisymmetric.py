@@ -32,7 +32,6 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
-from scipy import ndimage
 
 from . import geometry, kernels
 from .analysis import measures
@@ -229,10 +228,20 @@ def initial_field(canonical, g: AxisymmetricGrid, reach) -> np.ndarray:
 def sample(g: AxisymmetricGrid, phi, r, z) -> np.ndarray:
     """phi at points (r, z) (bilinear; gas outside the box; even in r about the axis)."""
     r, z = np.broadcast_arrays(np.asarray(r, float), np.asarray(z, float))
-    ir = np.maximum(np.abs(r) / g.spacing - 0.5, 0.0)   # phi is even in r: flat between the axis and r_0
-    iz = (z - g.z0) / g.spacing - 0.5
-    return ndimage.map_coordinates(phi, np.stack([ir.ravel(), iz.ravel()]), order=1, mode="constant",
-                                   cval=-1.0).reshape(r.shape)
+    nr, nz = g.shape
+    # phi is even in r: flat between the axis and the first cell centre
+    fr = np.maximum(np.abs(r) / g.spacing - 0.5, 0.0)
+    fz = (z - g.z0) / g.spacing - 0.5
+    i0, k0 = np.floor(fr).astype(np.intp), np.floor(fz).astype(np.intp)
+    tr, tz = fr - i0, fz - k0
+    out = np.zeros(r.shape)
+    for di, wr in ((0, 1.0 - tr), (1, tr)):
+        for dk, wz in ((0, 1.0 - tz), (1, tz)):
+            i, k = i0 + di, k0 + dk
+            inside = (i >= 0) & (i < nr) & (k >= 0) & (k < nz)
+            vals = np.where(inside, phi[np.clip(i, 0, nr - 1), np.clip(k, 0, nz - 1)], -1.0)
+            out += wr * wz * vals
+    return out
 
 
 # -- the discrete problem ------------------------------------------------------

@@ -1,7 +1,11 @@
-"""Input and output: scene files, JSON results and HDF5 snapshots."""
+"""Input and output: scene files, JSON results and HDF5 snapshots.
+
+The snapshot names are loaded on first use (PEP 562): h5py is not imported by a run that writes none.
+"""
 from .config import load_scene, scene_to_config
 from .results import read_json, write_json_atomic
-from .snapshot import FORMAT_VERSION, Snapshot, read_snapshot, write_snapshot
+
+_SNAPSHOT_NAMES = ("FORMAT_VERSION", "Snapshot", "read_snapshot", "write_snapshot")
 
 __all__ = [
     "FORMAT_VERSION",
@@ -13,3 +17,11 @@ __all__ = [
     "write_json_atomic",
     "write_snapshot",
 ]
+
+
+def __getattr__(name):
+    if name in _SNAPSHOT_NAMES:
+        from . import snapshot
+
+        return getattr(snapshot, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

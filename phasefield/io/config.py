@@ -348,15 +348,19 @@ def _parse_spheres(value: Any) -> tuple[Sphere, ...]:
 def _check_overlaps(spheres: Sequence[Sphere]) -> None:
     """Refuse pairs interpenetrating by more than MAX_OVERLAP of the smaller radius.
 
-    A k-d tree keeps this O(n log n) for packings of many spheres.
+    All pairs for a few spheres; a k-d tree keeps this O(n log n) for packings of many (scipy.spatial
+    takes 0.2 s to import, more than the check of a small scene).
     """
     if len(spheres) < 2:
         return
-    from scipy.spatial import cKDTree  # scipy is slow to import; only needed here
-
     centers = np.array([s.center for s in spheres], dtype=float)
     radii = np.array([s.radius for s in spheres], dtype=float)
-    pairs = cKDTree(centers).query_pairs(r=2.0 * radii.max(), output_type="ndarray")
+    if len(spheres) <= 64:
+        pairs = np.array(np.triu_indices(len(spheres), k=1)).T
+    else:
+        from scipy.spatial import cKDTree
+
+        pairs = cKDTree(centers).query_pairs(r=2.0 * radii.max(), output_type="ndarray")
     if len(pairs) == 0:
         return
     i, j = pairs[:, 0], pairs[:, 1]
