@@ -185,7 +185,8 @@ def initial_reach(canonical) -> float:
     rmin = float(canonical.radii.min())
 
     def vol(t):
-        R, _, mask, step = _lens_sample(canonical, t)
+        # a coarse sample: the reach only shapes the initial lens, the solver then holds V exactly
+        R, _, mask, step = _lens_sample(canonical, t, n=64)
         return float(np.sum(2.0 * np.pi * R[mask])) * step ** 2
 
     lo, hi = min_gap + 1e-6, min_gap + 0.05 * rmin

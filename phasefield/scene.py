@@ -130,6 +130,7 @@ class Scene:
     grid: GridSettings = field(default_factory=GridSettings)
     solver: SolverSettings = field(default_factory=SolverSettings)
     sweep: SweepSettings | None = None
+    accuracy: str | float | None = None   # phasefield.accuracy: "fast", "default", "accurate" or a force error
     config: dict[str, Any] = field(default_factory=dict)  # the config as given, for snapshots
 
     def moved(self, displacements: np.ndarray) -> "Scene":

@@ -49,6 +49,7 @@ class Result:
     warnings: list[str] = field(default_factory=list)
     status: int = 0
     surface: dict | None = None
+    accuracy: dict | None = None     # the accuracy target, its settings and error estimate (phasefield.accuracy)
     state: "EquilibriumState | None" = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
@@ -128,6 +129,14 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
     the end (written atomically).
     """
     t_start = time.perf_counter()
+    if scene.accuracy is not None:
+        from .accuracy import simulate_to_accuracy
+
+        if restart is not None or warm_start is not None:
+            raise ConfigError("accuracy", "a run with an accuracy target starts afresh: rerun it without --restart")
+        result = simulate_to_accuracy(scene, snapshot_path=snapshot_path, progress=progress)
+        result.wall_time_s = time.perf_counter() - t_start
+        return result
     if scene.grid.axisymmetric:
         if restart is not None or warm_start is not None:
             raise ConfigError("grid.axisymmetric", "an axisymmetric run starts afresh (it takes about a second): "

@@ -52,7 +52,7 @@ SOLVER_METHODS: tuple[str, ...] = ("lbfgs", "cahn-hilliard")
 #: spheres with rounded coordinates; more is almost surely a typo.
 MAX_OVERLAP = 0.05
 
-_TOP_KEYS = ("spheres", "liquid", "surface_tension", "grid", "solver", "sweep")
+_TOP_KEYS = ("spheres", "liquid", "surface_tension", "grid", "solver", "sweep", "accuracy")
 _SWEEP_KEYS = ("move", "direction", "step", "max_displacement", "stop_at_rupture", "rupture_tolerance",
                "locate_rupture")
 _SWEEP_REQUIRED = ("move", "direction", "step", "max_displacement")
@@ -473,6 +473,7 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
             raise ConfigError("sweep.direction", str(exc)) from None
     if grid.axisymmetric:
         _check_axisymmetric(spheres, solver, sweep)
+    accuracy = _parse_accuracy(raw.get("accuracy"), raw.get("grid"), sweep)
     return Scene(
         spheres=spheres,
         volume=volume,
@@ -481,9 +482,36 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
         grid=grid,
         solver=solver,
         sweep=sweep,
+        accuracy=accuracy,
         # A copy, so that later edits of the caller's dict cannot change what the scene was built from.
         config=copy.deepcopy(dict(raw)),
     )
+
+
+_RESOLUTION_KEYS = ("spacing", "interface_width", "cells_per_meniscus", "cells_per_width")
+
+
+def _parse_accuracy(value: Any, grid_block: Any, sweep) -> str | float | None:
+    """``accuracy``: a preset name or a relative force error in [MIN_TARGET, 1); it sets the
+    resolution itself, so it cannot be combined with an explicit one, and sweeps do not take it yet."""
+    from ..accuracy import MIN_TARGET, NAMES
+
+    if value is None:
+        return None
+    if isinstance(value, str):
+        choice(NAMES)(value, "accuracy")
+    else:
+        try:
+            value = number(ge=MIN_TARGET, le=1.0)(value, "accuracy")
+        except ConfigError as exc:
+            raise ConfigError("accuracy", f"expected one of {', '.join(map(repr, NAMES))} or a relative force "
+                              f"error in [{MIN_TARGET:g}, 1]; {exc.reason}") from None
+    for key in _RESOLUTION_KEYS:
+        if isinstance(grid_block, Mapping) and grid_block.get(key) is not None:
+            raise ConfigError("accuracy", f"sets the grid resolution itself: remove grid.{key}, or accuracy")
+    if sweep is not None:
+        raise ConfigError("accuracy", "sweeps do not take an accuracy target yet: set the grid resolution instead")
+    return value
 
 
 def _check_axisymmetric(spheres, solver, sweep) -> None:
@@ -541,9 +569,12 @@ def scene_to_config(scene: Scene) -> dict[str, Any]:
         ],
         "liquid": liquid,
         "surface_tension": float(scene.surface_tension),
-        "grid": {f.name: _plain(getattr(scene.grid, f.name)) for f in dataclasses.fields(scene.grid)},
+        # with an accuracy target the resolution is the target's, not a setting of its own
+        "grid": {f.name: _plain(getattr(scene.grid, f.name)) for f in dataclasses.fields(scene.grid)
+                 if scene.accuracy is None or f.name not in _RESOLUTION_KEYS},
         "solver": {f.name: _plain(getattr(scene.solver, f.name)) for f in dataclasses.fields(scene.solver)},
         **({"sweep": _sweep_config(scene.sweep)} if scene.sweep is not None else {}),
+        **({"accuracy": scene.accuracy} if scene.accuracy is not None else {}),
     }
 
 

@@ -1,0 +1,164 @@
+r"""The accuracy knob: a named force-error target, the settings the measured map gives for it,
+and an error estimate from a second, coarser solve.
+
+``accuracy: fast | default | accurate`` (or a number, the relative force error wanted) in a scene
+sets the resolution (cells per meniscus length at an interface width of 1.5 cells), the solver
+tolerances and whether to extrapolate, from the accuracy/cost map (README "What accuracy costs"):
+
+=========  ==================  ===============  ===========  ========================
+preset     cells per meniscus  force target     extrapolate  tolerances (energy/force)
+=========  ==================  ===============  ===========  ========================
+fast       8                   ~5%              no           1e-7 / 1e-2
+default    22                  1%               no           1e-9 / 1e-3
+accurate   40                  0.3%             yes          1e-10 / 1e-4
+=========  ==================  ===============  ===========  ========================
+
+A number picks the cheapest preset whose target it does not undercut (0.02 -> default).
+
+Error estimate.  Every run with ``accuracy`` set is solved twice: at its resolution
+:math:`L` and at :math:`L/2` (the coarse solve costs a fraction of the fine one).  The map shows the
+error of the force and pressure falling as :math:`L^{-p}` with an observed order
+:math:`p \approx 1.5` (first order in the interface width plus a lattice part), so Richardson's
+estimate of the error of the fine value :math:`Q_L` is
+
+.. math::  \delta = \frac{Q_L - Q_{L/2}}{2^p - 1} .
+
+Between :math:`L/2` and :math:`L` the error is not yet fully asymptotic (the observed order there is
+nearer 1), so the error of an unextrapolated value is reported as Roache's two-grid convergence
+index, ``error_estimate`` = :math:`F_s|\delta|` with the safety factor :math:`F_s = 3` he gives for
+two grids.  With extrapolation (``accurate``) the reported value is :math:`Q^* = Q_L + \delta`
+(extrapolated to zero spacing and zero interface width together, at a fixed ratio of the two) and
+``error_estimate`` is :math:`|\delta|`, the size of the correction.  README "What accuracy costs"
+shows where these estimates bracket the exact answer on the validation cases and where they do not.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+#: observed order of the force and pressure errors in the resolution (README "What accuracy costs")
+ORDER = 1.5
+#: Roache's safety factor of a two-grid convergence index
+SAFETY = 3.0
+
+
+@dataclass(frozen=True)
+class Preset:
+    name: str
+    force_target: float
+    cells_per_meniscus: float
+    extrapolate: bool
+    energy_tol: float
+    force_tol: float
+    pressure_tol: float
+
+
+PRESETS = {
+    "fast": Preset("fast", 0.05, 8.0, False, 1e-7, 1e-2, 3e-2),
+    "default": Preset("default", 0.01, 22.0, False, 1e-9, 1e-3, 1e-2),
+    "accurate": Preset("accurate", 0.003, 40.0, True, 1e-10, 1e-4, 1e-3),
+}
+NAMES = tuple(PRESETS)
+#: the smallest numeric target a preset is validated for
+MIN_TARGET = PRESETS["accurate"].force_target
+
+
+def preset_for(accuracy) -> Preset:
+    """The preset of a name, or the cheapest one whose force target is at most the number given."""
+    if isinstance(accuracy, str):
+        return PRESETS[accuracy]
+    for p in sorted(PRESETS.values(), key=lambda p: -p.force_target):
+        if p.force_target <= float(accuracy):
+            return p
+    return PRESETS["accurate"]
+
+
+def apply_preset(scene, preset: Preset, cells_per_meniscus: float | None = None):
+    """``scene`` with the preset's resolution and tolerances and no ``accuracy`` (so it runs once)."""
+    grid = dataclasses.replace(scene.grid, spacing=None, interface_width=None, cells_per_width=1.5,
+                               cells_per_meniscus=cells_per_meniscus or preset.cells_per_meniscus)
+    solver = dataclasses.replace(scene.solver, energy_tol=preset.energy_tol, force_tol=preset.force_tol,
+                                 pressure_tol=preset.pressure_tol)
+    return dataclasses.replace(scene, grid=grid, solver=solver, accuracy=None)
+
+
+def richardson(fine, coarse, order: float = ORDER):
+    r"""delta = (Q_L - Q_{L/2}) / (2^p - 1), elementwise."""
+    return (np.asarray(fine, float) - np.asarray(coarse, float)) / (2.0 ** order - 1.0)
+
+
+def _coarse_measures(scene):
+    """(forces (n, 3), Laplace pressure, volume) of ``scene`` without the shape analysis."""
+    if scene.grid.axisymmetric:
+        from .axisymmetric import relax_coaxial
+
+        r = relax_coaxial(scene)
+        return np.asarray(r.forces), r.laplace_pressure, r.volume
+    from .simulate import simulate
+
+    r = simulate(scene)
+    return np.array([s["force"] for s in r.spheres]), r.laplace_pressure, r.volume
+
+
+def simulate_to_accuracy(scene, **kwargs):
+    """Run ``scene`` at the settings of its ``accuracy`` and at half its resolution; returns the
+    fine :class:`~phasefield.simulate.Result` with ``result.accuracy`` filled in (and, for a preset
+    that extrapolates, force and pressure replaced by their extrapolated values; the field's own are
+    kept in ``result.accuracy["unextrapolated"]``).  ``kwargs`` go to the fine run."""
+    from .simulate import simulate
+
+    preset = preset_for(scene.accuracy)
+    fine_scene = apply_preset(scene, preset)
+    result = simulate(fine_scene, **kwargs)
+    coarse_level = preset.cells_per_meniscus / 2.0
+    c_forces, c_dp, c_vol = _coarse_measures(apply_preset(scene, preset, coarse_level))
+    forces = np.array([s["force"] for s in result.spheres])
+    d_force = richardson(forces, c_forces)
+    d_dp = float(richardson(result.laplace_pressure, c_dp))
+    # the error bound of what is reported: the correction itself, or the convergence index of the fine value
+    fs = 1.0 if preset.extrapolate else SAFETY
+    fixed_pressure = scene.volume is None
+    f_scale = max(float(np.max(np.linalg.norm(forces, axis=1), initial=0.0)),
+                  1e-3 * scene.surface_tension * float(scene.radii.min()))
+    d_vol = float(richardson(result.volume, c_vol)) if fixed_pressure else 0.0
+    info = {
+        "preset": preset.name,
+        "requested": scene.accuracy,
+        "force_target": preset.force_target,
+        "cells_per_meniscus": preset.cells_per_meniscus,
+        "companion_cells_per_meniscus": coarse_level,
+        "order": ORDER,
+        "safety_factor": fs,
+        "extrapolated": preset.extrapolate,
+        "error_estimate": {
+            "force": [fs * float(np.linalg.norm(d)) for d in d_force],
+            # relative to the largest force of the scene (a sphere without liquid has none)
+            "force_relative": [fs * float(np.linalg.norm(d)) / f_scale for d in d_force],
+            "laplace_pressure": fs * abs(d_dp),
+            "laplace_pressure_relative": fs * abs(d_dp) / max(abs(result.laplace_pressure), scene.surface_tension
+                                                              / float(scene.radii.min())),
+            **({"volume": fs * abs(d_vol)} if fixed_pressure else {}),
+        },
+        "companion": {"forces": c_forces.tolist(), "laplace_pressure": float(c_dp), "volume": float(c_vol)},
+    }
+    if preset.extrapolate:
+        info["unextrapolated"] = {"forces": forces.tolist(), "laplace_pressure": float(result.laplace_pressure),
+                                  "volume": float(result.volume)}
+        for s, d in zip(result.spheres, d_force):
+            s["force"] = [float(v) for v in np.asarray(s["force"]) + d]
+        result.laplace_pressure = float(result.laplace_pressure + d_dp)
+        for b in result.clusters:
+            if b.get("laplace_pressure") is not None:
+                b["laplace_pressure"] = result.laplace_pressure
+        if fixed_pressure:
+            result.volume = float(result.volume + d_vol)
+    worst = max(info["error_estimate"]["force_relative"], default=0.0)
+    if worst > preset.force_target:
+        result.warnings.append(f"accuracy: the force error estimate {100 * worst:.2g}% is above the "
+                               f"{preset.name!r} target of {100 * preset.force_target:g}%: the target is not "
+                               "confirmed (a finer preset or grid would confirm it)")
+        result.status = 1
+    result.accuracy = info
+    return result

@@ -1,0 +1,91 @@
+"""The accuracy knob: presets chosen from a name or a number, their settings, the error estimate
+from the companion coarse solve, and the targets on exact bridges (on the (r, z) grid, where a
+solve takes well under a second)."""
+import pytest
+
+from phasefield import accuracy
+from phasefield.errors import ConfigError
+from phasefield.exact import young_laplace as yl
+from phasefield.io.config import load_scene, scene_to_config
+from phasefield.simulate import simulate
+
+
+def _config(theta, volume, gap, acc, **grid):
+    return {"spheres": [{"center": [0, 0, -1 - gap / 2], "radius": 1, "contact_angle": theta},
+                        {"center": [0, 0, 1 + gap / 2], "radius": 1, "contact_angle": theta}],
+            "liquid": {"volume": volume}, "grid": {"axisymmetric": True, **grid}, "accuracy": acc}
+
+
+@pytest.mark.parametrize("value, name", [("fast", "fast"), ("accurate", "accurate"), (0.06, "fast"),
+                                         (0.05, "fast"), (0.02, "default"), (0.01, "default"),
+                                         (0.005, "accurate"), (0.003, "accurate")])
+def test_preset_for(value, name):
+    assert accuracy.preset_for(value).name == name
+
+
+@pytest.mark.parametrize("acc, grid, match", [
+    ("fastest", {}, "did you mean 'fast'"),
+    (1e-4, {}, r"\[0.003, 1\]"),
+    (True, {}, "expected one of"),
+    ("default", {"spacing": 0.02}, "remove grid.spacing"),
+    ("default", {"cells_per_meniscus": 30}, "remove grid.cells_per_meniscus"),
+])
+def test_bad_accuracy_is_refused(acc, grid, match):
+    with pytest.raises(ConfigError, match=match) as info:
+        load_scene(_config(30.0, 0.05, 0.1, acc, **grid))
+    assert info.value.field == "accuracy"
+
+
+def test_accuracy_with_sweep_is_refused():
+    cfg = _config(30.0, 0.05, 0.1, "fast")
+    cfg["grid"] = {}
+    cfg["sweep"] = {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2}
+    with pytest.raises(ConfigError, match="sweeps") as info:
+        load_scene(cfg)
+    assert info.value.field == "accuracy"
+
+
+def test_config_round_trip_keeps_the_target():
+    scene = load_scene(_config(30.0, 0.05, 0.1, "accurate"))
+    again = load_scene(scene_to_config(scene))
+    assert again.accuracy == "accurate" and again.grid == scene.grid
+
+
+def test_apply_preset_sets_resolution_and_tolerances():
+    scene = load_scene(_config(30.0, 0.05, 0.1, "fast"))
+    s = accuracy.apply_preset(scene, accuracy.PRESETS["fast"])
+    assert s.accuracy is None
+    assert s.grid.cells_per_meniscus == 8.0 and s.grid.cells_per_width == 1.5 and s.grid.spacing is None
+    assert s.solver.force_tol == 1e-2 and s.grid.axisymmetric
+
+
+def test_richardson_is_exact_for_a_power_law():
+    """Q(L) = Q* + C L^-p: Q_L + (Q_L - Q_{L/2}) / (2^p - 1) recovers Q* exactly."""
+    q = lambda n: 2.0 + 0.7 * n ** -accuracy.ORDER      # noqa: E731
+    assert q(40) + accuracy.richardson(q(40), q(20)) == pytest.approx(2.0, rel=1e-13)
+
+
+@pytest.mark.parametrize("theta, volume, gap", [(30.0, 0.01, 0.1), (0.0, 0.1, 0.1)])
+def test_default_meets_one_percent_and_its_estimate_brackets(theta, volume, gap):
+    ex = yl.bridge_fixed_volume(volume, gap, theta)
+    r = simulate(load_scene(_config(theta, volume, gap, "default")))
+    f = r.spheres[0]["force"][2]
+    assert abs(f / ex.force - 1) < 0.01
+    est = r.accuracy["error_estimate"]
+    assert abs(f - ex.force) <= est["force"][0]
+    assert abs(r.laplace_pressure - ex.laplace_pressure) <= est["laplace_pressure"]
+    assert r.accuracy["preset"] == "default" and not r.accuracy["extrapolated"]
+    assert r.accuracy["companion_cells_per_meniscus"] == 11.0
+
+
+def test_accurate_extrapolates_to_a_third_of_a_percent():
+    """theta 30, V 0.01, gap 0.1: the extrapolated force within 0.3% of the exact one and inside
+    its error estimate; the field's own force is kept, and is further off."""
+    ex = yl.bridge_fixed_volume(0.01, 0.1, 30.0)
+    r = simulate(load_scene(_config(30.0, 0.01, 0.1, "accurate")))
+    f = r.spheres[0]["force"][2]
+    assert abs(f / ex.force - 1) < 0.003
+    assert abs(f - ex.force) <= r.accuracy["error_estimate"]["force"][0]
+    raw = r.accuracy["unextrapolated"]["forces"][0][2]
+    assert abs(raw - ex.force) > abs(f - ex.force)
+    assert r.volume == pytest.approx(0.01, rel=1e-10)
