@@ -177,29 +177,12 @@ def _lens_sample(canonical, reach, n=160):
 def initial_reach(canonical) -> float:
     """Reach of the initial lens (:func:`phasefield.grid.choose_initial_reach`), with the lens
     volume integrated on rings (2 pi r dr dz) instead of a 3-D sample."""
-    if canonical.volume is None:
-        return gridmod.choose_initial_reach(canonical)
-    z = np.sort([s.center[2] for s in canonical.spheres])
-    r = canonical.radii[np.argsort([s.center[2] for s in canonical.spheres])]
-    min_gap = max(float(np.min(np.diff(z) - r[:-1] - r[1:])), 0.0)
-    rmin = float(canonical.radii.min())
-
-    def vol(t):
+    def ring_volume(t):
         # a coarse sample: the reach only shapes the initial lens, the solver then holds V exactly
         R, _, mask, step = _lens_sample(canonical, t, n=64)
         return float(np.sum(2.0 * np.pi * R[mask])) * step ** 2
 
-    lo, hi = min_gap + 1e-6, min_gap + 0.05 * rmin
-    while vol(hi) < canonical.volume:
-        lo, hi = hi, min_gap + 2.0 * (hi - min_gap)
-        if hi - min_gap > 10 * rmin + 10 * canonical.volume ** (1 / 3):
-            raise ConfigError("liquid.volume", "cannot place this much liquid between the spheres")
-    for _ in range(40):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if vol(mid) < canonical.volume else (lo, mid)
-        if hi - lo < 1e-3 * rmin:
-            break
-    return 0.5 * (lo + hi)
+    return gridmod.choose_initial_reach(canonical, lens_volume=ring_volume)
 
 
 def initial_box(canonical, h, eps, reach):

@@ -216,10 +216,10 @@ def liquid_region_sample(scene, reach, n=96):
     return pts, (q < 0) & outside, step
 
 
-def choose_initial_reach(scene) -> float:
+def choose_initial_reach(scene, lens_volume=None) -> float:
     """Reach t of the initial lens: at fixed volume, the one that holds the
-    target volume (bisection on a sample lattice); at fixed pressure, the gap
-    plus a curvature length 2 sigma/|dp| (thick branch; the grand potential
+    target volume (bisection on a sample lattice, or on ``lens_volume(t)`` when given); at fixed
+    pressure, the gap plus a curvature length 2 sigma/|dp| (thick branch; the grand potential
     then adjusts the volume)."""
     rmin = float(scene.radii.min())
     centers, radii = scene.centers, scene.radii
@@ -230,10 +230,11 @@ def choose_initial_reach(scene) -> float:
         return min_gap + min(2.0 * scene.surface_tension / max(abs(scene.pressure), 1e-12), 0.5 * rmin) \
             if scene.pressure < 0 else min_gap + 0.5 * rmin
 
-    def vol(t):
+    def sampled_volume(t):
         _, mask, step = liquid_region_sample(scene, t, n=64)
         return mask.sum() * step ** 3
 
+    vol = lens_volume or sampled_volume
     lo, hi = min_gap + 1e-6, min_gap + 0.05 * rmin
     while vol(hi) < scene.volume:
         lo, hi = hi, min_gap + 2.0 * (hi - min_gap)

@@ -10,7 +10,7 @@ its own initial lens, at a range of cells per meniscus length; its time is the w
 ``relax_coaxial`` (grid, relaxation, measures) in a process whose JIT cache is warm.  The start-up
 of a fresh process (imports and the cached JIT) is measured separately.
 
-For each target force error (1% and 0.3%) the table gives the cheapest setting on each side that
+Every time is the best of ``--repeat`` (3) runs.  For each target force error (1% and 0.3%) the table gives the cheapest setting on each side that
 meets it on that case, both times and their ratio (ours / Evolver's).
 
     python scripts/compare_evolver.py            # skips cleanly when `evolver` is not installed
@@ -82,15 +82,18 @@ def evolver_run(theta, volume, gap, levels):
     return rows, wall
 
 
-def ours_run(theta, volume, gap, level):
+def ours_run(theta, volume, gap, level, repeat=1):
+    """(force, pressure, best wall time of ``repeat`` solves, result) on the (r, z) grid."""
     from phasefield import axisymmetric
     from phasefield.scenes import two_spheres
 
     scene = two_spheres(theta, gap, volume=volume, grid={"cells_per_meniscus": level})
-    t0 = time.perf_counter()
-    res = axisymmetric.relax_coaxial(scene)
-    wall = time.perf_counter() - t0
-    return 0.5 * (res.axial_forces[0] - res.axial_forces[1]), res.laplace_pressure, wall, res
+    walls = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = axisymmetric.relax_coaxial(scene)
+        walls.append(time.perf_counter() - t0)
+    return 0.5 * (res.axial_forces[0] - res.axial_forces[1]), res.laplace_pressure, min(walls), res
 
 
 def startup_time():
@@ -117,6 +120,7 @@ def cheapest(rows, target):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--evolver-levels", type=int, default=4)
+    ap.add_argument("--repeat", type=int, default=3, help="best of this many timings on both sides")
     args = ap.parse_args(argv)
     if shutil.which("evolver") is None:
         print("compare_evolver: Surface Evolver (`evolver`) is not installed; skipping "
@@ -131,7 +135,9 @@ def main(argv=None):
     for theta, volume, gap in CASES:
         ex = yl.bridge_fixed_volume(volume, gap, theta)
         print(f"case theta={theta:g} V={volume:g} gap={gap:g}: exact F={ex.force:.6f} dp={ex.laplace_pressure:.6f}")
-        ev, ev_wall = evolver_run(theta, volume, gap, args.evolver_levels)
+        runs = [evolver_run(theta, volume, gap, args.evolver_levels) for _ in range(args.repeat)]
+        ev = [min(rows, key=lambda row: row[4]) for rows in zip(*(r[0] for r in runs))]
+        ev_wall = min(r[1] for r in runs)
         ev_rows = []
         for lev, nv, f, dp, clock in ev:
             err = f / ex.force - 1
@@ -142,7 +148,7 @@ def main(argv=None):
         print(f"  evolver  whole process {ev_wall:.3f} s")
         our_rows = []
         for level in LEVELS:
-            f, dp, wall, res = ours_run(theta, volume, gap, level)
+            f, dp, wall, res = ours_run(theta, volume, gap, level, repeat=args.repeat)
             err = f / ex.force - 1
             our_rows.append((f"{level} cells/meniscus ({res.grid.n_active} cells)", err, wall))
             print(f"  ours     {level:3d} cells/meniscus  cells {res.grid.n_active:6d}  force err {100 * err:+8.3f}%  "

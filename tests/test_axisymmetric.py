@@ -105,7 +105,8 @@ def test_force_is_minus_derivative_of_energy_in_sphere_position(small):
 
 def test_lattice_table_is_measured():
     for cpw, value in ax.TABLE.items():
-        assert ax.drop_surface_tension(cpw) == pytest.approx(value, rel=1e-9)
+        # to the calibration's own convergence (the sums' order depends on the thread count)
+        assert ax.drop_surface_tension(cpw) == pytest.approx(value, rel=1e-7)
 
 
 # -- physics against the exact bridge ----------------------------------------
