@@ -461,8 +461,9 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
     solve_time, evaluations = 0.0, 0
     while True:
         problem = AxisymmetricProblem(canonical, g, model, frame)
-        res = lbfgs.relax_lbfgs(problem, phi, scene.solver, volume_target=scene.volume, pressure=scene.pressure,
-                                callback=callback)
+        with kernels.one_thread():
+            res = lbfgs.relax_lbfgs(problem, phi, scene.solver, volume_target=scene.volume,
+                                    pressure=scene.pressure, callback=callback)
         solve_time += res.wall_time_s
         evaluations += res.evaluations
         phi = res.phi

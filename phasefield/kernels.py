@@ -20,10 +20,29 @@ C^1 because h'(+-1) = 0) and the volume :math:`V_h = \sum_c h^3 \psi_c h(\phi_c)
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import numba as nb
 import numpy as np
 
 _OPTS = dict(parallel=True, fastmath=False, cache=True, nogil=True)
+
+
+@contextmanager
+def one_thread():
+    """Run the parallel kernels on one thread inside the block.
+
+    For grids of 10^3-10^5 cells (the (r, z) grid) a parallel region costs more to start than its
+    work, and OpenMP threads that wait by spinning make it far worse when other processes share the
+    cores: a 0.05 s axisymmetric solve took 7-20 s with 2 threads beside a busy 3-D run, 0.03-0.05 s
+    on one thread (2 cores, 2026-12-16).
+    """
+    previous = nb.get_num_threads()
+    nb.set_num_threads(1)
+    try:
+        yield
+    finally:
+        nb.set_num_threads(previous)
 
 
 @nb.njit(**_OPTS)
