@@ -353,6 +353,15 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
     if spheres:
         lines.append("forces on the spheres:")
         lines.extend(_force_table(spheres))
+    acc = data.get("accuracy")
+    if isinstance(acc, dict) and isinstance(acc.get("error_estimate"), dict):
+        est = acc["error_estimate"]
+        how = "extrapolated with" if acc.get("extrapolated") else "checked against"
+        worst = max(est.get("force_relative") or [0.0])
+        lines.append(f"accuracy:          {acc.get('preset')} ({_num(acc.get('cells_per_meniscus'))} cells per meniscus, "
+                     f"{how} a solve at {_num(acc.get('companion_cells_per_meniscus'))})")
+        lines.append(f"  error estimate:  force {100 * worst:.2g}% (largest sphere), Laplace pressure "
+                     f"+-{_num(est.get('laplace_pressure'))}")
     if out is not None:
         written = [str(out / name) for name in (RESULT_NAME, SNAPSHOT_NAME, RENDER_NAME) if (out / name).exists()]
         lines.append(f"output:            {', '.join(written) if written else 'none'}")

@@ -89,3 +89,23 @@ def test_accurate_extrapolates_to_a_third_of_a_percent():
     raw = r.accuracy["unextrapolated"]["forces"][0][2]
     assert abs(raw - ex.force) > abs(f - ex.force)
     assert r.volume == pytest.approx(0.01, rel=1e-10)
+
+
+def test_command_line_reports_the_estimate(tmp_path, capsys):
+    import json
+
+    import yaml
+
+    from phasefield.cli import main
+
+    cfg = tmp_path / "scene.yaml"
+    cfg.write_text(yaml.safe_dump(_config(30.0, 0.05, 0.1, "fast")))
+    code = main(["run", str(cfg), "--out", str(tmp_path / "out")])
+    out = capsys.readouterr().out
+    data = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert code == 0                      # warnings go to result.json (status), not the exit code
+    assert data["accuracy"]["preset"] == "fast" and len(data["accuracy"]["error_estimate"]["force"]) == 2
+    assert "accuracy:          fast (8 cells per meniscus, checked against a solve at 4)" in out
+    assert "error estimate:" in out
+    # the stored config loads back, with its target
+    assert load_scene(data["config"]).accuracy == "fast"
