@@ -422,14 +422,16 @@ def neighbour_pairs(canonical):
     return [tuple(sorted((int(a), int(b)))) for a, b in zip(order[:-1], order[1:])]
 
 
-def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, callback=None) -> AxisymmetricResult:
+def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, callback=None,
+                  max_step=0.2) -> AxisymmetricResult:
     """Relax a coaxial ``scene`` on the (r, z) grid (module docstring) and measure it.
 
     ``spacing`` and ``interface_width`` override the scene's grid settings (as
     :func:`phasefield.grid.resolve_resolution` would derive them); ``initial`` is an earlier
     :class:`AxisymmetricResult` of the same spheres to start from (its field is interpolated onto
     the new grid: coarse-to-fine, or a warm start).  Fixed volume or fixed pressure, as the scene says;
-    the relaxation is :func:`phasefield.solvers.lbfgs.relax_lbfgs`.
+    the relaxation is :func:`phasefield.solvers.lbfgs.relax_lbfgs`, whose largest change of phi per
+    step is ``max_step``.
     """
     t0 = time.perf_counter()
     frame = coaxial_frame(scene)
@@ -463,7 +465,7 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
         problem = AxisymmetricProblem(canonical, g, model, frame)
         with kernels.one_thread():
             res = lbfgs.relax_lbfgs(problem, phi, scene.solver, volume_target=scene.volume,
-                                    pressure=scene.pressure, callback=callback)
+                                    pressure=scene.pressure, callback=callback, max_step=max_step)
         solve_time += res.wall_time_s
         evaluations += res.evaluations
         phi = res.phi

@@ -204,3 +204,44 @@ def test_axisymmetric_config_errors(cfg, reason):
     with pytest.raises(ConfigError, match=reason) as info:
         load_scene(raw)
     assert info.value.field == "grid.axisymmetric"
+
+
+# -- pull-off on the (r, z) grid ------------------------------------------------
+
+@pytest.mark.parametrize("theta, volume", [(30.0, 0.01), (0.0, 0.05)])
+def test_pull_off_ruptures_at_the_fold(theta, volume):
+    """Where the symmetric bridge stays stable up to its fold, the pull-off breaks there: rupture
+    gap within 3% of the exact fold at 14 cells per meniscus, located to step / 64."""
+    from phasefield.coaxial_sweep import pull_off
+
+    fold = yl.rupture_gap(volume, theta).gap
+    res = pull_off(two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": 14}),
+                   step=0.02, max_displacement=1.0)
+    assert res.rupture_gap == pytest.approx(fold, rel=0.03)
+    lo, hi = res.rupture_bracket
+    assert lo < res.rupture_gap < hi and hi - lo <= 0.02 / 64 + 1e-12
+    bridged = [s for s in res.steps if s["bridged"]]
+    assert all(s["converged"] for s in bridged)
+    # the force-gap curve of the bridged states follows the exact one up to 90% of the fold (3.5%, the
+    # tolerance of the 3-D tests at this resolution)
+    for s in bridged:
+        if s["gap"] < 0.9 * fold and s["kind"] == "step":
+            assert s["force"] == pytest.approx(yl.bridge_fixed_volume(volume, s["gap"], theta).force, rel=0.035)
+
+
+def test_symmetric_bridge_breaks_asymmetrically_before_its_fold():
+    """theta 60, V 0.01: the mirror-symmetric bridge exists up to the fold (gap 0.359), but from
+    gap ~0.32 on it is a saddle: a small antisymmetric shift of its liquid breaks it, while at 0.30
+    the same shift relaxes back.  (The 3-D grid with its mid-plane mirror cannot see this mode.)"""
+    from phasefield.coaxial_sweep import _bridged, _Carried
+
+    out = {}
+    for gap in (0.30, 0.33):
+        sc = two_spheres(60.0, gap, volume=0.01, grid={"cells_per_meniscus": 14})
+        sym = ax.relax_coaxial(sc, max_step=0.05)
+        r, z = sym.grid.axes()
+        shift = 0.05 * np.tanh((z - (1.0 + gap / 2)) / 0.05)[None, :] * np.exp(-(r[:, None] / 0.15) ** 2)
+        pert = ax.relax_coaxial(sc, initial=_Carried(grid=sym.grid, phi=sym.phi + shift), max_step=0.05)
+        out[gap] = (_bridged(sym), _bridged(pert))
+    assert out[0.30] == (True, True)
+    assert out[0.33] == (True, False)

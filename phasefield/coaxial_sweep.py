@@ -1,0 +1,157 @@
+r"""Pulling two coaxial spheres apart on the (r, z) grid until their bridge breaks.
+
+The upper sphere (the last along the axis) moves away from the lower one in steps of ``step``;
+each state relaxes from the previous equilibrium (:func:`phasefield.axisymmetric.relax_coaxial`
+with the previous field carried over: the liquid between the spheres stretched, the liquid on the
+moving sphere moved with it).  The bridge is broken when no liquid body wets both spheres (the
+bodies of :func:`phasefield.analysis.topology.liquid_bodies` on the (r, z) plane) or no liquid is
+left on the axis in the mid-gap plane.  The rupture is then located by bisection between the last bridged and the first broken
+displacement, each trial starting from the last bridged state, to ``tolerance``.
+
+At fixed volume a diffuse bridge breaks where the sharp Young-Laplace family has its fold (the
+largest gap with a bridge): a thinner neck has no equilibrium to stop at.  The 3-D sweeps of
+:mod:`phasefield.sweep` do the same for any scene; this one runs in seconds.
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import axisymmetric as ax
+from .analysis import topology
+from .errors import ConfigError
+
+
+@dataclass
+class PullOffResult:
+    """The states of a pull-off: per step displacement, gap, attractive force, Laplace pressure,
+    neck radius, bridged, iterations, wall time; and the located rupture."""
+
+    steps: list = field(default_factory=list)
+    rupture_displacement: float | None = None
+    rupture_gap: float | None = None
+    rupture_bracket: tuple | None = None      # (last bridged gap, first broken gap)
+    wall_time_s: float = 0.0
+
+    def to_dict(self) -> dict:
+        return {"steps": self.steps, "rupture_displacement": self.rupture_displacement,
+                "rupture_gap": self.rupture_gap,
+                "rupture_bracket": list(self.rupture_bracket) if self.rupture_bracket else None,
+                "wall_time_s": self.wall_time_s}
+
+
+def _bridged(res) -> bool:
+    if res.neck_radii.get((0, 1)) is None:
+        return False
+    bodies = topology.liquid_bodies(res.canonical, res.grid, res.phi)
+    return any({0, 1} <= set(b["spheres"]) for b in bodies)
+
+
+@dataclass
+class _Carried:
+    """A field to start from (the ``grid`` and ``phi`` :func:`relax_coaxial` samples)."""
+
+    grid: ax.AxisymmetricGrid
+    phi: np.ndarray
+
+
+def carry(res, displacement) -> _Carried:
+    """The equilibrium ``res`` with the upper sphere moved up by ``displacement``: phi(r, z) is taken
+    from z unchanged below the lower sphere's top, z - displacement above the upper sphere's bottom,
+    and stretched linearly in between; on a grid extended by the displacement."""
+    g = res.grid
+    (lo, r0), (hi, r1) = sorted((s.center[2], s.radius) for s in res.canonical.spheres)
+    z_a, z_b = lo + r0, hi - r1
+    extra = int(np.ceil(max(displacement, 0.0) / g.spacing))
+    new = dataclasses.replace(g, shape=(g.shape[0], g.shape[1] + extra))
+    r, z = new.axes()
+    w = np.clip((z - z_a) / max(z_b - z_a, g.spacing), 0.0, 1.0)
+    phi = ax.sample(g, res.phi, r[:, None], (z - w * displacement)[None, :])
+    return _Carried(grid=new, phi=phi)
+
+
+def _moved(scene, frame, upper, displacement):
+    spheres = list(scene.spheres)
+    c = np.asarray(spheres[upper].center, float) + displacement * frame.axis
+    spheres[upper] = dataclasses.replace(spheres[upper], center=tuple(float(v) for v in c))
+    return dataclasses.replace(scene, spheres=tuple(spheres))
+
+
+def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | None = None,
+             progress=None, max_step=0.05) -> PullOffResult:
+    """Pull the upper sphere of a two-sphere coaxial ``scene`` away in steps of ``step`` up to
+    ``max_displacement`` and locate the rupture to ``tolerance`` (default step / 64); see the
+    module docstring.  ``progress`` (if given) is called with each step's record."""
+    if len(scene.spheres) != 2:
+        raise ConfigError("spheres", "a pull-off moves one of two spheres")
+    frame = ax.coaxial_frame(scene)
+    if frame is None:
+        raise ConfigError("spheres", "the two spheres define the axis: any pair is coaxial")
+    if not step > 0 or not max_displacement > 0:
+        raise ConfigError("sweep.step", "step and max_displacement must be > 0")
+    tolerance = step / 64.0 if tolerance is None else float(tolerance)
+    t0 = time.perf_counter()
+    z = [(np.asarray(s.center) - frame.origin) @ frame.axis for s in scene.spheres]
+    upper = int(np.argmax(z))
+    gap0 = abs(z[1] - z[0]) - float(scene.radii.sum())
+    h, eps = ax.gridmod.resolve_resolution(scene)      # kept for the whole sweep
+    out = PullOffResult()
+
+    def relax(displacement, start):
+        sc = _moved(scene, frame, upper, displacement)
+        t = time.perf_counter()
+        initial = carry(start[0], displacement - start[1]) if start is not None else None
+        res = ax.relax_coaxial(sc, spacing=h, interface_width=eps, initial=initial, max_step=max_step)
+        bridged = _bridged(res)
+        f = 0.5 * (res.axial_forces[0] - res.axial_forces[1]) * (1.0 if upper == 1 else -1.0)
+        rec = {"displacement": float(displacement), "gap": float(gap0 + displacement),
+               "force": float(f), "laplace_pressure": float(res.laplace_pressure),
+               "neck_radius": res.neck_radii.get((0, 1)), "bridged": bool(bridged),
+               "converged": bool(res.converged), "iterations": int(res.iterations),
+               "wall_time_s": time.perf_counter() - t}
+        return res, rec
+
+    res, rec = relax(0.0, None)
+    rec["kind"] = "step"
+    out.steps.append(rec)
+    if progress:
+        progress(rec)
+    if not rec["bridged"]:
+        out.wall_time_s = time.perf_counter() - t0
+        return out
+    last = (res, 0.0)
+    lam = 0.0
+    broken = None
+    while lam + step <= max_displacement + 1e-12:
+        lam += step
+        res, rec = relax(lam, last)
+        rec["kind"] = "step"
+        out.steps.append(rec)
+        if progress:
+            progress(rec)
+        if rec["bridged"]:
+            last = (res, lam)
+        else:
+            broken = lam
+            break
+    if broken is not None:
+        lo, hi = last[1], broken
+        while hi - lo > tolerance:
+            mid = 0.5 * (lo + hi)
+            res, rec = relax(mid, last)
+            rec["kind"] = "bisection"
+            out.steps.append(rec)
+            if progress:
+                progress(rec)
+            if rec["bridged"]:
+                lo, last = mid, (res, mid)
+            else:
+                hi = mid
+        out.rupture_displacement = 0.5 * (lo + hi)
+        out.rupture_gap = gap0 + out.rupture_displacement
+        out.rupture_bracket = (gap0 + lo, gap0 + hi)
+    out.wall_time_s = time.perf_counter() - t0
+    return out
