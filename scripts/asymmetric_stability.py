@@ -1,0 +1,95 @@
+"""Where a pulled bridge really breaks: the symmetric fold against the onset of the antisymmetric
+mode, found independently by Surface Evolver and by the (r, z) pull-off of phasefield.
+
+Between two equal spheres the mirror-symmetric bridge exists up to the fold of its family (the
+largest gap, phasefield.exact.rupture_gap).  It can lose stability earlier to a mode that moves
+liquid from one sphere to the other.  This script finds, for each (contact angle, volume):
+
+* the fold (exact Young-Laplace solver);
+* Evolver: the smallest gap at which the Hessian of the symmetric bridge has a negative
+  eigenvalue (``eigenprobe 0``), on one quarter of the bridge with no mid-plane mirror
+  (scripts/evolver/bridge_quarter.fe, refinement level 3 with Hessian steps), by bisection to 1e-3;
+* phasefield: the rupture gap of the (r, z) pull-off (phasefield.coaxial_sweep.pull_off), which has
+  no mid-plane mirror either, at 22 cells per meniscus.
+
+    python scripts/asymmetric_stability.py           # skips the Evolver column without `evolver`
+"""
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from compare_evolver import cylinder_guess  # noqa: E402
+
+MODEL = Path(__file__).with_name("evolver") / "bridge_quarter.fe"
+CASES = [(60.0, 0.01), (60.0, 0.05), (45.0, 0.01), (30.0, 0.01), (0.0, 0.05)]
+
+
+def evolver_negative_modes(theta, volume, gap, level=3):
+    """Number of negative eigenvalues of the Hessian of the relaxed quarter bridge (None if Evolver failed)."""
+    import math
+
+    rc = math.sin(cylinder_guess(volume, gap))
+    text = MODEL.read_text()
+    for k, v in {"gap": gap, "theta": theta, "vol": volume, "r0": rc, "rc": rc}.items():
+        text, n = re.subn(rf"^parameter {k} = .*$", f"parameter {k} = {v!r}", text, flags=re.M)
+        assert n == 1, k
+    cmds = [f"lev := {k}\nlevel" for k in range(1, level + 1)] + ["eigenprobe 0", "q"]
+    with tempfile.TemporaryDirectory() as tmp:
+        fe, cmd = Path(tmp) / "q.fe", Path(tmp) / "cmd.txt"
+        fe.write_text(text)
+        cmd.write_text("\n".join(cmds) + "\n")
+        out = subprocess.run(["evolver", "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True,
+                             timeout=300).stdout
+    m = re.search(r"Eigencounts:\s+(\d+)\s*<", out)
+    return int(m[1]) if m and "ERROR" not in out else None
+
+
+def evolver_onset(theta, volume, lo, hi, tol=1e-3):
+    """Smallest gap in [lo, hi] with a negative mode (bisection), or None if none at hi."""
+    if not evolver_negative_modes(theta, volume, hi):
+        return None
+    if evolver_negative_modes(theta, volume, lo):
+        return lo
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        n = evolver_negative_modes(theta, volume, mid)
+        if n is None:
+            return None
+        lo, hi = (lo, mid) if n else (mid, hi)
+    return 0.5 * (lo + hi)
+
+
+def main():
+    from phasefield.coaxial_sweep import pull_off
+    from phasefield.exact import young_laplace as yl
+    from phasefield.scenes import two_spheres
+
+    have_evolver = shutil.which("evolver") is not None
+    if not have_evolver:
+        print("asymmetric_stability: Surface Evolver is not installed; the Evolver column is skipped")
+    print(f"{'theta':>5} {'V':>5} {'fold gap':>9} {'Evolver onset':>14} {'phasefield rupture':>19} "
+          f"{'pf vs fold':>10} {'pf vs Evolver':>13} {'pf time s':>9}")
+    for theta, volume in CASES:
+        fold = yl.rupture_gap(volume, theta).gap
+        onset = evolver_onset(theta, volume, 0.5 * fold, 0.995 * fold) if have_evolver else None
+        t0 = time.perf_counter()
+        res = pull_off(two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": 22}), step=0.02,
+                       max_displacement=2.0)
+        wall = time.perf_counter() - t0
+        rg = res.rupture_gap
+        ev = f"{onset:14.4f}" if onset is not None else f"{'none < fold' if have_evolver else 'n/a':>14}"
+        vs_ev = f"{100 * (rg / onset - 1):+12.2f}%" if onset is not None else f"{'':>13}"
+        print(f"{theta:5g} {volume:5g} {fold:9.4f} {ev} {rg:19.4f} {100 * (rg / fold - 1):+9.2f}% {vs_ev} "
+              f"{wall:9.1f}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
