@@ -161,6 +161,24 @@ def _step_record(index, kind, lam, scene, result) -> dict:
     }
 
 
+def _mirror_warnings(scene) -> list[str]:
+    """A mirror plane that swaps two spheres forbids the mode that moves liquid from one to the other.
+    Pulled apart, a symmetric bridge can lose stability to that mode before its fold (README "Where
+    a pulled bridge breaks": 11-14% earlier at 60 degrees), which the reduced box cannot see: say so."""
+    from .symmetry import detect_mirrors
+
+    if not scene.grid.symmetry:
+        return []
+    mirrors = detect_mirrors(scene)
+    for axis, perm in zip(mirrors.axes, mirrors.permutations):
+        if any(t != s for s, t in enumerate(perm)):
+            return [f"the mirror plane {'xyz'[axis]} = {mirrors.planes[axis]:g} swaps spheres: it forbids liquid "
+                    "moving from one to the other, so a rupture through that (antisymmetric) mode is not seen and "
+                    "the rupture found may be too late (by 11-14% at 60 deg); check with grid.symmetry: false, "
+                    "or pull two coaxial spheres with phasefield.coaxial_sweep.pull_off"]
+    return []
+
+
 def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
               on_step: Callable[[dict], None] | None = None, snapshot_path=None) -> SweepResult:
     """Run the scene's sweep (see the module docstring).
@@ -184,7 +202,7 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     n_steps = int(math.floor(sw.max_displacement / sw.step + 1e-9))
     steps: list[dict] = []
     events: list[dict] = []
-    warnings: list[str] = []
+    warnings: list[str] = _mirror_warnings(scene)
 
     def solve(lam, state=None, lam_from=0.0):
         sc = base.moved(unit * lam)

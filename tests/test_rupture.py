@@ -10,6 +10,12 @@ ruptures early by an amount first order in the interface width (measured with
 scripts/validate_rupture.py, theta 30 deg, V 0.05: -3.7% at 14 cells,
 -1.3% at 22); a wrong wetting condition or a wrong volume moves the fold by
 more than the 3% asked for (theta 30 -> 60 deg: +33%; V 0.05 -> 0.04: -9%).
+
+These sweeps keep the mid-plane mirror (the default ``grid.symmetry``), so what they validate is
+the mirror-symmetric bridge and its fold.  At 60 deg that bridge loses stability earlier to the
+antisymmetric mode the mirror forbids (at gap 0.545 for V 0.05, 14% before the fold of 0.635, by
+Surface Evolver's Hessian; scripts/asymmetric_stability.py): the physical rupture is that one, and
+the sweep warns about its mirror.  tests/test_axisymmetric.py checks the antisymmetric mode.
 """
 from __future__ import annotations
 

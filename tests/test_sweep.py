@@ -226,3 +226,18 @@ def test_components():
 
     assert components(5, [(0, 3), (3, 4)]).tolist() == [0, 1, 2, 0, 0]
     assert components(3, []).tolist() == [0, 1, 2]
+
+
+def test_mirror_that_forbids_the_antisymmetric_mode_is_flagged():
+    """Two equal spheres pulled apart: the mid-plane mirror swaps them, so the sweep warns (whichever
+    sphere moves); without the mirror it does not, nor for unequal spheres (no such mirror)."""
+    from phasefield.scenes import two_spheres
+    from phasefield.sweep import _mirror_warnings
+
+    pull = {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.2}
+    w = _mirror_warnings(two_spheres(60.0, 0.05, volume=0.01, sweep=pull))
+    assert len(w) == 1 and "z = 0" in w[0] and "grid.symmetry: false" in w[0]
+    both = {"move": [0, 1], "direction": "radial", "step": 0.02, "max_displacement": 0.2}
+    assert len(_mirror_warnings(two_spheres(60.0, 0.05, volume=0.01, sweep=both))) == 1
+    assert _mirror_warnings(two_spheres(60.0, 0.05, volume=0.01, sweep=pull, grid={"symmetry": False})) == []
+    assert _mirror_warnings(two_spheres(60.0, 0.05, volume=0.01, sweep=pull, radii=(1.0, 1.5))) == []
