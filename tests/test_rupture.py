@@ -29,7 +29,9 @@ from phasefield.sweep import run_sweep
 LEVEL = 22.0
 RUPTURE_TOL = 0.03     # relative, on the gap
 FORCE_TOL = 0.035      # relative, the core validation tolerance, up to 90% of the rupture gap
-CASES = [(30.0, 0.05), (60.0, 0.05), (30.0, 0.01)]
+# (30 deg, V 0.01) took 4 of the suite's 15 minutes on the 3-D grid (post-rupture relaxations of 45-66 s);
+# its rupture and force-gap curve are checked on the (r, z) grid instead (tests/test_axisymmetric.py)
+CASES = [(30.0, 0.05), (60.0, 0.05)]
 
 
 def pull_off(theta, volume, start, step, tolerance):
