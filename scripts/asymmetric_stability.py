@@ -5,7 +5,9 @@ Between two equal spheres the mirror-symmetric bridge exists up to the fold of i
 largest gap, phasefield.exact.rupture_gap).  It can lose stability earlier to a mode that moves
 liquid from one sphere to the other.  This script finds, for each (contact angle, volume):
 
-* the fold (exact Young-Laplace solver);
+* the fold (exact Young-Laplace solver), and the exact onset of the antisymmetric mode
+  (phasefield.exact.unequal.antisymmetric_onset: where the Jacobian of the unmirrored shooting
+  problem turns singular along the symmetric family);
 * Evolver: the smallest gap at which the Hessian of the symmetric bridge has a negative
   eigenvalue (``eigenprobe 0``), on one quarter of the bridge with no mid-plane mirror
   (scripts/evolver/bridge_quarter.fe, refinement level 3 with Hessian steps), by bisection to 1e-3;
@@ -28,7 +30,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from compare_evolver import cylinder_guess  # noqa: E402
 
 MODEL = Path(__file__).with_name("evolver") / "bridge_quarter.fe"
-CASES = [(60.0, 0.01), (60.0, 0.05), (45.0, 0.01), (30.0, 0.01), (0.0, 0.05)]
+CASES = [(60.0, 0.01), (60.0, 0.05), (45.0, 0.01), (35.0, 0.01), (30.0, 0.01), (0.0, 0.05)]
 
 
 def evolver_negative_modes(theta, volume, gap, level=3):
@@ -69,15 +71,17 @@ def evolver_onset(theta, volume, lo, hi, tol=1e-3):
 def main():
     from phasefield.coaxial_sweep import pull_off
     from phasefield.exact import young_laplace as yl
+    from phasefield.exact.unequal import antisymmetric_onset
     from phasefield.scenes import two_spheres
 
     have_evolver = shutil.which("evolver") is not None
     if not have_evolver:
         print("asymmetric_stability: Surface Evolver is not installed; the Evolver column is skipped")
-    print(f"{'theta':>5} {'V':>5} {'fold gap':>9} {'Evolver onset':>14} {'phasefield rupture':>19} "
-          f"{'pf vs fold':>10} {'pf vs Evolver':>13} {'pf time s':>9}")
+    print(f"{'theta':>5} {'V':>5} {'fold gap':>9} {'exact onset':>12} {'Evolver onset':>14} {'phasefield rupture':>19} "
+          f"{'pf vs fold':>10} {'pf vs onset':>11} {'pf time s':>9}")
     for theta, volume in CASES:
         fold = yl.rupture_gap(volume, theta).gap
+        exact = antisymmetric_onset(volume, theta) if theta >= 5.0 else None
         onset = evolver_onset(theta, volume, 0.5 * fold, 0.995 * fold) if have_evolver else None
         t0 = time.perf_counter()
         res = pull_off(two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": 22}), step=0.02,
@@ -85,8 +89,9 @@ def main():
         wall = time.perf_counter() - t0
         rg = res.rupture_gap
         ev = f"{onset:14.4f}" if onset is not None else f"{'none < fold' if have_evolver else 'n/a':>14}"
-        vs_ev = f"{100 * (rg / onset - 1):+12.2f}%" if onset is not None else f"{'':>13}"
-        print(f"{theta:5g} {volume:5g} {fold:9.4f} {ev} {rg:19.4f} {100 * (rg / fold - 1):+9.2f}% {vs_ev} "
+        ex = f"{exact:12.4f}" if exact is not None else f"{'none':>12}"
+        vs = f"{100 * (rg / exact - 1):+10.2f}%" if exact is not None else f"{'':>11}"
+        print(f"{theta:5g} {volume:5g} {fold:9.4f} {ex} {ev} {rg:19.4f} {100 * (rg / fold - 1):+9.2f}% {vs} "
               f"{wall:9.1f}", flush=True)
     return 0
 

@@ -229,6 +229,19 @@ def test_pull_off_ruptures_at_the_fold(theta, volume):
             assert s["force"] == pytest.approx(yl.bridge_fixed_volume(volume, s["gap"], theta).force, rel=0.035)
 
 
+def test_pull_off_at_60_degrees_breaks_at_the_antisymmetric_onset():
+    """theta 60, V 0.01: the pulled bridge breaks where the symmetric bridge loses stability to the
+    antisymmetric mode (exact onset 0.3134), not at the fold (0.3593): within 3% of the onset."""
+    from phasefield.coaxial_sweep import pull_off
+    from phasefield.exact.unequal import antisymmetric_onset
+
+    onset = antisymmetric_onset(0.01, 60.0)
+    res = pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
+                   max_displacement=1.0)
+    assert res.rupture_gap == pytest.approx(onset, rel=0.03)
+    assert res.rupture_gap < 0.95 * yl.rupture_gap(0.01, 60.0).gap
+
+
 def test_symmetric_bridge_breaks_asymmetrically_before_its_fold():
     """theta 60, V 0.01: the mirror-symmetric bridge exists up to the fold (gap 0.359), but from
     gap ~0.32 on it is a saddle: a small antisymmetric shift of its liquid breaks it, while at 0.30

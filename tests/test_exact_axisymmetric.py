@@ -63,3 +63,24 @@ def test_refuses_what_it_cannot_solve():
         bridge_axisymmetric(0.05, 0.05, 2.0, 30.0)
     with pytest.raises(PhasefieldError):
         bridge_axisymmetric(0.05, -0.2, 30.0, 30.0)
+
+
+# Surface Evolver's onset of a negative Hessian eigenvalue of the symmetric bridge (one quarter, no
+# mid-plane mirror, refinement level 3, bisected to 1e-3; scripts/asymmetric_stability.py, 2026-12-16):
+# an independent tool, discretised, hence the 0.5% tolerance.
+EVOLVER_ONSETS = [(60.0, 0.01, 0.3133), (60.0, 0.05, 0.5448), (45.0, 0.01, 0.2999)]
+
+
+@pytest.mark.parametrize("theta, volume, evolver", EVOLVER_ONSETS)
+def test_antisymmetric_onset_matches_surface_evolver(theta, volume, evolver):
+    from phasefield.exact.unequal import antisymmetric_onset
+
+    onset = antisymmetric_onset(volume, theta)
+    assert onset == pytest.approx(evolver, rel=0.005)
+    assert onset < 0.99 * yl.rupture_gap(volume, theta).gap
+
+
+def test_wetting_bridge_stays_stable_up_to_its_fold():
+    from phasefield.exact.unequal import antisymmetric_onset
+
+    assert antisymmetric_onset(0.01, 30.0) is None

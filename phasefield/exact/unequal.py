@@ -210,3 +210,49 @@ def bridge_unequal_angles(volume, gap, theta0, theta1):
     """The bridge between unit spheres with contact angles ``theta0`` (lower) and
     ``theta1`` (upper); :func:`bridge_axisymmetric` with equal radii."""
     return bridge_axisymmetric(volume, gap, theta0, theta1)
+
+
+def _symmetric_jacobian_det(volume, gap, theta, rel=1e-6):
+    """det of d(residuals)/d(beta0, dp) of the two-sphere shooting problem (both contact lines free)
+    at the mirror-symmetric bridge of ``volume`` at ``gap`` (equal unit spheres, angle ``theta``)."""
+    sym = bridge_fixed_volume(volume, gap, theta)
+    th = math.radians(theta)
+    x = np.array([math.radians(sym.half_filling_angle), sym.laplace_pressure])
+    steps = np.array([rel, rel * max(1.0, abs(x[1]))])
+
+    def residual(y):
+        out = _shoot(y[0], y[1], gap, th, th)
+        if out is None:
+            raise PhasefieldError(f"the bridge at gap {gap} could not be shot through")
+        return np.array([out[3], (out[4] - volume) / volume])
+
+    cols = [(residual(x + e) - residual(x - e)) / (2 * e[k]) for k, e in enumerate(np.diag(steps))]
+    return float(np.linalg.det(np.array(cols).T))
+
+
+def antisymmetric_onset(volume, theta, samples=24):
+    r"""The smallest gap at which the mirror-symmetric bridge between two equal unit spheres loses
+    stability to an axisymmetric mode that moves liquid from one sphere to the other, or None
+    when it stays stable up to its fold.
+
+    Without the mirror, a bridge of given volume and gap solves the two shooting conditions in the
+    two unknowns :math:`(\beta_0, \Delta p)` of :func:`_shoot`.  Along the symmetric family the
+    Jacobian of those conditions is regular until a second solution branches off (a pitchfork into
+    unequal bridges, where the second variation of the energy at fixed volume gains a zero
+    eigenvalue on an antisymmetric perturbation) or the family folds.  Its determinant is followed
+    from half the fold gap to just below the fold (``samples`` points) and its first sign change is
+    located by Brent's method.  (Non-axisymmetric modes are not examined.)
+    """
+    from scipy.optimize import brentq
+
+    from .young_laplace import rupture_gap
+
+    fold = rupture_gap(volume, theta).gap
+    gaps = np.linspace(0.5 * fold, 0.998 * fold, samples)
+    dets = [_symmetric_jacobian_det(volume, g, theta) for g in gaps]
+    for (g0, d0), (g1, d1) in zip(zip(gaps, dets), zip(gaps[1:], dets[1:])):
+        if d0 == 0.0:
+            return float(g0)
+        if d0 * d1 < 0:
+            return float(brentq(lambda g: _symmetric_jacobian_det(volume, g, theta), g0, g1, xtol=1e-7))
+    return None
