@@ -89,7 +89,7 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
         raise ConfigError("spheres", "a pull-off moves one of two spheres")
     frame = ax.coaxial_frame(scene)
     if frame is None:
-        raise ConfigError("spheres", "the two spheres define the axis: any pair is coaxial")
+        raise ConfigError("spheres", "the two sphere centres coincide: there is no axis to pull along")
     if not step > 0 or not max_displacement > 0:
         raise ConfigError("sweep.step", "step and max_displacement must be > 0")
     tolerance = step / 64.0 if tolerance is None else float(tolerance)

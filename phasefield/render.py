@@ -284,7 +284,7 @@ def render_scene(scene, grid, phi, mirrors, path, *, window_size=(1200, 900), ov
 def grid_from_snapshot(scene, snapshot):
     """(grid, phi, mirrors) of a snapshot of ``scene``: the grid rebuilt as a restart rebuilds it."""
     from . import grid as gridmod
-    from .symmetry import detect_mirrors
+    from .symmetry import scene_mirrors
 
     if snapshot.phi.ndim != 3:
         raise SnapshotError(f"{snapshot.path}: phi is not a 3-D field")
@@ -298,7 +298,7 @@ def grid_from_snapshot(scene, snapshot):
         g = gridmod.build_grid(scene, h, eps, lo, lo + (shape - 0.5) * h)
     phi = np.array(snapshot.phi, dtype=float)
     phi[g.active == 0] = -1.0
-    mirrors = detect_mirrors(scene) if scene.grid.symmetry else NO_MIRRORS
+    mirrors = scene_mirrors(scene)
     factor = snapshot.solver_state.get("mirror_factor")
     if isinstance(factor, (int, float)) and int(factor) != mirrors.factor:
         raise SnapshotError(f"{snapshot.path}: the field covers 1/{int(factor)} of the scene but the scene's "

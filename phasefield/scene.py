@@ -51,6 +51,7 @@ class GridSettings:
     box_margin: float = 6.0               # gas kept this many epsilon around the initial liquid
     max_cells: int = 40_000_000
     symmetry: bool = True                 # simulate only the part that mirror symmetries leave
+    mirror_swaps: bool = True             # use mirror planes that swap spheres too (sweeps: false by default)
     axisymmetric: bool = False            # coaxial spheres: solve on an (r, z) grid (phasefield.axisymmetric)
 
 

@@ -25,7 +25,7 @@ from .errors import ConfigError, Interrupted, SnapshotError
 from .model import EnergyModel, gradient_coefficient
 from .solvers import cahn_hilliard, lbfgs
 from . import body_volumes
-from .symmetry import NO_MIRRORS, detect_mirrors
+from .symmetry import scene_mirrors
 
 MAX_BOX_GROWTHS = 4
 
@@ -146,7 +146,7 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
     cells_per_width = eps / h
     kappa_scale = 1.0 / lattice_surface_tension(cells_per_width)
     model = EnergyModel.for_scene(scene, eps, kappa_scale=kappa_scale)
-    mirrors = detect_mirrors(scene) if scene.grid.symmetry else NO_MIRRORS
+    mirrors = scene_mirrors(scene)
     start_iteration = 0
     constraint = None        # BodyVolumes: one fixed volume per liquid body (warm-started sweeps)
     watch = None             # bridged pairs and body count to watch for a rupture during the relaxation
@@ -202,7 +202,7 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start):
     from . import axisymmetric
 
     res = axisymmetric.relax_coaxial(scene, callback=_progress_printer() if progress else None)
-    mirrors = detect_mirrors(scene) if scene.grid.symmetry else NO_MIRRORS
+    mirrors = scene_mirrors(scene)
     g, phi = axisymmetric.revolve(scene, res, mirrors)
     settings = {"method": scene.solver.method, **res.grid.describe(), "revolved_grid": g.describe(),
                 "symmetry": mirrors.describe(), "cells_per_width": res.grid.interface_width / res.grid.spacing,

@@ -164,19 +164,24 @@ def _step_record(index, kind, lam, scene, result) -> dict:
 def _mirror_warnings(scene) -> list[str]:
     """A mirror plane that swaps two spheres forbids the mode that moves liquid from one to the other.
     Pulled apart, a symmetric bridge can lose stability to that mode before its fold (README "Where
-    a pulled bridge breaks": 11-14% earlier at 60 degrees), which the reduced box cannot see: say so."""
-    from .symmetry import detect_mirrors
+    a pulled bridge breaks": 11-14% earlier at 60 degrees), which the reduced box cannot see.  Sweeps
+    drop such planes unless ``grid.mirror_swaps: true`` is asked for; then say what it costs."""
+    from .symmetry import scene_mirrors
 
-    if not scene.grid.symmetry:
-        return []
-    mirrors = detect_mirrors(scene)
+    mirrors = scene_mirrors(scene)
     for axis, perm in zip(mirrors.axes, mirrors.permutations):
         if any(t != s for s, t in enumerate(perm)):
-            return [f"the mirror plane {'xyz'[axis]} = {mirrors.planes[axis]:g} swaps spheres: it forbids liquid "
-                    "moving from one to the other, so a rupture through that (antisymmetric) mode is not seen and "
-                    "the rupture found may be too late (by 11-14% at 60 deg); check with grid.symmetry: false, "
-                    "or pull two coaxial spheres with phasefield.coaxial_sweep.pull_off"]
+            return [f"the mirror plane {'xyz'[axis]} = {mirrors.planes[axis]:g} swaps spheres (grid.mirror_swaps: "
+                    "true): it forbids liquid moving from one to the other, so a rupture through that "
+                    "(antisymmetric) mode is not seen and the rupture found may be too late (by 11-14% at 60 deg)"]
     return []
+
+
+def _sweep_grid(scene, h, eps):
+    """The grid settings of every state of a sweep: the starting scene's spacing and width, and no
+    mirror plane that swaps spheres unless the config asks for them (``grid.mirror_swaps``)."""
+    asked = (scene.config.get("grid") or {}).get("mirror_swaps") if isinstance(scene.config, dict) else None
+    return dataclasses.replace(scene.grid, spacing=h, interface_width=eps, mirror_swaps=bool(asked))
 
 
 def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
@@ -196,13 +201,12 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     from .grid import resolve_resolution
 
     h, eps = resolve_resolution(scene)
-    base = dataclasses.replace(scene.moved(np.zeros((len(scene.spheres), 3))),
-                               grid=dataclasses.replace(scene.grid, spacing=h, interface_width=eps))
+    base = dataclasses.replace(scene.moved(np.zeros((len(scene.spheres), 3))), grid=_sweep_grid(scene, h, eps))
     unit = sw.unit_directions(scene.centers)
     n_steps = int(math.floor(sw.max_displacement / sw.step + 1e-9))
     steps: list[dict] = []
     events: list[dict] = []
-    warnings: list[str] = _mirror_warnings(scene)
+    warnings: list[str] = _mirror_warnings(base)
 
     def solve(lam, state=None, lam_from=0.0):
         sc = base.moved(unit * lam)

@@ -126,3 +126,18 @@ def detect_mirrors(scene, tol: float = 1e-9) -> Mirrors:
             planes[a] = float(m)
             perms.append(tuple(perm))
     return Mirrors(axes=tuple(axes), planes=tuple(planes), permutations=tuple(perms))
+
+
+def scene_mirrors(scene) -> Mirrors:
+    """The mirrors a run of ``scene`` uses: none with ``grid.symmetry: false``; with
+    ``grid.mirror_swaps: false``, only those that map every sphere onto itself (a plane that swaps
+    two spheres forbids liquid moving from one to the other, the mode through which a pulled
+    symmetric bridge can break before its fold; sweeps drop such planes by default)."""
+    if not scene.grid.symmetry:
+        return NO_MIRRORS
+    m = detect_mirrors(scene)
+    if scene.grid.mirror_swaps:
+        return m
+    keep = [k for k, perm in enumerate(m.permutations) if all(t == s for s, t in enumerate(perm))]
+    return Mirrors(axes=tuple(m.axes[k] for k in keep), planes=m.planes,
+                   permutations=tuple(m.permutations[k] for k in keep))

@@ -2,7 +2,7 @@
 
 A fixed-volume pendular bridge between two equal spheres ruptures at the fold
 of its Young-Laplace branch, the largest gap at which an equilibrium exists
-(:func:`phasefield.exact.young_laplace.rupture_gap`).  The sweep starts at 85%
+(:func:`phasefield.exact.young_laplace.rupture_gap`), unless it loses stability before (below).  The sweep starts at 85%
 of that gap, steps past it and bisects the rupture down to 0.4% of the gap.
 
 Resolution: the default ``cells_per_meniscus`` = 22.  The diffuse bridge
@@ -11,11 +11,12 @@ scripts/validate_rupture.py, theta 30 deg, V 0.05: -3.7% at 14 cells,
 -1.3% at 22); a wrong wetting condition or a wrong volume moves the fold by
 more than the 3% asked for (theta 30 -> 60 deg: +33%; V 0.05 -> 0.04: -9%).
 
-These sweeps keep the mid-plane mirror (the default ``grid.symmetry``), so what they validate is
-the mirror-symmetric bridge and its fold.  At 60 deg that bridge loses stability earlier to the
-antisymmetric mode the mirror forbids (at gap 0.545 for V 0.05, 14% before the fold of 0.635, by
-Surface Evolver's Hessian; scripts/asymmetric_stability.py): the physical rupture is that one, and
-the sweep warns about its mirror.  tests/test_axisymmetric.py checks the antisymmetric mode.
+At 60 deg the symmetric bridge loses stability before its fold, to the antisymmetric mode that
+moves liquid from one sphere to the other (:func:`phasefield.exact.unequal.antisymmetric_onset`),
+so sweeps drop the mid-plane mirror, which forbids that mode.  At 30 deg, V 0.05 the bridge stays
+stable up to its fold (asserted below), so these sweeps keep the mirror (``grid.mirror_swaps: true``)
+and run on an eighth of the box: without it the post-rupture relaxations alone took over 4 minutes.
+The rupture through the antisymmetric mode is tested on the (r, z) grid (tests/test_axisymmetric.py).
 """
 from __future__ import annotations
 
@@ -30,8 +31,9 @@ LEVEL = 22.0
 RUPTURE_TOL = 0.03     # relative, on the gap
 FORCE_TOL = 0.035      # relative, the core validation tolerance, up to 90% of the rupture gap
 # (30 deg, V 0.01) took 4 of the suite's 15 minutes on the 3-D grid (post-rupture relaxations of 45-66 s);
-# its rupture and force-gap curve are checked on the (r, z) grid instead (tests/test_axisymmetric.py)
-CASES = [(30.0, 0.05), (60.0, 0.05)]
+# it and (60 deg, V 0.05), which breaks through the antisymmetric mode, are checked on the (r, z) grid
+# instead (tests/test_axisymmetric.py), where a pull-off takes seconds
+CASES = [(30.0, 0.05)]
 
 
 def pull_off(theta, volume, start, step, tolerance):
@@ -40,7 +42,7 @@ def pull_off(theta, volume, start, step, tolerance):
         "spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": theta},
                     {"center": [0, 0, z], "radius": 1.0, "contact_angle": theta}],
         "liquid": {"volume": volume},
-        "grid": {"cells_per_meniscus": LEVEL},
+        "grid": {"cells_per_meniscus": LEVEL, "mirror_swaps": True},
         "sweep": {"move": [1], "direction": [0, 0, 1], "step": step, "max_displacement": 2 * step,
                   "rupture_tolerance": tolerance},
     })
@@ -48,7 +50,11 @@ def pull_off(theta, volume, start, step, tolerance):
 
 @pytest.fixture(scope="module", params=CASES, ids=lambda c: f"theta{c[0]:g}-V{c[1]:g}")
 def sweep(request):
+    from phasefield.exact.unequal import antisymmetric_onset
+
     theta, volume = request.param
+    # the mid-plane mirror the sweep keeps hides nothing here: no antisymmetric mode before the fold
+    assert antisymmetric_onset(volume, theta) is None
     fold = yl.rupture_gap(volume, theta)
     result = run_sweep(pull_off(theta, volume, 0.85 * fold.gap, 0.1 * fold.gap, 0.004 * fold.gap))
     return theta, volume, fold, result

@@ -228,16 +228,27 @@ def test_components():
     assert components(3, []).tolist() == [0, 1, 2]
 
 
-def test_mirror_that_forbids_the_antisymmetric_mode_is_flagged():
-    """Two equal spheres pulled apart: the mid-plane mirror swaps them, so the sweep warns (whichever
-    sphere moves); without the mirror it does not, nor for unequal spheres (no such mirror)."""
+def test_sweeps_drop_mirrors_that_swap_spheres():
+    """Two equal spheres pulled apart: the mid-plane mirror swaps them and forbids the antisymmetric
+    rupture, so a sweep runs without it (keeping the mirrors that map each sphere onto itself), unless
+    grid.mirror_swaps: true is asked for, and then it warns."""
+    import dataclasses
+
+    from phasefield.grid import resolve_resolution
     from phasefield.scenes import two_spheres
-    from phasefield.sweep import _mirror_warnings
+    from phasefield.symmetry import scene_mirrors
+    from phasefield.sweep import _mirror_warnings, _sweep_grid
 
     pull = {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.2}
-    w = _mirror_warnings(two_spheres(60.0, 0.05, volume=0.01, sweep=pull))
-    assert len(w) == 1 and "z = 0" in w[0] and "grid.symmetry: false" in w[0]
-    both = {"move": [0, 1], "direction": "radial", "step": 0.02, "max_displacement": 0.2}
-    assert len(_mirror_warnings(two_spheres(60.0, 0.05, volume=0.01, sweep=both))) == 1
-    assert _mirror_warnings(two_spheres(60.0, 0.05, volume=0.01, sweep=pull, grid={"symmetry": False})) == []
-    assert _mirror_warnings(two_spheres(60.0, 0.05, volume=0.01, sweep=pull, radii=(1.0, 1.5))) == []
+
+    def base(**grid):
+        sc = two_spheres(60.0, 0.05, volume=0.01, sweep=pull, grid=grid or None)
+        return dataclasses.replace(sc, grid=_sweep_grid(sc, *resolve_resolution(sc)))
+
+    b = base()
+    assert scene_mirrors(b).axes == (0, 1) and _mirror_warnings(b) == []
+    assert scene_mirrors(two_spheres(60.0, 0.05, volume=0.01)).axes == (0, 1, 2)   # a static run keeps it
+    forced = base(mirror_swaps=True)
+    assert scene_mirrors(forced).axes == (0, 1, 2)
+    w = _mirror_warnings(forced)
+    assert len(w) == 1 and "z = 0" in w[0] and "mirror_swaps" in w[0]

@@ -24,6 +24,9 @@ CONFIG = Path(__file__).resolve().parents[1] / "configs" / "trimer_split.yaml"
 def split():
     cfg = read_config_file(CONFIG)
     cfg["grid"]["cells_per_meniscus"] = 10
+    # the x = 0 mirror (swapping spheres 1 and 2) halves the box: these tests check the events, which
+    # it keeps (the sweep warns that an antisymmetric rupture would not be seen)
+    cfg["grid"]["mirror_swaps"] = True
     cfg["sweep"].update(step=0.1, max_displacement=0.3, rupture_tolerance=0.02, stop_at_rupture=True)
     return run_sweep(load_scene(cfg))
 
@@ -75,6 +78,7 @@ def test_pendular_rings_coalesce_into_a_trimer():
     full sweep of that config at 10 cells per meniscus: rings at gaps 0.2 ... 0.08, a trimer at 0.04)."""
     cfg = read_config_file(CONFIG.with_name("trimer_coalesce.yaml"))
     cfg["grid"]["cells_per_meniscus"] = 10
+    cfg["grid"]["mirror_swaps"] = True          # as in split(): the events, on half the box
     start_gap, end_gap = 0.08, 0.04
     rc = (2.0 + start_gap) / np.sqrt(3.0)
     for s, sph in enumerate(cfg["spheres"]):

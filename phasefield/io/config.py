@@ -295,6 +295,7 @@ GRID_SPEC: dict[str, Validator] = {
     "box_margin": number(ge=0),
     "max_cells": integer(ge=1),
     "symmetry": boolean(),
+    "mirror_swaps": boolean(),
     "axisymmetric": boolean(),
 }
 
