@@ -100,7 +100,8 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
     h, eps = ax.gridmod.resolve_resolution(scene)      # kept for the whole sweep
     out = PullOffResult()
 
-    def relax(displacement, start):
+    def relax(displacement, start, kind):
+        """Relax at ``displacement`` from ``start`` = (result, its displacement); record the state."""
         sc = _moved(scene, frame, upper, displacement)
         t = time.perf_counter()
         initial = carry(start[0], displacement - start[1]) if start is not None else None
@@ -111,14 +112,13 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
                "force": float(f), "laplace_pressure": float(res.laplace_pressure),
                "neck_radius": res.neck_radii.get((0, 1)), "bridged": bool(bridged),
                "converged": bool(res.converged), "iterations": int(res.iterations),
-               "wall_time_s": time.perf_counter() - t}
+               "wall_time_s": time.perf_counter() - t, "kind": kind}
+        out.steps.append(rec)
+        if progress:
+            progress(rec)
         return res, rec
 
-    res, rec = relax(0.0, None)
-    rec["kind"] = "step"
-    out.steps.append(rec)
-    if progress:
-        progress(rec)
+    res, rec = relax(0.0, None, "step")
     if not rec["bridged"]:
         out.wall_time_s = time.perf_counter() - t0
         return out
@@ -127,11 +127,7 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
     broken = None
     while lam + step <= max_displacement + 1e-12:
         lam += step
-        res, rec = relax(lam, last)
-        rec["kind"] = "step"
-        out.steps.append(rec)
-        if progress:
-            progress(rec)
+        res, rec = relax(lam, last, "step")
         if rec["bridged"]:
             last = (res, lam)
         else:
@@ -141,11 +137,7 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
         lo, hi = last[1], broken
         while hi - lo > tolerance:
             mid = 0.5 * (lo + hi)
-            res, rec = relax(mid, last)
-            rec["kind"] = "bisection"
-            out.steps.append(rec)
-            if progress:
-                progress(rec)
+            res, rec = relax(mid, last, "bisection")
             if rec["bridged"]:
                 lo, last = mid, (res, mid)
             else:
