@@ -109,3 +109,16 @@ def test_command_line_reports_the_estimate(tmp_path, capsys):
     assert "error estimate:" in out
     # the stored config loads back, with its target
     assert load_scene(data["config"]).accuracy == "fast"
+
+
+def test_fixed_pressure_estimates_the_volume_too():
+    """At fixed pressure the volume is an output: it gets an estimate and, when extrapolated, is
+    extrapolated; against the exact bridge at dp = -2, gap 0.05, 20 deg (default preset: 1% force)."""
+    ex = yl.bridge_fixed_pressure(-2.0, 0.05, 20.0)
+    cfg = _config(20.0, 0.05, 0.05, "default")
+    cfg["liquid"] = {"pressure": -2.0}
+    r = simulate(load_scene(cfg))
+    est = r.accuracy["error_estimate"]
+    assert "volume" in est and est["volume"] > 0
+    assert abs(r.spheres[0]["force"][2] / ex.force - 1) < 0.01
+    assert abs(r.volume - ex.volume) <= est["volume"]
