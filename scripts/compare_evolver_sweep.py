@@ -1,0 +1,119 @@
+"""A pull-off sweep in Surface Evolver, done level by level, beside phasefield's (r, z) pull-off.
+
+Both pull two equal spheres apart from gap 0.05 in steps of 0.02 and locate where the bridge
+breaks to step / 64 by bisection.  The reference is the exact physical rupture: the onset of the
+antisymmetric mode (phasefield.exact.unequal.antisymmetric_onset) where there is one, else the fold.
+
+Evolver (one process, scripts/evolver/bridge_quarter.fe: a quarter of the bridge with no mid-plane
+mirror, refined to ``level`` with Hessian steps) moves the upper sphere by changing the gap
+parameter, re-converges with `g 5; hessian; hessian` from the previous state, and counts the
+Hessian's negative eigenvalues (`eigenprobe 0`).  The first step with a negative eigenvalue
+brackets the rupture, which is then bisected the same way.  Evolver cannot change topology, so its
+rupture is this stability limit; past a fold its Newton steps keep returning a surface, and the
+count is all it has.  Its time is its own clock for the whole sweep.  phasefield's time is the wall
+time of ``pull_off`` in a warm process.
+
+    python scripts/compare_evolver_sweep.py          # skips the Evolver rows without `evolver`
+"""
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from compare_evolver import cylinder_guess  # noqa: E402
+
+MODEL = Path(__file__).with_name("evolver") / "bridge_quarter.fe"
+CASES = [(60.0, 0.01), (30.0, 0.01)]
+START, STEP = 0.05, 0.02
+
+SWEEP = """
+{levels}
+stable_gap := gap
+tol := {step}/64
+found := 0
+nsteps := 0
+while found == 0 do {{
+  gap := gap + {step}; zc := 1 + gap/2; recalc; g 5; hessian; hessian; eigenprobe 0; nsteps := nsteps + 1;
+  if eigenneg > 0 then found := 1 else stable_gap := gap
+}}
+hi := gap
+lo := stable_gap
+while hi - lo > tol do {{
+  gap := (lo + hi)/2; zc := 1 + gap/2; recalc; g 5; hessian; hessian; eigenprobe 0; nsteps := nsteps + 1;
+  if eigenneg > 0 then hi := gap else lo := gap
+}}
+printf "RUPTURE %.8g %.8g steps %d clock %g\\n", lo, hi, nsteps, clock
+q
+"""
+
+
+def evolver_sweep(theta, volume, level):
+    """(rupture gap, states relaxed, Evolver clock s) of the level-by-level pull-off, or None."""
+    import math
+
+    rc = math.sin(cylinder_guess(volume, START))
+    text = MODEL.read_text()
+    for k, v in {"gap": START, "theta": theta, "vol": volume, "r0": rc, "rc": rc}.items():
+        text, n = re.subn(rf"^parameter {k} = .*$", f"parameter {k} = {v!r}", text, flags=re.M)
+        assert n == 1, k
+    levels = "\n".join(f"lev := {k}\nlevel" for k in range(1, level + 1))
+    with tempfile.TemporaryDirectory() as tmp:
+        fe, cmd = Path(tmp) / "q.fe", Path(tmp) / "sweep.txt"
+        fe.write_text(text)
+        cmd.write_text(SWEEP.format(levels=levels, step=STEP))
+        try:
+            out = subprocess.run(["evolver", "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True,
+                                 timeout=600).stdout
+        except subprocess.TimeoutExpired:
+            return None
+    m = re.search(r"^RUPTURE (\S+) (\S+) steps (\d+) clock (\S+)", out, flags=re.M)
+    if not m:
+        return None
+    return 0.5 * (float(m[1]) + float(m[2])), int(m[3]), float(m[4])
+
+
+def main():
+    from phasefield.coaxial_sweep import pull_off
+    from phasefield.exact import young_laplace as yl
+    from phasefield.exact.unequal import antisymmetric_onset
+    from phasefield.scenes import two_spheres
+
+    have = shutil.which("evolver") is not None
+    if not have:
+        print("compare_evolver_sweep: Surface Evolver is not installed; its rows are skipped")
+    pull_off(two_spheres(30.0, START, volume=0.01, grid={"cells_per_meniscus": 8}), step=0.1,
+             max_displacement=0.3)                                  # load the JIT cache before timing
+    print(f"{'theta':>5} {'V':>5} {'exact rupture':>14} {'tool':>9} {'setting':>18} {'rupture gap':>11} "
+          f"{'error':>8} {'states':>6} {'time s':>7}")
+    for theta, volume in CASES:
+        onset = antisymmetric_onset(volume, theta)
+        exact = onset if onset is not None else yl.rupture_gap(volume, theta).gap
+        kind = "onset" if onset is not None else "fold"
+        rows = []
+        if have:
+            for level in (2, 3):
+                r = evolver_sweep(theta, volume, level)
+                rows.append(("evolver", f"level {level}", *(r if r else (None, None, None))))
+        for cells in (14, 22):
+            t0 = time.perf_counter()
+            res = pull_off(two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": cells}),
+                           step=STEP, max_displacement=2.0)
+            rows.append(("phasefield", f"{cells} cells/meniscus", res.rupture_gap, len(res.steps),
+                         time.perf_counter() - t0))
+        for tool, setting, gap, n, t in rows:
+            if gap is None:
+                print(f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>18} {'failed':>11}")
+                continue
+            print(f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>18} {gap:11.4f} "
+                  f"{100 * (gap / exact - 1):+7.2f}% {n:6d} {t:7.2f}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
