@@ -33,7 +33,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import geometry, kernels
+from . import calibration, geometry, kernels
 from .analysis import measures
 from . import grid as gridmod
 from .discrete import DIAGONAL_FLOOR
@@ -315,23 +315,16 @@ def drop_surface_tension(cells_per_width: float, drop_radius: float = 15.0) -> f
     g = AxisymmetricGrid(z0=0.0, spacing=h, shape=shape, interface_width=eps, psi=np.ones(shape),
                          wall=np.zeros(shape), active=np.ones(shape, np.uint8), wall_width=eps)
     settings = SolverSettings(pressure_tol=1e-7, force_tol=1.0, energy_tol=1e-14, max_iterations=20000)
-    model = EnergyModel(surface_tension=1.0, interface_width=eps, kappa=3.0 / (2.0 * SQRT2), wetting=False,
-                        pressure=None)
     r, z = g.axes()
     phi = np.tanh((r0 - np.hypot(r[:, None], z[None, :])) / (SQRT2 * eps))
-    res = lbfgs.relax_lbfgs(AxisymmetricProblem(Scene(spheres=(), volume=1.0, solver=settings), g, model), phi,
-                            settings, volume_target=2.0 / 3.0 * np.pi * r0 ** 3)
-    radius = (3.0 * 2.0 * res.volume / (4.0 * np.pi)) ** (1.0 / 3.0)
-    return float(res.laplace_pressure * radius / 2.0)
+    problem = AxisymmetricProblem(Scene(spheres=(), volume=1.0, solver=settings), g, calibration.drop_model(eps))
+    return calibration.relaxed_drop_tension(problem, phi, settings, 2.0 / 3.0 * np.pi * r0 ** 3, fraction=0.5)
 
 
 @lru_cache(maxsize=32)
 def lattice_surface_tension(cells_per_width: float) -> float:
     """sigma_h / sigma of the (r, z) lattice for this eps/h: tabulated, else measured (cached)."""
-    for key, value in TABLE.items():
-        if abs(key - cells_per_width) < 1e-9:
-            return value
-    return drop_surface_tension(cells_per_width)
+    return calibration.tabulated(TABLE, cells_per_width, drop_surface_tension)
 
 
 # -- measures ------------------------------------------------------------------

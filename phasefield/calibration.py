@@ -40,9 +40,8 @@ def drop_surface_tension(cells_per_width: float, drop_radius: float = 15.0) -> f
     """
     from .discrete import DiscreteProblem
     from .grid import Grid
-    from .model import SQRT2, EnergyModel
+    from .model import SQRT2
     from .scene import Scene, SolverSettings
-    from .solvers.lbfgs import relax_lbfgs
 
     h = 1.0
     eps = float(cells_per_width) * h
@@ -56,19 +55,38 @@ def drop_surface_tension(cells_per_width: float, drop_radius: float = 15.0) -> f
                 wall=np.zeros(shape), active=np.ones(shape, np.uint8))
     settings = SolverSettings(pressure_tol=1e-6, force_tol=1.0, energy_tol=1e-13, max_iterations=5000)
     scene = Scene(spheres=(), volume=1.0, solver=settings)
-    model = EnergyModel(surface_tension=1.0, interface_width=eps, kappa=3.0 / (2.0 * SQRT2),
-                        wetting=False, pressure=None)
     phi = np.tanh((r0 - r) / (SQRT2 * eps))
-    res = relax_lbfgs(DiscreteProblem(scene, grid, model), phi, settings,
-                      volume_target=4.0 / 3.0 * np.pi * r0 ** 3 / 8.0)
-    radius = (3.0 * 8.0 * res.volume / (4.0 * np.pi)) ** (1.0 / 3.0)
+    return relaxed_drop_tension(DiscreteProblem(scene, grid, drop_model(eps)), phi, settings,
+                                4.0 / 3.0 * np.pi * r0 ** 3 / 8.0, fraction=1.0 / 8.0)
+
+
+def drop_model(interface_width: float):
+    """The energy of a free drop (sigma = 1, no walls, no lattice correction) for the calibrations."""
+    from .model import SQRT2, EnergyModel
+
+    return EnergyModel(surface_tension=1.0, interface_width=interface_width, kappa=3.0 / (2.0 * SQRT2),
+                       wetting=False, pressure=None)
+
+
+def relaxed_drop_tension(problem, phi, settings, volume_target, fraction) -> float:
+    r"""sigma_h = dp R_V / 2 of the drop ``phi`` relaxed on ``problem`` at ``volume_target``, where the
+    box holds ``fraction`` of the whole drop (mirror faces), R_V = (3 V / (4 pi fraction))^(1/3)."""
+    from .solvers.lbfgs import relax_lbfgs
+
+    res = relax_lbfgs(problem, phi, settings, volume_target=volume_target)
+    radius = (3.0 * res.volume / fraction / (4.0 * np.pi)) ** (1.0 / 3.0)
     return float(res.laplace_pressure * radius / 2.0)
+
+
+def tabulated(table, cells_per_width: float, measure) -> float:
+    """table[cells_per_width] when tabulated (to 1e-9), else measure(cells_per_width)."""
+    for key, value in table.items():
+        if abs(key - cells_per_width) < 1e-9:
+            return value
+    return measure(cells_per_width)
 
 
 @lru_cache(maxsize=32)
 def lattice_surface_tension(cells_per_width: float) -> float:
     """sigma_h / sigma for this eps/h: tabulated, else measured (cached)."""
-    for key, value in TABLE.items():
-        if abs(key - cells_per_width) < 1e-9:
-            return value
-    return drop_surface_tension(cells_per_width)
+    return tabulated(TABLE, cells_per_width, drop_surface_tension)
