@@ -228,6 +228,61 @@ def sample(g: AxisymmetricGrid, phi, r, z) -> np.ndarray:
     return out
 
 
+#: the tilt of a sweep's carry (:func:`carry`): the neck moved on by half the step's relative
+#: displacement.  Without it a symmetric bridge carried symmetrically stays on its mirror-symmetric
+#: branch past the point where that branch becomes a saddle (theta 60, V 0.01: broken at gap 0.350
+#: instead of the onset 0.313); with 0.25-1.0 the pull-off breaks within 0.8% of the onset and the
+#: fold-limited 30 degree case does not change (README "Where a pulled bridge breaks").
+SWEEP_TILT = 0.5
+
+
+@dataclass
+class CarriedField:
+    """A field to start a relaxation from: the ``grid`` (its z0, spacing and shape) and ``phi`` on it,
+    which :func:`relax_coaxial` samples onto its own grid (as it does an earlier result)."""
+
+    grid: AxisymmetricGrid
+    phi: np.ndarray
+
+
+def carry(res, canonical, tilt: float = 0.0) -> CarriedField:
+    r"""The equilibrium ``res`` carried onto the spheres of ``canonical`` (the same spheres moved along
+    their axis, in their own canonical frame): the field moves with each sphere,
+    :math:`\phi'(r, z) = \phi(r, z - d(z))`, where :math:`d` is sphere s's axial displacement
+    :math:`d_s` over its span :math:`[z_s - R_s, z_s + R_s]` and beyond the end spheres, and linear across
+    each gap, so the liquid of a bridge is stretched (or compressed) with its gap.  ``tilt`` adds
+    :math:`\mathrm{tilt}\,(d_b - d_a)\sin(\pi t)` across the gap between spheres a and b
+    (:math:`t \in [0, 1]` across it): a perturbation of the size of the step that breaks the
+    mirror symmetry of the stretch (:data:`SWEEP_TILT`).  The box moves with the end spheres."""
+    g = res.grid
+    h = g.spacing
+    old = np.array([s.center[2] for s in res.canonical.spheres])
+    new = np.array([s.center[2] for s in canonical.spheres])
+    radii = np.array([s.radius for s in canonical.spheres])
+    order = np.argsort(new)
+    if np.any(np.argsort(old) != order):
+        raise ValueError("the spheres changed their order along the axis")
+    d = new - old
+    knots = np.maximum.accumulate(np.ravel([[new[s] - radii[s], new[s] + radii[s]] for s in order]))
+    shifts = np.repeat(d[order], 2)
+    z_lo = g.z0 + d[order[0]]
+    nz = int(np.ceil((g.z0 + g.shape[1] * h + d[order[-1]] - z_lo) / h - 1e-9))
+    moved = dataclasses.replace(g, z0=float(z_lo), shape=(g.shape[0], max(nz, 1)), psi=None, wall=None,
+                                active=None)
+    r, z = moved.axes()
+    shift = np.interp(z, knots, shifts)
+    if tilt:
+        # the liquid of each gap moved on by a bump of height tilt * |d_b - d_a| (the bridge's mid-plane
+        # nearer the faster sphere): the asymmetry of a real pull that seeds a mode a symmetric carry keeps out
+        for a, b in zip(order[:-1], order[1:]):
+            lo, hi = knots[2 * list(order).index(a) + 1], knots[2 * list(order).index(b)]
+            if hi > lo:
+                t = np.clip((z - lo) / (hi - lo), 0.0, 1.0)
+                shift += tilt * (d[b] - d[a]) * np.sin(np.pi * t)
+    phi = sample(g, res.phi, r[:, None], (z - shift)[None, :])
+    return CarriedField(grid=moved, phi=phi)
+
+
 # -- the discrete problem ------------------------------------------------------
 
 class AxisymmetricProblem:

@@ -2,15 +2,20 @@ r"""Pulling two coaxial spheres apart on the (r, z) grid until their bridge brea
 
 The upper sphere (the last along the axis) moves away from the lower one in steps of ``step``;
 each state relaxes from the previous equilibrium (:func:`phasefield.axisymmetric.relax_coaxial`
-with the previous field carried over: the liquid between the spheres stretched, the liquid on the
-moving sphere moved with it).  The bridge is broken when no liquid body wets both spheres (the
-bodies of :func:`phasefield.analysis.topology.liquid_bodies` on the (r, z) plane) or no liquid is
-left on the axis in the mid-gap plane.  The rupture is then located by bisection between the last bridged and the first broken
-displacement, each trial starting from the last bridged state, to ``tolerance``.
+with the previous field carried over by :func:`phasefield.axisymmetric.carry`: the liquid between
+the spheres stretched, the liquid on the moving sphere moved with it, and the neck tilted by half
+the step towards the moving sphere).  The bridge is broken when no liquid body wets both spheres
+(the bodies of :func:`phasefield.analysis.topology.liquid_bodies` on the (r, z) plane) or no liquid
+is left on the axis in the mid-gap plane.  The rupture is then located by bisection between the
+last bridged and the first broken displacement, each trial starting from the last bridged state,
+to ``tolerance``.
 
-At fixed volume a diffuse bridge breaks where the sharp Young-Laplace family has its fold (the
-largest gap with a bridge): a thinner neck has no equilibrium to stop at.  The 3-D sweeps of
-:mod:`phasefield.sweep` do the same for any scene; this one runs in seconds.
+At fixed volume a bridge breaks at the first of two limits: the fold of the sharp Young-Laplace
+family (the largest gap with a bridge; a thinner neck has no equilibrium to stop at), or, before it,
+the onset of the antisymmetric mode that moves liquid from one sphere to the other
+(:func:`phasefield.exact.unequal.antisymmetric_onset`): past it the symmetric bridge is a saddle,
+and the tilt of the carry is the perturbation that lets the relaxation leave it.  The same pull-off
+runs from a scene's ``sweep:`` block with ``grid.axisymmetric: true`` (:mod:`phasefield.sweep`).
 """
 from __future__ import annotations
 
@@ -50,29 +55,6 @@ def _bridged(res) -> bool:
     return any({0, 1} <= set(b["spheres"]) for b in bodies)
 
 
-@dataclass
-class _Carried:
-    """A field to start from (the ``grid`` and ``phi`` :func:`relax_coaxial` samples)."""
-
-    grid: ax.AxisymmetricGrid
-    phi: np.ndarray
-
-
-def carry(res, displacement) -> _Carried:
-    """The equilibrium ``res`` with the upper sphere moved up by ``displacement``: phi(r, z) is taken
-    from z unchanged below the lower sphere's top, z - displacement above the upper sphere's bottom,
-    and stretched linearly in between; on a grid extended by the displacement."""
-    g = res.grid
-    (lo, r0), (hi, r1) = sorted((s.center[2], s.radius) for s in res.canonical.spheres)
-    z_a, z_b = lo + r0, hi - r1
-    extra = int(np.ceil(max(displacement, 0.0) / g.spacing))
-    new = dataclasses.replace(g, shape=(g.shape[0], g.shape[1] + extra))
-    r, z = new.axes()
-    w = np.clip((z - z_a) / max(z_b - z_a, g.spacing), 0.0, 1.0)
-    phi = ax.sample(g, res.phi, r[:, None], (z - w * displacement)[None, :])
-    return _Carried(grid=new, phi=phi)
-
-
 def _moved(scene, frame, upper, displacement):
     spheres = list(scene.spheres)
     c = np.asarray(spheres[upper].center, float) + displacement * frame.axis
@@ -104,7 +86,7 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
         """Relax at ``displacement`` from ``start`` = (result, its displacement); record the state."""
         sc = _moved(scene, frame, upper, displacement)
         t = time.perf_counter()
-        initial = carry(start[0], displacement - start[1]) if start is not None else None
+        initial = ax.carry(start[0], frame.canonical(sc), tilt=ax.SWEEP_TILT) if start is not None else None
         res = ax.relax_coaxial(sc, spacing=h, interface_width=eps, initial=initial, max_step=max_step)
         bridged = _bridged(res)
         f = 0.5 * (res.axial_forces[0] - res.axial_forces[1]) * (1.0 if upper == 1 else -1.0)

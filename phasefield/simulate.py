@@ -71,6 +71,7 @@ class EquilibriumState:
     mirrors: Any
     model: Any
     bodies: list | None = None      # the liquid bodies of the full scene (Result.clusters)
+    coaxial: Any = None             # an (r, z) run: its AxisymmetricResult (grid and phi are the revolved field)
 
 
 def _progress_printer(factor=1, stream=sys.stderr):
@@ -138,10 +139,10 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         result.wall_time_s = time.perf_counter() - t_start
         return result
     if scene.grid.axisymmetric:
-        if restart is not None or warm_start is not None:
+        if restart is not None:
             raise ConfigError("grid.axisymmetric", "an axisymmetric run starts afresh (it takes about a second): "
                               "rerun it without --restart")
-        return _simulate_axisymmetric(scene, snapshot_path, progress, t_start)
+        return _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start)
     h, eps = gridmod.resolve_resolution(scene)
     cells_per_width = eps / h
     kappa_scale = 1.0 / lattice_surface_tension(cells_per_width)
@@ -195,13 +196,29 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
                             settings=settings, warnings=warnings, t_start=t_start, snapshot_path=snapshot_path)
 
 
-def _simulate_axisymmetric(scene, snapshot_path, progress, t_start):
+def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=None):
     """The (r, z) relaxation (:mod:`phasefield.axisymmetric`), measured like a 3-D one: force,
     pressure, volume, energy, wetted areas and liquid bodies come from the (r, z) field; necks, shape
-    and surface from that field revolved onto the scene's 3-D grid at the same spacing (and mirrors)."""
+    and surface from that field revolved onto the scene's 3-D grid at the same spacing (and mirrors).
+    ``warm_start`` = (state, displacements) of an earlier (r, z) run of the same spheres moved along
+    their axis: its field carried onto them (:func:`phasefield.axisymmetric.carry`)."""
     from . import axisymmetric
 
-    res = axisymmetric.relax_coaxial(scene, callback=_progress_printer() if progress else None)
+    initial, max_step = None, 0.2
+    if warm_start is not None:
+        state = warm_start[0]
+        if getattr(state, "coaxial", None) is None:
+            raise ConfigError("grid.axisymmetric", "a warm start on the (r, z) grid needs an earlier (r, z) run")
+        frame = axisymmetric.coaxial_frame(scene)
+        initial = axisymmetric.carry(state.coaxial, frame.canonical(scene), tilt=axisymmetric.SWEEP_TILT)
+        # small steps from a carried field: a stretched bridge near its end must not be jumped past it
+        max_step = 0.05
+    res = axisymmetric.relax_coaxial(scene, callback=_progress_printer() if progress else None, initial=initial,
+                                     max_step=max_step)
+    bodies = topology.liquid_bodies(res.canonical, res.grid, res.phi)
+    if scene.volume is not None and len(bodies) > 1:
+        res.warnings.append(f"{len(bodies)} liquid bodies share one volume constraint on the (r, z) grid: they "
+                            "exchange liquid to one Laplace pressure instead of each keeping its own volume")
     mirrors = scene_mirrors(scene)
     g, phi = axisymmetric.revolve(scene, res, mirrors)
     settings = {"method": scene.solver.method, **res.grid.describe(), "revolved_grid": g.describe(),
@@ -210,12 +227,11 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start):
                 "box_enlargements": res.box_enlargements, "volume_constraints": 1}
     return _measured_result(scene, g, phi, mirrors, res.model, res, forces=res.forces, areas=res.wetted_areas,
                             constraint=None, settings=settings, warnings=list(res.warnings), t_start=t_start,
-                            snapshot_path=snapshot_path, factor=1,
-                            bodies=topology.liquid_bodies(res.canonical, res.grid, res.phi))
+                            snapshot_path=snapshot_path, factor=1, bodies=bodies, coaxial=res)
 
 
 def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, constraint, settings, warnings,
-                     t_start, snapshot_path, factor=None, bodies=None):
+                     t_start, snapshot_path, factor=None, bodies=None, coaxial=None):
     """Measure an equilibrium ``phi`` on the 3-D grid ``g`` (bodies, bridges, shape, surface, warnings)
     and assemble the :class:`Result`; ``res`` is the relaxation result (for its convergence record and
     its pressure, volume and energy, those of the reduced box), ``forces`` and ``areas`` those of the
@@ -292,7 +308,8 @@ def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, const
                      "solve_time_s": res.wall_time_s},
         warnings=warnings,
         status=0 if (res.converged and not warnings) else 1,
-        state=EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors, model=model, bodies=bodies),
+        state=EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors, model=model, bodies=bodies,
+                               coaxial=coaxial),
     )
     if snapshot_path:
         _SnapshotWriter(scene, g, snapshot_path, model, h, eps, mirrors)(res.iterations, phi, {}, result=result)

@@ -168,6 +168,8 @@ def _mirror_warnings(scene) -> list[str]:
     drop such planes unless ``grid.mirror_swaps: true`` is asked for; then say what it costs."""
     from .symmetry import scene_mirrors
 
+    if scene.grid.axisymmetric:
+        return []          # the (r, z) grid has no mirror plane across the gap
     mirrors = scene_mirrors(scene)
     for axis, perm in zip(mirrors.axes, mirrors.permutations):
         if any(t != s for s, t in enumerate(perm)):

@@ -189,13 +189,16 @@ def test_simulate_axisymmetric_agrees_with_3d():
     assert r2.bridges[0]["neck_radius"] == pytest.approx(r3.bridges[0]["neck_radius"], rel=0.01)
 
 
-@pytest.mark.parametrize("cfg, reason", [
+@pytest.mark.parametrize("cfg, field, reason", [
     ({"spheres": [{"center": [0, 0, 0], "radius": 1, "contact_angle": 20}, {"center": [2.1, 0, 0], "radius": 1, "contact_angle": 20},
-                  {"center": [1, 1.9, 0], "radius": 1, "contact_angle": 20}]}, "one line"),
-    ({"solver": {"method": "cahn-hilliard"}}, "lbfgs"),
-    ({"sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2}}, "sweeps"),
+                  {"center": [1, 1.9, 0], "radius": 1, "contact_angle": 20}]}, "grid.axisymmetric", "one line"),
+    ({"solver": {"method": "cahn-hilliard"}}, "grid.axisymmetric", "lbfgs"),
+    ({"sweep": {"move": [1], "direction": [1, 0, 1], "step": 0.05, "max_displacement": 0.2}}, "sweep.direction",
+     "along their common axis"),
+    ({"sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2, "stop_at_rupture": False}},
+     "sweep.stop_at_rupture", "one volume per piece"),
 ])
-def test_axisymmetric_config_errors(cfg, reason):
+def test_axisymmetric_config_errors(cfg, field, reason):
     from phasefield.io.config import load_scene
 
     raw = {"spheres": [{"center": [0, 0, -1.05], "radius": 1, "contact_angle": 20}, {"center": [0, 0, 1.05], "radius": 1, "contact_angle": 20}],
@@ -203,7 +206,45 @@ def test_axisymmetric_config_errors(cfg, reason):
     raw.update(cfg)
     with pytest.raises(ConfigError, match=reason) as info:
         load_scene(raw)
-    assert info.value.field == "grid.axisymmetric"
+    assert info.value.field == field
+
+
+def test_axisymmetric_sweeps_that_keep_the_axis_load():
+    from phasefield.io.config import load_scene
+
+    base = {"spheres": [{"center": [0, 0, -1.05], "radius": 1, "contact_angle": 20}, {"center": [0, 0, 1.05], "radius": 1, "contact_angle": 20}],
+            "grid": {"axisymmetric": True}}
+    for liquid, sweep in (({"volume": 0.05}, {"move": [0, 1], "direction": "radial", "step": 0.05, "max_displacement": 0.2}),
+                          ({"pressure": -1.0}, {"move": [1], "direction": [0, 0, -2], "step": 0.05, "max_displacement": 0.2,
+                                                "stop_at_rupture": False})):
+        sc = load_scene({**base, "liquid": liquid, "sweep": sweep})
+        assert sc.grid.axisymmetric and sc.sweep.move == tuple(sweep["move"])
+
+
+def test_carry_moves_the_liquid_with_the_spheres():
+    """carry: phi'(r, z) = phi(r, z - d(z)): on each sphere's span the field moves with that sphere; the
+    gap is stretched linearly; the tilt moves the mid-gap by tilt * (d_b - d_a) and nothing else."""
+    sc = two_spheres(30.0, 0.1, volume=0.05, grid={"cells_per_meniscus": 10})
+    res = ax.relax_coaxial(sc)
+    lower, upper = res.canonical.spheres
+    moved = dataclasses.replace(res.canonical, spheres=(lower, dataclasses.replace(upper, center=(0.0, 0.0, upper.center[2] + 0.1))))
+    h = res.grid.spacing
+    for tilt in (0.0, 0.5):
+        c = ax.carry(res, moved, tilt=tilt)
+        assert c.grid.z0 == pytest.approx(res.grid.z0)
+        assert c.grid.shape[1] == int(np.ceil(res.grid.shape[1] + 0.1 / h - 1e-9))
+        r, z = c.grid.axes()
+        below = z < lower.center[2] + 1.0
+        above = z > upper.center[2] + 0.1 - 1.0
+        np.testing.assert_allclose(c.phi[:, below], ax.sample(res.grid, res.phi, r[:, None], z[None, below]))
+        np.testing.assert_allclose(c.phi[:, above], ax.sample(res.grid, res.phi, r[:, None], z[None, above] - 0.1))
+    # mid-gap (new z = 1 + 0.1) comes from old z = 1.05 - 0.05 (stretch) - 0.05 (tilt 0.5 * 0.1)
+    mid = ax.carry(res, moved, tilt=0.5)
+    k = np.argmin(np.abs(mid.grid.axes()[1] - (lower.center[2] + 1.0 + 0.1)))
+    zk = mid.grid.axes()[1][k]
+    t = (zk - (lower.center[2] + 1.0)) / 0.2
+    expect = ax.sample(res.grid, res.phi, mid.grid.axes()[0], np.full(res.grid.shape[0], zk - 0.1 * t - 0.05 * np.sin(np.pi * t)))
+    np.testing.assert_allclose(mid.phi[:, k], expect)
 
 
 # -- pull-off on the (r, z) grid ------------------------------------------------
@@ -242,11 +283,55 @@ def test_pull_off_at_60_degrees_breaks_at_the_antisymmetric_onset():
     assert res.rupture_gap < 0.95 * yl.rupture_gap(0.01, 60.0).gap
 
 
+@pytest.mark.parametrize("tilt, near_onset", [(0.0, False), (0.25, True), (1.0, True)])
+def test_the_tilt_of_the_carry_lets_the_pull_off_leave_the_saddle(monkeypatch, tilt, near_onset):
+    """Carried symmetrically (tilt 0) the bridge stays on its symmetric branch past the onset (a saddle
+    there), to within 5% of the fold; with a tilt between a quarter and a whole step it breaks within
+    1.5% of the onset: the rupture found does not hinge on the tilt's size."""
+    from phasefield import coaxial_sweep
+    from phasefield.exact.unequal import antisymmetric_onset
+
+    monkeypatch.setattr(ax, "SWEEP_TILT", tilt)
+    res = coaxial_sweep.pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
+                                 max_displacement=1.0)
+    onset, fold = antisymmetric_onset(0.01, 60.0), yl.rupture_gap(0.01, 60.0).gap
+    if near_onset:
+        assert res.rupture_gap == pytest.approx(onset, rel=0.015)
+    else:
+        assert res.rupture_gap > 1.05 * onset and res.rupture_gap == pytest.approx(fold, rel=0.05)
+
+
+def test_sweep_on_the_axisymmetric_grid():
+    """A scene's sweep: block with grid.axisymmetric: the same pull-off through run_sweep (warm starts
+    carried on the (r, z) grid): the rupture within 3% of the exact onset, the volume held, the force
+    on the bridged steps within 3.5% of the exact fixed-volume bridge, the rupture event recorded."""
+    from phasefield.exact.unequal import antisymmetric_onset
+    from phasefield.io.config import load_scene
+    from phasefield.sweep import run_sweep
+
+    sc = load_scene({"spheres": [{"center": [0, 0, -1.025], "radius": 1, "contact_angle": 60},
+                                 {"center": [0, 0, 1.025], "radius": 1, "contact_angle": 60}],
+                     "liquid": {"volume": 0.01}, "grid": {"axisymmetric": True, "cells_per_meniscus": 14},
+                     "sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.4}})
+    out = run_sweep(sc)
+    onset = antisymmetric_onset(0.01, 60.0)
+    assert out.rupture_gaps["0-1"] == pytest.approx(onset, rel=0.03)
+    assert [e["type"] for e in out.events] == ["rupture"]
+    for s in out.steps:
+        assert s["volume"] == pytest.approx(0.01, rel=1e-8)
+        gap = s["gaps"]["0-1"]
+        if s["kind"] != "bisection" and gap < 0.9 * onset:
+            exact = yl.bridge_fixed_volume(0.01, gap, 60.0).force
+            assert -s["forces"][1][2] == pytest.approx(exact, rel=0.035)
+            assert s["forces"][0][2] == pytest.approx(exact, rel=0.035)
+    assert out.settings["grid"]["geometry"] == "axisymmetric"
+
+
 def test_symmetric_bridge_breaks_asymmetrically_before_its_fold():
     """theta 60, V 0.01: the mirror-symmetric bridge exists up to the fold (gap 0.359), but from
     gap ~0.32 on it is a saddle: a small antisymmetric shift of its liquid breaks it, while at 0.30
     the same shift relaxes back.  (The 3-D grid with its mid-plane mirror cannot see this mode.)"""
-    from phasefield.coaxial_sweep import _bridged, _Carried
+    from phasefield.coaxial_sweep import _bridged
 
     out = {}
     for gap in (0.30, 0.33):
@@ -254,7 +339,7 @@ def test_symmetric_bridge_breaks_asymmetrically_before_its_fold():
         sym = ax.relax_coaxial(sc, max_step=0.05)
         r, z = sym.grid.axes()
         shift = 0.05 * np.tanh((z - (1.0 + gap / 2)) / 0.05)[None, :] * np.exp(-(r[:, None] / 0.15) ** 2)
-        pert = ax.relax_coaxial(sc, initial=_Carried(grid=sym.grid, phi=sym.phi + shift), max_step=0.05)
+        pert = ax.relax_coaxial(sc, initial=ax.CarriedField(grid=sym.grid, phi=sym.phi + shift), max_step=0.05)
         out[gap] = (_bridged(sym), _bridged(pert))
     assert out[0.30] == (True, True)
     assert out[0.33] == (True, False)

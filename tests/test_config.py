@@ -108,6 +108,12 @@ def test_slight_overlap_tolerated():
     load_scene(raw)
 
 
+@pytest.mark.parametrize("path", sorted(CONFIGS.glob("*.yaml")), ids=lambda p: p.name)
+def test_every_shipped_config_loads(path):
+    scene = load_scene(path)
+    assert scene.spheres and (scene.volume is None) != (scene.pressure is None)
+
+
 @pytest.mark.parametrize("name", ["pendular.yaml", "pendular_pressure.yaml"])
 def test_shipped_configs_load(name):
     scene = load_scene(CONFIGS / name)

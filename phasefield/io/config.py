@@ -473,7 +473,7 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
         except ValueError as exc:
             raise ConfigError("sweep.direction", str(exc)) from None
     if grid.axisymmetric:
-        _check_axisymmetric(spheres, solver, sweep)
+        _check_axisymmetric(spheres, solver, sweep, volume)
     accuracy = _parse_accuracy(raw.get("accuracy"), raw.get("grid"), sweep)
     return Scene(
         spheres=spheres,
@@ -515,16 +515,29 @@ def _parse_accuracy(value: Any, grid_block: Any, sweep) -> str | float | None:
     return value
 
 
-def _check_axisymmetric(spheres, solver, sweep) -> None:
-    """grid.axisymmetric needs coaxial spheres, the L-BFGS solver and no sweep."""
+def _check_axisymmetric(spheres, solver, sweep, volume) -> None:
+    """grid.axisymmetric needs coaxial spheres and the L-BFGS solver; a sweep must keep the spheres on
+    their axis, and at fixed volume stop at the rupture (the (r, z) grid holds one volume for all the
+    liquid, not one per piece)."""
     from ..axisymmetric import coaxial_frame
 
-    if coaxial_frame(Scene(spheres=spheres, volume=1.0)) is None:
+    frame = coaxial_frame(Scene(spheres=spheres, volume=1.0))
+    if frame is None:
         raise ConfigError("grid.axisymmetric", "needs at least two spheres whose centres lie on one line")
     if solver.method != "lbfgs":
         raise ConfigError("grid.axisymmetric", f"runs with solver.method 'lbfgs', not {solver.method!r}")
-    if sweep is not None:
-        raise ConfigError("grid.axisymmetric", "sweeps run on the 3-D grid: set grid.axisymmetric: false")
+    if sweep is None:
+        return
+    unit = sweep.unit_directions(np.array([s.center for s in spheres]))
+    off = np.linalg.norm(unit - np.outer(unit @ frame.axis, frame.axis), axis=1)
+    if np.max(off) > 1e-9:
+        raise ConfigError("sweep.direction", "with grid.axisymmetric the spheres must move along their common "
+                          "axis (the direction off it breaks the symmetry): give a direction along the axis or "
+                          "set grid.axisymmetric: false")
+    if volume is not None and not sweep.stop_at_rupture:
+        raise ConfigError("sweep.stop_at_rupture", "with grid.axisymmetric a fixed-volume sweep stops at the "
+                          "rupture (the (r, z) grid does not hold one volume per piece): set it true or "
+                          "set grid.axisymmetric: false")
 
 
 def load_scene(source: str | os.PathLike | Mapping[str, Any]) -> Scene:
