@@ -292,6 +292,9 @@ class AxisymmetricProblem:
     ``scene`` is the canonical scene; forces are returned in the frame of ``frame`` (scene
     coordinates), or along z when ``frame`` is None."""
 
+    #: a grid of 10^3-10^4 cells: the solver's vector operations run serially (kernels.SERIAL)
+    vector_kernels = kernels.SERIAL
+
     def __init__(self, scene, grid: AxisymmetricGrid, model: EnergyModel, frame: CoaxialFrame | None = None):
         self.scene, self.grid, self.model, self.frame = scene, grid, model, frame
         self.regions = None
@@ -511,9 +514,8 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
     solve_time, evaluations = 0.0, 0
     while True:
         problem = AxisymmetricProblem(canonical, g, model, frame)
-        with kernels.one_thread():
-            res = lbfgs.relax_lbfgs(problem, phi, scene.solver, volume_target=scene.volume,
-                                    pressure=scene.pressure, callback=callback, max_step=max_step)
+        res = lbfgs.relax_lbfgs(problem, phi, scene.solver, volume_target=scene.volume,
+                                pressure=scene.pressure, callback=callback, max_step=max_step)
         solve_time += res.wall_time_s
         evaluations += res.evaluations
         phi = res.phi

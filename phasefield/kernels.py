@@ -20,7 +20,7 @@ C^1 because h'(+-1) = 0) and the volume :math:`V_h = \sum_c h^3 \psi_c h(\phi_c)
 """
 from __future__ import annotations
 
-from contextlib import contextmanager
+import types
 
 import numba as nb
 import numpy as np
@@ -28,87 +28,124 @@ import numpy as np
 _OPTS = dict(parallel=True, fastmath=False, cache=True, nogil=True)
 
 
-@contextmanager
-def one_thread():
-    """Run the parallel kernels on one thread inside the block.
-
-    For grids of 10^3-10^5 cells (the (r, z) grid) a parallel region costs more to start than its
-    work, and OpenMP threads that wait by spinning make it far worse when other processes share the
-    cores: a 0.05 s axisymmetric solve took 7-20 s with 2 threads beside a busy 3-D run, 0.03-0.05 s
-    on one thread (2 cores, 2026-12-16).
-    """
-    previous = nb.get_num_threads()
-    nb.set_num_threads(1)
-    try:
-        yield
-    finally:
-        nb.set_num_threads(previous)
+#: the stencils may reassociate sums and fuse multiply-adds, which lets LLVM vectorise their inner loop
+#: (twice the speed of the scalar loop, scripts/bench_kernels.py); nothing that assumes finite values
+#: ('nnan', 'ninf'), so a NaN still reaches the energy and stops the solver
+_STENCIL_OPTS = dict(_OPTS, fastmath={"reassoc", "contract", "nsz"})
 
 
-@nb.njit(**_OPTS)
+@nb.njit(inline="always")
+def _energy_cell(phi, psi, wall, active, i, j, k, h3, cg, cb, dp):
+    """(bulk, gradient, wall, volume) of active cell (i, j, k) and d Omega_h / d phi there, testing
+    that every neighbour exists and is active (the cells next to the box boundary or a solid)."""
+    nx, ny, nz = phi.shape
+    p = phi[i, j, k]
+    s = psi[i, j, k]
+    p2 = p * p
+    # the wall sees h(clip(phi, -1, 1)) (C^1, as h'(+-1) = 0): bounded, so phi cannot run away where
+    # psi ~ 0 but the wall density is not (contact points, overlaps, thin walls)
+    pc = min(1.0, max(-1.0, p))
+    e_bulk = cb * s * 0.25 * (1.0 - p2) * (1.0 - p2)
+    e_wall = h3 * wall[i, j, k] * 0.25 * (2.0 + 3.0 * pc - pc * pc * pc)
+    vol = h3 * s * 0.25 * (2.0 + 3.0 * p - p2 * p)
+    g = cb * s * (p2 * p - p) + h3 * (wall[i, j, k] * 0.75 * (1.0 - pc * pc) - dp * s * 0.75 * (1.0 - p2))
+    e_grad = 0.0
+    # each face is visited from both sides: its energy is counted from the lower cell only, its
+    # gradient on both
+    if i + 1 < nx and active[i + 1, j, k]:
+        d = phi[i + 1, j, k] - p
+        sf = 0.5 * (s + psi[i + 1, j, k])
+        e_grad += 0.5 * cg * sf * d * d
+        g -= cg * sf * d
+    if i > 0 and active[i - 1, j, k]:
+        g -= cg * 0.5 * (s + psi[i - 1, j, k]) * (phi[i - 1, j, k] - p)
+    if j + 1 < ny and active[i, j + 1, k]:
+        d = phi[i, j + 1, k] - p
+        sf = 0.5 * (s + psi[i, j + 1, k])
+        e_grad += 0.5 * cg * sf * d * d
+        g -= cg * sf * d
+    if j > 0 and active[i, j - 1, k]:
+        g -= cg * 0.5 * (s + psi[i, j - 1, k]) * (phi[i, j - 1, k] - p)
+    if k + 1 < nz and active[i, j, k + 1]:
+        d = phi[i, j, k + 1] - p
+        sf = 0.5 * (s + psi[i, j, k + 1])
+        e_grad += 0.5 * cg * sf * d * d
+        g -= cg * sf * d
+    if k > 0 and active[i, j, k - 1]:
+        g -= cg * 0.5 * (s + psi[i, j, k - 1]) * (phi[i, j, k - 1] - p)
+    return e_bulk, e_grad, e_wall, vol, g
+
+
+@nb.njit(**_STENCIL_OPTS)
 def energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
     """Omega_h and its gradient d Omega_h / d phi (written into ``grad``).
 
     Returns (E_bulk, E_gradient, E_wall, V): the double-well part, the
     gradient part, the wall part sum h^3 w_c h(phi_c) and the volume V_h.
     Omega_h = E_bulk + E_gradient + E_wall - dp V_h.
+
+    The cells of a row away from the box boundary (all six neighbours exist) take a branch-free
+    path: the masks enter as factors (a face exists where both its cells are active), so the loop
+    vectorises; the two ends of such a row and the rows on the boundary test each neighbour
+    (:func:`_energy_cell`).
     """
     nx, ny, nz = phi.shape
     h3 = h * h * h
     cg = h * kappa * eps          # face coefficient, times psi_face
     cb = h3 * kappa / eps
-    e_bulk = 0.0
-    e_grad = 0.0
-    e_wall = 0.0
-    vol = 0.0
+    parts = np.zeros((nx, 4))     # per-plane partial sums: a reduction numba's prange accepts
     for i in nb.prange(nx):
+        e_bulk = 0.0
+        e_grad = 0.0
+        e_wall = 0.0
+        vol = 0.0
         for j in range(ny):
-            for k in range(nz):
-                if not active[i, j, k]:
-                    grad[i, j, k] = 0.0
-                    continue
+            interior = 0 < i < nx - 1 and 0 < j < ny - 1
+            for k in range(1, nz - 1 if interior else 1):
+                ac = 1.0 * active[i, j, k]
                 p = phi[i, j, k]
                 s = psi[i, j, k]
                 p2 = p * p
-                hp = 0.25 * (2.0 + 3.0 * p - p2 * p)
-                dhp = 0.75 * (1.0 - p2)
-                # the wall sees h(clip(phi, -1, 1)) (C^1, as h'(+-1) = 0): bounded, so phi cannot run
-                # away where psi ~ 0 but the wall density is not (contact points, overlaps, thin walls)
-                if p > 1.0:
-                    hw, dhw = 1.0, 0.0
-                elif p < -1.0:
-                    hw, dhw = 0.0, 0.0
+                pc = min(1.0, max(-1.0, p))
+                w = wall[i, j, k]
+                e_bulk += ac * cb * s * 0.25 * (1.0 - p2) * (1.0 - p2)
+                e_wall += ac * h3 * w * 0.25 * (2.0 + 3.0 * pc - pc * pc * pc)
+                vol += ac * h3 * s * 0.25 * (2.0 + 3.0 * p - p2 * p)
+                g = cb * s * (p2 * p - p) + h3 * (w * 0.75 * (1.0 - pc * pc) - dp * s * 0.75 * (1.0 - p2))
+                # upper faces: energy and gradient; sf = 2 psi_face where the face exists, else 0
+                d = phi[i + 1, j, k] - p
+                sf = ac * active[i + 1, j, k] * (s + psi[i + 1, j, k])
+                e_grad += 0.25 * cg * sf * d * d
+                g -= 0.5 * cg * sf * d
+                d = phi[i, j + 1, k] - p
+                sf = ac * active[i, j + 1, k] * (s + psi[i, j + 1, k])
+                e_grad += 0.25 * cg * sf * d * d
+                g -= 0.5 * cg * sf * d
+                d = phi[i, j, k + 1] - p
+                sf = ac * active[i, j, k + 1] * (s + psi[i, j, k + 1])
+                e_grad += 0.25 * cg * sf * d * d
+                g -= 0.5 * cg * sf * d
+                # lower faces: gradient only (their energy is the lower cell's)
+                g -= 0.5 * cg * active[i - 1, j, k] * (s + psi[i - 1, j, k]) * (phi[i - 1, j, k] - p)
+                g -= 0.5 * cg * active[i, j - 1, k] * (s + psi[i, j - 1, k]) * (phi[i, j - 1, k] - p)
+                g -= 0.5 * cg * active[i, j, k - 1] * (s + psi[i, j, k - 1]) * (phi[i, j, k - 1] - p)
+                grad[i, j, k] = ac * g
+            # the rest: the two ends of an interior row, or every cell of a boundary row
+            for k in range(0, nz, max(nz - 1, 1) if interior else 1):
+                if active[i, j, k]:
+                    eb, eg, ew, vv, g = _energy_cell(phi, psi, wall, active, i, j, k, h3, cg, cb, dp)
+                    e_bulk += eb
+                    e_grad += eg
+                    e_wall += ew
+                    vol += vv
+                    grad[i, j, k] = g
                 else:
-                    hw, dhw = hp, dhp
-                e_bulk += cb * s * 0.25 * (1.0 - p2) * (1.0 - p2)
-                e_wall += h3 * wall[i, j, k] * hw
-                vol += h3 * s * hp
-                g = cb * s * (p2 * p - p) + h3 * (wall[i, j, k] * dhw - dp * s * dhp)
-                # each face is visited from both sides: its energy is counted
-                # from the lower cell only, its gradient on both
-                if i + 1 < nx and active[i + 1, j, k]:
-                    d = phi[i + 1, j, k] - p
-                    sf = 0.5 * (s + psi[i + 1, j, k])
-                    e_grad += 0.5 * cg * sf * d * d
-                    g -= cg * sf * d
-                if i > 0 and active[i - 1, j, k]:
-                    g -= cg * 0.5 * (s + psi[i - 1, j, k]) * (phi[i - 1, j, k] - p)
-                if j + 1 < ny and active[i, j + 1, k]:
-                    d = phi[i, j + 1, k] - p
-                    sf = 0.5 * (s + psi[i, j + 1, k])
-                    e_grad += 0.5 * cg * sf * d * d
-                    g -= cg * sf * d
-                if j > 0 and active[i, j - 1, k]:
-                    g -= cg * 0.5 * (s + psi[i, j - 1, k]) * (phi[i, j - 1, k] - p)
-                if k + 1 < nz and active[i, j, k + 1]:
-                    d = phi[i, j, k + 1] - p
-                    sf = 0.5 * (s + psi[i, j, k + 1])
-                    e_grad += 0.5 * cg * sf * d * d
-                    g -= cg * sf * d
-                if k > 0 and active[i, j, k - 1]:
-                    g -= cg * 0.5 * (s + psi[i, j, k - 1]) * (phi[i, j, k - 1] - p)
-                grad[i, j, k] = g
-    return e_bulk, e_grad, e_wall, vol
+                    grad[i, j, k] = 0.0
+        parts[i, 0] = e_bulk
+        parts[i, 1] = e_grad
+        parts[i, 2] = e_wall
+        parts[i, 3] = vol
+    return parts[:, 0].sum(), parts[:, 1].sum(), parts[:, 2].sum(), parts[:, 3].sum()
 
 
 @nb.njit(**_OPTS)
@@ -130,38 +167,56 @@ def volume_gradient(phi, psi, active, h, out):
     return vol
 
 
-@nb.njit(**_OPTS)
+@nb.njit(inline="always")
+def _psi_weight_cell(phi, active, i, j, k, h3, cb, cg, dp):
+    """d Omega_h / d psi at active cell (i, j, k), testing each neighbour."""
+    nx, ny, nz = phi.shape
+    p = phi[i, j, k]
+    p2 = p * p
+    a = cb * 0.25 * (1.0 - p2) * (1.0 - p2) - h3 * dp * 0.25 * (2.0 + 3.0 * p - p2 * p)
+    if i + 1 < nx and active[i + 1, j, k]:
+        a += cg * (phi[i + 1, j, k] - p) ** 2
+    if i > 0 and active[i - 1, j, k]:
+        a += cg * (phi[i - 1, j, k] - p) ** 2
+    if j + 1 < ny and active[i, j + 1, k]:
+        a += cg * (phi[i, j + 1, k] - p) ** 2
+    if j > 0 and active[i, j - 1, k]:
+        a += cg * (phi[i, j - 1, k] - p) ** 2
+    if k + 1 < nz and active[i, j, k + 1]:
+        a += cg * (phi[i, j, k + 1] - p) ** 2
+    if k > 0 and active[i, j, k - 1]:
+        a += cg * (phi[i, j, k - 1] - p) ** 2
+    return a
+
+
+@nb.njit(**_STENCIL_OPTS)
 def psi_derivative_weight(phi, psi, active, h, kappa, eps, dp, out):
     r"""d Omega_h / d psi_c (into ``out``):
 
     h^3 [kappa W(phi_c)/eps - dp h(phi_c)] + sum_{faces of c} h kappa eps (phi_b - phi_c)^2 / 4.
+
+    Interior rows take the branch-free path of :func:`energy_gradient`.
     """
     nx, ny, nz = phi.shape
     h3 = h * h * h
+    cb = h3 * kappa / eps
     cg = 0.25 * h * kappa * eps
     for i in nb.prange(nx):
         for j in range(ny):
-            for k in range(nz):
-                if not active[i, j, k]:
-                    out[i, j, k] = 0.0
-                    continue
+            interior = 0 < i < nx - 1 and 0 < j < ny - 1
+            for k in range(1, nz - 1 if interior else 1):
                 p = phi[i, j, k]
                 p2 = p * p
-                a = h3 * (kappa / eps * 0.25 * (1.0 - p2) * (1.0 - p2)
-                          - dp * 0.25 * (2.0 + 3.0 * p - p2 * p))
-                if i + 1 < nx and active[i + 1, j, k]:
-                    a += cg * (phi[i + 1, j, k] - p) ** 2
-                if i > 0 and active[i - 1, j, k]:
-                    a += cg * (phi[i - 1, j, k] - p) ** 2
-                if j + 1 < ny and active[i, j + 1, k]:
-                    a += cg * (phi[i, j + 1, k] - p) ** 2
-                if j > 0 and active[i, j - 1, k]:
-                    a += cg * (phi[i, j - 1, k] - p) ** 2
-                if k + 1 < nz and active[i, j, k + 1]:
-                    a += cg * (phi[i, j, k + 1] - p) ** 2
-                if k > 0 and active[i, j, k - 1]:
-                    a += cg * (phi[i, j, k - 1] - p) ** 2
-                out[i, j, k] = a
+                a = cb * 0.25 * (1.0 - p2) * (1.0 - p2) - h3 * dp * 0.25 * (2.0 + 3.0 * p - p2 * p)
+                a += cg * active[i + 1, j, k] * (phi[i + 1, j, k] - p) ** 2
+                a += cg * active[i - 1, j, k] * (phi[i - 1, j, k] - p) ** 2
+                a += cg * active[i, j + 1, k] * (phi[i, j + 1, k] - p) ** 2
+                a += cg * active[i, j - 1, k] * (phi[i, j - 1, k] - p) ** 2
+                a += cg * active[i, j, k + 1] * (phi[i, j, k + 1] - p) ** 2
+                a += cg * active[i, j, k - 1] * (phi[i, j, k - 1] - p) ** 2
+                out[i, j, k] = active[i, j, k] * a
+            for k in range(0, nz, max(nz - 1, 1) if interior else 1):
+                out[i, j, k] = _psi_weight_cell(phi, active, i, j, k, h3, cb, cg, dp) if active[i, j, k] else 0.0
 
 
 @nb.njit(**_OPTS)
@@ -287,6 +342,28 @@ def max_abs(a):
     for i in nb.prange(a.size):
         m = max(m, abs(a[i]))
     return m
+
+
+def _serial_twin(kernel):
+    """``kernel`` compiled without ``parallel`` (its ``prange`` runs as ``range``), under its own name so
+    that the two versions keep separate cache entries."""
+    f = kernel.py_func
+    twin = types.FunctionType(f.__code__, f.__globals__, f.__name__ + "_serial", f.__defaults__, f.__closure__)
+    twin.__qualname__ = f.__qualname__ + "_serial"
+    twin.__doc__ = f.__doc__
+    return nb.njit(parallel=False, fastmath=False, cache=True, nogil=True)(twin)
+
+
+_VECTOR_KERNELS = ("dot", "axpy", "axpy_dot", "scaled_combination", "lincomb", "axpy_weighted", "weighted_dots",
+                   "max_abs")
+
+#: the solvers' vector kernels, threaded (3-D grids) ...
+PARALLEL = types.SimpleNamespace(**{name: globals()[name] for name in _VECTOR_KERNELS})
+#: ... and serial, for grids of 10^3-10^5 cells (the (r, z) grid): there a parallel region costs more to
+#: start than its work, and threads that wait by spinning make it far worse when other processes share
+#: the cores (a 0.05 s (r, z) solve took 7-20 s with 2 threads beside a busy 3-D run, 2026-12-16); a
+#: process that never starts one does not launch numba's threads at all
+SERIAL = types.SimpleNamespace(**{name: _serial_twin(globals()[name]) for name in _VECTOR_KERNELS})
 
 
 # -- the same energy on an axisymmetric (r, z) grid (phasefield.axisymmetric).

@@ -88,6 +88,41 @@ def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius,
 
 # -- the axisymmetric (r, z) kernels
 
+# -- the vector kernels of the solvers (flat arrays) ------------------------------------------------
+
+def dot(a, b):
+    return float(np.dot(a, b))
+
+
+def axpy(y, alpha, x):
+    y += alpha * x
+
+
+def axpy_dot(y, alpha, x, z):
+    y += alpha * x
+    return float(np.dot(y, z))
+
+
+def scaled_combination(out, a, alpha, b, c):
+    out[:] = (a + alpha * b) * c
+
+
+def lincomb(out, a, alpha, b):
+    out[:] = a + alpha * b
+
+
+def axpy_weighted(y, alpha, x, w):
+    y += alpha * x * w
+
+
+def weighted_dots(g, n, w):
+    return float(np.sum(g * n * w)), float(np.sum(n * n * w))
+
+
+def max_abs(a):
+    return float(np.max(np.abs(a))) if a.size else 0.0
+
+
 def _axisym_weights(shape, h):
     """Cell volumes 2 pi r_i h^2 and the (area / h) of the radial and axial faces, broadcast to (nr, nz)."""
     nr, nz = shape

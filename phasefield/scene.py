@@ -65,7 +65,7 @@ class SolverSettings:
     pressure_tol: float = 1e-2            # relative spread of the chemical potential
     force_tol: float = 1e-3               # relative change of force and pressure over a check interval
     check_every: int = 50
-    history: int = 10                     # L-BFGS memory
+    history: int = 4                      # L-BFGS memory (scripts/lbfgs_memory.py: 4 beats 6 and 10)
     time_step: float | None = None        # Cahn-Hilliard only: initial step (adaptive)
 
 

@@ -12,7 +12,7 @@ size, timed by the same numba threading layer in the same process.
 Bytes are counted as STREAM counts them: each array read or written once, no write-allocate.  A
 kernel that writes a fresh array (the triad, lincomb) moves a hidden extra 8 bytes per element for
 the write-allocate; one that updates in place (axpy) does not, so it can exceed 100% of the triad.
-Use arrays larger than the last-level cache; the default needs about 1 GB.  Each timing is the best of ``--repeat`` calls after a warm-up
+Use arrays larger than the last-level cache; the default needs about 1 GB.  Each timing is the best of ``--repeat`` rounds (the triad and every kernel once a round) after a warm-up
 (JIT compilation excluded); the best rather than the mean because other processes only slow a call.
 """
 from __future__ import annotations
@@ -34,16 +34,6 @@ def triad(a, b, c, s):
         a[i] = b[i] + s * c[i]
 
 
-def best_time(fn, repeat):
-    fn()                                     # warm-up: compilation, page faults
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=256, help="cells per axis of the cubic test grid")
@@ -60,33 +50,51 @@ def main(argv=None):
     grad, out, w = np.empty(shape), np.empty(shape), rng.uniform(0.5, 1, shape)
     x, y, z = (rng.uniform(-1, 1, cells) for _ in range(3))
     h, kappa, eps = 0.01, 1.06, 0.015
+    # float32 copies: the kernels as the L-BFGS memory uses them (axpy_dot with float32 s and y), and the
+    # stencil on a float32 field (not used by the solver: the upside a float32 field would have)
+    x32, y32, z32 = (v.astype(np.float32) for v in (x, y, z))
+    phi32, psi32, wall32, grad32 = (v.astype(np.float32) for v in (phi, psi, wall, grad))
 
-    t_triad = best_time(lambda: triad(x, y, z, 0.5), args.repeat)
-    stream = 24 * cells / t_triad
-    # (name, call, bytes moved at least: 8 per float64 array read or written, 1 per uint8 mask)
+    triad_call = lambda: triad(x, y, z, 0.5)  # noqa: E731
+    # (name, call, bytes moved at least: 8 per float64 (4 per float32) array read or written, 1 per uint8 mask)
     cases = [
         ("energy_gradient", lambda: kernels.energy_gradient(phi, psi, wall, active, h, kappa, eps, 0.0, grad),
          8 * 4 + 1),
+        ("energy_gradient float32", lambda: kernels.energy_gradient(phi32, psi32, wall32, active, h, kappa, eps, 0.0,
+                                                                    grad32), 4 * 4 + 1),
         ("volume_gradient", lambda: kernels.volume_gradient(phi, psi, active, h, out), 8 * 3 + 1),
         ("psi_derivative_weight", lambda: kernels.psi_derivative_weight(phi, psi, active, h, kappa, eps, 0.0, out),
          8 * 3 + 1),
         ("dot", lambda: kernels.dot(x, y), 16),
         ("axpy", lambda: kernels.axpy(x, 1e-9, y), 24),
         ("axpy_dot", lambda: kernels.axpy_dot(x, 1e-9, y, z), 32),
+        ("axpy_dot float32 s, y", lambda: kernels.axpy_dot(x, 1e-9, y32, z32), 24),
         ("lincomb", lambda: kernels.lincomb(x, y, 0.5, z), 24),
         ("scaled_combination", lambda: kernels.scaled_combination(x, y, 0.5, z, w.ravel()), 32),
         ("weighted_dots", lambda: kernels.weighted_dots(x, y, z), 24),
         ("max_abs", lambda: kernels.max_abs(x), 8),
     ]
-    print(f"grid {n}^3 = {cells:,} cells, numba threads {nb.get_num_threads()}, best of {args.repeat}")
+    # rounds: the triad and every kernel once per round, so a slow spell of the machine (another
+    # process) hits both; each keeps its best time
+    calls = [triad_call] + [c for _, c, _ in cases]
+    for call in calls:
+        call()                               # warm-up: compilation, page faults
+    best = np.full(len(calls), np.inf)
+    for _ in range(args.repeat):
+        for m, call in enumerate(calls):
+            t0 = time.perf_counter()
+            call()
+            best[m] = min(best[m], time.perf_counter() - t0)
+    t_triad = best[0]
+    stream = 24 * cells / t_triad
+    print(f"grid {n}^3 = {cells:,} cells, numba threads {nb.get_num_threads()}, best of {args.repeat} rounds")
     print(f"STREAM-like triad: {stream / 1e9:6.2f} GB/s ({t_triad * 1e3:.2f} ms)")
-    print(f"{'kernel':24s} {'time/ms':>9s} {'ns/cell':>8s} {'bytes/cell':>10s} {'GB/s':>7s} {'of triad':>8s}")
+    print(f"{'kernel':26s} {'time/ms':>9s} {'ns/cell':>8s} {'bytes/cell':>10s} {'GB/s':>7s} {'of triad':>8s}")
     ratios = []
-    for name, call, nbytes in cases:
-        t = best_time(call, args.repeat)
+    for (name, call, nbytes), t in zip(cases, best[1:]):
         bw = nbytes * cells / t
         ratios.append(bw / stream)
-        print(f"{name:24s} {t * 1e3:9.2f} {t / cells * 1e9:8.2f} {nbytes:10d} {bw / 1e9:7.2f} {bw / stream:8.0%}")
+        print(f"{name:26s} {t * 1e3:9.2f} {t / cells * 1e9:8.2f} {nbytes:10d} {bw / 1e9:7.2f} {bw / stream:8.0%}")
     print(f"median ratio to the triad: {np.median(ratios):.0%} (target >= 60%)")
     return 0
 

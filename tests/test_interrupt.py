@@ -23,7 +23,7 @@ SCENE = {
                 {"center": [0, 0, 1.04], "radius": 1.0, "contact_angle": 20}],
     "liquid": {"volume": 0.04},
 }
-GRID = {"cells_per_meniscus": 26}   # fine enough to be still relaxing seconds after the first checkpoint
+GRID = {"cells_per_meniscus": 40}   # fine enough to be still relaxing seconds after the first checkpoint
 
 
 def _start(tmp_path, name):

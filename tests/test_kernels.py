@@ -51,6 +51,27 @@ def test_volume_and_psi_weight_match_reference(small):
     np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-18)
 
 
+@pytest.mark.parametrize("n", [1, 1000, (1 << 14) + 3, 100_003])
+def test_vector_kernels_match_reference(n):
+    """The solvers' vector kernels against numpy, on sizes from 1 to 10^5."""
+    rng = np.random.default_rng(n)
+    a, b, c, w = (rng.standard_normal(n) for _ in range(4))
+    for name, args, out in (("dot", (a, b), None), ("weighted_dots", (a, b, np.abs(w)), None), ("max_abs", (a,), None),
+                            ("axpy", (None, 0.3, b), 0), ("axpy_dot", (None, -0.7, b, c), 0),
+                            ("axpy_weighted", (None, 0.3, b, w), 0), ("lincomb", (None, a, 0.4, b), 0),
+                            ("scaled_combination", (None, a, 0.4, b, c), 0)):
+        results = []
+        for mod in (kernels, kernels_reference):
+            y = None if out is None else (c.copy() if name.startswith("axpy") else np.zeros(n))
+            ret = getattr(mod, name)(*[y if x is None else x for x in args])
+            results.append((ret, y))
+        if results[1][0] is not None:
+            np.testing.assert_allclose(results[0][0], results[1][0], rtol=1e-12, err_msg=name)
+        if out is not None:
+            np.testing.assert_allclose(results[0][1], results[1][1], rtol=1e-14, err_msg=name)
+    assert kernels.max_abs(a) == np.abs(a).max()
+
+
 def test_force_matches_reference(small):
     scene, g, phi, m = small
     w = np.zeros(g.shape)

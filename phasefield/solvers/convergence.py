@@ -24,8 +24,8 @@ import numpy as np
 from .. import kernels
 
 
-def _dot(a, b):
-    return float(kernels.dot(a.ravel(), b.ravel()))
+def _dot(a, b, problem):
+    return float(getattr(problem, "vector_kernels", kernels.PARALLEL).dot(a.ravel(), b.ravel()))
 
 
 def check(problem, settings, phi, *, iteration, objective, parts, laplace_pressure, grad_u, normal_u,
@@ -35,7 +35,7 @@ def check(problem, settings, phi, *, iteration, objective, parts, laplace_pressu
     rmin = float(scene.radii.min()) if len(scene.spheres) else 1.0
     sigma = scene.surface_tension
     forces = problem.forces(phi, laplace_pressure)
-    spread = np.sqrt(_dot(grad_u, grad_u) / max(_dot(normal_u, normal_u), 1e-300))
+    spread = np.sqrt(_dot(grad_u, grad_u, problem) / max(_dot(normal_u, normal_u, problem), 1e-300))
     # one pressure, or one per liquid body (one volume constraint per body)
     dp_all = np.atleast_1d(np.asarray(laplace_pressure, float))
     p_scale = max(float(np.max(np.abs(dp_all))), sigma / rmin)

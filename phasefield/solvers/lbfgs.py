@@ -61,8 +61,14 @@ class RelaxResult:
     evaluations: int = 0
 
 
-def _dot(a, b):
-    return float(kernels.dot(a.ravel(), b.ravel()))
+def _dot(a, b, vk=kernels.PARALLEL):
+    return float(vk.dot(a.ravel(), b.ravel()))
+
+
+def vector_kernels(problem):
+    """The vector kernels for ``problem``'s grid: ``problem.vector_kernels`` (the (r, z) problem's are
+    serial), else the threaded ones."""
+    return getattr(problem, "vector_kernels", kernels.PARALLEL)
 
 
 class _Objective:
@@ -70,6 +76,7 @@ class _Objective:
 
     def __init__(self, problem, volume_target, pressure):
         self.p = problem
+        self.vk = vector_kernels(problem)
         # one volume per body (a BodyVolumes with several regions) or one total volume
         self.bodies = None
         if isinstance(volume_target, BodyVolumes):
@@ -98,10 +105,10 @@ class _Objective:
             r = self.v0 - vol
             if abs(r) <= 1e-13 * abs(self.v0):
                 break
-            _, nn = kernels.weighted_dots(nf, nf, wf)
+            _, nn = self.vk.weighted_dots(nf, nf, wf)
             if not (nn > 0 and np.isfinite(nn)):
                 break
-            kernels.axpy_weighted(pf, r / nn, nf, wf)
+            self.vk.axpy_weighted(pf, r / nn, nf, wf)
 
     def _retract_bodies(self, phi, max_newton):
         """Newton steps along D^{-1} n_b, independently in every region (disjoint supports)."""
@@ -118,7 +125,8 @@ class _Objective:
     def project(self, d, nu):
         """d <- d minus its component along the constraint normal(s) nu (u-space)."""
         if self.bodies is None:
-            kernels.axpy(d.ravel(), -_dot(d, nu) / max(_dot(nu, nu), 1e-300), nu.ravel())
+            vk = self.vk
+            vk.axpy(d.ravel(), -_dot(d, nu, vk) / max(_dot(nu, nu, vk), 1e-300), nu.ravel())
             return
         b = self.bodies
         c = b.sums(d * nu) / np.maximum(b.sums(nu * nu), 1e-300)
@@ -141,9 +149,9 @@ class _Objective:
             np.multiply(self.n, self.dm, out=nu_out)
             return omega, lam, parts
         self.p.volume_gradient(phi, self.n)
-        gn, nn = kernels.weighted_dots(gf, nf, self.dm2.ravel())
+        gn, nn = self.vk.weighted_dots(gf, nf, self.dm2.ravel())
         lam = gn / max(nn, 1e-300)
-        kernels.scaled_combination(gp_out.ravel(), gf, -lam, nf, self.dm.ravel())
+        self.vk.scaled_combination(gp_out.ravel(), gf, -lam, nf, self.dm.ravel())
         np.multiply(self.n, self.dm, out=nu_out)
         return omega, lam, parts
 
@@ -158,28 +166,28 @@ def _pressure(lam):
     return float(lam) if np.ndim(lam) == 0 else [float(x) for x in lam]
 
 
-def _two_loop(q, S, Y, rho):
+def _two_loop(q, S, Y, rho, vk=kernels.PARALLEL):
     """q <- H q by the L-BFGS two-loop recursion, with fused in-place passes."""
     qf = q.ravel()
     m = len(S)
     if not m:
         return q
     alpha = [0.0] * m
-    a = rho[-1] * _dot(S[-1], q)
+    a = rho[-1] * _dot(S[-1], q, vk)
     for i in range(m - 1, -1, -1):
         alpha[i] = a
         if i > 0:
-            a = rho[i - 1] * kernels.axpy_dot(qf, -alpha[i], Y[i].ravel(), S[i - 1].ravel())
+            a = rho[i - 1] * vk.axpy_dot(qf, -alpha[i], Y[i].ravel(), S[i - 1].ravel())
         else:
-            kernels.axpy(qf, -alpha[i], Y[i].ravel())
-    gamma = _dot(S[-1], Y[-1]) / _dot(Y[-1], Y[-1])
+            vk.axpy(qf, -alpha[i], Y[i].ravel())
+    gamma = _dot(S[-1], Y[-1], vk) / _dot(Y[-1], Y[-1], vk)
     qf *= gamma
-    b = rho[0] * _dot(Y[0], q)
+    b = rho[0] * _dot(Y[0], q, vk)
     for i in range(m):
         if i + 1 < m:
-            b = rho[i + 1] * kernels.axpy_dot(qf, alpha[i] - b, S[i].ravel(), Y[i + 1].ravel())
+            b = rho[i + 1] * vk.axpy_dot(qf, alpha[i] - b, S[i].ravel(), Y[i + 1].ravel())
         else:
-            kernels.axpy(qf, alpha[i] - b, S[i].ravel())
+            vk.axpy(qf, alpha[i] - b, S[i].ravel())
     return q
 
 
@@ -194,6 +202,7 @@ def relax_lbfgs(problem, phi, settings, *, volume_target=None, pressure=None,
     t0 = time.perf_counter()
     evals0 = problem.evaluations
     obj = _Objective(problem, volume_target, pressure)
+    vk = obj.vk
     shape = phi.shape
     phi = np.array(phi, dtype=float, copy=True)
     trial = np.empty(shape)
@@ -218,24 +227,24 @@ def relax_lbfgs(problem, phi, settings, *, volume_target=None, pressure=None,
     fresh = True
     while it < end:
         np.copyto(d, gp)
-        _two_loop(d, S, Y, rho)
+        _two_loop(d, S, Y, rho, vk)
         np.negative(d, out=d)
         if fixed_volume:
             obj.project(d, nu)
-        slope = _dot(gp, d)
+        slope = _dot(gp, d, vk)
         if slope >= 0:
             spare.extend(S + Y)
             S, Y, rho = [], [], []
             np.negative(gp, out=d)
-            slope = _dot(gp, d)
+            slope = _dot(gp, d, vk)
         np.multiply(d, obj.dm, out=step)
-        biggest = kernels.max_abs(step.ravel())
+        biggest = vk.max_abs(step.ravel())
         t = 1.0
         if not S or biggest > max_step:
             t = min(1.0, max_step / max(biggest, 1e-300))
         accepted = flat = False
         for _ in range(30):
-            kernels.lincomb(trial.ravel(), phi.ravel(), t, step.ravel())
+            vk.lincomb(trial.ravel(), phi.ravel(), t, step.ravel())
             obj.retract(trial)
             f_t, lam_t, parts_t = obj.evaluate(trial, gp_t, nu_t)
             if np.isfinite(f_t) and f_t <= f + 1e-4 * t * slope:
@@ -269,10 +278,10 @@ def relax_lbfgs(problem, phi, settings, *, volume_target=None, pressure=None,
         fresh = False
         s_new = spare.pop() if spare else np.empty(shape)
         y_new = spare.pop() if spare else np.empty(shape)
-        kernels.scaled_combination(s_new.ravel(), trial.ravel(), -1.0, phi.ravel(), obj.sqrt_d.ravel())
-        kernels.lincomb(y_new.ravel(), gp_t.ravel(), -1.0, gp.ravel())
-        sy = _dot(s_new, y_new)
-        if sy > 1e-12 * np.sqrt(_dot(s_new, s_new) * _dot(y_new, y_new)):
+        vk.scaled_combination(s_new.ravel(), trial.ravel(), -1.0, phi.ravel(), obj.sqrt_d.ravel())
+        vk.lincomb(y_new.ravel(), gp_t.ravel(), -1.0, gp.ravel())
+        sy = _dot(s_new, y_new, vk)
+        if sy > 1e-12 * np.sqrt(_dot(s_new, s_new, vk) * _dot(y_new, y_new, vk)):
             S.append(s_new)
             Y.append(y_new)
             rho.append(1.0 / sy)
