@@ -10,8 +10,12 @@ preset     cells per meniscus  force target     extrapolate  tolerances (energy/
 =========  ==================  ===============  ===========  ========================
 fast       8                   ~5%              no           1e-7 / 1e-2
 default    22                  1%               no           1e-9 / 1e-3
-accurate   40                  0.3%             yes          1e-10 / 1e-4
+accurate   40 (80 on (r, z))   0.3%             yes          1e-10 / 1e-4
 =========  ==================  ===============  ===========  ========================
+
+On the (r, z) grid ``accurate`` keeps the interface width of 40 cells at 1.5 cells per width and puts
+3 cells across it (80 cells per meniscus): the pressure bias of a 1.5-cell interface is a lattice
+effect that the extrapolation in the resolution does not remove.
 
 A number picks the cheapest preset whose target it does not undercut (0.02 -> default).
 
@@ -46,6 +50,10 @@ SAFETY = 3.0
 
 @dataclass(frozen=True)
 class Preset:
+    """``cells_per_meniscus`` at an interface width of 1.5 cells sets the interface width; on the (r, z)
+    grid, where cells are cheap, the lattice under that width is ``rz_cells_per_width`` cells per width
+    (the same width, a finer spacing)."""
+
     name: str
     force_target: float
     cells_per_meniscus: float
@@ -53,12 +61,25 @@ class Preset:
     energy_tol: float
     force_tol: float
     pressure_tol: float
+    rz_cells_per_width: float = 1.5
 
+    def resolution(self, axisymmetric: bool, cells_per_meniscus: float | None = None) -> tuple[float, float]:
+        """(cells per meniscus, cells per interface width) on the 3-D or the (r, z) grid."""
+        level = cells_per_meniscus or self.cells_per_meniscus
+        cpw = self.rz_cells_per_width if axisymmetric else BASE_CELLS_PER_WIDTH
+        return level * cpw / BASE_CELLS_PER_WIDTH, cpw
+
+
+#: the interface width in cells that the presets' levels refer to
+BASE_CELLS_PER_WIDTH = 1.5
 
 PRESETS = {
     "fast": Preset("fast", 0.05, 8.0, False, 1e-7, 1e-2, 3e-2),
     "default": Preset("default", 0.01, 22.0, False, 1e-9, 1e-3, 1e-2),
-    "accurate": Preset("accurate", 0.003, 40.0, True, 1e-10, 1e-4, 1e-3),
+    # on the (r, z) grid: 80 cells per meniscus at 3 cells per width.  The finer lattice removes the
+    # pressure bias of a 1.5-cell interface (README "The accuracy knob": pressure max 1.6% -> 0.7%,
+    # force max 0.51% -> 0.12%) for about ten times the (r, z) cost
+    "accurate": Preset("accurate", 0.003, 40.0, True, 1e-10, 1e-4, 1e-3, rz_cells_per_width=3.0),
 }
 NAMES = tuple(PRESETS)
 #: the smallest numeric target a preset is validated for
@@ -76,9 +97,11 @@ def preset_for(accuracy) -> Preset:
 
 
 def apply_preset(scene, preset: Preset, cells_per_meniscus: float | None = None):
-    """``scene`` with the preset's resolution and tolerances and no ``accuracy`` (so it runs once)."""
-    grid = dataclasses.replace(scene.grid, spacing=None, interface_width=None, cells_per_width=1.5,
-                               cells_per_meniscus=cells_per_meniscus or preset.cells_per_meniscus)
+    """``scene`` with the preset's resolution (``cells_per_meniscus`` at 1.5 cells per width, default the
+    preset's, scaled by :meth:`Preset.resolution`) and tolerances and no ``accuracy`` (so it runs once)."""
+    level, cpw = preset.resolution(scene.grid.axisymmetric, cells_per_meniscus)
+    grid = dataclasses.replace(scene.grid, spacing=None, interface_width=None, cells_per_width=cpw,
+                               cells_per_meniscus=level)
     solver = dataclasses.replace(scene.solver, energy_tol=preset.energy_tol, force_tol=preset.force_tol,
                                  pressure_tol=preset.pressure_tol)
     return dataclasses.replace(scene, grid=grid, solver=solver, accuracy=None)
@@ -112,8 +135,8 @@ def simulate_to_accuracy(scene, **kwargs):
     preset = preset_for(scene.accuracy)
     fine_scene = apply_preset(scene, preset)
     result = simulate(fine_scene, **kwargs)
-    coarse_level = preset.cells_per_meniscus / 2.0
-    c_forces, c_dp, c_vol = _coarse_measures(apply_preset(scene, preset, coarse_level))
+    coarse_scene = apply_preset(scene, preset, preset.cells_per_meniscus / 2.0)
+    c_forces, c_dp, c_vol = _coarse_measures(coarse_scene)
     forces = np.array([s["force"] for s in result.spheres])
     d_force = richardson(forces, c_forces)
     d_dp = float(richardson(result.laplace_pressure, c_dp))
@@ -127,8 +150,9 @@ def simulate_to_accuracy(scene, **kwargs):
         "preset": preset.name,
         "requested": scene.accuracy,
         "force_target": preset.force_target,
-        "cells_per_meniscus": preset.cells_per_meniscus,
-        "companion_cells_per_meniscus": coarse_level,
+        "cells_per_meniscus": fine_scene.grid.cells_per_meniscus,
+        "cells_per_width": fine_scene.grid.cells_per_width,
+        "companion_cells_per_meniscus": coarse_scene.grid.cells_per_meniscus,
         "order": ORDER,
         "safety_factor": fs,
         "extrapolated": preset.extrapolate,

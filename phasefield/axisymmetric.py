@@ -416,15 +416,16 @@ def boundary_liquid(g, phi, layers=2, threshold=-0.9) -> tuple[bool, bool, bool]
     return hit(np.s_[-layers:, :]), hit(np.s_[:, :layers]), hit(np.s_[:, -layers:])
 
 
-def revolve(scene, res, mirrors=None):
-    """The field of ``res`` revolved about its axis onto a 3-D grid of the same spacing in scene
-    coordinates: (grid, phi), the grid cut at the mirror planes of ``mirrors`` (as a 3-D run's)."""
+def revolve(scene, res, mirrors=None, spacing=None):
+    """The field of ``res`` revolved about its axis onto a 3-D grid in scene coordinates: (grid, phi),
+    the grid cut at the mirror planes of ``mirrors`` (as a 3-D run's), at ``spacing`` (default the
+    (r, z) grid's)."""
     from .symmetry import NO_MIRRORS
 
     mirrors = NO_MIRRORS if mirrors is None else mirrors
     g2, f = res.grid, res.frame
-    h = g2.spacing
-    z_lo, z_hi, r_max = g2.z0, g2.z0 + g2.shape[1] * h, g2.shape[0] * h
+    h = g2.spacing if spacing is None else float(spacing)
+    z_lo, z_hi, r_max = g2.z0, g2.z0 + g2.shape[1] * g2.spacing, g2.shape[0] * g2.spacing
     ends = np.array([f.origin + z_lo * f.axis, f.origin + z_hi * f.axis])
     half = r_max * np.sqrt(np.maximum(1.0 - f.axis ** 2, 0.0))      # the disk's extent along each axis
     lo, hi = mirrors.clip_box(ends.min(axis=0) - half, ends.max(axis=0) + half)

@@ -220,7 +220,12 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
         res.warnings.append(f"{len(bodies)} liquid bodies share one volume constraint on the (r, z) grid: they "
                             "exchange liquid to one Laplace pressure instead of each keeping its own volume")
     mirrors = scene_mirrors(scene)
-    g, phi = axisymmetric.revolve(scene, res, mirrors)
+    # the shape measures need the interface, not a fine lattice under it: a (r, z) grid finer than
+    # 1.5 cells per width (accuracy: accurate) is revolved at 1.5 cells per width (1/8 of the 3-D cells
+    # at 3 cells per width)
+    coarser = res.grid.interface_width / res.grid.spacing > REVOLVED_CELLS_PER_WIDTH * (1 + 1e-9)
+    g, phi = axisymmetric.revolve(scene, res, mirrors,
+                                  spacing=res.grid.interface_width / REVOLVED_CELLS_PER_WIDTH if coarser else None)
     settings = {"method": scene.solver.method, **res.grid.describe(), "revolved_grid": g.describe(),
                 "symmetry": mirrors.describe(), "cells_per_width": res.grid.interface_width / res.grid.spacing,
                 "kappa_lattice_correction": res.model.kappa / gradient_coefficient(scene.surface_tension),
@@ -321,6 +326,8 @@ def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, const
 #: MIN_MENISCUS_WIDTHS widths, is not resolved: the diffuse profile (about +-2 widths) fills it
 MIN_NECK_WIDTHS = 4.0
 MIN_MENISCUS_WIDTHS = 3.0
+#: the lattice of the 3-D field an (r, z) run is revolved onto for its shape measures
+REVOLVED_CELLS_PER_WIDTH = 1.5
 #: the coarsest resolution validated to about 3.5% in force (tests/test_pendular_bridge.py)
 RESOLVING_CELLS_PER_MENISCUS = 14.0
 

@@ -91,6 +91,21 @@ def test_accurate_extrapolates_to_a_third_of_a_percent():
     assert r.volume == pytest.approx(0.01, rel=1e-10)
 
 
+def test_accurate_on_the_axisymmetric_grid_refines_the_lattice():
+    """On the (r, z) grid ``accurate`` puts 3 cells across the interface width of 40 cells per meniscus
+    (80 cells per meniscus, companion 40), and the case whose force wandered at 1.5 cells per width
+    (theta 60, V 0.1, touching: +0.51% extrapolated) comes within 0.3% in force and 0.5% in pressure;
+    the revolved field of the shape measures keeps 1.5 cells per width."""
+    ex = yl.bridge_fixed_volume(0.1, 0.0, 60.0)
+    r = simulate(load_scene(_config(60.0, 0.1, 0.0, "accurate")))
+    assert r.accuracy["cells_per_meniscus"] == 80.0 and r.accuracy["cells_per_width"] == 3.0
+    assert r.accuracy["companion_cells_per_meniscus"] == 40.0
+    assert abs(r.spheres[0]["force"][2] / ex.force - 1) < 0.003
+    assert abs(r.laplace_pressure - ex.laplace_pressure) < 0.005 * max(abs(ex.laplace_pressure), 1.0)
+    revolved = r.settings["revolved_grid"]
+    assert revolved["spacing"] == pytest.approx(2 * r.settings["spacing"])
+
+
 def test_command_line_reports_the_estimate(tmp_path, capsys):
     import json
 
