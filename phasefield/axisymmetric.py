@@ -475,7 +475,7 @@ def neighbour_pairs(canonical):
 
 
 def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, callback=None,
-                  max_step=0.2) -> AxisymmetricResult:
+                  max_step=0.2, stop=None) -> AxisymmetricResult:
     """Relax a coaxial ``scene`` on the (r, z) grid (module docstring) and measure it.
 
     ``spacing`` and ``interface_width`` override the scene's grid settings (as
@@ -483,7 +483,8 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
     :class:`AxisymmetricResult` of the same spheres to start from (its field is interpolated onto
     the new grid: coarse-to-fine, or a warm start).  Fixed volume or fixed pressure, as the scene says;
     the relaxation is :func:`phasefield.solvers.lbfgs.relax_lbfgs`, whose largest change of phi per
-    step is ``max_step``.
+    step is ``max_step``.  ``stop(grid, phi)`` (if given) is asked at every convergence check whether
+    to end the relaxation there (reason "stopped": a sweep that only needs to know that a bridge broke).
     """
     t0 = time.perf_counter()
     frame = coaxial_frame(scene)
@@ -515,11 +516,19 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
     solve_time, evaluations = 0.0, 0
     while True:
         problem = AxisymmetricProblem(canonical, g, model, frame)
+
+        def check(it, phi_now, info, _g=g):
+            asked = callback(it, phi_now, info) if callback else None
+            return bool(asked) or (stop is not None and bool(stop(_g, phi_now)))
+
         res = lbfgs.relax_lbfgs(problem, phi, scene.solver, volume_target=scene.volume,
-                                pressure=scene.pressure, callback=callback, max_step=max_step)
+                                pressure=scene.pressure, callback=check if (callback or stop) else None,
+                                max_step=max_step)
         solve_time += res.wall_time_s
         evaluations += res.evaluations
         phi = res.phi
+        if res.reason == "stopped":
+            break
         out_r, out_lo, out_hi = boundary_liquid(g, phi)
         if not (out_r or out_lo or out_hi):
             break

@@ -6,9 +6,10 @@ with the previous field carried over by :func:`phasefield.axisymmetric.carry`: t
 the spheres stretched, the liquid on the moving sphere moved with it, and the neck tilted by half
 the step towards the moving sphere).  The bridge is broken when no liquid body wets both spheres
 (the bodies of :func:`phasefield.analysis.topology.liquid_bodies` on the (r, z) plane) or no liquid
-is left on the axis in the mid-gap plane.  The rupture is then located by bisection between the
-last bridged and the first broken displacement, each trial starting from the last bridged state,
-to ``tolerance``.
+is left on the axis in the mid-gap plane; a relaxation is stopped at the first convergence check
+that finds it broken (its state is not an equilibrium, only a verdict).  The rupture is then located
+by bisection between the last bridged and the first broken displacement, each trial starting from
+the last bridged state, to ``tolerance``.
 
 At fixed volume a bridge breaks at the first of two limits: the fold of the sharp Young-Laplace
 family (the largest gap with a bridge; a thinner neck has no equilibrium to stop at), or, before it,
@@ -48,11 +49,15 @@ class PullOffResult:
                 "wall_time_s": self.wall_time_s}
 
 
-def _bridged(res) -> bool:
-    if res.neck_radii.get((0, 1)) is None:
+def _joined(canonical, g, phi) -> bool:
+    """Liquid on the axis in the mid-gap plane, and a liquid body that wets both spheres."""
+    if ax.neck_radius(canonical, g, phi, 0, 1) is None:
         return False
-    bodies = topology.liquid_bodies(res.canonical, res.grid, res.phi)
-    return any({0, 1} <= set(b["spheres"]) for b in bodies)
+    return any({0, 1} <= set(b["spheres"]) for b in topology.liquid_bodies(canonical, g, phi))
+
+
+def _bridged(res) -> bool:
+    return _joined(res.canonical, res.grid, res.phi)
 
 
 def _moved(scene, frame, upper, displacement):
@@ -87,7 +92,10 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
         sc = _moved(scene, frame, upper, displacement)
         t = time.perf_counter()
         initial = ax.carry(start[0], frame.canonical(sc), tilt=ax.SWEEP_TILT) if start is not None else None
-        res = ax.relax_coaxial(sc, spacing=h, interface_width=eps, initial=initial, max_step=max_step)
+        canonical = frame.canonical(sc)
+        # a relaxation that has broken the bridge is stopped there: the bisection needs only the verdict
+        res = ax.relax_coaxial(sc, spacing=h, interface_width=eps, initial=initial, max_step=max_step,
+                               stop=lambda g, phi: not _joined(canonical, g, phi))
         bridged = _bridged(res)
         f = 0.5 * (res.axial_forces[0] - res.axial_forces[1]) * (1.0 if upper == 1 else -1.0)
         rec = {"displacement": float(displacement), "gap": float(gap0 + displacement),
