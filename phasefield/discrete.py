@@ -29,6 +29,9 @@ DIAGONAL_FLOOR = 1e-3
 class DiscreteProblem:
     """Energy, volume, force of a field ``phi`` on ``grid`` for ``model``."""
 
+    #: the solvers' vector operations on this grid: threaded
+    vector_kernels = kernels.PARALLEL
+
     def __init__(self, scene, grid: Grid, model: EnergyModel, mirrors=NO_MIRRORS, regions=None):
         self.scene = scene
         self.regions = regions      # body index of every cell, when each body has its own pressure

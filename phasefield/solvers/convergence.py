@@ -21,11 +21,9 @@ import time
 
 import numpy as np
 
-from .. import kernels
-
 
 def _dot(a, b, problem):
-    return float(getattr(problem, "vector_kernels", kernels.PARALLEL).dot(a.ravel(), b.ravel()))
+    return float(problem.vector_kernels.dot(a.ravel(), b.ravel()))
 
 
 def check(problem, settings, phi, *, iteration, objective, parts, laplace_pressure, grad_u, normal_u,

@@ -65,18 +65,12 @@ def _dot(a, b, vk=kernels.PARALLEL):
     return float(vk.dot(a.ravel(), b.ravel()))
 
 
-def vector_kernels(problem):
-    """The vector kernels for ``problem``'s grid: ``problem.vector_kernels`` (the (r, z) problem's are
-    serial), else the threaded ones."""
-    return getattr(problem, "vector_kernels", kernels.PARALLEL)
-
-
 class _Objective:
     """Evaluations in u-space (u = D^{1/2} phi) with an optional volume constraint."""
 
     def __init__(self, problem, volume_target, pressure):
         self.p = problem
-        self.vk = vector_kernels(problem)
+        self.vk = problem.vector_kernels    # threaded on 3-D grids, serial on (r, z) grids
         # one volume per body (a BodyVolumes with several regions) or one total volume
         self.bodies = None
         if isinstance(volume_target, BodyVolumes):
