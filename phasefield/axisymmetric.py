@@ -228,12 +228,6 @@ def sample(g: AxisymmetricGrid, phi, r, z) -> np.ndarray:
     return out
 
 
-#: the tilt of a sweep's carry (:func:`carry`): the neck moved on by half the step's relative
-#: displacement.  Without it a symmetric bridge carried symmetrically stays on its mirror-symmetric
-#: branch past the point where that branch becomes a saddle (theta 60, V 0.01: broken at gap 0.350
-#: instead of the onset 0.313); with 0.25-1.0 the pull-off breaks within 0.8% of the onset and the
-#: fold-limited 30 degree case does not change (README "Where a pulled bridge breaks").
-SWEEP_TILT = 0.5
 
 
 @dataclass
@@ -253,7 +247,7 @@ def carry(res, canonical, tilt: float = 0.0) -> CarriedField:
     each gap, so the liquid of a bridge is stretched (or compressed) with its gap.  ``tilt`` adds
     :math:`\mathrm{tilt}\,(d_b - d_a)\sin(\pi t)` across the gap between spheres a and b
     (:math:`t \in [0, 1]` across it): a perturbation of the size of the step that breaks the
-    mirror symmetry of the stretch (:data:`SWEEP_TILT`).  The box moves with the end spheres."""
+    mirror symmetry of the stretch (:data:`phasefield.scene.SWEEP_TILT`).  The box moves with the end spheres."""
     g = res.grid
     h = g.spacing
     old = np.array([s.center[2] for s in res.canonical.spheres])

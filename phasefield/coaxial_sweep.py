@@ -29,6 +29,7 @@ import numpy as np
 from . import axisymmetric as ax
 from .analysis import topology
 from .errors import ConfigError
+from .scene import SWEEP_TILT
 
 
 @dataclass
@@ -68,10 +69,11 @@ def _moved(scene, frame, upper, displacement):
 
 
 def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | None = None,
-             progress=None, max_step=0.05) -> PullOffResult:
+             progress=None, max_step=0.05, tilt: float = SWEEP_TILT) -> PullOffResult:
     """Pull the upper sphere of a two-sphere coaxial ``scene`` away in steps of ``step`` up to
     ``max_displacement`` and locate the rupture to ``tolerance`` (default step / 64); see the
-    module docstring.  ``progress`` (if given) is called with each step's record."""
+    module docstring.  ``progress`` (if given) is called with each step's record; ``tilt`` is that
+    of the carry from state to state (:func:`phasefield.axisymmetric.carry`)."""
     if len(scene.spheres) != 2:
         raise ConfigError("spheres", "a pull-off moves one of two spheres")
     frame = ax.coaxial_frame(scene)
@@ -91,7 +93,7 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
         """Relax at ``displacement`` from ``start`` = (result, its displacement); record the state."""
         sc = _moved(scene, frame, upper, displacement)
         t = time.perf_counter()
-        initial = ax.carry(start[0], frame.canonical(sc), tilt=ax.SWEEP_TILT) if start is not None else None
+        initial = ax.carry(start[0], frame.canonical(sc), tilt=tilt) if start is not None else None
         canonical = frame.canonical(sc)
         # a relaxation that has broken the bridge is stopped there: the bisection needs only the verdict
         res = ax.relax_coaxial(sc, spacing=h, interface_width=eps, initial=initial, max_step=max_step,

@@ -22,17 +22,33 @@ from . import grid as gridmod
 from .analysis import measures
 
 
-def displacement_field(scene, points: np.ndarray, displacements: np.ndarray, eps: float) -> np.ndarray:
-    """u(x) at ``points`` (..., 3) for sphere displacements (n_spheres, 3); see the module docstring."""
+def displacement_field(scene, points: np.ndarray, displacements: np.ndarray, eps: float,
+                       tilt: float = 0.0) -> np.ndarray:
+    r"""u(x) at ``points`` (..., 3) for sphere displacements (n_spheres, 3); see the module docstring.
+
+    ``tilt`` adds :math:`\mathrm{tilt}\sum_{a<b}(\Delta_b - \Delta_a)\,4 w_a w_b / (\sum_s w_s)^2`:
+    1 midway between spheres a and b (:math:`w_a = w_b`), 0 at either sphere, so the liquid midway
+    between two spheres that move apart is moved on by tilt times their relative displacement, the
+    perturbation that lets a sweep leave a symmetric saddle (:data:`phasefield.scene.SWEEP_TILT`).
+    """
     disp = np.asarray(displacements, float)
     num = np.zeros(points.shape)
     den = np.zeros(points.shape[:-1])
+    weights = []
     for s, sph in enumerate(scene.spheres):
         d = np.linalg.norm(points - np.asarray(sph.center), axis=-1) - sph.radius
         w = 1.0 / (np.maximum(d, 0.0) + eps) ** 2
         num += w[..., None] * disp[s]
         den += w
-    return num / den[..., None]
+        weights.append(w)
+    u = num / den[..., None]
+    if tilt:
+        for a in range(len(weights)):
+            for b in range(a + 1, len(weights)):
+                rel = disp[b] - disp[a]
+                if np.any(rel):
+                    u += tilt * (4.0 * weights[a] * weights[b] / den ** 2)[..., None] * rel
+    return u
 
 
 def needed_box(scene_old, grid, phi, mirrors, displacements, h, eps):
@@ -65,15 +81,15 @@ def needed_box(scene_old, grid, phi, mirrors, displacements, h, eps):
     return lo - pad, hi + pad
 
 
-def carry(state, scene_new, displacements, h, eps, mirrors_new):
+def carry(state, scene_new, displacements, h, eps, mirrors_new, tilt=0.0):
     """(grid, phi) for ``scene_new`` = the state's scene with spheres moved by
     ``displacements``: a box from :func:`needed_box`, cut at the new mirror
-    planes, and the old field carried along u(x)."""
+    planes, and the old field carried along u(x) (with ``tilt``, :func:`displacement_field`)."""
     lo, hi = needed_box(state.scene, state.grid, state.phi, state.mirrors, displacements, h, eps)
     lo, hi = mirrors_new.clip_box(lo, hi)
     g = gridmod.build_grid(scene_new, h, eps, lo, hi)
     pts = g.points()
-    u = displacement_field(scene_new, pts, displacements, eps)
+    u = displacement_field(scene_new, pts, displacements, eps, tilt)
     phi = measures.sample(state.grid, state.phi, pts - u, state.mirrors)
     phi[g.active == 0] = -1.0
     return g, phi

@@ -71,6 +71,15 @@ class SolverSettings:
 
 SWEEP_DIRECTIONS = ("radial", "inward")
 
+#: the default tilt of a sweep's carry (``sweep.tilt``; :func:`phasefield.axisymmetric.carry`,
+#: :func:`phasefield.remap.displacement_field`): the liquid midway between two spheres is moved on by
+#: half their relative displacement per step.  Carried symmetrically (tilt 0) a symmetric bridge stays
+#: on its mirror-symmetric branch past the point where that branch becomes a saddle (theta 60, V 0.01,
+#: (r, z): broken at gap 0.330 instead of the onset 0.313); with 0.25-1.0 the pull-off breaks within
+#: 1.4% of the onset and the fold-limited 30 degree case does not change (README "Sweeps on the
+#: (r, z) grid", scripts/sweep_tilt.py).
+SWEEP_TILT = 0.5
+
 
 @dataclass(frozen=True)
 class SweepSettings:
@@ -82,7 +91,8 @@ class SweepSettings:
     ``direction`` is a vector (normalised), ``"radial"`` (each moved sphere
     away from the centroid of all sphere centres at the start) or
     ``"inward"`` (towards it).  A rupture between two steps is located by
-    bisection to ``rupture_tolerance`` in lambda (default: step / 64).
+    bisection to ``rupture_tolerance`` in lambda (default: step / 64).  ``tilt`` is the
+    symmetry-breaking part of the carry from one step to the next (:data:`SWEEP_TILT`).
     """
 
     move: tuple[int, ...]
@@ -92,6 +102,7 @@ class SweepSettings:
     stop_at_rupture: bool = True
     rupture_tolerance: float | None = None
     locate_rupture: bool = True
+    tilt: float = SWEEP_TILT
 
     @property
     def tolerance(self) -> float:

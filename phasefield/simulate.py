@@ -159,7 +159,10 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         from .remap import carry
 
         state, displacements = warm_start
-        g, phi = carry(state, scene, displacements, h, eps, mirrors)
+        # a mirror plane that swaps spheres forbids the mode the tilt seeds, and the tilt would break
+        # the symmetry the reduced box holds
+        swaps = any(t != k for perm in mirrors.permutations for k, t in enumerate(perm))
+        g, phi = carry(state, scene, displacements, h, eps, mirrors, tilt=0.0 if swaps else _sweep_tilt(scene))
         if scene.volume is not None and scene.solver.method == "lbfgs":
             previous = state.bodies if state.bodies is not None else topology.liquid_bodies(
                 state.scene, state.grid, state.phi, state.mirrors)
@@ -196,6 +199,13 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
                             settings=settings, warnings=warnings, t_start=t_start, snapshot_path=snapshot_path)
 
 
+def _sweep_tilt(scene) -> float:
+    """The tilt of a warm start's carry: the scene's ``sweep.tilt``, else the default."""
+    from .scene import SWEEP_TILT
+
+    return scene.sweep.tilt if scene.sweep is not None else SWEEP_TILT
+
+
 def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=None):
     """The (r, z) relaxation (:mod:`phasefield.axisymmetric`), measured like a 3-D one: force,
     pressure, volume, energy, wetted areas and liquid bodies come from the (r, z) field; necks, shape
@@ -210,7 +220,7 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
         if getattr(state, "coaxial", None) is None:
             raise ConfigError("grid.axisymmetric", "a warm start on the (r, z) grid needs an earlier (r, z) run")
         frame = axisymmetric.coaxial_frame(scene)
-        initial = axisymmetric.carry(state.coaxial, frame.canonical(scene), tilt=axisymmetric.SWEEP_TILT)
+        initial = axisymmetric.carry(state.coaxial, frame.canonical(scene), tilt=_sweep_tilt(scene))
         # small steps from a carried field: a stretched bridge near its end must not be jumped past it
         max_step = 0.05
     res = axisymmetric.relax_coaxial(scene, callback=_progress_printer() if progress else None, initial=initial,

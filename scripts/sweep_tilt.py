@@ -2,7 +2,7 @@
 
 A sweep starts each state from the previous equilibrium carried onto the moved spheres
 (phasefield.axisymmetric.carry), with the neck moved on by ``tilt`` times the step
-(phasefield.axisymmetric.SWEEP_TILT).  Where the symmetric bridge turns into a saddle before its
+(``sweep.tilt``, default phasefield.scene.SWEEP_TILT).  Where the symmetric bridge turns into a saddle before its
 fold, a perfectly symmetric carry (tilt 0) keeps the relaxation on the symmetric branch past the
 onset until round-off seeds the antisymmetric mode.  This runs the (r, z) pull-off
 (phasefield.coaxial_sweep.pull_off) for several tilts and compares the rupture gap with the exact
@@ -16,7 +16,6 @@ import argparse
 import sys
 import time
 
-from phasefield import axisymmetric as ax
 from phasefield import exact
 from phasefield.coaxial_sweep import pull_off
 from phasefield.exact.unequal import antisymmetric_onset
@@ -36,10 +35,9 @@ def main(argv=None):
         onset = antisymmetric_onset(volume, theta)
         limit, name = (onset, "onset") if onset is not None else (fold, "fold")
         for tilt in args.tilts:
-            ax.SWEEP_TILT = tilt
             t = time.perf_counter()
             res = pull_off(two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": args.level}),
-                           step=0.02, max_displacement=1.0)
+                           step=0.02, max_displacement=1.0, tilt=tilt)
             t = time.perf_counter() - t
             print(f"{theta:5.0f} {volume:5.2f} {name:>6s} {limit:7.4f} {tilt:5.2f} {res.rupture_gap:11.4f} "
                   f"{res.rupture_gap / limit - 1:+8.2%} {len(res.steps):6d} {t:6.1f}", flush=True)

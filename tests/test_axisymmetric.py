@@ -284,16 +284,15 @@ def test_pull_off_at_60_degrees_breaks_at_the_antisymmetric_onset():
 
 
 @pytest.mark.parametrize("tilt, near_onset", [(0.0, False), (0.25, True), (1.0, True)])
-def test_the_tilt_of_the_carry_lets_the_pull_off_leave_the_saddle(monkeypatch, tilt, near_onset):
+def test_the_tilt_of_the_carry_lets_the_pull_off_leave_the_saddle(tilt, near_onset):
     """Carried symmetrically (tilt 0) the bridge stays on its symmetric branch well past the onset (a
     saddle there) until round-off and the grid's asymmetry seed the mode; with a tilt between a quarter
     and a whole step it breaks within 2% of the onset: the rupture found does not hinge on the tilt's size."""
     from phasefield import coaxial_sweep
     from phasefield.exact.unequal import antisymmetric_onset
 
-    monkeypatch.setattr(ax, "SWEEP_TILT", tilt)
     res = coaxial_sweep.pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
-                                 max_displacement=1.0)
+                                 max_displacement=1.0, tilt=tilt)
     onset, fold = antisymmetric_onset(0.01, 60.0), yl.rupture_gap(0.01, 60.0).gap
     if near_onset:
         assert res.rupture_gap == pytest.approx(onset, rel=0.02)

@@ -43,6 +43,32 @@ def test_sweep_block_is_read_and_written_back():
     assert load_scene(_config()).sweep.tolerance == pytest.approx(0.05 / 64)
 
 
+def test_sweep_tilt_defaults_and_round_trips():
+    from phasefield.scene import SWEEP_TILT
+
+    assert load_scene(_config()).sweep.tilt == SWEEP_TILT
+    scene = load_scene(_config(tilt=0))
+    assert scene.sweep.tilt == 0.0 and load_scene(scene_to_config(scene)).sweep == scene.sweep
+
+
+def test_displacement_field_tilt_moves_the_mid_gap_liquid():
+    """u(x) of the 3-D carry: the mean of the two spheres' displacements midway between them, plus
+    tilt times their relative displacement (4 w_a w_b / (w_a + w_b)^2 = 1 there); at a sphere's
+    surface the sphere's own displacement, the tilt term nearly gone."""
+    from phasefield.remap import displacement_field
+    from phasefield.scenes import two_spheres
+
+    sc = two_spheres(30.0, 0.2, volume=0.05)
+    disp = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.1]])
+    mid = np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0]])           # on the axis and off it, in the mid-plane
+    for tilt in (0.0, 0.5):
+        u = displacement_field(sc, mid, disp, 0.02, tilt=tilt)
+        np.testing.assert_allclose(u[:, 2], 0.05 + tilt * 0.1, rtol=1e-12)
+        np.testing.assert_allclose(u[:, :2], 0.0, atol=1e-15)
+        surface = displacement_field(sc, np.array([[0.0, 0.0, 0.1]]), disp, 0.02, tilt=tilt)   # on sphere 1
+        assert surface[0, 2] == pytest.approx(0.1, abs=0.01)
+
+
 def test_inward_and_vector_directions():
     scene = load_scene(_config(move=[0, 1], direction="inward"))
     np.testing.assert_allclose(scene.sweep.unit_directions(scene.centers), [[0, 0, 1], [0, 0, -1]])
@@ -62,6 +88,7 @@ def test_inward_and_vector_directions():
     ({"max_displacement": float("nan")}, "sweep.max_displacement", ""),
     ({"rupture_tolerance": 0.05}, "sweep.rupture_tolerance", "smaller than sweep.step"),
     ({"stop_at_rupture": "yes"}, "sweep.stop_at_rupture", ""),
+    ({"tilt": -0.5}, "sweep.tilt", ">= 0"),
     ({"steps": 3}, "sweep", "steps"),
 ])
 def test_bad_sweep_blocks_name_the_field(change, field, words):

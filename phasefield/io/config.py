@@ -32,7 +32,7 @@ import numpy as np
 import yaml
 
 from ..errors import ConfigError
-from ..scene import SWEEP_DIRECTIONS, GridSettings, Scene, SolverSettings, Sphere, SweepSettings
+from ..scene import SWEEP_DIRECTIONS, SWEEP_TILT, GridSettings, Scene, SolverSettings, Sphere, SweepSettings
 
 __all__ = [
     "MAX_OVERLAP",
@@ -54,7 +54,7 @@ MAX_OVERLAP = 0.05
 
 _TOP_KEYS = ("spheres", "liquid", "surface_tension", "grid", "solver", "sweep", "accuracy")
 _SWEEP_KEYS = ("move", "direction", "step", "max_displacement", "stop_at_rupture", "rupture_tolerance",
-               "locate_rupture")
+               "locate_rupture", "tilt")
 _SWEEP_REQUIRED = ("move", "direction", "step", "max_displacement")
 _TOP_REQUIRED = ("spheres", "liquid")
 # contact_angle is required although Sphere has a default: the wetting of the
@@ -437,6 +437,7 @@ def _parse_sweep(value: Any, n_spheres: int) -> SweepSettings | None:
         stop_at_rupture=boolean()(block.get("stop_at_rupture", True), "sweep.stop_at_rupture"),
         rupture_tolerance=tol,
         locate_rupture=boolean()(block.get("locate_rupture", True), "sweep.locate_rupture"),
+        tilt=number(ge=0)(block.get("tilt", SWEEP_TILT), "sweep.tilt"),
     )
 
 
