@@ -266,10 +266,10 @@ def carry(res, canonical, tilt: float = 0.0) -> CarriedField:
     r, z = moved.axes()
     shift = np.interp(z, knots, shifts)
     if tilt:
-        # the liquid of each gap moved on by a bump of height tilt * |d_b - d_a| (the bridge's mid-plane
-        # nearer the faster sphere): the asymmetry of a real pull that seeds a mode a symmetric carry keeps out
-        for a, b in zip(order[:-1], order[1:]):
-            lo, hi = knots[2 * list(order).index(a) + 1], knots[2 * list(order).index(b)]
+        # the liquid of each gap (sphere a below, b above) moved on by a bump of height tilt * (d_b - d_a):
+        # the asymmetry of a real pull, which seeds the mode a symmetric carry keeps out
+        for k, (a, b) in enumerate(zip(order[:-1], order[1:])):
+            lo, hi = knots[2 * k + 1], knots[2 * k + 2]
             if hi > lo:
                 t = np.clip((z - lo) / (hi - lo), 0.0, 1.0)
                 shift += tilt * (d[b] - d[a]) * np.sin(np.pi * t)

@@ -93,8 +93,8 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
         """Relax at ``displacement`` from ``start`` = (result, its displacement); record the state."""
         sc = _moved(scene, frame, upper, displacement)
         t = time.perf_counter()
-        initial = ax.carry(start[0], frame.canonical(sc), tilt=tilt) if start is not None else None
         canonical = frame.canonical(sc)
+        initial = ax.carry(start[0], canonical, tilt=tilt) if start is not None else None
         # a relaxation that has broken the bridge is stopped there: the bisection needs only the verdict
         res = ax.relax_coaxial(sc, spacing=h, interface_width=eps, initial=initial, max_step=max_step,
                                stop=lambda g, phi: not _joined(canonical, g, phi))
