@@ -131,8 +131,15 @@ class AxisymmetricGrid:
 
     def distances(self, scene) -> np.ndarray:
         """Signed distances to every sphere of the canonical ``scene``, shape (n_spheres, nr, nz)."""
+        key = tuple((float(s.center[2]), float(s.radius)) for s in scene.spheres)
+        cached = self.__dict__.get("_distances")
+        if cached is not None and cached[0] == key:
+            return cached[1]
         r, z = self.axes()
-        return np.stack([np.hypot(r[:, None], z[None, :] - s.center[2]) - s.radius for s in scene.spheres])
+        d = np.stack([np.hypot(r[:, None], z[None, :] - c) - a for c, a in key])
+        d.setflags(write=False)              # shared by every caller of this grid
+        self._distances = (key, d)
+        return d
 
     def describe(self) -> dict:
         return {"geometry": "axisymmetric", "spacing": self.spacing, "interface_width": self.interface_width,
@@ -305,6 +312,21 @@ class AxisymmetricProblem:
     def volume_gradient(self, phi, out):
         g = self.grid
         return kernels.axisym_volume_gradient(phi, g.psi, g.active, g.spacing, out)
+
+    def lbfgs_iterations(self, phis, gps, nus, cur, S, Y, rho, ring_state, state, objectives, n_iter, objective,
+                         memory, max_step):
+        """Iterations of :func:`phasefield.solvers.lbfgs.relax_lbfgs` run by one compiled loop
+        (:func:`phasefield.kernels.axisym_lbfgs_iterations`); ``objective`` is the solver's
+        ``_Objective`` (its metric, work buffers, volume target and pressure)."""
+        g, m, o = self.grid, self.model, objective
+        fixed = o.v0 is not None
+        if not hasattr(o, "_fused_work"):
+            o._fused_work = (np.empty(g.shape), np.empty(g.shape))
+        d, step = o._fused_work
+        return kernels.axisym_lbfgs_iterations(
+            phis, gps, nus, cur, S, Y, rho, ring_state, state, objectives, n_iter, g.psi, g.wall, g.active,
+            g.spacing, m.kappa, m.interface_width, float(o.dp), float(o.v0) if fixed else 0.0, fixed, o.dm,
+            o.dm2, o.sqrt_d, o.g, o.n, d, step, memory, float(max_step))
 
     def axial_forces(self, phi, dp) -> np.ndarray:
         """F_z,s = -d Omega_h / d z_s of every sphere (canonical frame)."""
@@ -491,19 +513,21 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
         eps = float(interface_width) if interface_width is not None else scene.grid.cells_per_width * h
     kappa_scale = 1.0 / lattice_surface_tension(eps / h)
     model = EnergyModel.for_scene(canonical, eps, kappa_scale=kappa_scale)
-    reach = initial_reach(canonical)
-    r_max, z_lo, z_hi = initial_box(canonical, h, eps, reach)
     if initial is not None:
-        # the earlier box, on this spacing
-        r_max = max(r_max, initial.grid.shape[0] * initial.grid.spacing)
-        z_lo = min(z_lo, initial.grid.z0)
-        z_hi = max(z_hi, initial.grid.z0 + initial.grid.shape[1] * initial.grid.spacing)
-    g = build_grid(canonical, h, eps, r_max, z_lo, z_hi)
-    if initial is not None:
-        r, z = g.axes()
-        phi = sample(initial.grid, initial.phi, r[:, None], z[None, :])
+        # the earlier box, on this spacing: it holds the earlier liquid, and the box grows below if the
+        # relaxed liquid reaches its boundary (the initial lens is not needed, and costs more than a
+        # warm-started (r, z) solve to sample)
+        g = build_grid(canonical, h, eps, initial.grid.shape[0] * initial.grid.spacing, initial.grid.z0,
+                       initial.grid.z0 + initial.grid.shape[1] * initial.grid.spacing)
+        if g.shape == initial.grid.shape and g.spacing == initial.grid.spacing and g.z0 == initial.grid.z0:
+            phi = np.array(initial.phi)          # the same lattice: nothing to interpolate
+        else:
+            r, z = g.axes()
+            phi = sample(initial.grid, initial.phi, r[:, None], z[None, :])
         phi[g.active == 0] = -1.0
     else:
+        reach = initial_reach(canonical)
+        g = build_grid(canonical, h, eps, *initial_box(canonical, h, eps, reach))
         phi = initial_field(canonical, g, reach)
     growths = 0
     warnings: list[str] = []

@@ -54,7 +54,7 @@ def _joined(canonical, g, phi) -> bool:
     """Liquid on the axis in the mid-gap plane, and a liquid body that wets both spheres."""
     if ax.neck_radius(canonical, g, phi, 0, 1) is None:
         return False
-    return any({0, 1} <= set(b["spheres"]) for b in topology.liquid_bodies(canonical, g, phi))
+    return any({0, 1} <= set(w) for w in topology.body_labels(canonical, g, phi)[1])
 
 
 def _bridged(res) -> bool:

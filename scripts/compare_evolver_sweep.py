@@ -100,7 +100,7 @@ def main():
             for level in (2, 3):
                 r = evolver_sweep(theta, volume, level)
                 rows.append(("evolver", f"level {level}", *(r if r else (None, None, None))))
-        for cells in (14, 22):
+        for cells in (7, 8, 14, 22):
             t0 = time.perf_counter()
             res = pull_off(two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": cells}),
                            step=STEP, max_displacement=2.0)

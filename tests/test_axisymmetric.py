@@ -109,6 +109,47 @@ def test_lattice_table_is_measured():
         assert ax.drop_surface_tension(cpw) == pytest.approx(value, rel=1e-7)
 
 
+class _PythonLoopProblem(ax.AxisymmetricProblem):
+    """The (r, z) problem without its compiled iteration: relax_lbfgs runs its Python loop."""
+    lbfgs_iterations = None
+
+
+@pytest.mark.parametrize("fixed", ["volume", "pressure"])
+def test_compiled_iteration_is_the_python_loop(fixed):
+    """kernels.axisym_lbfgs_iterations runs the iteration of lbfgs.relax_lbfgs: from the same start, the
+    same steps (objectives to round-off over 60 iterations) and the same end state, at fixed volume and
+    at fixed pressure; and a relaxation to convergence gives the same force and pressure."""
+    from phasefield.solvers import lbfgs
+
+    kw = {"volume": 0.05} if fixed == "volume" else {"pressure": -2.0}
+    scene = two_spheres(40.0, 0.08, grid={"cells_per_meniscus": 10, "axisymmetric": True}, **kw)
+    canonical = ax.coaxial_frame(scene).canonical(scene)
+    h, eps = ax.gridmod.resolve_resolution(scene)
+    model = EnergyModel.for_scene(canonical, eps, kappa_scale=1.0 / ax.lattice_surface_tension(eps / h))
+    reach = ax.initial_reach(canonical)
+    g = ax.build_grid(canonical, h, eps, *ax.initial_box(canonical, h, eps, reach))
+    phi0 = ax.initial_field(canonical, g, reach)
+    target = dict(volume_target=scene.volume, pressure=scene.pressure)
+    # a fixed number of iterations, checked every 20 (each block of the compiled loop ends at a check)
+    steps = dataclasses.replace(scene.solver, energy_tol=0.0, pressure_tol=0.0, force_tol=0.0,
+                                max_iterations=60, check_every=20)
+    runs = [lbfgs.relax_lbfgs(P(canonical, g, model), phi0, steps, **target)
+            for P in (ax.AxisymmetricProblem, _PythonLoopProblem)]
+    fused, plain = runs
+    assert fused.iterations == plain.iterations == 60
+    np.testing.assert_allclose(fused.objectives, plain.objectives, rtol=1e-9)
+    np.testing.assert_allclose(fused.phi, plain.phi, atol=1e-6)
+    assert fused.evaluations == plain.evaluations
+    assert fused.energy_monotone and plain.energy_monotone
+    if fixed == "volume":
+        assert fused.volume == pytest.approx(0.05, rel=1e-12)
+    ends = [lbfgs.relax_lbfgs(P(canonical, g, model), phi0, scene.solver, **target)
+            for P in (ax.AxisymmetricProblem, _PythonLoopProblem)]
+    assert all(e.converged for e in ends)
+    np.testing.assert_allclose(ends[0].forces, ends[1].forces, rtol=1e-4, atol=1e-8)
+    assert ends[0].laplace_pressure == pytest.approx(ends[1].laplace_pressure, rel=1e-4)
+
+
 # -- physics against the exact bridge ----------------------------------------
 
 def _axial(res):

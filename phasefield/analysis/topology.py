@@ -33,6 +33,36 @@ def morphology(n_spheres: int) -> str:
     return MORPHOLOGIES.get(n_spheres, "cluster")
 
 
+def body_labels(scene, grid, phi):
+    """The liquid bodies of the box ``grid`` (no mirror images), without their regions: (core, wets).
+
+    ``core`` labels the body cells (0 = none, b + 1 = body b): the liquid cells (phi > 0, psi > 1/2)
+    after a morphological opening, grouped by the components of their dilation, so that two cores
+    one cell apart are one body; ``wets[b]`` is the sorted list of spheres body b wets (a core cell
+    within 3 interface widths + 2 cells of the sphere's surface).  The cheap part of
+    :func:`body_regions`, for a test that needs only which spheres are bound together.
+    """
+    act = grid.active.astype(bool)
+    # the same rule on the (r, z) plane of an axisymmetric grid, whose connected sets revolve into bodies
+    structure = STRUCTURE if phi.ndim == 3 else ndimage.generate_binary_structure(phi.ndim, phi.ndim)
+    core = ndimage.binary_opening(act & (phi > 0) & (grid.psi > 0.5), structure=structure)
+    joined, n = ndimage.label(ndimage.binary_dilation(core, structure=structure), structure=structure)
+    labels = np.where(core, joined, 0)
+    if n == 0:
+        return labels, []
+    # labels of the dilated components that hold no core cell are dropped
+    present = np.unique(labels[labels > 0])
+    if len(present) < n:
+        remap = np.zeros(n + 1, dtype=labels.dtype)
+        remap[present] = np.arange(1, len(present) + 1)
+        labels = remap[labels]
+        n = len(present)
+    reach = 3.0 * grid.interface_width + 2.0 * grid.spacing
+    d = grid.distances(scene)
+    wets = [[s for s in range(len(scene.spheres)) if np.any(d[s][labels == b + 1] < reach)] for b in range(n)]
+    return labels, wets
+
+
 def body_regions(scene, grid, phi):
     r"""Bodies of the box ``grid`` itself (no mirror images): (regions, volumes, wets, core).
 
@@ -42,30 +72,17 @@ def body_regions(scene, grid, phi):
     liquid volume :math:`\sum_{c \in b} V_c\psi_c h(\phi_c)` of region b (V_c = h^3, or the ring
     volume on an axisymmetric grid);
     ``wets[b]`` the sorted spheres body b wets; ``core`` the labelled body
-    cells (0 = none, b + 1 = body b).  ``regions`` is None when there is no body.
+    cells (0 = none, b + 1 = body b) of :func:`body_labels`.  ``regions`` is None when there is no body.
     """
-    act = grid.active.astype(bool)
-    # the same rule on the (r, z) plane of an axisymmetric grid, whose connected sets revolve into bodies
-    structure = STRUCTURE if phi.ndim == 3 else ndimage.generate_binary_structure(phi.ndim, phi.ndim)
-    core = ndimage.binary_opening(act & (phi > 0) & (grid.psi > 0.5), structure=structure)
-    joined, n = ndimage.label(ndimage.binary_dilation(core, structure=structure), structure=structure)
-    labels = np.where(core, joined, 0)
+    labels, wets = body_labels(scene, grid, phi)
+    n = len(wets)
     if n == 0:
         return None, np.zeros(0), [], labels
-    # labels of the dilated components that hold no core cell are dropped
-    present = np.unique(labels[labels > 0])
-    if len(present) < n:
-        remap = np.zeros(n + 1, dtype=labels.dtype)
-        remap[present] = np.arange(1, len(present) + 1)
-        labels = remap[labels]
-        n = len(present)
     _, nearest = ndimage.distance_transform_edt(labels == 0, return_indices=True)
     regions = labels[tuple(nearest)] - 1
+    act = grid.active.astype(bool)
     dv = np.where(act, grid.cell_volume * grid.psi * liquid_fraction(phi), 0.0)
     volumes = np.bincount(regions.ravel(), weights=dv.ravel(), minlength=n)
-    reach = 3.0 * grid.interface_width + 2.0 * grid.spacing
-    d = grid.distances(scene)
-    wets = [[s for s in range(len(scene.spheres)) if np.any(d[s][labels == b + 1] < reach)] for b in range(n)]
     return regions, volumes, wets, labels
 
 

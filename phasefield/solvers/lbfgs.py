@@ -196,6 +196,8 @@ def relax_lbfgs(problem, phi, settings, *, volume_target=None, pressure=None,
     t0 = time.perf_counter()
     evals0 = problem.evaluations
     obj = _Objective(problem, volume_target, pressure)
+    if getattr(problem, "lbfgs_iterations", None) is not None and obj.bodies is None:
+        return _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_step, t0, evals0)
     vk = obj.vk
     shape = phi.shape
     phi = np.array(phi, dtype=float, copy=True)
@@ -298,8 +300,78 @@ def relax_lbfgs(problem, phi, settings, *, volume_target=None, pressure=None,
             if stop:
                 converged, reason = why == "converged", why
                 break
+    return _result(problem, phi, lam, parts, converged, it, reason, monotone, monitor, objectives, t0, evals0)
+
+
+def _result(problem, phi, lam, parts, converged, it, reason, monotone, monitor, objectives, t0, evals0):
     forces = problem.forces(phi, lam)
     return RelaxResult(phi=phi, converged=converged, iterations=it, reason=reason, laplace_pressure=_pressure(lam),
                        energy=parts["bulk"] + parts["gradient"] + parts["wall"], volume=parts["volume"],
                        forces=forces, energy_monotone=monotone, history=monitor.history, objectives=objectives,
                        wall_time_s=time.perf_counter() - t0, evaluations=problem.evaluations - evals0)
+
+
+def _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_step, t0, evals0):
+    """:func:`relax_lbfgs` with the iterations between two checks run by the problem's compiled loop
+    (``problem.lbfgs_iterations``, the same iteration: :func:`phasefield.kernels.axisym_lbfgs_iterations`);
+    the checks, and what follows a failed line search, are those of the Python loop."""
+    shape = phi.shape
+    fixed_volume = obj.v0 is not None
+    phis, gps, nus = np.empty((2, *shape)), np.empty((2, *shape)), np.zeros((2, *shape))
+    phis[0] = phi
+    ring = settings.history + 1
+    S, Y, rho = np.zeros((ring, phi.size)), np.zeros((ring, phi.size)), np.zeros(ring)
+    ring_state = np.array([0, 0, 1, 1, 0], dtype=np.int64)      # count, head, fresh, monotone, evaluations
+    state = np.zeros(6)                                         # f, lam, E_bulk, E_gradient, E_wall, V
+    cur = 0
+    obj.retract(phis[0])
+    f, lam, parts = obj.evaluate(phis[0], gps[0], nus[0])
+    if not np.isfinite(f):
+        raise FloatingPointError("the initial field gives a non-finite energy")
+    state[:] = f, lam, parts["bulk"], parts["gradient"], parts["wall"], parts["volume"]
+    objectives = [f]
+    monitor = convergence.Monitor(problem, settings, phis[0], f, lam, start_iteration, callback, t0)
+    converged, reason = False, "max_iterations"
+    it = start_iteration
+    end = start_iteration + settings.max_iterations
+    block = np.empty(settings.check_every)
+
+    def now():
+        f, lam = float(state[0]), float(state[1])
+        parts = {"bulk": float(state[2]), "gradient": float(state[3]), "wall": float(state[4]),
+                 "volume": float(state[5])}
+        return phis[cur], gps[cur], nus[cur], f, lam, parts
+
+    while it < end:
+        n_iter = min(settings.check_every - (it - start_iteration) % settings.check_every, end - it)
+        status, done, cur = problem.lbfgs_iterations(phis, gps, nus, cur, S, Y, rho, ring_state, state, block,
+                                                     n_iter, obj, settings.history, max_step)
+        objectives.extend(block[:done].tolist())
+        it += done
+        phi, gp, nu, f, lam, parts = now()
+        if status == 1:
+            reason = "non_finite"
+            break
+        if status == 2:
+            monitor.check(phi, iteration=it, objective=f, parts=parts, laplace_pressure=lam, grad_u=gp,
+                          normal_u=(nu if fixed_volume else obj.normal_u(phi, nu)))
+            info = monitor.history[-1]
+            if (info["pressure_spread"] < settings.pressure_tol and info["force_change"] < settings.force_tol
+                    and info["pressure_change"] < settings.force_tol):
+                converged, reason = True, "converged_at_roundoff"
+                break
+            if ring_state[2]:
+                reason = "line_search_failed"
+                break
+            ring_state[0], ring_state[2] = 0, 1
+            continue
+        if monitor.due(it):
+            stop, why = monitor.check(phi, iteration=it, objective=f, parts=parts, laplace_pressure=lam, grad_u=gp,
+                                      normal_u=(nu if fixed_volume else obj.normal_u(phi, nu)))
+            if stop:
+                converged, reason = why == "converged", why
+                break
+    phi, gp, nu, f, lam, parts = now()
+    problem.evaluations += int(ring_state[4])
+    return _result(problem, phi.copy(), lam, parts, converged, it, reason, bool(ring_state[3]), monitor,
+                   objectives, t0, evals0)
