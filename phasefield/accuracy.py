@@ -10,12 +10,17 @@ preset     cells per meniscus  force target     extrapolate  tolerances (energy/
 =========  ==================  ===============  ===========  ========================
 fast       8                   ~5%              no           1e-7 / 1e-2
 default    22                  1%               no           1e-9 / 1e-3
-accurate   40 (80 on (r, z))   0.3%             yes          1e-10 / 1e-4
+accurate   40 (160 on (r, z))  0.3%             yes (no on (r, z))  1e-10 / 1e-4
 =========  ==================  ===============  ===========  ========================
 
-On the (r, z) grid ``accurate`` keeps the interface width of 40 cells at 1.5 cells per width and puts
-3 cells across it (80 cells per meniscus): the pressure bias of a 1.5-cell interface is a lattice
-effect that the extrapolation in the resolution does not remove.
+On the (r, z) grid ``accurate`` puts 3 cells across the interface and 160 cells per meniscus length
+(an interface half as wide as the 3-D preset's), and does not extrapolate: the pressure bias of a
+1.5-cell interface is a lattice effect that the extrapolation in the resolution does not remove, at 80
+cells per meniscus 3 of the 12 validation cases were still 0.50-0.66% off in pressure even
+extrapolated, and at 160 the extrapolation no longer improves the force (README "The accuracy knob").
+Its shape and surface measures (contact angles, sharp areas, the liquid-gas surface) come from the
+companion solve, whose interface is that of the 3-D preset: revolved at 1.5 cells per width, the fine
+field would take 8 times the 3-D cells (``result.accuracy["shape_measures_from"]``).
 
 A number picks the cheapest preset whose target it does not undercut (0.02 -> default).
 
@@ -62,12 +67,26 @@ class Preset:
     force_tol: float
     pressure_tol: float
     rz_cells_per_width: float = 1.5
+    #: cells per meniscus on the (r, z) grid (at ``rz_cells_per_width``); by default the interface width
+    #: of ``cells_per_meniscus``, on the finer lattice
+    rz_cells_per_meniscus: float | None = None
+    #: whether to extrapolate on the (r, z) grid (by default as on the 3-D grid)
+    rz_extrapolate: bool | None = None
 
-    def resolution(self, axisymmetric: bool, cells_per_meniscus: float | None = None) -> tuple[float, float]:
-        """(cells per meniscus, cells per interface width) on the 3-D or the (r, z) grid."""
-        level = cells_per_meniscus or self.cells_per_meniscus
-        cpw = self.rz_cells_per_width if axisymmetric else BASE_CELLS_PER_WIDTH
-        return level * cpw / BASE_CELLS_PER_WIDTH, cpw
+    def extrapolates(self, axisymmetric: bool) -> bool:
+        """Whether the reported force and pressure are extrapolated, on the 3-D or the (r, z) grid."""
+        if axisymmetric and self.rz_extrapolate is not None:
+            return self.rz_extrapolate
+        return self.extrapolate
+
+    def resolution(self, axisymmetric: bool, scale: float = 1.0) -> tuple[float, float]:
+        """(cells per meniscus, cells per interface width) on the 3-D or the (r, z) grid, the resolution
+        times ``scale`` (1/2 for the companion solve)."""
+        if not axisymmetric:
+            return self.cells_per_meniscus * scale, BASE_CELLS_PER_WIDTH
+        cpw = self.rz_cells_per_width
+        level = self.rz_cells_per_meniscus or self.cells_per_meniscus * cpw / BASE_CELLS_PER_WIDTH
+        return level * scale, cpw
 
 
 #: the interface width in cells that the presets' levels refer to
@@ -76,10 +95,13 @@ BASE_CELLS_PER_WIDTH = 1.5
 PRESETS = {
     "fast": Preset("fast", 0.05, 8.0, False, 1e-7, 1e-2, 3e-2),
     "default": Preset("default", 0.01, 22.0, False, 1e-9, 1e-3, 1e-2),
-    # on the (r, z) grid: 80 cells per meniscus at 3 cells per width.  The finer lattice removes the
-    # pressure bias of a 1.5-cell interface (README "The accuracy knob": pressure max 1.6% -> 0.7%,
-    # force max 0.51% -> 0.12%) for about ten times the (r, z) cost
-    "accurate": Preset("accurate", 0.003, 40.0, True, 1e-10, 1e-4, 1e-3, rz_cells_per_width=3.0),
+    # on the (r, z) grid: 160 cells per meniscus at 3 cells per width, not extrapolated.  The finer
+    # lattice removes the pressure bias of a 1.5-cell interface (README "The accuracy knob": at 80 cells
+    # per meniscus, pressure max 1.6% -> 0.66%, force max 0.51% -> 0.12%), the thinner interface the
+    # rest; at 160 cells extrapolation no longer pays (force max 0.13% -> 0.14%) and its estimate, the
+    # correction's size, brackets 4 of 12 forces where the convergence index brackets 10
+    "accurate": Preset("accurate", 0.003, 40.0, True, 1e-10, 1e-4, 1e-3, rz_cells_per_width=3.0,
+                       rz_cells_per_meniscus=160.0, rz_extrapolate=False),
 }
 NAMES = tuple(PRESETS)
 #: the smallest numeric target a preset is validated for
@@ -96,10 +118,10 @@ def preset_for(accuracy) -> Preset:
     return PRESETS["accurate"]
 
 
-def apply_preset(scene, preset: Preset, cells_per_meniscus: float | None = None):
-    """``scene`` with the preset's resolution (``cells_per_meniscus`` at 1.5 cells per width, default the
-    preset's, scaled by :meth:`Preset.resolution`) and tolerances and no ``accuracy`` (so it runs once)."""
-    level, cpw = preset.resolution(scene.grid.axisymmetric, cells_per_meniscus)
+def apply_preset(scene, preset: Preset, scale: float = 1.0):
+    """``scene`` with the preset's resolution (:meth:`Preset.resolution`, times ``scale``) and tolerances
+    and no ``accuracy`` (so it runs once)."""
+    level, cpw = preset.resolution(scene.grid.axisymmetric, scale)
     grid = dataclasses.replace(scene.grid, spacing=None, interface_width=None, cells_per_width=cpw,
                                cells_per_meniscus=level)
     solver = dataclasses.replace(scene.solver, energy_tol=preset.energy_tol, force_tol=preset.force_tol,
@@ -113,16 +135,23 @@ def richardson(fine, coarse, order: float = ORDER):
 
 
 def _coarse_measures(scene):
-    """(forces (n, 3), Laplace pressure, volume) of ``scene`` without the shape analysis."""
+    """(forces (n, 3), Laplace pressure, volume, the (r, z) result or None) of ``scene`` without the
+    shape analysis."""
     if scene.grid.axisymmetric:
         from .axisymmetric import relax_coaxial
 
         r = relax_coaxial(scene)
-        return np.asarray(r.forces), r.laplace_pressure, r.volume
+        return np.asarray(r.forces), r.laplace_pressure, r.volume, r
     from .simulate import simulate
 
     r = simulate(scene)
-    return np.array([s["force"] for s in r.spheres]), r.laplace_pressure, r.volume
+    return np.array([s["force"] for s in r.spheres]), r.laplace_pressure, r.volume, None
+
+
+def _interface_cells(preset, axisymmetric, scale=1.0):
+    """Interface widths per meniscus length of a preset's solve (cells per meniscus / cells per width)."""
+    level, cpw = preset.resolution(axisymmetric, scale)
+    return level / cpw
 
 
 def simulate_to_accuracy(scene, **kwargs):
@@ -134,14 +163,19 @@ def simulate_to_accuracy(scene, **kwargs):
 
     preset = preset_for(scene.accuracy)
     fine_scene = apply_preset(scene, preset)
-    result = simulate(fine_scene, **kwargs)
-    coarse_scene = apply_preset(scene, preset, preset.cells_per_meniscus / 2.0)
-    c_forces, c_dp, c_vol = _coarse_measures(coarse_scene)
+    coarse_scene = apply_preset(scene, preset, 0.5)
+    c_forces, c_dp, c_vol, c_coaxial = _coarse_measures(coarse_scene)
+    # an (r, z) interface thinner than the 3-D preset's (accurate: 160 cells per meniscus) would revolve
+    # into 8 times the 3-D cells of that preset (12.6 million for touching spheres at V = 0.01) for its
+    # shape measures: those come from the companion, whose interface is the 3-D preset's
+    thinner = (scene.grid.axisymmetric and _interface_cells(preset, True) > 1.01 * _interface_cells(preset, False))
+    result = simulate(fine_scene, shape_from=c_coaxial if thinner else None, **kwargs)
     forces = np.array([s["force"] for s in result.spheres])
     d_force = richardson(forces, c_forces)
     d_dp = float(richardson(result.laplace_pressure, c_dp))
     # the error bound of what is reported: the correction itself, or the convergence index of the fine value
-    fs = 1.0 if preset.extrapolate else SAFETY
+    extrapolate = preset.extrapolates(scene.grid.axisymmetric)
+    fs = 1.0 if extrapolate else SAFETY
     fixed_pressure = scene.volume is None
     f_scale = max(float(np.max(np.linalg.norm(forces, axis=1), initial=0.0)),
                   1e-3 * scene.surface_tension * float(scene.radii.min()))
@@ -153,9 +187,10 @@ def simulate_to_accuracy(scene, **kwargs):
         "cells_per_meniscus": fine_scene.grid.cells_per_meniscus,
         "cells_per_width": fine_scene.grid.cells_per_width,
         "companion_cells_per_meniscus": coarse_scene.grid.cells_per_meniscus,
+        "shape_measures_from": "companion" if thinner else "fine",
         "order": ORDER,
         "safety_factor": fs,
-        "extrapolated": preset.extrapolate,
+        "extrapolated": extrapolate,
         "error_estimate": {
             "force": [fs * float(np.linalg.norm(d)) for d in d_force],
             # relative to the largest force of the scene (a sphere without liquid has none)
@@ -167,7 +202,7 @@ def simulate_to_accuracy(scene, **kwargs):
         },
         "companion": {"forces": c_forces.tolist(), "laplace_pressure": float(c_dp), "volume": float(c_vol)},
     }
-    if preset.extrapolate:
+    if extrapolate:
         info["unextrapolated"] = {"forces": forces.tolist(), "laplace_pressure": float(result.laplace_pressure),
                                   "volume": float(result.volume)}
         for s, d in zip(result.spheres, d_force):

@@ -534,18 +534,26 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
     solve_time, evaluations = 0.0, 0
     while True:
         problem = AxisymmetricProblem(canonical, g, model, frame)
+        reached = []
 
         def check(it, phi_now, info, _g=g):
             asked = callback(it, phi_now, info) if callback else None
-            return bool(asked) or (stop is not None and bool(stop(_g, phi_now)))
+            if bool(asked) or (stop is not None and bool(stop(_g, phi_now))):
+                return True
+            # liquid at the box boundary: the box grows now rather than after a relaxation that cannot
+            # converge to the free state (a wetting film creeping along the spheres towards the boundary
+            # took 4000 iterations on 89k cells before the box grew)
+            if growths < MAX_BOX_GROWTHS and any(boundary_liquid(_g, phi_now)):
+                reached.append(it)
+                return True
+            return False
 
         res = lbfgs.relax_lbfgs(problem, phi, scene.solver, volume_target=scene.volume,
-                                pressure=scene.pressure, callback=check if (callback or stop) else None,
-                                max_step=max_step)
+                                pressure=scene.pressure, callback=check, max_step=max_step)
         solve_time += res.wall_time_s
         evaluations += res.evaluations
         phi = res.phi
-        if res.reason == "stopped":
+        if res.reason == "stopped" and not reached:
             break
         out_r, out_lo, out_hi = boundary_liquid(g, phi)
         if not (out_r or out_lo or out_hi):

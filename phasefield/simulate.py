@@ -119,7 +119,7 @@ def _restart_grid(scene, snapshot, h, eps):
 
 
 def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path | None = None,
-             progress: bool = False) -> Result:
+             progress: bool = False, shape_from=None) -> Result:
     """Relax ``scene`` to equilibrium and measure it.
 
     ``restart`` is a :class:`~phasefield.io.snapshot.Snapshot` to continue
@@ -127,7 +127,10 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
     shape (n_spheres, 3)): the equilibrium of the same spheres before they were
     moved, carried onto ``scene`` (:mod:`phasefield.remap`).
     ``snapshot_path`` gets an HDF5 snapshot at every convergence check and at
-    the end (written atomically).
+    the end (written atomically).  ``shape_from`` (coaxial scenes on the (r, z) grid only): an
+    :class:`~phasefield.axisymmetric.AxisymmetricResult` of the same scene at a wider interface whose
+    field, revolved, gives the shape and surface measures and the snapshot instead of this run's
+    (``accuracy: accurate``, :func:`phasefield.accuracy.simulate_to_accuracy`).
     """
     t_start = time.perf_counter()
     if scene.accuracy is not None:
@@ -142,7 +145,7 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         if restart is not None:
             raise ConfigError("grid.axisymmetric", "an axisymmetric run starts afresh (it takes about a second): "
                               "rerun it without --restart")
-        return _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start)
+        return _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start, shape_from)
     h, eps = gridmod.resolve_resolution(scene)
     cells_per_width = eps / h
     kappa_scale = 1.0 / lattice_surface_tension(cells_per_width)
@@ -206,12 +209,13 @@ def _sweep_tilt(scene) -> float:
     return scene.sweep.tilt if scene.sweep is not None else SWEEP_TILT
 
 
-def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=None):
+def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=None, shape_from=None):
     """The (r, z) relaxation (:mod:`phasefield.axisymmetric`), measured like a 3-D one: force,
-    pressure, volume, energy, wetted areas and liquid bodies come from the (r, z) field; necks, shape
-    and surface from that field revolved onto the scene's 3-D grid at the same spacing (and mirrors).
-    ``warm_start`` = (state, displacements) of an earlier (r, z) run of the same spheres moved along
-    their axis: its field carried onto them (:func:`phasefield.axisymmetric.carry`)."""
+    pressure, volume, energy, wetted areas, neck radii and liquid bodies come from the (r, z) field; shape
+    and surface from that field (or that of ``shape_from``) revolved onto the scene's 3-D grid (and
+    mirrors) at 1.5 cells per interface width.  ``warm_start`` = (state, displacements) of an earlier
+    (r, z) run of the same spheres moved along their axis: its field carried onto them
+    (:func:`phasefield.axisymmetric.carry`)."""
     from . import axisymmetric
 
     initial, max_step = None, 0.2
@@ -233,26 +237,31 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
     # the shape measures need the interface, not a fine lattice under it: a (r, z) grid finer than
     # 1.5 cells per width (accuracy: accurate) is revolved at 1.5 cells per width (1/8 of the 3-D cells
     # at 3 cells per width)
-    coarser = res.grid.interface_width / res.grid.spacing > REVOLVED_CELLS_PER_WIDTH * (1 + 1e-9)
-    g, phi = axisymmetric.revolve(scene, res, mirrors,
-                                  spacing=res.grid.interface_width / REVOLVED_CELLS_PER_WIDTH if coarser else None)
+    shaped = res if shape_from is None else shape_from
+    coarser = shaped.grid.interface_width / shaped.grid.spacing > REVOLVED_CELLS_PER_WIDTH * (1 + 1e-9)
+    g, phi = axisymmetric.revolve(scene, shaped, mirrors, spacing=shaped.grid.interface_width
+                                  / REVOLVED_CELLS_PER_WIDTH if coarser else None)
     settings = {"method": scene.solver.method, **res.grid.describe(), "revolved_grid": g.describe(),
+                "shape_field": "this run" if shape_from is None else
+                f"a run at interface width {shaped.grid.interface_width:.6g} (spacing {shaped.grid.spacing:.6g})",
                 "symmetry": mirrors.describe(), "cells_per_width": res.grid.interface_width / res.grid.spacing,
                 "kappa_lattice_correction": res.model.kappa / gradient_coefficient(scene.surface_tension),
                 "box_enlargements": res.box_enlargements, "volume_constraints": 1}
     return _measured_result(scene, g, phi, mirrors, res.model, res, forces=res.forces, areas=res.wetted_areas,
                             constraint=None, settings=settings, warnings=list(res.warnings), t_start=t_start,
-                            snapshot_path=snapshot_path, factor=1, bodies=bodies, coaxial=res)
+                            snapshot_path=snapshot_path, factor=1, bodies=bodies, coaxial=res,
+                            necks=res.neck_radii)
 
 
 def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, constraint, settings, warnings,
-                     t_start, snapshot_path, factor=None, bodies=None, coaxial=None):
+                     t_start, snapshot_path, factor=None, bodies=None, coaxial=None, necks=None):
     """Measure an equilibrium ``phi`` on the 3-D grid ``g`` (bodies, bridges, shape, surface, warnings)
     and assemble the :class:`Result`; ``res`` is the relaxation result (for its convergence record and
     its pressure, volume and energy, those of the reduced box), ``forces`` and ``areas`` those of the
     full scene (``factor`` scales the relaxation's volume and energy to the full scene: by default
-    the mirrors' factor; ``bodies``, the liquid bodies when measured elsewhere).  Writes the final
-    snapshot when ``snapshot_path`` is given."""
+    the mirrors' factor; ``bodies``, the liquid bodies, and ``necks``, {(i, j): neck radius} of
+    neighbouring spheres, when measured elsewhere).  Writes the final snapshot when ``snapshot_path``
+    is given."""
     h, eps = g.spacing, g.interface_width
     factor = mirrors.factor if factor is None else factor
     cells_per_width = eps / h
@@ -275,7 +284,10 @@ def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, const
         for a_i in range(len(ss)):
             for b_i in range(a_i + 1, len(ss)):
                 i, j = ss[a_i], ss[b_i]
-                r = measures.neck_radius(scene, g, phi, i, j, mirrors=mirrors)
+                if necks is not None:
+                    r = necks.get((i, j))
+                else:
+                    r = measures.neck_radius(scene, g, phi, i, j, mirrors=mirrors)
                 bridges.append({"spheres": [i, j], "neck_radius": r})
     if not bodies and (scene.volume or 0.0) > 0:
         suggest = gridmod.meniscus_length(scene) / RESOLVING_CELLS_PER_MENISCUS

@@ -1,6 +1,8 @@
 """The accuracy knob: presets chosen from a name or a number, their settings, the error estimate
 from the companion coarse solve, and the targets on exact bridges (on the (r, z) grid, where a
 solve takes well under a second)."""
+import dataclasses
+
 import pytest
 
 from phasefield import accuracy
@@ -78,11 +80,16 @@ def test_default_meets_one_percent_and_its_estimate_brackets(theta, volume, gap)
     assert r.accuracy["companion_cells_per_meniscus"] == 11.0
 
 
-def test_accurate_extrapolates_to_a_third_of_a_percent():
-    """theta 30, V 0.01, gap 0.1: the extrapolated force within 0.3% of the exact one and inside
-    its error estimate; the field's own force is kept, and is further off."""
+def test_accurate_extrapolates_to_a_third_of_a_percent(monkeypatch):
+    """Extrapolation as ``accurate`` does it on the 3-D grid, run on the (r, z) grid at its interface
+    width (80 cells per meniscus at 3 cells per width, companion 40).  theta 30, V 0.01, gap 0.1: the
+    extrapolated force within 0.3% of the exact one and inside its error estimate; the field's own
+    force is kept, and is further off."""
+    three_d_like = dataclasses.replace(accuracy.PRESETS["accurate"], rz_cells_per_meniscus=None, rz_extrapolate=None)
+    monkeypatch.setitem(accuracy.PRESETS, "accurate", three_d_like)
     ex = yl.bridge_fixed_volume(0.01, 0.1, 30.0)
     r = simulate(load_scene(_config(30.0, 0.01, 0.1, "accurate")))
+    assert r.accuracy["extrapolated"] and r.accuracy["cells_per_meniscus"] == 80.0
     f = r.spheres[0]["force"][2]
     assert abs(f / ex.force - 1) < 0.003
     assert abs(f - ex.force) <= r.accuracy["error_estimate"]["force"][0]
@@ -92,18 +99,25 @@ def test_accurate_extrapolates_to_a_third_of_a_percent():
 
 
 def test_accurate_on_the_axisymmetric_grid_refines_the_lattice():
-    """On the (r, z) grid ``accurate`` puts 3 cells across the interface width of 40 cells per meniscus
-    (80 cells per meniscus, companion 40), and the case whose force wandered at 1.5 cells per width
-    (theta 60, V 0.1, touching: +0.51% extrapolated) comes within 0.3% in force and 0.5% in pressure;
-    the revolved field of the shape measures keeps 1.5 cells per width."""
-    ex = yl.bridge_fixed_volume(0.1, 0.0, 60.0)
-    r = simulate(load_scene(_config(60.0, 0.1, 0.0, "accurate")))
-    assert r.accuracy["cells_per_meniscus"] == 80.0 and r.accuracy["cells_per_width"] == 3.0
-    assert r.accuracy["companion_cells_per_meniscus"] == 40.0
-    assert abs(r.spheres[0]["force"][2] / ex.force - 1) < 0.003
+    """On the (r, z) grid ``accurate`` puts 3 cells across an interface of 160 cells per meniscus
+    (companion 80) and does not extrapolate.  theta 30, V 0.1, gap 0.1 missed 0.5% in pressure at 80
+    cells per meniscus (-0.57% extrapolated); here it is within 0.3% in force (inside the convergence
+    index) and 0.5% in pressure.  The shape is measured on the companion, revolved at 1.5 cells per
+    width (the fine field would take 8 times the cells)."""
+    ex = yl.bridge_fixed_volume(0.1, 0.1, 30.0)
+    r = simulate(load_scene(_config(30.0, 0.1, 0.1, "accurate")))
+    assert r.accuracy["cells_per_meniscus"] == 160.0 and r.accuracy["cells_per_width"] == 3.0
+    assert r.accuracy["companion_cells_per_meniscus"] == 80.0
+    assert not r.accuracy["extrapolated"] and r.accuracy["safety_factor"] == accuracy.SAFETY
+    f = r.spheres[0]["force"][2]
+    assert abs(f / ex.force - 1) < 0.003
+    assert abs(f - ex.force) <= r.accuracy["error_estimate"]["force"][0]
     assert abs(r.laplace_pressure - ex.laplace_pressure) < 0.005 * max(abs(ex.laplace_pressure), 1.0)
+    assert r.accuracy["shape_measures_from"] == "companion"
     revolved = r.settings["revolved_grid"]
-    assert revolved["spacing"] == pytest.approx(2 * r.settings["spacing"])
+    assert revolved["spacing"] == pytest.approx(2 * 2 * r.settings["spacing"])
+    # the neck radius is the fine (r, z) field's
+    assert r.bridges[0]["neck_radius"] == pytest.approx(ex.neck_radius, rel=2e-3)
 
 
 def test_command_line_reports_the_estimate(tmp_path, capsys):
