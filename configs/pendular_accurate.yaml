@@ -1,9 +1,11 @@
 # The pendular bridge of configs/pendular.yaml, to the "accurate" target (about 0.3% in force) on the
 # axisymmetric (r, z) grid: two coaxial spheres need only the meridian plane.
 #
-# The run solves at 80 and at 40 cells per meniscus length (3 cells across the interface), extrapolates
-# force and pressure, and reports the error estimate in result.json ("accuracy").  It takes about 3 s
-# (force +0.06%, pressure -0.26% from the exact bridge).
+# The run solves at 160 and at 80 cells per meniscus length (3 cells across the interface) and reports
+# the error estimate of the 160-cell values in result.json ("accuracy"); the shape is measured on the
+# 80-cell field.  It takes about 5 s (force -0.002%, pressure -0.09% from the exact bridge).  The estimate,
+# a two-grid convergence index with a safety factor of 3, is 0.31% for the force, just above the 0.3%
+# target: the run warns that the target is not confirmed (README "The accuracy knob").
 #
 # Run with:  phasefield run configs/pendular_accurate.yaml --out runs/pendular_accurate --render
 

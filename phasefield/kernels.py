@@ -545,8 +545,9 @@ def axisym_sphere_force(phi, psi, active, dpsi_weight, z0, h, center_z, radius, 
 # iteration of phasefield.solvers.lbfgs.relax_lbfgs (single volume constraint or fixed pressure),
 # operation for operation; that Python loop is its reference (tests/test_axisymmetric.py).
 
-#: its sums may be reassociated (they are latency-bound at one element per add otherwise: 3x the time of
-#: the whole iteration), so it agrees with the Python loop to round-off, not bit for bit
+#: its sums may be reassociated (strictly ordered they run at one element per add latency: a dot product
+#: of 2484 elements took 1.5 us against 0.22 us, the whole loop 1.5 times as long), so it agrees with the
+#: Python loop to round-off, not bit for bit
 _FUSED_FASTMATH = {"reassoc", "contract", "nsz"}
 _FUSED_OPTS = dict(_OPTS_2D, fastmath=_FUSED_FASTMATH)
 _ARMIJO = 1e-4

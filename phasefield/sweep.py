@@ -155,7 +155,9 @@ def _step_record(index, kind, lam, scene, result) -> dict:
         "bridges": result.bridges,
         "converged": result.converged,
         "iterations": result.iterations,
-        "solve_time_s": result.wall_time_s,
+        # the relaxation alone, and the whole state (relaxation, measures and snapshot)
+        "solve_time_s": result.convergence.get("solve_time_s"),
+        "wall_time_s": result.wall_time_s,
         "warnings": list(result.warnings),
         "events": [],
     }

@@ -2,7 +2,9 @@
 solves one coarse bridge on the (r, z) grid, timed from outside (wall clock, best and median of
 --repeat), with the phases timed inside the process; and the same process for `phasefield run` of a
 coaxial scene (which also measures the shape on the revolved field and writes result.json and the
-snapshot).  Run it twice: the first run may compile the kernels into numba's cache.
+snapshot); and, as the floor set by the dependencies, a process that only imports numba and scipy.linalg
+(numba's first compiled call imports the latter for its BLAS probe).  Run it twice: the first run may
+compile the kernels into numba's cache.
 
     python scripts/startup.py
 """
@@ -35,6 +37,8 @@ json.dump({"import phasefield (numpy, yaml)": t1 - t0, "import the solver (numba
            "force": float(first.axial_forces[0])}, sys.stdout)
 """
 
+FLOOR = "import numba, scipy.linalg"
+
 SCENE = """spheres:
   - {center: [0, 0, -1.05], radius: 1.0, contact_angle: 30}
   - {center: [0, 0,  1.05], radius: 1.0, contact_angle: 30}
@@ -54,11 +58,13 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args(argv)
     wall([sys.executable, "-c", PHASES])          # fill numba's cache if it is empty
-    api, phases = [], []
+    api, phases, floor = [], [], []
     for _ in range(args.repeat):
         t, out = wall([sys.executable, "-c", PHASES])
         api.append(t)
         phases.append(json.loads(out))
+        # the floor set by the dependencies alone: numba's first use imports scipy.linalg (its BLAS probe)
+        floor.append(wall([sys.executable, "-c", FLOOR])[0])
     with tempfile.TemporaryDirectory() as tmp:
         cfg = Path(tmp) / "bridge.yaml"
         cfg.write_text(SCENE)
@@ -69,6 +75,8 @@ def main(argv=None):
             cli.append(t)
         cli = cli[1:]
     print(f"fresh process, best of {args.repeat} (median):")
+    print(f"  python -c 'import numba, scipy.linalg'   {min(floor):.2f} s ({statistics.median(floor):.2f} s)"
+          "   (the dependencies' floor)")
     print(f"  import + solve one (r, z) bridge (API)   {min(api):.2f} s ({statistics.median(api):.2f} s)")
     print(f"  phasefield run of the same scene (CLI)   {min(cli):.2f} s ({statistics.median(cli):.2f} s)")
     print("phases inside the API process (median):")
