@@ -409,16 +409,27 @@ def neck_radius(canonical, g, phi, i, j) -> float | None:
     (zi, ri), (zj, rj) = sorted([(canonical.spheres[i].center[2], canonical.radii[i]),
                                  (canonical.spheres[j].center[2], canonical.radii[j])])
     zm = zi + ri + 0.5 * ((zj - zi) - ri - rj)
-    r = np.arange(0.0, g.shape[0] * g.spacing, 0.25 * g.spacing)
-    vals = sample(g, phi, r, np.full_like(r, zm))
-    if vals[0] <= 0:
+    # phi along r at z = zm, linear in z between two columns (gas outside the box): bilinear sampling
+    # (:func:`sample`) is linear in r between cell centres and flat inside the first, so the first zero of
+    # this piecewise-linear profile is the contour's radius
+    h, (nr, nz) = g.spacing, g.shape
+    fz = (zm - g.z0) / h - 0.5
+    k0 = int(np.floor(fz))
+    tz = fz - k0
+    col = np.zeros(nr)
+    for k, w in ((k0, 1.0 - tz), (k0 + 1, tz)):
+        col += w * (phi[:, k] if 0 <= k < nz else -1.0)
+    if col[0] <= 0:
         return None
-    neg = np.nonzero(vals <= 0)[0]
-    if len(neg) == 0:
-        return None
-    k = neg[0]
-    v0, v1 = vals[k - 1], vals[k]
-    return float(r[k - 1] + (r[k] - r[k - 1]) * v0 / (v0 - v1))
+    neg = np.flatnonzero(col <= 0)
+    if len(neg):
+        i = neg[0]
+        return float((i - 0.5) * h + h * col[i - 1] / (col[i - 1] - col[i]))
+    # beyond the last centre phi falls towards the gas outside; the profile is searched up to r = nr h
+    tail = 0.75 * col[-1] - 0.25
+    if tail <= 0:
+        return float((nr - 0.5) * h + 0.25 * h * col[-1] / (col[-1] - tail))
+    return None
 
 
 def boundary_liquid(g, phi, layers=2, threshold=-0.9) -> tuple[bool, bool, bool]:

@@ -95,10 +95,20 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
         t = time.perf_counter()
         canonical = frame.canonical(sc)
         initial = ax.carry(start[0], canonical, tilt=tilt) if start is not None else None
+        checked = []          # (field, joined?) at the last convergence check
+
+        def broken(g, phi):
+            joined = _joined(canonical, g, phi)
+            checked[:] = [(np.array(phi), joined)]
+            return not joined
+
         # a relaxation that has broken the bridge is stopped there: the bisection needs only the verdict
         res = ax.relax_coaxial(sc, spacing=h, interface_width=eps, initial=initial, max_step=max_step,
-                               stop=lambda g, phi: not _joined(canonical, g, phi))
-        bridged = _bridged(res)
+                               stop=broken)
+        # the last check's verdict, when it was taken on the final field (it usually is: a relaxation ends
+        # at a check)
+        same = checked and checked[0][0].shape == res.phi.shape and np.array_equal(checked[0][0], res.phi)
+        bridged = checked[0][1] if same else _bridged(res)
         f = 0.5 * (res.axial_forces[0] - res.axial_forces[1]) * (1.0 if upper == 1 else -1.0)
         rec = {"displacement": float(displacement), "gap": float(gap0 + displacement),
                "force": float(f), "laplace_pressure": float(res.laplace_pressure),

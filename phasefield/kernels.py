@@ -528,6 +528,8 @@ def axisym_sphere_force(phi, psi, active, dpsi_weight, z0, h, center_z, radius, 
             z = z0 + (k + 0.5) * h - center_z
             rr = np.sqrt(r * r + z * z)
             u = (rr - radius) / (r2 * wall_width)
+            if abs(u) > 20.0:
+                continue            # 1 - tanh^2 < 2e-17: nothing of this sphere's wall reaches the cell
             t = np.tanh(u)
             s1 = -(1.0 - t * t) / (2.0 * r2 * wall_width)
             s2 = (1.0 - t * t) * t / (2.0 * wall_width * wall_width)

@@ -4,6 +4,7 @@ the estimate brackets the exact answer, and its wall time.
 
     python scripts/accuracy_presets.py                      # (r, z) grid, all presets (about 1 min)
     python scripts/accuracy_presets.py --3d --presets fast default     # 3-D grid (about 10 min)
+    python scripts/accuracy_presets.py --3d --presets accurate --angles 60     # the 60 degree cases
     python scripts/accuracy_presets.py --csv docs/accuracy_presets.csv
 
 Pressure errors are relative to max(|dp|, sigma/R).  A case is "bracketed" when |value - exact| is
@@ -39,13 +40,14 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--3d", dest="three_d", action="store_true", help="solve on the 3-D grid")
     ap.add_argument("--presets", nargs="+", default=["fast", "default", "accurate"])
+    ap.add_argument("--angles", nargs="+", type=float, default=list(ANGLES), help="contact angles to run")
     ap.add_argument("--csv", default=None)
     args = ap.parse_args(argv)
     simulate(scene(30.0, 0.1, 0.1, "fast", True))        # load the JIT cache before timing
     rows = []
     print(f"{'theta':>5} {'V':>5} {'gap':>4} {'preset':>8} {'F err %':>8} {'F est %':>8} {'br':>3} "
           f"{'dp err %':>8} {'dp est %':>8} {'br':>3} {'time s':>7}")
-    for (th, v, gap), preset in itertools.product(itertools.product(ANGLES, VOLUMES, GAPS), args.presets):
+    for (th, v, gap), preset in itertools.product(itertools.product(args.angles, VOLUMES, GAPS), args.presets):
         ex = yl.bridge_fixed_volume(v, gap, th)
         t0 = time.perf_counter()
         r = simulate(scene(th, v, gap, preset, not args.three_d))

@@ -11,9 +11,10 @@ Hessian's negative eigenvalues (`eigenprobe 0`).  The first step with a negative
 brackets the rupture, which is then bisected the same way.  Evolver cannot change topology, so its
 rupture is this stability limit; past a fold its Newton steps keep returning a surface, and the
 count is all it has.  Its time is its own clock for the whole sweep.  phasefield's time is the wall
-time of ``pull_off`` in a warm process.
+time of ``pull_off`` in a warm process.  Each is the best of ``--repeat`` runs (default 3).
 
     python scripts/compare_evolver_sweep.py          # skips the Evolver rows without `evolver`
+    python scripts/compare_evolver_sweep.py --repeat 5
 """
 from __future__ import annotations
 
@@ -24,6 +25,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 from compare_evolver import cylinder_guess  # noqa: E402
@@ -78,7 +81,12 @@ def evolver_sweep(theta, volume, level):
     return 0.5 * (float(m[1]) + float(m[2])), int(m[3]), float(m[4])
 
 
-def main():
+def main(argv=None):
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeat", type=int, default=3, help="time each sweep this many times, keep the best")
+    args = ap.parse_args(argv)
     from phasefield.coaxial_sweep import pull_off
     from phasefield.exact import young_laplace as yl
     from phasefield.exact.unequal import antisymmetric_onset
@@ -98,14 +106,17 @@ def main():
         rows = []
         if have:
             for level in (2, 3):
-                r = evolver_sweep(theta, volume, level)
+                runs = [evolver_sweep(theta, volume, level) for _ in range(args.repeat)]
+                r = min(runs, key=lambda x: x[2]) if all(runs) else None
                 rows.append(("evolver", f"level {level}", *(r if r else (None, None, None))))
         for cells in (7, 8, 14, 22):
-            t0 = time.perf_counter()
-            res = pull_off(two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": cells}),
-                           step=STEP, max_displacement=2.0)
-            rows.append(("phasefield", f"{cells} cells/meniscus", res.rupture_gap, len(res.steps),
-                         time.perf_counter() - t0))
+            best = np.inf
+            for _ in range(args.repeat):
+                t0 = time.perf_counter()
+                res = pull_off(two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": cells}),
+                               step=STEP, max_displacement=2.0)
+                best = min(best, time.perf_counter() - t0)
+            rows.append(("phasefield", f"{cells} cells/meniscus", res.rupture_gap, len(res.steps), best))
         for tool, setting, gap, n, t in rows:
             if gap is None:
                 print(f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>18} {'failed':>11}")
