@@ -247,7 +247,8 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
                 "symmetry": mirrors.describe(), "cells_per_width": res.grid.interface_width / res.grid.spacing,
                 "kappa_lattice_correction": res.model.kappa / gradient_coefficient(scene.surface_tension),
                 "box_enlargements": res.box_enlargements, "volume_constraints": 1}
-    return _measured_result(scene, g, phi, mirrors, res.model, res, forces=res.forces, areas=res.wetted_areas,
+    # the revolved field's own model goes with it into the state and the snapshot (interface width, kappa)
+    return _measured_result(scene, g, phi, mirrors, shaped.model, res, forces=res.forces, areas=res.wetted_areas,
                             constraint=None, settings=settings, warnings=list(res.warnings), t_start=t_start,
                             snapshot_path=snapshot_path, factor=1, bodies=bodies, coaxial=res,
                             necks=res.neck_radii)
