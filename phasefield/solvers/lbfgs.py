@@ -160,6 +160,22 @@ def _pressure(lam):
     return float(lam) if np.ndim(lam) == 0 else [float(x) for x in lam]
 
 
+def _check(monitor, obj, phi, it, f, parts, lam, gp, nu):
+    """A convergence check of the state (phi, its objective f, parts, multiplier lam, u-gradient gp and,
+    at fixed volume, u-normal nu); returns the monitor's (stop?, reason)."""
+    normal = nu if obj.v0 is not None else obj.normal_u(phi, nu)
+    return monitor.check(phi, iteration=it, objective=f, parts=parts, laplace_pressure=lam, grad_u=gp,
+                         normal_u=normal)
+
+
+def _flat_converged(monitor, settings) -> bool:
+    """Whether a state where the energy is flat to round-off (no measurable descent) is converged: the
+    pressure spread, force change and pressure change of the last check are within tolerance."""
+    info = monitor.history[-1]
+    return bool(info["pressure_spread"] < settings.pressure_tol and info["force_change"] < settings.force_tol
+                and info["pressure_change"] < settings.force_tol)
+
+
 def _two_loop(q, S, Y, rho, vk=kernels.PARALLEL):
     """q <- H q by the L-BFGS two-loop recursion, with fused in-place passes."""
     qf = q.ravel()
@@ -257,11 +273,8 @@ def relax_lbfgs(problem, phi, settings, *, volume_target=None, pressure=None,
             if flat or fresh:
                 # no measurable descent: the energy is flat to round-off here.
                 # Converged if the other measures say so.
-                monitor.check(phi, iteration=it, objective=f, parts=parts, laplace_pressure=lam, grad_u=gp,
-                              normal_u=(nu if fixed_volume else obj.normal_u(phi, nu)))
-                info = monitor.history[-1]
-                if (info["pressure_spread"] < settings.pressure_tol and info["force_change"] < settings.force_tol
-                        and info["pressure_change"] < settings.force_tol):
+                _check(monitor, obj, phi, it, f, parts, lam, gp, nu)
+                if _flat_converged(monitor, settings):
                     converged, reason = True, "converged_at_roundoff"
                     break
                 if fresh:
@@ -295,8 +308,7 @@ def relax_lbfgs(problem, phi, settings, *, volume_target=None, pressure=None,
         objectives.append(f)
         it += 1
         if monitor.due(it):
-            stop, why = monitor.check(phi, iteration=it, objective=f, parts=parts, laplace_pressure=lam, grad_u=gp,
-                                      normal_u=(nu if fixed_volume else obj.normal_u(phi, nu)))
+            stop, why = _check(monitor, obj, phi, it, f, parts, lam, gp, nu)
             if stop:
                 converged, reason = why == "converged", why
                 break
@@ -316,7 +328,6 @@ def _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_ste
     (``problem.lbfgs_iterations``, the same iteration: :func:`phasefield.kernels.axisym_lbfgs_iterations`);
     the checks, and what follows a failed line search, are those of the Python loop."""
     shape = phi.shape
-    fixed_volume = obj.v0 is not None
     phis, gps, nus = np.empty((2, *shape)), np.empty((2, *shape)), np.zeros((2, *shape))
     phis[0] = phi
     ring = settings.history + 1
@@ -353,11 +364,8 @@ def _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_ste
             reason = "non_finite"
             break
         if status == 2:
-            monitor.check(phi, iteration=it, objective=f, parts=parts, laplace_pressure=lam, grad_u=gp,
-                          normal_u=(nu if fixed_volume else obj.normal_u(phi, nu)))
-            info = monitor.history[-1]
-            if (info["pressure_spread"] < settings.pressure_tol and info["force_change"] < settings.force_tol
-                    and info["pressure_change"] < settings.force_tol):
+            _check(monitor, obj, phi, it, f, parts, lam, gp, nu)
+            if _flat_converged(monitor, settings):
                 converged, reason = True, "converged_at_roundoff"
                 break
             if ring_state[2]:
@@ -366,8 +374,7 @@ def _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_ste
             ring_state[0], ring_state[2] = 0, 1
             continue
         if monitor.due(it):
-            stop, why = monitor.check(phi, iteration=it, objective=f, parts=parts, laplace_pressure=lam, grad_u=gp,
-                                      normal_u=(nu if fixed_volume else obj.normal_u(phi, nu)))
+            stop, why = _check(monitor, obj, phi, it, f, parts, lam, gp, nu)
             if stop:
                 converged, reason = why == "converged", why
                 break
