@@ -314,15 +314,14 @@ class AxisymmetricProblem:
         return kernels.axisym_volume_gradient(phi, g.psi, g.active, g.spacing, out)
 
     def lbfgs_iterations(self, phis, gps, nus, cur, S, Y, rho, ring_state, state, objectives, n_iter, objective,
-                         memory, max_step):
+                         work, memory, max_step):
         """Iterations of :func:`phasefield.solvers.lbfgs.relax_lbfgs` run by one compiled loop
         (:func:`phasefield.kernels.axisym_lbfgs_iterations`); ``objective`` is the solver's
-        ``_Objective`` (its metric, work buffers, volume target and pressure)."""
+        ``_Objective`` (its metric, work buffers, volume target and pressure), ``work`` two more
+        grid-shaped buffers (the direction and the step)."""
         g, m, o = self.grid, self.model, objective
         fixed = o.v0 is not None
-        if not hasattr(o, "_fused_work"):
-            o._fused_work = (np.empty(g.shape), np.empty(g.shape))
-        d, step = o._fused_work
+        d, step = work
         return kernels.axisym_lbfgs_iterations(
             phis, gps, nus, cur, S, Y, rho, ring_state, state, objectives, n_iter, g.psi, g.wall, g.active,
             g.spacing, m.kappa, m.interface_width, float(o.dp), float(o.v0) if fixed else 0.0, fixed, o.dm,

@@ -346,6 +346,7 @@ def _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_ste
     it = start_iteration
     end = start_iteration + settings.max_iterations
     block = np.empty(settings.check_every)
+    work = (np.empty(shape), np.empty(shape))        # direction and step of the compiled loop
 
     def now():
         f, lam = float(state[0]), float(state[1])
@@ -356,7 +357,7 @@ def _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_ste
     while it < end:
         n_iter = min(settings.check_every - (it - start_iteration) % settings.check_every, end - it)
         status, done, cur = problem.lbfgs_iterations(phis, gps, nus, cur, S, Y, rho, ring_state, state, block,
-                                                     n_iter, obj, settings.history, max_step)
+                                                     n_iter, obj, work, settings.history, max_step)
         objectives.extend(block[:done].tolist())
         it += done
         phi, gp, nu, f, lam, parts = now()
