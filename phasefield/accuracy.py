@@ -18,9 +18,9 @@ On the (r, z) grid ``accurate`` puts 3 cells across the interface and 160 cells 
 1.5-cell interface is a lattice effect that the extrapolation in the resolution does not remove, at 80
 cells per meniscus 3 of the 12 validation cases were still 0.50-0.66% off in pressure even
 extrapolated, and at 160 the extrapolation no longer improves the force (README "The accuracy knob").
-Its shape and surface measures (contact angles, sharp areas, the liquid-gas surface) come from the
-companion solve, whose interface is that of the 3-D preset: revolved at 1.5 cells per width, the fine
-field would take 8 times the 3-D cells (``result.accuracy["shape_measures_from"]``).
+Its shape and surface measures (contact angles, sharp areas, the liquid-gas surface) are those of the
+fine field, sampled on the (r, z) grid itself (:class:`phasefield.axisymmetric.RevolvedView`,
+:mod:`phasefield.analysis.meridian`; ``result.accuracy["shape_measures_from"]``).
 
 A number picks the cheapest preset whose target it does not undercut (0.02 -> default).
 
@@ -135,23 +135,16 @@ def richardson(fine, coarse, order: float = ORDER):
 
 
 def _coarse_measures(scene):
-    """(forces (n, 3), Laplace pressure, volume, the (r, z) result or None) of ``scene`` without the
-    shape analysis."""
+    """(forces (n, 3), Laplace pressure, volume) of ``scene`` without the shape analysis."""
     if scene.grid.axisymmetric:
         from .axisymmetric import relax_coaxial
 
         r = relax_coaxial(scene)
-        return np.asarray(r.forces), r.laplace_pressure, r.volume, r
+        return np.asarray(r.forces), r.laplace_pressure, r.volume
     from .simulate import simulate
 
     r = simulate(scene)
-    return np.array([s["force"] for s in r.spheres]), r.laplace_pressure, r.volume, None
-
-
-def _interface_cells(preset, axisymmetric, scale=1.0):
-    """Interface widths per meniscus length of a preset's solve (cells per meniscus / cells per width)."""
-    level, cpw = preset.resolution(axisymmetric, scale)
-    return level / cpw
+    return np.array([s["force"] for s in r.spheres]), r.laplace_pressure, r.volume
 
 
 def simulate_to_accuracy(scene, **kwargs):
@@ -164,12 +157,8 @@ def simulate_to_accuracy(scene, **kwargs):
     preset = preset_for(scene.accuracy)
     fine_scene = apply_preset(scene, preset)
     coarse_scene = apply_preset(scene, preset, 0.5)
-    c_forces, c_dp, c_vol, c_coaxial = _coarse_measures(coarse_scene)
-    # an (r, z) interface thinner than the 3-D preset's (accurate: 160 cells per meniscus) would revolve
-    # into 8 times the 3-D cells of that preset (12.6 million for touching spheres at V = 0.01) for its
-    # shape measures: those come from the companion, whose interface is the 3-D preset's
-    thinner = (scene.grid.axisymmetric and _interface_cells(preset, True) > 1.01 * _interface_cells(preset, False))
-    result = simulate(fine_scene, shape_from=c_coaxial if thinner else None, **kwargs)
+    c_forces, c_dp, c_vol = _coarse_measures(coarse_scene)
+    result = simulate(fine_scene, **kwargs)
     forces = np.array([s["force"] for s in result.spheres])
     d_force = richardson(forces, c_forces)
     d_dp = float(richardson(result.laplace_pressure, c_dp))
@@ -187,7 +176,7 @@ def simulate_to_accuracy(scene, **kwargs):
         "cells_per_meniscus": fine_scene.grid.cells_per_meniscus,
         "cells_per_width": fine_scene.grid.cells_per_width,
         "companion_cells_per_meniscus": coarse_scene.grid.cells_per_meniscus,
-        "shape_measures_from": "companion" if thinner else "fine",
+        "shape_measures_from": "fine",
         "order": ORDER,
         "safety_factor": fs,
         "extrapolated": extrapolate,

@@ -464,6 +464,43 @@ def revolve(scene, res, mirrors=None, spacing=None):
     return g, phi
 
 
+class RevolvedView:
+    r"""The field of an (r, z) result seen as a field of the scene's 3-D space, without a 3-D grid.
+
+    :math:`\phi(x) = \phi_{rz}(|x - o - z\,a|,\ z)` with :math:`z = (x - o)\cdot a` (o, a: the
+    frame's origin and axis), bilinear in (r, z) (:func:`sample`).  It has what the shape measures of
+    :mod:`phasefield.analysis.contact` ask of a grid: ``spacing``, ``interface_width`` and
+    ``wall_width`` (those of the (r, z) grid), the full box (``origin``, ``shape``: the revolved
+    grid's, at that spacing) and :meth:`sample_points`, which
+    :func:`phasefield.analysis.measures.sample` calls.  Sampling the (r, z) field directly is one
+    interpolation where the revolved 3-D field (:func:`revolve`) needs two, and it costs nothing to
+    set up.
+    """
+
+    def __init__(self, res):
+        g, f = res.grid, res.frame
+        self.grid, self.frame = g, f
+        self.spacing, self.interface_width, self.wall_width = g.spacing, g.interface_width, g.wall_width
+        z_lo, z_hi, r_max = g.z0, g.z0 + g.shape[1] * g.spacing, g.shape[0] * g.spacing
+        ends = np.array([f.origin + z_lo * f.axis, f.origin + z_hi * f.axis])
+        half = r_max * np.sqrt(np.maximum(1.0 - f.axis ** 2, 0.0))
+        lo, hi = ends.min(axis=0) - half, ends.max(axis=0) + half
+        self.origin = lo
+        self.shape = tuple(int(n) for n in np.ceil((hi - lo) / g.spacing - 1e-9))
+
+    def sample_points(self, phi, points) -> np.ndarray:
+        """The (r, z) field ``phi`` at scene points (..., 3) (gas outside the (r, z) box)."""
+        from scipy import ndimage
+
+        rel = np.asarray(points, float) - self.frame.origin
+        z = rel @ self.frame.axis
+        r = np.linalg.norm(rel - z[..., None] * self.frame.axis, axis=-1)
+        g = self.grid
+        # as :func:`sample` (flat between the axis and the first cell centre), in compiled code
+        idx = np.stack([np.maximum(r / g.spacing - 0.5, 0.0).ravel(), ((z - g.z0) / g.spacing - 0.5).ravel()])
+        return ndimage.map_coordinates(phi, idx, order=1, mode="constant", cval=-1.0).reshape(r.shape)
+
+
 # -- relaxation ------------------------------------------------------------------
 
 @dataclass

@@ -193,3 +193,45 @@ def axisym_sphere_force(phi, psi, active, dpsi_weight, z0, h, center_z, radius, 
     dw = -sigma * cos_theta * (1.0 - t * t) * t / (2.0 * wall_width ** 2)
     hw = liquid_fraction(np.clip(phi, -1.0, 1.0))
     return float(np.sum(np.where(act, -(dpsi_weight * dpsi + vc * hw * dw) * z / rr, 0.0)))
+
+
+def meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps, out):
+    r"""Polar angle at which the Young-Laplace meridian started on the sphere at
+    (beta, a = beta + theta) and integrated outward crosses each shell radius.
+
+    Vectorised over rays (arrays ``beta``, ``theta``); returns (n, K), NaN
+    where a shell is not reached.  ``curvature`` = dp / sigma.
+    """
+    n, K = beta.size, radii.size
+    r = R * np.sin(beta)
+    z = -R * np.cos(beta)
+    a = beta + theta
+    out[:] = np.nan
+    rho0 = np.hypot(r, z)
+    al0 = np.arctan2(r, -z)
+    h = -ds                  # outward = against the meridian's arc length
+
+    def f(r_, a_):
+        return np.cos(a_), np.sin(a_), curvature - np.sin(a_) / np.maximum(r_, 1e-12)
+
+    alive = np.ones(n, bool)
+    for _ in range(max_steps):
+        k1 = f(r, a)
+        k2 = f(r + 0.5 * h * k1[0], a + 0.5 * h * k1[2])
+        k3 = f(r + 0.5 * h * k2[0], a + 0.5 * h * k2[2])
+        k4 = f(r + h * k3[0], a + h * k3[2])
+        r = r + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        z = z + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        a = a + h / 6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
+        rho = np.hypot(r, z)
+        al = np.arctan2(r, -z)
+        alive &= (r > 0) & np.isfinite(rho)
+        cross = (rho0[:, None] < radii) & (rho[:, None] >= radii) & np.isnan(out) & alive[:, None]
+        if cross.any():
+            i, k = np.nonzero(cross)
+            t = (radii[k] - rho0[i]) / (rho[i] - rho0[i])
+            out[i, k] = al0[i] + t * (al[i] - al0[i])
+        rho0, al0 = rho, al
+        if not np.any(alive & np.isnan(out[:, -1])):
+            break
+    return out

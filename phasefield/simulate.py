@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from . import grid as gridmod
-from .analysis import measures, topology
+from .analysis import measures, meridian, topology
 from .calibration import lattice_surface_tension
 from .discrete import DiscreteProblem
 from .errors import ConfigError, Interrupted, SnapshotError
@@ -57,21 +57,38 @@ class Result:
         return {f.name: copy.deepcopy(getattr(self, f.name)) for f in fields(self) if f.name != "state"}
 
 
-@dataclass
 class EquilibriumState:
     """The relaxed field and what it lives on, for analysis, rendering and warm starts.
 
     ``grid`` is the (possibly mirror-reduced) box, ``phi`` the order parameter
-    on it, ``mirrors`` the symmetry in use; ``model`` the energy model.
+    on it, ``mirrors`` the symmetry in use; ``model`` the energy model;
+    ``bodies`` the liquid bodies of the full scene (``Result.clusters``).  For an (r, z) run
+    ``coaxial`` is its :class:`~phasefield.axisymmetric.AxisymmetricResult`, and ``grid`` and
+    ``phi`` are its field revolved onto a 3-D grid: ``revolve()`` makes them on first use (the
+    measures of an (r, z) run do without them; a snapshot, a picture or a 3-D warm start needs them).
     """
 
-    scene: Any
-    grid: Any
-    phi: np.ndarray
-    mirrors: Any
-    model: Any
-    bodies: list | None = None      # the liquid bodies of the full scene (Result.clusters)
-    coaxial: Any = None             # an (r, z) run: its AxisymmetricResult (grid and phi are the revolved field)
+    def __init__(self, scene, grid, phi, mirrors, model, bodies=None, coaxial=None, revolve=None):
+        self.scene, self.mirrors, self.model, self.bodies, self.coaxial = scene, mirrors, model, bodies, coaxial
+        self._field = None if revolve is not None else (grid, phi)
+        self._revolve = revolve
+
+    def _get(self):
+        if self._field is None:
+            self._field = self._revolve()
+        return self._field
+
+    @property
+    def grid(self):
+        return self._get()[0]
+
+    @property
+    def phi(self) -> np.ndarray:
+        return self._get()[1]
+
+    def __repr__(self) -> str:
+        made = "revolved on first use" if self._field is None else f"grid {getattr(self._field[0], 'shape', None)}"
+        return f"EquilibriumState({len(self.scene.spheres)} spheres, {made})"
 
 
 def _progress_printer(factor=1, stream=sys.stderr):
@@ -119,7 +136,7 @@ def _restart_grid(scene, snapshot, h, eps):
 
 
 def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path | None = None,
-             progress: bool = False, shape_from=None) -> Result:
+             progress: bool = False) -> Result:
     """Relax ``scene`` to equilibrium and measure it.
 
     ``restart`` is a :class:`~phasefield.io.snapshot.Snapshot` to continue
@@ -127,10 +144,7 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
     shape (n_spheres, 3)): the equilibrium of the same spheres before they were
     moved, carried onto ``scene`` (:mod:`phasefield.remap`).
     ``snapshot_path`` gets an HDF5 snapshot at every convergence check and at
-    the end (written atomically).  ``shape_from`` (coaxial scenes on the (r, z) grid only): an
-    :class:`~phasefield.axisymmetric.AxisymmetricResult` of the same scene at a wider interface whose
-    field, revolved, gives the shape and surface measures and the snapshot instead of this run's
-    (``accuracy: accurate``, :func:`phasefield.accuracy.simulate_to_accuracy`).
+    the end (written atomically).
     """
     t_start = time.perf_counter()
     if scene.accuracy is not None:
@@ -145,7 +159,7 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         if restart is not None:
             raise ConfigError("grid.axisymmetric", "an axisymmetric run starts afresh (it takes about a second): "
                               "rerun it without --restart")
-        return _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start, shape_from)
+        return _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start)
     h, eps = gridmod.resolve_resolution(scene)
     cells_per_width = eps / h
     kappa_scale = 1.0 / lattice_surface_tension(cells_per_width)
@@ -209,11 +223,13 @@ def _sweep_tilt(scene) -> float:
     return scene.sweep.tilt if scene.sweep is not None else SWEEP_TILT
 
 
-def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=None, shape_from=None):
+def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=None):
     """The (r, z) relaxation (:mod:`phasefield.axisymmetric`), measured like a 3-D one: force,
-    pressure, volume, energy, wetted areas, neck radii and liquid bodies come from the (r, z) field; shape
-    and surface from that field (or that of ``shape_from``) revolved onto the scene's 3-D grid (and
-    mirrors) at 1.5 cells per interface width.  ``warm_start`` = (state, displacements) of an earlier
+    pressure, volume, energy, wetted areas, neck radii and liquid bodies come from the (r, z) field, and so
+    do the shape measures (the field seen in 3-D, :class:`~phasefield.axisymmetric.RevolvedView`) and the
+    liquid-gas surface (its meridian, :mod:`phasefield.analysis.meridian`).  The field revolved onto the
+    scene's 3-D grid (and mirrors) is made only for the snapshot and on demand (``result.state.grid``,
+    ``.phi``).  ``warm_start`` = (state, displacements) of an earlier
     (r, z) run of the same spheres moved along their axis: its field carried onto them
     (:func:`phasefield.axisymmetric.carry`)."""
     from . import axisymmetric
@@ -234,35 +250,41 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
         res.warnings.append(f"{len(bodies)} liquid bodies share one volume constraint on the (r, z) grid: they "
                             "exchange liquid to one Laplace pressure instead of each keeping its own volume")
     mirrors = scene_mirrors(scene)
-    # the shape measures need the interface, not a fine lattice under it: a (r, z) grid finer than
-    # 1.5 cells per width (accuracy: accurate) is revolved at 1.5 cells per width (1/8 of the 3-D cells
-    # at 3 cells per width)
-    shaped = res if shape_from is None else shape_from
-    coarser = shaped.grid.interface_width / shaped.grid.spacing > REVOLVED_CELLS_PER_WIDTH * (1 + 1e-9)
-    g, phi = axisymmetric.revolve(scene, shaped, mirrors, spacing=shaped.grid.interface_width
-                                  / REVOLVED_CELLS_PER_WIDTH if coarser else None)
-    settings = {"method": scene.solver.method, **res.grid.describe(), "revolved_grid": g.describe(),
-                "shape_field": "this run" if shape_from is None else
-                f"a run at interface width {shaped.grid.interface_width:.6g} (spacing {shaped.grid.spacing:.6g})",
-                "symmetry": mirrors.describe(), "cells_per_width": res.grid.interface_width / res.grid.spacing,
+    # the shape and surface measures sample the (r, z) field itself (seen in 3-D, or its meridian); the
+    # revolved 3-D field is made only for the snapshot, a picture or a 3-D warm start, at the (r, z)
+    # spacing or, on a grid finer than 1.5 cells per width (accuracy: accurate), at 1.5 cells per width
+    # (1/8 of the 3-D cells at 3 cells per width)
+    coarser = res.grid.interface_width / res.grid.spacing > REVOLVED_CELLS_PER_WIDTH * (1 + 1e-9)
+    revolved_spacing = res.grid.interface_width / REVOLVED_CELLS_PER_WIDTH if coarser else res.grid.spacing
+
+    def revolve():
+        return axisymmetric.revolve(scene, res, mirrors, spacing=revolved_spacing)
+
+    settings = {"method": scene.solver.method, **res.grid.describe(), "shape_field": "the (r, z) field",
+                "snapshot_spacing": revolved_spacing, "symmetry": mirrors.describe(),
+                "cells_per_width": res.grid.interface_width / res.grid.spacing,
                 "kappa_lattice_correction": res.model.kappa / gradient_coefficient(scene.surface_tension),
                 "box_enlargements": res.box_enlargements, "volume_constraints": 1}
-    # the revolved field's own model goes with it into the state and the snapshot (interface width, kappa)
-    return _measured_result(scene, g, phi, mirrors, shaped.model, res, forces=res.forces, areas=res.wetted_areas,
-                            constraint=None, settings=settings, warnings=list(res.warnings), t_start=t_start,
-                            snapshot_path=snapshot_path, factor=1, bodies=bodies, coaxial=res,
-                            necks=res.neck_radii)
+    state = EquilibriumState(scene=scene, grid=None, phi=None, mirrors=mirrors, model=res.model, bodies=bodies,
+                             coaxial=res, revolve=revolve)
+    return _measured_result(scene, axisymmetric.RevolvedView(res), res.phi, mirrors, res.model, res,
+                            forces=res.forces, areas=res.wetted_areas, constraint=None, settings=settings,
+                            warnings=list(res.warnings), t_start=t_start, snapshot_path=snapshot_path, factor=1,
+                            bodies=bodies, necks=res.neck_radii, state=state,
+                            surface=lambda: meridian.surface_measures(res.canonical, res.grid, res.phi))
 
 
 def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, constraint, settings, warnings,
-                     t_start, snapshot_path, factor=None, bodies=None, coaxial=None, necks=None):
+                     t_start, snapshot_path, factor=None, bodies=None, necks=None, state=None, surface=None):
     """Measure an equilibrium ``phi`` on the 3-D grid ``g`` (bodies, bridges, shape, surface, warnings)
     and assemble the :class:`Result`; ``res`` is the relaxation result (for its convergence record and
     its pressure, volume and energy, those of the reduced box), ``forces`` and ``areas`` those of the
     full scene (``factor`` scales the relaxation's volume and energy to the full scene: by default
     the mirrors' factor; ``bodies``, the liquid bodies, and ``necks``, {(i, j): neck radius} of
-    neighbouring spheres, when measured elsewhere).  Writes the final snapshot when ``snapshot_path``
-    is given."""
+    neighbouring spheres, when measured elsewhere).  An (r, z) run passes its field seen in 3-D as
+    ``g`` (:class:`~phasefield.axisymmetric.RevolvedView`, for the shape measures), its ``state``
+    and its ``surface`` measures (a callable).  Writes the final snapshot (of ``state``) when
+    ``snapshot_path`` is given."""
     h, eps = g.spacing, g.interface_width
     factor = mirrors.factor if factor is None else factor
     cells_per_width = eps / h
@@ -301,14 +323,17 @@ def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, const
 
     t_shape = time.perf_counter()
     try:
-        shape = contact.shape_measures(scene, g, phi, mirrors, float(pressures), bodies=bodies)
+        # rays about the cap's pole all see the same meridian of a field of revolution: 8 give what 32 do
+        # (to 1e-10 in angle and force; 3.5x faster)
+        n_azimuth = AXISYMMETRIC_AZIMUTHS if hasattr(g, "sample_points") else contact.DEFAULT_AZIMUTHS
+        shape = contact.shape_measures(scene, g, phi, mirrors, float(pressures), bodies=bodies, n_azimuth=n_azimuth)
         if np.all(np.isfinite(forces)):
             warnings.extend(contact.consistency_warnings(scene, shape, forces))
     except Exception as exc:  # a failed measurement must not lose the relaxation
         shape = {"spheres": [dict.fromkeys(contact.SHAPE_KEYS) for _ in scene.spheres], "settings": {}}
         warnings.append(f"the sharp shape measures failed: {type(exc).__name__}: {exc}")
     shape["settings"]["time_s"] = time.perf_counter() - t_shape
-    surface_info = _surface_measures(scene, g, phi, mirrors, warnings)
+    surface_info = _surface_measures(scene, g, phi, mirrors, warnings, measure=surface)
     if not res.converged:
         warnings.append(f"not converged after {res.iterations} iterations ({res.reason})")
     if not res.energy_monotone:
@@ -336,12 +361,20 @@ def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, const
                      "solve_time_s": res.wall_time_s},
         warnings=warnings,
         status=0 if (res.converged and not warnings) else 1,
-        state=EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors, model=model, bodies=bodies,
-                               coaxial=coaxial),
+        state=state if state is not None else EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors,
+                                                               model=model, bodies=bodies),
     )
     if snapshot_path:
-        _SnapshotWriter(scene, g, snapshot_path, model, h, eps, mirrors)(res.iterations, phi, {}, result=result)
+        write_result_snapshot(result, snapshot_path)
     return result
+
+
+def write_result_snapshot(result, path) -> None:
+    """Write ``result``'s final state and measures to the snapshot ``path`` (atomically)."""
+    st = result.state
+    g = st.grid
+    _SnapshotWriter(st.scene, g, path, st.model, g.spacing, g.interface_width, st.mirrors)(
+        result.iterations, st.phi, {}, result=result)
 
 
 
@@ -349,8 +382,11 @@ def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, const
 #: MIN_MENISCUS_WIDTHS widths, is not resolved: the diffuse profile (about +-2 widths) fills it
 MIN_NECK_WIDTHS = 4.0
 MIN_MENISCUS_WIDTHS = 3.0
-#: the lattice of the 3-D field an (r, z) run is revolved onto for its shape measures
+#: the lattice of the 3-D field an (r, z) run is revolved onto (its snapshot, pictures, 3-D warm starts)
+#: when its own is finer
 REVOLVED_CELLS_PER_WIDTH = 1.5
+#: rays per contact line in the shape measures of an (r, z) field (its rays are all alike)
+AXISYMMETRIC_AZIMUTHS = 8
 #: the coarsest resolution validated to about 3.5% in force (tests/test_pendular_bridge.py)
 RESOLVING_CELLS_PER_MENISCUS = 14.0
 
@@ -477,15 +513,18 @@ def _relax_to_equilibrium(scene, g, phi, model, mirrors, relax, show, snapshot_p
             constraint = body_volumes.carried_body_volumes(scene, g, phi, mirrors, bodies_before, constraint.total)
 
 
-def _surface_measures(scene, g, phi, mirrors, warnings):
-    """Area and topology of the liquid-gas isosurface (:mod:`phasefield.analysis.surface`)."""
+def _surface_measures(scene, g, phi, mirrors, warnings, measure=None):
+    """Area and topology of the liquid-gas isosurface (:mod:`phasefield.analysis.surface`), or what
+    ``measure()`` returns (an (r, z) run: :mod:`phasefield.analysis.meridian`)."""
     t0 = time.perf_counter()
     try:
+        if measure is not None:
+            return {**measure(), "time_s": time.perf_counter() - t0}
         from .analysis import surface
 
-        mesh = surface.liquid_surface(scene, g, phi, mirrors)
-        return {"liquid_gas_area": surface.liquid_gas_area(mesh), "pieces": surface.surface_topology(mesh),
-                "time_s": time.perf_counter() - t0}
+        points, faces, _ = surface.surface_arrays(scene, g, phi, mirrors)
+        return {"liquid_gas_area": surface.triangle_area(points, faces),
+                "pieces": surface.mesh_topology(points, faces), "time_s": time.perf_counter() - t0}
     except Exception as exc:  # a failed measurement must not lose the relaxation
         warnings.append(f"the liquid surface could not be extracted: {type(exc).__name__}: {exc}")
         return None

@@ -46,6 +46,9 @@ import numpy as np
 
 from .errors import PhasefieldError
 
+#: a sweep writes its snapshot (the state just relaxed) at most this often, and at its end
+SNAPSHOT_INTERVAL_S = 10.0
+
 
 @dataclass
 class SweepResult:
@@ -193,9 +196,11 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     """Run the scene's sweep (see the module docstring).
 
     ``on_step`` is called with every step record; ``snapshot_path`` receives
-    the snapshot of every relaxed state in turn (at the end: the last step's).
+    the snapshot of the state just relaxed at most every SNAPSHOT_INTERVAL_S of
+    wall time, and at the end that of the last state relaxed (a snapshot of a
+    few-millisecond (r, z) state takes longer to write than the state to relax).
     """
-    from .simulate import simulate
+    from .simulate import simulate, write_result_snapshot
 
     sw = scene.sweep
     if sw is None:
@@ -212,10 +217,17 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     events: list[dict] = []
     warnings: list[str] = _mirror_warnings(base)
 
+    written = [-math.inf, None]          # when the snapshot was last written, and the latest result
+
     def solve(lam, state=None, lam_from=0.0):
         sc = base.moved(unit * lam)
         ws = None if state is None else (state, unit * (lam - lam_from))
-        return sc, simulate(sc, warm_start=ws, snapshot_path=snapshot_path)
+        res = simulate(sc, warm_start=ws)
+        written[1] = res
+        if snapshot_path is not None and time.perf_counter() - written[0] >= SNAPSHOT_INTERVAL_S:
+            write_result_snapshot(res, snapshot_path)
+            written[:] = [time.perf_counter(), None]
+        return sc, res
 
     def record(kind, lam, sc, res, evs):
         rec = _step_record(len(steps), kind, lam, sc, res)
@@ -274,6 +286,8 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
         lam_prev, res_prev = lam, res
         if rupture_lam is not None and sw.stop_at_rupture:
             break
+    if snapshot_path is not None and written[1] is not None:
+        write_result_snapshot(written[1], snapshot_path)
     steps.sort(key=lambda r: (r["displacement"], r["step"]))
     status = 0 if all(s["converged"] for s in steps) and not warnings else 1
     settings = {"move": list(sw.move),

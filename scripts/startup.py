@@ -3,8 +3,13 @@ solves one coarse bridge on the (r, z) grid, timed from outside (wall clock, bes
 --repeat), with the phases timed inside the process; and the same process for `phasefield run` of a
 coaxial scene (which also measures the shape on the revolved field and writes result.json and the
 snapshot); and, as the floor set by the dependencies, a process that only imports numba and scipy.linalg
-(numba's first compiled call imports the latter for its BLAS probe).  Run it twice: the first run may
+(numba's first compiled call imports the latter for its BLAS probe), and one that calls a single cached
+numba function (numba's own start: its registries and the cache).  Run it twice: the first run may
 compile the kernels into numba's cache.
+
+The processes run with Python's bytecode cache on, as on an installed system: an environment that sets
+PYTHONDONTWRITEBYTECODE (this project's sandbox does) makes every fresh process compile the sources of
+phasefield again (0.25 s measured), which a user's installation does not pay.
 
     python scripts/startup.py
 """
@@ -12,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -39,6 +45,14 @@ json.dump({"import phasefield (numpy, yaml)": t1 - t0, "import the solver (numba
 
 FLOOR = "import numba, scipy.linalg"
 
+TRIVIAL = """import numba
+
+@numba.njit(cache=True)
+def one(x):
+    return x + 1.0
+"""
+CACHED_CALL = "import sys; sys.path.insert(0, {path!r}); import trivial_kernel; trivial_kernel.one(1.0)"
+
 SCENE = """spheres:
   - {center: [0, 0, -1.05], radius: 1.0, contact_angle: 30}
   - {center: [0, 0,  1.05], radius: 1.0, contact_angle: 30}
@@ -47,9 +61,12 @@ grid: {axisymmetric: true, cells_per_meniscus: 14}
 """
 
 
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
 def wall(cmd):
     t = time.perf_counter()
-    out = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True, env=ENV)
     return time.perf_counter() - t, out.stdout
 
 
@@ -57,14 +74,21 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args(argv)
-    wall([sys.executable, "-c", PHASES])          # fill numba's cache if it is empty
-    api, phases, floor = [], [], []
+    tmp_kernel = tempfile.TemporaryDirectory()
+    Path(tmp_kernel.name, "trivial_kernel.py").write_text(TRIVIAL)
+    cached_call = CACHED_CALL.format(path=tmp_kernel.name)
+    for code in (PHASES, cached_call):
+        wall([sys.executable, "-c", code])          # fill numba's and Python's caches if they are empty
+    api, phases, floor, numba_floor = [], [], [], []
     for _ in range(args.repeat):
         t, out = wall([sys.executable, "-c", PHASES])
         api.append(t)
         phases.append(json.loads(out))
-        # the floor set by the dependencies alone: numba's first use imports scipy.linalg (its BLAS probe)
+        # the floor set by the dependencies alone: numba's first use imports scipy.linalg (its BLAS probe),
+        # and its first call loads its registries and the cache
         floor.append(wall([sys.executable, "-c", FLOOR])[0])
+        numba_floor.append(wall([sys.executable, "-c", cached_call])[0])
+    tmp_kernel.cleanup()
     with tempfile.TemporaryDirectory() as tmp:
         cfg = Path(tmp) / "bridge.yaml"
         cfg.write_text(SCENE)
@@ -77,6 +101,8 @@ def main(argv=None):
     print(f"fresh process, best of {args.repeat} (median):")
     print(f"  python -c 'import numba, scipy.linalg'   {min(floor):.2f} s ({statistics.median(floor):.2f} s)"
           "   (the dependencies' floor)")
+    print(f"  one cached numba function, called        {min(numba_floor):.2f} s "
+          f"({statistics.median(numba_floor):.2f} s)   (numba's own start)")
     print(f"  import + solve one (r, z) bridge (API)   {min(api):.2f} s ({statistics.median(api):.2f} s)")
     print(f"  phasefield run of the same scene (CLI)   {min(cli):.2f} s ({statistics.median(cli):.2f} s)")
     print("phases inside the API process (median):")

@@ -102,8 +102,8 @@ def test_accurate_on_the_axisymmetric_grid_refines_the_lattice():
     """On the (r, z) grid ``accurate`` puts 3 cells across an interface of 160 cells per meniscus
     (companion 80) and does not extrapolate.  theta 30, V 0.1, gap 0.1 missed 0.5% in pressure at 80
     cells per meniscus (-0.57% extrapolated); here it is within 0.3% in force (inside the convergence
-    index) and 0.5% in pressure.  The shape is measured on the companion, revolved at 1.5 cells per
-    width (the fine field would take 8 times the cells)."""
+    index) and 0.5% in pressure.  The shape is measured on the fine (r, z) field itself; its section
+    force agrees with the exact force as closely as the virtual-work force does."""
     ex = yl.bridge_fixed_volume(0.1, 0.1, 30.0)
     r = simulate(load_scene(_config(30.0, 0.1, 0.1, "accurate")))
     assert r.accuracy["cells_per_meniscus"] == 160.0 and r.accuracy["cells_per_width"] == 3.0
@@ -113,9 +113,11 @@ def test_accurate_on_the_axisymmetric_grid_refines_the_lattice():
     assert abs(f / ex.force - 1) < 0.003
     assert abs(f - ex.force) <= r.accuracy["error_estimate"]["force"][0]
     assert abs(r.laplace_pressure - ex.laplace_pressure) < 0.005 * max(abs(ex.laplace_pressure), 1.0)
-    assert r.accuracy["shape_measures_from"] == "companion"
-    revolved = r.settings["revolved_grid"]
-    assert revolved["spacing"] == pytest.approx(2 * 2 * r.settings["spacing"])
+    assert r.accuracy["shape_measures_from"] == "fine" and r.settings["shape_field"] == "the (r, z) field"
+    assert abs(r.spheres[0]["force_sharp"][2] / ex.force - 1) < 0.003
+    assert r.spheres[0]["contact_angle_mean"] == pytest.approx(30.0, abs=0.5)
+    # the snapshot's revolved field is at 1.5 cells per width, not the fine lattice
+    assert r.settings["snapshot_spacing"] == pytest.approx(2 * r.settings["spacing"])
     # the neck radius is the fine (r, z) field's
     assert r.bridges[0]["neck_radius"] == pytest.approx(ex.neck_radius, rel=2e-3)
 

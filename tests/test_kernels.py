@@ -120,3 +120,19 @@ def test_force_is_minus_derivative_of_energy_wrt_sphere_position(small):
                 vals.append(f)
             fd = -(vals[0] - vals[1]) / (2 * d)
             assert forces[s, ax] == pytest.approx(fd, rel=1e-5, abs=1e-7 * np.abs(forces).max())
+
+
+def test_meridian_crossings_match_reference():
+    """The compiled RK4 meridians of the shape measures cross the shells where the numpy ones do,
+    including rays that never reach the last shells (NaN) and rays that run into the axis."""
+    rng = np.random.default_rng(3)
+    beta = rng.uniform(0.1, 1.4, 40)
+    theta = rng.uniform(-0.3, 3.0, 40)
+    radii = 1.0 + np.linspace(0.01, 0.2, 9)
+    for curvature, steps in ((-3.0, 400), (0.0, 400), (2.5, 400), (0.0, 60)):
+        a = kernels.meridian_crossings(beta, theta, curvature, 1.0, radii, 0.002, steps, np.empty((40, 9)))
+        b = kernels_reference.meridian_crossings(beta, theta, curvature, 1.0, radii, 0.002, steps, np.empty((40, 9)))
+        np.testing.assert_array_equal(np.isnan(a), np.isnan(b))
+        np.testing.assert_allclose(a[~np.isnan(a)], b[~np.isnan(b)], rtol=1e-12)
+        assert not np.isnan(a).all()
+    assert np.isnan(a).any()       # 60 steps of 0.002 do not reach the outer shells

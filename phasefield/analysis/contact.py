@@ -87,6 +87,7 @@ import numpy as np
 from scipy import ndimage
 from skimage import measure as skmeasure
 
+from .. import kernels
 from ..solvers.constraints import components
 from ..symmetry import NO_MIRRORS
 from .measures import sample
@@ -148,9 +149,12 @@ def _frame(p):
 
 
 def full_box(grid, mirrors=NO_MIRRORS):
-    """(lo, hi) of the full scene's box (the reduced box unfolded at the mirror planes)."""
+    """(lo, hi) of the full scene's box (the reduced box unfolded at the mirror planes; a grid that
+    samples itself, :class:`phasefield.axisymmetric.RevolvedView`, spans the full scene already)."""
     lo = np.asarray(grid.origin, float).copy()
     hi = lo + np.array(grid.shape) * grid.spacing
+    if hasattr(grid, "sample_points"):
+        return lo, hi
     for a in mirrors.axes:
         lo[a] = 2 * mirrors.planes[a] - hi[a]
     return lo, hi
@@ -248,41 +252,14 @@ def _meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps):
     (beta, a = beta + theta) and integrated outward crosses each shell radius.
 
     Vectorised over rays (arrays ``beta``, ``theta``); returns (n, K), NaN
-    where a shell is not reached.  ``curvature`` = dp / sigma.
+    where a shell is not reached.  ``curvature`` = dp / sigma.  Compiled:
+    :func:`phasefield.kernels.meridian_crossings` (its numpy twin in
+    :mod:`phasefield.kernels_reference`).
     """
-    n, K = beta.size, radii.size
-    r = R * np.sin(beta)
-    z = -R * np.cos(beta)
-    a = beta + theta
-    out = np.full((n, K), np.nan)
-    rho0 = np.hypot(r, z)
-    al0 = np.arctan2(r, -z)
-    h = -ds                  # outward = against the meridian's arc length
-
-    def f(r_, a_):
-        return np.cos(a_), np.sin(a_), curvature - np.sin(a_) / np.maximum(r_, 1e-12)
-
-    alive = np.ones(n, bool)
-    for _ in range(max_steps):
-        k1 = f(r, a)
-        k2 = f(r + 0.5 * h * k1[0], a + 0.5 * h * k1[2])
-        k3 = f(r + 0.5 * h * k2[0], a + 0.5 * h * k2[2])
-        k4 = f(r + h * k3[0], a + h * k3[2])
-        r = r + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-        z = z + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-        a = a + h / 6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
-        rho = np.hypot(r, z)
-        al = np.arctan2(r, -z)
-        alive &= (r > 0) & np.isfinite(rho)
-        cross = (rho0[:, None] < radii) & (rho[:, None] >= radii) & np.isnan(out) & alive[:, None]
-        if cross.any():
-            i, k = np.nonzero(cross)
-            t = (radii[k] - rho0[i]) / (rho[i] - rho0[i])
-            out[i, k] = al0[i] + t * (al[i] - al0[i])
-        rho0, al0 = rho, al
-        if not np.any(alive & np.isnan(out[:, -1])):
-            break
-    return out
+    beta = np.ascontiguousarray(beta, dtype=float)
+    out = np.empty((beta.size, np.size(radii)))
+    return kernels.meridian_crossings(beta, np.ascontiguousarray(theta, dtype=float), float(curvature), float(R),
+                                      np.ascontiguousarray(radii, dtype=float), float(ds), int(max_steps), out)
 
 
 def _fit_meridians(alpha, radii, curvature, R, ds, max_steps, beta0, theta0, iterations=20):

@@ -31,7 +31,10 @@ def wetted_areas(scene, grid, phi, mirrors=NO_MIRRORS) -> np.ndarray:
 
 def sample(grid, phi, points, mirrors=NO_MIRRORS) -> np.ndarray:
     """phi at arbitrary points of the full scene (trilinear; gas outside the box;
-    points are folded into the reduced box first)."""
+    points are folded into the reduced box first).  A ``grid`` with a ``sample_points`` method (an
+    (r, z) field seen in 3-D, :class:`phasefield.axisymmetric.RevolvedView`) samples itself."""
+    if hasattr(grid, "sample_points"):
+        return grid.sample_points(phi, points)
     idx = (mirrors.fold_points(points) - grid.origin) / grid.spacing - 0.5
     for a in mirrors.axes:
         # between a mirror plane and the first cell centre phi is constant under

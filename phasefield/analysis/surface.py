@@ -45,12 +45,14 @@ ring is an annulus (chi 0, two loops, genus 0).
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pyvista as pv
-from scipy import ndimage
-from skimage import measure
 
 from ..symmetry import NO_MIRRORS
+
+if TYPE_CHECKING:
+    import pyvista as pv
 
 __all__ = ["full_field", "isosurface", "clip_outside_spheres", "liquid_surface", "liquid_gas_area", "enclosed_volume",
            "sphere_meshes", "euler_characteristic", "boundary_loops", "surface_topology"]
@@ -75,18 +77,16 @@ def full_field(grid, phi, mirrors=NO_MIRRORS):
     return full, origin
 
 
-def isosurface(field, origin, spacing, level=0.0, pad_value=-1.0) -> pv.PolyData:
-    r"""The ``level`` isosurface of a cell-centred ``field`` (cell (i,j,k) at origin + (ijk + 1/2) h).
+def _isosurface_arrays(field, origin, spacing, level=0.0, pad_value=-1.0):
+    """(vertices (n, 3), triangles (m, 3), unit point normals (n, 3)) of :func:`isosurface`; None
+    where the field does not cross ``level``."""
+    from scipy import ndimage
+    from skimage import measure
 
-    Marching cubes (Lewiner) on the field padded with one layer of
-    ``pad_value``; the triangles are wound and the point normals set along
-    :math:`-\nabla` field, i.e. pointing from values above ``level`` to values
-    below.  An empty PolyData if the field does not cross ``level``.
-    """
     h = float(spacing)
     padded = np.pad(np.asarray(field, dtype=float), 1, mode="constant", constant_values=pad_value)
     if not (padded.max() > level > padded.min()):
-        return pv.PolyData()
+        return None
     verts, faces, _, _ = measure.marching_cubes(padded, level=level, spacing=(h, h, h),
                                                 allow_degenerate=False)
     # the padded array's index 0 is the pad layer, one cell below the first cell centre
@@ -101,12 +101,25 @@ def isosurface(field, origin, spacing, level=0.0, pad_value=-1.0) -> pv.PolyData
     tri = verts[faces]
     geometric = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     flip = np.einsum("ij,ij->i", geometric, normals[faces].sum(axis=1)) < 0
-    faces = faces.copy()
+    faces = faces.astype(np.int64)
     faces[flip] = faces[flip][:, ::-1]
-    mesh = pv.PolyData(verts, np.hstack([np.full((len(faces), 1), 3), faces]).astype(np.int64).ravel())
-    mesh.point_data["Normals"] = normals
-    mesh.point_data.active_normals_name = "Normals"
-    return mesh
+    return verts, faces, normals
+
+
+def isosurface(field, origin, spacing, level=0.0, pad_value=-1.0) -> pv.PolyData:
+    r"""The ``level`` isosurface of a cell-centred ``field`` (cell (i,j,k) at origin + (ijk + 1/2) h).
+
+    Marching cubes (Lewiner) on the field padded with one layer of
+    ``pad_value``; the triangles are wound and the point normals set along
+    :math:`-\nabla` field, i.e. pointing from values above ``level`` to values
+    below.  An empty PolyData if the field does not cross ``level``.
+    """
+    import pyvista as pv
+
+    made = _isosurface_arrays(field, origin, spacing, level, pad_value)
+    if made is None:
+        return pv.PolyData()
+    return _polydata(*made)
 
 
 def _sphere_clearance(scene, points) -> np.ndarray:
@@ -216,6 +229,8 @@ def clip_outside_spheres(scene, points, faces, normals=None, tol=None):
 
 def _polydata(points, faces, normals=None) -> pv.PolyData:
     """A triangle PolyData (with unit point normals ``"Normals"`` if given)."""
+    import pyvista as pv
+
     faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
     if len(faces) == 0:
         return pv.PolyData()
@@ -226,6 +241,16 @@ def _polydata(points, faces, normals=None) -> pv.PolyData:
         mesh.point_data["Normals"] = np.divide(n, norm, out=np.zeros_like(n), where=norm > 0)
         mesh.point_data.active_normals_name = "Normals"
     return mesh
+
+
+def surface_arrays(scene, grid, phi, mirrors=NO_MIRRORS):
+    """(points (n, 3), triangles (m, 3), point normals (n, 3) or None) of :func:`liquid_surface`,
+    as plain arrays (no pyvista)."""
+    field, origin = full_field(grid, phi, mirrors)
+    made = _isosurface_arrays(field, origin, grid.spacing, level=0.0, pad_value=-1.0)
+    if made is None:
+        return np.zeros((0, 3)), np.zeros((0, 3), np.int64), None
+    return clip_outside_spheres(scene, *made, tol=1e-10 * float(grid.spacing))
 
 
 def liquid_surface(scene, grid, phi, mirrors=NO_MIRRORS) -> pv.PolyData:
@@ -242,32 +267,35 @@ def liquid_surface(scene, grid, phi, mirrors=NO_MIRRORS) -> pv.PolyData:
     round-off).
     An empty PolyData where there is no interface.
     """
-    field, origin = full_field(grid, phi, mirrors)
-    mesh = isosurface(field, origin, grid.spacing, level=0.0, pad_value=-1.0)
-    if mesh.n_points == 0:
-        return mesh
-    faces = np.asarray(mesh.faces).reshape(-1, 4)[:, 1:]
-    pts, tri, nrm = clip_outside_spheres(scene, mesh.points, faces, mesh.point_data["Normals"],
-                                         tol=1e-10 * float(grid.spacing))
-    out = _polydata(pts, tri, nrm)
+    out = _polydata(*surface_arrays(scene, grid, phi, mirrors))
     if out.n_points:
         out.point_data["clearance"] = _sphere_clearance(scene, out.points)
     return out
 
 
+def _mesh_arrays(mesh):
+    """(points, triangles) of a pyvista mesh (other cells are triangulated)."""
+    if mesh.n_cells == 0:
+        return np.zeros((0, 3)), np.zeros((0, 3), np.int64)
+    tri = mesh if mesh.is_all_triangles else mesh.triangulate()
+    return np.asarray(tri.points, float), np.asarray(tri.faces, dtype=np.int64).reshape(-1, 4)[:, 1:]
+
+
 def _triangles(mesh) -> np.ndarray:
     """(n, 3, 3) vertex coordinates of the mesh's triangles (other cells are triangulated)."""
-    if mesh.n_cells == 0:
-        return np.zeros((0, 3, 3))
-    tri = mesh if mesh.is_all_triangles else mesh.triangulate()
-    faces = np.asarray(tri.faces).reshape(-1, 4)[:, 1:]
-    return np.asarray(tri.points, float)[faces]
+    points, faces = _mesh_arrays(mesh)
+    return points[faces]
+
+
+def triangle_area(points, faces) -> float:
+    """Sum of the areas of the triangles ``faces`` (m, 3) over ``points`` (n, 3)."""
+    t = np.asarray(points, float)[np.asarray(faces, np.int64).reshape(-1, 3)]
+    return float(0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1).sum())
 
 
 def liquid_gas_area(mesh) -> float:
     """Sum of the triangle areas of ``mesh`` (e.g. :func:`liquid_surface`)."""
-    t = _triangles(mesh)
-    return float(0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1).sum())
+    return triangle_area(*_mesh_arrays(mesh))
 
 
 def enclosed_volume(mesh) -> float:
@@ -283,6 +311,8 @@ def enclosed_volume(mesh) -> float:
 
 def sphere_meshes(scene, resolution: int = 96) -> list[pv.PolyData]:
     """A triangulated sphere of each of the scene's spheres (``resolution`` points around)."""
+    import pyvista as pv
+
     return [pv.Sphere(radius=float(s.radius), center=tuple(float(c) for c in s.center),
                       theta_resolution=int(resolution), phi_resolution=max(int(resolution) // 2, 8))
             for s in scene.spheres]
@@ -293,7 +323,12 @@ def sphere_meshes(scene, resolution: int = 96) -> list[pv.PolyData]:
 # --------------------------------------------------------------------------
 
 def _merged_faces(mesh, tol=None):
-    """(points, triangles) of ``mesh`` with coincident points (within ``tol``) merged into one vertex.
+    """(points, triangles) of ``mesh`` with coincident points (within ``tol``) merged into one vertex."""
+    return _merge_points(*_mesh_arrays(mesh), tol=tol)
+
+
+def _merge_points(pts, faces, tol=None):
+    """(points, triangles) with coincident points (within ``tol``) merged into one vertex.
 
     ``tol`` defaults to 1e-9 of the mesh size.  Triangles that collapse
     (two corners merged) are dropped; unused points are removed.
@@ -302,11 +337,9 @@ def _merged_faces(mesh, tol=None):
     from scipy.sparse.csgraph import connected_components
     from scipy.spatial import cKDTree
 
-    if mesh.n_cells == 0:
+    pts, faces = np.asarray(pts, float), np.asarray(faces, np.int64).reshape(-1, 3)
+    if len(faces) == 0:
         return np.zeros((0, 3)), np.zeros((0, 3), np.int64)
-    tri_mesh = mesh if mesh.is_all_triangles else mesh.triangulate()
-    pts = np.asarray(tri_mesh.points, float)
-    faces = np.asarray(tri_mesh.faces, dtype=np.int64).reshape(-1, 4)[:, 1:]
     if tol is None:
         tol = 1e-9 * max(float(np.ptp(pts, axis=0).max()), 1e-300)
     pairs = cKDTree(pts).query_pairs(r=tol, output_type="ndarray")
@@ -365,6 +398,11 @@ def boundary_loops(mesh) -> int:
 
 
 def surface_topology(mesh) -> list[dict]:
+    """:func:`mesh_topology` of a pyvista mesh."""
+    return mesh_topology(*_mesh_arrays(mesh))
+
+
+def mesh_topology(points, faces) -> list[dict]:
     r"""Topology of each connected piece of a triangle mesh, largest area first (JSON-able).
 
     For every connected component (coincident points merged first):
@@ -381,7 +419,7 @@ def surface_topology(mesh) -> list[dict]:
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
-    pts, faces = _merged_faces(mesh)
+    pts, faces = _merge_points(points, faces)
     if len(faces) == 0:
         return []
     edges, counts, side_edge = _edges(faces)
