@@ -202,7 +202,7 @@ def meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps, out):
     Vectorised over rays (arrays ``beta``, ``theta``); returns (n, K), NaN
     where a shell is not reached.  ``curvature`` = dp / sigma.
     """
-    n, K = beta.size, radii.size
+    n = beta.size
     r = R * np.sin(beta)
     z = -R * np.cos(beta)
     a = beta + theta
