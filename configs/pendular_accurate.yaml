@@ -3,7 +3,8 @@
 #
 # The run solves at 160 and at 80 cells per meniscus length (3 cells across the interface) and reports
 # the error estimate of the 160-cell values in result.json ("accuracy"); the shape is measured on the
-# 80-cell field.  It takes about 5 s (force -0.002%, pressure -0.09% from the exact bridge).  The estimate,
+# 160-cell field (contact angle 30.18 deg, section force -0.03%).  It takes about 5 s (force -0.002%,
+# pressure -0.09% from the exact bridge).  The estimate,
 # a two-grid convergence index with a safety factor of 3, is 0.31% for the force, just above the 0.3%
 # target: the run warns that the target is not confirmed (README "The accuracy knob").
 #
