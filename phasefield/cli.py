@@ -353,6 +353,11 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
     if spheres:
         lines.append("forces on the spheres:")
         lines.extend(_force_table(spheres))
+    stab = data.get("stability")
+    if isinstance(stab, dict) and isinstance(stab.get("lowest_eigenvalue"), (int, float)):
+        what = "a minimum" if stab.get("stable") else "a SADDLE: unstable"
+        lines.append(f"stability:         {what} (lowest eigenvalue of the constrained Hessian "
+                     f"{stab['lowest_eigenvalue']:.3g})")
     acc = data.get("accuracy")
     if isinstance(acc, dict) and isinstance(acc.get("error_estimate"), dict):
         est = acc["error_estimate"]

@@ -7,9 +7,14 @@ the spheres stretched, the liquid on the moving sphere moved with it, and the ne
 the step towards the moving sphere).  The bridge is broken when no liquid body wets both spheres
 (the bodies of :func:`phasefield.analysis.topology.liquid_bodies` on the (r, z) plane) or no liquid
 is left on the axis in the mid-gap plane; a relaxation is stopped at the first convergence check
-that finds it broken (its state is not an equilibrium, only a verdict).  The rupture is then located
-by bisection between the last bridged and the first broken displacement, each trial starting from
-the last bridged state, to ``tolerance``.
+that finds it broken (its state is not an equilibrium, only a verdict).  A bridge that is still whole
+is also tested for stability (``stability=True``, the default): the lowest eigenvalue of the
+constrained Hessian at the relaxed state (:func:`phasefield.solvers.stability.lowest_eigenvalue`,
+started from the previous state's lowest mode); a negative one is a saddle, which the relaxation may
+converge to before it drifts off, and counts as the end of the bridge, as Surface Evolver's
+``eigenprobe`` does.  The rupture is then located by bisection between the last intact (bridged and
+stable) and the first broken or unstable displacement, each trial starting from the last intact
+state, to ``tolerance``.
 
 At fixed volume a bridge breaks at the first of two limits: the fold of the sharp Young-Laplace
 family (the largest gap with a bridge; a thinner neck has no equilibrium to stop at), or, before it,
@@ -30,6 +35,7 @@ from . import axisymmetric as ax
 from .analysis import topology
 from .errors import ConfigError
 from .scene import SWEEP_TILT
+from .solvers.stability import lowest_eigenvalue
 
 
 @dataclass
@@ -40,7 +46,7 @@ class PullOffResult:
     steps: list = field(default_factory=list)
     rupture_displacement: float | None = None
     rupture_gap: float | None = None
-    rupture_bracket: tuple | None = None      # (last bridged gap, first broken gap)
+    rupture_bracket: tuple | None = None      # (last intact gap, first broken or unstable gap)
     wall_time_s: float = 0.0
 
     def to_dict(self) -> dict:
@@ -69,11 +75,12 @@ def _moved(scene, frame, upper, displacement):
 
 
 def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | None = None,
-             progress=None, max_step=0.05, tilt: float = SWEEP_TILT) -> PullOffResult:
+             progress=None, max_step=0.05, tilt: float = SWEEP_TILT, stability: bool = True) -> PullOffResult:
     """Pull the upper sphere of a two-sphere coaxial ``scene`` away in steps of ``step`` up to
     ``max_displacement`` and locate the rupture to ``tolerance`` (default step / 64); see the
     module docstring.  ``progress`` (if given) is called with each step's record; ``tilt`` is that
-    of the carry from state to state (:func:`phasefield.axisymmetric.carry`)."""
+    of the carry from state to state (:func:`phasefield.axisymmetric.carry`); ``stability`` tests
+    every bridged state for stability (without it, only the change of topology ends the bridge)."""
     if len(scene.spheres) != 2:
         raise ConfigError("spheres", "a pull-off moves one of two spheres")
     frame = ax.coaxial_frame(scene)
@@ -88,9 +95,21 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
     gap0 = abs(z[1] - z[0]) - float(scene.radii.sum())
     h, eps = ax.gridmod.resolve_resolution(scene)      # kept for the whole sweep
     out = PullOffResult()
+    mode = [None]         # the lowest mode of the last stability test (starts the next one)
 
-    def relax(displacement, start, kind):
-        """Relax at ``displacement`` from ``start`` = (result, its displacement); record the state."""
+    def test(res, rec):
+        """Test a bridged state's stability; updates its record; True when stable."""
+        problem = ax.AxisymmetricProblem(res.canonical, res.grid, res.model, res.frame)
+        st = lowest_eigenvalue(problem, res.phi, res.laplace_pressure, constrained=scene.volume is not None,
+                               start=mode[0])
+        mode[0] = st.mode
+        rec["lowest_eigenvalue"] = st.lowest
+        rec["intact"] = st.stable
+        return st.stable
+
+    def relax(displacement, start, kind, tested):
+        """Relax at ``displacement`` from ``start`` = (result, its displacement); record the state (its
+        stability tested when ``tested``)."""
         sc = _moved(scene, frame, upper, displacement)
         t = time.perf_counter()
         canonical = frame.canonical(sc)
@@ -112,35 +131,50 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
         f = 0.5 * (res.axial_forces[0] - res.axial_forces[1]) * (1.0 if upper == 1 else -1.0)
         rec = {"displacement": float(displacement), "gap": float(gap0 + displacement),
                "force": float(f), "laplace_pressure": float(res.laplace_pressure),
-               "neck_radius": res.neck_radii.get((0, 1)), "bridged": bool(bridged),
-               "converged": bool(res.converged), "iterations": int(res.iterations),
-               "wall_time_s": time.perf_counter() - t, "kind": kind}
+               "neck_radius": res.neck_radii.get((0, 1)), "bridged": bool(bridged), "lowest_eigenvalue": None,
+               "intact": bool(bridged), "converged": bool(res.converged), "iterations": int(res.iterations),
+               "kind": kind}
+        if tested and bridged:
+            test(res, rec)
+        rec["wall_time_s"] = time.perf_counter() - t
         out.steps.append(rec)
         if progress:
             progress(rec)
         return res, rec
 
-    res, rec = relax(0.0, None, "step")
+    # the steps end at the first change of topology; the stability of the states before it is tested from
+    # the last one backwards (the lowest eigenvalue falls along the pull: states before the last stable
+    # one are not tested, which keeps the tests to the end of the sweep)
+    res, rec = relax(0.0, None, "step", tested=False)
     if not rec["bridged"]:
         out.wall_time_s = time.perf_counter() - t0
         return out
-    last = (res, 0.0)
+    states = [(res, 0.0, rec)]
     lam = 0.0
     broken = None
     while lam + step <= max_displacement + 1e-12:
         lam += step
-        res, rec = relax(lam, last, "step")
+        res, rec = relax(lam, states[-1][:2], "step", tested=False)
         if rec["bridged"]:
-            last = (res, lam)
+            states.append((res, lam, rec))
         else:
             broken = lam
             break
-    if broken is not None:
+    last = None
+    if stability:
+        for res_k, lam_k, rec_k in reversed(states):
+            if test(res_k, rec_k):
+                last = (res_k, lam_k)
+                break
+            broken = lam_k
+    else:
+        last = states[-1][:2]
+    if last is not None and broken is not None:
         lo, hi = last[1], broken
         while hi - lo > tolerance:
             mid = 0.5 * (lo + hi)
-            res, rec = relax(mid, last, "bisection")
-            if rec["bridged"]:
+            res, rec = relax(mid, last, "bisection", tested=stability)
+            if rec["intact"]:
                 lo, last = mid, (res, mid)
             else:
                 hi = mid

@@ -50,6 +50,7 @@ class Result:
     status: int = 0
     surface: dict | None = None
     accuracy: dict | None = None     # the accuracy target, its settings and error estimate (phasefield.accuracy)
+    stability: dict | None = None    # (r, z) runs: the lowest eigenvalue of the constrained Hessian (a saddle?)
     state: "EquilibriumState | None" = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
@@ -68,10 +69,13 @@ class EquilibriumState:
     measures of an (r, z) run do without them; a snapshot, a picture or a 3-D warm start needs them).
     """
 
-    def __init__(self, scene, grid, phi, mirrors, model, bodies=None, coaxial=None, revolve=None):
+    def __init__(self, scene, grid, phi, mirrors, model, bodies=None, coaxial=None, revolve=None,
+                 stability_mode=None):
         self.scene, self.mirrors, self.model, self.bodies, self.coaxial = scene, mirrors, model, bodies, coaxial
         self._field = None if revolve is not None else (grid, phi)
         self._revolve = revolve
+        # the lowest mode of the stability test (an (r, z) run): it starts the next state's test in a sweep
+        self.stability_mode = stability_mode
 
     def _get(self):
         if self._field is None:
@@ -234,9 +238,10 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
     (:func:`phasefield.axisymmetric.carry`)."""
     from . import axisymmetric
 
-    initial, max_step = None, 0.2
+    initial, max_step, mode = None, 0.2, None
     if warm_start is not None:
         state = warm_start[0]
+        mode = getattr(state, "stability_mode", None)
         if getattr(state, "coaxial", None) is None:
             raise ConfigError("grid.axisymmetric", "a warm start on the (r, z) grid needs an earlier (r, z) run")
         frame = axisymmetric.coaxial_frame(scene)
@@ -265,17 +270,39 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
                 "cells_per_width": res.grid.interface_width / res.grid.spacing,
                 "kappa_lattice_correction": res.model.kappa / gradient_coefficient(scene.surface_tension),
                 "box_enlargements": res.box_enlargements, "volume_constraints": 1}
+    stability, mode = coaxial_stability(res, scene, start=mode)
+    if not stability["stable"]:
+        res.warnings.append(f"the equilibrium found is a saddle, not a minimum: the lowest eigenvalue of the "
+                            f"constrained Hessian is {stability['lowest_eigenvalue']:.3g} < 0, so a small "
+                            "perturbation takes the liquid elsewhere (a pulled bridge: past its rupture)")
     state = EquilibriumState(scene=scene, grid=None, phi=None, mirrors=mirrors, model=res.model, bodies=bodies,
-                             coaxial=res, revolve=revolve)
-    return _measured_result(scene, axisymmetric.RevolvedView(res), res.phi, mirrors, res.model, res,
+                             coaxial=res, revolve=revolve, stability_mode=mode)
+    result = _measured_result(scene, axisymmetric.RevolvedView(res), res.phi, mirrors, res.model, res,
                             forces=res.forces, areas=res.wetted_areas, constraint=None, settings=settings,
                             warnings=list(res.warnings), t_start=t_start, snapshot_path=snapshot_path, factor=1,
                             bodies=bodies, necks=res.neck_radii, state=state,
-                            surface=lambda: meridian.surface_measures(res.canonical, res.grid, res.phi))
+                            surface=lambda: meridian.surface_measures(res.canonical, res.grid, res.phi),
+                            stability=stability)
+    return result
+
+
+def coaxial_stability(res, scene, start=None):
+    """The second-order test of an (r, z) equilibrium ``res`` (:mod:`phasefield.solvers.stability`): the
+    dict that ``Result.stability`` holds, and the lowest mode (``start`` starts the iteration)."""
+    from . import axisymmetric
+    from .solvers.stability import lowest_eigenvalue
+
+    problem = axisymmetric.AxisymmetricProblem(res.canonical, res.grid, res.model, res.frame)
+    constrained = scene.volume is not None
+    st = lowest_eigenvalue(problem, res.phi, res.laplace_pressure, constrained=constrained, start=start)
+    return ({"lowest_eigenvalue": st.lowest, "stable": st.stable, "residual": st.residual,
+             "converged": st.converged, "lanczos_steps": st.steps, "largest_eigenvalue": st.largest,
+             "constraint": "volume" if constrained else "none (fixed pressure)"}, st.mode)
 
 
 def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, constraint, settings, warnings,
-                     t_start, snapshot_path, factor=None, bodies=None, necks=None, state=None, surface=None):
+                     t_start, snapshot_path, factor=None, bodies=None, necks=None, state=None, surface=None,
+                     stability=None):
     """Measure an equilibrium ``phi`` on the 3-D grid ``g`` (bodies, bridges, shape, surface, warnings)
     and assemble the :class:`Result`; ``res`` is the relaxation result (for its convergence record and
     its pressure, volume and energy, those of the reduced box), ``forces`` and ``areas`` those of the
@@ -363,6 +390,7 @@ def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, const
         status=0 if (res.converged and not warnings) else 1,
         state=state if state is not None else EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors,
                                                                model=model, bodies=bodies),
+        stability=stability,
     )
     if snapshot_path:
         write_result_snapshot(result, snapshot_path)

@@ -16,6 +16,12 @@ Topology events between consecutive states are read off the liquid bodies
   or a body splits into several;
 * **coalescence**: a new pair is joined, or bodies merge.
 
+On the (r, z) grid every state is also tested for stability (``Result.stability``,
+:mod:`phasefield.solvers.stability`): a bridge that is whole but a saddle, where
+the state before was a minimum, is a rupture too ("bridge unstable"): past the
+onset of the mode that breaks it, the relaxation may sit on the saddle within its
+tolerances before it drifts off, and the change of topology comes late.
+
 When a rupture appears between :math:`\lambda_k` and :math:`\lambda_{k+1}`,
 the sweep bisects: each midpoint is relaxed from the last *bridged* state (the
 branch that exists up to the fold), until the bracket is narrower than
@@ -134,9 +140,21 @@ def topology_events(before: list[dict], after: list[dict], before_bridges: list[
     return events
 
 
+def _unstable(result) -> bool:
+    """A state the stability test (an (r, z) run, ``Result.stability``) found to be a saddle."""
+    return result.stability is not None and not result.stability["stable"]
+
+
 def _events(a, b) -> list[dict]:
-    """Events between two relaxed results."""
-    return topology_events(a.clusters, b.clusters, a.bridges, b.bridges)
+    """Events between two relaxed results: the changes of topology, and a bridge that is still whole
+    in ``b`` but no longer stable (a saddle where ``a`` was a minimum: the onset of the mode that
+    breaks it, which a relaxation may not leave within its tolerances), a rupture too."""
+    events = topology_events(a.clusters, b.clusters, a.bridges, b.bridges)
+    if _unstable(b) and not _unstable(a) and not _is_rupture(events):
+        events.append({"type": "rupture", "what": "bridge unstable",
+                       "spheres": sorted({s for br in b.bridges for s in br["spheres"]}),
+                       "lowest_eigenvalue": b.stability["lowest_eigenvalue"]})
+    return events
 
 
 def _is_rupture(events: list[dict]) -> bool:
@@ -161,6 +179,7 @@ def _step_record(index, kind, lam, scene, result) -> dict:
         # the relaxation alone, and the whole state (relaxation, measures and snapshot)
         "solve_time_s": result.convergence.get("solve_time_s"),
         "wall_time_s": result.wall_time_s,
+        "lowest_eigenvalue": None if result.stability is None else result.stability["lowest_eigenvalue"],
         "warnings": list(result.warnings),
         "events": [],
     }

@@ -8,10 +8,15 @@ Evolver (one process, scripts/evolver/bridge_quarter.fe: a quarter of the bridge
 mirror, refined to ``level`` with Hessian steps) moves the upper sphere by changing the gap
 parameter, re-converges with `g 5; hessian; hessian` from the previous state, and counts the
 Hessian's negative eigenvalues (`eigenprobe 0`).  The first step with a negative eigenvalue
-brackets the rupture, which is then bisected the same way.  Evolver cannot change topology, so its
+brackets the rupture, which is then bisected the same way.  The rows "level k, fresh" do the same
+sweep with every state solved afresh in its own Evolver process: from the cylinder holding the
+volume at that gap, refined level by level to k, each level finished with Hessian steps (one solve
+of compare_evolver.py); their time is the sum of Evolver's clocks.  Evolver cannot change topology, so its
 rupture is this stability limit; past a fold its Newton steps keep returning a surface, and the
 count is all it has.  Its time is its own clock for the whole sweep.  phasefield's time is the wall
-time of ``pull_off`` in a warm process.  Each is the best of ``--repeat`` runs (default 3).
+time of ``pull_off`` in a warm process, with its stability test (the default: the lowest eigenvalue of
+the constrained Hessian, as Evolver's) and, in the rows marked "topology", without it (only the change
+of topology ends the bridge).  Each is the best of ``--repeat`` runs (default 3).
 
     python scripts/compare_evolver_sweep.py          # skips the Evolver rows without `evolver`
     python scripts/compare_evolver_sweep.py --repeat 5
@@ -81,6 +86,74 @@ def evolver_sweep(theta, volume, level):
     return 0.5 * (float(m[1]) + float(m[2])), int(m[3]), float(m[4])
 
 
+STATE = """
+{levels}
+eigenprobe 0
+printf "STATE %d clock %g\\n", eigenneg, clock
+q
+"""
+
+
+def evolver_state(theta, volume, gap, level):
+    """(stable?, Evolver clock s) of one state solved from its own cylinder, refined level by level
+    with Hessian steps (the per-solve protocol of compare_evolver.py), or None if Evolver failed."""
+    import math
+
+    rc = math.sin(cylinder_guess(volume, gap))
+    text = MODEL.read_text()
+    for k, v in {"gap": gap, "theta": theta, "vol": volume, "r0": rc, "rc": rc}.items():
+        text, n = re.subn(rf"^parameter {k} = .*$", f"parameter {k} = {v!r}", text, flags=re.M)
+        assert n == 1, k
+    levels = "\n".join(f"lev := {k}\nlevel" for k in range(1, level + 1))
+    with tempfile.TemporaryDirectory() as tmp:
+        fe, cmd = Path(tmp) / "q.fe", Path(tmp) / "state.txt"
+        fe.write_text(text)
+        cmd.write_text(STATE.format(levels=levels))
+        try:
+            out = subprocess.run(["evolver", "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True,
+                                 timeout=120).stdout
+        except subprocess.TimeoutExpired:
+            return None
+    m = re.search(r"^STATE (\d+) clock (\S+)", out, flags=re.M)
+    return None if not m else (int(m[1]) == 0, float(m[2]))
+
+
+def evolver_sweep_level_by_level(theta, volume, level):
+    """The same pull-off with every state solved afresh, level by level (:func:`evolver_state`):
+    (rupture gap, states, summed Evolver clock s), or None where a state failed."""
+    total, states = 0.0, 0
+
+    def stable(gap):
+        nonlocal total, states
+        r = evolver_state(theta, volume, gap, level)
+        if r is None:
+            raise RuntimeError(gap)
+        total += r[1]
+        states += 1
+        return r[0]
+
+    try:
+        gap = START
+        if not stable(gap):
+            return None
+        while True:
+            if not stable(gap + STEP):
+                lo, hi = gap, gap + STEP
+                break
+            gap += STEP
+            if gap > START + 2.0:
+                return None
+        while hi - lo > STEP / 64:
+            mid = 0.5 * (lo + hi)
+            if stable(mid):
+                lo = mid
+            else:
+                hi = mid
+    except RuntimeError:
+        return None
+    return 0.5 * (lo + hi), states, total
+
+
 def main(argv=None):
     import argparse
 
@@ -97,7 +170,7 @@ def main(argv=None):
         print("compare_evolver_sweep: Surface Evolver is not installed; its rows are skipped")
     pull_off(two_spheres(30.0, START, volume=0.01, grid={"cells_per_meniscus": 8}), step=0.1,
              max_displacement=0.3)                                  # load the JIT cache before timing
-    print(f"{'theta':>5} {'V':>5} {'exact rupture':>14} {'tool':>9} {'setting':>18} {'rupture gap':>11} "
+    print(f"{'theta':>5} {'V':>5} {'exact rupture':>14} {'tool':>9} {'setting':>20} {'rupture gap':>11} "
           f"{'error':>8} {'states':>6} {'time s':>7}")
     for theta, volume in CASES:
         onset = antisymmetric_onset(volume, theta)
@@ -109,19 +182,25 @@ def main(argv=None):
                 runs = [evolver_sweep(theta, volume, level) for _ in range(args.repeat)]
                 r = min(runs, key=lambda x: x[2]) if all(runs) else None
                 rows.append(("evolver", f"level {level}", *(r if r else (None, None, None))))
-        for cells in (7, 8, 14, 22):
+            # every state from its own cylinder, refined level by level (as one solve of compare_evolver.py)
+            for level in (1, 2):
+                runs = [evolver_sweep_level_by_level(theta, volume, level) for _ in range(args.repeat)]
+                r = min(runs, key=lambda x: x[2]) if all(runs) else None
+                rows.append(("evolver", f"level {level}, fresh", *(r if r else (None, None, None))))
+        for cells, stability in ((8, False), (8, True), (14, False), (14, True), (22, False), (22, True)):
             best = np.inf
             for _ in range(args.repeat):
                 t0 = time.perf_counter()
                 res = pull_off(two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": cells}),
-                               step=STEP, max_displacement=2.0)
+                               step=STEP, max_displacement=2.0, stability=stability)
                 best = min(best, time.perf_counter() - t0)
-            rows.append(("phasefield", f"{cells} cells/meniscus", res.rupture_gap, len(res.steps), best))
+            rows.append(("phasefield", f"{cells} cells{'' if stability else ', topology'}", res.rupture_gap,
+                         len(res.steps), best))
         for tool, setting, gap, n, t in rows:
             if gap is None:
-                print(f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>18} {'failed':>11}")
+                print(f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>20} {'failed':>11}")
                 continue
-            print(f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>18} {gap:11.4f} "
+            print(f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>20} {gap:11.4f} "
                   f"{100 * (gap / exact - 1):+7.2f}% {n:6d} {t:7.2f}", flush=True)
     return 0
 

@@ -6,7 +6,9 @@ A sweep starts each state from the previous equilibrium carried onto the moved s
 fold, a perfectly symmetric carry (tilt 0) keeps the relaxation on the symmetric branch past the
 onset until round-off seeds the antisymmetric mode.  This runs the (r, z) pull-off
 (phasefield.coaxial_sweep.pull_off) for several tilts and compares the rupture gap with the exact
-onset (or the fold, where there is no onset before it).
+onset (or the fold, where there is no onset before it).  It runs without the pull-off's stability
+test (``stability=False``), which finds the onset whatever the tilt: what is measured here is when a
+relaxation leaves the saddle by itself.
 
     python scripts/sweep_tilt.py                       # tilts 0 0.25 0.5 1, 14 cells per meniscus
 """
@@ -37,7 +39,7 @@ def main(argv=None):
         for tilt in args.tilts:
             t = time.perf_counter()
             res = pull_off(two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": args.level}),
-                           step=0.02, max_displacement=1.0, tilt=tilt)
+                           step=0.02, max_displacement=1.0, tilt=tilt, stability=False)
             t = time.perf_counter() - t
             print(f"{theta:5.0f} {volume:5.2f} {name:>6s} {limit:7.4f} {tilt:5.2f} {res.rupture_gap:11.4f} "
                   f"{res.rupture_gap / limit - 1:+8.2%} {len(res.steps):6d} {t:6.1f}", flush=True)

@@ -313,27 +313,29 @@ def test_pull_off_ruptures_at_the_fold(theta, volume):
 
 def test_pull_off_at_60_degrees_breaks_at_the_antisymmetric_onset():
     """theta 60, V 0.01: the pulled bridge breaks where the symmetric bridge loses stability to the
-    antisymmetric mode (exact onset 0.3134), not at the fold (0.3593): within 3% of the onset."""
+    antisymmetric mode (exact onset 0.3134), not at the fold (0.3593): within 3% of the onset, by the
+    change of topology alone (the stability test is off)."""
     from phasefield.coaxial_sweep import pull_off
     from phasefield.exact.unequal import antisymmetric_onset
 
     onset = antisymmetric_onset(0.01, 60.0)
     res = pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
-                   max_displacement=1.0)
+                   max_displacement=1.0, stability=False)
     assert res.rupture_gap == pytest.approx(onset, rel=0.03)
     assert res.rupture_gap < 0.95 * yl.rupture_gap(0.01, 60.0).gap
 
 
 @pytest.mark.parametrize("tilt, near_onset", [(0.0, False), (0.25, True), (1.0, True)])
 def test_the_tilt_of_the_carry_lets_the_pull_off_leave_the_saddle(tilt, near_onset):
-    """Carried symmetrically (tilt 0) the bridge stays on its symmetric branch well past the onset (a
-    saddle there) until round-off and the grid's asymmetry seed the mode; with a tilt between a quarter
-    and a whole step it breaks within 2% of the onset: the rupture found does not hinge on the tilt's size."""
+    """Without the stability test, only a change of topology ends the bridge.  Carried symmetrically
+    (tilt 0) the bridge then stays on its symmetric branch well past the onset (a saddle there) until
+    round-off and the grid's asymmetry seed the mode; with a tilt between a quarter and a whole step it
+    breaks within 2% of the onset: the rupture found does not hinge on the tilt's size."""
     from phasefield import coaxial_sweep
     from phasefield.exact.unequal import antisymmetric_onset
 
     res = coaxial_sweep.pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
-                                 max_displacement=1.0, tilt=tilt)
+                                 max_displacement=1.0, tilt=tilt, stability=False)
     onset, fold = antisymmetric_onset(0.01, 60.0), yl.rupture_gap(0.01, 60.0).gap
     if near_onset:
         assert res.rupture_gap == pytest.approx(onset, rel=0.02)
@@ -341,10 +343,71 @@ def test_the_tilt_of_the_carry_lets_the_pull_off_leave_the_saddle(tilt, near_ons
         assert 1.03 * onset < res.rupture_gap < 1.01 * fold
 
 
+@pytest.mark.parametrize("tilt", [0.0, 0.5])
+def test_the_stability_test_finds_the_onset_whatever_the_tilt(tilt):
+    """With the stability test (the default) the pull-off ends where the lowest eigenvalue of the
+    constrained Hessian turns negative: within 1% of the exact onset at 14 cells per meniscus, with or
+    without the tilt that lets a relaxation leave the saddle.  The eigenvalue falls along the pull and
+    is negative at the first state past the bracket."""
+    from phasefield import coaxial_sweep
+    from phasefield.exact.unequal import antisymmetric_onset
+
+    res = coaxial_sweep.pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
+                                 max_displacement=1.0, tilt=tilt)
+    onset = antisymmetric_onset(0.01, 60.0)
+    assert res.rupture_gap == pytest.approx(onset, rel=0.01)
+    tested = sorted((s["gap"], s["lowest_eigenvalue"]) for s in res.steps if s["lowest_eigenvalue"] is not None)
+    assert any(lam < 0 for _, lam in tested) and any(lam > 0 for _, lam in tested)
+    lo, hi = res.rupture_bracket
+    assert all(lam > 0 for g, lam in tested if g <= lo) and all(lam < 0 for g, lam in tested if g >= hi)
+
+
+def test_lowest_eigenvalue_is_that_of_the_dense_constrained_hessian():
+    """The Lanczos estimate against LAPACK on the dense constrained Hessian of the same (r, z) bridge
+    (built column by column from central differences of the exact gradient, in the solver's metric,
+    the normal of the volume constraint shifted out of the way): equal within the residual bound (or
+    0.1%), for a stable bridge (positive) and for the symmetric saddle past the onset (negative)."""
+    from phasefield.solvers import stability
+
+    for cells_per_meniscus, gap, sign in ((5, 0.2, 1.0), (8, 0.34, -1.0)):
+        scene = two_spheres(60.0, gap, volume=0.01, grid={"cells_per_meniscus": cells_per_meniscus,
+                                                          "axisymmetric": True})
+        res = ax.relax_coaxial(scene)
+        p = ax.AxisymmetricProblem(res.canonical, res.grid, res.model, res.frame)
+        act = res.grid.active.astype(bool)
+        dm = (1.0 / np.sqrt(p.diagonal_scale()))[act]
+        nv = np.zeros(res.phi.shape)
+        p.volume_gradient(res.phi, nv)
+        n_hat = dm * nv[act]
+        n_hat /= np.linalg.norm(n_hat)
+        cells = int(act.sum())
+        dense = np.empty((cells, cells))
+        gp, gm, trial = np.zeros(res.phi.shape), np.zeros(res.phi.shape), res.phi.copy()
+        step = 1e-6                # in phi: column i of D^-1/2 H D^-1/2 is dm * (H e_i) * dm[i]
+        for i in range(cells):
+            col = np.zeros(cells)
+            col[i] = step
+            trial[act] = res.phi[act] + col
+            p.energy_gradient(trial, res.laplace_pressure, gp)
+            trial[act] = res.phi[act] - col
+            p.energy_gradient(trial, res.laplace_pressure, gm)
+            dense[:, i] = dm * (gp[act] - gm[act]) / (2 * step) * dm[i]
+        proj = np.eye(cells) - np.outer(n_hat, n_hat)
+        tangent = proj @ (0.5 * (dense + dense.T)) @ proj + 10.0 * np.outer(n_hat, n_hat)
+        exact = np.linalg.eigvalsh(tangent)[0]
+        st = stability.lowest_eigenvalue(p, res.phi, res.laplace_pressure, tol=1e-7, max_steps=cells)
+        assert np.sign(exact) == sign and st.stable == (sign > 0)
+        # a Ritz value bounds the lowest eigenvalue from above, up to the clipped wall term's kink, whose
+        # one-sided curvatures the two central differences average differently (stability.FD_STEP)
+        assert st.lowest >= exact - 1e-3 * abs(exact)
+        assert st.lowest == pytest.approx(exact, abs=max(st.residual, 1e-3 * abs(exact)))
+
+
 def test_sweep_on_the_axisymmetric_grid():
     """A scene's sweep: block with grid.axisymmetric: the same pull-off through run_sweep (warm starts
-    carried on the (r, z) grid): the rupture within 3% of the exact onset, the volume held, the force
-    on the bridged steps within 3.5% of the exact fixed-volume bridge, the rupture event recorded."""
+    carried on the (r, z) grid): the rupture within 1% of the exact onset, where the bridge turns
+    unstable (the first event; the bridge is lost a step later), the volume held, the force on the
+    bridged steps within 3.5% of the exact fixed-volume bridge."""
     from phasefield.exact.unequal import antisymmetric_onset
     from phasefield.io.config import load_scene
     from phasefield.sweep import run_sweep
@@ -355,8 +418,10 @@ def test_sweep_on_the_axisymmetric_grid():
                      "sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.4}})
     out = run_sweep(sc)
     onset = antisymmetric_onset(0.01, 60.0)
-    assert out.rupture_gaps["0-1"] == pytest.approx(onset, rel=0.03)
-    assert [e["type"] for e in out.events] == ["rupture"]
+    assert out.rupture_gaps["0-1"] == pytest.approx(onset, rel=0.01)
+    assert [(e["type"], e["what"]) for e in out.events] == [("rupture", "bridge unstable"), ("rupture", "bridge lost")]
+    assert out.events[0]["lowest_eigenvalue"] < 0
+    assert all(s["lowest_eigenvalue"] > 0 for s in out.steps if s["gaps"]["0-1"] < 0.95 * onset)
     for s in out.steps:
         assert s["volume"] == pytest.approx(0.01, rel=1e-8)
         gap = s["gaps"]["0-1"]

@@ -1,0 +1,152 @@
+r"""The second-order test of an equilibrium: a minimum, or a saddle the relaxation may still sit on.
+
+A relaxed field :math:`\phi^*` with Laplace pressure :math:`\Delta p` is stationary for the
+Lagrangian :math:`L = E_h - \Delta p\,V_h`.  At fixed volume it is a (local) minimum when the Hessian of
+:math:`L` is positive on the tangent space of the constraint, :math:`\delta\phi\cdot\nabla V_h = 0`; at
+fixed pressure (no constraint) when it is positive everywhere.  A pulled bridge past the onset of the
+antisymmetric mode (:func:`phasefield.exact.unequal.antisymmetric_onset`) or at its fold loses that:
+one eigenvalue crosses zero.  A relaxation started near the symmetric state can converge to the saddle
+to within its tolerances before it drifts off (the drift grows only as fast as the negative
+eigenvalue), so the sign of the lowest eigenvalue is the sharp test, the one Surface Evolver's
+``eigenprobe`` applies to its Hessian.
+
+:func:`lowest_eigenvalue` finds that eigenvalue by Lanczos iteration (full reorthogonalisation) on
+the operator, in the solver's metric (:math:`u = D^{1/2}\phi`, D the diagonal of
+:meth:`~phasefield.discrete.DiscreteProblem.diagonal_scale`), restricted to the active cells,
+
+.. math:: A w = P\,D^{-1/2}\,\frac{g(\phi^* + \delta D^{-1/2} P w) - g(\phi^* - \delta D^{-1/2} P w)}{2\delta},
+          \qquad P = I - \hat n\hat n^T,\quad \hat n \propto D^{-1/2}\nabla V_h ,
+
+with g the exact discrete gradient of :math:`L` (``problem.energy_gradient`` at pressure
+:math:`\Delta p`): a central difference, exact to :math:`O(\delta^2)` for the polynomial energy
+(except at the kink of the clipped wall term, :data:`FD_STEP`).  By
+Sylvester's law of inertia the signs of the eigenvalues of A on the tangent space are those of the
+constrained Hessian in any metric; in this one the bulk modes sit near 1 and the spectrum is O(1).
+The smallest Ritz value bounds the lowest eigenvalue from above, so a negative one proves a saddle.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: the largest change of phi in a central difference (times the rms of phi over the active cells).
+#: The wall term, h(clip(phi)), is C^1 but not C^2 at phi = +-1, where the bulk near a wall sits: a
+#: difference that straddles the kink averages the two one-sided curvatures.  The lowest eigenvalue of
+#: a 5-cell bridge moved by 7e-4 (relative) between steps of 1e-5 and 1e-7, and by 1e-4 below 1e-7
+#: (tests/test_axisymmetric.py); round-off is still 1e-9 of the Hessian at 1e-8.
+FD_STEP = 1e-7
+
+
+@dataclass
+class Stability:
+    """The lowest eigenvalue of the constrained Hessian (solver metric) and how it was found."""
+
+    lowest: float            # the smallest Ritz value (an upper bound of the lowest eigenvalue)
+    residual: float          # |A y - lowest y| of its Ritz vector y (unit norm)
+    converged: bool          # residual below the tolerance, or lowest < 0 (a proven saddle)
+    steps: int               # Lanczos steps (two gradient evaluations each)
+    largest: float           # the largest Ritz value (the scale of the spectrum)
+    mode: np.ndarray | None = None   # the Ritz vector of ``lowest`` over the grid (u-space; 0 off the active cells)
+
+    @property
+    def stable(self) -> bool:
+        """A minimum: the lowest eigenvalue is positive (a saddle otherwise)."""
+        return self.lowest > 0.0
+
+
+#: the Ritz values are computed every this many Lanczos steps
+RITZ_EVERY = 4
+
+
+def lowest_eigenvalue(problem, phi, laplace_pressure, *, constrained=True, max_steps=300, tol=1e-5,
+                      start=None, seed=0) -> Stability:
+    """Lanczos estimate of the lowest eigenvalue of the constrained Hessian at ``phi`` (module docstring).
+
+    ``problem`` is the relaxation's problem (:class:`~phasefield.discrete.DiscreteProblem` or
+    :class:`~phasefield.axisymmetric.AxisymmetricProblem`), ``laplace_pressure`` the multiplier of the
+    equilibrium; ``constrained`` (fixed volume) restricts the operator to the tangent space of the
+    volume constraint.  ``start`` (a grid-shaped vector, e.g. the ``mode`` of a nearby state) starts
+    the iteration, which then needs fewer steps; a seeded random vector otherwise.  Stops when the
+    lowest Ritz value is negative (a saddle, proven), when its residual is below ``tol`` times the
+    largest Ritz value, or after ``max_steps``.
+    """
+    from scipy.linalg import eigh_tridiagonal
+
+    act = problem.grid.active.astype(bool)
+    phi = np.asarray(phi, float)
+    shape = phi.shape
+    # the iteration runs on the active cells only (the others carry no unknowns, and would add zero modes)
+    dm = (1.0 / np.sqrt(problem.diagonal_scale()))[act]
+    dp = float(laplace_pressure)
+    n_hat = None
+    if constrained:
+        grad_v = np.zeros(shape)
+        problem.volume_gradient(phi, grad_v)
+        n_hat = dm * grad_v[act]
+        n_hat /= np.linalg.norm(n_hat)
+    scale = FD_STEP * max(float(np.sqrt(np.mean(phi[act] ** 2))), 1e-300)
+    grad_p, grad_m, trial = np.zeros(shape), np.zeros(shape), phi.copy()
+    base = phi[act]
+
+    def project(w):
+        if n_hat is not None:
+            w -= (w @ n_hat) * n_hat
+        return w
+
+    def apply(w):
+        dphi = dm * w
+        step = scale / max(float(np.max(np.abs(dphi))), 1e-300)
+        trial[act] = base + step * dphi
+        problem.energy_gradient(trial, dp, grad_p)
+        trial[act] = base - step * dphi
+        problem.energy_gradient(trial, dp, grad_m)
+        return project(dm * (grad_p[act] - grad_m[act]) / (2.0 * step))
+
+    n = int(act.sum())
+    if start is not None:
+        # a start of another shape (the previous state of a pull-off, whose box grows at its far end) is
+        # cut or padded with zeros to this one: only its overlap with the lowest mode matters
+        start = np.asarray(start, float)
+        fitted = np.zeros(shape)
+        common = tuple(slice(0, min(a, b)) for a, b in zip(shape, start.shape))
+        fitted[common] = start[common]
+        start = fitted[act] if fitted.ndim == len(shape) and np.any(fitted[act]) else None
+    if start is not None:
+        v = project(np.array(start))
+    else:
+        v = project(np.random.default_rng(seed).standard_normal(n))
+    v /= np.linalg.norm(v)
+    steps_max = min(max_steps, n)
+    basis = np.empty((steps_max + 1, n))
+    basis[0] = v
+    alphas, betas = np.zeros(steps_max), np.zeros(steps_max)
+    lowest = largest = residual = np.nan
+    ritz = None
+    done = False
+    k = 0
+    for k in range(1, steps_max + 1):
+        w = apply(basis[k - 1])
+        alphas[k - 1] = w @ basis[k - 1]
+        # full reorthogonalisation, repeated when it removed most of w ("twice is enough")
+        before = float(np.linalg.norm(w))
+        w -= basis[:k].T @ (basis[:k] @ w)
+        beta = float(np.linalg.norm(w))
+        if beta < 0.7 * before:
+            w -= basis[:k].T @ (basis[:k] @ w)
+            beta = float(np.linalg.norm(w))
+        if k % RITZ_EVERY == 0 or k == steps_max or beta == 0.0:
+            theta, s = eigh_tridiagonal(alphas[:k], betas[:k - 1], select="i", select_range=(0, 0))
+            lowest, residual, ritz = float(theta[0]), abs(beta * float(s[-1, 0])), s[:, 0]
+            largest = float(eigh_tridiagonal(alphas[:k], betas[:k - 1], eigvals_only=True, select="i",
+                                             select_range=(k - 1, k - 1))[0])
+            if lowest < 0.0 or residual <= tol * abs(largest) or beta <= 1e-14 * abs(largest):
+                done = True
+                break
+        betas[k - 1] = beta
+        basis[k] = w / beta
+    mode = None
+    if ritz is not None:
+        mode = np.zeros(shape)
+        mode[act] = ritz @ basis[:len(ritz)]
+    return Stability(lowest=lowest, residual=residual, converged=done, steps=k, largest=largest, mode=mode)
