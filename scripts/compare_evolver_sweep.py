@@ -61,26 +61,32 @@ q
 """
 
 
-def evolver_sweep(theta, volume, level):
-    """(rupture gap, states relaxed, Evolver clock s) of the level-by-level pull-off, or None."""
+def _run_evolver(theta, volume, gap, level, commands, timeout):
+    """Evolver's stdout for the quarter model at ``gap`` started from the cylinder holding ``volume``,
+    running ``commands`` (with ``{levels}``: the refinements up to ``level``), or None on a timeout."""
     import math
 
-    rc = math.sin(cylinder_guess(volume, START))
+    rc = math.sin(cylinder_guess(volume, gap))
     text = MODEL.read_text()
-    for k, v in {"gap": START, "theta": theta, "vol": volume, "r0": rc, "rc": rc}.items():
+    for k, v in {"gap": gap, "theta": theta, "vol": volume, "r0": rc, "rc": rc}.items():
         text, n = re.subn(rf"^parameter {k} = .*$", f"parameter {k} = {v!r}", text, flags=re.M)
         assert n == 1, k
     levels = "\n".join(f"lev := {k}\nlevel" for k in range(1, level + 1))
     with tempfile.TemporaryDirectory() as tmp:
-        fe, cmd = Path(tmp) / "q.fe", Path(tmp) / "sweep.txt"
+        fe, cmd = Path(tmp) / "q.fe", Path(tmp) / "commands.txt"
         fe.write_text(text)
-        cmd.write_text(SWEEP.format(levels=levels, step=STEP))
+        cmd.write_text(commands.format(levels=levels))
         try:
-            out = subprocess.run(["evolver", "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True,
-                                 timeout=600).stdout
+            return subprocess.run(["evolver", "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True,
+                                  timeout=timeout).stdout
         except subprocess.TimeoutExpired:
             return None
-    m = re.search(r"^RUPTURE (\S+) (\S+) steps (\d+) clock (\S+)", out, flags=re.M)
+
+
+def evolver_sweep(theta, volume, level):
+    """(rupture gap, states relaxed, Evolver clock s) of the continued pull-off, or None."""
+    out = _run_evolver(theta, volume, START, level, SWEEP.replace("{step}", repr(STEP)), 600)
+    m = out and re.search(r"^RUPTURE (\S+) (\S+) steps (\d+) clock (\S+)", out, flags=re.M)
     if not m:
         return None
     return 0.5 * (float(m[1]) + float(m[2])), int(m[3]), float(m[4])
@@ -97,24 +103,8 @@ q
 def evolver_state(theta, volume, gap, level):
     """(stable?, Evolver clock s) of one state solved from its own cylinder, refined level by level
     with Hessian steps (the per-solve protocol of compare_evolver.py), or None if Evolver failed."""
-    import math
-
-    rc = math.sin(cylinder_guess(volume, gap))
-    text = MODEL.read_text()
-    for k, v in {"gap": gap, "theta": theta, "vol": volume, "r0": rc, "rc": rc}.items():
-        text, n = re.subn(rf"^parameter {k} = .*$", f"parameter {k} = {v!r}", text, flags=re.M)
-        assert n == 1, k
-    levels = "\n".join(f"lev := {k}\nlevel" for k in range(1, level + 1))
-    with tempfile.TemporaryDirectory() as tmp:
-        fe, cmd = Path(tmp) / "q.fe", Path(tmp) / "state.txt"
-        fe.write_text(text)
-        cmd.write_text(STATE.format(levels=levels))
-        try:
-            out = subprocess.run(["evolver", "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True,
-                                 timeout=120).stdout
-        except subprocess.TimeoutExpired:
-            return None
-    m = re.search(r"^STATE (\d+) clock (\S+)", out, flags=re.M)
+    out = _run_evolver(theta, volume, gap, level, STATE, 120)
+    m = out and re.search(r"^STATE (\d+) clock (\S+)", out, flags=re.M)
     return None if not m else (int(m[1]) == 0, float(m[2]))
 
 
