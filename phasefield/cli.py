@@ -354,7 +354,9 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
         lines.append("forces on the spheres:")
         lines.extend(_force_table(spheres))
     stab = data.get("stability")
-    if isinstance(stab, dict) and isinstance(stab.get("lowest_eigenvalue"), (int, float)):
+    if isinstance(stab, dict) and stab.get("skipped"):
+        lines.append(f"stability:         not tested ({stab['skipped']})")
+    elif isinstance(stab, dict) and isinstance(stab.get("lowest_eigenvalue"), (int, float)):
         what = "a minimum" if stab.get("stable") else "a SADDLE: unstable"
         lines.append(f"stability:         {what} (lowest eigenvalue of the constrained Hessian "
                      f"{stab['lowest_eigenvalue']:.3g})")

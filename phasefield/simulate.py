@@ -271,7 +271,7 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
                 "kappa_lattice_correction": res.model.kappa / gradient_coefficient(scene.surface_tension),
                 "box_enlargements": res.box_enlargements, "volume_constraints": 1}
     stability, mode = coaxial_stability(res, scene, start=mode)
-    if not stability["stable"]:
+    if stability["stable"] is False:
         res.warnings.append(f"the equilibrium found is a saddle, not a minimum: the lowest eigenvalue of the "
                             f"constrained Hessian is {stability['lowest_eigenvalue']:.3g} < 0, so a small "
                             "perturbation takes the liquid elsewhere (a pulled bridge: past its rupture)")
@@ -286,12 +286,24 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
     return result
 
 
+#: the stability test of an (r, z) run is skipped on grids of more active cells: in the solver's metric the
+#: lowest eigenvalue shrinks with the spacing, and the Lanczos steps it needs grow (300 steps did not
+#: converge in 9 s on the 135,000 cells of ``accurate`` at theta 30, V 0.01, gap 0.1; 40-150 steps on the
+#: 2,000-6,000 cells of a sweep at 8-22 cells per meniscus)
+STABILITY_MAX_CELLS = 30_000
+
+
 def coaxial_stability(res, scene, start=None):
     """The second-order test of an (r, z) equilibrium ``res`` (:mod:`phasefield.solvers.stability`): the
-    dict that ``Result.stability`` holds, and the lowest mode (``start`` starts the iteration)."""
+    dict that ``Result.stability`` holds, and the lowest mode (``start`` starts the iteration).  On a grid
+    of more than STABILITY_MAX_CELLS active cells the test is skipped (``stable`` None, and why)."""
     from . import axisymmetric
     from .solvers.stability import lowest_eigenvalue
 
+    if res.grid.n_active > STABILITY_MAX_CELLS:
+        return ({"lowest_eigenvalue": None, "stable": None,
+                 "skipped": f"the grid has {res.grid.n_active} active cells, more than the {STABILITY_MAX_CELLS} "
+                            "the test is run on"}, None)
     problem = axisymmetric.AxisymmetricProblem(res.canonical, res.grid, res.model, res.frame)
     constrained = scene.volume is not None
     st = lowest_eigenvalue(problem, res.phi, res.laplace_pressure, constrained=constrained, start=start)

@@ -142,7 +142,7 @@ def topology_events(before: list[dict], after: list[dict], before_bridges: list[
 
 def _unstable(result) -> bool:
     """A state the stability test (an (r, z) run, ``Result.stability``) found to be a saddle."""
-    return result.stability is not None and not result.stability["stable"]
+    return result.stability is not None and result.stability["stable"] is False
 
 
 def _events(a, b) -> list[dict]:

@@ -448,3 +448,20 @@ def test_symmetric_bridge_breaks_asymmetrically_before_its_fold():
         out[gap] = (_bridged(sym), _bridged(pert))
     assert out[0.30] == (True, True)
     assert out[0.33] == (True, False)
+
+
+def test_a_single_run_reports_its_stability(monkeypatch):
+    """result.stability of an (r, z) run: a stable bridge far from its rupture is a minimum (and the
+    summary says so); on a grid above the size limit the test is skipped and says why."""
+    from phasefield import simulate as simulate_module
+    from phasefield.cli import format_summary
+
+    scene = two_spheres(30.0, 0.1, volume=0.1, grid={"cells_per_meniscus": 10, "axisymmetric": True})
+    r = simulate_module.simulate(scene)
+    assert r.stability["stable"] is True and r.stability["lowest_eigenvalue"] > 0
+    assert r.stability["constraint"] == "volume"
+    assert "stability:         a minimum" in format_summary(r.to_dict(), scene)
+    monkeypatch.setattr(simulate_module, "STABILITY_MAX_CELLS", 100)
+    r = simulate_module.simulate(scene)
+    assert r.stability["stable"] is None and "more than the 100" in r.stability["skipped"]
+    assert not r.warnings
