@@ -44,7 +44,7 @@ class Stability:
 
     lowest: float            # the smallest Ritz value (an upper bound of the lowest eigenvalue)
     residual: float          # |A y - lowest y| of its Ritz vector y (unit norm)
-    converged: bool          # residual below the tolerance, or lowest < 0 (a proven saddle)
+    converged: bool          # lowest < 0 (a proven saddle), its residual below the tolerance, or its sign settled
     steps: int               # Lanczos steps (two gradient evaluations each)
     largest: float           # the largest Ritz value (the scale of the spectrum)
     mode: np.ndarray | None = None   # the Ritz vector of ``lowest`` over the grid (u-space; 0 off the active cells)
@@ -57,6 +57,8 @@ class Stability:
 
 #: the Ritz values are computed every this many Lanczos steps
 RITZ_EVERY = 4
+#: a positive lowest Ritz value whose residual is below this fraction of it is taken as settled
+SIGN_MARGIN = 0.25
 
 
 def lowest_eigenvalue(problem, phi, laplace_pressure, *, constrained=True, max_steps=300, tol=1e-5,
@@ -69,7 +71,8 @@ def lowest_eigenvalue(problem, phi, laplace_pressure, *, constrained=True, max_s
     volume constraint.  ``start`` (a grid-shaped vector, e.g. the ``mode`` of a nearby state) starts
     the iteration, which then needs fewer steps; a seeded random vector otherwise.  Stops when the
     lowest Ritz value is negative (a saddle, proven), when its residual is below ``tol`` times the
-    largest Ritz value, or after ``max_steps``.
+    largest Ritz value or below SIGN_MARGIN times itself (the sign is settled, though the value is
+    known only to that margin), or after ``max_steps``.
     """
     from scipy.linalg import eigh_tridiagonal
 
@@ -140,7 +143,10 @@ def lowest_eigenvalue(problem, phi, laplace_pressure, *, constrained=True, max_s
             lowest, residual, ritz = float(theta[0]), abs(beta * float(s[-1, 0])), s[:, 0]
             largest = float(eigh_tridiagonal(alphas[:k], betas[:k - 1], eigvals_only=True, select="i",
                                              select_range=(k - 1, k - 1))[0])
-            if lowest < 0.0 or residual <= tol * abs(largest) or beta <= 1e-14 * abs(largest):
+            # stop at a proven saddle, at a converged Ritz value, or once the sign is settled: an eigenvalue
+            # lies within the residual of the Ritz value, so one residual below a quarter of it is positive
+            if (lowest < 0.0 or residual <= tol * abs(largest) or residual <= SIGN_MARGIN * lowest
+                    or beta <= 1e-14 * abs(largest)):
                 done = True
                 break
         betas[k - 1] = beta
