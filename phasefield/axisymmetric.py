@@ -531,6 +531,26 @@ class AxisymmetricResult:
     evaluations: int = 0
 
 
+#: the stability test is skipped on grids of more active cells: in the solver's metric the lowest eigenvalue
+#: shrinks with the spacing, and the Lanczos steps it needs grow (300 steps did not converge in 9 s on the
+#: 135,000 cells of ``accurate`` at theta 30, V 0.01, gap 0.1; 40-150 steps on the 2,000-6,000 cells of a
+#: sweep at 8-22 cells per meniscus)
+STABILITY_MAX_CELLS = 30_000
+
+
+def stability(res, *, constrained, start=None):
+    """The lowest eigenvalue of the constrained Hessian at the equilibrium ``res``
+    (:func:`phasefield.solvers.stability.lowest_eigenvalue` on its problem; ``constrained``: at fixed
+    volume; ``start``: the lowest mode of a nearby state), or None on a grid of more than
+    STABILITY_MAX_CELLS active cells."""
+    from .solvers.stability import lowest_eigenvalue
+
+    if res.grid.n_active > STABILITY_MAX_CELLS:
+        return None
+    problem = AxisymmetricProblem(res.canonical, res.grid, res.model, res.frame)
+    return lowest_eigenvalue(problem, res.phi, res.laplace_pressure, constrained=constrained, start=start)
+
+
 def neighbour_pairs(canonical):
     """Index pairs of spheres that are neighbours along the axis."""
     order = np.argsort([s.center[2] for s in canonical.spheres])

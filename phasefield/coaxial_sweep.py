@@ -35,7 +35,6 @@ from . import axisymmetric as ax
 from .analysis import topology
 from .errors import ConfigError
 from .scene import SWEEP_TILT
-from .solvers.stability import lowest_eigenvalue
 
 
 @dataclass
@@ -98,10 +97,10 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
     mode = [None]         # the lowest mode of the last stability test (starts the next one)
 
     def test(res, rec):
-        """Test a bridged state's stability; updates its record; True when stable."""
-        problem = ax.AxisymmetricProblem(res.canonical, res.grid, res.model, res.frame)
-        st = lowest_eigenvalue(problem, res.phi, res.laplace_pressure, constrained=scene.volume is not None,
-                               start=mode[0])
+        """Test a bridged state's stability; updates its record; True when stable (or too large to test)."""
+        st = ax.stability(res, constrained=scene.volume is not None, start=mode[0])
+        if st is None:
+            return True
         mode[0] = st.mode
         rec["lowest_eigenvalue"] = st.lowest
         rec["intact"] = st.stable

@@ -277,36 +277,26 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
                             "perturbation takes the liquid elsewhere (a pulled bridge: past its rupture)")
     state = EquilibriumState(scene=scene, grid=None, phi=None, mirrors=mirrors, model=res.model, bodies=bodies,
                              coaxial=res, revolve=revolve, stability_mode=mode)
-    result = _measured_result(scene, axisymmetric.RevolvedView(res), res.phi, mirrors, res.model, res,
+    return _measured_result(scene, axisymmetric.RevolvedView(res), res.phi, mirrors, res.model, res,
                             forces=res.forces, areas=res.wetted_areas, constraint=None, settings=settings,
                             warnings=list(res.warnings), t_start=t_start, snapshot_path=snapshot_path, factor=1,
                             bodies=bodies, necks=res.neck_radii, state=state,
                             surface=lambda: meridian.surface_measures(res.canonical, res.grid, res.phi),
                             stability=stability)
-    return result
-
-
-#: the stability test of an (r, z) run is skipped on grids of more active cells: in the solver's metric the
-#: lowest eigenvalue shrinks with the spacing, and the Lanczos steps it needs grow (300 steps did not
-#: converge in 9 s on the 135,000 cells of ``accurate`` at theta 30, V 0.01, gap 0.1; 40-150 steps on the
-#: 2,000-6,000 cells of a sweep at 8-22 cells per meniscus)
-STABILITY_MAX_CELLS = 30_000
 
 
 def coaxial_stability(res, scene, start=None):
-    """The second-order test of an (r, z) equilibrium ``res`` (:mod:`phasefield.solvers.stability`): the
-    dict that ``Result.stability`` holds, and the lowest mode (``start`` starts the iteration).  On a grid
-    of more than STABILITY_MAX_CELLS active cells the test is skipped (``stable`` None, and why)."""
+    """The second-order test of an (r, z) equilibrium ``res`` (:func:`phasefield.axisymmetric.stability`):
+    the dict that ``Result.stability`` holds, and the lowest mode (``start`` starts the iteration).  On a
+    grid too large for the test it is skipped (``stable`` None, and why)."""
     from . import axisymmetric
-    from .solvers.stability import lowest_eigenvalue
 
-    if res.grid.n_active > STABILITY_MAX_CELLS:
-        return ({"lowest_eigenvalue": None, "stable": None,
-                 "skipped": f"the grid has {res.grid.n_active} active cells, more than the {STABILITY_MAX_CELLS} "
-                            "the test is run on"}, None)
-    problem = axisymmetric.AxisymmetricProblem(res.canonical, res.grid, res.model, res.frame)
     constrained = scene.volume is not None
-    st = lowest_eigenvalue(problem, res.phi, res.laplace_pressure, constrained=constrained, start=start)
+    st = axisymmetric.stability(res, constrained=constrained, start=start)
+    if st is None:
+        return ({"lowest_eigenvalue": None, "stable": None,
+                 "skipped": f"the grid has {res.grid.n_active} active cells, more than the "
+                            f"{axisymmetric.STABILITY_MAX_CELLS} the test is run on"}, None)
     return ({"lowest_eigenvalue": st.lowest, "stable": st.stable, "residual": st.residual,
              "converged": st.converged, "lanczos_steps": st.steps, "largest_eigenvalue": st.largest,
              "constraint": "volume" if constrained else "none (fixed pressure)"}, st.mode)

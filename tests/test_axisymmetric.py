@@ -461,7 +461,7 @@ def test_a_single_run_reports_its_stability(monkeypatch):
     assert r.stability["stable"] is True and r.stability["lowest_eigenvalue"] > 0
     assert r.stability["constraint"] == "volume"
     assert "stability:         a minimum" in format_summary(r.to_dict(), scene)
-    monkeypatch.setattr(simulate_module, "STABILITY_MAX_CELLS", 100)
+    monkeypatch.setattr(ax, "STABILITY_MAX_CELLS", 100)
     r = simulate_module.simulate(scene)
     assert r.stability["stable"] is None and "more than the 100" in r.stability["skipped"]
     assert not r.warnings
