@@ -78,8 +78,10 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
     """Pull the upper sphere of a two-sphere coaxial ``scene`` away in steps of ``step`` up to
     ``max_displacement`` and locate the rupture to ``tolerance`` (default step / 64); see the
     module docstring.  ``progress`` (if given) is called with each step's record; ``tilt`` is that
-    of the carry from state to state (:func:`phasefield.axisymmetric.carry`); ``stability`` tests
-    every bridged state for stability (without it, only the change of topology ends the bridge)."""
+    of the carry from state to state (:func:`phasefield.axisymmetric.carry`).  With ``stability`` the
+    bridged states before the first change of topology are tested from the last one backwards until one
+    is stable, and so is every bridged state of the bisection; without it only the change of topology
+    ends the bridge.  No rupture is located when even the first state is a saddle."""
     if len(scene.spheres) != 2:
         raise ConfigError("spheres", "a pull-off moves one of two spheres")
     frame = ax.coaxial_frame(scene)
