@@ -442,6 +442,15 @@ def boundary_liquid(g, phi, layers=2, threshold=-0.9) -> tuple[bool, bool, bool]
     return hit(np.s_[-layers:, :]), hit(np.s_[:, :layers]), hit(np.s_[:, -layers:])
 
 
+def _revolved_box(res):
+    """(lo, hi) in scene coordinates of the box that holds the (r, z) box of ``res`` revolved."""
+    g, f = res.grid, res.frame
+    z_lo, z_hi, r_max = g.z0, g.z0 + g.shape[1] * g.spacing, g.shape[0] * g.spacing
+    ends = np.array([f.origin + z_lo * f.axis, f.origin + z_hi * f.axis])
+    half = r_max * np.sqrt(np.maximum(1.0 - f.axis ** 2, 0.0))      # the disk's extent along each axis
+    return ends.min(axis=0) - half, ends.max(axis=0) + half
+
+
 def revolve(scene, res, mirrors=None, spacing=None):
     """The field of ``res`` revolved about its axis onto a 3-D grid in scene coordinates: (grid, phi),
     the grid cut at the mirror planes of ``mirrors`` (as a 3-D run's), at ``spacing`` (default the
@@ -451,10 +460,7 @@ def revolve(scene, res, mirrors=None, spacing=None):
     mirrors = NO_MIRRORS if mirrors is None else mirrors
     g2, f = res.grid, res.frame
     h = g2.spacing if spacing is None else float(spacing)
-    z_lo, z_hi, r_max = g2.z0, g2.z0 + g2.shape[1] * g2.spacing, g2.shape[0] * g2.spacing
-    ends = np.array([f.origin + z_lo * f.axis, f.origin + z_hi * f.axis])
-    half = r_max * np.sqrt(np.maximum(1.0 - f.axis ** 2, 0.0))      # the disk's extent along each axis
-    lo, hi = mirrors.clip_box(ends.min(axis=0) - half, ends.max(axis=0) + half)
+    lo, hi = mirrors.clip_box(*_revolved_box(res))
     g = gridmod.build_grid(scene, h, g2.interface_width, lo, hi, wall_width=g2.wall_width)
     rel = g.points() - f.origin
     z = rel @ f.axis
@@ -478,13 +484,10 @@ class RevolvedView:
     """
 
     def __init__(self, res):
-        g, f = res.grid, res.frame
-        self.grid, self.frame = g, f
+        g = res.grid
+        self.grid, self.frame = g, res.frame
         self.spacing, self.interface_width, self.wall_width = g.spacing, g.interface_width, g.wall_width
-        z_lo, z_hi, r_max = g.z0, g.z0 + g.shape[1] * g.spacing, g.shape[0] * g.spacing
-        ends = np.array([f.origin + z_lo * f.axis, f.origin + z_hi * f.axis])
-        half = r_max * np.sqrt(np.maximum(1.0 - f.axis ** 2, 0.0))
-        lo, hi = ends.min(axis=0) - half, ends.max(axis=0) + half
+        lo, hi = _revolved_box(res)
         self.origin = lo
         self.shape = tuple(int(n) for n in np.ceil((hi - lo) / g.spacing - 1e-9))
 
