@@ -32,19 +32,23 @@ import numpy as np
 __all__ = ["meridian_curves", "revolved_area", "surface_topology", "surface_measures"]
 
 
+def _in_space(rz) -> np.ndarray:
+    """Points (n, 2) = (r, z) of the meridian plane as points (r, 0, z) of the canonical frame."""
+    return np.stack([rz[:, 0], np.zeros(len(rz)), rz[:, 1]], axis=1)
+
+
 def _clearance(canonical, rz) -> np.ndarray:
-    """min_s (distance to sphere s's surface) of points (n, 2) = (r, z) of the canonical frame."""
-    d = [np.hypot(rz[:, 0], rz[:, 1] - float(s.center[2])) - float(s.radius) for s in canonical.spheres]
-    return np.min(d, axis=0) if d else np.full(len(rz), np.inf)
+    """min_s (distance to sphere s's surface) of meridian points (n, 2)."""
+    from .surface import _sphere_clearance
+
+    return _sphere_clearance(canonical, _in_space(rz))
 
 
 def _exit(canonical, a, b) -> np.ndarray:
     """For segments a -> b (n, 2) with a in the fluid: the point where each first meets a sphere."""
     from .surface import _segment_exit
 
-    a3 = np.stack([a[:, 0], np.zeros(len(a)), a[:, 1]], axis=1)
-    b3 = np.stack([b[:, 0], np.zeros(len(b)), b[:, 1]], axis=1)
-    t = _segment_exit(canonical, a3, b3)
+    t = _segment_exit(canonical, _in_space(a), _in_space(b))
     return a + t[:, None] * (b - a)
 
 
