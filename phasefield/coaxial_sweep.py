@@ -22,6 +22,15 @@ the onset of the antisymmetric mode that moves liquid from one sphere to the oth
 (:func:`phasefield.exact.unequal.antisymmetric_onset`): past it the symmetric bridge is a saddle,
 and the tilt of the carry is the perturbation that lets the relaxation leave it.  The same pull-off
 runs from a scene's ``sweep:`` block with ``grid.axisymmetric: true`` (:mod:`phasefield.sweep`).
+
+Where the fold governs, the diffuse bridge breaks before it: near the fold (a saddle-node of the
+bridge family) the neck radius goes as :math:`r_n \propto \sqrt{g_{fold} - g}`, and a diffuse neck
+thinner than a few interface widths, :math:`r_n \approx k\epsilon`, cannot hold, so the bridge breaks at
+:math:`g_{fold} - g \propto \epsilon^2`, i.e. :math:`h^2` at a fixed number of cells per width.
+:func:`extrapolated_rupture` runs the pull-off at two resolutions and removes that term by Richardson's
+extrapolation with order 2 (at θ = 30°, V = 0.01: -6.8%, -2.1% and -0.63% at 8, 14 and 22 cells per
+meniscus, error ratios 3.2 and 3.4 against 3.1 and 2.5 for h^2); where an instability ends the bridge
+first, the onset found by the stability test is reported as it is.
 """
 from __future__ import annotations
 
@@ -46,13 +55,14 @@ class PullOffResult:
     rupture_displacement: float | None = None
     rupture_gap: float | None = None
     rupture_bracket: tuple | None = None      # (last intact gap, first broken or unstable gap)
+    rupture_by: str | None = None             # what ended the bridge at the bracket: "topology" or "instability"
     wall_time_s: float = 0.0
 
     def to_dict(self) -> dict:
         return {"steps": self.steps, "rupture_displacement": self.rupture_displacement,
                 "rupture_gap": self.rupture_gap,
                 "rupture_bracket": list(self.rupture_bracket) if self.rupture_bracket else None,
-                "wall_time_s": self.wall_time_s}
+                "rupture_by": self.rupture_by, "wall_time_s": self.wall_time_s}
 
 
 def _joined(canonical, g, phi) -> bool:
@@ -162,12 +172,13 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
             broken = lam
             break
     last = None
+    ended_by = "topology"
     if stability:
         for res_k, lam_k, rec_k in reversed(states):
             if test(res_k, rec_k):
                 last = (res_k, lam_k)
                 break
-            broken = lam_k
+            broken, ended_by = lam_k, "instability"
     else:
         last = states[-1][:2]
     if last is not None and broken is not None:
@@ -178,9 +189,67 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
             if rec["intact"]:
                 lo, last = mid, (res, mid)
             else:
-                hi = mid
+                hi, ended_by = mid, ("instability" if rec["bridged"] else "topology")
         out.rupture_displacement = 0.5 * (lo + hi)
         out.rupture_gap = gap0 + out.rupture_displacement
         out.rupture_bracket = (gap0 + lo, gap0 + hi)
+        out.rupture_by = ended_by
     out.wall_time_s = time.perf_counter() - t0
     return out
+
+
+#: the order in the spacing of the rupture gap's error where the fold governs (module docstring)
+FOLD_ORDER = 2.0
+
+
+@dataclass
+class RuptureEstimate:
+    """The rupture gap of two pull-offs (:func:`extrapolated_rupture`) and its error estimate."""
+
+    rupture_gap: float | None
+    error_estimate: float | None
+    extrapolated: bool
+    governed_by: str | None       # "fold" (a change of topology ended both) or "instability"
+    fine: PullOffResult
+    coarse: PullOffResult
+    ratio: float                  # coarse spacing / fine spacing
+
+    def to_dict(self) -> dict:
+        return {"rupture_gap": self.rupture_gap, "error_estimate": self.error_estimate,
+                "extrapolated": self.extrapolated, "governed_by": self.governed_by, "ratio": self.ratio,
+                "fine": self.fine.to_dict(), "coarse": self.coarse.to_dict()}
+
+
+def _coarser(scene, factor):
+    """``scene`` with a spacing ``factor`` times larger (the same cells per interface width)."""
+    g = scene.grid
+    grid = dataclasses.replace(
+        g, spacing=None if g.spacing is None else g.spacing * factor,
+        interface_width=None if g.interface_width is None else g.interface_width * factor,
+        cells_per_meniscus=g.cells_per_meniscus / factor)
+    return dataclasses.replace(scene, grid=grid)
+
+
+def extrapolated_rupture(scene, *, step: float, max_displacement: float, ratio: float = 14.0 / 8.0,
+                         **kwargs) -> RuptureEstimate:
+    r"""The rupture gap of the pull-off of ``scene`` (:func:`pull_off`, with its stability test) at the
+    scene's resolution and at a spacing ``ratio`` times larger, extrapolated to zero width where the fold
+    governs (module docstring):
+
+    .. math:: g = g_h + \frac{g_h - g_{rh}}{r^2 - 1}, \qquad \text{estimate } |g - g_h| ;
+
+    where an instability ends the finer pull-off (the onset governs: the stability test finds it, and it
+    does not converge as :math:`h^2`), its gap as it is, with :math:`|g_h - g_{rh}|` as the estimate.
+    ``kwargs`` go to both pull-offs."""
+    kwargs.setdefault("stability", True)
+    fine = pull_off(scene, step=step, max_displacement=max_displacement, **kwargs)
+    coarse = pull_off(_coarser(scene, ratio), step=step, max_displacement=max_displacement, **kwargs)
+    if fine.rupture_gap is None or coarse.rupture_gap is None:
+        return RuptureEstimate(fine.rupture_gap, None, False, None, fine, coarse, ratio)
+    gf, gc = fine.rupture_gap, coarse.rupture_gap
+    fold = kwargs["stability"] and fine.rupture_by == "topology" and coarse.rupture_by == "topology"
+    if fold:
+        g = gf + (gf - gc) / (ratio ** FOLD_ORDER - 1.0)
+        return RuptureEstimate(g, abs(g - gf), True, "fold", fine, coarse, ratio)
+    return RuptureEstimate(gf, abs(gf - gc), False, "instability" if fine.rupture_by == "instability" else None,
+                           fine, coarse, ratio)

@@ -16,7 +16,8 @@ rupture is this stability limit; past a fold its Newton steps keep returning a s
 count is all it has.  Its time is its own clock for the whole sweep.  phasefield's time is the wall
 time of ``pull_off`` in a warm process, with its stability test (the default: the lowest eigenvalue of
 the constrained Hessian, as Evolver's) and, in the rows marked "topology", without it (only the change
-of topology ends the bridge).  Each is the best of ``--repeat`` runs (default 3).
+of topology ends the bridge).  The rows "8+14" are ``extrapolated_rupture``: the pull-offs at 8 and 14
+cells per meniscus, extrapolated with order 2 where the fold governs (their time is that of both).  Each is the best of ``--repeat`` runs (default 3).
 
     python scripts/compare_evolver_sweep.py          # skips the Evolver rows without `evolver`
     python scripts/compare_evolver_sweep.py --repeat 5
@@ -150,7 +151,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=3, help="time each sweep this many times, keep the best")
     args = ap.parse_args(argv)
-    from phasefield.coaxial_sweep import pull_off
+    from phasefield.coaxial_sweep import extrapolated_rupture, pull_off
     from phasefield.exact import young_laplace as yl
     from phasefield.exact.unequal import antisymmetric_onset
     from phasefield.scenes import two_spheres
@@ -177,6 +178,14 @@ def main(argv=None):
                 runs = [evolver_sweep_level_by_level(theta, volume, level) for _ in range(args.repeat)]
                 r = min(runs, key=lambda x: x[2]) if all(runs) else None
                 rows.append(("evolver", f"level {level}, fresh", *(r if r else (None, None, None))))
+        best = np.inf
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            est = extrapolated_rupture(two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": 14}),
+                                       step=STEP, max_displacement=2.0)
+            best = min(best, time.perf_counter() - t0)
+        rows.append(("phasefield", f"8+14, {'extrapolated' if est.extrapolated else 'as found'}", est.rupture_gap,
+                     len(est.fine.steps) + len(est.coarse.steps), best))
         for cells, stability in ((8, False), (8, True), (14, False), (14, True), (22, False), (22, True)):
             best = np.inf
             for _ in range(args.repeat):

@@ -403,6 +403,28 @@ def test_lowest_eigenvalue_is_that_of_the_dense_constrained_hessian():
         assert st.lowest == pytest.approx(exact, abs=max(st.residual, 1e-3 * abs(exact)))
 
 
+@pytest.mark.parametrize("theta, volume, governed", [(30.0, 0.01, "fold"), (60.0, 0.01, "instability")])
+def test_extrapolated_rupture(theta, volume, governed):
+    """Pull-offs at 8 and 14 cells per meniscus.  Where the fold governs, the diffuse rupture gap
+    converges as h^2 and Richardson's extrapolation takes it from -2.1% to within 0.5% of the exact fold,
+    inside its estimate; where the instability governs, the onset of the stability test is reported
+    unextrapolated, within 1% of the exact onset and inside the two-grid difference."""
+    from phasefield.coaxial_sweep import extrapolated_rupture
+    from phasefield.exact.unequal import antisymmetric_onset
+
+    res = extrapolated_rupture(two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": 14}),
+                               step=0.02, max_displacement=1.0)
+    assert res.governed_by == governed and res.extrapolated == (governed == "fold")
+    if governed == "fold":
+        exact = yl.rupture_gap(volume, theta).gap
+        assert res.rupture_gap == pytest.approx(exact, rel=0.005)
+        assert abs(res.rupture_gap - exact) < abs(res.fine.rupture_gap - exact)
+    else:
+        exact = antisymmetric_onset(volume, theta)
+        assert res.rupture_gap == res.fine.rupture_gap == pytest.approx(exact, rel=0.01)
+    assert abs(res.rupture_gap - exact) <= res.error_estimate
+
+
 def test_sweep_on_the_axisymmetric_grid():
     """A scene's sweep: block with grid.axisymmetric: the same pull-off through run_sweep (warm starts
     carried on the (r, z) grid): the rupture within 1% of the exact onset, where the bridge turns
