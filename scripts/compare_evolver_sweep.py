@@ -174,7 +174,7 @@ def main(argv=None):
                 r = min(runs, key=lambda x: x[2]) if all(runs) else None
                 rows.append(("evolver", f"level {level}", *(r if r else (None, None, None))))
             # every state from its own cylinder, refined level by level (as one solve of compare_evolver.py)
-            for level in (1, 2):
+            for level in (1, 2, 3):
                 runs = [evolver_sweep_level_by_level(theta, volume, level) for _ in range(args.repeat)]
                 r = min(runs, key=lambda x: x[2]) if all(runs) else None
                 rows.append(("evolver", f"level {level}, fresh", *(r if r else (None, None, None))))
