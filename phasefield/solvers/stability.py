@@ -107,14 +107,16 @@ def lowest_eigenvalue(problem, phi, laplace_pressure, *, constrained=True, max_s
         return project(dm * (grad_p[act] - grad_m[act]) / (2.0 * step))
 
     n = int(act.sum())
-    if start is not None:
+    if start is not None and np.ndim(start) == len(shape):
         # a start of another shape (the previous state of a pull-off, whose box grows at its far end) is
         # cut or padded with zeros to this one: only its overlap with the lowest mode matters
         start = np.asarray(start, float)
         fitted = np.zeros(shape)
         common = tuple(slice(0, min(a, b)) for a, b in zip(shape, start.shape))
         fitted[common] = start[common]
-        start = fitted[act] if fitted.ndim == len(shape) and np.any(fitted[act]) else None
+        start = fitted[act] if np.any(fitted[act]) else None
+    else:
+        start = None
     if start is not None:
         v = project(np.array(start))
     else:
