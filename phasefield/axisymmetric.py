@@ -342,6 +342,47 @@ class AxisymmetricProblem:
         axis = self.frame.axis if self.frame is not None else np.array([0.0, 0.0, 1.0])
         return np.outer(self.axial_forces(phi, dp), axis).reshape(-1, 3)
 
+    def hessian(self, phi, dp):
+        r"""The Hessian of :math:`\Omega_h - \Delta p\,V_h` (:meth:`energy_gradient`) over the active
+        cells, as a sparse CSC matrix (active cells in C order).  Each face f between cells c and b adds
+        :math:`a_f (\phi_b - \phi_c)^2 / 4` with :math:`a_f = A_f \kappa\epsilon (\psi_c + \psi_b)/h`, so it
+        couples them by :math:`-a_f/2` and adds :math:`a_f/2` to both diagonals; each cell adds
+
+        .. math:: V_c\left[\frac{\kappa}{\epsilon}\psi_c (3\phi_c^2 - 1)
+                  - \tfrac32 w_c \phi_c\,[|\phi_c| < 1] + \tfrac32 \Delta p\,\psi_c \phi_c\right],
+
+        the bulk, wall and volume terms (the wall term h(clip(phi)) is C^1 at |phi| = 1: its curvature is
+        taken on the side the cell is on, 0 past the clip)."""
+        import scipy.sparse as sparse
+
+        g, m = self.grid, self.model
+        h, kappa, eps = g.spacing, m.kappa, m.interface_width
+        act = g.active.astype(bool)
+        psi, p = g.psi, np.asarray(phi, float)
+        vc = g.cell_volume
+        diag = vc * (kappa / eps * psi * (3.0 * p * p - 1.0)
+                     + np.where(np.abs(p) < 1.0, -1.5 * g.wall * p, 0.0) + 1.5 * float(dp) * psi * p)
+        index = np.full(g.shape, -1, np.int64)
+        index[act] = np.arange(int(act.sum()))
+        rows, cols, vals = [], [], []
+        radial = (2.0 * np.pi * np.arange(1, g.shape[0]) * h * kappa * eps)[:, None]      # A_f kappa eps / h
+        axial = vc * kappa * eps / (h * h)
+        for lo, hi, coef in (((slice(None, -1), slice(None)), (slice(1, None), slice(None)), radial),
+                             ((slice(None), slice(None, -1)), (slice(None), slice(1, None)), axial)):
+            both = act[lo] & act[hi]
+            half = np.where(both, 0.5 * coef * (psi[lo] + psi[hi]), 0.0)
+            diag[lo] += half
+            diag[hi] += half
+            a, b, c = index[lo][both], index[hi][both], half[both]
+            rows += [a, b]
+            cols += [b, a]
+            vals += [-c, -c]
+        n = int(act.sum())
+        rows.append(np.arange(n))
+        cols.append(np.arange(n))
+        vals.append(diag[act])
+        return sparse.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+
     def diagonal_scale(self) -> np.ndarray:
         r"""D_c = V_c kappa W''(1) psi_c / eps + kappa eps sum_faces (area/h) psi_f (cf. DiscreteProblem)."""
         g, m = self.grid, self.model
@@ -534,24 +575,31 @@ class AxisymmetricResult:
     evaluations: int = 0
 
 
-#: the stability test is skipped on grids of more active cells: in the solver's metric the lowest eigenvalue
-#: shrinks with the spacing, and the Lanczos steps it needs grow (300 steps did not converge in 9 s on the
-#: 135,000 cells of ``accurate`` at theta 30, V 0.01, gap 0.1; 40-150 steps on the 2,000-6,000 cells of a
-#: sweep at 8-22 cells per meniscus)
-STABILITY_MAX_CELLS = 30_000
+#: the stability test is skipped on grids of more active cells: its sparse factorisation grows as about
+#: n^1.2 (theta 30, V 0.01, gap 0.1: 0.02 s on 3,000 cells, 1.5 s on 70,000 and 6.4 s with 0.8 GB of peak
+#: memory for the whole process on 250,000; 2026-12-16, 2 cores)
+STABILITY_MAX_CELLS = 500_000
 
 
 def stability(res, *, constrained, start=None):
     """The lowest eigenvalue of the constrained Hessian at the equilibrium ``res``
-    (:func:`phasefield.solvers.stability.lowest_eigenvalue` on its problem; ``constrained``: at fixed
-    volume; ``start``: the lowest mode of a nearby state), or None on a grid of more than
-    STABILITY_MAX_CELLS active cells."""
-    from .solvers.stability import lowest_eigenvalue
+    (:func:`phasefield.solvers.stability.lowest_eigenvalue_sparse` on the sparse Hessian of its problem,
+    :meth:`AxisymmetricProblem.hessian`; ``constrained``: at fixed volume; ``start``: the lowest mode of
+    a nearby state), or None on a grid of more than STABILITY_MAX_CELLS active cells."""
+    from .solvers.stability import lowest_eigenvalue_sparse
 
-    if res.grid.n_active > STABILITY_MAX_CELLS:
+    g = res.grid
+    if g.n_active > STABILITY_MAX_CELLS:
         return None
-    problem = AxisymmetricProblem(res.canonical, res.grid, res.model, res.frame)
-    return lowest_eigenvalue(problem, res.phi, res.laplace_pressure, constrained=constrained, start=start)
+    problem = AxisymmetricProblem(res.canonical, g, res.model, res.frame)
+    act = g.active.astype(bool)
+    normal = None
+    if constrained:
+        grad_v = np.zeros(g.shape)
+        problem.volume_gradient(res.phi, grad_v)
+        normal = grad_v[act]
+    return lowest_eigenvalue_sparse(problem.hessian(res.phi, res.laplace_pressure), problem.diagonal_scale()[act],
+                                    normal, shape=g.shape, active=act, start=start)
 
 
 def neighbour_pairs(canonical):

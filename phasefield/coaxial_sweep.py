@@ -12,9 +12,13 @@ is also tested for stability (``stability=True``, the default): the lowest eigen
 constrained Hessian at the relaxed state (:func:`phasefield.solvers.stability.lowest_eigenvalue`,
 started from the previous state's lowest mode); a negative one is a saddle, which the relaxation may
 converge to before it drifts off, and counts as the end of the bridge, as Surface Evolver's
-``eigenprobe`` does.  The rupture is then located by bisection between the last intact (bridged and
-stable) and the first broken or unstable displacement, each trial starting from the last intact
-state, to ``tolerance``.
+``eigenprobe`` does.  The rupture is then located between the last intact (bridged and stable) and
+the first broken or unstable displacement, each trial starting from the last intact state, to
+``tolerance``: where the secant of the lowest eigenvalue through the two last stable states predicts its
+zero inside the bracket, the trials ("refinement") land just either side of that prediction and
+usually close the bracket in two states (a bisection needs six for step / 64), and the rupture reported
+is the predicted zero; otherwise (the fold, where a change of topology ends the bridge) the trials
+bisect and the midpoint is reported.
 
 At fixed volume a bridge breaks at the first of two limits: the fold of the sharp Young-Laplace
 family (the largest gap with a bridge; a thinner neck has no equilibrium to stop at), or, before it,
@@ -83,6 +87,45 @@ def _moved(scene, frame, upper, displacement):
     return dataclasses.replace(scene, spheres=tuple(spheres))
 
 
+#: the refinement of the rupture probes at most this many displacements predicted by the secant of the
+#: lowest eigenvalue, then bisects
+MAX_GUIDED = 4
+#: a predicted probe lies this fraction of the tolerance past the predicted onset
+GUIDED_MARGIN = 0.45
+
+
+def _eigenvalue_root(lowest: dict, lo: float, hi: float) -> float | None:
+    r"""Where the lowest eigenvalue of the bridge crosses zero, predicted inside the bracket (lo, hi) by
+    the secant through the two last stable states tested at or below ``lo`` (None when there are not
+    two, or the zero falls outside the bracket: bisect then).  Past the onset of the antisymmetric mode
+    the eigenvalue crosses zero transversally, :math:`\lambda \approx \lambda'(g_c)(g - g_c)`; at a fold
+    (:math:`\lambda \propto \sqrt{g_f - g}`) the diffuse bridge breaks by topology first, and the
+    prediction lies beyond ``hi``.  Only stable states enter: a relaxation past the onset may have drifted
+    part of the way along its unstable mode before it stopped, so the eigenvalue of an unstable state is
+    not that of the symmetric branch (only its sign is)."""
+    pos = [(x, v) for x, v in sorted(lowest.items()) if v > 0 and x <= lo]
+    if len(pos) < 2:
+        return None
+    (x0, v0), (x1, v1) = pos[-2], pos[-1]
+    if v1 == v0:
+        return None
+    root = x1 - v1 * (x1 - x0) / (v1 - v0)
+    return root if lo < root < hi else None
+
+
+def next_trial(lowest: dict, lo: float, hi: float, tolerance: float, guided: int) -> tuple[float, str]:
+    """(displacement, kind) of the next trial in the bracket (lo, hi) of a rupture: just past the zero of
+    the lowest eigenvalue predicted by :func:`_eigenvalue_root` ("refinement"; at most MAX_GUIDED of
+    them, ``guided`` made so far), else the midpoint ("bisection").  The refinement lands GUIDED_MARGIN
+    tolerances past the prediction on the side of the larger part of the bracket: when the prediction is
+    good, this trial and the next close the bracket."""
+    root = _eigenvalue_root(lowest, lo, hi) if guided < MAX_GUIDED else None
+    if root is None:
+        return 0.5 * (lo + hi), "bisection"
+    a = GUIDED_MARGIN * tolerance
+    return float(np.clip(root + (a if hi - root > root - lo else -a), lo + a, hi - a)), "refinement"
+
+
 def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | None = None,
              progress=None, max_step=0.05, tilt: float = SWEEP_TILT, stability: bool = True) -> PullOffResult:
     """Pull the upper sphere of a two-sphere coaxial ``scene`` away in steps of ``step`` up to
@@ -90,8 +133,8 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
     module docstring.  ``progress`` (if given) is called with each step's record; ``tilt`` is that
     of the carry from state to state (:func:`phasefield.axisymmetric.carry`).  With ``stability`` the
     bridged states before the first change of topology are tested from the last one backwards until one
-    is stable, and so is every bridged state of the bisection; without it only the change of topology
-    ends the bridge.  No rupture is located when even the first state is a saddle."""
+    is stable (and the one before it), and so is every bridged state of the refinement; without it only
+    the change of topology ends the bridge.  No rupture is located when even the first state is a saddle."""
     if len(scene.spheres) != 2:
         raise ConfigError("spheres", "a pull-off moves one of two spheres")
     frame = ax.coaxial_frame(scene)
@@ -108,6 +151,8 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
     out = PullOffResult()
     mode = [None]         # the lowest mode of the last stability test (starts the next one)
 
+    lowest = {}           # displacement -> lowest eigenvalue of every tested state (for the secant)
+
     def test(res, rec):
         """Test a bridged state's stability; updates its record; True when stable (or too large to test)."""
         st = ax.stability(res, constrained=scene.volume is not None, start=mode[0])
@@ -116,6 +161,7 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
         mode[0] = st.mode
         rec["lowest_eigenvalue"] = st.lowest
         rec["intact"] = st.stable
+        lowest[rec["displacement"]] = st.lowest
         return st.stable
 
     def relax(displacement, start, kind, tested):
@@ -132,7 +178,7 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
             checked[:] = [(np.array(phi), joined)]
             return not joined
 
-        # a relaxation that has broken the bridge is stopped there: the bisection needs only the verdict
+        # a relaxation that has broken the bridge is stopped there: the refinement needs only the verdict
         res = ax.relax_coaxial(sc, spacing=h, interface_width=eps, initial=initial, max_step=max_step,
                                stop=broken)
         # the last check's verdict, when it was taken on the final field (it usually is: a relaxation ends
@@ -174,23 +220,33 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
     last = None
     ended_by = "topology"
     if stability:
-        for res_k, lam_k, rec_k in reversed(states):
+        for k in range(len(states) - 1, -1, -1):
+            res_k, lam_k, rec_k = states[k]
             if test(res_k, rec_k):
                 last = (res_k, lam_k)
+                if k > 0 and broken is not None:
+                    # a second eigenvalue below the bracket, for the secant of the refinement
+                    test(*states[k - 1][::2])
                 break
             broken, ended_by = lam_k, "instability"
     else:
         last = states[-1][:2]
     if last is not None and broken is not None:
         lo, hi = last[1], broken
+        guided = 0
         while hi - lo > tolerance:
-            mid = 0.5 * (lo + hi)
-            res, rec = relax(mid, last, "bisection", tested=stability)
+            mid, kind = next_trial(lowest, lo, hi, tolerance, guided)
+            guided += kind == "refinement"
+            res, rec = relax(mid, last, kind, tested=stability)
             if rec["intact"]:
                 lo, last = mid, (res, mid)
             else:
                 hi, ended_by = mid, ("instability" if rec["bridged"] else "topology")
         out.rupture_displacement = 0.5 * (lo + hi)
+        root = _eigenvalue_root(lowest, lo, hi) if ended_by == "instability" else None
+        if root is not None:
+            # the onset is the zero of the lowest eigenvalue (linear in the gap there), not the midpoint
+            out.rupture_displacement = root
         out.rupture_gap = gap0 + out.rupture_displacement
         out.rupture_bracket = (gap0 + lo, gap0 + hi)
         out.rupture_by = ended_by

@@ -298,7 +298,8 @@ def coaxial_stability(res, scene, start=None):
                  "skipped": f"the grid has {res.grid.n_active} active cells, more than the "
                             f"{axisymmetric.STABILITY_MAX_CELLS} the test is run on"}, None)
     return ({"lowest_eigenvalue": st.lowest, "stable": st.stable, "residual": st.residual,
-             "converged": st.converged, "lanczos_steps": st.steps, "largest_eigenvalue": st.largest,
+             "converged": st.converged, "lanczos_steps": st.steps,
+             "method": "shift-invert Lanczos on the sparse Hessian",
              "constraint": "volume" if constrained else "none (fixed pressure)"}, st.mode)
 
 

@@ -1,7 +1,10 @@
 """A pull-off sweep in Surface Evolver, done level by level, beside phasefield's (r, z) pull-off.
 
 Both pull two equal spheres apart from gap 0.05 in steps of 0.02 and locate where the bridge
-breaks to step / 64 by bisection.  The reference is the exact physical rupture: the onset of the
+breaks to step / 64: by bisection, or (phasefield's pull-off, and the Evolver rows marked "secant")
+with trials either side of the zero of the lowest eigenvalue predicted by the secant through the two
+last stable states (phasefield.coaxial_sweep.next_trial), bisecting where no zero is predicted inside
+the bracket; the secant rows report that zero.  The reference is the exact physical rupture: the onset of the
 antisymmetric mode (phasefield.exact.unequal.antisymmetric_onset) where there is one, else the fold.
 
 Evolver (one process, scripts/evolver/bridge_quarter.fe: a quarter of the bridge with no mid-plane
@@ -11,7 +14,9 @@ Hessian's negative eigenvalues (`eigenprobe 0`).  The first step with a negative
 brackets the rupture, which is then bisected the same way.  The rows "level k, fresh" do the same
 sweep with every state solved afresh in its own Evolver process: from the cylinder holding the
 volume at that gap, refined level by level to k, each level finished with Hessian steps (one solve
-of compare_evolver.py); their time is the sum of Evolver's clocks.  Evolver cannot change topology, so its
+of compare_evolver.py); their time is the sum of Evolver's clocks.  In the "secant" rows each state
+also reports Evolver's lowest Hessian eigenvalue (``ritz(-0.001, 1)``, 1-2 ms a state), so the same
+refinement as phasefield's can be used.  Evolver cannot change topology, so its
 rupture is this stability limit; past a fold its Newton steps keep returning a surface, and the
 count is all it has.  Its time is its own clock for the whole sweep.  phasefield's time is the wall
 time of ``pull_off`` in a warm process, with its stability test (the default: the lowest eigenvalue of
@@ -96,31 +101,44 @@ def evolver_sweep(theta, volume, level):
 STATE = """
 {levels}
 eigenprobe 0
-printf "STATE %d clock %g\\n", eigenneg, clock
+neg := eigenneg
+{ritz}
+printf "STATE %d low %.10g clock %g\\n", neg, {lowest}, clock
 q
 """
 
 
-def evolver_state(theta, volume, gap, level):
-    """(stable?, Evolver clock s) of one state solved from its own cylinder, refined level by level
-    with Hessian steps (the per-solve protocol of compare_evolver.py), or None if Evolver failed."""
-    out = _run_evolver(theta, volume, gap, level, STATE, 120)
-    m = out and re.search(r"^STATE (\d+) clock (\S+)", out, flags=re.M)
-    return None if not m else (int(m[1]) == 0, float(m[2]))
+def evolver_state(theta, volume, gap, level, lowest=False):
+    """(stable?, lowest eigenvalue or None, Evolver clock s) of one state solved from its own cylinder,
+    refined level by level with Hessian steps (the per-solve protocol of compare_evolver.py), or None if
+    Evolver failed.  ``lowest``: also the lowest eigenvalue of the Hessian (``ritz``, 1-2 ms a state)."""
+    commands = STATE.replace("{ritz}", "ritz(-0.001, 1)" if lowest else "").replace(
+        "{lowest}", "eigenvalues[1]" if lowest else "0")
+    out = _run_evolver(theta, volume, gap, level, commands, 120)
+    m = out and re.search(r"^STATE (\d+) low (\S+) clock (\S+)", out, flags=re.M)
+    return None if not m else (int(m[1]) == 0, float(m[2]) if lowest else None, float(m[3]))
 
 
-def evolver_sweep_level_by_level(theta, volume, level):
+def evolver_sweep_level_by_level(theta, volume, level, secant=False):
     """The same pull-off with every state solved afresh, level by level (:func:`evolver_state`):
-    (rupture gap, states, summed Evolver clock s), or None where a state failed."""
+    (rupture gap, states, summed Evolver clock s), or None where a state failed.  With ``secant`` the
+    bracket is refined as phasefield's pull-off refines it (:func:`phasefield.coaxial_sweep.next_trial`:
+    trials either side of the zero of the lowest eigenvalue predicted from the two last stable states),
+    with Evolver's lowest eigenvalue of every state, and the predicted zero is reported."""
+    from phasefield.coaxial_sweep import _eigenvalue_root, next_trial
+
     total, states = 0.0, 0
+    eigen = {}
 
     def stable(gap):
         nonlocal total, states
-        r = evolver_state(theta, volume, gap, level)
+        r = evolver_state(theta, volume, gap, level, lowest=secant)
         if r is None:
             raise RuntimeError(gap)
-        total += r[1]
+        total += r[2]
         states += 1
+        if secant:
+            eigen[gap] = r[1]
         return r[0]
 
     try:
@@ -134,15 +152,21 @@ def evolver_sweep_level_by_level(theta, volume, level):
             gap += STEP
             if gap > START + 2.0:
                 return None
+        guided = 0
         while hi - lo > STEP / 64:
-            mid = 0.5 * (lo + hi)
+            if secant:
+                mid, kind = next_trial({g: v for g, v in eigen.items() if v > 0}, lo, hi, STEP / 64, guided)
+                guided += kind == "refinement"
+            else:
+                mid = 0.5 * (lo + hi)
             if stable(mid):
                 lo = mid
             else:
                 hi = mid
     except RuntimeError:
         return None
-    return 0.5 * (lo + hi), states, total
+    root = _eigenvalue_root({g: v for g, v in eigen.items() if v > 0}, lo, hi) if secant else None
+    return (0.5 * (lo + hi) if root is None else root), states, total
 
 
 def main(argv=None):
@@ -174,10 +198,11 @@ def main(argv=None):
                 r = min(runs, key=lambda x: x[2]) if all(runs) else None
                 rows.append(("evolver", f"level {level}", *(r if r else (None, None, None))))
             # every state from its own cylinder, refined level by level (as one solve of compare_evolver.py)
-            for level in (1, 2, 3):
-                runs = [evolver_sweep_level_by_level(theta, volume, level) for _ in range(args.repeat)]
+            for level, secant in ((1, False), (2, False), (3, False), (2, True), (3, True)):
+                runs = [evolver_sweep_level_by_level(theta, volume, level, secant) for _ in range(args.repeat)]
                 r = min(runs, key=lambda x: x[2]) if all(runs) else None
-                rows.append(("evolver", f"level {level}, fresh", *(r if r else (None, None, None))))
+                rows.append(("evolver", f"level {level}, fresh{', secant' if secant else ''}",
+                             *(r if r else (None, None, None))))
         best = np.inf
         for _ in range(args.repeat):
             t0 = time.perf_counter()

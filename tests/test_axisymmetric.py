@@ -360,13 +360,34 @@ def test_the_stability_test_finds_the_onset_whatever_the_tilt(tilt):
     assert any(lam < 0 for _, lam in tested) and any(lam > 0 for _, lam in tested)
     lo, hi = res.rupture_bracket
     assert all(lam > 0 for g, lam in tested if g <= lo) and all(lam < 0 for g, lam in tested if g >= hi)
+    assert lo < res.rupture_gap < hi and hi - lo <= 0.02 / 64 + 1e-12
+    # the secant of the eigenvalue closes the bracket in two or three states, not the six of a bisection
+    refined = [s["kind"] for s in res.steps if s["kind"] != "step"]
+    assert 2 <= len(refined) <= 3 and refined[0] == "refinement"
+
+
+def test_eigenvalue_root_is_the_secant_zero_inside_the_bracket():
+    """The predicted onset: the zero of the secant through the two last stable states at or below the
+    bracket; unstable states (negative eigenvalues) do not enter; None when the zero falls outside the
+    bracket or there are not two stable states."""
+    from phasefield.coaxial_sweep import _eigenvalue_root
+
+    line = {x: 2.0 * (0.3 - x) for x in (0.20, 0.26, 0.28)}
+    assert _eigenvalue_root(line, 0.28, 0.32) == pytest.approx(0.3, abs=1e-12)
+    assert _eigenvalue_root({**line, 0.32: -5.0}, 0.28, 0.32) == pytest.approx(0.3, abs=1e-12)
+    assert _eigenvalue_root({0.28: 0.04, 0.26: 0.05}, 0.28, 0.30) is None     # zero at 0.36: past hi
+    assert _eigenvalue_root({0.28: 0.04, 0.31: -0.02}, 0.28, 0.31) is None   # one stable state only
+    assert _eigenvalue_root({}, 0.28, 0.30) is None
 
 
 def test_lowest_eigenvalue_is_that_of_the_dense_constrained_hessian():
-    """The Lanczos estimate against LAPACK on the dense constrained Hessian of the same (r, z) bridge
+    """Both stability tests against LAPACK on the dense constrained Hessian of the same (r, z) bridge
     (built column by column from central differences of the exact gradient, in the solver's metric,
-    the normal of the volume constraint shifted out of the way): equal within the residual bound (or
-    0.1%), for a stable bridge (positive) and for the symmetric saddle past the onset (negative)."""
+    the normal of the volume constraint shifted out of the way), for a stable bridge (positive) and for
+    the symmetric saddle past the onset (negative): the Lanczos estimate on the differences equal within
+    its residual bound (or 0.1%); the analytic sparse Hessian equal to the differences to 1e-6 away from
+    the kink of the wall term at |phi| = 1, and its shift-invert eigenvalue (what a run reports) within
+    0.1%."""
     from phasefield.solvers import stability
 
     for cells_per_meniscus, gap, sign in ((5, 0.2, 1.0), (8, 0.34, -1.0)):
@@ -401,6 +422,13 @@ def test_lowest_eigenvalue_is_that_of_the_dense_constrained_hessian():
         # one-sided curvatures the two central differences average differently (stability.FD_STEP)
         assert st.lowest >= exact - 1e-3 * abs(exact)
         assert st.lowest == pytest.approx(exact, abs=max(st.residual, 1e-3 * abs(exact)))
+        smooth = np.abs(res.phi[act]) < 0.99
+        analytic = dm[:, None] * p.hessian(res.phi, res.laplace_pressure).toarray() * dm[None, :]
+        diff = (analytic - dense)[np.ix_(smooth, smooth)]
+        assert np.max(np.abs(diff)) <= 1e-6 * np.max(np.abs(dense))
+        sparse = ax.stability(res, constrained=True)
+        assert sparse.stable == (sign > 0) and sparse.residual < 1e-8
+        assert sparse.lowest == pytest.approx(exact, rel=1e-3)
 
 
 @pytest.mark.parametrize("theta, volume, governed", [(30.0, 0.01, "fold"), (60.0, 0.01, "instability")])

@@ -165,3 +165,28 @@ def test_simulate_reports_a_non_finite_energy_and_saves_the_last_good_state(tmp_
     snap = read_snapshot(tmp_path / "s.h5")
     assert np.all(np.isfinite(snap.phi))
     assert np.all(np.isfinite(res.spheres[0]["force"]))
+
+
+@pytest.mark.parametrize("constrained", [False, True])
+def test_shift_invert_finds_the_lowest_eigenvalue_far_below_zero(constrained):
+    """The shift-invert iteration finds the eigenvalues nearest zero; a lowest one further down is
+    found through the parity of the negative eigenvalues (the sign of det M, times that of
+    n^T M^-1 n on the tangent space of a constraint), on a rotated sparse matrix of known spectrum.
+    With the constraint normal along the eigenvector of -5, that mode is outside the tangent space."""
+    import scipy.sparse as sparse
+    from scipy.stats import ortho_group
+
+    from phasefield.solvers.stability import _permutation_sign, lowest_eigenvalue_sparse
+
+    spectrum = np.array([-5.0, -0.3, 1e-3, 2e-3, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0])
+    q = ortho_group.rvs(len(spectrum), random_state=1)
+    m = sparse.csc_matrix(q @ np.diag(spectrum) @ q.T)
+    normal = q[:, 1] if constrained else None        # the mode of -0.3 is constrained away
+    st = lowest_eigenvalue_sparse(m, np.ones(len(spectrum)), normal)
+    assert st.lowest == pytest.approx(-5.0, rel=1e-8) and not st.stable
+    flipped = spectrum * np.where(np.arange(len(spectrum)) == 1, -1.0, 1.0)     # -5, 0.3, 1e-3, ...
+    normal = q[:, 0] if constrained else None        # the mode of -5 is constrained away
+    st = lowest_eigenvalue_sparse(sparse.csc_matrix(q @ np.diag(flipped) @ q.T), np.ones(len(spectrum)), normal)
+    assert st.lowest == pytest.approx(1e-3 if constrained else -5.0, rel=1e-8)
+    assert _permutation_sign([1, 2, 0]) == 1 and _permutation_sign([1, 0, 2]) == -1
+    assert _permutation_sign(np.arange(7)) == 1 and _permutation_sign([3, 0, 1, 2]) == -1

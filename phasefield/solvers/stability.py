@@ -45,8 +45,8 @@ class Stability:
     lowest: float            # the smallest Ritz value (an upper bound of the lowest eigenvalue)
     residual: float          # |A y - lowest y| of its Ritz vector y (unit norm)
     converged: bool          # lowest < 0 (a proven saddle), its residual below the tolerance, or its sign settled
-    steps: int               # Lanczos steps (two gradient evaluations each)
-    largest: float           # the largest Ritz value (the scale of the spectrum)
+    steps: int               # Lanczos steps (two gradient evaluations each; sparse: one solve each)
+    largest: float           # the scale of the spectrum: the largest Ritz value (sparse: the largest diagonal entry)
     mode: np.ndarray | None = None   # the Ritz vector of ``lowest`` over the grid (u-space; 0 off the active cells)
 
     @property
@@ -59,6 +59,21 @@ class Stability:
 RITZ_EVERY = 4
 #: a positive lowest Ritz value whose residual is below this fraction of it is taken as settled
 SIGN_MARGIN = 0.25
+
+
+def _fitted(start, shape, active):
+    """A grid-shaped start vector over the ``active`` cells of a grid of ``shape``, or None (no start, of
+    another dimension, or zero there).  A start of another shape (the previous state of a pull-off, whose
+    box grows at its far end) is cut or padded with zeros to this one: only its overlap with the lowest
+    mode matters."""
+    if start is None or np.ndim(start) != len(shape):
+        return None
+    start = np.asarray(start, float)
+    fitted = np.zeros(shape)
+    common = tuple(slice(0, min(a, b)) for a, b in zip(shape, start.shape))
+    fitted[common] = start[common]
+    out = fitted[np.asarray(active, bool)]
+    return out if np.any(out) else None
 
 
 def lowest_eigenvalue(problem, phi, laplace_pressure, *, constrained=True, max_steps=300, tol=1e-5,
@@ -107,16 +122,7 @@ def lowest_eigenvalue(problem, phi, laplace_pressure, *, constrained=True, max_s
         return project(dm * (grad_p[act] - grad_m[act]) / (2.0 * step))
 
     n = int(act.sum())
-    if start is not None and np.ndim(start) == len(shape):
-        # a start of another shape (the previous state of a pull-off, whose box grows at its far end) is
-        # cut or padded with zeros to this one: only its overlap with the lowest mode matters
-        start = np.asarray(start, float)
-        fitted = np.zeros(shape)
-        common = tuple(slice(0, min(a, b)) for a, b in zip(shape, start.shape))
-        fitted[common] = start[common]
-        start = fitted[act] if np.any(fitted[act]) else None
-    else:
-        start = None
+    start = _fitted(start, shape, act)
     if start is not None:
         v = project(np.array(start))
     else:
@@ -158,3 +164,113 @@ def lowest_eigenvalue(problem, phi, laplace_pressure, *, constrained=True, max_s
         mode = np.zeros(shape)
         mode[act] = ritz @ basis[:len(ritz)]
     return Stability(lowest=lowest, residual=residual, converged=done, steps=k, largest=largest, mode=mode)
+
+
+#: eigenvalues nearest zero that the shift-invert iteration finds (the lowest is one of them, or the parity
+#: of the negative ones says it lies further down)
+SHIFT_INVERT_K = 3
+#: the shift of the factorisation, relative to the largest diagonal entry of the operator: small enough to
+#: leave the eigenvalues near zero in place, and keeps an exactly singular Hessian factorisable
+SHIFT = 1e-12
+
+
+def _permutation_sign(perm) -> int:
+    """(-1)^(n - number of cycles) of a permutation array: each cycle's label, its smallest index, by
+    pointer doubling (log2 n vectorised steps)."""
+    perm = np.asarray(perm, np.int64)
+    label = np.arange(len(perm))
+    jump = perm.copy()
+    for _ in range(max(int(np.ceil(np.log2(max(len(perm), 2)))), 1) + 1):
+        label = np.minimum(label, label[jump])
+        jump = jump[jump]
+    cycles = int(np.count_nonzero(label == np.arange(len(perm))))
+    return -1 if (len(perm) - cycles) % 2 else 1
+
+
+def lowest_eigenvalue_sparse(hessian, scale, normal=None, *, k=SHIFT_INVERT_K, tol=1e-8,
+                             shape=None, active=None, start=None) -> Stability:
+    r"""The lowest eigenvalue of the constrained Hessian from its sparse matrix, by shift-invert Lanczos
+    (ARPACK) about zero: the same operator as :func:`lowest_eigenvalue`, :math:`A = P M P` with
+    :math:`M = D^{-1/2} H D^{-1/2}` on the tangent space :math:`\hat n^T w = 0`,
+    :math:`\hat n \propto D^{-1/2}\nabla V_h` (``normal``; None: no constraint), but one factorisation
+    :math:`M = LU` (SuperLU) and the inverse on the tangent space,
+
+    .. math:: A^{-1} x = a - \frac{\hat n^T a}{\hat n^T b}\, b,\qquad a = M^{-1} P x,\quad b = M^{-1}\hat n,
+
+    whose eigenvalues of largest magnitude, :math:`1/\lambda`, are those of A nearest zero: converged in
+    a few tens of solves where the soft modes of a fine grid stall a Lanczos iteration on A itself.
+    The lowest of the ``k`` found is the answer unless the parity of the number of negative eigenvalues
+    says one lies further down: by Sylvester's law of inertia and the Schur complement of the bordered
+    matrix :math:`[[M, \hat n], [\hat n^T, 0]]`,
+
+    .. math:: (-1)^{\#\{\lambda < 0\}} = \operatorname{sign}\det M \cdot \operatorname{sign}(\hat n^T M^{-1}\hat n)
+
+    (:math:`\operatorname{sign}\det M` alone without the constraint), read off the LU factors.  There the
+    iteration is repeated about a shift ten times further down until it finds one.  ``hessian`` is the
+    CSC matrix over the active cells, ``scale`` D over them; ``shape`` and ``active`` (the grid's) give
+    ``mode`` its grid shape, and a grid-shaped ``start`` (a nearby state's mode, cut or padded to this
+    grid) starts the iteration.  ``steps`` counts the solves."""
+    import scipy.sparse as sparse
+    from scipy.sparse.linalg import LinearOperator, eigsh, splu
+
+    dm = 1.0 / np.sqrt(np.asarray(scale, float))
+    m_op = sparse.diags(dm) @ hessian @ sparse.diags(dm)
+    n = m_op.shape[0]
+    n_hat = None
+    if normal is not None:
+        n_hat = dm * np.asarray(normal, float)
+        n_hat /= np.linalg.norm(n_hat)
+    top = float(np.max(np.abs(m_op.diagonal())))
+    shift = -SHIFT * top
+    solves = [0]
+    for _ in range(12):
+        lu = splu((m_op - shift * sparse.identity(n, format="csc")).tocsc(), permc_spec="MMD_AT_PLUS_A")
+        parity = _permutation_sign(lu.perm_r) * _permutation_sign(lu.perm_c) * int(np.prod(np.sign(lu.U.diagonal())))
+        b = s_nb = None
+        if n_hat is not None:
+            b = lu.solve(n_hat)
+            s_nb = float(n_hat @ b)
+            parity *= int(np.sign(s_nb))
+
+        def inverse(x, lu=lu, b=b, s_nb=s_nb):
+            x = np.asarray(x, float).ravel()
+            solves[0] += 1
+            if n_hat is None:
+                return lu.solve(x)
+            a = lu.solve(x - (n_hat @ x) * n_hat)
+            return a - (n_hat @ a) / s_nb * b
+
+        op = LinearOperator((n, n), matvec=inverse, dtype=float)
+        kk = min(k, n - 2)
+        v0 = _fitted(start, shape, active) if start is not None and shape is not None else None
+        if v0 is None:
+            v0 = np.random.default_rng(0).standard_normal(n)
+        if n_hat is not None:
+            v0 = v0 - (v0 @ n_hat) * n_hat
+        nu, vecs = eigsh(op, k=kk, which="LM", tol=tol, v0=v0, ncv=min(n - 1, max(2 * kk + 4, 8)))
+        keep = np.abs(nu) > 0
+        lam = shift + 1.0 / nu[keep]
+        vecs = vecs[:, keep]
+        # the parity of the eigenvalues below the shift: those found account for it, or one lies further
+        # down than every eigenvalue found (they are the k nearest the shift): shift down past them
+        if (-1) ** int(np.sum(lam < shift)) == parity:
+            break
+        shift -= 10.0 * float(np.max(np.abs(lam - shift)))
+    j = int(np.argmin(lam))
+    y = vecs[:, j]
+    residual = float(np.linalg.norm(_tangent_apply(m_op, n_hat, y) - lam[j] * y))
+    mode = None
+    if shape is not None and active is not None:
+        mode = np.zeros(shape)
+        mode[np.asarray(active, bool)] = y
+    return Stability(lowest=float(lam[j]), residual=residual, converged=True, steps=solves[0],
+                     largest=top, mode=mode)
+
+
+def _tangent_apply(m_op, n_hat, y):
+    """P M P y."""
+    if n_hat is None:
+        return m_op @ y
+    y = y - (n_hat @ y) * n_hat
+    w = m_op @ y
+    return w - (n_hat @ w) * n_hat
