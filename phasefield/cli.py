@@ -242,6 +242,13 @@ def format_sweep_summary(data: dict[str, Any], out: Path | None = None) -> str:
     else:
         gaps = ", ".join(f"{k}: {v:.6g}" for k, v in (data.get("rupture_gaps") or {}).items())
         lines.append(f"rupture:           displacement {rup:.6g} +- {data.get('rupture_uncertainty'):.2g}  (gaps {gaps})")
+    ex = data.get("rupture_extrapolation")
+    if isinstance(ex, dict) and isinstance(ex.get("rupture_gap"), (int, float)):
+        est = ex.get("error_estimate")
+        how = ("extrapolated to zero interface width (the fold governs)" if ex.get("extrapolated") else
+               f"as found ({ex.get('governed_by') or 'no fold'} governs), checked at {ex['ratio']:.3g} times the spacing")
+        lines.append(f"rupture gap {ex['pair']}:   {ex['rupture_gap']:.6g}"
+                     + (f" +- {est:.2g}" if isinstance(est, (int, float)) else "") + f"  ({how})")
     if out is not None:
         written = [str(out / n) for n in (SWEEP_JSON, SWEEP_CSV, SWEEP_PLOT, SNAPSHOT_NAME, RENDER_NAME)
                    if (out / n).exists()]

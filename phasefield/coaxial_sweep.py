@@ -276,7 +276,26 @@ class RuptureEstimate:
                 "fine": self.fine.to_dict(), "coarse": self.coarse.to_dict()}
 
 
-def _coarser(scene, factor):
+#: the coarse spacing of an extrapolated rupture, in fine spacings (8 and 14 cells per meniscus: the pair
+#: whose error ratios were measured, module docstring)
+EXTRAPOLATION_RATIO = 14.0 / 8.0
+
+
+def richardson_rupture(fine_gap: float, coarse_gap: float, ratio: float, fold: bool) -> tuple[float, float, bool]:
+    r"""(rupture gap, error estimate, extrapolated?) from the rupture gaps at two spacings h and
+    ``ratio`` h.  Where the fold governs (``fold``: a change of topology ended both),
+
+    .. math:: g = g_h + \frac{g_h - g_{rh}}{r^2 - 1}, \qquad \text{estimate } |g - g_h| ;
+
+    otherwise (the onset of an instability, which does not converge as :math:`h^2`) :math:`g_h` as it
+    is, with :math:`|g_h - g_{rh}|` as the estimate."""
+    if fold:
+        g = fine_gap + (fine_gap - coarse_gap) / (ratio ** FOLD_ORDER - 1.0)
+        return g, abs(g - fine_gap), True
+    return fine_gap, abs(fine_gap - coarse_gap), False
+
+
+def coarser_scene(scene, factor):
     """``scene`` with a spacing ``factor`` times larger (the same cells per interface width)."""
     g = scene.grid
     grid = dataclasses.replace(
@@ -286,7 +305,7 @@ def _coarser(scene, factor):
     return dataclasses.replace(scene, grid=grid)
 
 
-def extrapolated_rupture(scene, *, step: float, max_displacement: float, ratio: float = 14.0 / 8.0,
+def extrapolated_rupture(scene, *, step: float, max_displacement: float, ratio: float = EXTRAPOLATION_RATIO,
                          **kwargs) -> RuptureEstimate:
     r"""The rupture gap of the pull-off of ``scene`` (:func:`pull_off`, with its stability test) at the
     scene's resolution and at a spacing ``ratio`` times larger, extrapolated to zero width where the fold
@@ -299,13 +318,10 @@ def extrapolated_rupture(scene, *, step: float, max_displacement: float, ratio: 
     ``kwargs`` go to both pull-offs."""
     kwargs.setdefault("stability", True)
     fine = pull_off(scene, step=step, max_displacement=max_displacement, **kwargs)
-    coarse = pull_off(_coarser(scene, ratio), step=step, max_displacement=max_displacement, **kwargs)
+    coarse = pull_off(coarser_scene(scene, ratio), step=step, max_displacement=max_displacement, **kwargs)
     if fine.rupture_gap is None or coarse.rupture_gap is None:
         return RuptureEstimate(fine.rupture_gap, None, False, None, fine, coarse, ratio)
-    gf, gc = fine.rupture_gap, coarse.rupture_gap
     fold = kwargs["stability"] and fine.rupture_by == "topology" and coarse.rupture_by == "topology"
-    if fold:
-        g = gf + (gf - gc) / (ratio ** FOLD_ORDER - 1.0)
-        return RuptureEstimate(g, abs(g - gf), True, "fold", fine, coarse, ratio)
-    return RuptureEstimate(gf, abs(gf - gc), False, "instability" if fine.rupture_by == "instability" else None,
-                           fine, coarse, ratio)
+    g, estimate, extrapolated = richardson_rupture(fine.rupture_gap, coarse.rupture_gap, ratio, fold)
+    governed = "fold" if fold else ("instability" if fine.rupture_by == "instability" else None)
+    return RuptureEstimate(g, estimate, extrapolated, governed, fine, coarse, ratio)

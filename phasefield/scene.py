@@ -93,6 +93,9 @@ class SweepSettings:
     ``"inward"`` (towards it).  A rupture between two steps is located by
     bisection to ``rupture_tolerance`` in lambda (default: step / 64).  ``tilt`` is the
     symmetry-breaking part of the carry from one step to the next (:data:`SWEEP_TILT`).
+    ``extrapolate_rupture`` (two spheres on the (r, z) grid) runs the sweep once more at a spacing
+    :data:`phasefield.coaxial_sweep.EXTRAPOLATION_RATIO` times larger and extrapolates the rupture gap to zero
+    interface width where the fold governs (:func:`phasefield.coaxial_sweep.richardson_rupture`).
     """
 
     move: tuple[int, ...]
@@ -103,6 +106,7 @@ class SweepSettings:
     rupture_tolerance: float | None = None
     locate_rupture: bool = True
     tilt: float = SWEEP_TILT
+    extrapolate_rupture: bool = False
 
     @property
     def tolerance(self) -> float:

@@ -70,12 +70,14 @@ class SweepResult:
     warnings: list[str] = field(default_factory=list)
     status: int = 0
     last_state: Any = field(default=None, repr=False, compare=False)
+    rupture_extrapolation: dict | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "rupture_displacement": self.rupture_displacement,
             "rupture_uncertainty": self.rupture_uncertainty,
             "rupture_gaps": self.rupture_gaps,
+            "rupture_extrapolation": self.rupture_extrapolation,
             "events": self.events,
             "steps": self.steps,
             "settings": self.settings,
@@ -308,6 +310,10 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     if snapshot_path is not None and written[1] is not None:
         write_result_snapshot(written[1], snapshot_path)
     steps.sort(key=lambda r: (r["displacement"], r["step"]))
+    extrapolation = None
+    if sw.extrapolate_rupture:
+        extrapolation = _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress, stream)
+        warnings.extend(f"coarse sweep of the extrapolation: {w}" for w in extrapolation.pop("warnings"))
     status = 0 if all(s["converged"] for s in steps) and not warnings else 1
     settings = {"move": list(sw.move),
                 "direction": sw.direction if isinstance(sw.direction, str) else list(sw.direction),
@@ -317,7 +323,44 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     return SweepResult(steps=steps, events=events, rupture_displacement=rupture_lam,
                        rupture_uncertainty=rupture_unc, rupture_gaps=rupture_gaps, settings=settings,
                        wall_time_s=time.perf_counter() - t0, warnings=warnings, status=status,
-                       last_state=res_prev.state)
+                       last_state=res_prev.state, rupture_extrapolation=extrapolation)
+
+
+def _rupture_cause(events) -> str | None:
+    """What ended the bridge at a sweep's first rupture: "instability" (a whole bridge turned into a
+    saddle) or "topology" (the liquid no longer joins the spheres); None without a rupture."""
+    first = [e for e in events if e["type"] == "rupture"]
+    if not first:
+        return None
+    at = [e for e in first if e["step"] == first[0]["step"]]
+    return "instability" if any(e["what"] == "bridge unstable" for e in at) else "topology"
+
+
+def _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress, stream) -> dict:
+    """``sweep.extrapolate_rupture``: the same sweep at a spacing EXTRAPOLATION_RATIO times larger, and
+    the rupture gap of the pair extrapolated to zero interface width where a change of topology ended
+    both (the fold governs; :func:`phasefield.coaxial_sweep.richardson_rupture`), else the fine gap as
+    found with the two-grid difference as its estimate."""
+    from .coaxial_sweep import EXTRAPOLATION_RATIO, coarser_scene, richardson_rupture
+
+    ratio = EXTRAPOLATION_RATIO
+    fine = dataclasses.replace(scene, grid=dataclasses.replace(scene.grid, spacing=h, interface_width=eps),
+                               sweep=dataclasses.replace(scene.sweep, extrapolate_rupture=False))
+    if progress:
+        stream.write(f"  the same sweep at {ratio:.4g} times the spacing, for the extrapolated rupture\n")
+    coarse = run_sweep(coarser_scene(fine, ratio))
+    key = pair_key(0, 1)
+    gf = None if rupture_gaps is None else rupture_gaps.get(key)
+    gc = None if coarse.rupture_gaps is None else coarse.rupture_gaps.get(key)
+    out = {"pair": key, "ratio": ratio, "fine_gap": gf, "coarse_gap": gc, "fine_ended_by": _rupture_cause(events),
+           "coarse_ended_by": _rupture_cause(coarse.events), "coarse_wall_time_s": coarse.wall_time_s,
+           "warnings": coarse.warnings}
+    if gf is None or gc is None:
+        return {**out, "rupture_gap": gf, "error_estimate": None, "extrapolated": False, "governed_by": None}
+    fold = out["fine_ended_by"] == "topology" and out["coarse_ended_by"] == "topology"
+    g, estimate, extrapolated = richardson_rupture(gf, gc, ratio, fold)
+    governed = "fold" if fold else ("instability" if out["fine_ended_by"] == "instability" else None)
+    return {**out, "rupture_gap": g, "error_estimate": estimate, "extrapolated": extrapolated, "governed_by": governed}
 
 
 def sweep_csv(result: SweepResult) -> str:

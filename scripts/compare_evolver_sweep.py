@@ -18,11 +18,18 @@ of compare_evolver.py); their time is the sum of Evolver's clocks.  In the "seca
 also reports Evolver's lowest Hessian eigenvalue (``ritz(-0.001, 1)``, 1-2 ms a state), so the same
 refinement as phasefield's can be used.  Evolver cannot change topology, so its
 rupture is this stability limit; past a fold its Newton steps keep returning a surface, and the
-count is all it has.  Its time is its own clock for the whole sweep.  phasefield's time is the wall
-time of ``pull_off`` in a warm process, with its stability test (the default: the lowest eigenvalue of
+count is all it has.
+
+Two times per row.  "cpu s" is what the comparison rests on: Evolver's ``clock`` is its process's CPU
+time (a state under a 2-core load read 0.07-0.09 s on its clock against 0.09-0.18 s of wall time), so
+phasefield's is its CPU time too (``time.process_time``, all threads; its (r, z) kernels are serial),
+and a noisy machine moves neither much.  "wall s" is the wall time: for Evolver the sum over its
+processes, start-up included; for phasefield that of the call.  phasefield's rows time ``pull_off`` in
+a warm process, with its stability test (the default: the lowest eigenvalue of
 the constrained Hessian, as Evolver's) and, in the rows marked "topology", without it (only the change
 of topology ends the bridge).  The rows "8+14" are ``extrapolated_rupture``: the pull-offs at 8 and 14
-cells per meniscus, extrapolated with order 2 where the fold governs (their time is that of both).  Each is the best of ``--repeat`` runs (default 3).
+cells per meniscus, extrapolated with order 2 where the fold governs (their time is that of both).  Each
+time is the best of ``--repeat`` runs (default 3; the CPU and the wall minima are taken separately).
 
     python scripts/compare_evolver_sweep.py          # skips the Evolver rows without `evolver`
     python scripts/compare_evolver_sweep.py --repeat 5
@@ -68,8 +75,9 @@ q
 
 
 def _run_evolver(theta, volume, gap, level, commands, timeout):
-    """Evolver's stdout for the quarter model at ``gap`` started from the cylinder holding ``volume``,
-    running ``commands`` (with ``{levels}``: the refinements up to ``level``), or None on a timeout."""
+    """(Evolver's stdout or None on a timeout, the wall time of its process) for the quarter model at ``gap``
+    started from the cylinder holding ``volume``, running ``commands`` (with ``{levels}``: the refinements
+    up to ``level``)."""
     import math
 
     rc = math.sin(cylinder_guess(volume, gap))
@@ -82,20 +90,22 @@ def _run_evolver(theta, volume, gap, level, commands, timeout):
         fe, cmd = Path(tmp) / "q.fe", Path(tmp) / "commands.txt"
         fe.write_text(text)
         cmd.write_text(commands.format(levels=levels))
+        t0 = time.perf_counter()
         try:
-            return subprocess.run(["evolver", "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True,
-                                  timeout=timeout).stdout
+            out = subprocess.run(["evolver", "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True,
+                                 timeout=timeout).stdout
         except subprocess.TimeoutExpired:
-            return None
+            out = None
+        return out, time.perf_counter() - t0
 
 
 def evolver_sweep(theta, volume, level):
-    """(rupture gap, states relaxed, Evolver clock s) of the continued pull-off, or None."""
-    out = _run_evolver(theta, volume, START, level, SWEEP.replace("{step}", repr(STEP)), 600)
+    """(rupture gap, states relaxed, Evolver clock s, process wall s) of the continued pull-off, or None."""
+    out, wall = _run_evolver(theta, volume, START, level, SWEEP.replace("{step}", repr(STEP)), 600)
     m = out and re.search(r"^RUPTURE (\S+) (\S+) steps (\d+) clock (\S+)", out, flags=re.M)
     if not m:
         return None
-    return 0.5 * (float(m[1]) + float(m[2])), int(m[3]), float(m[4])
+    return 0.5 * (float(m[1]) + float(m[2])), int(m[3]), float(m[4]), wall
 
 
 STATE = """
@@ -109,33 +119,34 @@ q
 
 
 def evolver_state(theta, volume, gap, level, lowest=False):
-    """(stable?, lowest eigenvalue or None, Evolver clock s) of one state solved from its own cylinder,
+    """(stable?, lowest eigenvalue or None, Evolver clock s, process wall s) of one state solved from its own cylinder,
     refined level by level with Hessian steps (the per-solve protocol of compare_evolver.py), or None if
     Evolver failed.  ``lowest``: also the lowest eigenvalue of the Hessian (``ritz``, 1-2 ms a state)."""
     commands = STATE.replace("{ritz}", "ritz(-0.001, 1)" if lowest else "").replace(
         "{lowest}", "eigenvalues[1]" if lowest else "0")
-    out = _run_evolver(theta, volume, gap, level, commands, 120)
+    out, wall = _run_evolver(theta, volume, gap, level, commands, 120)
     m = out and re.search(r"^STATE (\d+) low (\S+) clock (\S+)", out, flags=re.M)
-    return None if not m else (int(m[1]) == 0, float(m[2]) if lowest else None, float(m[3]))
+    return None if not m else (int(m[1]) == 0, float(m[2]) if lowest else None, float(m[3]), wall)
 
 
 def evolver_sweep_level_by_level(theta, volume, level, secant=False):
     """The same pull-off with every state solved afresh, level by level (:func:`evolver_state`):
-    (rupture gap, states, summed Evolver clock s), or None where a state failed.  With ``secant`` the
+    (rupture gap, states, summed Evolver clock s, summed process wall s), or None where a state failed.  With ``secant`` the
     bracket is refined as phasefield's pull-off refines it (:func:`phasefield.coaxial_sweep.next_trial`:
     trials either side of the zero of the lowest eigenvalue predicted from the two last stable states),
     with Evolver's lowest eigenvalue of every state, and the predicted zero is reported."""
     from phasefield.coaxial_sweep import _eigenvalue_root, next_trial
 
-    total, states = 0.0, 0
+    total, walls, states = 0.0, 0.0, 0
     eigen = {}
 
     def stable(gap):
-        nonlocal total, states
+        nonlocal total, walls, states
         r = evolver_state(theta, volume, gap, level, lowest=secant)
         if r is None:
             raise RuntimeError(gap)
         total += r[2]
+        walls += r[3]
         states += 1
         if secant:
             eigen[gap] = r[1]
@@ -166,7 +177,7 @@ def evolver_sweep_level_by_level(theta, volume, level, secant=False):
     except RuntimeError:
         return None
     root = _eigenvalue_root({g: v for g, v in eigen.items() if v > 0}, lo, hi) if secant else None
-    return (0.5 * (lo + hi) if root is None else root), states, total
+    return (0.5 * (lo + hi) if root is None else root), states, total, walls
 
 
 def main(argv=None):
@@ -185,8 +196,8 @@ def main(argv=None):
         print("compare_evolver_sweep: Surface Evolver is not installed; its rows are skipped")
     pull_off(two_spheres(30.0, START, volume=0.01, grid={"cells_per_meniscus": 8}), step=0.1,
              max_displacement=0.3)                                  # load the JIT cache before timing
-    print(f"{'theta':>5} {'V':>5} {'exact rupture':>14} {'tool':>9} {'setting':>20} {'rupture gap':>11} "
-          f"{'error':>8} {'states':>6} {'time s':>7}")
+    print(f"{'theta':>5} {'V':>5} {'exact rupture':>14} {'tool':>9} {'setting':>22} {'rupture gap':>11} "
+          f"{'error':>8} {'states':>6} {'cpu s':>6} {'wall s':>7}")
     for theta, volume in CASES:
         onset = antisymmetric_onset(volume, theta)
         exact = onset if onset is not None else yl.rupture_gap(volume, theta).gap
@@ -196,36 +207,39 @@ def main(argv=None):
             for level in (2, 3):
                 runs = [evolver_sweep(theta, volume, level) for _ in range(args.repeat)]
                 r = min(runs, key=lambda x: x[2]) if all(runs) else None
-                rows.append(("evolver", f"level {level}", *(r if r else (None, None, None))))
+                rows.append(("evolver", f"level {level}", *(r if r else (None,) * 4)))
             # every state from its own cylinder, refined level by level (as one solve of compare_evolver.py)
             for level, secant in ((1, False), (2, False), (3, False), (2, True), (3, True)):
                 runs = [evolver_sweep_level_by_level(theta, volume, level, secant) for _ in range(args.repeat)]
                 r = min(runs, key=lambda x: x[2]) if all(runs) else None
                 rows.append(("evolver", f"level {level}, fresh{', secant' if secant else ''}",
-                             *(r if r else (None, None, None))))
-        best = np.inf
-        for _ in range(args.repeat):
-            t0 = time.perf_counter()
-            est = extrapolated_rupture(two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": 14}),
-                                       step=STEP, max_displacement=2.0)
-            best = min(best, time.perf_counter() - t0)
-        rows.append(("phasefield", f"8+14, {'extrapolated' if est.extrapolated else 'as found'}", est.rupture_gap,
-                     len(est.fine.steps) + len(est.coarse.steps), best))
-        for cells, stability in ((8, False), (8, True), (14, False), (14, True), (22, False), (22, True)):
-            best = np.inf
+                             *(r if r else (None,) * 4)))
+
+        def timed(run):
+            """(result, best CPU time, best wall time) of ``--repeat`` calls."""
+            cpu = wall = np.inf
             for _ in range(args.repeat):
-                t0 = time.perf_counter()
-                res = pull_off(two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": cells}),
-                               step=STEP, max_displacement=2.0, stability=stability)
-                best = min(best, time.perf_counter() - t0)
+                c0, w0 = time.process_time(), time.perf_counter()
+                out = run()
+                cpu, wall = min(cpu, time.process_time() - c0), min(wall, time.perf_counter() - w0)
+            return out, cpu, wall
+
+        est, cpu, wall = timed(lambda: extrapolated_rupture(
+            two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": 14}), step=STEP, max_displacement=2.0))
+        rows.append(("phasefield", f"8+14, {'extrapolated' if est.extrapolated else 'as found'}", est.rupture_gap,
+                     len(est.fine.steps) + len(est.coarse.steps), cpu, wall))
+        for cells, stability in ((8, False), (8, True), (14, False), (14, True), (22, False), (22, True)):
+            res, cpu, wall = timed(lambda: pull_off(
+                two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": cells}), step=STEP,
+                max_displacement=2.0, stability=stability))
             rows.append(("phasefield", f"{cells} cells{'' if stability else ', topology'}", res.rupture_gap,
-                         len(res.steps), best))
-        for tool, setting, gap, n, t in rows:
+                         len(res.steps), cpu, wall))
+        for tool, setting, gap, n, cpu, wall in rows:
             if gap is None:
-                print(f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>20} {'failed':>11}")
+                print(f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>22} {'failed':>11}")
                 continue
-            print(f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>20} {gap:11.4f} "
-                  f"{100 * (gap / exact - 1):+7.2f}% {n:6d} {t:7.2f}", flush=True)
+            print(f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>22} {gap:11.4f} "
+                  f"{100 * (gap / exact - 1):+7.2f}% {n:6d} {cpu:6.2f} {wall:7.2f}", flush=True)
     return 0
 
 

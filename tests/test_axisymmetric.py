@@ -238,6 +238,13 @@ def test_simulate_axisymmetric_agrees_with_3d():
      "along their common axis"),
     ({"sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2, "stop_at_rupture": False}},
      "sweep.stop_at_rupture", "one volume per piece"),
+    ({"grid": {"axisymmetric": False},
+      "sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2, "extrapolate_rupture": True}},
+     "sweep.extrapolate_rupture", "two spheres on the"),
+    ({"sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2, "extrapolate_rupture": True,
+                "locate_rupture": False}}, "sweep.extrapolate_rupture", "locate_rupture: true"),
+    ({"sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2,
+                "extrapolate_rupture": "yes"}}, "sweep.extrapolate_rupture", "true or false"),
 ])
 def test_axisymmetric_config_errors(cfg, field, reason):
     from phasefield.io.config import load_scene
@@ -480,6 +487,32 @@ def test_sweep_on_the_axisymmetric_grid():
             assert -s["forces"][1][2] == pytest.approx(exact, rel=0.035)
             assert s["forces"][0][2] == pytest.approx(exact, rel=0.035)
     assert out.settings["grid"]["geometry"] == "axisymmetric"
+
+
+def test_a_scene_sweep_extrapolates_its_rupture():
+    """sweep.extrapolate_rupture: the scene's sweep runs again at 14/8 of its spacing; at theta 30,
+    V 0.01 a change of topology ends both (the fold governs), and the rupture gap extrapolated with
+    order 2 is within 0.5% of the exact fold and inside its estimate, where the 14-cell sweep alone is
+    2% short.  The summary reports it."""
+    from phasefield.cli import format_sweep_summary
+    from phasefield.io.config import load_scene
+    from phasefield.sweep import run_sweep
+
+    sc = load_scene({"spheres": [{"center": [0, 0, -1.025], "radius": 1, "contact_angle": 30},
+                                 {"center": [0, 0, 1.025], "radius": 1, "contact_angle": 30}],
+                     "liquid": {"volume": 0.01}, "grid": {"axisymmetric": True, "cells_per_meniscus": 14},
+                     "sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.4,
+                               "extrapolate_rupture": True}})
+    out = run_sweep(sc)
+    fold = yl.rupture_gap(0.01, 30.0).gap
+    ex = out.rupture_extrapolation
+    assert ex["extrapolated"] and ex["governed_by"] == "fold"
+    assert ex["fine_ended_by"] == ex["coarse_ended_by"] == "topology"
+    assert ex["fine_gap"] == pytest.approx(out.rupture_gaps["0-1"]) and ex["fine_gap"] < 0.985 * fold
+    assert ex["coarse_gap"] < ex["fine_gap"]
+    assert ex["rupture_gap"] == pytest.approx(fold, rel=0.005)
+    assert abs(ex["rupture_gap"] - fold) <= ex["error_estimate"]
+    assert "extrapolated to zero interface width" in format_sweep_summary(out.to_dict())
 
 
 def test_symmetric_bridge_breaks_asymmetrically_before_its_fold():

@@ -54,7 +54,7 @@ MAX_OVERLAP = 0.05
 
 _TOP_KEYS = ("spheres", "liquid", "surface_tension", "grid", "solver", "sweep", "accuracy")
 _SWEEP_KEYS = ("move", "direction", "step", "max_displacement", "stop_at_rupture", "rupture_tolerance",
-               "locate_rupture", "tilt")
+               "locate_rupture", "tilt", "extrapolate_rupture")
 _SWEEP_REQUIRED = ("move", "direction", "step", "max_displacement")
 _TOP_REQUIRED = ("spheres", "liquid")
 # contact_angle is required although Sphere has a default: the wetting of the
@@ -438,6 +438,7 @@ def _parse_sweep(value: Any, n_spheres: int) -> SweepSettings | None:
         rupture_tolerance=tol,
         locate_rupture=boolean()(block.get("locate_rupture", True), "sweep.locate_rupture"),
         tilt=number(ge=0)(block.get("tilt", SWEEP_TILT), "sweep.tilt"),
+        extrapolate_rupture=boolean()(block.get("extrapolate_rupture", False), "sweep.extrapolate_rupture"),
     )
 
 
@@ -475,6 +476,14 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
             raise ConfigError("sweep.direction", str(exc)) from None
     if grid.axisymmetric:
         _check_axisymmetric(spheres, solver, sweep, volume)
+    if sweep is not None and sweep.extrapolate_rupture:
+        if not (grid.axisymmetric and len(spheres) == 2):
+            raise ConfigError("sweep.extrapolate_rupture", "the extrapolation of the rupture gap is measured for "
+                              "two spheres on the (r, z) grid: set grid.axisymmetric: true with two spheres, or "
+                              "drop it")
+        if not sweep.locate_rupture:
+            raise ConfigError("sweep.extrapolate_rupture", "extrapolates a located rupture: it needs "
+                              "sweep.locate_rupture: true")
     accuracy = _parse_accuracy(raw.get("accuracy"), raw.get("grid"), sweep)
     return Scene(
         spheres=spheres,

@@ -174,6 +174,21 @@ SHIFT_INVERT_K = 3
 SHIFT = 1e-12
 
 
+_BLAS = []
+
+
+def _one_blas_thread():
+    """A context in which BLAS runs on one thread (threadpoolctl, its controller made once scipy's BLAS is
+    loaded).  The supernodes of a 2-D factorisation and the Lanczos vectors are too small for BLAS threads:
+    on 2 cores a 14-cell pull-off with its tests took 0.53 s of wall and 0.75-0.90 s of CPU with two of
+    them, 0.41-0.50 s of both with one, and a test on 70,000 cells 1.24 s against 1.05 s."""
+    if not _BLAS:
+        from threadpoolctl import ThreadpoolController
+
+        _BLAS.append(ThreadpoolController())
+    return _BLAS[0].limit(limits=1, user_api="blas")
+
+
 def _permutation_sign(perm) -> int:
     """(-1)^(n - number of cycles) of a permutation array: each cycle's label, its smallest index, by
     pointer doubling (log2 n vectorised steps)."""
@@ -210,6 +225,15 @@ def lowest_eigenvalue_sparse(hessian, scale, normal=None, *, k=SHIFT_INVERT_K, t
     CSC matrix over the active cells, ``scale`` D over them; ``shape`` and ``active`` (the grid's) give
     ``mode`` its grid shape, and a grid-shaped ``start`` (a nearby state's mode, cut or padded to this
     grid) starts the iteration.  ``steps`` counts the solves."""
+    import importlib
+
+    importlib.import_module("scipy.sparse.linalg")     # loads scipy's BLAS before the controller looks for it
+
+    with _one_blas_thread():
+        return _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, start)
+
+
+def _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, start) -> Stability:
     import scipy.sparse as sparse
     from scipy.sparse.linalg import LinearOperator, eigsh, splu
 
