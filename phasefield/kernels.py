@@ -34,6 +34,10 @@ _OPTS = dict(parallel=True, fastmath=False, cache=True, nogil=True)
 _STENCIL_OPTS = dict(_OPTS, fastmath={"reassoc", "contract", "nsz"})
 
 
+#: rows (j) per block of the 3-D stencil's threads (:func:`energy_gradient`)
+STENCIL_ROWS = 8
+
+
 @nb.njit(inline="always")
 def _energy_cell(phi, psi, wall, active, i, j, k, h3, cg, cb, dp):
     """(bulk, gradient, wall, volume) of active cell (i, j, k) and d Omega_h / d phi there, testing
@@ -87,64 +91,76 @@ def energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
     The cells of a row away from the box boundary (all six neighbours exist) take a branch-free
     path: the masks enter as factors (a face exists where both its cells are active), so the loop
     vectorises; the two ends of such a row and the rows on the boundary test each neighbour
-    (:func:`_energy_cell`).
+    (:func:`_energy_cell`).  The flux of a face along the row, f = a_c a_b (psi_c + psi_b)(phi_b - phi_c),
+    is computed once and carried to the next cell as its lower face's.  The threads take blocks of
+    STENCIL_ROWS rows (j) through every plane (i), so the three planes a row reads stay in L2 for the
+    block: 20% faster than whole planes per thread on a 512^3 grid (planes of 2 MB), the same on 256^3
+    (scripts/bench_kernels.py).
     """
     nx, ny, nz = phi.shape
     h3 = h * h * h
     cg = h * kappa * eps          # face coefficient, times psi_face
     cb = h3 * kappa / eps
-    parts = np.zeros((nx, 4))     # per-plane partial sums: a reduction numba's prange accepts
-    for i in nb.prange(nx):
+    rows = max(1, min(STENCIL_ROWS, ny // 4))
+    blocks = (ny + rows - 1) // rows
+    parts = np.zeros((blocks, 4))     # per-block partial sums: a reduction numba's prange accepts
+    for b in nb.prange(blocks):
         e_bulk = 0.0
         e_grad = 0.0
         e_wall = 0.0
         vol = 0.0
-        for j in range(ny):
-            interior = 0 < i < nx - 1 and 0 < j < ny - 1
-            for k in range(1, nz - 1 if interior else 1):
-                ac = 1.0 * active[i, j, k]
-                p = phi[i, j, k]
-                s = psi[i, j, k]
-                p2 = p * p
-                pc = min(1.0, max(-1.0, p))
-                w = wall[i, j, k]
-                e_bulk += ac * cb * s * 0.25 * (1.0 - p2) * (1.0 - p2)
-                e_wall += ac * h3 * w * 0.25 * (2.0 + 3.0 * pc - pc * pc * pc)
-                vol += ac * h3 * s * 0.25 * (2.0 + 3.0 * p - p2 * p)
-                g = cb * s * (p2 * p - p) + h3 * (w * 0.75 * (1.0 - pc * pc) - dp * s * 0.75 * (1.0 - p2))
-                # upper faces: energy and gradient; sf = 2 psi_face where the face exists, else 0
-                d = phi[i + 1, j, k] - p
-                sf = ac * active[i + 1, j, k] * (s + psi[i + 1, j, k])
-                e_grad += 0.25 * cg * sf * d * d
-                g -= 0.5 * cg * sf * d
-                d = phi[i, j + 1, k] - p
-                sf = ac * active[i, j + 1, k] * (s + psi[i, j + 1, k])
-                e_grad += 0.25 * cg * sf * d * d
-                g -= 0.5 * cg * sf * d
-                d = phi[i, j, k + 1] - p
-                sf = ac * active[i, j, k + 1] * (s + psi[i, j, k + 1])
-                e_grad += 0.25 * cg * sf * d * d
-                g -= 0.5 * cg * sf * d
-                # lower faces: gradient only (their energy is the lower cell's)
-                g -= 0.5 * cg * active[i - 1, j, k] * (s + psi[i - 1, j, k]) * (phi[i - 1, j, k] - p)
-                g -= 0.5 * cg * active[i, j - 1, k] * (s + psi[i, j - 1, k]) * (phi[i, j - 1, k] - p)
-                g -= 0.5 * cg * active[i, j, k - 1] * (s + psi[i, j, k - 1]) * (phi[i, j, k - 1] - p)
-                grad[i, j, k] = ac * g
-            # the rest: the two ends of an interior row, or every cell of a boundary row
-            for k in range(0, nz, max(nz - 1, 1) if interior else 1):
-                if active[i, j, k]:
-                    eb, eg, ew, vv, g = _energy_cell(phi, psi, wall, active, i, j, k, h3, cg, cb, dp)
-                    e_bulk += eb
-                    e_grad += eg
-                    e_wall += ew
-                    vol += vv
-                    grad[i, j, k] = g
-                else:
-                    grad[i, j, k] = 0.0
-        parts[i, 0] = e_bulk
-        parts[i, 1] = e_grad
-        parts[i, 2] = e_wall
-        parts[i, 3] = vol
+        for i in range(nx):
+            for j in range(b * rows, min(ny, (b + 1) * rows)):
+                interior = 0 < i < nx - 1 and 0 < j < ny - 1
+                f_lower = 0.0
+                if interior:
+                    f_lower = (1.0 * active[i, j, 0] * active[i, j, 1] * (psi[i, j, 0] + psi[i, j, 1])
+                               * (phi[i, j, 1] - phi[i, j, 0]))
+                for k in range(1, nz - 1 if interior else 1):
+                    ac = 1.0 * active[i, j, k]
+                    p = phi[i, j, k]
+                    s = psi[i, j, k]
+                    p2 = p * p
+                    pc = min(1.0, max(-1.0, p))
+                    w = wall[i, j, k]
+                    e_bulk += ac * cb * s * 0.25 * (1.0 - p2) * (1.0 - p2)
+                    e_wall += ac * h3 * w * 0.25 * (2.0 + 3.0 * pc - pc * pc * pc)
+                    vol += ac * h3 * s * 0.25 * (2.0 + 3.0 * p - p2 * p)
+                    g = cb * s * (p2 * p - p) + h3 * (w * 0.75 * (1.0 - pc * pc) - dp * s * 0.75 * (1.0 - p2))
+                    # upper faces: energy and gradient; sf = 2 psi_face where the face exists, else 0
+                    d = phi[i + 1, j, k] - p
+                    sf = ac * active[i + 1, j, k] * (s + psi[i + 1, j, k])
+                    e_grad += 0.25 * cg * sf * d * d
+                    g -= 0.5 * cg * sf * d
+                    d = phi[i, j + 1, k] - p
+                    sf = ac * active[i, j + 1, k] * (s + psi[i, j + 1, k])
+                    e_grad += 0.25 * cg * sf * d * d
+                    g -= 0.5 * cg * sf * d
+                    # the face along the row: its flux is the lower face's of the next cell
+                    d = phi[i, j, k + 1] - p
+                    f = ac * active[i, j, k + 1] * (s + psi[i, j, k + 1]) * d
+                    e_grad += 0.25 * cg * f * d
+                    g -= 0.5 * cg * (f - f_lower)
+                    f_lower = f
+                    # the other lower faces: gradient only (their energy is the lower cell's)
+                    g -= 0.5 * cg * active[i - 1, j, k] * (s + psi[i - 1, j, k]) * (phi[i - 1, j, k] - p)
+                    g -= 0.5 * cg * active[i, j - 1, k] * (s + psi[i, j - 1, k]) * (phi[i, j - 1, k] - p)
+                    grad[i, j, k] = ac * g
+                # the rest: the two ends of an interior row, or every cell of a boundary row
+                for k in range(0, nz, max(nz - 1, 1) if interior else 1):
+                    if active[i, j, k]:
+                        eb, eg, ew, vv, g = _energy_cell(phi, psi, wall, active, i, j, k, h3, cg, cb, dp)
+                        e_bulk += eb
+                        e_grad += eg
+                        e_wall += ew
+                        vol += vv
+                        grad[i, j, k] = g
+                    else:
+                        grad[i, j, k] = 0.0
+        parts[b, 0] = e_bulk
+        parts[b, 1] = e_grad
+        parts[b, 2] = e_wall
+        parts[b, 3] = vol
     return parts[:, 0].sum(), parts[:, 1].sum(), parts[:, 2].sum(), parts[:, 3].sum()
 
 
