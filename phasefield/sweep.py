@@ -27,7 +27,10 @@ the sweep bisects: each midpoint is relaxed from the last *bridged* state (the
 branch that exists up to the fold), until the bracket is narrower than
 ``rupture_tolerance``; ``rupture_displacement`` is the bracket's midpoint, its
 half-width the uncertainty, and the step past the rupture is relaxed from the
-first ruptured state of the bisection.
+first ruptured state of the bracket.  On the (r, z) grid the trials land either side
+of the zero of the lowest eigenvalue predicted from the last stable states where
+there is one inside the bracket (:func:`phasefield.coaxial_sweep.next_trial`), and a
+bridge that ended by turning unstable ruptures at that zero.
 
 At fixed volume each liquid body keeps its own volume from step to step (one
 volume constraint per body, :mod:`phasefield.solvers.constraints`); when a
@@ -221,6 +224,7 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     wall time, and at the end that of the last state relaxed (a snapshot of a
     few-millisecond (r, z) state takes longer to write than the state to relax).
     """
+    from .coaxial_sweep import _eigenvalue_root, next_trial
     from .simulate import simulate, write_result_snapshot
 
     sw = scene.sweep
@@ -239,12 +243,15 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     warnings: list[str] = _mirror_warnings(base)
 
     written = [-math.inf, None]          # when the snapshot was last written, and the latest result
+    stable_lowest: dict[float, float] = {}  # displacement -> lowest eigenvalue of each stable state (r, z)
 
     def solve(lam, state=None, lam_from=0.0):
         sc = base.moved(unit * lam)
         ws = None if state is None else (state, unit * (lam - lam_from))
         res = simulate(sc, warm_start=ws)
         written[1] = res
+        if res.stability is not None and res.stability["stable"] and res.bridges:
+            stable_lowest[float(lam)] = float(res.stability["lowest_eigenvalue"])
         if snapshot_path is not None and time.perf_counter() - written[0] >= SNAPSHOT_INTERVAL_S:
             write_result_snapshot(res, snapshot_path)
             written[:] = [time.perf_counter(), None]
@@ -280,10 +287,14 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
         evs = _events(res_prev, res)
         if _is_rupture(evs) and rupture_lam is None and sw.locate_rupture:
             lo, hi, res_lo, res_hi, rec_hi = lam_prev, lam, res_prev, None, None
+            guided = 0
             while hi - lo > sw.tolerance:
-                mid = 0.5 * (lo + hi)
+                # on the (r, z) grid: trials either side of the zero of the lowest eigenvalue predicted
+                # from the last stable states (the refinement of coaxial_sweep.pull_off), else the midpoint
+                mid, kind = next_trial(stable_lowest, lo, hi, sw.tolerance, guided)
+                guided += kind == "refinement"
                 sc_m, res_m = solve(mid, res_lo.state, lo)
-                rec_m = record("bisection", mid, sc_m, res_m, [])
+                rec_m = record(kind, mid, sc_m, res_m, [])
                 if _is_rupture(_events(res_lo, res_m)):
                     hi, res_hi, rec_hi = mid, res_m, rec_m
                 else:
@@ -294,6 +305,12 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
                 events.extend({**e, "step": rec_hi["step"], "displacement": rec_hi["displacement"]}
                               for e in rec_hi["events"])
             rupture_lam, rupture_unc = 0.5 * (lo + hi), 0.5 * (hi - lo)
+            root = _eigenvalue_root(stable_lowest, lo, hi)
+            if root is not None and rec_hi is not None and any(e["what"] == "bridge unstable"
+                                                               for e in _events(res_lo, res_hi)):
+                # the onset is the zero of the lowest eigenvalue (linear in the displacement there), known
+                # within the bracket
+                rupture_lam, rupture_unc = root, max(root - lo, hi - root)
             rupture_gaps = surface_gaps(base.moved(unit * rupture_lam))
             if res_hi is not None:
                 # the pieces keep the liquid they took when the bridge broke just past the last

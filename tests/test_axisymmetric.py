@@ -463,8 +463,8 @@ def test_extrapolated_rupture(theta, volume, governed):
 def test_sweep_on_the_axisymmetric_grid():
     """A scene's sweep: block with grid.axisymmetric: the same pull-off through run_sweep (warm starts
     carried on the (r, z) grid): the rupture within 1% of the exact onset, where the bridge turns
-    unstable (the first event; the bridge is lost a step later), the volume held, the force on the
-    bridged steps within 3.5% of the exact fixed-volume bridge."""
+    unstable (the first event; the bridge is lost a step later), located by the secant refinement, the
+    volume held, the force on the bridged steps within 3.5% of the exact fixed-volume bridge."""
     from phasefield.exact.unequal import antisymmetric_onset
     from phasefield.io.config import load_scene
     from phasefield.sweep import run_sweep
@@ -479,6 +479,10 @@ def test_sweep_on_the_axisymmetric_grid():
     assert [(e["type"], e["what"]) for e in out.events] == [("rupture", "bridge unstable"), ("rupture", "bridge lost")]
     assert out.events[0]["lowest_eigenvalue"] < 0
     assert all(s["lowest_eigenvalue"] > 0 for s in out.steps if s["gaps"]["0-1"] < 0.95 * onset)
+    # the bracket is refined at the secant zero of the lowest eigenvalue: two or three trials, not six
+    trials = [s["kind"] for s in out.steps if s["kind"] in ("refinement", "bisection")]
+    assert trials and trials[0] == "refinement" and len(trials) <= 3
+    assert out.rupture_uncertainty <= 0.02 / 64 + 1e-12
     for s in out.steps:
         assert s["volume"] == pytest.approx(0.01, rel=1e-8)
         gap = s["gaps"]["0-1"]
