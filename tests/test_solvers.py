@@ -183,7 +183,7 @@ def test_shift_invert_finds_the_lowest_eigenvalue_far_below_zero(constrained):
     m = sparse.csc_matrix(q @ np.diag(spectrum) @ q.T)
     normal = q[:, 1] if constrained else None        # the mode of -0.3 is constrained away
     st = lowest_eigenvalue_sparse(m, np.ones(len(spectrum)), normal)
-    assert st.lowest == pytest.approx(-5.0, rel=1e-8) and not st.stable
+    assert st.lowest == pytest.approx(-5.0, rel=1e-8) and not st.stable and st.converged
     flipped = spectrum * np.where(np.arange(len(spectrum)) == 1, -1.0, 1.0)     # -5, 0.3, 1e-3, ...
     normal = q[:, 0] if constrained else None        # the mode of -5 is constrained away
     st = lowest_eigenvalue_sparse(sparse.csc_matrix(q @ np.diag(flipped) @ q.T), np.ones(len(spectrum)), normal)

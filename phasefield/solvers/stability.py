@@ -247,6 +247,7 @@ def _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, sta
     top = float(np.max(np.abs(m_op.diagonal())))
     shift = -SHIFT * top
     solves = [0]
+    consistent = False
     for _ in range(12):
         lu = splu((m_op - shift * sparse.identity(n, format="csc")).tocsc(), permc_spec="MMD_AT_PLUS_A")
         parity = _permutation_sign(lu.perm_r) * _permutation_sign(lu.perm_c) * int(np.prod(np.sign(lu.U.diagonal())))
@@ -266,7 +267,7 @@ def _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, sta
 
         op = LinearOperator((n, n), matvec=inverse, dtype=float)
         kk = min(k, n - 2)
-        v0 = _fitted(start, shape, active) if start is not None and shape is not None else None
+        v0 = _fitted(start, shape, active) if shape is not None and active is not None else None
         if v0 is None:
             v0 = np.random.default_rng(0).standard_normal(n)
         if n_hat is not None:
@@ -277,7 +278,8 @@ def _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, sta
         vecs = vecs[:, keep]
         # the parity of the eigenvalues below the shift: those found account for it, or one lies further
         # down than every eigenvalue found (they are the k nearest the shift): shift down past them
-        if (-1) ** int(np.sum(lam < shift)) == parity:
+        consistent = (-1) ** int(np.sum(lam < shift)) == parity
+        if consistent:
             break
         shift -= 10.0 * float(np.max(np.abs(lam - shift)))
     j = int(np.argmin(lam))
@@ -287,7 +289,8 @@ def _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, sta
     if shape is not None and active is not None:
         mode = np.zeros(shape)
         mode[np.asarray(active, bool)] = y
-    return Stability(lowest=float(lam[j]), residual=residual, converged=True, steps=solves[0],
+    # converged: the eigenvalues found account for the parity of those below the last shift
+    return Stability(lowest=float(lam[j]), residual=residual, converged=consistent, steps=solves[0],
                      largest=top, mode=mode)
 
 
