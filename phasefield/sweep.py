@@ -268,7 +268,7 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
         if progress:
             f = np.linalg.norm(np.asarray(rec["forces"]), axis=1)
             ev = "; ".join(f"{e['type']} {e['spheres']}" for e in evs)
-            stream.write(f"  {kind:9s} {rec['step']:4d}  displacement={lam:.6g}  dp={res.laplace_pressure:.6g}  "
+            stream.write(f"  {kind:10s} {rec['step']:4d}  displacement={lam:.6g}  dp={res.laplace_pressure:.6g}  "
                          f"|F|={' '.join(f'{x:.5g}' for x in f)}  bodies={len(res.clusters)}  "
                          f"its={res.iterations}  {res.wall_time_s:.1f}s  {ev}\n")
             stream.flush()
