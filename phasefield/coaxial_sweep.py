@@ -94,7 +94,7 @@ MAX_GUIDED = 4
 GUIDED_MARGIN = 0.45
 
 
-def _eigenvalue_root(lowest: dict, lo: float, hi: float) -> float | None:
+def eigenvalue_root(lowest: dict, lo: float, hi: float) -> float | None:
     r"""Where the lowest eigenvalue of the bridge crosses zero, predicted inside the bracket (lo, hi) by
     the secant through the two last stable states tested at or below ``lo`` (None when there are not
     two, or the zero falls outside the bracket: bisect then).  Past the onset of the antisymmetric mode
@@ -115,11 +115,11 @@ def _eigenvalue_root(lowest: dict, lo: float, hi: float) -> float | None:
 
 def next_trial(lowest: dict, lo: float, hi: float, tolerance: float, guided: int) -> tuple[float, str]:
     """(displacement, kind) of the next trial in the bracket (lo, hi) of a rupture: just past the zero of
-    the lowest eigenvalue predicted by :func:`_eigenvalue_root` ("refinement"; at most MAX_GUIDED of
+    the lowest eigenvalue predicted by :func:`eigenvalue_root` ("refinement"; at most MAX_GUIDED of
     them, ``guided`` made so far), else the midpoint ("bisection").  The refinement lands GUIDED_MARGIN
     tolerances past the prediction on the side of the larger part of the bracket: when the prediction is
     good, this trial and the next close the bracket."""
-    root = _eigenvalue_root(lowest, lo, hi) if guided < MAX_GUIDED else None
+    root = eigenvalue_root(lowest, lo, hi) if guided < MAX_GUIDED else None
     if root is None:
         return 0.5 * (lo + hi), "bisection"
     a = GUIDED_MARGIN * tolerance
@@ -226,7 +226,7 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
                 last = (res_k, lam_k)
                 if k > 0 and broken is not None:
                     # a second eigenvalue below the bracket, for the secant of the refinement
-                    test(*states[k - 1][::2])
+                    test(states[k - 1][0], states[k - 1][2])
                 break
             broken, ended_by = lam_k, "instability"
     else:
@@ -243,7 +243,7 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
             else:
                 hi, ended_by = mid, ("instability" if rec["bridged"] else "topology")
         out.rupture_displacement = 0.5 * (lo + hi)
-        root = _eigenvalue_root(lowest, lo, hi) if ended_by == "instability" else None
+        root = eigenvalue_root(lowest, lo, hi) if ended_by == "instability" else None
         if root is not None:
             # the onset is the zero of the lowest eigenvalue (linear in the gap there), not the midpoint
             out.rupture_displacement = root

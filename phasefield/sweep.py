@@ -224,7 +224,7 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     wall time, and at the end that of the last state relaxed (a snapshot of a
     few-millisecond (r, z) state takes longer to write than the state to relax).
     """
-    from .coaxial_sweep import _eigenvalue_root, next_trial
+    from .coaxial_sweep import eigenvalue_root, next_trial
     from .simulate import simulate, write_result_snapshot
 
     sw = scene.sweep
@@ -305,7 +305,7 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
                 events.extend({**e, "step": rec_hi["step"], "displacement": rec_hi["displacement"]}
                               for e in rec_hi["events"])
             rupture_lam, rupture_unc = 0.5 * (lo + hi), 0.5 * (hi - lo)
-            root = _eigenvalue_root(stable_lowest, lo, hi)
+            root = eigenvalue_root(stable_lowest, lo, hi)
             if root is not None and rec_hi is not None and any(e["what"] == "bridge unstable"
                                                                for e in _events(res_lo, res_hi)):
                 # the onset is the zero of the lowest eigenvalue (linear in the displacement there), known

@@ -135,7 +135,7 @@ def evolver_sweep_level_by_level(theta, volume, level, secant=False):
     bracket is refined as phasefield's pull-off refines it (:func:`phasefield.coaxial_sweep.next_trial`:
     trials either side of the zero of the lowest eigenvalue predicted from the two last stable states),
     with Evolver's lowest eigenvalue of every state, and the predicted zero is reported."""
-    from phasefield.coaxial_sweep import _eigenvalue_root, next_trial
+    from phasefield.coaxial_sweep import eigenvalue_root, next_trial
 
     total, walls, states = 0.0, 0.0, 0
     eigen = {}
@@ -176,7 +176,7 @@ def evolver_sweep_level_by_level(theta, volume, level, secant=False):
                 hi = mid
     except RuntimeError:
         return None
-    root = _eigenvalue_root({g: v for g, v in eigen.items() if v > 0}, lo, hi) if secant else None
+    root = eigenvalue_root({g: v for g, v in eigen.items() if v > 0}, lo, hi) if secant else None
     return (0.5 * (lo + hi) if root is None else root), states, total, walls
 
 

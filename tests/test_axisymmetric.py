@@ -373,18 +373,18 @@ def test_the_stability_test_finds_the_onset_whatever_the_tilt(tilt):
     assert 2 <= len(refined) <= 3 and refined[0] == "refinement"
 
 
-def test_eigenvalue_root_is_the_secant_zero_inside_the_bracket():
+def testeigenvalue_root_is_the_secant_zero_inside_the_bracket():
     """The predicted onset: the zero of the secant through the two last stable states at or below the
     bracket; unstable states (negative eigenvalues) do not enter; None when the zero falls outside the
     bracket or there are not two stable states."""
-    from phasefield.coaxial_sweep import _eigenvalue_root
+    from phasefield.coaxial_sweep import eigenvalue_root
 
     line = {x: 2.0 * (0.3 - x) for x in (0.20, 0.26, 0.28)}
-    assert _eigenvalue_root(line, 0.28, 0.32) == pytest.approx(0.3, abs=1e-12)
-    assert _eigenvalue_root({**line, 0.32: -5.0}, 0.28, 0.32) == pytest.approx(0.3, abs=1e-12)
-    assert _eigenvalue_root({0.28: 0.04, 0.26: 0.05}, 0.28, 0.30) is None     # zero at 0.36: past hi
-    assert _eigenvalue_root({0.28: 0.04, 0.31: -0.02}, 0.28, 0.31) is None   # one stable state only
-    assert _eigenvalue_root({}, 0.28, 0.30) is None
+    assert eigenvalue_root(line, 0.28, 0.32) == pytest.approx(0.3, abs=1e-12)
+    assert eigenvalue_root({**line, 0.32: -5.0}, 0.28, 0.32) == pytest.approx(0.3, abs=1e-12)
+    assert eigenvalue_root({0.28: 0.04, 0.26: 0.05}, 0.28, 0.30) is None     # zero at 0.36: past hi
+    assert eigenvalue_root({0.28: 0.04, 0.31: -0.02}, 0.28, 0.31) is None   # one stable state only
+    assert eigenvalue_root({}, 0.28, 0.30) is None
 
 
 def test_lowest_eigenvalue_is_that_of_the_dense_constrained_hessian():

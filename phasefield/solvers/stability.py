@@ -246,6 +246,11 @@ def _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, sta
         n_hat /= np.linalg.norm(n_hat)
     top = float(np.max(np.abs(m_op.diagonal())))
     shift = -SHIFT * top
+    v0 = _fitted(start, shape, active) if shape is not None and active is not None else None
+    if v0 is None:
+        v0 = np.random.default_rng(0).standard_normal(n)
+    if n_hat is not None:
+        v0 = v0 - (v0 @ n_hat) * n_hat
     solves = [0]
     consistent = False
     for _ in range(12):
@@ -267,11 +272,6 @@ def _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, sta
 
         op = LinearOperator((n, n), matvec=inverse, dtype=float)
         kk = min(k, n - 2)
-        v0 = _fitted(start, shape, active) if shape is not None and active is not None else None
-        if v0 is None:
-            v0 = np.random.default_rng(0).standard_normal(n)
-        if n_hat is not None:
-            v0 = v0 - (v0 @ n_hat) * n_hat
         nu, vecs = eigsh(op, k=kk, which="LM", tol=tol, v0=v0, ncv=min(n - 1, max(2 * kk + 4, 8)))
         keep = np.abs(nu) > 0
         lam = shift + 1.0 / nu[keep]
