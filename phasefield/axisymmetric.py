@@ -342,6 +342,19 @@ class AxisymmetricProblem:
         axis = self.frame.axis if self.frame is not None else np.array([0.0, 0.0, 1.0])
         return np.outer(self.axial_forces(phi, dp), axis).reshape(-1, 3)
 
+    def _faces(self):
+        """The two kinds of faces, as (lower cells, upper cells, weight): radial faces (i, i+1) and axial
+        faces (k, k+1), the weight (face area / h) psi_f with psi_f = (psi_c + psi_b)/2, 0 where a cell of
+        the face is inactive (the face coefficient of the gradient term is kappa eps times it)."""
+        g = self.grid
+        h, psi = g.spacing, g.psi
+        act = g.active.astype(bool)
+        radial = (2.0 * np.pi * np.arange(1, g.shape[0]) * h)[:, None]    # 2 pi r_face h / h
+        axial = g.cell_volume / (h * h)                                     # 2 pi r_i h^2 / h
+        for lo, hi, area in (((slice(None, -1), slice(None)), (slice(1, None), slice(None)), radial),
+                             ((slice(None), slice(None, -1)), (slice(None), slice(1, None)), axial)):
+            yield lo, hi, np.where(act[lo] & act[hi], 0.5 * (psi[lo] + psi[hi]), 0.0) * area
+
     def hessian(self, phi, dp):
         r"""The Hessian of :math:`\Omega_h - \Delta p\,V_h` (:meth:`energy_gradient`) over the active
         cells, as a sparse CSC matrix (active cells in C order).  Each face f between cells c and b adds
@@ -356,7 +369,7 @@ class AxisymmetricProblem:
         import scipy.sparse as sparse
 
         g, m = self.grid, self.model
-        h, kappa, eps = g.spacing, m.kappa, m.interface_width
+        kappa, eps = m.kappa, m.interface_width
         act = g.active.astype(bool)
         psi, p = g.psi, np.asarray(phi, float)
         vc = g.cell_volume
@@ -365,12 +378,9 @@ class AxisymmetricProblem:
         index = np.full(g.shape, -1, np.int64)
         index[act] = np.arange(int(act.sum()))
         rows, cols, vals = [], [], []
-        radial = (2.0 * np.pi * np.arange(1, g.shape[0]) * h * kappa * eps)[:, None]      # A_f kappa eps / h
-        axial = vc * kappa * eps / (h * h)
-        for lo, hi, coef in (((slice(None, -1), slice(None)), (slice(1, None), slice(None)), radial),
-                             ((slice(None), slice(None, -1)), (slice(None), slice(1, None)), axial)):
+        for lo, hi, weight in self._faces():
             both = act[lo] & act[hi]
-            half = np.where(both, 0.5 * coef * (psi[lo] + psi[hi]), 0.0)
+            half = kappa * eps * weight              # a_f / 2
             diag[lo] += half
             diag[hi] += half
             a, b, c = index[lo][both], index[hi][both], half[both]
@@ -386,19 +396,13 @@ class AxisymmetricProblem:
     def diagonal_scale(self) -> np.ndarray:
         r"""D_c = V_c kappa W''(1) psi_c / eps + kappa eps sum_faces (area/h) psi_f (cf. DiscreteProblem)."""
         g, m = self.grid, self.model
-        h, psi = g.spacing, g.psi
+        psi = g.psi
         act = g.active.astype(bool)
         vc = g.cell_volume
-        r_face = (np.arange(1, g.shape[0]) * h)[:, None]
         face_sum = np.zeros(g.shape)
-        both = act[:-1] & act[1:]
-        pf = np.where(both, 0.5 * (psi[:-1] + psi[1:]), 0.0) * 2 * np.pi * r_face
-        face_sum[:-1] += pf
-        face_sum[1:] += pf
-        both = act[:, :-1] & act[:, 1:]
-        pf = np.where(both, 0.5 * (psi[:, :-1] + psi[:, 1:]), 0.0) * (vc / h ** 2)
-        face_sum[:, :-1] += pf
-        face_sum[:, 1:] += pf
+        for lo, hi, weight in self._faces():
+            face_sum[lo] += weight
+            face_sum[hi] += weight
         d = vc * m.kappa * 2.0 * psi / m.interface_width + m.kappa * m.interface_width * face_sum
         d = np.where(act, d, 1.0)
         floor = DIAGONAL_FLOOR * vc * m.kappa * 2.0 / m.interface_width
