@@ -1,5 +1,7 @@
 # The pendular bridge of configs/pendular.yaml, to the "accurate" target (about 0.3% in force) on the
-# axisymmetric (r, z) grid: two coaxial spheres need only the meridian plane.
+# axisymmetric (r, z) grid: two coaxial spheres need only the meridian plane.  The knob picks that grid
+# itself (with an accuracy target grid.axisymmetric defaults to auto); grid.axisymmetric: false would
+# keep the scene on the 3-D grid.
 #
 # The run solves at 160 and at 80 cells per meniscus length (3 cells across the interface) and reports
 # the error estimate of the 160-cell values in result.json ("accuracy"); the shape is measured on the
@@ -16,8 +18,5 @@ spheres:
 
 liquid:
   volume: 0.05
-
-grid:
-  axisymmetric: true
 
 accuracy: accurate

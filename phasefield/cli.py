@@ -327,6 +327,23 @@ def _force_table(spheres: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
+def _grid_line(settings: Any) -> str:
+    """The grid a run used, for the summary: (r, z) or 3-D, its active cells and spacing, the part of a
+    3-D box that mirrors leave, and what chose the (r, z) grid."""
+    if not isinstance(settings, dict):
+        return "-"
+    cells = settings.get("active_cells")
+    size = f"{cells:,} active cells" if isinstance(cells, int) else "-"
+    spacing = f"spacing {_num(settings.get('spacing'))}"
+    if settings.get("geometry") == "axisymmetric":
+        choice = (settings.get("axisymmetric") or {}).get("requested")
+        why = " (chosen by grid.axisymmetric: auto)" if choice == "auto" else ""
+        return f"(r, z) of the coaxial scene, {size}, {spacing}{why}"
+    factor = (settings.get("symmetry") or {}).get("factor")
+    part = f", 1/{factor} of the box by mirror symmetry" if isinstance(factor, int) and factor > 1 else ""
+    return f"3-D, {size}, {spacing}{part}"
+
+
 def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) -> str:
     """Human summary of a result dict (as in result.json).
 
@@ -346,6 +363,7 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
         f"method {scene.solver.method}",
         f"status:            {status}",
         f"wall time:         {_duration(data.get('wall_time_s'))}",
+        f"grid:              {_grid_line(data.get('settings'))}",
         f"liquid volume:     {_num(data.get('volume'))}",
         f"Laplace pressure:  {_num(data.get('laplace_pressure'))}   (p_liquid - p_gas)",
         f"energy:            {_num(data.get('energy'))}",

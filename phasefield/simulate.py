@@ -162,7 +162,8 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
     if scene.grid.axisymmetric:
         if restart is not None:
             raise ConfigError("grid.axisymmetric", "an axisymmetric run starts afresh (it takes about a second): "
-                              "rerun it without --restart")
+                              "rerun it without --restart, or set grid.axisymmetric: false to continue it on the "
+                              "3-D grid")
         return _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start)
     h, eps = gridmod.resolve_resolution(scene)
     cells_per_width = eps / h
@@ -212,12 +213,24 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         warnings.append(f"the energy became non-finite at iteration {res.iterations}: stopped at the last finite "
                         "state (reported and saved); try a smaller solver.time_step or a finer grid")
 
-    settings = {"method": method, **g.describe(), "symmetry": mirrors.describe(), "cells_per_width": cells_per_width,
+    settings = {"method": method, "axisymmetric": grid_choice(scene), **g.describe(), "symmetry": mirrors.describe(), "cells_per_width": cells_per_width,
                 "kappa_lattice_correction": kappa_scale, "box_enlargements": growths,
                 "volume_constraints": 1 if constraint is None else constraint.count}
     return _measured_result(scene, g, phi, mirrors, model, res, forces=res.forces,
                             areas=measures.wetted_areas(scene, g, phi, mirrors), constraint=constraint,
                             settings=settings, warnings=warnings, t_start=t_start, snapshot_path=snapshot_path)
+
+
+def grid_choice(scene) -> dict:
+    """How the grid was chosen, for ``result.settings["axisymmetric"]``: ``requested`` is
+    ``grid.axisymmetric`` as the scene gave it (true, false, or "auto": also the default of a scene with
+    an accuracy target; :func:`phasefield.io.config.axisymmetric_choice`), ``used`` whether the run is on
+    the (r, z) grid."""
+    from .io.config import axisymmetric_choice
+
+    raw = scene.config or {}
+    return {"requested": axisymmetric_choice(raw.get("grid"), raw.get("accuracy")),
+            "used": bool(scene.grid.axisymmetric)}
 
 
 def _sweep_tilt(scene) -> float:
@@ -265,7 +278,7 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
     def revolve():
         return axisymmetric.revolve(scene, res, mirrors, spacing=revolved_spacing)
 
-    settings = {"method": scene.solver.method, **res.grid.describe(), "shape_field": "the (r, z) field",
+    settings = {"method": scene.solver.method, "axisymmetric": grid_choice(scene), **res.grid.describe(), "shape_field": "the (r, z) field",
                 "snapshot_spacing": revolved_spacing, "symmetry": mirrors.describe(),
                 "cells_per_width": res.grid.interface_width / res.grid.spacing,
                 "kappa_lattice_correction": res.model.kappa / gradient_coefficient(scene.surface_tension),

@@ -130,7 +130,9 @@ def test_command_line_reports_the_estimate(tmp_path, capsys):
     from phasefield.cli import main
 
     cfg = tmp_path / "scene.yaml"
-    cfg.write_text(yaml.safe_dump(_config(30.0, 0.05, 0.1, "fast")))
+    raw = _config(30.0, 0.05, 0.1, "fast")
+    del raw["grid"]                       # the knob picks the (r, z) grid of the coaxial pair itself
+    cfg.write_text(yaml.safe_dump(raw))
     code = main(["run", str(cfg), "--out", str(tmp_path / "out")])
     out = capsys.readouterr().out
     data = json.loads((tmp_path / "out" / "result.json").read_text())
@@ -138,6 +140,8 @@ def test_command_line_reports_the_estimate(tmp_path, capsys):
     assert data["accuracy"]["preset"] == "fast" and len(data["accuracy"]["error_estimate"]["force"]) == 2
     assert "accuracy:          fast (8 cells per meniscus, checked against a solve at 4)" in out
     assert "error estimate:" in out
+    assert data["settings"]["axisymmetric"] == {"requested": "auto", "used": True}
+    assert "grid:              (r, z) of the coaxial scene," in out and "(chosen by grid.axisymmetric: auto)" in out
     # the stored config loads back, with its target
     assert load_scene(data["config"]).accuracy == "fast"
 

@@ -257,6 +257,39 @@ def test_axisymmetric_config_errors(cfg, field, reason):
     assert info.value.field == field
 
 
+_PAIR = [{"center": [0, 0, -1.05], "radius": 1, "contact_angle": 20}, {"center": [0, 0, 1.05], "radius": 1, "contact_angle": 20}]
+_TRIANGLE = [{"center": [0, 0, 0], "radius": 1, "contact_angle": 20}, {"center": [2.1, 0, 0], "radius": 1, "contact_angle": 20},
+             {"center": [1, 1.9, 0], "radius": 1, "contact_angle": 20}]
+_OFF_AXIS = {"move": [1], "direction": [1, 0, 1], "step": 0.05, "max_displacement": 0.2}
+
+
+@pytest.mark.parametrize("extra, used", [
+    ({"accuracy": "fast"}, True),                                          # the knob's default: auto
+    ({"accuracy": "fast", "grid": {"axisymmetric": False}}, False),        # an explicit false is kept
+    ({"grid": {"axisymmetric": "auto"}}, True),
+    ({}, False),                                                           # without a target: 3-D
+    ({"accuracy": "fast", "spheres": _TRIANGLE}, False),                   # not coaxial
+    ({"accuracy": "fast", "solver": {"method": "cahn-hilliard"}}, False),  # (r, z) runs L-BFGS only
+    ({"grid": {"axisymmetric": "auto"}, "sweep": _OFF_AXIS}, False),       # a sweep off the axis
+    ({"grid": {"axisymmetric": "auto"}, "spheres": _PAIR[:1]}, False),     # one sphere has no axis
+])
+def test_axisymmetric_auto_takes_the_rz_grid_where_the_scene_allows_it(extra, used):
+    """grid.axisymmetric: auto (the default of a scene with an accuracy target) resolves at load time to
+    the (r, z) grid exactly where an explicit true would load, else to the 3-D grid."""
+    from phasefield.io.config import load_scene
+
+    raw = {"spheres": _PAIR, "liquid": {"volume": 0.05}, **extra}
+    assert load_scene(raw).grid.axisymmetric is used
+
+
+def test_axisymmetric_takes_only_a_boolean_or_auto():
+    from phasefield.io.config import load_scene
+
+    with pytest.raises(ConfigError, match="expected true, false or 'auto', got") as info:
+        load_scene({"spheres": _PAIR, "liquid": {"volume": 0.05}, "grid": {"axisymmetric": "yes"}})
+    assert info.value.field == "grid.axisymmetric"
+
+
 def test_axisymmetric_sweeps_that_keep_the_axis_load():
     from phasefield.io.config import load_scene
 

@@ -64,6 +64,9 @@ _LIQUID_KEYS = ("volume", "pressure")
 
 Validator = Callable[[Any, str], Any]
 
+#: ``grid.axisymmetric: auto``: the (r, z) grid where the scene allows it (the default with ``accuracy``)
+AXISYMMETRIC_AUTO = "auto"
+
 
 # --------------------------------------------------------------------------
 # YAML reading
@@ -239,6 +242,19 @@ def boolean() -> Validator:
     return check
 
 
+def boolean_or(word: str) -> Validator:
+    """Validator for true/false or the one string ``word`` (numbers and other strings are refused)."""
+
+    def check(value: Any, field: str) -> bool | str:
+        if isinstance(value, str) and value == word:
+            return word
+        if not isinstance(value, (bool, np.bool_)):
+            raise ConfigError(field, f"expected true, false or {word!r}, got {_describe(value)}")
+        return bool(value)
+
+    return check
+
+
 def choice(options: Sequence[str]) -> Validator:
     """Validator for one string out of ``options`` (with a did-you-mean hint)."""
 
@@ -296,7 +312,7 @@ GRID_SPEC: dict[str, Validator] = {
     "max_cells": integer(ge=1),
     "symmetry": boolean(),
     "mirror_swaps": boolean(),
-    "axisymmetric": boolean(),
+    "axisymmetric": boolean_or(AXISYMMETRIC_AUTO),
 }
 
 SOLVER_SPEC: dict[str, Validator] = {
@@ -474,6 +490,8 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
             sweep.unit_directions(np.array([s.center for s in spheres]))
         except ValueError as exc:
             raise ConfigError("sweep.direction", str(exc)) from None
+    accuracy = _parse_accuracy(raw.get("accuracy"), raw.get("grid"), sweep)
+    grid = _resolve_axisymmetric(grid, raw.get("grid"), accuracy, spheres, solver, sweep, volume)
     if grid.axisymmetric:
         _check_axisymmetric(spheres, solver, sweep, volume)
     if sweep is not None and sweep.extrapolate_rupture:
@@ -484,7 +502,6 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
         if not sweep.locate_rupture:
             raise ConfigError("sweep.extrapolate_rupture", "extrapolates a located rupture: it needs "
                               "sweep.locate_rupture: true")
-    accuracy = _parse_accuracy(raw.get("accuracy"), raw.get("grid"), sweep)
     return Scene(
         spheres=spheres,
         volume=volume,
@@ -523,6 +540,28 @@ def _parse_accuracy(value: Any, grid_block: Any, sweep) -> str | float | None:
     if sweep is not None:
         raise ConfigError("accuracy", "sweeps do not take an accuracy target yet: set the grid resolution instead")
     return value
+
+
+def axisymmetric_choice(grid_block: Any, accuracy: Any) -> bool | str:
+    """What decides the grid of a scene: ``grid.axisymmetric`` as given (true, false or "auto"), else
+    "auto" when the scene has an accuracy target (the knob picks the cheapest exact route: the (r, z)
+    grid of a coaxial scene), else false (the 3-D grid)."""
+    if isinstance(grid_block, Mapping) and "axisymmetric" in grid_block:
+        return grid_block["axisymmetric"]
+    return AXISYMMETRIC_AUTO if accuracy is not None else False
+
+
+def _resolve_axisymmetric(grid: GridSettings, grid_block, accuracy, spheres, solver, sweep, volume) -> GridSettings:
+    """``grid`` with ``axisymmetric`` a bool: "auto" (:func:`axisymmetric_choice`) becomes true where
+    the (r, z) grid takes the scene (:func:`_check_axisymmetric` passes: coaxial spheres, L-BFGS, a
+    sweep along the axis that stops at the rupture), else false."""
+    if axisymmetric_choice(grid_block, accuracy) != AXISYMMETRIC_AUTO:
+        return grid
+    try:
+        _check_axisymmetric(spheres, solver, sweep, volume)
+    except ConfigError:
+        return dataclasses.replace(grid, axisymmetric=False)
+    return dataclasses.replace(grid, axisymmetric=True)
 
 
 def _check_axisymmetric(spheres, solver, sweep, volume) -> None:
