@@ -39,6 +39,12 @@ two grids.  With extrapolation (``accurate``) the reported value is :math:`Q^* =
 (extrapolated to zero spacing and zero interface width together, at a fixed ratio of the two) and
 ``error_estimate`` is :math:`|\delta|`, the size of the correction.  README "What accuracy costs"
 shows where these estimates bracket the exact answer on the validation cases and where they do not.
+
+On the 3-D grid ``accurate`` adds to each estimate the lattice bias :math:`b |Q|` of its 1.5-cell
+interface (``Preset.lattice_bias_3d``; ``result.accuracy["lattice_bias"]``): the worst error measured on the
+12 exact cases, 0.2% in force and 1% in pressure, which :math:`|\delta|` alone bracketed in 8 and 5 of them.  It is a
+systematic uncertainty taken from the validation, not a property of the run; on the (r, z) grid, whose
+``accurate`` lattice (3 cells per width) removes that bias, it is zero.
 """
 from __future__ import annotations
 
@@ -72,6 +78,9 @@ class Preset:
     rz_cells_per_meniscus: float | None = None
     #: whether to extrapolate on the (r, z) grid (by default as on the 3-D grid)
     rz_extrapolate: bool | None = None
+    #: (force, pressure): the relative lattice bias of the preset's values on the 3-D grid that the
+    #: two solves cannot see, added to their error estimates there (None: none measured)
+    lattice_bias_3d: tuple[float, float] | None = None
 
     def extrapolates(self, axisymmetric: bool) -> bool:
         """Whether the reported force and pressure are extrapolated, on the 3-D or the (r, z) grid."""
@@ -100,8 +109,12 @@ PRESETS = {
     # per meniscus, pressure max 1.6% -> 0.66%, force max 0.51% -> 0.12%), the thinner interface the
     # rest; at 160 cells extrapolation no longer pays (force max 0.13% -> 0.14%) and its estimate, the
     # correction's size, brackets 4 of 12 forces where the convergence index brackets 10
+    # on the 3-D grid (1.5 cells per width, extrapolated) the 12 validation cases were off by up to
+    # 0.19% in force and 0.99% in pressure, and the correction |delta| bracketed only 8 of the forces and
+    # 5 of the pressures: a lattice bias the difference of the two solves does not see
+    # (docs/accuracy_presets_3d_accurate.txt), so those worst errors are added to the estimates there
     "accurate": Preset("accurate", 0.003, 40.0, True, 1e-10, 1e-4, 1e-3, rz_cells_per_width=3.0,
-                       rz_cells_per_meniscus=160.0, rz_extrapolate=False),
+                       rz_cells_per_meniscus=160.0, rz_extrapolate=False, lattice_bias_3d=(0.002, 0.01)),
 }
 NAMES = tuple(PRESETS)
 #: the smallest numeric target a preset is validated for
@@ -169,6 +182,12 @@ def simulate_to_accuracy(scene, **kwargs):
     f_scale = max(float(np.max(np.linalg.norm(forces, axis=1), initial=0.0)),
                   1e-3 * scene.surface_tension * float(scene.radii.min()))
     d_vol = float(richardson(result.volume, c_vol)) if fixed_pressure else 0.0
+    bias_f, bias_dp = (0.0, 0.0) if scene.grid.axisymmetric or preset.lattice_bias_3d is None \
+        else preset.lattice_bias_3d
+    reported = forces + d_force if extrapolate else forces
+    dp_reported = result.laplace_pressure + (d_dp if extrapolate else 0.0)
+    est_force = [fs * float(np.linalg.norm(d)) + bias_f * float(np.linalg.norm(f)) for d, f in zip(d_force, reported)]
+    est_dp = fs * abs(d_dp) + bias_dp * abs(dp_reported)
     info = {
         "preset": preset.name,
         "requested": scene.accuracy,
@@ -180,13 +199,14 @@ def simulate_to_accuracy(scene, **kwargs):
         "order": ORDER,
         "safety_factor": fs,
         "extrapolated": extrapolate,
+        "lattice_bias": {"force": bias_f, "laplace_pressure": bias_dp},
         "error_estimate": {
-            "force": [fs * float(np.linalg.norm(d)) for d in d_force],
+            "force": est_force,
             # relative to the largest force of the scene (a sphere without liquid has none)
-            "force_relative": [fs * float(np.linalg.norm(d)) / f_scale for d in d_force],
-            "laplace_pressure": fs * abs(d_dp),
-            "laplace_pressure_relative": fs * abs(d_dp) / max(abs(result.laplace_pressure), scene.surface_tension
-                                                              / float(scene.radii.min())),
+            "force_relative": [e / f_scale for e in est_force],
+            "laplace_pressure": est_dp,
+            "laplace_pressure_relative": est_dp / max(abs(result.laplace_pressure), scene.surface_tension
+                                                      / float(scene.radii.min())),
             **({"volume": fs * abs(d_vol)} if fixed_pressure else {}),
         },
         "companion": {"forces": c_forces.tolist(), "laplace_pressure": float(c_dp), "volume": float(c_vol)},

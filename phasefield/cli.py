@@ -392,8 +392,10 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
         worst = max(est.get("force_relative") or [0.0])
         lines.append(f"accuracy:          {acc.get('preset')} ({_num(acc.get('cells_per_meniscus'))} cells per meniscus, "
                      f"{how} a solve at {_num(acc.get('companion_cells_per_meniscus'))})")
+        bias = acc.get("lattice_bias") if isinstance(acc.get("lattice_bias"), dict) else {}
+        with_bias = ", each with the 3-D lattice bias" if any(bias.values()) else ""
         lines.append(f"  error estimate:  force {100 * worst:.2g}% (largest sphere), Laplace pressure "
-                     f"+-{_num(est.get('laplace_pressure'))}")
+                     f"+-{_num(est.get('laplace_pressure'))}{with_bias}")
     if out is not None:
         written = [str(out / name) for name in (RESULT_NAME, SNAPSHOT_NAME, RENDER_NAME) if (out / name).exists()]
         lines.append(f"output:            {', '.join(written) if written else 'none'}")

@@ -122,6 +122,26 @@ def test_accurate_on_the_axisymmetric_grid_refines_the_lattice():
     assert r.bridges[0]["neck_radius"] == pytest.approx(ex.neck_radius, rel=2e-3)
 
 
+def test_accurate_on_the_3d_grid_adds_the_lattice_bias_to_its_estimates():
+    """``accurate`` on the 3-D grid (grid.axisymmetric: false keeps the coaxial pair there) extrapolates
+    40 and 20 cells per meniscus.  theta 60, V 0.1, gap 0.1: force within 0.3% and pressure within 0.5%
+    of the exact bridge; the pressure error (-0.42%) is many times the correction |delta| (0.05%), the
+    lattice bias of a 1.5-cell interface, so the estimate adds the bias measured on the 12 cases (1%) and
+    then brackets the exact answer."""
+    ex = yl.bridge_fixed_volume(0.1, 0.1, 60.0)
+    cfg = _config(60.0, 0.1, 0.1, "accurate", axisymmetric=False)
+    r = simulate(load_scene(cfg))
+    assert r.settings["axisymmetric"] == {"requested": False, "used": False} and r.accuracy["extrapolated"]
+    assert r.accuracy["lattice_bias"] == {"force": 0.002, "laplace_pressure": 0.01}
+    f, dp, est = r.spheres[0]["force"][2], r.laplace_pressure, r.accuracy["error_estimate"]
+    assert abs(f / ex.force - 1) < 0.003 and abs(dp / ex.laplace_pressure - 1) < 0.005
+    delta_dp = abs(dp - r.accuracy["unextrapolated"]["laplace_pressure"])
+    assert abs(dp - ex.laplace_pressure) > 3 * delta_dp             # the correction alone misses it
+    assert est["laplace_pressure"] == pytest.approx(delta_dp + 0.01 * abs(dp), rel=1e-9)
+    assert abs(dp - ex.laplace_pressure) <= est["laplace_pressure"]
+    assert abs(f - ex.force) <= est["force"][0]
+
+
 def test_command_line_reports_the_estimate(tmp_path, capsys):
     import json
 
