@@ -160,6 +160,43 @@ def _coarse_measures(scene):
     return np.array([s["force"] for s in r.spheres]), r.laplace_pressure, r.volume
 
 
+def lattice_bias(preset: Preset, axisymmetric: bool) -> tuple[float, float]:
+    """The relative (force, pressure) bias added to the estimates: ``preset.lattice_bias_3d`` on the
+    3-D grid, none on the (r, z) grid."""
+    if axisymmetric or preset.lattice_bias_3d is None:
+        return 0.0, 0.0
+    return preset.lattice_bias_3d
+
+
+def error_estimates(forces, c_forces, dp, c_dp, scene, *, safety: float, bias: tuple[float, float],
+                    extrapolate: bool, force_scale: float | None = None) -> tuple[np.ndarray, float, dict]:
+    r"""The Richardson corrections of the forces (n, 3) and the Laplace pressure from their values at L
+    and L/2, and the ``error_estimate`` dict of the values reported (extrapolated or not):
+    ``safety`` :math:`|\delta|` + ``bias`` :math:`|Q|`, absolute and relative (the force relative to the
+    largest force of the scene or ``force_scale`` (a sweep's largest), the pressure to itself or to
+    sigma / R_min, whichever is larger).
+
+    Returns (delta forces, delta pressure, estimates)."""
+    forces = np.asarray(forces, float)
+    d_force = richardson(forces, c_forces)
+    d_dp = float(richardson(dp, c_dp))
+    reported = forces + d_force if extrapolate else forces
+    dp_reported = dp + d_dp if extrapolate else dp
+    est_force = [safety * float(np.linalg.norm(d)) + bias[0] * float(np.linalg.norm(f))
+                 for d, f in zip(d_force, reported)]
+    est_dp = safety * abs(d_dp) + bias[1] * abs(dp_reported)
+    # a sphere without liquid has no force: scale by the largest force of the scene
+    f_scale = max(float(np.max(np.linalg.norm(forces, axis=1), initial=0.0)), force_scale or 0.0,
+                  1e-3 * scene.surface_tension * float(scene.radii.min()))
+    estimates = {
+        "force": est_force,
+        "force_relative": [e / f_scale for e in est_force],
+        "laplace_pressure": est_dp,
+        "laplace_pressure_relative": est_dp / max(abs(dp), scene.surface_tension / float(scene.radii.min())),
+    }
+    return d_force, d_dp, estimates
+
+
 def simulate_to_accuracy(scene, **kwargs):
     """Run ``scene`` at the settings of its ``accuracy`` and at half its resolution; returns the
     fine :class:`~phasefield.simulate.Result` with ``result.accuracy`` filled in (and, for a preset
@@ -173,42 +210,18 @@ def simulate_to_accuracy(scene, **kwargs):
     c_forces, c_dp, c_vol = _coarse_measures(coarse_scene)
     result = simulate(fine_scene, **kwargs)
     forces = np.array([s["force"] for s in result.spheres])
-    d_force = richardson(forces, c_forces)
-    d_dp = float(richardson(result.laplace_pressure, c_dp))
     # the error bound of what is reported: the correction itself, or the convergence index of the fine value
     extrapolate = preset.extrapolates(scene.grid.axisymmetric)
     fs = 1.0 if extrapolate else SAFETY
+    bias = lattice_bias(preset, scene.grid.axisymmetric)
+    d_force, d_dp, estimates = error_estimates(forces, c_forces, result.laplace_pressure, c_dp, scene, safety=fs,
+                                               bias=bias, extrapolate=extrapolate)
     fixed_pressure = scene.volume is None
-    f_scale = max(float(np.max(np.linalg.norm(forces, axis=1), initial=0.0)),
-                  1e-3 * scene.surface_tension * float(scene.radii.min()))
     d_vol = float(richardson(result.volume, c_vol)) if fixed_pressure else 0.0
-    bias_f, bias_dp = (0.0, 0.0) if scene.grid.axisymmetric or preset.lattice_bias_3d is None \
-        else preset.lattice_bias_3d
-    reported = forces + d_force if extrapolate else forces
-    dp_reported = result.laplace_pressure + (d_dp if extrapolate else 0.0)
-    est_force = [fs * float(np.linalg.norm(d)) + bias_f * float(np.linalg.norm(f)) for d, f in zip(d_force, reported)]
-    est_dp = fs * abs(d_dp) + bias_dp * abs(dp_reported)
     info = {
-        "preset": preset.name,
-        "requested": scene.accuracy,
-        "force_target": preset.force_target,
-        "cells_per_meniscus": fine_scene.grid.cells_per_meniscus,
-        "cells_per_width": fine_scene.grid.cells_per_width,
-        "companion_cells_per_meniscus": coarse_scene.grid.cells_per_meniscus,
-        "shape_measures_from": "fine",
-        "order": ORDER,
-        "safety_factor": fs,
+        **_settings_info(scene, preset, fine_scene, coarse_scene, fs, bias),
         "extrapolated": extrapolate,
-        "lattice_bias": {"force": bias_f, "laplace_pressure": bias_dp},
-        "error_estimate": {
-            "force": est_force,
-            # relative to the largest force of the scene (a sphere without liquid has none)
-            "force_relative": [e / f_scale for e in est_force],
-            "laplace_pressure": est_dp,
-            "laplace_pressure_relative": est_dp / max(abs(result.laplace_pressure), scene.surface_tension
-                                                      / float(scene.radii.min())),
-            **({"volume": fs * abs(d_vol)} if fixed_pressure else {}),
-        },
+        "error_estimate": {**estimates, **({"volume": fs * abs(d_vol)} if fixed_pressure else {})},
         "companion": {"forces": c_forces.tolist(), "laplace_pressure": float(c_dp), "volume": float(c_vol)},
     }
     if extrapolate:
@@ -224,9 +237,119 @@ def simulate_to_accuracy(scene, **kwargs):
             result.volume = float(result.volume + d_vol)
     worst = max(info["error_estimate"]["force_relative"], default=0.0)
     if worst > preset.force_target:
-        result.warnings.append(f"accuracy: the force error estimate {100 * worst:.2g}% is above the "
-                               f"{preset.name!r} target of {100 * preset.force_target:g}%: the target is not "
-                               "confirmed (a finer preset or grid would confirm it)")
+        result.warnings.append(_unconfirmed(worst, preset))
         result.status = 1
     result.accuracy = info
+    return result
+
+
+def _settings_info(scene, preset, fine_scene, coarse_scene, safety, bias) -> dict:
+    """The part of ``result.accuracy`` that says what was run."""
+    return {
+        "preset": preset.name,
+        "requested": scene.accuracy,
+        "force_target": preset.force_target,
+        "cells_per_meniscus": fine_scene.grid.cells_per_meniscus,
+        "cells_per_width": fine_scene.grid.cells_per_width,
+        "companion_cells_per_meniscus": coarse_scene.grid.cells_per_meniscus,
+        "shape_measures_from": "fine",
+        "order": ORDER,
+        "safety_factor": safety,
+        "lattice_bias": {"force": bias[0], "laplace_pressure": bias[1]},
+    }
+
+
+def _unconfirmed(worst: float, preset: Preset, where: str = "") -> str:
+    return (f"accuracy: the force error estimate {100 * worst:.2g}%{where} is above the {preset.name!r} target of "
+            f"{100 * preset.force_target:g}%: the target is not confirmed (a finer preset or grid would confirm it)")
+
+
+def _bridged(rec: dict) -> list:
+    return sorted(tuple(b["spheres"]) for b in rec["bridges"] or [])
+
+
+def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
+    r"""Run the sweep of ``scene`` at the settings of its ``accuracy`` and the same sweep at half the
+    resolution (the companion, first); returns the fine :class:`~phasefield.sweep.SweepResult` with
+    ``accuracy`` filled in.  ``kwargs`` go to the fine sweep.
+
+    * Each state of the fine sweep at a displacement the companion also relaxed (the start and the
+      regular steps) with the same bridged pairs gets ``error_estimate`` (force per sphere and Laplace
+      pressure): the convergence index :math:`F_s|\delta|` of its values, plus the lattice bias on the 3-D
+      grid.  The states are not extrapolated, not even with ``accurate``: the trials that locate the
+      rupture have no companion state, and one curve would mix extrapolated and raw points.  The other
+      states get ``error_estimate`` None.
+    * The rupture displacement found by both (:func:`phasefield.coaxial_sweep.richardson_rupture` at the
+      ratio 2): where a change of topology ended both (the fold governs) it is extrapolated to zero
+      interface width, as ``sweep.extrapolate_rupture`` does, with the size of the correction as its
+      estimate; otherwise it is the fine one, with the difference of the two as its estimate.
+    """
+    import sys
+
+    from .coaxial_sweep import richardson_rupture
+    from .sweep import rupture_cause, run_sweep, surface_gaps
+
+    stream = sys.stderr if stream is None else stream
+    preset = preset_for(scene.accuracy)
+    fine_scene = apply_preset(scene, preset)
+    coarse_scene = apply_preset(scene, preset, 0.5)
+    if progress:
+        stream.write(f"  accuracy {preset.name}: the companion sweep at "
+                     f"{coarse_scene.grid.cells_per_meniscus:g} cells per meniscus\n")
+    coarse = run_sweep(coarse_scene, progress=progress, stream=stream)
+    if progress:
+        stream.write(f"  accuracy {preset.name}: the sweep at {fine_scene.grid.cells_per_meniscus:g} cells per "
+                     "meniscus\n")
+    result = run_sweep(fine_scene, progress=progress, stream=stream, **kwargs)
+    bias = lattice_bias(preset, scene.grid.axisymmetric)
+    companions = {r["displacement"]: r for r in coarse.steps if r["kind"] in ("start", "step")}
+    # a bridged state's estimate is relative to its own largest force; the drops left after a rupture
+    # hold almost none, so theirs is relative to the largest force of the sweep
+    f_sweep = max(float(np.max(np.linalg.norm(np.asarray(r["forces"]), axis=1), initial=0.0)) for r in result.steps)
+    worst_at = None
+    estimated, worst = 0, 0.0
+    for rec in result.steps:
+        c = companions.get(rec["displacement"]) if rec["kind"] in ("start", "step") else None
+        rec["error_estimate"] = None
+        if c is None or _bridged(c) != _bridged(rec):
+            continue
+        _, _, rec["error_estimate"] = error_estimates(rec["forces"], c["forces"], rec["laplace_pressure"],
+                                                      c["laplace_pressure"], scene, safety=SAFETY, bias=bias,
+                                                      extrapolate=False,
+                                                      force_scale=None if rec["bridges"] else f_sweep)
+        estimated += 1
+        here = max(rec["error_estimate"]["force_relative"], default=0.0)
+        if rec["bridges"] and here > worst:        # the target is a bridge's force
+            worst, worst_at = here, {"step": rec["step"], "displacement": rec["displacement"],
+                                     "force_relative": here}
+    rupture = None
+    lf, lc = result.rupture_displacement, coarse.rupture_displacement
+    if lf is not None and lc is not None:
+        ended = (rupture_cause(result.events), rupture_cause(coarse.events))
+        fold = ended == ("topology", "topology")
+        lam, est, extrapolated = richardson_rupture(lf, lc, 2.0, fold)
+        sw = scene.sweep
+        moved = scene.moved(sw.unit_directions(scene.centers) * lam)
+        rupture = {"displacement": lam, "error_estimate": est, "extrapolated": extrapolated,
+                   "governed_by": "fold" if fold else ("instability" if ended[0] == "instability" else None),
+                   "gaps": surface_gaps(moved), "fine_displacement": lf, "companion_displacement": lc,
+                   "fine_ended_by": ended[0], "companion_ended_by": ended[1]}
+    elif (lf is None) != (lc is None):
+        result.warnings.append(f"accuracy: the {'companion' if lf is not None else 'fine'} sweep found no rupture: "
+                               "the rupture displacement has no error estimate")
+    result.accuracy = {
+        **_settings_info(scene, preset, fine_scene, coarse_scene, SAFETY, bias),
+        "extrapolated": False,
+        "states_estimated": estimated,
+        "worst_force_estimate": worst_at,
+        "rupture": rupture,
+        "companion": {"rupture_displacement": lc, "rupture_gaps": coarse.rupture_gaps,
+                      "states": len(coarse.steps), "wall_time_s": coarse.wall_time_s},
+    }
+    result.warnings.extend(f"companion sweep: {w}" for w in coarse.warnings)
+    if worst > preset.force_target:
+        result.warnings.append(_unconfirmed(worst, preset, f" of the state at displacement "
+                                            f"{worst_at['displacement']:.6g}"))
+    result.status = 0 if result.status == 0 and not result.warnings else 1
+    result.wall_time_s += coarse.wall_time_s
     return result

@@ -198,14 +198,15 @@ def _run_sweep(scene: Scene, out: Path, args: argparse.Namespace, render_path: P
     header = {"phasefield_version": phasefield_version(), "config": scene_to_config(scene)}
     done: list[dict] = []
 
-    def save(partial: dict) -> None:
+    def save(partial: dict, final=None) -> None:
+        """sweep.json and sweep.csv of the steps done so far, or of the ``final`` result."""
+        table = final if final is not None else sweep.SweepResult(
+            steps=sorted(done, key=lambda r: (r["displacement"], r["step"])), events=[], rupture_displacement=None,
+            rupture_uncertainty=None, rupture_gaps=None, settings={}, wall_time_s=0.0)
         try:
             write_json_atomic(out / SWEEP_JSON, {**partial, **header})
             with atomic_target(out / SWEEP_CSV) as tmp:
-                tmp.write_text(sweep.sweep_csv(sweep.SweepResult(
-                    steps=sorted(done, key=lambda r: (r["displacement"], r["step"])), events=[],
-                    rupture_displacement=None, rupture_uncertainty=None, rupture_gaps=None, settings={},
-                    wall_time_s=0.0)), encoding="utf-8")
+                tmp.write_text(sweep.sweep_csv(table), encoding="utf-8")
         except OSError as exc:
             raise PhasefieldError(f"cannot write to {out}: {exc.strerror or exc}") from None
 
@@ -214,7 +215,7 @@ def _run_sweep(scene: Scene, out: Path, args: argparse.Namespace, render_path: P
         save({"complete": False, "steps": sorted(done, key=lambda r: (r["displacement"], r["step"]))})
 
     result = sweep.run_sweep(scene, progress=not args.quiet, on_step=on_step, snapshot_path=out / SNAPSHOT_NAME)
-    save({"complete": True, **result.to_dict()})
+    save({"complete": True, **result.to_dict()}, final=result)
     sweep.plot_force_distance(result, out / SWEEP_PLOT)
     for warning in result.warnings:
         print(f"phasefield: warning: {warning}", file=sys.stderr)
@@ -249,6 +250,20 @@ def format_sweep_summary(data: dict[str, Any], out: Path | None = None) -> str:
                f"as found ({ex.get('governed_by') or 'no fold'} governs), checked at {ex['ratio']:.3g} times the spacing")
         lines.append(f"rupture gap {ex['pair']}:   {ex['rupture_gap']:.6g}"
                      + (f" +- {est:.2g}" if isinstance(est, (int, float)) else "") + f"  ({how})")
+    acc = data.get("accuracy")
+    if isinstance(acc, dict):
+        w = acc.get("worst_force_estimate")
+        worst = (f", the largest force estimate {100 * w['force_relative']:.2g}% (displacement "
+                 f"{w['displacement']:.6g})" if isinstance(w, dict) else "")
+        lines.append(f"accuracy:          {acc.get('preset')} ({_num(acc.get('cells_per_meniscus'))} cells per meniscus, "
+                     f"checked against a sweep at {_num(acc.get('companion_cells_per_meniscus'))}): "
+                     f"{acc.get('states_estimated', 0)} states with an error estimate{worst}")
+        rup = acc.get("rupture")
+        if isinstance(rup, dict) and isinstance(rup.get("displacement"), (int, float)):
+            how = ("extrapolated to zero interface width (the fold governs)" if rup.get("extrapolated") else
+                   f"as found ({rup.get('governed_by') or 'no fold'} governs), checked against the companion")
+            lines.append(f"  rupture:         displacement {rup['displacement']:.6g} +- {rup['error_estimate']:.2g}  "
+                         f"({how})")
     if out is not None:
         written = [str(out / n) for n in (SWEEP_JSON, SWEEP_CSV, SWEEP_PLOT, SNAPSHOT_NAME, RENDER_NAME)
                    if (out / n).exists()]

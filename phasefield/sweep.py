@@ -74,6 +74,9 @@ class SweepResult:
     status: int = 0
     last_state: Any = field(default=None, repr=False, compare=False)
     rupture_extrapolation: dict | None = None
+    #: with an ``accuracy`` target: the preset, the companion sweep, the rupture with its estimate
+    #: (:func:`phasefield.accuracy.sweep_to_accuracy`)
+    accuracy: dict | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -81,6 +84,7 @@ class SweepResult:
             "rupture_uncertainty": self.rupture_uncertainty,
             "rupture_gaps": self.rupture_gaps,
             "rupture_extrapolation": self.rupture_extrapolation,
+            "accuracy": self.accuracy,
             "events": self.events,
             "steps": self.steps,
             "settings": self.settings,
@@ -230,6 +234,11 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     sw = scene.sweep
     if sw is None:
         raise PhasefieldError("the scene has no sweep section")
+    if scene.accuracy is not None:
+        from .accuracy import sweep_to_accuracy
+
+        return sweep_to_accuracy(scene, progress=progress, stream=stream, on_step=on_step,
+                                 snapshot_path=snapshot_path)
     t0 = time.perf_counter()
     # one spacing and interface width for the whole sweep, resolved from the starting scene
     from .grid import resolve_resolution
@@ -343,7 +352,7 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
                        last_state=res_prev.state, rupture_extrapolation=extrapolation)
 
 
-def _rupture_cause(events) -> str | None:
+def rupture_cause(events) -> str | None:
     """What ended the bridge at a sweep's first rupture: "instability" (a whole bridge turned into a
     saddle) or "topology" (the liquid no longer joins the spheres); None without a rupture."""
     first = [e for e in events if e["type"] == "rupture"]
@@ -369,8 +378,8 @@ def _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress, stream)
     key = pair_key(0, 1)
     gf = None if rupture_gaps is None else rupture_gaps.get(key)
     gc = None if coarse.rupture_gaps is None else coarse.rupture_gaps.get(key)
-    out = {"pair": key, "ratio": ratio, "fine_gap": gf, "coarse_gap": gc, "fine_ended_by": _rupture_cause(events),
-           "coarse_ended_by": _rupture_cause(coarse.events), "coarse_wall_time_s": coarse.wall_time_s,
+    out = {"pair": key, "ratio": ratio, "fine_gap": gf, "coarse_gap": gc, "fine_ended_by": rupture_cause(events),
+           "coarse_ended_by": rupture_cause(coarse.events), "coarse_wall_time_s": coarse.wall_time_s,
            "warnings": coarse.warnings}
     if gf is None or gc is None:
         return {**out, "rupture_gap": gf, "error_estimate": None, "extrapolated": False, "governed_by": None}
@@ -387,9 +396,11 @@ def sweep_csv(result: SweepResult) -> str:
         return ""
     gap_keys = list(steps[0]["gaps"])
     n = len(steps[0]["forces"])
+    estimated = result.accuracy is not None
     header = (["step", "kind", "displacement"] + [f"gap_{k}" for k in gap_keys]
               + [f"F{s}_{c}" for s in range(n) for c in "xyz"]
-              + ["laplace_pressure", "volume", "energy", "n_bodies", "bodies", "events", "converged", "iterations"])
+              + ["laplace_pressure", "volume", "energy", "n_bodies", "bodies", "events", "converged", "iterations"]
+              + ([f"F{s}_error_estimate" for s in range(n)] + ["laplace_pressure_error_estimate"] if estimated else []))
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)
@@ -399,8 +410,16 @@ def sweep_csv(result: SweepResult) -> str:
         w.writerow([r["step"], r["kind"], repr(r["displacement"])] + [repr(r["gaps"][k]) for k in gap_keys]
                    + [repr(v) for f in r["forces"] for v in f]
                    + [repr(r["laplace_pressure"]), repr(r["volume"]), repr(r["energy"]), len(r["bodies"]), bodies, evs,
-                      int(r["converged"]), r["iterations"]])
+                      int(r["converged"]), r["iterations"]]
+                   + (_estimate_cells(r.get("error_estimate"), n) if estimated else []))
     return buf.getvalue()
+
+
+def _estimate_cells(est: dict | None, n: int) -> list[str]:
+    """The CSV cells of a state's error estimate (force per sphere, pressure); empty without one."""
+    if est is None:
+        return [""] * (n + 1)
+    return [repr(v) for v in est["force"]] + [repr(est["laplace_pressure"])]
 
 
 def plot_force_distance(result: SweepResult, path: str | Path) -> Path:

@@ -38,13 +38,48 @@ def test_bad_accuracy_is_refused(acc, grid, match):
     assert info.value.field == "accuracy"
 
 
-def test_accuracy_with_sweep_is_refused():
+def test_accuracy_with_an_extrapolated_sweep_is_refused():
     cfg = _config(30.0, 0.05, 0.1, "fast")
     cfg["grid"] = {}
-    cfg["sweep"] = {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2}
-    with pytest.raises(ConfigError, match="sweeps") as info:
+    cfg["sweep"] = {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2,
+                    "extrapolate_rupture": True}
+    with pytest.raises(ConfigError, match="drop sweep.extrapolate_rupture") as info:
         load_scene(cfg)
     assert info.value.field == "accuracy"
+
+
+@pytest.mark.parametrize("theta, gap, governed_by", [(30.0, 0.22, "fold"), (60.0, 0.25, "instability")])
+def test_a_sweep_to_accuracy_estimates_every_step_and_the_rupture(theta, gap, governed_by):
+    """``accuracy: default`` in a pull-off (V 0.01, the (r, z) grid chosen by the knob): a companion
+    sweep at 11 cells per meniscus gives each regular state an error estimate that brackets the exact
+    force at its gap, and the rupture an estimate that brackets the exact end of the branch: at 30 deg the
+    fold (the rupture gap extrapolated to zero width), at 60 deg the onset of the antisymmetric mode (the
+    gap as found)."""
+    from phasefield.exact.unequal import antisymmetric_onset
+    from phasefield.sweep import run_sweep, sweep_csv
+
+    cfg = _config(theta, 0.01, gap, "default")
+    del cfg["grid"]
+    cfg["sweep"] = {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.1}
+    r = run_sweep(load_scene(cfg))
+    assert r.settings["grid"]["axisymmetric"] == {"requested": "auto", "used": True}
+    acc = r.accuracy
+    assert acc["preset"] == "default" and acc["companion_cells_per_meniscus"] == 11.0
+    regular = [s for s in r.steps if s["kind"] in ("start", "step") and s["bridges"]]
+    assert len(regular) >= 3 and acc["states_estimated"] >= len(regular)
+    for s in regular:
+        exact = yl.bridge_fixed_volume(0.01, s["gaps"]["0-1"], theta).force
+        assert abs(-s["forces"][1][2] - exact) <= s["error_estimate"]["force"][1]
+    assert all(s["error_estimate"] is None for s in r.steps if s["kind"] not in ("start", "step"))
+    rup = acc["rupture"]
+    end = yl.rupture_gap(0.01, theta).gap if governed_by == "fold" else antisymmetric_onset(0.01, theta)
+    found = rup["gaps"]["0-1"]
+    assert rup["governed_by"] == governed_by and rup["extrapolated"] == (governed_by == "fold")
+    assert abs(found - end) <= rup["error_estimate"]
+    if governed_by == "fold":
+        # the fine sweep alone is short of the fold; the extrapolation comes closer
+        assert abs(found - end) < abs(r.rupture_gaps["0-1"] - end)
+    assert "F1_error_estimate" in sweep_csv(r).splitlines()[0]
 
 
 def test_config_round_trip_keeps_the_target():

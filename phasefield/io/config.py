@@ -521,7 +521,8 @@ _RESOLUTION_KEYS = ("spacing", "interface_width", "cells_per_meniscus", "cells_p
 
 def _parse_accuracy(value: Any, grid_block: Any, sweep) -> str | float | None:
     """``accuracy``: a preset name or a relative force error in [MIN_TARGET, 1); it sets the
-    resolution itself, so it cannot be combined with an explicit one, and sweeps do not take it yet."""
+    resolution itself, so it cannot be combined with an explicit one, nor in a sweep with
+    ``extrapolate_rupture`` (the target's companion sweep does that)."""
     from ..accuracy import MIN_TARGET, NAMES
 
     if value is None:
@@ -537,8 +538,9 @@ def _parse_accuracy(value: Any, grid_block: Any, sweep) -> str | float | None:
     for key in _RESOLUTION_KEYS:
         if isinstance(grid_block, Mapping) and grid_block.get(key) is not None:
             raise ConfigError("accuracy", f"sets the grid resolution itself: remove grid.{key}, or accuracy")
-    if sweep is not None:
-        raise ConfigError("accuracy", "sweeps do not take an accuracy target yet: set the grid resolution instead")
+    if sweep is not None and sweep.extrapolate_rupture:
+        raise ConfigError("accuracy", "a sweep with an accuracy target makes its own companion sweep and "
+                          "extrapolates the rupture from it: drop sweep.extrapolate_rupture, or accuracy")
     return value
 
 
