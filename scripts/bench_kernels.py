@@ -12,7 +12,9 @@ size, timed by the same numba threading layer in the same process.
 Bytes are counted as STREAM counts them: each array read or written once, no write-allocate.  A
 kernel that writes a fresh array (the triad, lincomb) moves a hidden extra 8 bytes per element for
 the write-allocate; one that updates in place (axpy) does not, so it can exceed 100% of the triad.
-Use arrays larger than the last-level cache; the default needs about 1 GB.  Each timing is the best of ``--repeat`` rounds (the triad and every kernel once a round) after a warm-up
+Use arrays larger than the last-level cache; the default needs about 1 GB.  A reference row times the
+stencil's loads and stores without its arithmetic (``stencil_access``): the part of the triad that access
+pattern reaches here.  Each timing is the best of ``--repeat`` rounds (the triad and every kernel once a round) after a warm-up
 (JIT compilation excluded); the best rather than the mean because other processes only slow a call.
 """
 from __future__ import annotations
@@ -32,6 +34,30 @@ def triad(a, b, c, s):
     """a <- b + s c (STREAM triad)."""
     for i in nb.prange(a.size):
         a[i] = b[i] + s * c[i]
+
+
+@nb.njit(parallel=True, cache=True, fastmath={"reassoc", "contract", "nsz"})
+def stencil_access(phi, psi, wall, active, grad):
+    """The loads and stores of ``kernels.energy_gradient`` (phi and psi at the cell and its five
+    neighbours i +- 1, j +- 1, k + 1, wall and the mask at the cell, grad written; the same blocks of
+    ``kernels.STENCIL_ROWS`` rows per thread) with one add per load instead of the physics: the speed
+    that access pattern allows on this machine, a reference for the stencil's ratio to the triad."""
+    nx, ny, nz = phi.shape
+    rows = kernels.STENCIL_ROWS
+    blocks = (ny + rows - 1) // rows
+    parts = np.zeros(blocks)
+    for b in nb.prange(blocks):
+        acc = 0.0
+        for i in range(1, nx - 1):
+            for j in range(max(1, b * rows), min(ny - 1, (b + 1) * rows)):
+                for k in range(1, nz - 1):
+                    g = (phi[i + 1, j, k] + phi[i - 1, j, k] + phi[i, j + 1, k] + phi[i, j - 1, k] + phi[i, j, k + 1]
+                         + phi[i, j, k] * psi[i, j, k] + psi[i + 1, j, k] + psi[i - 1, j, k] + psi[i, j + 1, k]
+                         + psi[i, j - 1, k] + psi[i, j, k + 1] + wall[i, j, k] * active[i, j, k])
+                    acc += g
+                    grad[i, j, k] = g
+        parts[b] = acc
+    return parts.sum()
 
 
 def main(argv=None):
@@ -76,7 +102,8 @@ def main(argv=None):
     ]
     # rounds: the triad and every kernel once per round, so a slow spell of the machine (another
     # process) hits both; each keeps its best time
-    calls = [triad_call] + [c for _, c, _ in cases]
+    access_call = lambda: stencil_access(phi, psi, wall, active, grad)  # noqa: E731
+    calls = [triad_call, access_call] + [c for _, c, _ in cases]
     for call in calls:
         call()                               # warm-up: compilation, page faults
     best = np.full(len(calls), np.inf)
@@ -85,17 +112,21 @@ def main(argv=None):
             t0 = time.perf_counter()
             call()
             best[m] = min(best[m], time.perf_counter() - t0)
-    t_triad = best[0]
+    t_triad, t_access = best[0], best[1]
     stream = 24 * cells / t_triad
     print(f"grid {n}^3 = {cells:,} cells, numba threads {nb.get_num_threads()}, best of {args.repeat} rounds")
     print(f"STREAM-like triad: {stream / 1e9:6.2f} GB/s ({t_triad * 1e3:.2f} ms)")
     print(f"{'kernel':26s} {'time/ms':>9s} {'ns/cell':>8s} {'bytes/cell':>10s} {'GB/s':>7s} {'of triad':>8s}")
     ratios = []
-    for (name, call, nbytes), t in zip(cases, best[1:]):
+    for (name, call, nbytes), t in zip(cases, best[2:]):
         bw = nbytes * cells / t
         ratios.append(bw / stream)
         print(f"{name:26s} {t * 1e3:9.2f} {t / cells * 1e9:8.2f} {nbytes:10d} {bw / 1e9:7.2f} {bw / stream:8.0%}")
     print(f"median ratio to the triad: {np.median(ratios):.0%} (target >= 60%)")
+    bw_access = 33 * cells / t_access
+    print(f"reference: the stencil's access pattern without its arithmetic (stencil_access): {t_access * 1e3:.2f} ms, "
+          f"{bw_access / 1e9:.2f} GB/s, {bw_access / stream:.0%} of the triad; energy_gradient takes "
+          f"{t_access / best[2]:.0%} of its speed")
     return 0
 
 
