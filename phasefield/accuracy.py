@@ -268,6 +268,12 @@ def _bridged(rec: dict) -> list:
     return sorted(tuple(b["spheres"]) for b in rec["bridges"] or [])
 
 
+#: the coarsest companion a sweep is checked against, in cells per meniscus length: at 4 (``fast``'s
+#: half) a 3-D pull-off lost its liquid body at gap 0.25 while its force was still 77% of the start's
+#: (theta 30, V 0.05; README "A sweep to an accuracy target"), so its events and states cannot be compared
+SWEEP_MIN_COMPANION_CELLS = 8.0
+
+
 def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
     r"""Run the sweep of ``scene`` at the settings of its ``accuracy`` and the same sweep at half the
     resolution (the companion, first); returns the fine :class:`~phasefield.sweep.SweepResult` with
@@ -283,6 +289,9 @@ def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
       ratio 2): where a change of topology ended both (the fold governs) it is extrapolated to zero
       interface width, as ``sweep.extrapolate_rupture`` does, with the size of the correction as its
       estimate; otherwise it is the fine one, with the difference of the two as its estimate.
+
+    A preset whose half resolution is below ``SWEEP_MIN_COMPANION_CELLS`` (``fast``) runs no companion:
+    its states and rupture get no estimate (``accuracy["estimates"]`` says why).
     """
     import sys
 
@@ -293,6 +302,18 @@ def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
     preset = preset_for(scene.accuracy)
     fine_scene = apply_preset(scene, preset)
     coarse_scene = apply_preset(scene, preset, 0.5)
+    if coarse_scene.grid.cells_per_meniscus < SWEEP_MIN_COMPANION_CELLS:
+        result = run_sweep(fine_scene, progress=progress, stream=stream, **kwargs)
+        for rec in result.steps:
+            rec["error_estimate"] = None
+        result.accuracy = {
+            **_settings_info(scene, preset, fine_scene, coarse_scene, SAFETY, lattice_bias(preset, False)),
+            "companion_cells_per_meniscus": None, "extrapolated": False, "states_estimated": 0,
+            "worst_force_estimate": None, "rupture": None, "companion": None,
+            "estimates": f"none: a companion at {coarse_scene.grid.cells_per_meniscus:g} cells per meniscus does "
+                         f"not resolve a bridge's topology (a sweep's companion has at least "
+                         f"{SWEEP_MIN_COMPANION_CELLS:g}); a finer preset has estimates"}
+        return result
     if progress:
         stream.write(f"  accuracy {preset.name}: the companion sweep at "
                      f"{coarse_scene.grid.cells_per_meniscus:g} cells per meniscus\n")
@@ -339,6 +360,7 @@ def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
                                "the rupture displacement has no error estimate")
     result.accuracy = {
         **_settings_info(scene, preset, fine_scene, coarse_scene, SAFETY, bias),
+        "estimates": "the convergence index of each state and the rupture against the companion sweep",
         "extrapolated": False,
         "states_estimated": estimated,
         "worst_force_estimate": worst_at,

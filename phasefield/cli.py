@@ -251,7 +251,10 @@ def format_sweep_summary(data: dict[str, Any], out: Path | None = None) -> str:
         lines.append(f"rupture gap {ex['pair']}:   {ex['rupture_gap']:.6g}"
                      + (f" +- {est:.2g}" if isinstance(est, (int, float)) else "") + f"  ({how})")
     acc = data.get("accuracy")
-    if isinstance(acc, dict):
+    if isinstance(acc, dict) and acc.get("companion") is None:
+        lines.append(f"accuracy:          {acc.get('preset')} ({_num(acc.get('cells_per_meniscus'))} cells per "
+                     f"meniscus); error estimates {acc.get('estimates')}")
+    elif isinstance(acc, dict):
         w = acc.get("worst_force_estimate")
         worst = (f", the largest force estimate {100 * w['force_relative']:.2g}% (displacement "
                  f"{w['displacement']:.6g})" if isinstance(w, dict) else "")

@@ -38,6 +38,23 @@ def test_bad_accuracy_is_refused(acc, grid, match):
     assert info.value.field == "accuracy"
 
 
+def test_a_fast_sweep_has_no_companion():
+    """``fast``'s half resolution (4 cells per meniscus) is below what a sweep's companion needs to
+    resolve a bridge's topology: the sweep runs at 8 cells per meniscus and says its states have no
+    estimate."""
+    from phasefield.cli import format_sweep_summary
+    from phasefield.sweep import run_sweep
+
+    cfg = _config(30.0, 0.01, 0.2, "fast")
+    del cfg["grid"]
+    cfg["sweep"] = {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.04}
+    r = run_sweep(load_scene(cfg))
+    assert r.accuracy["companion"] is None and r.accuracy["states_estimated"] == 0
+    assert r.accuracy["cells_per_meniscus"] == 8.0 and r.accuracy["estimates"].startswith("none: a companion at 4")
+    assert len(r.steps) == 3 and all(s["error_estimate"] is None for s in r.steps)
+    assert "error estimates none: a companion at 4 cells" in format_sweep_summary(r.to_dict())
+
+
 def test_accuracy_with_an_extrapolated_sweep_is_refused():
     cfg = _config(30.0, 0.05, 0.1, "fast")
     cfg["grid"] = {}
