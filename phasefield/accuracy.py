@@ -280,9 +280,9 @@ def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
     ``accuracy`` filled in.  ``kwargs`` go to the fine sweep.
 
     * Each state of the fine sweep at a displacement the companion also relaxed (the start and the
-      regular steps) with the same bridged pairs gets ``error_estimate`` (force per sphere and Laplace
-      pressure): the convergence index :math:`F_s|\delta|` of its values, plus the lattice bias on the 3-D
-      grid.  The states are not extrapolated, not even with ``accurate``: the trials that locate the
+      regular steps) with the same bridged pairs gets ``error_estimate`` (force per sphere, Laplace
+      pressure and, at fixed pressure, volume): the convergence index :math:`F_s|\delta|` of its values,
+      plus the lattice bias on the 3-D grid.  The states are not extrapolated, not even with ``accurate``: the trials that locate the
       rupture have no companion state, and one curve would mix extrapolated and raw points.  The other
       states get ``error_estimate`` None.
     * The rupture displacement found by both (:func:`phasefield.coaxial_sweep.richardson_rupture` at the
@@ -338,6 +338,8 @@ def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
                                                       c["laplace_pressure"], scene, safety=SAFETY, bias=bias,
                                                       extrapolate=False,
                                                       force_scale=None if rec["bridges"] else f_sweep)
+        if scene.volume is None:      # at fixed pressure the volume is an output too
+            rec["error_estimate"]["volume"] = SAFETY * abs(float(richardson(rec["volume"], c["volume"])))
         estimated += 1
         here = max(rec["error_estimate"]["force_relative"], default=0.0)
         if rec["bridges"] and here > worst:        # the target is a bridge's force
