@@ -38,6 +38,26 @@ def test_bad_accuracy_is_refused(acc, grid, match):
     assert info.value.field == "accuracy"
 
 
+def test_a_sweep_at_fixed_pressure_estimates_the_volume():
+    """At fixed pressure (dp = -2, 20 deg, from gap 0.1, ``default``) a state's volume is an output: its
+    estimate brackets the exact bridge's volume, as the force estimate brackets its force."""
+    from phasefield.sweep import run_sweep
+
+    cfg = _config(20.0, 0.05, 0.1, "default")
+    del cfg["grid"]
+    cfg["liquid"] = {"pressure": -2.0}
+    cfg["sweep"] = {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.05}
+    r = run_sweep(load_scene(cfg))
+    states = [s for s in r.steps if s["error_estimate"] is not None]
+    assert len(states) == 2
+    for s in states:
+        ex = yl.bridge_fixed_pressure(-2.0, s["gaps"]["0-1"], 20.0)
+        est = s["error_estimate"]
+        assert est["laplace_pressure"] == 0.0
+        assert abs(s["volume"] - ex.volume) <= est["volume"]
+        assert abs(-s["forces"][1][2] - ex.force) <= est["force"][1]
+
+
 def test_a_fast_sweep_has_no_companion():
     """``fast``'s half resolution (4 cells per meniscus) is below what a sweep's companion needs to
     resolve a bridge's topology: the sweep runs at 8 cells per meniscus and says its states have no
