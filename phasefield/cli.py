@@ -265,8 +265,9 @@ def format_sweep_summary(data: dict[str, Any], out: Path | None = None) -> str:
         if isinstance(rup, dict) and isinstance(rup.get("displacement"), (int, float)):
             how = ("extrapolated to zero interface width (the fold governs)" if rup.get("extrapolated") else
                    f"as found ({rup.get('governed_by') or 'no fold'} governs), checked against the companion")
+            gaps = ", ".join(f"{k}: {v:.6g}" for k, v in (rup.get("gaps") or {}).items())
             lines.append(f"  rupture:         displacement {rup['displacement']:.6g} +- {rup['error_estimate']:.2g}  "
-                         f"({how})")
+                         f"(gaps {gaps}; {how})")
     if out is not None:
         written = [str(out / n) for n in (SWEEP_JSON, SWEEP_CSV, SWEEP_PLOT, SNAPSHOT_NAME, RENDER_NAME)
                    if (out / n).exists()]
