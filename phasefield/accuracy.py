@@ -264,10 +264,6 @@ def _unconfirmed(worst: float, preset: Preset, where: str = "") -> str:
             f"{100 * preset.force_target:g}%: the target is not confirmed (a finer preset or grid would confirm it)")
 
 
-def _bridged(rec: dict) -> list:
-    return sorted(tuple(b["spheres"]) for b in rec["bridges"] or [])
-
-
 #: the coarsest companion a sweep is checked against, in cells per meniscus length: at 4 (``fast``'s
 #: half) a 3-D pull-off lost its liquid body at gap 0.25 while its force was still 77% of the start's
 #: (theta 30, V 0.05; README "A sweep to an accuracy target"), so its events and states cannot be compared
@@ -295,8 +291,7 @@ def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
     """
     import sys
 
-    from .coaxial_sweep import richardson_rupture
-    from .sweep import rupture_cause, run_sweep, surface_gaps
+    from .sweep import bridged_pairs, run_sweep, surface_gaps, two_sweep_rupture
 
     stream = sys.stderr if stream is None else stream
     preset = preset_for(scene.accuracy)
@@ -332,7 +327,7 @@ def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
     for rec in result.steps:
         c = companions.get(rec["displacement"]) if rec["kind"] in ("start", "step") else None
         rec["error_estimate"] = None
-        if c is None or _bridged(c) != _bridged(rec):
+        if c is None or bridged_pairs(c["bodies"], c["bridges"]) != bridged_pairs(rec["bodies"], rec["bridges"]):
             continue
         _, _, rec["error_estimate"] = error_estimates(rec["forces"], c["forces"], rec["laplace_pressure"],
                                                       c["laplace_pressure"], scene, safety=SAFETY, bias=bias,
@@ -348,15 +343,13 @@ def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
     rupture = None
     lf, lc = result.rupture_displacement, coarse.rupture_displacement
     if lf is not None and lc is not None:
-        ended = (rupture_cause(result.events), rupture_cause(coarse.events))
-        fold = ended == ("topology", "topology")
-        lam, est, extrapolated = richardson_rupture(lf, lc, 2.0, fold)
-        sw = scene.sweep
-        moved = scene.moved(sw.unit_directions(scene.centers) * lam)
-        rupture = {"displacement": lam, "error_estimate": est, "extrapolated": extrapolated,
-                   "governed_by": "fold" if fold else ("instability" if ended[0] == "instability" else None),
-                   "gaps": surface_gaps(moved), "fine_displacement": lf, "companion_displacement": lc,
-                   "fine_ended_by": ended[0], "companion_ended_by": ended[1]}
+        both = two_sweep_rupture(lf, lc, result.events, coarse.events, 2.0)
+        lam = both["value"]
+        rupture = {"displacement": lam, "error_estimate": both["error_estimate"], "extrapolated": both["extrapolated"],
+                   "governed_by": both["governed_by"],
+                   "gaps": surface_gaps(scene.moved(scene.sweep.unit_directions(scene.centers) * lam)),
+                   "fine_displacement": lf, "companion_displacement": lc,
+                   "fine_ended_by": both["fine_ended_by"], "companion_ended_by": both["coarse_ended_by"]}
     elif (lf is None) != (lc is None):
         result.warnings.append(f"accuracy: the {'companion' if lf is not None else 'fine'} sweep found no rupture: "
                                "the rupture displacement has no error estimate")

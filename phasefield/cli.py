@@ -230,6 +230,13 @@ def _run_sweep(scene: Scene, out: Path, args: argparse.Namespace, render_path: P
     return status
 
 
+def _rupture_how(rupture: dict, checked: str) -> str:
+    """How a rupture estimated from two sweeps was obtained, for the summary."""
+    if rupture.get("extrapolated"):
+        return "extrapolated to zero interface width (the fold governs)"
+    return f"as found ({rupture.get('governed_by') or 'no fold'} governs), {checked}"
+
+
 def format_sweep_summary(data: dict[str, Any], out: Path | None = None) -> str:
     """Human summary of a sweep: states relaxed, events, rupture displacement and gaps."""
     steps = data.get("steps") or []
@@ -246,8 +253,7 @@ def format_sweep_summary(data: dict[str, Any], out: Path | None = None) -> str:
     ex = data.get("rupture_extrapolation")
     if isinstance(ex, dict) and isinstance(ex.get("rupture_gap"), (int, float)):
         est = ex.get("error_estimate")
-        how = ("extrapolated to zero interface width (the fold governs)" if ex.get("extrapolated") else
-               f"as found ({ex.get('governed_by') or 'no fold'} governs), checked at {ex['ratio']:.3g} times the spacing")
+        how = _rupture_how(ex, f"checked at {ex['ratio']:.3g} times the spacing")
         lines.append(f"rupture gap {ex['pair']}:   {ex['rupture_gap']:.6g}"
                      + (f" +- {est:.2g}" if isinstance(est, (int, float)) else "") + f"  ({how})")
     acc = data.get("accuracy")
@@ -263,8 +269,7 @@ def format_sweep_summary(data: dict[str, Any], out: Path | None = None) -> str:
                      f"{acc.get('states_estimated', 0)} states with an error estimate{worst}")
         rup = acc.get("rupture")
         if isinstance(rup, dict) and isinstance(rup.get("displacement"), (int, float)):
-            how = ("extrapolated to zero interface width (the fold governs)" if rup.get("extrapolated") else
-                   f"as found ({rup.get('governed_by') or 'no fold'} governs), checked against the companion")
+            how = _rupture_how(rup, "checked against the companion")
             gaps = ", ".join(f"{k}: {v:.6g}" for k, v in (rup.get("gaps") or {}).items())
             lines.append(f"  rupture:         displacement {rup['displacement']:.6g} +- {rup['error_estimate']:.2g}  "
                          f"(gaps {gaps}; {how})")

@@ -362,12 +362,27 @@ def rupture_cause(events) -> str | None:
     return "instability" if any(e["what"] == "bridge unstable" for e in at) else "topology"
 
 
+def two_sweep_rupture(fine: float, coarse: float, fine_events, coarse_events, ratio: float) -> dict:
+    """A rupture found by two sweeps, at the spacings h and ``ratio`` h, with its estimate
+    (:func:`phasefield.coaxial_sweep.richardson_rupture`): where a change of topology ended both (the
+    fold governs) extrapolated to zero interface width, otherwise the fine value.  ``fine`` and ``coarse``
+    are the gaps or the displacements of the two ruptures (the gap is linear in the displacement)."""
+    from .coaxial_sweep import richardson_rupture
+
+    ended = (rupture_cause(fine_events), rupture_cause(coarse_events))
+    fold = ended == ("topology", "topology")
+    value, estimate, extrapolated = richardson_rupture(fine, coarse, ratio, fold)
+    governed = "fold" if fold else ("instability" if ended[0] == "instability" else None)
+    return {"value": value, "error_estimate": estimate, "extrapolated": extrapolated, "governed_by": governed,
+            "fine_ended_by": ended[0], "coarse_ended_by": ended[1]}
+
+
 def _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress, stream) -> dict:
     """``sweep.extrapolate_rupture``: the same sweep at a spacing EXTRAPOLATION_RATIO times larger, and
     the rupture gap of the pair extrapolated to zero interface width where a change of topology ended
     both (the fold governs; :func:`phasefield.coaxial_sweep.richardson_rupture`), else the fine gap as
     found with the two-grid difference as its estimate."""
-    from .coaxial_sweep import EXTRAPOLATION_RATIO, coarser_scene, richardson_rupture
+    from .coaxial_sweep import EXTRAPOLATION_RATIO, coarser_scene
 
     ratio = EXTRAPOLATION_RATIO
     fine = dataclasses.replace(scene, grid=dataclasses.replace(scene.grid, spacing=h, interface_width=eps),
@@ -383,10 +398,9 @@ def _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress, stream)
            "warnings": coarse.warnings}
     if gf is None or gc is None:
         return {**out, "rupture_gap": gf, "error_estimate": None, "extrapolated": False, "governed_by": None}
-    fold = out["fine_ended_by"] == "topology" and out["coarse_ended_by"] == "topology"
-    g, estimate, extrapolated = richardson_rupture(gf, gc, ratio, fold)
-    governed = "fold" if fold else ("instability" if out["fine_ended_by"] == "instability" else None)
-    return {**out, "rupture_gap": g, "error_estimate": estimate, "extrapolated": extrapolated, "governed_by": governed}
+    both = two_sweep_rupture(gf, gc, events, coarse.events, ratio)
+    return {**out, "rupture_gap": both["value"], "error_estimate": both["error_estimate"],
+            "extrapolated": both["extrapolated"], "governed_by": both["governed_by"]}
 
 
 def sweep_csv(result: SweepResult) -> str:
