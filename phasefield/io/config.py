@@ -492,8 +492,6 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
             raise ConfigError("sweep.direction", str(exc)) from None
     accuracy = _parse_accuracy(raw.get("accuracy"), raw.get("grid"), sweep)
     grid = _resolve_axisymmetric(grid, raw.get("grid"), accuracy, spheres, solver, sweep, volume)
-    if grid.axisymmetric:
-        _check_axisymmetric(spheres, solver, sweep, volume)
     if sweep is not None and sweep.extrapolate_rupture:
         if not (grid.axisymmetric and len(spheres) == 2):
             raise ConfigError("sweep.extrapolate_rupture", "the extrapolation of the rupture gap is measured for "
@@ -554,10 +552,12 @@ def axisymmetric_choice(grid_block: Any, accuracy: Any) -> bool | str:
 
 
 def _resolve_axisymmetric(grid: GridSettings, grid_block, accuracy, spheres, solver, sweep, volume) -> GridSettings:
-    """``grid`` with ``axisymmetric`` a bool: "auto" (:func:`axisymmetric_choice`) becomes true where
-    the (r, z) grid takes the scene (:func:`_check_axisymmetric` passes: coaxial spheres, L-BFGS, a
-    sweep along the axis that stops at the rupture), else false."""
+    """``grid`` with ``axisymmetric`` a bool, checked: true must pass :func:`_check_axisymmetric`
+    (coaxial spheres, L-BFGS, a sweep along the axis that stops at the rupture), and "auto"
+    (:func:`axisymmetric_choice`) becomes true where it passes, else false."""
     if axisymmetric_choice(grid_block, accuracy) != AXISYMMETRIC_AUTO:
+        if grid.axisymmetric:
+            _check_axisymmetric(spheres, solver, sweep, volume)
         return grid
     try:
         _check_axisymmetric(spheres, solver, sweep, volume)
