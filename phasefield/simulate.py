@@ -229,7 +229,8 @@ def grid_choice(scene) -> dict:
     from .io.config import axisymmetric_choice
 
     raw = scene.config or {}
-    return {"requested": axisymmetric_choice(raw.get("grid"), raw.get("accuracy")),
+    requested = axisymmetric_choice(raw.get("grid"), raw.get("accuracy"))
+    return {"requested": requested if isinstance(requested, str) else bool(requested),
             "used": bool(scene.grid.axisymmetric)}
 
 
