@@ -23,7 +23,7 @@ from .calibration import lattice_surface_tension
 from .discrete import DiscreteProblem
 from .errors import ConfigError, Interrupted, SnapshotError
 from .model import EnergyModel, gradient_coefficient
-from .solvers import cahn_hilliard, lbfgs
+from .solvers import lbfgs
 from . import body_volumes
 from .symmetry import scene_mirrors
 
@@ -198,7 +198,11 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
 
     method = scene.solver.method
     show = _progress_printer(mirrors.factor) if progress else None
-    relax = lbfgs.relax_lbfgs if method == "lbfgs" else cahn_hilliard.relax_cahn_hilliard
+    if method == "lbfgs":
+        relax = lbfgs.relax_lbfgs
+    else:
+        # imported on use: it imports scipy.fft (40 ms of a start-up that L-BFGS runs do not need)
+        from .solvers.cahn_hilliard import relax_cahn_hilliard as relax
     warnings: list[str] = []
     writers: list = []
     try:
