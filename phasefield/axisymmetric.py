@@ -40,6 +40,7 @@ from .discrete import DIAGONAL_FLOOR
 from .errors import ConfigError
 from .model import SQRT2, EnergyModel
 from .solvers import lbfgs
+from .solvers.constraints import offset_to_volume
 
 MAX_BOX_GROWTHS = 4
 
@@ -647,6 +648,13 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
             r, z = g.axes()
             phi = sample(initial.grid, initial.phi, r[:, None], z[None, :])
         phi[g.active == 0] = -1.0
+        if scene.volume is not None:
+            # a bridge carried with its gap is stretched: give it its volume back by moving its
+            # interfaces, which the Newton retraction cannot do once that takes more than a width
+            # (steps of 10 widths with accurate)
+            problem = AxisymmetricProblem(canonical, g, model, frame)
+            work = np.empty(g.shape)
+            offset_to_volume(lambda f: problem.volume_gradient(f, work), phi, scene.volume, g.active)
     else:
         reach = initial_reach(canonical)
         g = build_grid(canonical, h, eps, *initial_box(canonical, h, eps, reach))

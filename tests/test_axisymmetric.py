@@ -302,6 +302,34 @@ def test_axisymmetric_sweeps_that_keep_the_axis_load():
         assert sc.grid.axisymmetric and sc.sweep.move == tuple(sweep["move"])
 
 
+def test_a_step_of_many_interface_widths_keeps_the_volume():
+    """A bridge carried by a step of 13 interface widths (60 deg, V 0.01, gap 0.05 -> 0.10, 80 cells per
+    meniscus at 3 cells per width) holds 45% too much liquid, more than the Newton retraction can take out
+    (its first line search failed, leaving that state); the interfaces moved along their normals give the
+    volume back, and the warm start relaxes to the equilibrium a cold start finds at the new gap."""
+    from phasefield.solvers.constraints import offset_to_volume
+
+    grid = {"cells_per_meniscus": 80, "cells_per_width": 3.0, "axisymmetric": True}
+    before = simulate(two_spheres(60.0, 0.05, volume=0.01, grid=grid))
+    moved = two_spheres(60.0, 0.10, volume=0.01, grid=grid)
+    shift = np.array([[0.0, 0.0, -0.025], [0.0, 0.0, 0.025]])
+    warm = simulate(moved, warm_start=(before.state, shift))
+    cold = simulate(moved)
+    assert warm.converged and warm.volume == pytest.approx(0.01, rel=1e-10)
+    assert warm.spheres[1]["force"][2] == pytest.approx(cold.spheres[1]["force"][2], rel=1e-3)
+    assert warm.laplace_pressure == pytest.approx(cold.laplace_pressure, rel=1e-3)
+    exact = yl.bridge_fixed_volume(0.01, 0.10, 60.0)
+    assert -warm.spheres[1]["force"][2] == pytest.approx(exact.force, rel=0.005)
+    # the offset itself: phi <- tanh(artanh(phi) + c) meets the volume to round-off, and c = 0 keeps it
+    g = warm.state.coaxial.grid
+    problem = ax.AxisymmetricProblem(warm.state.coaxial.canonical, g, warm.state.coaxial.model)
+    work = np.empty(g.shape)
+    phi = np.array(warm.state.coaxial.phi)
+    c = offset_to_volume(lambda f: problem.volume_gradient(f, work), phi, 0.008, g.active)
+    assert c < 0 and problem.volume_gradient(phi, work) == pytest.approx(0.008, rel=1e-12)
+    assert np.all(phi[g.active == 0] == -1.0)
+
+
 def test_carry_moves_the_liquid_with_the_spheres():
     """carry: phi'(r, z) = phi(r, z - d(z)): on each sphere's span the field moves with that sphere; the
     gap is stretched linearly; the tilt moves the mid-gap by tilt * (d_b - d_a) and nothing else."""

@@ -96,3 +96,36 @@ def components(n: int, edges) -> np.ndarray:
         parent[root(i)] = root(j)
     first: dict[int, int] = {}
     return np.array([first.setdefault(root(a), len(first)) for a in range(n)], dtype=np.intp)
+
+
+def offset_to_volume(volume, phi: np.ndarray, v0: float, active: np.ndarray, max_offset: float = 20.0) -> float:
+    r"""Move every interface of ``phi`` along its normal by one distance so that ``volume(phi)`` = ``v0``:
+
+    .. math:: \phi \leftarrow \tanh(\operatorname{artanh}\phi + c),
+
+    which shifts the profile :math:`\tanh(n / \sqrt{2}\epsilon)` of every interface by
+    :math:`\sqrt{2}\epsilon c` along its normal n (in place on the active cells; the others stay -1;
+    returns c, found by Brent's method).  A field carried onto moved spheres can hold a volume that the
+    Newton retraction along :math:`\partial V/\partial\phi` cannot restore: that retraction is linear in
+    :math:`\phi`, and once the interface must move by more than its width (a bridge stretched by a step
+    of several widths) it overshoots past :math:`|\phi| = 1` and the first line search fails."""
+    from scipy.optimize import brentq
+
+    on = active.astype(bool)
+    u = np.arctanh(np.clip(phi[on], -1.0 + 1e-15, 1.0 - 1e-15))
+    trial = np.array(phi)
+
+    def excess(c):
+        trial[on] = np.tanh(u + c)
+        return volume(trial) - v0
+
+    lo, hi = -1.0, 1.0
+    while excess(lo) > 0 and lo > -max_offset:
+        lo *= 2.0
+    while excess(hi) < 0 and hi < max_offset:
+        hi *= 2.0
+    if excess(lo) > 0 or excess(hi) < 0:
+        return 0.0                     # no offset reaches v0: leave the field to the retraction
+    c = brentq(excess, lo, hi, xtol=1e-14, rtol=1e-14)
+    phi[on] = np.tanh(u + c)
+    return c
