@@ -91,7 +91,7 @@ def main(argv=None):
                 continue
             m = measure(theta, volume, gap, step, preset)
             gap_s = "-" if m["rupture_gap"] is None else f"{m['rupture_gap']:.5f}"
-            est_s = "-" if m["rupture_est"] is None else f"{m['rupture_est']:.4f}"
+            est_s = "-" if m["rupture_est"] is None else f"{m['rupture_est']:.2g}"
             br = "-" if m["gap_bracketed"] is None else ("y" if m["gap_bracketed"] else "n")
             print(f"{preset:9s} {theta:5.0f} {volume:5.2f} {m['states']:6d} {m['estimated']:4d} "
                   f"{_pct(m['force_err_max']):>10s} {_pct(m['force_est_max']):>10s} "
