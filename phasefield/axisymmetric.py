@@ -652,9 +652,9 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
             # a bridge carried with its gap is stretched: give it its volume back by moving its
             # interfaces, which the Newton retraction cannot do once that takes more than a width
             # (steps of 10 widths with accurate)
-            problem = AxisymmetricProblem(canonical, g, model, frame)
             work = np.empty(g.shape)
-            offset_to_volume(lambda f: problem.volume_gradient(f, work), phi, scene.volume, g.active)
+            offset_to_volume(lambda f: kernels.axisym_volume_gradient(f, g.psi, g.active, g.spacing, work), phi,
+                             scene.volume, g.active)
     else:
         reach = initial_reach(canonical)
         g = build_grid(canonical, h, eps, *initial_box(canonical, h, eps, reach))
