@@ -302,7 +302,8 @@ def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
         for rec in result.steps:
             rec["error_estimate"] = None
         result.accuracy = {
-            **_settings_info(scene, preset, fine_scene, coarse_scene, SAFETY, lattice_bias(preset, False)),
+            **_settings_info(scene, preset, fine_scene, coarse_scene, SAFETY,
+                             lattice_bias(preset, scene.grid.axisymmetric)),
             "companion_cells_per_meniscus": None, "extrapolated": False, "states_estimated": 0,
             "worst_force_estimate": None, "rupture": None, "companion": None,
             "estimates": f"none: a companion at {coarse_scene.grid.cells_per_meniscus:g} cells per meniscus does "

@@ -217,8 +217,8 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         warnings.append(f"the energy became non-finite at iteration {res.iterations}: stopped at the last finite "
                         "state (reported and saved); try a smaller solver.time_step or a finer grid")
 
-    settings = {"method": method, "axisymmetric": grid_choice(scene), **g.describe(), "symmetry": mirrors.describe(), "cells_per_width": cells_per_width,
-                "kappa_lattice_correction": kappa_scale, "box_enlargements": growths,
+    settings = {"method": method, "axisymmetric": grid_choice(scene), **g.describe(), "symmetry": mirrors.describe(),
+                "cells_per_width": cells_per_width, "kappa_lattice_correction": kappa_scale, "box_enlargements": growths,
                 "volume_constraints": 1 if constraint is None else constraint.count}
     return _measured_result(scene, g, phi, mirrors, model, res, forces=res.forces,
                             areas=measures.wetted_areas(scene, g, phi, mirrors), constraint=constraint,
@@ -283,8 +283,8 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
     def revolve():
         return axisymmetric.revolve(scene, res, mirrors, spacing=revolved_spacing)
 
-    settings = {"method": scene.solver.method, "axisymmetric": grid_choice(scene), **res.grid.describe(), "shape_field": "the (r, z) field",
-                "snapshot_spacing": revolved_spacing, "symmetry": mirrors.describe(),
+    settings = {"method": scene.solver.method, "axisymmetric": grid_choice(scene), **res.grid.describe(),
+                "shape_field": "the (r, z) field", "snapshot_spacing": revolved_spacing, "symmetry": mirrors.describe(),
                 "cells_per_width": res.grid.interface_width / res.grid.spacing,
                 "kappa_lattice_correction": res.model.kappa / gradient_coefficient(scene.surface_tension),
                 "box_enlargements": res.box_enlargements, "volume_constraints": 1}
