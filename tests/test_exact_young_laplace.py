@@ -1,8 +1,7 @@
 """Validation of the exact Young-Laplace pendular-bridge solver (phasefield.exact).
 
 1. every row of the independent reference tables in shared/reference/, to the
-   printed precision (one row of pendular_rupture.tsv is inconsistent, see
-   ``test_reference_rupture_row_theta40_v0001_is_inconsistent``);
+   printed precision;
 2. published closed forms within their accuracy: the rupture distance of
    Lian, Thornton & Adams (1993) with the V^(2/3) correction of Willett et al.
    (2000), and Willett's simple force law in its small-volume regime;
@@ -156,23 +155,7 @@ def test_reference_fixed_pressure(row):
     assert sol.gap == pytest.approx(gap, abs=1e-11)
 
 
-_RUPTURE_BAD_ROW = ("40", "0.001")
-
-
-def _rupture_rows():
-    rows = _ref_rows("pendular_rupture.tsv")
-    out = []
-    for row in rows:
-        if isinstance(row, dict) and (row["contact_angle_deg"], row["volume"]) == _RUPTURE_BAD_ROW:
-            out.append(pytest.param(row, marks=pytest.mark.xfail(
-                strict=True, reason="reference row inconsistent: it is the rupture point of "
-                "V = 0.00086, not 0.001 (see test_reference_rupture_row_theta40_v0001_is_inconsistent)")))
-        else:
-            out.append(row)
-    return out
-
-
-@pytest.mark.parametrize("row", _rupture_rows(), ids=_row_id)
+@pytest.mark.parametrize("row", _ref_rows("pendular_rupture.tsv"), ids=_row_id)
 def test_reference_rupture(row):
     sol = _rup(float(row["volume"]), float(row["contact_angle_deg"]))
     _check_row(row, {
@@ -184,72 +167,6 @@ def test_reference_rupture(row):
     })
 
 
-def test_reference_rupture_row_theta40_v0001_is_inconsistent():
-    """The (40 deg, V = 0.001) rupture row describes the rupture of V ~ 0.00086.
-
-    (a) the bridge of the row's own neck radius and pressure (r0 = 0.0227,
-    dp = 11.58) has gap 0.1291 and beta 4.35 deg as tabulated, but volume
-    0.00086 (independent r(z) integration below);  (b) the rupture point of
-    V = 0.00086 reproduces the whole row;  (c) bridges of V = 0.001 exist at gaps
-    well above the tabulated 0.1292 (verified by the independent re-integration),
-    in agreement with Lian/Willett's fit, 0.1363.
-    """
-    _, rows = _read_table("pendular_rupture.tsv")
-    if not rows:
-        pytest.skip("reference table not available")
-    row = next(r for r in rows if (r["contact_angle_deg"], r["volume"]) == _RUPTURE_BAD_ROW)
-    r0, dp, gap = float(row["neck_radius_at_rupture"]), float(row["laplace_pressure_at_rupture"]), \
-        float(row["rupture_gap"])
-    th = math.radians(40.0)
-
-    # (a) integrate r(z) from the tabulated neck to the first contact with the sphere
-    zc0 = 1.0 + gap / 2.0
-
-    def rhs(z, y):
-        r, p, v = y
-        q = 1.0 + p * p
-        return [p, q / r - dp * q ** 1.5, math.pi * r * r]
-
-    def hit(z, y):
-        return y[0] ** 2 + (z - zc0) ** 2 - 1.0
-
-    hit.terminal, hit.direction = True, -1
-    out = solve_ivp(rhs, (0.0, zc0), [r0, 0.0, 0.0], method="LSODA", rtol=1e-12, atol=1e-14,
-                    events=hit)
-    zc = out.t_events[0][0]
-    r, p, v = out.y_events[0][0]
-    beta = math.atan2(r, zc0 - zc)
-    assert math.degrees(math.atan2(1.0, p) - beta) == pytest.approx(40.0, abs=0.2)
-    assert math.degrees(beta) == pytest.approx(float(row["half_filling_angle_deg_at_rupture"]), abs=0.01)
-    h = 1.0 - math.cos(beta)
-    vol = 2.0 * (v - math.pi * h * h * (3.0 - h) / 3.0)
-    assert vol == pytest.approx(0.00086, rel=0.01)  # not 0.001
-
-    # (b) the rupture point of that volume is the tabulated row (within what the
-    # rounding of r0 and dp in the row allows), that of V = 0.001 is far from it
-    tol = {"rupture_gap": 3e-4, "half_filling_angle_deg_at_rupture": 0.02,
-           "neck_radius_at_rupture": 2e-4, "laplace_pressure_at_rupture": 0.05,
-           "force_over_2piRsigma_at_rupture": 2e-4}
-
-    def deviations(sol):
-        got = {"rupture_gap": sol.gap, "half_filling_angle_deg_at_rupture": sol.half_filling_angle,
-               "neck_radius_at_rupture": sol.neck_radius,
-               "laplace_pressure_at_rupture": sol.laplace_pressure,
-               "force_over_2piRsigma_at_rupture": sol.force / (2 * math.pi)}
-        return {k: abs(v - float(row[k])) / tol[k] for k, v in got.items()}
-
-    assert max(deviations(rupture_gap(vol, 40.0)).values()) < 1.0
-    assert max(deviations(_rup(0.001, 40.0)).values()) > 10.0
-
-    # (c) V = 0.001 bridges exist beyond the tabulated rupture gap
-    for g in (0.132, 0.135):
-        _independent_check(_fv(0.001, g, 40.0))
-    assert _rup(0.001, 40.0).gap == pytest.approx(0.13584, abs=2e-5)
-
-
-# --------------------------------------------------------------------------- #
-# 2. published closed forms                                                   #
-# --------------------------------------------------------------------------- #
 @pytest.mark.parametrize("theta,volume", [(t, v) for t in (0.0, 20.0, 40.0)
                                           for v in (0.001, 0.01, 0.05, 0.2)] + [(30.0, 0.01)])
 def test_rupture_distance_lian_willett(theta, volume):
