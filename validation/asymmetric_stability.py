@@ -18,39 +18,20 @@ liquid from one sphere to the other.  This script finds, for each (contact angle
 """
 from __future__ import annotations
 
-import re
-import shutil
-import subprocess
 import sys
-import tempfile
 import time
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-from compare_evolver import cylinder_guess  # noqa: E402
+from phasefield import evolver
 
-MODEL = Path(__file__).with_name("evolver") / "bridge_quarter.fe"
+MODEL = evolver.template("bridge_quarter.fe")
 CASES = [(60.0, 0.01), (60.0, 0.05), (45.0, 0.01), (35.0, 0.01), (30.0, 0.01), (0.0, 0.05)]
 
 
 def evolver_negative_modes(theta, volume, gap, level=3):
     """Number of negative eigenvalues of the Hessian of the relaxed quarter bridge (None if Evolver failed)."""
-    import math
-
-    rc = math.sin(cylinder_guess(volume, gap))
-    text = MODEL.read_text()
-    for k, v in {"gap": gap, "theta": theta, "vol": volume, "r0": rc, "rc": rc}.items():
-        text, n = re.subn(rf"^parameter {k} = .*$", f"parameter {k} = {v!r}", text, flags=re.M)
-        assert n == 1, k
-    cmds = [f"lev := {k}\nlevel" for k in range(1, level + 1)] + ["eigenprobe 0", "q"]
-    with tempfile.TemporaryDirectory() as tmp:
-        fe, cmd = Path(tmp) / "q.fe", Path(tmp) / "cmd.txt"
-        fe.write_text(text)
-        cmd.write_text("\n".join(cmds) + "\n")
-        out = subprocess.run(["evolver", "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True,
-                             timeout=300).stdout
-    m = re.search(r"Eigencounts:\s+(\d+)\s*<", out)
-    return int(m[1]) if m and "ERROR" not in out else None
+    cmds = evolver.refinement_commands(level) + ["eigenprobe 0", "q"]
+    out, _ = evolver.run(evolver.bridge_datafile(MODEL, theta, volume, gap), cmds, timeout=300)
+    return evolver.negative_eigenvalues(out)
 
 
 def evolver_onset(theta, volume, lo, hi, tol=1e-3):
@@ -74,7 +55,7 @@ def main():
     from phasefield.exact.unequal import antisymmetric_onset
     from phasefield.scenes import two_spheres
 
-    have_evolver = shutil.which("evolver") is not None
+    have_evolver = evolver.available()
     if not have_evolver:
         print("asymmetric_stability: Surface Evolver is not installed; the Evolver column is skipped")
     print(f"{'theta':>5} {'V':>5} {'fold gap':>9} {'exact onset':>12} {'Evolver onset':>14} {'phasefield rupture':>19} "

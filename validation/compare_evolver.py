@@ -20,65 +20,29 @@ Install Evolver on Debian/Ubuntu with ``apt-get install -y --no-install-recommen
 from __future__ import annotations
 
 import argparse
-import math
-import re
-import shutil
 import subprocess
 import sys
-import tempfile
 import time
-from pathlib import Path
 
-MODEL = Path(__file__).with_name("evolver") / "bridge_eighth.fe"
+from phasefield import evolver
+
+MODEL = evolver.template("bridge_eighth.fe")
 CASES = [(30.0, 0.1, 0.1), (60.0, 0.1, 0.0), (30.0, 0.01, 0.1), (10.0, 0.01, 0.0)]
 LEVELS = (8, 10, 12, 14, 17, 20, 24, 28, 34, 40)
 TARGETS = (0.01, 0.003)
 
 
-def cylinder_guess(volume, gap):
-    """Half-filling angle beta of the cylinder r = sin(beta) between the two caps that holds ``volume``:
-    pi sin^2(beta) (gap + 2 (1 - cos beta)) - 2 cap(1 - cos beta) = V (the starting shape a user
-    would type in: no knowledge of the answer)."""
-    def vol(b):
-        hc = 1.0 - math.cos(b)
-        return math.pi * math.sin(b) ** 2 * (gap + 2 * hc) - 2 * math.pi * hc * hc * (3.0 - hc) / 3.0
-
-    lo, hi = 1e-6, 0.5 * math.pi
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if vol(mid) < volume else (lo, mid)
-    return 0.5 * (lo + hi)
-
-
 def evolver_run(theta, volume, gap, levels):
-    """Run the eighth model through ``levels`` refinements from the cylinder of
-    :func:`cylinder_guess`; returns (rows, process wall time), rows = [(level, vertices, force,
-    pressure, clock_s)]."""
-    rc = math.sin(cylinder_guess(volume, gap))
-    params = {"gap": gap, "theta": theta, "vol": volume, "r0": rc, "rc": rc}
-    text = MODEL.read_text()
-    for k, v in params.items():
-        text, n = re.subn(rf"^parameter {k} = .*$", f"parameter {k} = {v!r}", text, flags=re.M)
-        assert n == 1, k
+    """Run the eighth model through ``levels`` refinements from the cylinder holding the volume
+    (:func:`phasefield.evolver.cylinder_guess`); returns (rows, process wall time), rows = [(level,
+    vertices, force, pressure, clock_s)]."""
     cmds = ["lev := 0", "g 5", "hessian", "hessian", "report"]
-    for k in range(1, levels + 1):
-        cmds += [f"lev := {k}", "level", "report"]
-    cmds.append("q")
-    with tempfile.TemporaryDirectory() as tmp:
-        fe = Path(tmp) / "bridge.fe"
-        fe.write_text(text)
-        cmd = Path(tmp) / "cmds.txt"
-        cmd.write_text("\n".join(cmds) + "\n")
-        t0 = time.perf_counter()
-        out = subprocess.run(["evolver", "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True,
-                             timeout=600).stdout
-        wall = time.perf_counter() - t0
-    rows = []
-    for m in re.finditer(r"^RESULT level (\d+) vertices (\d+) neck (\S+) pressure (\S+) force (\S+) energy (\S+) "
-                         r"seconds (\S+)", out, flags=re.M):
-        rows.append((int(m[1]), int(m[2]), float(m[5]), float(m[4]), float(m[7])))
+    cmds += evolver.refinement_commands(levels, after=["report"]) + ["q"]
+    out, wall = evolver.run(evolver.bridge_datafile(MODEL, theta, volume, gap), cmds, timeout=600)
+    rows = [(int(r["level"]), int(r["vertices"]), r["force"], r["pressure"], r["seconds"])
+            for r in evolver.records(out, "RESULT")]
     if not rows:
-        raise RuntimeError("Evolver printed no result:\n" + out[-2000:])
+        raise RuntimeError("Evolver printed no result:\n" + (out[-2000:] if out is not None else "(timed out)"))
     return rows, wall
 
 
@@ -122,7 +86,7 @@ def main(argv=None):
     ap.add_argument("--evolver-levels", type=int, default=4)
     ap.add_argument("--repeat", type=int, default=3, help="best of this many timings on both sides")
     args = ap.parse_args(argv)
-    if shutil.which("evolver") is None:
+    if not evolver.available():
         print("compare_evolver: Surface Evolver (`evolver`) is not installed; skipping "
               "(apt-get install -y --no-install-recommends evolver-nox)")
         return 0

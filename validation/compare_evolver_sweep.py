@@ -36,20 +36,14 @@ time is the best of ``--repeat`` runs (default 3; the CPU and the wall minima ar
 """
 from __future__ import annotations
 
-import re
-import shutil
-import subprocess
 import sys
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).parent))
-from compare_evolver import cylinder_guess  # noqa: E402
+from phasefield import evolver
 
-MODEL = Path(__file__).with_name("evolver") / "bridge_quarter.fe"
+MODEL = evolver.template("bridge_quarter.fe")
 CASES = [(60.0, 0.01), (30.0, 0.01)]
 START, STEP = 0.05, 0.02
 
@@ -69,7 +63,7 @@ while hi - lo > tol do {{
   gap := (lo + hi)/2; zc := 1 + gap/2; recalc; g 5; hessian; hessian; eigenprobe 0; nsteps := nsteps + 1;
   if eigenneg > 0 then hi := gap else lo := gap
 }}
-printf "RUPTURE %.8g %.8g steps %d clock %g\\n", lo, hi, nsteps, clock
+printf "RUPTURE lo %.8g hi %.8g steps %d clock %g\\n", lo, hi, nsteps, clock
 q
 """
 
@@ -78,34 +72,19 @@ def _run_evolver(theta, volume, gap, level, commands, timeout):
     """(Evolver's stdout or None on a timeout, the wall time of its process) for the quarter model at ``gap``
     started from the cylinder holding ``volume``, running ``commands`` (with ``{levels}``: the refinements
     up to ``level``)."""
-    import math
-
-    rc = math.sin(cylinder_guess(volume, gap))
-    text = MODEL.read_text()
-    for k, v in {"gap": gap, "theta": theta, "vol": volume, "r0": rc, "rc": rc}.items():
-        text, n = re.subn(rf"^parameter {k} = .*$", f"parameter {k} = {v!r}", text, flags=re.M)
-        assert n == 1, k
-    levels = "\n".join(f"lev := {k}\nlevel" for k in range(1, level + 1))
-    with tempfile.TemporaryDirectory() as tmp:
-        fe, cmd = Path(tmp) / "q.fe", Path(tmp) / "commands.txt"
-        fe.write_text(text)
-        cmd.write_text(commands.format(levels=levels))
-        t0 = time.perf_counter()
-        try:
-            out = subprocess.run(["evolver", "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True,
-                                 timeout=timeout).stdout
-        except subprocess.TimeoutExpired:
-            out = None
-        return out, time.perf_counter() - t0
+    levels = "\n".join(evolver.refinement_commands(level))
+    return evolver.run(evolver.bridge_datafile(MODEL, theta, volume, gap), commands.format(levels=levels),
+                       timeout=timeout)
 
 
 def evolver_sweep(theta, volume, level):
     """(rupture gap, states relaxed, Evolver clock s, process wall s) of the continued pull-off, or None."""
     out, wall = _run_evolver(theta, volume, START, level, SWEEP.replace("{step}", repr(STEP)), 600)
-    m = out and re.search(r"^RUPTURE (\S+) (\S+) steps (\d+) clock (\S+)", out, flags=re.M)
-    if not m:
+    found = evolver.records(out, "RUPTURE")
+    if not found:
         return None
-    return 0.5 * (float(m[1]) + float(m[2])), int(m[3]), float(m[4]), wall
+    r = found[0]
+    return 0.5 * (r["lo"] + r["hi"]), int(r["steps"]), r["clock"], wall
 
 
 STATE = """
@@ -113,7 +92,7 @@ STATE = """
 eigenprobe 0
 neg := eigenneg
 {ritz}
-printf "STATE %d low %.10g clock %g\\n", neg, {lowest}, clock
+printf "STATE negative %d low %.10g clock %g\\n", neg, {lowest}, clock
 q
 """
 
@@ -125,8 +104,11 @@ def evolver_state(theta, volume, gap, level, lowest=False):
     commands = STATE.replace("{ritz}", "ritz(-0.001, 1)" if lowest else "").replace(
         "{lowest}", "eigenvalues[1]" if lowest else "0")
     out, wall = _run_evolver(theta, volume, gap, level, commands, 120)
-    m = out and re.search(r"^STATE (\d+) low (\S+) clock (\S+)", out, flags=re.M)
-    return None if not m else (int(m[1]) == 0, float(m[2]) if lowest else None, float(m[3]), wall)
+    found = evolver.records(out, "STATE")
+    if not found:
+        return None
+    r = found[0]
+    return r["negative"] == 0, r["low"] if lowest else None, r["clock"], wall
 
 
 def evolver_sweep_level_by_level(theta, volume, level, secant=False):
@@ -191,7 +173,7 @@ def main(argv=None):
     from phasefield.exact.unequal import antisymmetric_onset
     from phasefield.scenes import two_spheres
 
-    have = shutil.which("evolver") is not None
+    have = evolver.available()
     if not have:
         print("compare_evolver_sweep: Surface Evolver is not installed; its rows are skipped")
     pull_off(two_spheres(30.0, START, volume=0.01, grid={"cells_per_meniscus": 8}), step=0.1,
