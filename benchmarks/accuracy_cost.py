@@ -9,12 +9,15 @@ length, interface width 1.5 cells, force_tol 1e-3):
 * interface width at fixed spacing: ``cells_per_width`` in --widths (at --base-level, default 22);
 * solver tolerance: ``force_tol`` in --tolerances (pressure_tol 10x it, at --base-level).
 
-    python scripts/accuracy_cost.py                         # the map (about 40 min on 2 cores)
-    python scripts/accuracy_cost.py --levels 10 14 22 --base-level 14     # about 15 min
-    python scripts/accuracy_cost.py --quick                 # 4 cases, 3 levels (about 2 min)
-    python scripts/accuracy_cost.py --csv map.csv --plot map.png
+    python benchmarks/accuracy_cost.py                         # the map (about 40 min on 2 cores)
+    python benchmarks/accuracy_cost.py --levels 10 14 22 --base-level 14 \
+        --csv docs/accuracy_cost.csv --plot docs/accuracy_cost.png   # the first map: 84 runs, 9-15 min
+    python benchmarks/accuracy_cost.py --quick                 # 4 cases, 3 levels (about 2 min)
+    python benchmarks/accuracy_cost.py --csv map.csv --plot map.png
 
-It prints one row per run, then per setting the median and worst force error over the cases, and
+It writes the CSV and the plot (error against time, Pareto front marked) of README "What accuracy
+costs (first map)", docs/accuracy_cost.csv and docs/accuracy_cost.png (by default into the current
+folder).  It prints one row per run, then per setting the median and worst force error over the cases, and
 marks the Pareto front (no other setting is both faster and more accurate in median force error).
 Pressure errors are relative to max(|dp|, sigma/R).  Peak memory is the tracemalloc peak of the run (numpy arrays included), not the process RSS.
 """

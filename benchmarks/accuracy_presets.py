@@ -2,10 +2,15 @@
 two-sphere cases with exact answers, its force and pressure errors, its error estimate, whether
 the estimate brackets the exact answer, and its wall time.
 
-    python scripts/accuracy_presets.py                      # (r, z) grid, all presets (about 1 min)
-    python scripts/accuracy_presets.py --3d --presets fast default     # 3-D grid (about 10 min)
-    python scripts/accuracy_presets.py --3d --presets accurate --angles 60     # the 60 degree cases
-    python scripts/accuracy_presets.py --csv docs/accuracy_presets.csv
+    python benchmarks/accuracy_presets.py --csv docs/accuracy_presets_rz.csv      # (r, z) grid, all presets
+    python benchmarks/accuracy_presets.py --3d --presets fast default --csv docs/accuracy_presets_3d.csv
+    python benchmarks/accuracy_presets.py --3d --presets accurate --angles 60     # the 60 degree cases
+
+These wrote docs/accuracy_presets_rz.txt and .csv, docs/accuracy_presets_3d.txt and .csv and
+docs/accuracy_presets_3d_accurate.txt (README "The accuracy knob").  Cost on 2 cores: the (r, z) run
+about 3 min (its solves add up to 178 s, the ``accurate`` rows 2-51 s each); the 3-D fast and default
+run a few minutes (79 s of solves, plus compiling the 3-D kernels on a cold cache; this docstring said
+about 10 min before); the 3-D ``accurate`` preset takes 9-280 s a case, about an hour for all 12.
 
 Pressure errors are relative to max(|dp|, sigma/R).  A case is "bracketed" when |value - exact| is
 at most the reported error estimate.

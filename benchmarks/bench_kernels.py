@@ -6,8 +6,8 @@ at least (each array read or written once; neighbours of a stencil come from cac
 bandwidth of the triad a = b + s c (24 bytes per element, as STREAM counts it) on arrays of the same
 size, timed by the same numba threading layer in the same process.
 
-    python scripts/bench_kernels.py                  # 256^3 cells (134 MB per float64 array)
-    python scripts/bench_kernels.py --n 128          # 16.8 MB arrays: partly cache-resident
+    python benchmarks/bench_kernels.py                  # 256^3 cells (134 MB per float64 array)
+    python benchmarks/bench_kernels.py --n 128          # 16.8 MB arrays: partly cache-resident
 
 Bytes are counted as STREAM counts them: each array read or written once, no write-allocate.  A
 kernel that writes a fresh array (the triad, lincomb) moves a hidden extra 8 bytes per element for
@@ -16,6 +16,9 @@ Use arrays larger than the last-level cache; the default needs about 1 GB.  A re
 stencil's loads and stores without its arithmetic (``stencil_access``): the part of the triad that access
 pattern reaches here.  Each timing is the best of ``--repeat`` rounds (the triad and every kernel once a round) after a warm-up
 (JIT compilation excluded); the best rather than the mean because other processes only slow a call.
+
+It prints the table of README "Kernel speed".  Cost: under a minute on 2 cores at 256^3 (each timed call
+is 10-50 ms; most of the run compiles the kernels and fills the arrays).
 """
 from __future__ import annotations
 

@@ -1,12 +1,15 @@
 """What the L-BFGS memory (``solver.history``) costs and buys: the 12 exact two-sphere cases of
-scripts/accuracy_cost.py at one resolution, relaxed with each memory, on the 3-D grid.
+benchmarks/accuracy_cost.py at one resolution, relaxed with each memory, on the 3-D grid.
 
 Each iteration's two-loop recursion streams 2m grid-sized vectors (m = the memory): on a 3-D grid of
 10^5-10^6 cells it, not the stencil, dominates an iteration.  A longer memory gives a better search
 direction (fewer iterations); this measures which wins.
 
-    python scripts/lbfgs_memory.py                       # memories 4 6 10, 22 cells per meniscus
-    python scripts/lbfgs_memory.py --memories 3 5 8 --level 14
+    python benchmarks/lbfgs_memory.py                       # memories 4 6 10, 22 cells per meniscus
+    python benchmarks/lbfgs_memory.py --memories 3 5 8 --level 14
+
+It prints the table of docs/lbfgs_memory.txt, behind the default ``solver.history`` of 4.  Cost: about
+2 min on 2 cores (28-37 s of solves per memory there).
 """
 from __future__ import annotations
 

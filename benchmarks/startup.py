@@ -11,7 +11,10 @@ The processes run with Python's bytecode cache on, as on an installed system: an
 PYTHONDONTWRITEBYTECODE (this project's sandbox does) makes every fresh process compile the sources of
 phasefield again (0.25 s measured), which a user's installation does not pay.
 
-    python scripts/startup.py
+    python benchmarks/startup.py
+
+It prints the table of docs/startup.txt (README "Start-up").  Cost: about half a minute on 2 cores
+(each fresh process takes 0.5-1.3 s, five rounds of four processes and six CLI runs).
 """
 from __future__ import annotations
 
@@ -51,7 +54,7 @@ TRIVIAL = """import numba
 def one(x):
     return x + 1.0
 """
-CACHED_CALL = "import sys; sys.path.insert(0, {path!r}); import trivial_kernel; trivial_kernel.one(1.0)"
+CACHED_CALL = "import trivial_kernel; trivial_kernel.one(1.0)"     # trivial_kernel.py's folder on PYTHONPATH
 
 SCENE = """spheres:
   - {center: [0, 0, -1.05], radius: 1.0, contact_angle: 30}
@@ -64,9 +67,9 @@ grid: {axisymmetric: true, cells_per_meniscus: 14}
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 
 
-def wall(cmd):
+def wall(cmd, env=ENV):
     t = time.perf_counter()
-    out = subprocess.run(cmd, capture_output=True, text=True, check=True, env=ENV)
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env)
     return time.perf_counter() - t, out.stdout
 
 
@@ -76,9 +79,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
     tmp_kernel = tempfile.TemporaryDirectory()
     Path(tmp_kernel.name, "trivial_kernel.py").write_text(TRIVIAL)
-    cached_call = CACHED_CALL.format(path=tmp_kernel.name)
-    for code in (PHASES, cached_call):
-        wall([sys.executable, "-c", code])          # fill numba's and Python's caches if they are empty
+    kernel_env = dict(ENV, PYTHONPATH=os.pathsep.join(p for p in (tmp_kernel.name, ENV.get("PYTHONPATH")) if p))
+    cached_call = [sys.executable, "-c", CACHED_CALL]
+    wall([sys.executable, "-c", PHASES])            # fill numba's and Python's caches if they are empty
+    wall(cached_call, kernel_env)
     api, phases, floor, numba_floor = [], [], [], []
     for _ in range(args.repeat):
         t, out = wall([sys.executable, "-c", PHASES])
@@ -87,7 +91,7 @@ def main(argv=None):
         # the floor set by the dependencies alone: numba's first use imports scipy.linalg (its BLAS probe),
         # and its first call loads its registries and the cache
         floor.append(wall([sys.executable, "-c", FLOOR])[0])
-        numba_floor.append(wall([sys.executable, "-c", cached_call])[0])
+        numba_floor.append(wall(cached_call, kernel_env)[0])
     tmp_kernel.cleanup()
     with tempfile.TemporaryDirectory() as tmp:
         cfg = Path(tmp) / "bridge.yaml"

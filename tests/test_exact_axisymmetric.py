@@ -66,7 +66,7 @@ def test_refuses_what_it_cannot_solve():
 
 
 # Surface Evolver's onset of a negative Hessian eigenvalue of the symmetric bridge (one quarter, no
-# mid-plane mirror, refinement level 3, bisected to 1e-3; scripts/asymmetric_stability.py, 2026-12-16):
+# mid-plane mirror, refinement level 3, bisected to 1e-3; validation/asymmetric_stability.py, 2026-12-16):
 # an independent tool, discretised, hence the 0.5% tolerance.
 EVOLVER_ONSETS = [(60.0, 0.01, 0.3133), (60.0, 0.05, 0.5448), (45.0, 0.01, 0.2999)]
 

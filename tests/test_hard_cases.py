@@ -4,7 +4,7 @@ Exact references: :func:`phasefield.exact.bridge_fixed_volume` (equal spheres, o
 angle) and :func:`phasefield.exact.unequal.bridge_axisymmetric` (any radii, angles on either
 side, convex non-wetting bridges, overlapping spheres).  Test resolution is the coarse one of
 tests/test_pendular_bridge.py (14 cells per meniscus) with its tolerances unless a case says
-otherwise; ``scripts/stress.py`` runs the same matrix and prints the measured errors.
+otherwise; ``validation/stress.py`` runs the same matrix and prints the measured errors.
 Complete wetting (0 deg) and touching spheres (gap 0) are in the core validation matrix of
 tests/test_pendular_bridge.py; the solvers' step rejection and non-finite guard in
 tests/test_solvers.py; volume conservation across a rupture in tests/test_rupture.py.

@@ -2,7 +2,7 @@
 
 Test resolution is coarse (``cells_per_meniscus`` = 14, about 1 s a case);
 the tolerances are what that resolution honestly reaches (measured with
-``scripts/validate_pendular.py``), several times tighter than the effect of
+``validation/validate_pendular.py``), several times tighter than the effect of
 any physics error we know of: a wrong contact angle by 5 degrees, a missing
 pressure term, the wrong wall construction or a wrong force derivative each
 move force or pressure by 5-50%.

@@ -7,7 +7,7 @@ of that gap, steps past it and bisects the rupture down to 0.4% of the gap.
 
 Resolution: the default ``cells_per_meniscus`` = 22.  The diffuse bridge
 ruptures early by an amount first order in the interface width (measured with
-scripts/validate_rupture.py, theta 30 deg, V 0.05: -3.7% at 14 cells,
+validation/validate_rupture.py, theta 30 deg, V 0.05: -3.7% at 14 cells,
 -1.3% at 22); a wrong wetting condition or a wrong volume moves the fold by
 more than the 3% asked for (theta 30 -> 60 deg: +33%; V 0.05 -> 0.04: -9%).
 

@@ -4,7 +4,7 @@ Analytic fields check the geometry (area, volume, normals, topology) to the
 marching-cubes discretisation error; a relaxed coarse pendular bridge checks
 the clip at the spheres, the contact lines and the area against the exact
 Young-Laplace bridge.  Measured numbers are in docs/rendering.md
-(``scripts/validate_surface.py``).
+(``validation/validate_surface.py``).
 """
 from __future__ import annotations
 

@@ -10,14 +10,20 @@ liquid from one sphere to the other.  This script finds, for each (contact angle
   problem turns singular along the symmetric family);
 * Evolver: the smallest gap at which the Hessian of the symmetric bridge has a negative
   eigenvalue (``eigenprobe 0``), on one quarter of the bridge with no mid-plane mirror
-  (scripts/evolver/bridge_quarter.fe, refinement level 3 with Hessian steps), by bisection to 1e-3;
+  (validation/evolver/bridge_quarter.fe, refinement level 3 with Hessian steps), by bisection to 1e-3;
 * phasefield: the rupture gap of the (r, z) pull-off (phasefield.coaxial_sweep.pull_off), which has
   no mid-plane mirror either, at 22 cells per meniscus.
 
-    python scripts/asymmetric_stability.py           # skips the Evolver column without `evolver`
+    python validation/asymmetric_stability.py           # skips the Evolver column without `evolver`
+
+It prints the table of docs/asymmetric_stability.txt (README "Where a pulled bridge breaks"),
+and tests/test_exact_axisymmetric.py checks the exact onsets against its Evolver column.  Cost: about a
+minute on 2 cores (the six pull-offs took 1.0-1.5 s each; each Evolver onset is a bisection of about ten
+level-3 solves).  The Evolver models are driven through phasefield.evolver.
 """
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 
@@ -49,7 +55,8 @@ def evolver_onset(theta, volume, lo, hi, tol=1e-3):
     return 0.5 * (lo + hi)
 
 
-def main():
+def main(argv=None):
+    argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter).parse_args(argv)
     from phasefield.coaxial_sweep import pull_off
     from phasefield.exact import young_laplace as yl
     from phasefield.exact.unequal import antisymmetric_onset

@@ -1,7 +1,7 @@
 """phasefield against Surface Evolver on the same two-sphere bridges, at matched force accuracy.
 
 Both sides are scored against the exact Young-Laplace bridge (phasefield.exact).  Evolver solves one
-symmetric eighth of the bridge (scripts/evolver/bridge_eighth.fe: mirror planes as constraints,
+symmetric eighth of the bridge (validation/evolver/bridge_eighth.fe: mirror planes as constraints,
 the wetted cap as contact-line integrals), started from a cylinder holding the volume, and every refinement level ends with two Hessian (Newton) steps; its force is the neck force
 2 pi r_n - pi r_n^2 dp of the whole bridge.  Its time at level k is Evolver's own clock after
 level k (the levels before it are part of the cost), and the whole process is timed too.
@@ -13,9 +13,12 @@ of a fresh process (imports and the cached JIT) is measured separately.
 Every time is the best of ``--repeat`` (3) runs.  For each target force error (1% and 0.3%) the table gives the cheapest setting on each side that
 meets it on that case, both times and their ratio (ours / Evolver's).
 
-    python scripts/compare_evolver.py            # skips cleanly when `evolver` is not installed
+    python validation/compare_evolver.py            # skips cleanly when `evolver` is not installed
 
-Install Evolver on Debian/Ubuntu with ``apt-get install -y --no-install-recommends evolver-nox``.
+It prints the table of docs/compare_evolver.txt (README "Against Surface Evolver").  Cost: under a minute
+on 2 cores (there the 40 phasefield solves took 1.3 s together, each timed 3 times; Evolver's levels 0-4
+take hundredths of a second each).  Evolver is driven through phasefield.evolver; install it on
+Debian/Ubuntu with ``apt-get install -y --no-install-recommends evolver-nox``.
 """
 from __future__ import annotations
 

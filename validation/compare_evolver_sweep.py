@@ -7,7 +7,7 @@ last stable states (phasefield.coaxial_sweep.next_trial), bisecting where no zer
 the bracket; the secant rows report that zero.  The reference is the exact physical rupture: the onset of the
 antisymmetric mode (phasefield.exact.unequal.antisymmetric_onset) where there is one, else the fold.
 
-Evolver (one process, scripts/evolver/bridge_quarter.fe: a quarter of the bridge with no mid-plane
+Evolver (one process, validation/evolver/bridge_quarter.fe: a quarter of the bridge with no mid-plane
 mirror, refined to ``level`` with Hessian steps) moves the upper sphere by changing the gap
 parameter, re-converges with `g 5; hessian; hessian` from the previous state, and counts the
 Hessian's negative eigenvalues (`eigenprobe 0`).  The first step with a negative eigenvalue
@@ -31,8 +31,12 @@ of topology ends the bridge).  The rows "8+14" are ``extrapolated_rupture``: the
 cells per meniscus, extrapolated with order 2 where the fold governs (their time is that of both).  Each
 time is the best of ``--repeat`` runs (default 3; the CPU and the wall minima are taken separately).
 
-    python scripts/compare_evolver_sweep.py          # skips the Evolver rows without `evolver`
-    python scripts/compare_evolver_sweep.py --repeat 5
+    python validation/compare_evolver_sweep.py          # skips the Evolver rows without `evolver`
+    python validation/compare_evolver_sweep.py --repeat 5
+
+It prints the table of docs/compare_evolver_sweep.txt (README "Against Surface Evolver").  Cost: about a
+minute on 2 cores with the default 3 repeats (the rows of that table add up to 19 s of wall time a
+repeat).  Evolver is driven through phasefield.evolver.
 """
 from __future__ import annotations
 

@@ -4,13 +4,17 @@ Runs the cases of tests/test_hard_cases.py (and a pull-off sweep past rupture) a
 per case: converged, energy monotone along the relaxation, volume drift, force error against the
 exact axisymmetric Young-Laplace bridge where one exists, the warnings raised, wall time.
 
-    python scripts/stress.py                 # 14 cells per meniscus (the tests' resolution)
-    python scripts/stress.py --level 22 --csv stress.csv
-    python scripts/stress.py --slow          # adds a cold start past the diffuse fold (about 5 min)
+    python validation/stress.py                 # 14 cells per meniscus (the tests' resolution)
+    python validation/stress.py --level 22 --csv stress.csv
+    python validation/stress.py --slow          # adds a cold start past the diffuse fold (about 5 min)
 
 A warning in a row is the simulator saying what it cannot vouch for (under-resolution, a symmetry
 that may hold an unstable state); "expected" says what the physics is, so a row is judged by
 whether the number or the warning is right, not by being silent.
+
+It prints the table of README "Hard cases".  Cost on 2 cores at 14 cells per meniscus: about
+2.5 min (the static cases 0.5-6.5 s each, the pull-off sweep about 100 s; ``--no-sweep`` leaves it
+out); ``--slow`` adds about 5.5 min.
 """
 from __future__ import annotations
 

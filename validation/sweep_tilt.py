@@ -10,7 +10,10 @@ onset (or the fold, where there is no onset before it).  It runs without the pul
 test (``stability=False``), which finds the onset whatever the tilt: what is measured here is when a
 relaxation leaves the saddle by itself.
 
-    python scripts/sweep_tilt.py                       # tilts 0 0.25 0.5 1, 14 cells per meniscus
+    python validation/sweep_tilt.py                       # tilts 0 0.25 0.5 1, 14 cells per meniscus
+
+It prints the table of docs/sweep_tilt.txt, the measurement behind phasefield.scene.SWEEP_TILT.
+Cost: under half a minute on 2 cores (the twelve pull-offs there took 1.1-1.3 s each).
 """
 from __future__ import annotations
 

@@ -6,8 +6,13 @@ For each case (contact angle, volume or pressure, gap) and each resolution
 pressure, neck radius and volume, the errors in %, iterations and solve time
 (JIT compilation excluded: one warm-up case runs first).
 
-    python scripts/validate_pendular.py                  # default matrix, default and fine resolution
-    python scripts/validate_pendular.py --levels 14 22 32 --csv out.csv
+    python validation/validate_pendular.py --levels 22      # the table of docs/validation.md (about 2 min)
+    python validation/validate_pendular.py                  # default matrix, default and fine resolution
+    python validation/validate_pendular.py --levels 14 22 32 --csv out.csv
+
+Cost on 2 cores: at 22 cells per meniscus the 33 cases take about 2 min (median solve 1.7 s, touching
+spheres at V = 0.01 up to 18 s; docs/validation.md).  The default adds 32 cells, where each V = 0.01
+case took over 6 minutes: the full default matrix runs for hours.
 """
 from __future__ import annotations
 
@@ -19,17 +24,8 @@ import sys
 import numpy as np
 
 from phasefield.exact import young_laplace as yl
-from phasefield.io.config import load_scene
+from phasefield.scenes import axial_force, two_spheres
 from phasefield.simulate import simulate
-
-
-def two_sphere_config(contact_angle, gap, *, volume=None, pressure=None, cells_per_meniscus=22.0, method="lbfgs"):
-    z = 1.0 + gap / 2.0
-    liquid = {"volume": volume} if volume is not None else {"pressure": pressure}
-    return {"spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": contact_angle},
-                        {"center": [0, 0, z], "radius": 1.0, "contact_angle": contact_angle}],
-            "liquid": liquid, "grid": {"cells_per_meniscus": cells_per_meniscus},
-            "solver": {"method": method}}
 
 
 def run_case(contact_angle, gap, *, volume=None, pressure=None, cells_per_meniscus=22.0, method="lbfgs"):
@@ -38,11 +34,9 @@ def run_case(contact_angle, gap, *, volume=None, pressure=None, cells_per_menisc
         exact = yl.bridge_fixed_volume(volume, gap, contact_angle)
     else:
         exact = yl.bridge_fixed_pressure(pressure, gap, contact_angle)
-    cfg = two_sphere_config(contact_angle, gap, volume=volume, pressure=pressure,
-                            cells_per_meniscus=cells_per_meniscus, method=method)
-    res = simulate(load_scene(cfg))
-    top, bottom = np.array(res.spheres[1]["force"]), np.array(res.spheres[0]["force"])
-    sim = {"force": 0.5 * (bottom[2] - top[2]),   # attractive, averaged over the two spheres
+    res = simulate(two_spheres(contact_angle, gap, volume=volume, pressure=pressure,
+                               grid={"cells_per_meniscus": cells_per_meniscus}, solver={"method": method}))
+    sim = {"force": axial_force(res),   # attractive, averaged over the two spheres
            "laplace_pressure": res.laplace_pressure, "volume": res.volume,
            "neck_radius": res.bridges[0]["neck_radius"] if res.bridges else float("nan")}
     return exact, res, sim

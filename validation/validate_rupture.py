@@ -5,8 +5,15 @@ axis from a starting gap; every step is compared with the exact fixed-volume
 bridge at the same gap (force, Laplace pressure, neck radius), and the located
 rupture gap with the exact fold (:func:`phasefield.exact.rupture_gap`).
 
-    python scripts/validate_rupture.py                       # default cases, 22 cells per meniscus
-    python scripts/validate_rupture.py --levels 14 22 --csv rupture.csv
+    python validation/validate_rupture.py                       # default cases, 22 cells per meniscus
+    python validation/validate_rupture.py --levels 14 22 --csv rupture.csv
+    python validation/validate_rupture.py --cases 60:0.05 --levels 10     # docs/validate_rupture_60deg_tilt.txt
+
+The 60 deg run wrote docs/validate_rupture_60deg_tilt.txt (the default sweep.tilt) and
+docs/validate_rupture_60deg_no_tilt.txt (tilt 0); tests/test_rupture.py quotes its 30 deg errors.
+Cost on 2 cores, on the 3-D grid: ``--cases 60:0.05 --levels 10`` takes 80-95 s; at the default 22 cells
+each pull-off takes several minutes (the post-rupture relaxations alone took over 4 minutes at 30 deg,
+V 0.05), so the four default cases take the better part of an hour.
 """
 from __future__ import annotations
 
@@ -88,7 +95,8 @@ def main(argv=None):
             w = csv.DictWriter(fh, fieldnames=keys)
             w.writeheader()
             w.writerows(rows)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

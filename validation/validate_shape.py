@@ -8,12 +8,16 @@ the contact-line force against the exact force and against the virtual-work
 force (%), the virtual-work force error, the fitting band and the time of the
 shape measures against the time of the run.
 
-    python scripts/validate_shape.py --levels 10,14,22 --cases 0,30,60,20/60
+    python validation/validate_shape.py --levels 10,14,22 --cases 0,30,60,20/60
+
+Cost: under a minute on 2 cores for those 12 runs (1-5 s each in docs/shape.md, plus a warm-up); the
+table's 32-cell rows take 3.5-5 s each.
 """
 from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
 
 from phasefield.exact import young_laplace as yl
@@ -78,7 +82,8 @@ def main(argv=None):
                 print(" ".join(f"{v:>9}" for v in row), flush=True)
             if res.warnings:
                 print("   warnings:", res.warnings)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -9,11 +9,14 @@ radius (mean over the boundary vertices) against the exact one, the largest
 distance of the mesh from the exact meridian away from the walls (vertices
 more than 2 eps from both spheres, in units of the spacing h), the topology
 (chi, boundary loops, genus) and, per case, the area extrapolated linearly
-in eps from the two finest levels.  The numbers in docs/rendering.md come
+in eps from the two finest levels.  The bridge rows of docs/rendering.md ("Accuracy") come
 from here.
 
-    python scripts/validate_surface.py                       # 0, 30, 60 deg at 10, 14, 22 cells
-    python scripts/validate_surface.py --angles 30 --levels 10 14 22 32
+    python validation/validate_surface.py                       # 0, 30, 60 deg at 10, 14, 22 cells
+    python validation/validate_surface.py --angles 30 --levels 10 14 22 32
+
+Cost: under a minute on 2 cores for the default 9 runs (V 0.05, gap 0.1: 1-2 s a relaxation, as in
+docs/shape.md, and a fraction of a second for each surface); 32 cells adds about 5 s a case.
 """
 from __future__ import annotations
 
@@ -92,7 +95,8 @@ def main(argv=None):
             extrapolated = (b["A_mesh"] * a["eps"] - a["A_mesh"] * b["eps"]) / (a["eps"] - b["eps"])
             print(f"   theta {theta:g}: area extrapolated to eps -> 0 from {a['cells/men']:g} and {b['cells/men']:g} "
                   f"cells: {extrapolated:.4f} ({100 * (extrapolated / a['A_exact'] - 1):+.2f}% of exact)")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
