@@ -38,58 +38,12 @@ from .analysis import measures
 from . import grid as gridmod
 from .discrete import DIAGONAL_FLOOR
 from .errors import ConfigError
+from .geometry import CoaxialFrame, coaxial_frame  # noqa: F401  (the frame of every (r, z) run)
 from .model import SQRT2, EnergyModel
 from .solvers import lbfgs
 from .solvers.constraints import offset_to_volume
 
 MAX_BOX_GROWTHS = 4
-
-
-# -- the frame -------------------------------------------------------------
-
-@dataclass(frozen=True)
-class CoaxialFrame:
-    """The symmetry axis of a coaxial scene: a point ``origin`` on it, the unit vector ``axis``
-    (from the first sphere to the last), and a unit vector ``normal`` perpendicular to it."""
-
-    origin: np.ndarray
-    axis: np.ndarray
-    normal: np.ndarray
-
-    def to_scene(self, r, z):
-        """Scene coordinates (..., 3) of the points at radius r in the direction ``normal``, height z."""
-        r, z = np.asarray(r, float), np.asarray(z, float)
-        return self.origin + z[..., None] * self.axis + r[..., None] * self.normal
-
-    def canonical(self, scene):
-        """The same scene with the axis on z and the origin at 0 (spheres at (0, 0, z_s))."""
-        spheres = tuple(dataclasses.replace(s, center=(0.0, 0.0, float((np.asarray(s.center) - self.origin)
-                                                                         @ self.axis)))
-                        for s in scene.spheres)
-        return dataclasses.replace(scene, spheres=spheres)
-
-
-def coaxial_frame(scene, tol: float = 1e-9) -> CoaxialFrame | None:
-    """The common axis of the sphere centres, or None when they do not lie on one line
-    (or there are fewer than two spheres)."""
-    c = scene.centers
-    if len(c) < 2:
-        return None
-    far = int(np.argmax(np.linalg.norm(c - c[0], axis=1)))
-    length = float(np.linalg.norm(c[far] - c[0]))
-    if length == 0.0:
-        return None
-    u = (c[far] - c[0]) / length
-    off = (c - c[0]) - np.outer((c - c[0]) @ u, u)
-    if np.max(np.linalg.norm(off, axis=1)) > tol * max(length, float(scene.radii.max())):
-        return None
-    # orient the axis from the lowest to the highest centre along it
-    order = np.argsort((c - c[0]) @ u)
-    u = (c[order[-1]] - c[order[0]]) / np.linalg.norm(c[order[-1]] - c[order[0]])
-    a = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    n = np.cross(u, a)
-    n /= np.linalg.norm(n)
-    return CoaxialFrame(origin=np.array(c[order[0]], float), axis=u, normal=n)
 
 
 # -- the grid ----------------------------------------------------------------

@@ -129,12 +129,12 @@ def _prepare_output_dir(out: Path, *, overwrite: bool) -> Path:
 
 
 def _simulator() -> Callable[..., Any]:
-    """``phasefield.simulate.simulate``, looked up at call time.
+    """:func:`phasefield.api.simulate`, looked up at call time.
 
     Importing lazily keeps ``--version`` and config errors fast (the simulator
     pulls in numba) and lets tests substitute the module.
     """
-    return importlib.import_module("phasefield.simulate").simulate
+    return importlib.import_module("phasefield.api").simulate
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -194,7 +194,7 @@ def _render_after_run(render: Callable[[], Any], render_path: Path) -> int:
 def _run_sweep(scene: Scene, out: Path, args: argparse.Namespace, render_path: Path | None) -> int:
     """A scene with a ``sweep:`` section: sweep.json and sweep.csv rewritten (atomically) after every
     relaxed state, so an interrupted sweep keeps the steps it finished; then the force-distance plot."""
-    sweep = importlib.import_module("phasefield.sweep")
+    sweep = importlib.import_module("phasefield.studies.sweep")
     header = {"phasefield_version": phasefield_version(), "config": scene_to_config(scene)}
     done: list[dict] = []
 
@@ -214,7 +214,7 @@ def _run_sweep(scene: Scene, out: Path, args: argparse.Namespace, render_path: P
         done.append(record)
         save({"complete": False, "steps": sorted(done, key=lambda r: (r["displacement"], r["step"]))})
 
-    result = sweep.run_sweep(scene, progress=not args.quiet, on_step=on_step, snapshot_path=out / SNAPSHOT_NAME)
+    result = importlib.import_module("phasefield.api").sweep(scene, progress=not args.quiet, on_step=on_step, snapshot_path=out / SNAPSHOT_NAME)
     save({"complete": True, **result.to_dict()}, final=result)
     sweep.plot_force_distance(result, out / SWEEP_PLOT)
     for warning in result.warnings:

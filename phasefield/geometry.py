@@ -29,9 +29,13 @@ Laplace pressure acts: at contact it made the force 4-5% too weak.
 """
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
+
 import numpy as np
 
-from .model import SQRT2
+#: sqrt(2), the width factor of the equilibrium profile tanh(d / (sqrt(2) eps))
+SQRT2 = float(np.sqrt(2.0))
 
 
 def solid_indicator(d, width):
@@ -99,3 +103,50 @@ def lens_level(points, centers, radii, pairs, reach):
                     - radii[i] - radii[j] - reach)
         q = np.minimum(q, qi)
     return q
+
+
+# -- the frame of coaxial spheres -------------------------------------------
+
+@dataclass(frozen=True)
+class CoaxialFrame:
+    """The symmetry axis of a coaxial scene: a point ``origin`` on it, the unit vector ``axis``
+    (from the first sphere to the last), and a unit vector ``normal`` perpendicular to it."""
+
+    origin: np.ndarray
+    axis: np.ndarray
+    normal: np.ndarray
+
+    def to_scene(self, r, z):
+        """Scene coordinates (..., 3) of the points at radius r in the direction ``normal``, height z."""
+        r, z = np.asarray(r, float), np.asarray(z, float)
+        return self.origin + z[..., None] * self.axis + r[..., None] * self.normal
+
+    def canonical(self, scene):
+        """The same scene with the axis on z and the origin at 0 (spheres at (0, 0, z_s))."""
+        spheres = tuple(dataclasses.replace(s, center=(0.0, 0.0, float((np.asarray(s.center) - self.origin)
+                                                                         @ self.axis)))
+                        for s in scene.spheres)
+        return dataclasses.replace(scene, spheres=spheres)
+
+
+def coaxial_frame(scene, tol: float = 1e-9) -> CoaxialFrame | None:
+    """The common axis of the sphere centres, or None when they do not lie on one line
+    (or there are fewer than two spheres)."""
+    c = scene.centers
+    if len(c) < 2:
+        return None
+    far = int(np.argmax(np.linalg.norm(c - c[0], axis=1)))
+    length = float(np.linalg.norm(c[far] - c[0]))
+    if length == 0.0:
+        return None
+    u = (c[far] - c[0]) / length
+    off = (c - c[0]) - np.outer((c - c[0]) @ u, u)
+    if np.max(np.linalg.norm(off, axis=1)) > tol * max(length, float(scene.radii.max())):
+        return None
+    # orient the axis from the lowest to the highest centre along it
+    order = np.argsort((c - c[0]) @ u)
+    u = (c[order[-1]] - c[order[0]]) / np.linalg.norm(c[order[-1]] - c[order[0]])
+    a = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    n = np.cross(u, a)
+    n /= np.linalg.norm(n)
+    return CoaxialFrame(origin=np.array(c[order[0]], float), axis=u, normal=n)

@@ -46,7 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-SQRT2 = float(np.sqrt(2.0))
+from .geometry import SQRT2  # noqa: F401  (one definition: the equilibrium profile of geometry.py)
 
 
 def gradient_coefficient(surface_tension: float) -> float:

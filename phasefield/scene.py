@@ -94,8 +94,8 @@ class SweepSettings:
     bisection to ``rupture_tolerance`` in lambda (default: step / 64).  ``tilt`` is the
     symmetry-breaking part of the carry from one step to the next (:data:`SWEEP_TILT`).
     ``extrapolate_rupture`` (two spheres on the (r, z) grid) runs the sweep once more at a spacing
-    :data:`phasefield.coaxial_sweep.EXTRAPOLATION_RATIO` times larger and extrapolates the rupture gap to zero
-    interface width where the fold governs (:func:`phasefield.coaxial_sweep.richardson_rupture`).
+    :data:`phasefield.studies.rupture.EXTRAPOLATION_RATIO` times larger and extrapolates the rupture gap to zero
+    interface width where the fold governs (:func:`phasefield.studies.rupture.richardson_rupture`).
     """
 
     move: tuple[int, ...]
@@ -146,7 +146,7 @@ class Scene:
     grid: GridSettings = field(default_factory=GridSettings)
     solver: SolverSettings = field(default_factory=SolverSettings)
     sweep: SweepSettings | None = None
-    accuracy: str | float | None = None   # phasefield.accuracy: "fast", "default", "accurate" or a force error
+    accuracy: str | float | None = None   # phasefield.studies.accuracy: "fast", "default", "accurate" or a force error
     config: dict[str, Any] = field(default_factory=dict)  # the config as given, for snapshots
 
     def moved(self, displacements: np.ndarray) -> "Scene":

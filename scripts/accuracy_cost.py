@@ -30,8 +30,9 @@ import tracemalloc
 import numpy as np
 
 from phasefield.exact import young_laplace as yl
-from phasefield.scenes import axial_force, two_spheres
-from phasefield.simulate import simulate
+from phasefield.analysis.measures import axial_force
+from phasefield.builders import two_spheres
+from phasefield import simulate
 
 ANGLES = (0.0, 30.0, 60.0)
 VOLUMES = (0.01, 0.1)

@@ -22,7 +22,7 @@ import numpy as np
 
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
-from phasefield.simulate import simulate
+from phasefield import simulate
 
 ANGLES = (0.0, 30.0, 60.0)
 VOLUMES = (0.01, 0.1)

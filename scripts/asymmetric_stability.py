@@ -11,7 +11,7 @@ liquid from one sphere to the other.  This script finds, for each (contact angle
 * Evolver: the smallest gap at which the Hessian of the symmetric bridge has a negative
   eigenvalue (``eigenprobe 0``), on one quarter of the bridge with no mid-plane mirror
   (scripts/evolver/bridge_quarter.fe, refinement level 3 with Hessian steps), by bisection to 1e-3;
-* phasefield: the rupture gap of the (r, z) pull-off (phasefield.coaxial_sweep.pull_off), which has
+* phasefield: the rupture gap of the (r, z) pull-off (phasefield.studies.pull_off.pull_off), which has
   no mid-plane mirror either, at 22 cells per meniscus.
 
     python scripts/asymmetric_stability.py           # skips the Evolver column without `evolver`
@@ -69,10 +69,10 @@ def evolver_onset(theta, volume, lo, hi, tol=1e-3):
 
 
 def main():
-    from phasefield.coaxial_sweep import pull_off
+    from phasefield.studies.pull_off import pull_off
     from phasefield.exact import young_laplace as yl
     from phasefield.exact.unequal import antisymmetric_onset
-    from phasefield.scenes import two_spheres
+    from phasefield.builders import two_spheres
 
     have_evolver = shutil.which("evolver") is not None
     if not have_evolver:

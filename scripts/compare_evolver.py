@@ -85,7 +85,7 @@ def evolver_run(theta, volume, gap, levels):
 def ours_run(theta, volume, gap, level, repeat=1):
     """(force, pressure, best wall time of ``repeat`` solves, result) on the (r, z) grid."""
     from phasefield import axisymmetric
-    from phasefield.scenes import two_spheres
+    from phasefield.builders import two_spheres
 
     scene = two_spheres(theta, gap, volume=volume, grid={"cells_per_meniscus": level})
     walls = []
@@ -99,7 +99,7 @@ def ours_run(theta, volume, gap, level, repeat=1):
 def startup_time():
     """Wall time of a fresh process that imports phasefield and solves one coarse bridge (warm JIT cache)."""
     code = ("import time; t=time.perf_counter(); from phasefield import axisymmetric; "
-            "from phasefield.scenes import two_spheres; t1=time.perf_counter(); "
+            "from phasefield.builders import two_spheres; t1=time.perf_counter(); "
             "axisymmetric.relax_coaxial(two_spheres(30.0, 0.1, volume=0.1, grid={'cells_per_meniscus': 10})); "
             "print(t1-t, time.perf_counter()-t1)")
     t0 = time.perf_counter()

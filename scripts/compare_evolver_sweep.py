@@ -3,7 +3,7 @@
 Both pull two equal spheres apart from gap 0.05 in steps of 0.02 and locate where the bridge
 breaks to step / 64: by bisection, or (phasefield's pull-off, and the Evolver rows marked "secant")
 with trials either side of the zero of the lowest eigenvalue predicted by the secant through the two
-last stable states (phasefield.coaxial_sweep.next_trial), bisecting where no zero is predicted inside
+last stable states (phasefield.studies.rupture.next_trial), bisecting where no zero is predicted inside
 the bracket; the secant rows report that zero.  The reference is the exact physical rupture: the onset of the
 antisymmetric mode (phasefield.exact.unequal.antisymmetric_onset) where there is one, else the fold.
 
@@ -132,10 +132,10 @@ def evolver_state(theta, volume, gap, level, lowest=False):
 def evolver_sweep_level_by_level(theta, volume, level, secant=False):
     """The same pull-off with every state solved afresh, level by level (:func:`evolver_state`):
     (rupture gap, states, summed Evolver clock s, summed process wall s), or None where a state failed.  With ``secant`` the
-    bracket is refined as phasefield's pull-off refines it (:func:`phasefield.coaxial_sweep.next_trial`:
+    bracket is refined as phasefield's pull-off refines it (:func:`phasefield.studies.rupture.next_trial`:
     trials either side of the zero of the lowest eigenvalue predicted from the two last stable states),
     with Evolver's lowest eigenvalue of every state, and the predicted zero is reported."""
-    from phasefield.coaxial_sweep import eigenvalue_root, next_trial
+    from phasefield.studies.rupture import eigenvalue_root, next_trial
 
     total, walls, states = 0.0, 0.0, 0
     eigen = {}
@@ -186,10 +186,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=3, help="time each sweep this many times, keep the best")
     args = ap.parse_args(argv)
-    from phasefield.coaxial_sweep import extrapolated_rupture, pull_off
+    from phasefield.studies.pull_off import extrapolated_rupture, pull_off
     from phasefield.exact import young_laplace as yl
     from phasefield.exact.unequal import antisymmetric_onset
-    from phasefield.scenes import two_spheres
+    from phasefield.builders import two_spheres
 
     have = shutil.which("evolver") is not None
     if not have:

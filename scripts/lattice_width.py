@@ -1,7 +1,7 @@
 """The lattice under the interface: the 12 exact two-sphere cases on the (r, z) grid at the interface
 width of the ``accurate`` preset (40 cells per meniscus at 1.5 cells per width) with 1.5, 2 or 3 cells
 across that width (a finer spacing, the same width), each solved at its resolution L and at L/2 and
-Richardson-extrapolated as the accuracy knob does (phasefield.accuracy).  It separates the error of
+Richardson-extrapolated as the accuracy knob does (phasefield.studies.accuracy).  It separates the error of
 the interface width (which the extrapolation in L removes) from that of the lattice (which it does not).
 Prints, per case and per cells-per-width: force and pressure errors (unextrapolated and
 extrapolated) against the exact bridge, and the time of both solves.
@@ -13,9 +13,9 @@ import sys
 import time
 import numpy as np
 from phasefield.exact import young_laplace as yl
-from phasefield.scenes import two_spheres
+from phasefield.builders import two_spheres
 from phasefield.axisymmetric import relax_coaxial
-from phasefield.accuracy import richardson, PRESETS
+from phasefield.presets import richardson, PRESETS
 acc = PRESETS["accurate"]
 cpws = [float(x) for x in sys.argv[1:]] or [1.5, 3.0]
 print("theta V gap | " + " | ".join(f"cpw {c}: F err unextr, F err extr, dp err unextr, dp err extr, time" for c in cpws))

@@ -12,9 +12,9 @@ import time
 import numpy as np
 
 from phasefield.exact import young_laplace as yl
-from phasefield.scenes import two_spheres
+from phasefield.builders import two_spheres
 from phasefield.axisymmetric import relax_coaxial
-from phasefield.accuracy import PRESETS
+from phasefield.presets import PRESETS
 acc = PRESETS["accurate"]
 print("theta V gap | F: L/2, L, 2L err% | p_obs F | dp err% L/2 L 2L | p_obs dp")
 for th, v, gap in itertools.product((0.0, 30.0, 60.0), (0.01, 0.1), (0.0, 0.1)):

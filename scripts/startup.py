@@ -28,7 +28,7 @@ from pathlib import Path
 PHASES = r"""
 import time
 t0 = time.perf_counter()
-from phasefield.scenes import two_spheres
+from phasefield.builders import two_spheres
 t1 = time.perf_counter()
 from phasefield import axisymmetric
 t2 = time.perf_counter()

@@ -5,7 +5,7 @@ A sweep starts each state from the previous equilibrium carried onto the moved s
 (``sweep.tilt``, default phasefield.scene.SWEEP_TILT).  Where the symmetric bridge turns into a saddle before its
 fold, a perfectly symmetric carry (tilt 0) keeps the relaxation on the symmetric branch past the
 onset until round-off seeds the antisymmetric mode.  This runs the (r, z) pull-off
-(phasefield.coaxial_sweep.pull_off) for several tilts and compares the rupture gap with the exact
+(phasefield.studies.pull_off.pull_off) for several tilts and compares the rupture gap with the exact
 onset (or the fold, where there is no onset before it).  It runs without the pull-off's stability
 test (``stability=False``), which finds the onset whatever the tilt: what is measured here is when a
 relaxation leaves the saddle by itself.
@@ -19,9 +19,9 @@ import sys
 import time
 
 from phasefield import exact
-from phasefield.coaxial_sweep import pull_off
+from phasefield.studies.pull_off import pull_off
 from phasefield.exact.unequal import antisymmetric_onset
-from phasefield.scenes import two_spheres
+from phasefield.builders import two_spheres
 
 CASES = [(60.0, 0.01), (30.0, 0.01), (60.0, 0.05)]
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
-from phasefield.simulate import simulate
+from phasefield import simulate
 
 
 def two_sphere_config(contact_angle, gap, *, volume=None, pressure=None, cells_per_meniscus=22.0, method="lbfgs"):

@@ -17,7 +17,7 @@ import time
 
 from phasefield.exact import bridge_fixed_volume, rupture_gap
 from phasefield.io.config import load_scene
-from phasefield.sweep import run_sweep
+from phasefield import sweep as run_sweep
 
 CASES = [(30.0, 0.05), (60.0, 0.05), (30.0, 0.01), (0.0, 0.05)]
 

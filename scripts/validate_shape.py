@@ -1,7 +1,7 @@
 """Sharp shape measures of relaxed bridges against the exact solution (the table of docs/shape.md).
 
 For each case (contact angle(s), V = 0.05, gap 0.1, unit spheres) and resolution
-(cells per meniscus) it relaxes the bridge with :func:`phasefield.simulate.simulate`
+(cells per meniscus) it relaxes the bridge with :func:`phasefield.equilibrium.simulate`
 and prints, per sphere, the errors of the contact-line length, the sharp and the
 diffuse wetted area (%), of the mean apparent angle (degrees), of the section and
 the contact-line force against the exact force and against the virtual-work
@@ -19,7 +19,7 @@ import time
 from phasefield.exact import young_laplace as yl
 from phasefield.exact.unequal import bridge_unequal_angles
 from phasefield.io.config import load_scene
-from phasefield.simulate import simulate
+from phasefield import simulate
 
 VOLUME, GAP = 0.05, 0.1
 

@@ -26,7 +26,7 @@ from scipy.spatial import cKDTree
 from phasefield.analysis import surface
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
-from phasefield.simulate import simulate
+from phasefield import simulate
 
 
 def two_sphere_config(theta, gap, volume, cells_per_meniscus):

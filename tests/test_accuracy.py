@@ -5,11 +5,11 @@ import dataclasses
 
 import pytest
 
-from phasefield import accuracy
+from phasefield import presets
 from phasefield.errors import ConfigError
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene, scene_to_config
-from phasefield.simulate import simulate
+from phasefield import simulate
 
 
 def _config(theta, volume, gap, acc, **grid):
@@ -22,7 +22,7 @@ def _config(theta, volume, gap, acc, **grid):
                                          (0.05, "fast"), (0.02, "default"), (0.01, "default"),
                                          (0.005, "accurate"), (0.003, "accurate")])
 def test_preset_for(value, name):
-    assert accuracy.preset_for(value).name == name
+    assert presets.preset_for(value).name == name
 
 
 @pytest.mark.parametrize("acc, grid, match", [
@@ -41,7 +41,7 @@ def test_bad_accuracy_is_refused(acc, grid, match):
 def test_a_sweep_at_fixed_pressure_estimates_the_volume():
     """At fixed pressure (dp = -2, 20 deg, from gap 0.1, ``default``) a state's volume is an output: its
     estimate brackets the exact bridge's volume, as the force estimate brackets its force."""
-    from phasefield.sweep import run_sweep
+    from phasefield import sweep as run_sweep
 
     cfg = _config(20.0, 0.05, 0.1, "default")
     del cfg["grid"]
@@ -63,7 +63,7 @@ def test_a_fast_sweep_has_no_companion():
     resolve a bridge's topology: the sweep runs at 8 cells per meniscus and says its states have no
     estimate."""
     from phasefield.cli import format_sweep_summary
-    from phasefield.sweep import run_sweep
+    from phasefield import sweep as run_sweep
 
     cfg = _config(30.0, 0.01, 0.2, "fast")
     del cfg["grid"]
@@ -93,7 +93,7 @@ def test_a_sweep_to_accuracy_estimates_every_step_and_the_rupture(theta, gap, go
     fold (the rupture gap extrapolated to zero width), at 60 deg the onset of the antisymmetric mode (the
     gap as found)."""
     from phasefield.exact.unequal import antisymmetric_onset
-    from phasefield.sweep import run_sweep, sweep_csv
+    from phasefield.studies.sweep import run_sweep, sweep_csv
 
     cfg = _config(theta, 0.01, gap, "default")
     del cfg["grid"]
@@ -127,7 +127,7 @@ def test_config_round_trip_keeps_the_target():
 
 def test_apply_preset_sets_resolution_and_tolerances():
     scene = load_scene(_config(30.0, 0.05, 0.1, "fast"))
-    s = accuracy.apply_preset(scene, accuracy.PRESETS["fast"])
+    s = presets.apply_preset(scene, presets.PRESETS["fast"])
     assert s.accuracy is None
     assert s.grid.cells_per_meniscus == 8.0 and s.grid.cells_per_width == 1.5 and s.grid.spacing is None
     assert s.solver.force_tol == 1e-2 and s.grid.axisymmetric
@@ -135,8 +135,8 @@ def test_apply_preset_sets_resolution_and_tolerances():
 
 def test_richardson_is_exact_for_a_power_law():
     """Q(L) = Q* + C L^-p: Q_L + (Q_L - Q_{L/2}) / (2^p - 1) recovers Q* exactly."""
-    q = lambda n: 2.0 + 0.7 * n ** -accuracy.ORDER      # noqa: E731
-    assert q(40) + accuracy.richardson(q(40), q(20)) == pytest.approx(2.0, rel=1e-13)
+    q = lambda n: 2.0 + 0.7 * n ** -presets.ORDER      # noqa: E731
+    assert q(40) + presets.richardson(q(40), q(20)) == pytest.approx(2.0, rel=1e-13)
 
 
 @pytest.mark.parametrize("theta, volume, gap", [(30.0, 0.01, 0.1), (0.0, 0.1, 0.1)])
@@ -157,8 +157,8 @@ def test_accurate_extrapolates_to_a_third_of_a_percent(monkeypatch):
     width (80 cells per meniscus at 3 cells per width, companion 40).  theta 30, V 0.01, gap 0.1: the
     extrapolated force within 0.3% of the exact one and inside its error estimate; the field's own
     force is kept, and is further off."""
-    three_d_like = dataclasses.replace(accuracy.PRESETS["accurate"], rz_cells_per_meniscus=None, rz_extrapolate=None)
-    monkeypatch.setitem(accuracy.PRESETS, "accurate", three_d_like)
+    three_d_like = dataclasses.replace(presets.PRESETS["accurate"], rz_cells_per_meniscus=None, rz_extrapolate=None)
+    monkeypatch.setitem(presets.PRESETS, "accurate", three_d_like)
     ex = yl.bridge_fixed_volume(0.01, 0.1, 30.0)
     r = simulate(load_scene(_config(30.0, 0.01, 0.1, "accurate")))
     assert r.accuracy["extrapolated"] and r.accuracy["cells_per_meniscus"] == 80.0
@@ -180,7 +180,7 @@ def test_accurate_on_the_axisymmetric_grid_refines_the_lattice():
     r = simulate(load_scene(_config(30.0, 0.1, 0.1, "accurate")))
     assert r.accuracy["cells_per_meniscus"] == 160.0 and r.accuracy["cells_per_width"] == 3.0
     assert r.accuracy["companion_cells_per_meniscus"] == 80.0
-    assert not r.accuracy["extrapolated"] and r.accuracy["safety_factor"] == accuracy.SAFETY
+    assert not r.accuracy["extrapolated"] and r.accuracy["safety_factor"] == presets.SAFETY
     f = r.spheres[0]["force"][2]
     assert abs(f / ex.force - 1) < 0.003
     assert abs(f - ex.force) <= r.accuracy["error_estimate"]["force"][0]

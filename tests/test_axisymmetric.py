@@ -6,14 +6,15 @@ import numpy as np
 import pytest
 
 from phasefield import axisymmetric as ax
-from phasefield import kernels, kernels_reference
+from phasefield import kernels
+from phasefield.kernels import reference as kernels_reference
 from phasefield.errors import ConfigError
 from phasefield.exact import young_laplace as yl
 from phasefield.exact.unequal import bridge_axisymmetric
 from phasefield.model import EnergyModel
 from phasefield.scene import GridSettings, Scene, Sphere
-from phasefield.scenes import two_spheres
-from phasefield.simulate import simulate
+from phasefield.builders import two_spheres
+from phasefield import simulate
 
 
 @pytest.fixture(scope="module")
@@ -362,7 +363,7 @@ def test_carry_moves_the_liquid_with_the_spheres():
 def test_pull_off_ruptures_at_the_fold(theta, volume):
     """Where the symmetric bridge stays stable up to its fold, the pull-off breaks there: rupture
     gap within 3% of the exact fold at 14 cells per meniscus, located to step / 64."""
-    from phasefield.coaxial_sweep import pull_off
+    from phasefield.studies.pull_off import pull_off
 
     fold = yl.rupture_gap(volume, theta).gap
     res = pull_off(two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": 14}),
@@ -383,7 +384,7 @@ def test_pull_off_at_60_degrees_breaks_at_the_antisymmetric_onset():
     """theta 60, V 0.01: the pulled bridge breaks where the symmetric bridge loses stability to the
     antisymmetric mode (exact onset 0.3134), not at the fold (0.3593): within 3% of the onset, by the
     change of topology alone (the stability test is off)."""
-    from phasefield.coaxial_sweep import pull_off
+    from phasefield.studies.pull_off import pull_off
     from phasefield.exact.unequal import antisymmetric_onset
 
     onset = antisymmetric_onset(0.01, 60.0)
@@ -399,7 +400,7 @@ def test_the_tilt_of_the_carry_lets_the_pull_off_leave_the_saddle(tilt, near_ons
     (tilt 0) the bridge then stays on its symmetric branch well past the onset (a saddle there) until
     round-off and the grid's asymmetry seed the mode; with a tilt between a quarter and a whole step it
     breaks within 2% of the onset: the rupture found does not hinge on the tilt's size."""
-    from phasefield import coaxial_sweep
+    from phasefield.studies import pull_off as coaxial_sweep
     from phasefield.exact.unequal import antisymmetric_onset
 
     res = coaxial_sweep.pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
@@ -417,7 +418,7 @@ def test_the_stability_test_finds_the_onset_whatever_the_tilt(tilt):
     constrained Hessian turns negative: within 1% of the exact onset at 14 cells per meniscus, with or
     without the tilt that lets a relaxation leave the saddle.  The eigenvalue falls along the pull and
     is negative at the first state past the bracket."""
-    from phasefield import coaxial_sweep
+    from phasefield.studies import pull_off as coaxial_sweep
     from phasefield.exact.unequal import antisymmetric_onset
 
     res = coaxial_sweep.pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
@@ -438,7 +439,7 @@ def testeigenvalue_root_is_the_secant_zero_inside_the_bracket():
     """The predicted onset: the zero of the secant through the two last stable states at or below the
     bracket; unstable states (negative eigenvalues) do not enter; None when the zero falls outside the
     bracket or there are not two stable states."""
-    from phasefield.coaxial_sweep import eigenvalue_root
+    from phasefield.studies.rupture import eigenvalue_root
 
     line = {x: 2.0 * (0.3 - x) for x in (0.20, 0.26, 0.28)}
     assert eigenvalue_root(line, 0.28, 0.32) == pytest.approx(0.3, abs=1e-12)
@@ -505,7 +506,7 @@ def test_extrapolated_rupture(theta, volume, governed):
     converges as h^2 and Richardson's extrapolation takes it from -2.1% to within 0.5% of the exact fold,
     inside its estimate; where the instability governs, the onset of the stability test is reported
     unextrapolated, within 1% of the exact onset and inside the two-grid difference."""
-    from phasefield.coaxial_sweep import extrapolated_rupture
+    from phasefield.studies.pull_off import extrapolated_rupture
     from phasefield.exact.unequal import antisymmetric_onset
 
     res = extrapolated_rupture(two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": 14}),
@@ -528,7 +529,7 @@ def test_sweep_on_the_axisymmetric_grid():
     volume held, the force on the bridged steps within 3.5% of the exact fixed-volume bridge."""
     from phasefield.exact.unequal import antisymmetric_onset
     from phasefield.io.config import load_scene
-    from phasefield.sweep import run_sweep
+    from phasefield import sweep as run_sweep
 
     sc = load_scene({"spheres": [{"center": [0, 0, -1.025], "radius": 1, "contact_angle": 60},
                                  {"center": [0, 0, 1.025], "radius": 1, "contact_angle": 60}],
@@ -561,7 +562,7 @@ def test_a_scene_sweep_extrapolates_its_rupture():
     2% short.  The summary reports it."""
     from phasefield.cli import format_sweep_summary
     from phasefield.io.config import load_scene
-    from phasefield.sweep import run_sweep
+    from phasefield import sweep as run_sweep
 
     sc = load_scene({"spheres": [{"center": [0, 0, -1.025], "radius": 1, "contact_angle": 30},
                                  {"center": [0, 0, 1.025], "radius": 1, "contact_angle": 30}],
@@ -584,7 +585,7 @@ def test_symmetric_bridge_breaks_asymmetrically_before_its_fold():
     """theta 60, V 0.01: the mirror-symmetric bridge exists up to the fold (gap 0.359), but from
     gap ~0.32 on it is a saddle: a small antisymmetric shift of its liquid breaks it, while at 0.30
     the same shift relaxes back.  (The 3-D grid with its mid-plane mirror cannot see this mode.)"""
-    from phasefield.coaxial_sweep import _bridged
+    from phasefield.studies.pull_off import _bridged
 
     out = {}
     for gap in (0.30, 0.33):
@@ -601,15 +602,15 @@ def test_symmetric_bridge_breaks_asymmetrically_before_its_fold():
 def test_a_single_run_reports_its_stability(monkeypatch):
     """result.stability of an (r, z) run: a stable bridge far from its rupture is a minimum (and the
     summary says so); on a grid above the size limit the test is skipped and says why."""
-    from phasefield import simulate as simulate_module
+    from phasefield import equilibrium as simulate_module
     from phasefield.cli import format_summary
 
     scene = two_spheres(30.0, 0.1, volume=0.1, grid={"cells_per_meniscus": 10, "axisymmetric": True})
-    r = simulate_module.simulate(scene)
+    r = simulate_module.relax_scene(scene)
     assert r.stability["stable"] is True and r.stability["lowest_eigenvalue"] > 0
     assert r.stability["constraint"] == "volume"
     assert "stability:         a minimum" in format_summary(r.to_dict(), scene)
     monkeypatch.setattr(ax, "STABILITY_MAX_CELLS", 100)
-    r = simulate_module.simulate(scene)
+    r = simulate_module.relax_scene(scene)
     assert r.stability["stable"] is None and "more than the 100" in r.stability["skipped"]
     assert not r.warnings

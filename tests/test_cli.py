@@ -26,7 +26,7 @@ liquid:
 
 @dataclass
 class FakeResult:
-    """Stands in for phasefield.simulate.Result."""
+    """Stands in for phasefield.equilibrium.Result."""
 
     converged: bool = True
     iterations: int = 321
@@ -51,7 +51,7 @@ class FakeResult:
 
 @pytest.fixture
 def fake_sim(monkeypatch):
-    """Install a fake phasefield.simulate module.
+    """Install a fake phasefield.api module (the CLI looks it up at call time).
 
     Returns a namespace with ``calls`` (the recorded keyword arguments) and
     ``options`` (set ``converged`` to False to fake a non-converged run).  The
@@ -67,10 +67,10 @@ def fake_sim(monkeypatch):
                            solver_state={}, measures={"volume": 0.05})
         return FakeResult(converged=fake.options["converged"])
 
-    module = types.ModuleType("phasefield.simulate")
+    module = types.ModuleType("phasefield.api")
     module.simulate = simulate
     # Replacing the module (not just its attribute) keeps the real, numba-heavy simulator unimported.
-    monkeypatch.setitem(sys.modules, "phasefield.simulate", module)
+    monkeypatch.setitem(sys.modules, "phasefield.api", module)
     return fake
 
 

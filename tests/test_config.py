@@ -531,7 +531,7 @@ def test_random_valid_scenes_build_a_grid(config):
 
 def test_a_grid_larger_than_the_memory_is_refused_before_allocating(monkeypatch):
     from phasefield import grid as gridmod
-    from phasefield.simulate import simulate
+    from phasefield import simulate
 
     monkeypatch.setattr(gridmod, "available_memory", lambda: 50 * 2 ** 20)   # 50 MiB
     scene = load_scene(dict(base(), grid={"cells_per_meniscus": 30}))

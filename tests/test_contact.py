@@ -29,7 +29,7 @@ from phasefield.exact import young_laplace as yl
 from phasefield.exact.unequal import bridge_unequal_angles
 from phasefield.io.config import load_scene
 from phasefield.model import SQRT2
-from phasefield.simulate import simulate
+from phasefield import simulate
 from phasefield.symmetry import NO_MIRRORS, detect_mirrors
 
 RESOLUTION = 14.0

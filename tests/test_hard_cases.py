@@ -19,8 +19,9 @@ from phasefield.analysis import measures
 from phasefield.io.snapshot import Snapshot
 from phasefield.exact import young_laplace as yl
 from phasefield.exact.unequal import bridge_axisymmetric
-from phasefield.scenes import axial_force, two_spheres
-from phasefield.simulate import simulate
+from phasefield.analysis.measures import axial_force
+from phasefield.builders import two_spheres
+from phasefield import simulate
 
 LEVEL = 14.0
 GRID = {"cells_per_meniscus": LEVEL}

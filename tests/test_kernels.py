@@ -3,7 +3,8 @@ and force are the derivatives of the discrete energy (finite differences)."""
 import numpy as np
 import pytest
 
-from phasefield import kernels, kernels_reference
+from phasefield import kernels
+from phasefield.kernels import reference as kernels_reference
 from phasefield.discrete import DiscreteProblem
 from phasefield.grid import build_grid
 from phasefield.model import EnergyModel

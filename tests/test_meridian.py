@@ -10,7 +10,7 @@ import pytest
 from phasefield import axisymmetric as ax
 from phasefield.analysis import meridian, surface
 from phasefield.scene import Sphere
-from phasefield.scenes import two_spheres
+from phasefield.builders import two_spheres
 from phasefield.symmetry import scene_mirrors
 
 

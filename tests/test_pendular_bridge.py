@@ -16,7 +16,7 @@ import pytest
 
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
-from phasefield.simulate import simulate
+from phasefield import simulate
 
 TEST_RESOLUTION = 14.0
 FORCE_TOL = 0.035       # relative

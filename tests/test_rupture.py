@@ -25,7 +25,7 @@ import pytest
 
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
-from phasefield.sweep import run_sweep
+from phasefield import sweep as run_sweep
 
 LEVEL = 22.0
 RUPTURE_TOL = 0.03     # relative, on the gap

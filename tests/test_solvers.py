@@ -153,7 +153,7 @@ def test_a_non_finite_energy_stops_at_the_last_finite_state(relax):
 def test_simulate_reports_a_non_finite_energy_and_saves_the_last_good_state(tmp_path, monkeypatch):
     import importlib
 
-    simmod = importlib.import_module("phasefield.simulate")
+    simmod = importlib.import_module("phasefield.equilibrium")
     from phasefield.io.snapshot import read_snapshot
 
     monkeypatch.setattr(simmod, "DiscreteProblem", _PoisonedProblem)

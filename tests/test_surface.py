@@ -18,7 +18,7 @@ from phasefield.analysis import surface as S
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
 from phasefield.scene import Scene, Sphere
-from phasefield.simulate import simulate
+from phasefield import simulate
 from phasefield.symmetry import NO_MIRRORS, Mirrors, detect_mirrors
 
 SQRT2 = np.sqrt(2.0)

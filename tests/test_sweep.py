@@ -18,7 +18,7 @@ from phasefield.model import EnergyModel
 from phasefield.scene import GridSettings, Scene, SolverSettings, Sphere
 from phasefield.solvers.constraints import BodyVolumes, match_bodies
 from phasefield.solvers.lbfgs import relax_lbfgs
-from phasefield.sweep import bridged_pairs, surface_gaps, topology_events
+from phasefield.studies.sweep import bridged_pairs, surface_gaps, topology_events
 
 
 def _config(**sweep):
@@ -56,7 +56,7 @@ def test_displacement_field_tilt_moves_the_mid_gap_liquid():
     tilt times their relative displacement (4 w_a w_b / (w_a + w_b)^2 = 1 there); at a sphere's
     surface the sphere's own displacement, the tilt term nearly gone."""
     from phasefield.remap import displacement_field
-    from phasefield.scenes import two_spheres
+    from phasefield.builders import two_spheres
 
     sc = two_spheres(30.0, 0.2, volume=0.05)
     disp = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.1]])
@@ -262,9 +262,9 @@ def test_sweeps_drop_mirrors_that_swap_spheres():
     import dataclasses
 
     from phasefield.grid import resolve_resolution
-    from phasefield.scenes import two_spheres
+    from phasefield.builders import two_spheres
     from phasefield.symmetry import scene_mirrors
-    from phasefield.sweep import _mirror_warnings, _sweep_grid
+    from phasefield.studies.sweep import _mirror_warnings, _sweep_grid
 
     pull = {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.2}
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from phasefield.io.config import load_scene, read_config_file
-from phasefield.sweep import run_sweep
+from phasefield import sweep as run_sweep
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "trimer_split.yaml"
 

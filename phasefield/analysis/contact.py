@@ -254,7 +254,7 @@ def _meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps):
     Vectorised over rays (arrays ``beta``, ``theta``); returns (n, K), NaN
     where a shell is not reached.  ``curvature`` = dp / sigma.  Compiled:
     :func:`phasefield.kernels.meridian_crossings` (its numpy twin in
-    :mod:`phasefield.kernels_reference`).
+    :mod:`phasefield.kernels.reference`).
     """
     beta = np.ascontiguousarray(beta, dtype=float)
     out = np.empty((beta.size, np.size(radii)))

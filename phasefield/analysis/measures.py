@@ -92,3 +92,11 @@ def boundary_liquid(grid, phi, layers=2, threshold=-0.9) -> np.ndarray:
             sub = phi[tuple(sl)][act[tuple(sl)]]
             hits.append(bool(sub.size and np.max(sub) > threshold))
     return np.array(hits)
+
+
+def axial_force(result, axis=(0.0, 0.0, 1.0)) -> float:
+    """Attractive force of a two-sphere result along ``axis``: (F_0 - F_1) . u / 2."""
+    u = np.asarray(axis, float)
+    u = u / np.linalg.norm(u)
+    f0, f1 = (np.asarray(s["force"], float) for s in result.spheres[:2])
+    return float(0.5 * (f0 - f1) @ u)

@@ -1,4 +1,4 @@
-"""Plain-numpy twins of :mod:`phasefield.kernels` (same signatures, same
+"""Plain-numpy twins of :mod:`phasefield.kernels` (the compiled kernels) (same signatures, same
 results to rounding).  They are slow and used only in tests, to check the
 compiled stencils against a transparent implementation of the same formulas.
 """
@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import double_well, double_well_prime, liquid_fraction, liquid_fraction_prime
+from ..model import double_well, double_well_prime, liquid_fraction, liquid_fraction_prime
 
 
 def _faces(active):

@@ -29,7 +29,7 @@ branch that exists up to the fold), until the bracket is narrower than
 half-width the uncertainty, and the step past the rupture is relaxed from the
 first ruptured state of the bracket.  On the (r, z) grid the trials land either side
 of the zero of the lowest eigenvalue predicted from the last stable states where
-there is one inside the bracket (:func:`phasefield.coaxial_sweep.next_trial`), and a
+there is one inside the bracket (:func:`phasefield.studies.rupture.next_trial`), and a
 bridge that ended by turning unstable ruptures at that zero.
 
 At fixed volume each liquid body keeps its own volume from step to step (one
@@ -53,7 +53,11 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .errors import PhasefieldError
+from ..equilibrium import relax_scene, write_result_snapshot
+from ..errors import ConfigError, PhasefieldError
+from ..grid import resolve_resolution
+from ..symmetry import scene_mirrors
+from .rupture import EXTRAPOLATION_RATIO, coarser_scene, eigenvalue_root, next_trial, richardson_rupture
 
 #: a sweep writes its snapshot (the state just relaxed) at most this often, and at its end
 SNAPSHOT_INTERVAL_S = 10.0
@@ -75,7 +79,7 @@ class SweepResult:
     last_state: Any = field(default=None, repr=False, compare=False)
     rupture_extrapolation: dict | None = None
     #: with an ``accuracy`` target: the preset, the companion sweep, the rupture with its estimate
-    #: (:func:`phasefield.accuracy.sweep_to_accuracy`)
+    #: (:func:`phasefield.studies.accuracy.sweep_to_accuracy`)
     accuracy: dict | None = None
 
     def to_dict(self) -> dict[str, Any]:
@@ -199,7 +203,6 @@ def _mirror_warnings(scene) -> list[str]:
     Pulled apart, a symmetric bridge can lose stability to that mode before its fold (README "Where
     a pulled bridge breaks": 11-14% earlier at 60 degrees), which the reduced box cannot see.  Sweeps
     drop such planes unless ``grid.mirror_swaps: true`` is asked for; then say what it costs."""
-    from .symmetry import scene_mirrors
 
     if scene.grid.axisymmetric:
         return []          # the (r, z) grid has no mirror plane across the gap
@@ -228,21 +231,15 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     wall time, and at the end that of the last state relaxed (a snapshot of a
     few-millisecond (r, z) state takes longer to write than the state to relax).
     """
-    from .coaxial_sweep import eigenvalue_root, next_trial
-    from .simulate import simulate, write_result_snapshot
 
     sw = scene.sweep
     if sw is None:
         raise PhasefieldError("the scene has no sweep section")
     if scene.accuracy is not None:
-        from .accuracy import sweep_to_accuracy
-
-        return sweep_to_accuracy(scene, progress=progress, stream=stream, on_step=on_step,
-                                 snapshot_path=snapshot_path)
+        raise ConfigError("accuracy", "run_sweep() sweeps at the scene's own resolution: sweep a scene with an "
+                          "accuracy target with phasefield.sweep()")
     t0 = time.perf_counter()
     # one spacing and interface width for the whole sweep, resolved from the starting scene
-    from .grid import resolve_resolution
-
     h, eps = resolve_resolution(scene)
     base = dataclasses.replace(scene.moved(np.zeros((len(scene.spheres), 3))), grid=_sweep_grid(scene, h, eps))
     unit = sw.unit_directions(scene.centers)
@@ -257,7 +254,7 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     def solve(lam, state=None, lam_from=0.0):
         sc = base.moved(unit * lam)
         ws = None if state is None else (state, unit * (lam - lam_from))
-        res = simulate(sc, warm_start=ws)
+        res = relax_scene(sc, warm_start=ws)
         written[1] = res
         if res.stability is not None and res.stability["stable"] and res.bridges:
             stable_lowest[float(lam)] = float(res.stability["lowest_eigenvalue"])
@@ -299,7 +296,7 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
             guided = 0
             while hi - lo > sw.tolerance:
                 # on the (r, z) grid: trials either side of the zero of the lowest eigenvalue predicted
-                # from the last stable states (the refinement of coaxial_sweep.pull_off), else the midpoint
+                # from the last stable states (the refinement of rupture.next_trial), else the midpoint
                 mid, kind = next_trial(stable_lowest, lo, hi, sw.tolerance, guided)
                 guided += kind == "refinement"
                 sc_m, res_m = solve(mid, res_lo.state, lo)
@@ -364,10 +361,9 @@ def rupture_cause(events) -> str | None:
 
 def two_sweep_rupture(fine: float, coarse: float, fine_events, coarse_events, ratio: float) -> dict:
     """A rupture found by two sweeps, at the spacings h and ``ratio`` h, with its estimate
-    (:func:`phasefield.coaxial_sweep.richardson_rupture`): where a change of topology ended both (the
+    (:func:`phasefield.studies.rupture.richardson_rupture`): where a change of topology ended both (the
     fold governs) extrapolated to zero interface width, otherwise the fine value.  ``fine`` and ``coarse``
     are the gaps or the displacements of the two ruptures (the gap is linear in the displacement)."""
-    from .coaxial_sweep import richardson_rupture
 
     ended = (rupture_cause(fine_events), rupture_cause(coarse_events))
     fold = ended == ("topology", "topology")
@@ -380,9 +376,8 @@ def two_sweep_rupture(fine: float, coarse: float, fine_events, coarse_events, ra
 def _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress, stream) -> dict:
     """``sweep.extrapolate_rupture``: the same sweep at a spacing EXTRAPOLATION_RATIO times larger, and
     the rupture gap of the pair extrapolated to zero interface width where a change of topology ended
-    both (the fold governs; :func:`phasefield.coaxial_sweep.richardson_rupture`), else the fine gap as
+    both (the fold governs; :func:`phasefield.studies.rupture.richardson_rupture`), else the fine gap as
     found with the two-grid difference as its estimate."""
-    from .coaxial_sweep import EXTRAPOLATION_RATIO, coarser_scene
 
     ratio = EXTRAPOLATION_RATIO
     fine = dataclasses.replace(scene, grid=dataclasses.replace(scene.grid, spacing=h, interface_width=eps),
@@ -443,7 +438,7 @@ def plot_force_distance(result: SweepResult, path: str | Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .io.results import atomic_target
+    from ..io.results import atomic_target
 
     steps = result.steps
     lam = np.array([r["displacement"] for r in steps])

@@ -1,4 +1,4 @@
-"""Ready-made scenes for scripts and tests: the two-sphere bridge in any placement.
+"""Ready-made scenes for examples, scripts and tests: the two-sphere bridge in any placement.
 
 These build ordinary validated scenes (:func:`phasefield.io.config.load_scene`),
 so what they return is exactly what the same YAML would give.
@@ -44,11 +44,3 @@ def two_spheres(contact_angle: float | Sequence[float], gap: float, *, volume: f
         if block:
             cfg[key] = dict(block)
     return load_scene(cfg)
-
-
-def axial_force(result, axis: Sequence[float] = (0.0, 0.0, 1.0)) -> float:
-    """Attractive force of a two-sphere result along ``axis``: (F_0 - F_1) . u / 2."""
-    u = np.asarray(axis, float)
-    u = u / np.linalg.norm(u)
-    f0, f1 = (np.asarray(s["force"], float) for s in result.spheres[:2])
-    return float(0.5 * (f0 - f1) @ u)

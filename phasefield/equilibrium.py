@@ -1,10 +1,11 @@
 """From a scene to an equilibrium liquid bridge and its measures.
 
-:func:`simulate` is the one entry point: it sizes the grid, embeds the
+:func:`relax_scene` solves one state at the scene's own resolution: it sizes the grid, embeds the
 spheres, puts an initial liquid lens between neighbouring spheres, relaxes the
 field (fixed volume or fixed pressure), grows the box if the liquid reaches its
 boundary, and measures forces, pressure, volume, energy, wetted areas and the
-connected liquid bodies.
+connected liquid bodies.  A scene with an accuracy target is solved by the accuracy layer on top of
+it (:func:`phasefield.studies.accuracy.simulate_to_accuracy`), which :func:`phasefield.equilibrium` calls.
 """
 from __future__ import annotations
 
@@ -17,12 +18,16 @@ from typing import Any
 
 import numpy as np
 
+from . import axisymmetric
 from . import grid as gridmod
 from .analysis import measures, meridian, topology
 from .calibration import lattice_surface_tension
 from .discrete import DiscreteProblem
 from .errors import ConfigError, Interrupted, SnapshotError
+from .io.config import axisymmetric_choice, scene_to_config
 from .model import EnergyModel, gradient_coefficient
+from .remap import carry
+from .scene import SWEEP_TILT
 from .solvers import lbfgs
 from . import body_volumes
 from .symmetry import scene_mirrors
@@ -49,7 +54,7 @@ class Result:
     warnings: list[str] = field(default_factory=list)
     status: int = 0
     surface: dict | None = None
-    accuracy: dict | None = None     # the accuracy target, its settings and error estimate (phasefield.accuracy)
+    accuracy: dict | None = None     # the accuracy target, its settings and error estimate (phasefield.studies.accuracy)
     stability: dict | None = None    # (r, z) runs: the lowest eigenvalue of the constrained Hessian (a saddle?)
     state: "EquilibriumState | None" = field(default=None, repr=False, compare=False)
 
@@ -139,7 +144,7 @@ def _restart_grid(scene, snapshot, h, eps):
     return g, phi
 
 
-def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path | None = None,
+def relax_scene(scene, *, restart=None, warm_start=None, snapshot_path: str | Path | None = None,
              progress: bool = False) -> Result:
     """Relax ``scene`` to equilibrium and measure it.
 
@@ -152,13 +157,8 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
     """
     t_start = time.perf_counter()
     if scene.accuracy is not None:
-        from .accuracy import simulate_to_accuracy
-
-        if restart is not None or warm_start is not None:
-            raise ConfigError("accuracy", "a run with an accuracy target starts afresh: rerun it without --restart")
-        result = simulate_to_accuracy(scene, snapshot_path=snapshot_path, progress=progress)
-        result.wall_time_s = time.perf_counter() - t_start
-        return result
+        raise ConfigError("accuracy", "relax_scene() solves at the scene's own resolution: solve a scene with an "
+                          "accuracy target with phasefield.simulate()")
     if scene.grid.axisymmetric:
         if restart is not None:
             raise ConfigError("grid.axisymmetric", "an axisymmetric run starts afresh (it takes about a second): "
@@ -178,8 +178,6 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path: str | Path 
         g, phi = _restart_grid(scene, restart, h, eps)
         start_iteration = int(restart.iteration)
     elif warm_start is not None:
-        from .remap import carry
-
         state, displacements = warm_start
         # a mirror plane that swaps spheres forbids the mode the tilt seeds, and the tilt would break
         # the symmetry the reduced box holds
@@ -230,8 +228,6 @@ def grid_choice(scene) -> dict:
     ``grid.axisymmetric`` as the scene gave it (true, false, or "auto": also the default of a scene with
     an accuracy target; :func:`phasefield.io.config.axisymmetric_choice`), ``used`` whether the run is on
     the (r, z) grid."""
-    from .io.config import axisymmetric_choice
-
     raw = scene.config or {}
     requested = axisymmetric_choice(raw.get("grid"), raw.get("accuracy"))
     return {"requested": requested if isinstance(requested, str) else bool(requested),
@@ -240,8 +236,6 @@ def grid_choice(scene) -> dict:
 
 def _sweep_tilt(scene) -> float:
     """The tilt of a warm start's carry: the scene's ``sweep.tilt``, else the default."""
-    from .scene import SWEEP_TILT
-
     return scene.sweep.tilt if scene.sweep is not None else SWEEP_TILT
 
 
@@ -254,8 +248,6 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
     ``.phi``).  ``warm_start`` = (state, displacements) of an earlier
     (r, z) run of the same spheres moved along their axis: its field carried onto them
     (:func:`phasefield.axisymmetric.carry`)."""
-    from . import axisymmetric
-
     initial, max_step, mode = None, 0.2, None
     if warm_start is not None:
         state = warm_start[0]
@@ -307,8 +299,6 @@ def coaxial_stability(res, scene, start=None):
     """The second-order test of an (r, z) equilibrium ``res`` (:func:`phasefield.axisymmetric.stability`):
     the dict that ``Result.stability`` holds, and the lowest mode (``start`` starts the iteration).  On a
     grid too large for the test it is skipped (``stable`` None, and why)."""
-    from . import axisymmetric
-
     constrained = scene.volume is not None
     st = axisymmetric.stability(res, constrained=constrained, start=start)
     if st is None:
@@ -367,6 +357,7 @@ def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, const
                         f"({RESOLVING_CELLS_PER_MENISCUS:g} cells per meniscus length)")
     _resolution_warnings(scene, bridges, bodies, float(pressures), eps, cells_per_width, mirrors, warnings)
     # sharp-interface shape measures and their consistency checks (phasefield.analysis.contact, docs/shape.md)
+    # imported on use: it imports scikit-image (0.3 s of a start-up that the measures may not need)
     from .analysis import contact
 
     t_shape = time.perf_counter()
@@ -569,6 +560,7 @@ def _surface_measures(scene, g, phi, mirrors, warnings, measure=None):
     try:
         if measure is not None:
             return {**measure(), "time_s": time.perf_counter() - t0}
+        # imported on use: marching cubes (scikit-image) only when a surface measure is asked for
         from .analysis import surface
 
         points, faces, _ = surface.surface_arrays(scene, g, phi, mirrors)
@@ -584,8 +576,6 @@ class _SnapshotWriter:
     request (an interrupt) the last field the solver checked.  Every file is written atomically."""
 
     def __init__(self, scene, g, path, model, h, eps, mirrors):
-        from .io.config import scene_to_config
-
         self.scene, self.g, self.path, self.model, self.h, self.eps, self.mirrors = scene, g, path, model, h, eps, mirrors
         self.config = scene_to_config(scene)
         self.written = -1e300
@@ -610,6 +600,7 @@ class _SnapshotWriter:
         return it
 
     def _write(self, it, phi, measures_):
+        # imported on use: h5py only when a snapshot is written
         from .io.snapshot import write_snapshot
 
         write_snapshot(self.path, config=self.config, phi=phi, grid_origin=self.g.origin, grid_spacing=self.h,

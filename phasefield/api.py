@@ -1,0 +1,52 @@
+"""The two calls a user makes: one equilibrium state, or a quasi-static sweep, each to the scene's
+accuracy target where it has one.
+
+:func:`simulate` and :func:`sweep` are the public entry points (re-exported by :mod:`phasefield`).
+They send a scene with ``accuracy`` set to the accuracy layer (:mod:`phasefield.studies.accuracy`:
+the run at the preset's resolution plus a coarser companion for the error estimate) and any other
+scene to the solver at its own resolution (:func:`phasefield.equilibrium.relax_scene`,
+:func:`phasefield.studies.sweep.run_sweep`).
+"""
+from __future__ import annotations
+
+import time
+
+from .equilibrium import Result, relax_scene
+from .studies.accuracy import simulate_to_accuracy, sweep_to_accuracy
+from .studies.sweep import SweepResult, run_sweep
+
+
+def simulate(scene, *, restart=None, warm_start=None, snapshot_path=None, progress: bool = False) -> Result:
+    """Relax ``scene`` to equilibrium and measure it; returns a :class:`~phasefield.equilibrium.Result`
+    (forces on every sphere, Laplace pressure, volume, energy, wetted areas, liquid bodies, shape).
+
+    ``restart`` is a :class:`~phasefield.io.snapshot.Snapshot` to continue from; ``warm_start`` a pair
+    (:class:`~phasefield.equilibrium.EquilibriumState`, displacements of shape (n_spheres, 3)): the
+    equilibrium of the same spheres before they moved, carried onto ``scene``; ``snapshot_path`` gets an
+    HDF5 snapshot at every convergence check and at the end.  With an accuracy target the run starts
+    afresh (no restart, no warm start) and ``result.accuracy`` holds the error estimates.
+    """
+    if scene.accuracy is not None:
+        if restart is not None or warm_start is not None:
+            from .errors import ConfigError
+
+            raise ConfigError("accuracy", "a run with an accuracy target starts afresh: rerun it without --restart")
+        started = time.perf_counter()
+        result = simulate_to_accuracy(scene, snapshot_path=snapshot_path, progress=progress)
+        result.wall_time_s = time.perf_counter() - started     # both solves, not the fine one alone
+        return result
+    return relax_scene(scene, restart=restart, warm_start=warm_start, snapshot_path=snapshot_path,
+                       progress=progress)
+
+
+def sweep(scene, *, progress: bool = False, stream=None, on_step=None, snapshot_path=None) -> SweepResult:
+    """Run the scene's ``sweep:`` (spheres moved step by step, each state relaxed from the previous
+    equilibrium, the rupture located); returns a :class:`~phasefield.studies.sweep.SweepResult` with one
+    record per state, the topology events and the rupture.  With an accuracy target a companion sweep at
+    half the resolution gives every state and the rupture an error estimate."""
+    kwargs = {"progress": progress, "on_step": on_step, "snapshot_path": snapshot_path}
+    if stream is not None:
+        kwargs["stream"] = stream
+    if scene.accuracy is not None:
+        return sweep_to_accuracy(scene, **kwargs)
+    return run_sweep(scene, **kwargs)

@@ -1,0 +1,54 @@
+"""The sharp meniscus of the shape measures (:mod:`phasefield.analysis.contact`): the meridian of a
+constant-curvature surface integrated from its contact line, and where it crosses the spheres."""
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+@nb.njit(cache=True, nogil=True)
+def _meridian_rates(r, a, curvature):
+    return np.cos(a), np.sin(a), curvature - np.sin(a) / max(r, 1e-12)
+
+
+@nb.njit(cache=True, nogil=True)
+def meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps, out):
+    r"""Polar angle at which each Young-Laplace meridian crosses the shells ``radii`` (into ``out``,
+    (n, K), NaN where a shell is not reached).
+
+    Meridian i starts on the sphere of radius ``R`` (centre at the origin, pole along -z) at polar
+    angle :math:`\beta_i` with inclination :math:`a = \beta_i + \theta_i` and is integrated outward
+    (arc-length step ``-ds``, classical RK4, at most ``max_steps``) along
+    :math:`dr/ds = \cos a,\ dz/ds = \sin a,\ da/ds = \kappa - \sin a / r` (:math:`\kappa` =
+    ``curvature`` = dp / sigma); a crossing is interpolated linearly in the polar angle between the
+    two steps that bracket it.  A meridian stops when it reaches r <= 0 or a non-finite point, or
+    once it has crossed the last shell (the shells increase outward)."""
+    n, K = beta.size, radii.size
+    h = -ds
+    for i in range(n):
+        for k in range(K):
+            out[i, k] = np.nan
+        r = R * np.sin(beta[i])
+        z = -R * np.cos(beta[i])
+        a = beta[i] + theta[i]
+        rho0 = np.hypot(r, z)
+        al0 = np.arctan2(r, -z)
+        for _ in range(max_steps):
+            k1r, k1z, k1a = _meridian_rates(r, a, curvature)
+            k2r, k2z, k2a = _meridian_rates(r + 0.5 * h * k1r, a + 0.5 * h * k1a, curvature)
+            k3r, k3z, k3a = _meridian_rates(r + 0.5 * h * k2r, a + 0.5 * h * k2a, curvature)
+            k4r, k4z, k4a = _meridian_rates(r + h * k3r, a + h * k3a, curvature)
+            r = r + h / 6 * (k1r + 2 * k2r + 2 * k3r + k4r)
+            z = z + h / 6 * (k1z + 2 * k2z + 2 * k3z + k4z)
+            a = a + h / 6 * (k1a + 2 * k2a + 2 * k3a + k4a)
+            rho = np.hypot(r, z)
+            al = np.arctan2(r, -z)
+            if not (r > 0 and np.isfinite(rho)):
+                break
+            for k in range(K):
+                if rho0 < radii[k] <= rho and np.isnan(out[i, k]):
+                    t = (radii[k] - rho0) / (rho - rho0)
+                    out[i, k] = al0 + t * (al - al0)
+            rho0, al0 = rho, al
+            if not np.isnan(out[i, K - 1]):
+                break
+    return out
