@@ -13,11 +13,10 @@ moves the spheres step by step and locates the rupture (a :class:`SweepResult`).
 by the input is a :class:`PhasefieldError` (a ``ValueError``); a bad key is a :class:`ConfigError`
 naming it.
 """
+from ._version import __version__
 from .errors import ConfigError, OutputExistsError, PhasefieldError, SnapshotError
 from .io.config import load_scene
 from .scene import GridSettings, Scene, SolverSettings, Sphere, SweepSettings
-
-__version__ = "0.1.0"
 
 # The solver pulls in numba and its compiled kernels (about a second); ``import phasefield`` stays light
 # and the names below load them on first use (PEP 562).

@@ -12,6 +12,7 @@ from __future__ import annotations
 import time
 
 from .equilibrium import Result, relax_scene
+from .errors import ConfigError
 from .studies.accuracy import simulate_to_accuracy, sweep_to_accuracy
 from .studies.sweep import SweepResult, run_sweep
 
@@ -28,8 +29,6 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path=None, progre
     """
     if scene.accuracy is not None:
         if restart is not None or warm_start is not None:
-            from .errors import ConfigError
-
             raise ConfigError("accuracy", "a run with an accuracy target starts afresh: rerun it without --restart")
         started = time.perf_counter()
         result = simulate_to_accuracy(scene, snapshot_path=snapshot_path, progress=progress)

@@ -34,14 +34,17 @@ from functools import lru_cache
 import numpy as np
 
 from . import calibration, geometry, kernels
-from .analysis import measures
 from . import grid as gridmod
+from .analysis import measures
 from .discrete import DIAGONAL_FLOOR
 from .errors import ConfigError
 from .geometry import CoaxialFrame, coaxial_frame  # noqa: F401  (the frame of every (r, z) run)
 from .model import SQRT2, EnergyModel
+from .scene import Scene, SolverSettings
 from .solvers import lbfgs
 from .solvers.constraints import offset_to_volume
+from .solvers.stability import lowest_eigenvalue_sparse
+from .symmetry import NO_MIRRORS
 
 MAX_BOX_GROWTHS = 4
 
@@ -378,8 +381,6 @@ def drop_surface_tension(cells_per_width: float, drop_radius: float = 15.0) -> f
     r"""sigma_h / sigma from the Laplace pressure of an axisymmetric drop of radius ``drop_radius``
     interface widths on this lattice, centred on the axis with its mid-plane on a no-flux face:
     sigma_h = dp R_V / 2 (:mod:`phasefield.calibration`)."""
-    from .scene import Scene, SolverSettings
-
     h = 1.0
     eps = float(cells_per_width)
     r0 = drop_radius * eps
@@ -455,8 +456,6 @@ def revolve(scene, res, mirrors=None, spacing=None):
     """The field of ``res`` revolved about its axis onto a 3-D grid in scene coordinates: (grid, phi),
     the grid cut at the mirror planes of ``mirrors`` (as a 3-D run's), at ``spacing`` (default the
     (r, z) grid's)."""
-    from .symmetry import NO_MIRRORS
-
     mirrors = NO_MIRRORS if mirrors is None else mirrors
     g2, f = res.grid, res.frame
     h = g2.spacing if spacing is None else float(spacing)
@@ -545,8 +544,6 @@ def stability(res, *, constrained, start=None):
     (:func:`phasefield.solvers.stability.lowest_eigenvalue_sparse` on the sparse Hessian of its problem,
     :meth:`AxisymmetricProblem.hessian`; ``constrained``: at fixed volume; ``start``: the lowest mode of
     a nearby state), or None on a grid of more than STABILITY_MAX_CELLS active cells."""
-    from .solvers.stability import lowest_eigenvalue_sparse
-
     g = res.grid
     if g.n_active > STABILITY_MAX_CELLS:
         return None

@@ -26,6 +26,12 @@ from functools import lru_cache
 
 import numpy as np
 
+from .discrete import DiscreteProblem
+from .grid import Grid
+from .model import SQRT2, EnergyModel
+from .scene import Scene, SolverSettings
+from .solvers.lbfgs import relax_lbfgs
+
 # cells per interface width -> sigma_h / sigma (scripts/calibrate_lattice.py)
 TABLE = {
     1.5: 0.9954689000532155,
@@ -38,11 +44,6 @@ def drop_surface_tension(cells_per_width: float, drop_radius: float = 15.0) -> f
 
     ``drop_radius`` is in interface widths.
     """
-    from .discrete import DiscreteProblem
-    from .grid import Grid
-    from .model import SQRT2
-    from .scene import Scene, SolverSettings
-
     h = 1.0
     eps = float(cells_per_width) * h
     r0 = drop_radius * eps
@@ -62,8 +63,6 @@ def drop_surface_tension(cells_per_width: float, drop_radius: float = 15.0) -> f
 
 def drop_model(interface_width: float):
     """The energy of a free drop (sigma = 1, no walls, no lattice correction) for the calibrations."""
-    from .model import SQRT2, EnergyModel
-
     return EnergyModel(surface_tension=1.0, interface_width=interface_width, kappa=3.0 / (2.0 * SQRT2),
                        wetting=False, pressure=None)
 
@@ -71,8 +70,6 @@ def drop_model(interface_width: float):
 def relaxed_drop_tension(problem, phi, settings, volume_target, fraction) -> float:
     r"""sigma_h = dp R_V / 2 of the drop ``phi`` relaxed on ``problem`` at ``volume_target``, where the
     box holds ``fraction`` of the whole drop (mirror faces), R_V = (3 V / (4 pi fraction))^(1/3)."""
-    from .solvers.lbfgs import relax_lbfgs
-
     res = relax_lbfgs(problem, phi, settings, volume_target=volume_target)
     radius = (3.0 * res.volume / fraction / (4.0 * np.pi)) ** (1.0 / 3.0)
     return float(res.laplace_pressure * radius / 2.0)

@@ -16,7 +16,13 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from .errors import ConfigError, Interrupted, OutputExistsError, PhasefieldError, SnapshotError
+from .errors import (
+    ConfigError,
+    Interrupted,
+    OutputExistsError,
+    PhasefieldError,
+    SnapshotError,
+)
 from .io.config import load_scene, scene_to_config
 from .io.results import atomic_target, write_json_atomic
 from .io.snapshot import Snapshot, phasefield_version, read_snapshot

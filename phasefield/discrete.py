@@ -21,7 +21,6 @@ from .grid import Grid
 from .model import EnergyModel
 from .symmetry import NO_MIRRORS
 
-
 # smallest diagonal scale, relative to a bulk fluid cell (cells deep in the wall)
 DIAGONAL_FLOOR = 1e-3
 

@@ -9,16 +9,16 @@ it (:func:`phasefield.studies.accuracy.simulate_to_accuracy`), which :func:`phas
 """
 from __future__ import annotations
 
+import copy
 import sys
 import time
-import copy
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from . import axisymmetric
+from . import axisymmetric, body_volumes
 from . import grid as gridmod
 from .analysis import measures, meridian, topology
 from .calibration import lattice_surface_tension
@@ -29,7 +29,6 @@ from .model import EnergyModel, gradient_coefficient
 from .remap import carry
 from .scene import SWEEP_TILT
 from .solvers import lbfgs
-from . import body_volumes
 from .symmetry import scene_mirrors
 
 MAX_BOX_GROWTHS = 4

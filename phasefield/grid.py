@@ -18,6 +18,7 @@ from . import geometry
 from .errors import ConfigError
 from .model import SQRT2, double_well
 
+
 @dataclass
 class Grid:
     """A box of cells and the fields that embed the spheres in it."""
@@ -142,7 +143,7 @@ def discrete_surface_tension(cells_per_width: float, n: int = 400) -> float:
         g[1:] += kappa * eps * d
         return g[1:-1]
 
-    from scipy import optimize     # imported here: scipy.optimize alone takes 0.2 s to import
+    from scipy import optimize  # imported here: scipy.optimize alone takes 0.2 s to import
 
     x0 = np.tanh(x / (SQRT2 * eps))[1:-1]
     res = optimize.minimize(energy, x0, jac=grad, method="L-BFGS-B", options={"gtol": 1e-12, "ftol": 1e-15, "maxiter": 5000})

@@ -35,9 +35,13 @@ from pathlib import Path
 
 import numpy as np
 
+from . import grid as gridmod
 from .analysis.surface import liquid_gas_area, liquid_surface, sphere_meshes
-from .errors import OutputExistsError, PhasefieldError, SnapshotError
-from .symmetry import NO_MIRRORS
+from .errors import ConfigError, OutputExistsError, PhasefieldError, SnapshotError
+from .io.config import load_scene
+from .io.results import atomic_target
+from .io.snapshot import Snapshot, read_snapshot
+from .symmetry import NO_MIRRORS, scene_mirrors
 
 __all__ = ["RenderUnavailableError", "build_plotter", "check_window_size", "grid_from_snapshot", "headless_backend",
            "render_image", "render_scene", "render_snapshot", "write_png"]
@@ -254,7 +258,6 @@ def write_png(image: np.ndarray, path, *, overwrite: bool = False) -> Path:
     """Write an RGB array as a PNG atomically (temporary file beside it, then os.replace)."""
     from PIL import Image
 
-    from .io.results import atomic_target
 
     path = _check_target(path, overwrite)
     try:
@@ -283,9 +286,6 @@ def render_scene(scene, grid, phi, mirrors, path, *, window_size=(1200, 900), ov
 
 def grid_from_snapshot(scene, snapshot):
     """(grid, phi, mirrors) of a snapshot of ``scene``: the grid rebuilt as a restart rebuilds it."""
-    from . import grid as gridmod
-    from .symmetry import scene_mirrors
-
     if snapshot.phi.ndim != 3:
         raise SnapshotError(f"{snapshot.path}: phi is not a 3-D field")
     _, eps = gridmod.resolve_resolution(scene)
@@ -319,10 +319,6 @@ def render_snapshot(snapshot, png_path=None, *, overwrite: bool = False, **kwarg
     (``grid.symmetry``).  A missing, truncated or foreign snapshot raises
     :class:`~phasefield.errors.SnapshotError`; further keywords as :func:`render_scene`.
     """
-    from .errors import ConfigError
-    from .io.config import load_scene
-    from .io.snapshot import Snapshot, read_snapshot
-
     snap = snapshot if isinstance(snapshot, Snapshot) else read_snapshot(snapshot)
     source = Path(snap.path) if snap.path is not None else Path("snapshot.h5")
     png = Path(png_path) if png_path is not None else source.with_suffix(".png")

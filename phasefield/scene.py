@@ -14,6 +14,7 @@ pascals.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -151,8 +152,6 @@ class Scene:
 
     def moved(self, displacements: np.ndarray) -> "Scene":
         """The same scene with sphere s moved by ``displacements[s]`` (no sweep, config updated)."""
-        import dataclasses
-
         spheres = tuple(dataclasses.replace(sp, center=tuple(float(c) for c in np.asarray(sp.center) + d))
                         for sp, d in zip(self.spheres, np.asarray(displacements, float)))
         config = dict(self.config)

@@ -40,7 +40,7 @@ def sample(grid, phi, points, mirrors=NO_MIRRORS) -> np.ndarray:
         # between a mirror plane and the first cell centre phi is constant under
         # linear interpolation (the image cell holds the same value)
         idx[..., a] = np.maximum(idx[..., a], 0.0)
-    from scipy import ndimage      # imported on first use (0.2 s): the (r, z) solver does without it
+    from scipy import ndimage  # imported on first use (0.2 s): the (r, z) solver does without it
 
     return ndimage.map_coordinates(phi, idx.reshape(-1, 3).T, order=1, mode="constant", cval=-1.0).reshape(
         np.shape(points)[:-1])

@@ -29,6 +29,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .surface import _segment_exit, _sphere_clearance
+
 __all__ = ["meridian_curves", "revolved_area", "surface_topology", "surface_measures"]
 
 
@@ -39,15 +41,11 @@ def _in_space(rz) -> np.ndarray:
 
 def _clearance(canonical, rz) -> np.ndarray:
     """min_s (distance to sphere s's surface) of meridian points (n, 2)."""
-    from .surface import _sphere_clearance
-
     return _sphere_clearance(canonical, _in_space(rz))
 
 
 def _exit(canonical, a, b) -> np.ndarray:
     """For segments a -> b (n, 2) with a in the fluid: the point where each first meets a sphere."""
-    from .surface import _segment_exit
-
     t = _segment_exit(canonical, _in_space(a), _in_space(b))
     return a + t[:, None] * (b - a)
 

@@ -51,7 +51,6 @@ from phasefield.errors import PhasefieldError
 
 from .young_laplace import bridge_fixed_volume
 
-
 MIN_ANGLE = 5.0
 MAX_ANGLE = 175.0
 #: the angle the continuation starts from when the asked angles are not wetting

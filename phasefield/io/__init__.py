@@ -21,6 +21,7 @@ __all__ = [
 
 def __getattr__(name):
     if name in _SNAPSHOT_NAMES:
+        # imported on use: h5py (0.1 s) only for code that reads or writes snapshots
         from . import snapshot
 
         return getattr(snapshot, name)

@@ -32,7 +32,17 @@ import numpy as np
 import yaml
 
 from ..errors import ConfigError
-from ..scene import SWEEP_DIRECTIONS, SWEEP_TILT, GridSettings, Scene, SolverSettings, Sphere, SweepSettings
+from ..geometry import coaxial_frame
+from ..presets import MIN_TARGET, NAMES
+from ..scene import (
+    SWEEP_DIRECTIONS,
+    SWEEP_TILT,
+    GridSettings,
+    Scene,
+    SolverSettings,
+    Sphere,
+    SweepSettings,
+)
 
 __all__ = [
     "MAX_OVERLAP",
@@ -521,8 +531,6 @@ def _parse_accuracy(value: Any, grid_block: Any, sweep) -> str | float | None:
     """``accuracy``: a preset name or a relative force error in [MIN_TARGET, 1); it sets the
     resolution itself, so it cannot be combined with an explicit one, nor in a sweep with
     ``extrapolate_rupture`` (the target's companion sweep does that)."""
-    from ..accuracy import MIN_TARGET, NAMES
-
     if value is None:
         return None
     if isinstance(value, str):
@@ -570,8 +578,6 @@ def _check_axisymmetric(spheres, solver, sweep, volume) -> None:
     """grid.axisymmetric needs coaxial spheres and the L-BFGS solver; a sweep must keep the spheres on
     their axis, and at fixed volume stop at the rupture (the (r, z) grid holds one volume for all the
     liquid, not one per piece)."""
-    from ..axisymmetric import coaxial_frame
-
     frame = coaxial_frame(Scene(spheres=spheres, volume=1.0))
     if frame is None:
         raise ConfigError("grid.axisymmetric", "needs at least two spheres whose centres lie on one line")

@@ -31,6 +31,7 @@ import h5py
 import numpy as np
 import yaml
 
+from .._version import __version__
 from ..errors import ConfigError, SnapshotError
 from .config import parse_yaml
 from .results import atomic_target, to_jsonable
@@ -47,30 +48,8 @@ _GRID_ATTRS = ("origin", "spacing", "shape")
 
 
 def phasefield_version() -> str:
-    """Version of the running phasefield: package attribute, installed metadata, or pyproject.toml."""
-    try:
-        import phasefield
-
-        version = getattr(phasefield, "__version__", None)
-        if isinstance(version, str):
-            return version
-    except ImportError:  # pragma: no cover - we are inside the package
-        pass
-    try:
-        from importlib.metadata import PackageNotFoundError, version as dist_version
-
-        return dist_version("phasefield")
-    except PackageNotFoundError:
-        pass
-    # Running from a source checkout that was never installed.
-    try:
-        import tomllib
-
-        pyproject = Path(__file__).resolve().parents[2] / "pyproject.toml"
-        with open(pyproject, "rb") as handle:
-            return str(tomllib.load(handle)["project"]["version"])
-    except (ImportError, OSError, KeyError, ValueError):
-        return "unknown"
+    """Version of the running phasefield (:data:`phasefield.__version__`)."""
+    return __version__
 
 
 @dataclass(eq=False)  # eq would compare numpy arrays elementwise and fail

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+
 @nb.njit(cache=True, nogil=True)
 def _meridian_rates(r, a, curvature):
     return np.cos(a), np.sin(a), curvature - np.sin(a) / max(r, 1e-12)

@@ -6,7 +6,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model import double_well, double_well_prime, liquid_fraction, liquid_fraction_prime
+from ..model import (
+    double_well,
+    double_well_prime,
+    liquid_fraction,
+    liquid_fraction_prime,
+)
 
 
 def _faces(active):

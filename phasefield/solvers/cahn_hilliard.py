@@ -43,8 +43,7 @@ from scipy import fft
 
 from . import convergence
 from .constraints import BodyVolumes
-from .lbfgs import RelaxResult, _Objective, _dot
-
+from .lbfgs import RelaxResult, _dot, _Objective
 
 MAX_TIME_STEP = 1e6
 

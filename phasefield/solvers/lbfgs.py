@@ -39,7 +39,6 @@ from .. import kernels
 from . import convergence
 from .constraints import BodyVolumes, volume_density
 
-
 # relative round-off of the energy sums: a decrease smaller than this cannot be verified
 ROUNDOFF = 1e-13
 

@@ -48,7 +48,13 @@ from .. import axisymmetric as ax
 from ..analysis import topology
 from ..errors import ConfigError
 from ..scene import SWEEP_TILT
-from .rupture import EXTRAPOLATION_RATIO, coarser_scene, eigenvalue_root, next_trial, richardson_rupture
+from .rupture import (
+    EXTRAPOLATION_RATIO,
+    coarser_scene,
+    eigenvalue_root,
+    next_trial,
+    richardson_rupture,
+)
 
 
 @dataclass

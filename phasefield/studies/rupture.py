@@ -17,7 +17,6 @@ import dataclasses
 
 import numpy as np
 
-
 #: the refinement of the rupture probes at most this many displacements predicted by the secant of the
 #: lowest eigenvalue, then bisects
 MAX_GUIDED = 4

@@ -56,8 +56,15 @@ import numpy as np
 from ..equilibrium import relax_scene, write_result_snapshot
 from ..errors import ConfigError, PhasefieldError
 from ..grid import resolve_resolution
+from ..io.results import atomic_target
 from ..symmetry import scene_mirrors
-from .rupture import EXTRAPOLATION_RATIO, coarser_scene, eigenvalue_root, next_trial, richardson_rupture
+from .rupture import (
+    EXTRAPOLATION_RATIO,
+    coarser_scene,
+    eigenvalue_root,
+    next_trial,
+    richardson_rupture,
+)
 
 #: a sweep writes its snapshot (the state just relaxed) at most this often, and at its end
 SNAPSHOT_INTERVAL_S = 10.0
@@ -438,7 +445,6 @@ def plot_force_distance(result: SweepResult, path: str | Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..io.results import atomic_target
 
     steps = result.steps
     lam = np.array([r["displacement"] for r in steps])
