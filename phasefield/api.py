@@ -38,14 +38,13 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path=None, progre
                        progress=progress)
 
 
-def sweep(scene, *, progress: bool = False, stream=None, on_step=None, snapshot_path=None) -> SweepResult:
+def sweep(scene, *, progress: bool = False, on_step=None, snapshot_path=None) -> SweepResult:
     """Run the scene's ``sweep:`` (spheres moved step by step, each state relaxed from the previous
     equilibrium, the rupture located); returns a :class:`~phasefield.studies.sweep.SweepResult` with one
     record per state, the topology events and the rupture.  With an accuracy target a companion sweep at
-    half the resolution gives every state and the rupture an error estimate."""
+    half the resolution gives every state and the rupture an error estimate.  With ``progress`` each
+    relaxed state is logged (logger ``phasefield``, level INFO); ``on_step`` is called with each record."""
     kwargs = {"progress": progress, "on_step": on_step, "snapshot_path": snapshot_path}
-    if stream is not None:
-        kwargs["stream"] = stream
     if scene.accuracy is not None:
         return sweep_to_accuracy(scene, **kwargs)
     return run_sweep(scene, **kwargs)

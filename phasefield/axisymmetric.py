@@ -391,7 +391,8 @@ def drop_surface_tension(cells_per_width: float, drop_radius: float = 15.0) -> f
     settings = SolverSettings(pressure_tol=1e-7, force_tol=1.0, energy_tol=1e-14, max_iterations=20000)
     r, z = g.axes()
     phi = np.tanh((r0 - np.hypot(r[:, None], z[None, :])) / (SQRT2 * eps))
-    problem = AxisymmetricProblem(Scene(spheres=(), volume=1.0, solver=settings), g, calibration.drop_model(eps))
+    problem = AxisymmetricProblem(Scene(spheres=(), volume=1.0, solver=settings,
+                                            config={"built_by": "phasefield.axisymmetric"}), g, calibration.drop_model(eps))
     return calibration.relaxed_drop_tension(problem, phi, settings, 2.0 / 3.0 * np.pi * r0 ** 3, fraction=0.5)
 
 
@@ -655,10 +656,8 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
     if res.reason == "non_finite":
         warnings.append(f"the energy became non-finite at iteration {res.iterations}: stopped at the last "
                         "finite state")
-    if not res.converged:
-        warnings.append(f"not converged after {res.iterations} iterations ({res.reason})")
-    if not res.energy_monotone:
-        warnings.append("the energy increased during the relaxation")
+    # "not converged" and "the energy increased" are said once, by the measured result
+    # (phasefield.equilibrium), from res.converged and res.energy_monotone
     axial = np.asarray(res.forces) @ frame.axis
     necks = {p: neck_radius(canonical, g, phi, *p) for p in neighbour_pairs(canonical)}
     return AxisymmetricResult(

@@ -55,7 +55,8 @@ def drop_surface_tension(cells_per_width: float, drop_radius: float = 15.0) -> f
     grid = Grid(origin=np.zeros(3), spacing=h, shape=shape, interface_width=eps, psi=np.ones(shape),
                 wall=np.zeros(shape), active=np.ones(shape, np.uint8))
     settings = SolverSettings(pressure_tol=1e-6, force_tol=1.0, energy_tol=1e-13, max_iterations=5000)
-    scene = Scene(spheres=(), volume=1.0, solver=settings)
+    # a free drop: no spheres, so not a user's scene (the config marks it as built here, unchecked)
+    scene = Scene(spheres=(), volume=1.0, solver=settings, config={"built_by": "phasefield.calibration"})
     phi = np.tanh((r0 - r) / (SQRT2 * eps))
     return relaxed_drop_tension(DiscreteProblem(scene, grid, drop_model(eps)), phi, settings,
                                 4.0 / 3.0 * np.pi * r0 ** 3 / 8.0, fraction=1.0 / 8.0)

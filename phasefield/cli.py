@@ -1,13 +1,18 @@
-"""Command line: ``phasefield run CONFIG --out DIR`` and ``phasefield render SNAPSHOT``.
+"""Command line: ``phasefield run CONFIG --out DIR``, ``phasefield render SNAPSHOT`` and
+``phasefield export SNAPSHOT --out DIR`` (also as ``python -m phasefield``).
 
-Errors in the user's input (:class:`~phasefield.errors.PhasefieldError`) are
-reported as one line ``phasefield: error: <message>`` on stderr with exit code
-2; anything else is a bug and keeps its traceback.
+Exit codes: 0 converged with no warning (warnings alone exit 0 unless ``--strict``), 1 not converged or
+an accuracy target not confirmed (or, with ``--strict``, any warning), 2 bad input, 130 interrupted by
+SIGINT and 143 by SIGTERM.  Errors in the user's input (:class:`~phasefield.errors.PhasefieldError`)
+are one line ``phasefield: error: <message>`` on stderr; anything else is a bug and keeps its
+traceback.  Progress and warnings go through :mod:`logging` (logger ``phasefield``) to stderr, each
+warning once; a sweep shows a progress bar when stderr is a terminal.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
+import logging
 import math
 import signal
 import sys
@@ -36,7 +41,10 @@ SWEEP_CSV = "sweep.csv"
 SWEEP_PLOT = "force_distance.png"
 OUTPUT_NAMES = (RESULT_NAME, SNAPSHOT_NAME, SWEEP_JSON, SWEEP_CSV, SWEEP_PLOT)
 DEFAULT_PICTURE_SIZE = (1200, 900)
+
+log = logging.getLogger("phasefield")
 EXIT_OK = 0
+EXIT_FAILED = 1      # not converged, an accuracy target not confirmed, or (--strict) a warning
 EXIT_USER_ERROR = 2
 EXIT_INTERRUPTED = 130  # the shell convention for SIGINT (128 + 2)
 EXIT_TERMINATED = 143   # and for SIGTERM (128 + 15)
@@ -75,7 +83,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--restart", metavar="SNAPSHOT", help="continue from this snapshot")
     run.add_argument("--overwrite", action="store_true",
                      help=f"replace {RESULT_NAME} and {SNAPSHOT_NAME} already in DIR")
-    run.add_argument("--quiet", "-q", action="store_true", help="no progress output and no summary")
+    run.add_argument("--quiet", "-q", action="store_true", help="no progress output and no summary (warnings still)")
+    run.add_argument("--strict", action="store_true", help="exit 1 on any warning, not only when not converged")
     run.add_argument("--render", action="store_true",
                      help=f"also write DIR/{RENDER_NAME}, a picture of the spheres, the liquid and the contact lines")
     run.set_defaults(handler=cmd_run)
@@ -92,6 +101,18 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--size", type=_picture_size, default=DEFAULT_PICTURE_SIZE, metavar="WxH",
                         help=f"picture size in pixels (default {DEFAULT_PICTURE_SIZE[0]}x{DEFAULT_PICTURE_SIZE[1]})")
     render.set_defaults(handler=cmd_render)
+
+    export = commands.add_parser(
+        "export",
+        help="write a snapshot as VTK files for ParaView (field .vti, liquid surface .vtp, spheres .vtp)",
+        description=("Write the field of a snapshot, unfolded across its mirror planes, as DIR/field.vti (point data "
+                     "phi, fluid_fraction, liquid_fraction at the cell centres), the liquid-gas surface as "
+                     "DIR/surface.vtp and the spheres as DIR/spheres.vtp."),
+    )
+    export.add_argument("snapshot", metavar="SNAPSHOT", help="snapshot file written by phasefield run (HDF5)")
+    export.add_argument("--out", "-o", required=True, metavar="DIR", help="output directory (created if needed)")
+    export.add_argument("--overwrite", action="store_true", help="replace files already in DIR")
+    export.set_defaults(handler=cmd_export)
     return parser
 
 
@@ -176,14 +197,34 @@ def cmd_run(args: argparse.Namespace) -> int:
     except OSError as exc:
         raise PhasefieldError(f"cannot write {result_path}: {exc.strerror or exc}") from None
 
-    for warning in data.get("warnings") or []:
-        print(f"phasefield: warning: {warning}", file=sys.stderr)
-    status = EXIT_OK
+    warnings = _log_warnings(data.get("warnings"))
+    status = exit_status(bool(data.get("converged")), data.get("accuracy"), warnings, strict=args.strict)
     if render_path is not None:
-        status = _render_after_run(lambda: _render_result(result, out / SNAPSHOT_NAME, render_path), render_path)
+        status = max(status, _render_after_run(lambda: _render_result(result, out / SNAPSHOT_NAME, render_path),
+                                               render_path))
     if not args.quiet:
         print(format_summary(data, scene, out))
     return status
+
+
+def _log_warnings(warnings) -> list[str]:
+    """Log each distinct warning once (logger ``phasefield``, level WARNING); returns them."""
+    unique = list(dict.fromkeys(warnings or []))
+    for warning in unique:
+        log.warning(warning)
+    return unique
+
+
+def exit_status(converged: bool, accuracy: dict | None, warnings: Sequence[str], *, strict: bool) -> int:
+    """The exit code of a finished run or sweep: :data:`EXIT_FAILED` when it did not converge, when its
+    accuracy target is not confirmed, or (``strict``) when it warned; else :data:`EXIT_OK`."""
+    if not converged:
+        return EXIT_FAILED
+    if isinstance(accuracy, dict) and accuracy.get("target_confirmed") is False:
+        return EXIT_FAILED
+    if strict and warnings:
+        return EXIT_FAILED
+    return EXIT_OK
 
 
 def _render_after_run(render: Callable[[], Any], render_path: Path) -> int:
@@ -216,24 +257,66 @@ def _run_sweep(scene: Scene, out: Path, args: argparse.Namespace, render_path: P
         except OSError as exc:
             raise PhasefieldError(f"cannot write to {out}: {exc.strerror or exc}") from None
 
+    bar = _progress_bar(scene, quiet=args.quiet)
+
     def on_step(record: dict) -> None:
         done.append(record)
         save({"complete": False, "steps": sorted(done, key=lambda r: (r["displacement"], r["step"]))})
+        if bar is not None:
+            bar.update(record)
 
-    result = importlib.import_module("phasefield.api").sweep(scene, progress=not args.quiet, on_step=on_step, snapshot_path=out / SNAPSHOT_NAME)
+    try:
+        result = importlib.import_module("phasefield.api").sweep(
+            scene, progress=not args.quiet and bar is None, on_step=on_step, snapshot_path=out / SNAPSHOT_NAME)
+    finally:
+        if bar is not None:
+            bar.close()
     save({"complete": True, **result.to_dict()}, final=result)
     sweep.plot_force_distance(result, out / SWEEP_PLOT)
-    for warning in result.warnings:
-        print(f"phasefield: warning: {warning}", file=sys.stderr)
-    status = EXIT_OK
+    warnings = _log_warnings(result.warnings)
+    converged = all(s.get("converged", True) for s in result.steps)
+    status = exit_status(converged, result.accuracy, warnings, strict=args.strict)
     if render_path is not None and result.last_state is not None:
         st = result.last_state
-        status = _render_after_run(
+        status = max(status, _render_after_run(
             lambda: _renderer().render_scene(st.scene, st.grid, st.phi, st.mirrors, render_path, overwrite=True),
-            render_path)
+            render_path))
     if not args.quiet:
         print(format_sweep_summary(result.to_dict(), out))
     return status
+
+
+class _SweepBar:
+    """A tqdm bar over a sweep's displacement (0 to ``sweep.max_displacement``), with the state just
+    relaxed as its postfix; for a terminal only (plain log lines otherwise)."""
+
+    def __init__(self, scene: Scene):
+        # imported on use: tqdm only when stderr is a terminal
+        from tqdm import tqdm
+
+        self.total = float(scene.sweep.max_displacement)
+        self.bar = tqdm(total=self.total, unit="", desc="sweep", file=sys.stderr, dynamic_ncols=True,
+                        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.4g}/{total:.4g} [{elapsed}<{remaining}] "
+                                   "{postfix}")
+
+    def update(self, record: dict) -> None:
+        x = min(float(record.get("displacement", 0.0)), self.total)
+        if x > self.bar.n:
+            self.bar.update(x - self.bar.n)
+        dp = record.get("laplace_pressure")
+        dp = f"{dp:.4g}" if isinstance(dp, (int, float)) else "n/a"
+        self.bar.set_postfix_str(f"{record.get('kind', '')} {record.get('step')}: dp={dp}, "
+                                 f"{len(record.get('bodies') or [])} bodies")
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _progress_bar(scene: Scene, *, quiet: bool) -> _SweepBar | None:
+    """A progress bar for a sweep when stderr is a terminal and the run is not quiet, else None."""
+    if quiet or not sys.stderr.isatty():
+        return None
+    return _SweepBar(scene)
 
 
 def _rupture_how(rupture: dict, checked: str) -> str:
@@ -314,6 +397,15 @@ def cmd_render(args: argparse.Namespace) -> int:
     written = _renderer().render_snapshot(snapshot, png, overwrite=args.overwrite,
                                           window_size=getattr(args, "size", DEFAULT_PICTURE_SIZE))
     print(written)
+    return EXIT_OK
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    """``phasefield export``: the snapshot as VTK files (:mod:`phasefield.io.export`); prints their paths."""
+    export = importlib.import_module("phasefield.io.export")
+    written = export.export_snapshot(args.snapshot, args.out, overwrite=args.overwrite)
+    for path in written.values():
+        print(path)
     return EXIT_OK
 
 
@@ -441,6 +533,25 @@ def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split()) or type(exc).__name__
 
 
+class _Formatter(logging.Formatter):
+    """``phasefield: warning: ...`` for warnings, an indented line for progress."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        if record.levelno >= logging.WARNING:
+            return f"phasefield: {record.levelname.lower()}: {record.getMessage()}"
+        return f"  {record.getMessage()}"
+
+
+def _log_handler(*, quiet: bool) -> logging.Handler:
+    """Send the ``phasefield`` logger to stderr for this command (progress at INFO unless ``quiet``)."""
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_Formatter())
+    log.addHandler(handler)
+    log.setLevel(logging.WARNING if quiet else logging.INFO)
+    log.propagate = False
+    return handler
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit code."""
     parser = build_parser()
@@ -461,6 +572,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         previous = signal.signal(signal.SIGTERM, terminate)
     except ValueError:          # not the main thread: leave signals alone
         previous = None
+    handler = _log_handler(quiet=getattr(args, "quiet", False))
     try:
         return args.handler(args)
     except PhasefieldError as exc:
@@ -478,9 +590,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(message, file=sys.stderr)
         return EXIT_TERMINATED if received else EXIT_INTERRUPTED
     finally:
+        log.removeHandler(handler)
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
 
 
-if __name__ == "__main__":  # python -m phasefield.cli
+if __name__ == "__main__":  # python -m phasefield.cli (python -m phasefield: phasefield/__main__.py)
     sys.exit(main())

@@ -10,7 +10,7 @@ it (:func:`phasefield.studies.accuracy.simulate_to_accuracy`), which :func:`phas
 from __future__ import annotations
 
 import copy
-import sys
+import logging
 import time
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -32,6 +32,8 @@ from .solvers import lbfgs
 from .symmetry import scene_mirrors
 
 MAX_BOX_GROWTHS = 4
+
+log = logging.getLogger("phasefield")
 
 
 @dataclass
@@ -99,15 +101,15 @@ class EquilibriumState:
         return f"EquilibriumState({len(self.scene.spheres)} spheres, {made})"
 
 
-def _progress_printer(factor=1, stream=sys.stderr):
-    """One line per convergence check (energies of the full scene: the solver sees the reduced box)."""
+def _progress_printer(factor=1):
+    """One log line (logger ``phasefield``, level INFO) per convergence check (energies of the full scene:
+    the solver sees the reduced box)."""
     def show(it, phi, info):
         f = np.asarray(info["forces"])
         dp = " ".join(f"{x:.6g}" for x in np.atleast_1d(info["laplace_pressure"]))
-        stream.write(f"  iter {it:6d}  E={info['energy'] * factor:.8g}  dp={dp}  "
-                     f"|F|max={np.max(np.linalg.norm(f, axis=1)):.6g}  spread={info['pressure_spread']:.1e}  "
-                     f"dF={info['force_change']:.1e}\n")
-        stream.flush()
+        log.info(f"iter {it:6d}  E={info['energy'] * factor:.8g}  dp={dp}  "
+                 f"|F|max={np.max(np.linalg.norm(f, axis=1)):.6g}  spread={info['pressure_spread']:.1e}  "
+                 f"dF={info['force_change']:.1e}")
     return show
 
 

@@ -35,15 +35,14 @@ from pathlib import Path
 
 import numpy as np
 
-from . import grid as gridmod
 from .analysis.surface import liquid_gas_area, liquid_surface, sphere_meshes
-from .errors import ConfigError, OutputExistsError, PhasefieldError, SnapshotError
-from .io.config import load_scene
+from .errors import OutputExistsError, PhasefieldError
+from .io.export import grid_from_snapshot, scene_of_snapshot
 from .io.results import atomic_target
 from .io.snapshot import Snapshot, read_snapshot
-from .symmetry import NO_MIRRORS, scene_mirrors
+from .symmetry import NO_MIRRORS
 
-__all__ = ["RenderUnavailableError", "build_plotter", "check_window_size", "grid_from_snapshot", "headless_backend",
+__all__ = ["RenderUnavailableError", "build_plotter", "check_window_size", "headless_backend",
            "render_image", "render_scene", "render_snapshot", "write_png"]
 
 SPHERE_COLOR = "#a9a9a9"
@@ -284,32 +283,6 @@ def render_scene(scene, grid, phi, mirrors, path, *, window_size=(1200, 900), ov
     return write_png(image, path, overwrite=overwrite)
 
 
-def grid_from_snapshot(scene, snapshot):
-    """(grid, phi, mirrors) of a snapshot of ``scene``: the grid rebuilt as a restart rebuilds it."""
-    if snapshot.phi.ndim != 3:
-        raise SnapshotError(f"{snapshot.path}: phi is not a 3-D field")
-    _, eps = gridmod.resolve_resolution(scene)
-    h = float(snapshot.grid_spacing)
-    eps = float(snapshot.solver_state.get("interface_width") or eps)
-    lo = np.asarray(snapshot.grid_origin, float)
-    shape = np.array(snapshot.phi.shape)
-    g = gridmod.build_grid(scene, h, eps, lo, lo + shape * h)
-    if g.shape != tuple(shape):  # ceil() of an exact multiple can round up
-        g = gridmod.build_grid(scene, h, eps, lo, lo + (shape - 0.5) * h)
-    phi = np.array(snapshot.phi, dtype=float)
-    phi[g.active == 0] = -1.0
-    mirrors = scene_mirrors(scene)
-    factor = snapshot.solver_state.get("mirror_factor")
-    if isinstance(factor, (int, float)) and int(factor) != mirrors.factor:
-        raise SnapshotError(f"{snapshot.path}: the field covers 1/{int(factor)} of the scene but the scene's "
-                            f"symmetry gives 1/{mirrors.factor}")
-    for a in mirrors.axes:
-        if not np.isclose(g.origin[a], mirrors.planes[a], rtol=0, atol=1e-9 * max(1.0, h)):
-            raise SnapshotError(f"{snapshot.path}: the grid does not start at the mirror plane "
-                                f"{'xyz'[a]} = {mirrors.planes[a]:g} of the scene")
-    return g, phi, mirrors
-
-
 def render_snapshot(snapshot, png_path=None, *, overwrite: bool = False, **kwargs) -> Path:
     """Render a snapshot into ``png_path`` (default: beside it, ``<stem>.png``); returns the path.
 
@@ -323,9 +296,6 @@ def render_snapshot(snapshot, png_path=None, *, overwrite: bool = False, **kwarg
     source = Path(snap.path) if snap.path is not None else Path("snapshot.h5")
     png = Path(png_path) if png_path is not None else source.with_suffix(".png")
     _check_target(png, overwrite)
-    try:
-        scene = load_scene(snap.config)
-    except ConfigError as exc:
-        raise SnapshotError(f"{source}: the config stored in the snapshot is invalid: {exc}") from None
+    scene = scene_of_snapshot(snap)
     g, phi, mirrors = grid_from_snapshot(scene, snap)
     return render_scene(scene, g, phi, mirrors, png, overwrite=overwrite, **kwargs)

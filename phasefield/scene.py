@@ -53,7 +53,9 @@ class GridSettings:
     max_cells: int = 40_000_000
     symmetry: bool = True                 # simulate only the part that mirror symmetries leave
     mirror_swaps: bool = True             # use mirror planes that swap spheres too (sweeps: false by default)
-    axisymmetric: bool = False            # coaxial spheres: solve on an (r, z) grid (phasefield.axisymmetric)
+    #: the (r, z) grid (phasefield.axisymmetric) for coaxial spheres: True, False (the 3-D grid), or "auto" (the
+    #: (r, z) grid where the scene allows it); a checked Scene holds True or False
+    axisymmetric: bool | str = "auto"
 
 
 @dataclass(frozen=True)
@@ -132,6 +134,11 @@ class SweepSettings:
         return out
 
 
+#: the check every new Scene passes (:func:`phasefield.io.config.check_scene`, registered on its import;
+#: a hook rather than an import, so that the data layer does not depend on the parser above it)
+_CHECK: list = []
+
+
 @dataclass(frozen=True)
 class Scene:
     """A validated description of a capillary problem.
@@ -149,6 +156,12 @@ class Scene:
     sweep: SweepSettings | None = None
     accuracy: str | float | None = None   # phasefield.studies.accuracy: "fast", "default", "accurate" or a force error
     config: dict[str, Any] = field(default_factory=dict)  # the config as given, for snapshots
+
+    def __post_init__(self):
+        # A scene built in Python meets the checks of a YAML scene, with the same one-line errors: the
+        # scene parser (phasefield.io.config, imported with the package) registers itself in _CHECK.
+        if _CHECK:
+            _CHECK[0](self)
 
     def moved(self, displacements: np.ndarray) -> "Scene":
         """The same scene with sphere s moved by ``displacements[s]`` (no sweep, config updated)."""

@@ -26,6 +26,7 @@ import os
 import re
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -34,6 +35,7 @@ import yaml
 from ..errors import ConfigError
 from ..geometry import coaxial_frame
 from ..presets import MIN_TARGET, NAMES
+from ..scene import _CHECK as _SCENE_CHECK
 from ..scene import (
     SWEEP_DIRECTIONS,
     SWEEP_TILT,
@@ -556,7 +558,7 @@ def axisymmetric_choice(grid_block: Any, accuracy: Any) -> bool | str:
     grid of a coaxial scene), else false (the 3-D grid)."""
     if isinstance(grid_block, Mapping) and "axisymmetric" in grid_block:
         return grid_block["axisymmetric"]
-    return AXISYMMETRIC_AUTO if accuracy is not None else False
+    return AXISYMMETRIC_AUTO
 
 
 def _resolve_axisymmetric(grid: GridSettings, grid_block, accuracy, spheres, solver, sweep, volume) -> GridSettings:
@@ -578,7 +580,8 @@ def _check_axisymmetric(spheres, solver, sweep, volume) -> None:
     """grid.axisymmetric needs coaxial spheres and the L-BFGS solver; a sweep must keep the spheres on
     their axis, and at fixed volume stop at the rupture (the (r, z) grid holds one volume for all the
     liquid, not one per piece)."""
-    frame = coaxial_frame(Scene(spheres=spheres, volume=1.0))
+    frame = coaxial_frame(SimpleNamespace(centers=np.array([s.center for s in spheres], float),
+                                          radii=np.array([s.radius for s in spheres], float)))
     if frame is None:
         raise ConfigError("grid.axisymmetric", "needs at least two spheres whose centres lie on one line")
     if solver.method != "lbfgs":
@@ -595,6 +598,34 @@ def _check_axisymmetric(spheres, solver, sweep, volume) -> None:
         raise ConfigError("sweep.stop_at_rupture", "with grid.axisymmetric a fixed-volume sweep stops at the "
                           "rupture (the (r, z) grid does not hold one volume per piece): set it true or "
                           "set grid.axisymmetric: false")
+
+
+def check_scene(scene: Scene) -> None:
+    """The check of every new :class:`~phasefield.scene.Scene` (its ``__post_init__``).
+
+    A scene built in Python (no ``config``) is written out as a config (:func:`scene_to_config`) and
+    parsed: the same checks and the same :class:`~phasefield.errors.ConfigError` as the YAML scene, and
+    ``grid.axisymmetric: "auto"`` resolved.  A scene that has a config was built by the parser, or
+    derived from one by the solvers; only an "auto" grid choice left in it is resolved.
+    """
+    if scene.config:
+        if scene.grid.axisymmetric == AXISYMMETRIC_AUTO:
+            grid = _resolve_axisymmetric(scene.grid, None, scene.accuracy, scene.spheres, scene.solver,
+                                         scene.sweep, scene.volume)
+            object.__setattr__(scene, "grid", grid)
+        return
+    try:
+        raw = scene_to_config(scene)
+    except (TypeError, ValueError, AttributeError) as exc:
+        raise ConfigError("Scene", f"cannot read the scene's values: {exc}") from None
+    raw["grid"]["axisymmetric"] = scene.grid.axisymmetric
+    checked = parse_scene(raw, origin="Scene")
+    # frozen: the checked values replace the given ones (the same numbers, "auto" resolved)
+    for f in dataclasses.fields(scene):
+        object.__setattr__(scene, f.name, getattr(checked, f.name))
+
+
+_SCENE_CHECK.append(check_scene)
 
 
 def load_scene(source: str | os.PathLike | Mapping[str, Any]) -> Scene:

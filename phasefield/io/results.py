@@ -56,15 +56,16 @@ def _fsync_directory(directory: Path) -> None:
 
 
 @contextlib.contextmanager
-def atomic_target(path: str | os.PathLike) -> Iterator[Path]:
+def atomic_target(path: str | os.PathLike, *, suffix: str = ".tmp") -> Iterator[Path]:
     """Yield a temporary path to write to; on success it atomically replaces ``path``.
 
     On any exception the temporary file is removed and ``path`` is left as it was.
-    The caller must have closed the temporary file when the block ends.
+    The caller must have closed the temporary file when the block ends.  ``suffix`` ends the temporary
+    name (a writer that picks its format from the extension needs the target's).
     """
     target = Path(path)
     directory = target.parent if str(target.parent) else Path(".")
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix, dir=directory)
     os.close(fd)
     tmp = Path(tmp_name)
     try:

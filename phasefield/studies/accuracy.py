@@ -48,7 +48,7 @@ systematic uncertainty taken from the validation, not a property of the run; on 
 """
 from __future__ import annotations
 
-import sys
+import logging
 
 import numpy as np
 
@@ -56,6 +56,8 @@ from ..axisymmetric import relax_coaxial
 from ..equilibrium import relax_scene
 from ..presets import ORDER, SAFETY, Preset, apply_preset, preset_for, richardson
 from .sweep import bridged_pairs, run_sweep, surface_gaps, two_sweep_rupture
+
+log = logging.getLogger("phasefield")
 
 
 def _coarse_measures(scene):
@@ -141,7 +143,8 @@ def simulate_to_accuracy(scene, **kwargs):
         if fixed_pressure:
             result.volume = float(result.volume + d_vol)
     worst = max(info["error_estimate"]["force_relative"], default=0.0)
-    if worst > preset.force_target:
+    info["target_confirmed"] = bool(worst <= preset.force_target)
+    if not info["target_confirmed"]:
         result.warnings.append(_unconfirmed(worst, preset))
         result.status = 1
     result.accuracy = info
@@ -175,7 +178,7 @@ def _unconfirmed(worst: float, preset: Preset, where: str = "") -> str:
 SWEEP_MIN_COMPANION_CELLS = 8.0
 
 
-def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
+def sweep_to_accuracy(scene, *, progress: bool = False, **kwargs):
     r"""Run the sweep of ``scene`` at the settings of its ``accuracy`` and the same sweep at half the
     resolution (the companion, first); returns the fine :class:`~phasefield.studies.sweep.SweepResult` with
     ``accuracy`` filled in.  ``kwargs`` go to the fine sweep.
@@ -194,12 +197,11 @@ def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
     A preset whose half resolution is below ``SWEEP_MIN_COMPANION_CELLS`` (``fast``) runs no companion:
     its states and rupture get no estimate (``accuracy["estimates"]`` says why).
     """
-    stream = sys.stderr if stream is None else stream
     preset = preset_for(scene.accuracy)
     fine_scene = apply_preset(scene, preset)
     coarse_scene = apply_preset(scene, preset, 0.5)
     if coarse_scene.grid.cells_per_meniscus < SWEEP_MIN_COMPANION_CELLS:
-        result = run_sweep(fine_scene, progress=progress, stream=stream, **kwargs)
+        result = run_sweep(fine_scene, progress=progress, **kwargs)
         for rec in result.steps:
             rec["error_estimate"] = None
         result.accuracy = {
@@ -212,13 +214,12 @@ def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
                          f"{SWEEP_MIN_COMPANION_CELLS:g}); a finer preset has estimates"}
         return result
     if progress:
-        stream.write(f"  accuracy {preset.name}: the companion sweep at "
-                     f"{coarse_scene.grid.cells_per_meniscus:g} cells per meniscus\n")
-    coarse = run_sweep(coarse_scene, progress=progress, stream=stream)
+        log.info(f"accuracy {preset.name}: the companion sweep at {coarse_scene.grid.cells_per_meniscus:g} cells "
+                 "per meniscus")
+    coarse = run_sweep(coarse_scene, progress=progress)
     if progress:
-        stream.write(f"  accuracy {preset.name}: the sweep at {fine_scene.grid.cells_per_meniscus:g} cells per "
-                     "meniscus\n")
-    result = run_sweep(fine_scene, progress=progress, stream=stream, **kwargs)
+        log.info(f"accuracy {preset.name}: the sweep at {fine_scene.grid.cells_per_meniscus:g} cells per meniscus")
+    result = run_sweep(fine_scene, progress=progress, **kwargs)
     bias = lattice_bias(preset, scene.grid.axisymmetric)
     companions = {r["displacement"]: r for r in coarse.steps if r["kind"] in ("start", "step")}
     # a bridged state's estimate is relative to its own largest force; the drops left after a rupture
@@ -266,6 +267,7 @@ def sweep_to_accuracy(scene, *, progress: bool = False, stream=None, **kwargs):
                       "states": len(coarse.steps), "wall_time_s": coarse.wall_time_s},
     }
     result.warnings.extend(f"companion sweep: {w}" for w in coarse.warnings)
+    result.accuracy["target_confirmed"] = bool(worst <= preset.force_target)
     if worst > preset.force_target:
         result.warnings.append(_unconfirmed(worst, preset, f" of the state at displacement "
                                             f"{worst_at['displacement']:.6g}"))

@@ -44,8 +44,8 @@ import csv
 import dataclasses
 import io
 import itertools
+import logging
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -67,6 +67,8 @@ from .rupture import (
 )
 
 #: a sweep writes its snapshot (the state just relaxed) at most this often, and at its end
+log = logging.getLogger("phasefield")
+
 SNAPSHOT_INTERVAL_S = 10.0
 
 
@@ -229,7 +231,7 @@ def _sweep_grid(scene, h, eps):
     return dataclasses.replace(scene.grid, spacing=h, interface_width=eps, mirror_swaps=bool(asked))
 
 
-def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
+def run_sweep(scene, *, progress: bool = False,
               on_step: Callable[[dict], None] | None = None, snapshot_path=None) -> SweepResult:
     """Run the scene's sweep (see the module docstring).
 
@@ -281,10 +283,9 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
         if progress:
             f = np.linalg.norm(np.asarray(rec["forces"]), axis=1)
             ev = "; ".join(f"{e['type']} {e['spheres']}" for e in evs)
-            stream.write(f"  {kind:10s} {rec['step']:4d}  displacement={lam:.6g}  dp={res.laplace_pressure:.6g}  "
-                         f"|F|={' '.join(f'{x:.5g}' for x in f)}  bodies={len(res.clusters)}  "
-                         f"its={res.iterations}  {res.wall_time_s:.1f}s  {ev}\n")
-            stream.flush()
+            log.info(f"{kind:10s} {rec['step']:4d}  displacement={lam:.6g}  dp={res.laplace_pressure:.6g}  "
+                     f"|F|={' '.join(f'{x:.5g}' for x in f)}  bodies={len(res.clusters)}  "
+                     f"its={res.iterations}  {res.wall_time_s:.1f}s  {ev}")
         if on_step:
             on_step(rec)
         return rec
@@ -342,7 +343,7 @@ def run_sweep(scene, *, progress: bool = False, stream=sys.stderr,
     steps.sort(key=lambda r: (r["displacement"], r["step"]))
     extrapolation = None
     if sw.extrapolate_rupture:
-        extrapolation = _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress, stream)
+        extrapolation = _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress)
         warnings.extend(f"coarse sweep of the extrapolation: {w}" for w in extrapolation.pop("warnings"))
     status = 0 if all(s["converged"] for s in steps) and not warnings else 1
     settings = {"move": list(sw.move),
@@ -380,7 +381,7 @@ def two_sweep_rupture(fine: float, coarse: float, fine_events, coarse_events, ra
             "fine_ended_by": ended[0], "coarse_ended_by": ended[1]}
 
 
-def _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress, stream) -> dict:
+def _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress) -> dict:
     """``sweep.extrapolate_rupture``: the same sweep at a spacing EXTRAPOLATION_RATIO times larger, and
     the rupture gap of the pair extrapolated to zero interface width where a change of topology ended
     both (the fold governs; :func:`phasefield.studies.rupture.richardson_rupture`), else the fine gap as
@@ -390,7 +391,7 @@ def _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress, stream)
     fine = dataclasses.replace(scene, grid=dataclasses.replace(scene.grid, spacing=h, interface_width=eps),
                                sweep=dataclasses.replace(scene.sweep, extrapolate_rupture=False))
     if progress:
-        stream.write(f"  the same sweep at {ratio:.4g} times the spacing, for the extrapolated rupture\n")
+        log.info(f"the same sweep at {ratio:.4g} times the spacing, for the extrapolated rupture")
     coarse = run_sweep(coarser_scene(fine, ratio))
     key = pair_key(0, 1)
     gf = None if rupture_gaps is None else rupture_gaps.get(key)
