@@ -26,6 +26,7 @@ _LAZY = {"simulate": "api", "sweep": "api", "Result": "equilibrium", "SweepResul
 
 def __getattr__(name):
     if name in _LAZY:
+        # imported on use: only for the names loaded on first use
         import importlib
 
         value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)

@@ -324,6 +324,7 @@ class AxisymmetricProblem:
 
         the bulk, wall and volume terms (the wall term h(clip(phi)) is C^1 at |phi| = 1: its curvature is
         taken on the side the cell is on, 0 past the clip)."""
+        # imported on use: scipy.sparse adds to start-up; only this step needs it
         import scipy.sparse as sparse
 
         g, m = self.grid, self.model
@@ -493,6 +494,7 @@ class RevolvedView:
 
     def sample_points(self, phi, points) -> np.ndarray:
         """The (r, z) field ``phi`` at scene points (..., 3) (gas outside the (r, z) box)."""
+        # imported on use: scipy's submodules add 0.1-0.3 s each to start-up; only this step needs this one
         from scipy import ndimage
 
         rel = np.asarray(points, float) - self.frame.origin

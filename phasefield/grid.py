@@ -326,6 +326,7 @@ def initial_box(scene, h, eps, reach):
     wetted caps), padded by ``box_margin`` widths and 15% of the liquid's
     extent all round.
     """
+    # imported on use: scipy's submodules add 0.1-0.3 s each to start-up; only this step needs this one
     from scipy import ndimage
 
     pts, mask, cell = liquid_region_sample(scene, reach, n=96)

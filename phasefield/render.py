@@ -91,6 +91,7 @@ def headless_backend() -> str:
 def _pyvista():
     """pyvista, imported on first use (it pulls in VTK), after checking that VTK can draw here."""
     headless_backend()
+    # imported on use: pyvista and VTK take about a second to import; only rendering and export need them
     import pyvista as pv
 
     return pv
@@ -102,6 +103,7 @@ def _quiet_x_fallback():
     if _has_display():
         yield
         return
+    # imported on use: pyvista and VTK take about a second to import; only rendering and export need them
     from vtkmodules.vtkCommonCore import vtkLogger
 
     before = vtkLogger.GetCurrentVerbosityCutoff()
@@ -255,6 +257,7 @@ def _check_target(path: Path, overwrite: bool) -> Path:
 
 def write_png(image: np.ndarray, path, *, overwrite: bool = False) -> Path:
     """Write an RGB array as a PNG atomically (temporary file beside it, then os.replace)."""
+    # imported on use: Pillow is needed only to write images
     from PIL import Image
 
 

@@ -128,7 +128,7 @@ def test_run_writes_results_and_prints_summary(fake_sim, config_file, tmp_path, 
 def test_not_converged_is_reported(fake_sim, config_file, tmp_path, capsys):
     fake_sim.options["converged"] = False
     code, out, _ = run_cli(capsys, "run", config_file, "--out", tmp_path / "out")
-    assert code == 0
+    assert code == 1                                   # not converged: the result is written, the exit says so
     assert "NOT converged after 321 iterations" in out
 
 
@@ -300,7 +300,8 @@ def test_too_large_a_grid_is_one_line_exit_2(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(gridmod, "available_memory", lambda: 2 ** 20)
     cfg = tmp_path / "big.yaml"
     cfg.write_text("spheres:\n  - {center: [0, 0, -1.05], radius: 1, contact_angle: 30}\n"
-                   "  - {center: [0, 0, 1.05], radius: 1, contact_angle: 30}\nliquid: {volume: 0.05}\n")
+                   "  - {center: [0, 0, 1.05], radius: 1, contact_angle: 30}\nliquid: {volume: 0.05}\n"
+                   "grid: {axisymmetric: false}\n")
     assert cli.main(["run", str(cfg), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("phasefield: error: grid.spacing:") and "GiB" in err[0]

@@ -53,7 +53,8 @@ def test_minimal_config_loads_with_defaults():
     assert scene.spheres == (Sphere((0.0, 0.0, -1.05), 1.0, 30.0), Sphere((0.0, 0.0, 1.05), 1.0, 30.0))
     assert scene.volume == 0.05 and scene.pressure is None and scene.mode == "fixed_volume"
     assert scene.surface_tension == 1.0
-    assert scene.grid == GridSettings() and scene.solver == SolverSettings()
+    # auto resolves to the (r, z) grid: the two spheres are coaxial
+    assert scene.grid == dataclasses.replace(GridSettings(), axisymmetric=True) and scene.solver == SolverSettings()
     assert all(isinstance(c, float) for c in scene.spheres[0].center)
 
 
@@ -534,7 +535,7 @@ def test_a_grid_larger_than_the_memory_is_refused_before_allocating(monkeypatch)
     from phasefield import simulate
 
     monkeypatch.setattr(gridmod, "available_memory", lambda: 50 * 2 ** 20)   # 50 MiB
-    scene = load_scene(dict(base(), grid={"cells_per_meniscus": 30}))
+    scene = load_scene(dict(base(), grid={"cells_per_meniscus": 30, "axisymmetric": False}))
     with pytest.raises(ConfigError) as info:
         simulate(scene)
     assert info.value.field == "grid.spacing"

@@ -94,6 +94,7 @@ def meridian_curves(canonical, grid, phi):
     (r, z), closed?) in the plane extended to r < 0: a piece off the axis appears twice, once on
     each side.
     """
+    # imported on use: scikit-image costs 0.3 s to import; only the shape and surface measures need it
     from skimage import measure
 
     h = float(grid.spacing)

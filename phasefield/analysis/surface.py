@@ -80,6 +80,7 @@ def full_field(grid, phi, mirrors=NO_MIRRORS):
 def _isosurface_arrays(field, origin, spacing, level=0.0, pad_value=-1.0):
     """(vertices (n, 3), triangles (m, 3), unit point normals (n, 3)) of :func:`isosurface`; None
     where the field does not cross ``level``."""
+    # imported on use: scipy's submodules add 0.1-0.3 s each to start-up; only this step needs this one
     from scipy import ndimage
     from skimage import measure
 
@@ -114,6 +115,7 @@ def isosurface(field, origin, spacing, level=0.0, pad_value=-1.0) -> pv.PolyData
     :math:`-\nabla` field, i.e. pointing from values above ``level`` to values
     below.  An empty PolyData if the field does not cross ``level``.
     """
+    # imported on use: pyvista and VTK take about a second to import; only rendering and export need them
     import pyvista as pv
 
     made = _isosurface_arrays(field, origin, spacing, level, pad_value)
@@ -229,6 +231,7 @@ def clip_outside_spheres(scene, points, faces, normals=None, tol=None):
 
 def _polydata(points, faces, normals=None) -> pv.PolyData:
     """A triangle PolyData (with unit point normals ``"Normals"`` if given)."""
+    # imported on use: pyvista and VTK take about a second to import; only rendering and export need them
     import pyvista as pv
 
     faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
@@ -311,6 +314,7 @@ def enclosed_volume(mesh) -> float:
 
 def sphere_meshes(scene, resolution: int = 96) -> list[pv.PolyData]:
     """A triangulated sphere of each of the scene's spheres (``resolution`` points around)."""
+    # imported on use: pyvista and VTK take about a second to import; only rendering and export need them
     import pyvista as pv
 
     return [pv.Sphere(radius=float(s.radius), center=tuple(float(c) for c in s.center),
@@ -333,6 +337,7 @@ def _merge_points(pts, faces, tol=None):
     ``tol`` defaults to 1e-9 of the mesh size.  Triangles that collapse
     (two corners merged) are dropped; unused points are removed.
     """
+    # imported on use: scipy.sparse adds to start-up; only this step needs it
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
     from scipy.spatial import cKDTree
@@ -364,6 +369,7 @@ def _edges(faces):
 
 def _count_loops(edges, n_points) -> int:
     """Connected components of the graph formed by ``edges`` (isolated points not counted)."""
+    # imported on use: scipy.sparse adds to start-up; only this step needs it
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
@@ -416,6 +422,7 @@ def mesh_topology(points, faces) -> list[dict]:
     opposite directions).  A free droplet is a sphere (chi 2, b 0, g 0), a
     pendular ring an annulus (chi 0, b 2, g 0), a torus has chi 0, b 0, g 1.
     """
+    # imported on use: scipy.sparse adds to start-up; only this step needs it
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 

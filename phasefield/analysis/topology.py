@@ -126,6 +126,7 @@ def neck_partition(scene, grid, phi, groups) -> np.ndarray:
     the narrowest section between them.  Every other cell goes to the nearest
     piece.  Returns an int array over the grid, the group index of each cell.
     """
+    # imported on use: scikit-image adds about 0.3 s to start-up; only the surface and shape measures need it
     from skimage.segmentation import watershed
 
     act = grid.active.astype(bool)

@@ -45,11 +45,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
-from scipy.optimize import fsolve
+from scipy.optimize import brentq, fsolve
 
 from phasefield.errors import PhasefieldError
 
-from .young_laplace import bridge_fixed_volume
+from .young_laplace import bridge_fixed_volume, rupture_gap
 
 MIN_ANGLE = 5.0
 MAX_ANGLE = 175.0
@@ -242,10 +242,6 @@ def antisymmetric_onset(volume, theta, samples=24):
     from half the fold gap to just below the fold (``samples`` points) and its first sign change is
     located by Brent's method.  (Non-axisymmetric modes are not examined.)
     """
-    from scipy.optimize import brentq
-
-    from .young_laplace import rupture_gap
-
     fold = rupture_gap(volume, theta).gap
     gaps = np.linspace(0.5 * fold, 0.998 * fold, samples)
     dets = [_symmetric_jacobian_det(volume, g, theta) for g in gaps]

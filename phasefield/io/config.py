@@ -387,6 +387,7 @@ def _check_overlaps(spheres: Sequence[Sphere]) -> None:
     if len(spheres) <= 64:
         pairs = np.array(np.triu_indices(len(spheres), k=1)).T
     else:
+        # imported on use: scipy.spatial adds to start-up; only this step needs it
         from scipy.spatial import cKDTree
 
         pairs = cKDTree(centers).query_pairs(r=2.0 * radii.max(), output_type="ndarray")

@@ -109,6 +109,7 @@ def offset_to_volume(volume, phi: np.ndarray, v0: float, active: np.ndarray, max
     Newton retraction along :math:`\partial V/\partial\phi` cannot restore: that retraction is linear in
     :math:`\phi`, and once the interface must move by more than its width (a bridge stretched by a step
     of several widths) it overshoots past :math:`|\phi| = 1` and the first line search fails."""
+    # imported on use: scipy.optimize adds about 0.2 s to start-up; only this step needs it
     from scipy.optimize import brentq
 
     on = active.astype(bool)

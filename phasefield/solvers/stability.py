@@ -89,6 +89,7 @@ def lowest_eigenvalue(problem, phi, laplace_pressure, *, constrained=True, max_s
     largest Ritz value or below SIGN_MARGIN times itself (the sign is settled, though the value is
     known only to that margin), or after ``max_steps``.
     """
+    # imported on use: scipy.linalg adds to start-up; only the stability test needs it
     from scipy.linalg import eigh_tridiagonal
 
     act = problem.grid.active.astype(bool)
@@ -183,6 +184,7 @@ def _one_blas_thread():
     on 2 cores a 14-cell pull-off with its tests took 0.53 s of wall and 0.75-0.90 s of CPU with two of
     them, 0.41-0.50 s of both with one, and a test on 70,000 cells 1.24 s against 1.05 s."""
     if not _BLAS:
+        # imported on use: threadpoolctl is needed only around the sparse eigen-solve
         from threadpoolctl import ThreadpoolController
 
         _BLAS.append(ThreadpoolController())
@@ -225,6 +227,7 @@ def lowest_eigenvalue_sparse(hessian, scale, normal=None, *, k=SHIFT_INVERT_K, t
     CSC matrix over the active cells, ``scale`` D over them; ``shape`` and ``active`` (the grid's) give
     ``mode`` its grid shape, and a grid-shaped ``start`` (a nearby state's mode, cut or padded to this
     grid) starts the iteration.  ``steps`` counts the solves."""
+    # imported on use: scipy.sparse.linalg is loaded only for the sparse stability test
     import importlib
 
     importlib.import_module("scipy.sparse.linalg")     # loads scipy's BLAS before the controller looks for it
@@ -234,6 +237,7 @@ def lowest_eigenvalue_sparse(hessian, scale, normal=None, *, k=SHIFT_INVERT_K, t
 
 
 def _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, start) -> Stability:
+    # imported on use: scipy.sparse adds to start-up; only this step needs it
     import scipy.sparse as sparse
     from scipy.sparse.linalg import LinearOperator, eigsh, splu
 

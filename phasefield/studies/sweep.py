@@ -442,10 +442,11 @@ def _estimate_cells(est: dict | None, n: int) -> list[str]:
 def plot_force_distance(result: SweepResult, path: str | Path) -> Path:
     """Force-distance PNG: the force on each moved sphere along its direction of motion
     (negative = pulled back, i.e. attraction) and the Laplace pressure, against the displacement."""
+    # imported on use: matplotlib adds about 0.5 s to start-up; only the sweep plot needs it
     import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
+    matplotlib.use("Agg")     # no display: the plot goes to a file
+    import matplotlib.pyplot as plt     # after the backend is chosen
 
     steps = result.steps
     lam = np.array([r["displacement"] for r in steps])
