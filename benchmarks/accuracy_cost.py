@@ -33,8 +33,9 @@ import tracemalloc
 import numpy as np
 
 from phasefield.exact import young_laplace as yl
-from phasefield.scenes import axial_force, two_spheres
-from phasefield.simulate import simulate
+from phasefield.analysis.measures import axial_force
+from phasefield.builders import two_spheres
+from phasefield import simulate
 
 ANGLES = (0.0, 30.0, 60.0)
 VOLUMES = (0.01, 0.1)
@@ -64,7 +65,7 @@ def settings_grid(levels, widths, tolerances, base_level=DEFAULT["level"]):
 def run(theta, volume, gap, setting):
     exact = yl.bridge_fixed_volume(volume, gap, theta)
     scene = two_spheres(theta, gap, volume=volume,
-                        grid={"cells_per_meniscus": setting["level"], "cells_per_width": setting["width"]},
+                        grid={"cells_per_meniscus": setting["level"], "cells_per_width": setting["width"], "axisymmetric": False},
                         solver={"force_tol": setting["tol"], "pressure_tol": 10 * setting["tol"]})
     tracemalloc.start()
     t0 = time.perf_counter()

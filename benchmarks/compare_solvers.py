@@ -19,8 +19,9 @@ import argparse
 import sys
 
 from phasefield.exact import young_laplace as yl
-from phasefield.scenes import axial_force, two_spheres
-from phasefield.simulate import simulate
+from phasefield.analysis.measures import axial_force
+from phasefield.builders import two_spheres
+from phasefield.api import simulate
 
 CASES = [dict(contact_angle=30.0, gap=0.1, volume=0.05), dict(contact_angle=0.0, gap=0.05, volume=0.05),
          dict(contact_angle=60.0, gap=0.05, volume=0.01), dict(contact_angle=30.0, gap=0.05, pressure=-5.0)]
@@ -30,7 +31,7 @@ METHODS = ("lbfgs", "cahn-hilliard")
 def solve(contact_angle, gap, *, volume=None, pressure=None, level=14.0, method="lbfgs"):
     """The simulated Result of one two-sphere case with one relaxation scheme."""
     return simulate(two_spheres(contact_angle, gap, volume=volume, pressure=pressure,
-                                grid={"cells_per_meniscus": level}, solver={"method": method}))
+                                grid={"cells_per_meniscus": level, "axisymmetric": False}, solver={"method": method}))
 
 
 def main(argv=None):

@@ -19,8 +19,8 @@ import time
 
 
 from phasefield import exact
-from phasefield.scenes import two_spheres
-from phasefield.simulate import simulate
+from phasefield.builders import two_spheres
+from phasefield import simulate
 
 CASES = [(th, v, gap) for th in (0.0, 30.0, 60.0) for v in (0.01, 0.1) for gap in (0.0, 0.1)]
 
@@ -30,7 +30,7 @@ def main(argv=None):
     ap.add_argument("--memories", type=int, nargs="+", default=[4, 6, 10])
     ap.add_argument("--level", type=float, default=22.0, help="cells per meniscus length")
     args = ap.parse_args(argv)
-    simulate(two_spheres(30.0, 0.1, volume=0.05, grid={"cells_per_meniscus": 8}))   # compile / load the cache
+    simulate(two_spheres(30.0, 0.1, volume=0.05, grid={"cells_per_meniscus": 8, "axisymmetric": False}))   # compile / load the cache
     print(f"{'theta':>5s} {'V':>5s} {'gap':>4s} " + " ".join(f"{'m=' + str(m) + ' its':>9s} {'time s':>7s} {'F err':>8s}"
                                                          for m in args.memories))
     totals = {m: [0.0, 0] for m in args.memories}
@@ -39,7 +39,7 @@ def main(argv=None):
         exact_force = exact.bridge_fixed_volume(v, gap, th).force
         cols = []
         for m in args.memories:
-            sc = two_spheres(th, gap, volume=v, grid={"cells_per_meniscus": args.level}, solver={"history": m})
+            sc = two_spheres(th, gap, volume=v, grid={"cells_per_meniscus": args.level, "axisymmetric": False}, solver={"history": m})
             t = time.perf_counter()
             r = simulate(sc)
             t = time.perf_counter() - t

@@ -36,8 +36,8 @@ import sys
 
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
-from phasefield.scenes import axial_force
-from phasefield.simulate import simulate
+from phasefield.analysis.measures import axial_force
+from phasefield.api import simulate
 
 THETA = 30.0          # contact angle, degrees
 VOLUME = 0.05         # liquid volume, in R^3

@@ -32,8 +32,8 @@ from pathlib import Path
 
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene, read_config_file
-from phasefield.scenes import axial_force
-from phasefield.simulate import simulate
+from phasefield.analysis.measures import axial_force
+from phasefield.api import simulate
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "pendular_pressure.yaml"
 GAPS = (0.0, 0.03, 0.06)

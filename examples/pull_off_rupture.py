@@ -9,7 +9,7 @@ D_c = (1 + theta/2) V^(1/3) (theta in radians), is printed beside it.  (Above ab
 volume the symmetric bridge becomes unstable to liquid running onto one sphere before the fold; at
 30 deg the fold governs.)
 
-The pull-off is a quasi-static sweep (``phasefield.sweep.run_sweep``): the upper sphere moves along
+The pull-off is a quasi-static sweep (``phasefield.studies.sweep.run_sweep``): the upper sphere moves along
 the axis in steps, every state starts from the previous equilibrium carried onto the moved spheres and
 is relaxed at fixed volume, and once a step breaks the bridge the rupture is bisected between the
 last bridged and the first broken state.  Two coaxial spheres need only the meridian plane, so it runs
@@ -32,8 +32,8 @@ import math
 import sys
 
 from phasefield.exact import young_laplace as yl
-from phasefield.scenes import two_spheres
-from phasefield.sweep import run_sweep
+from phasefield.builders import two_spheres
+from phasefield.studies.sweep import run_sweep
 
 THETA = 30.0          # contact angle, degrees
 VOLUME = 0.01         # liquid volume, in R^3

@@ -10,7 +10,7 @@ a weaker suction, and pulls each sphere harder towards the others.  No closed-fo
 what can be checked is the bookkeeping (the total volume conserved to round-off, the number of bodies,
 which spheres each one wets) and the direction of the forces (towards the centroid, by symmetry).
 
-The sweep (``phasefield.sweep.run_sweep``) moves the three spheres towards their centroid in steps that
+The sweep (``phasefield.studies.sweep.run_sweep``) moves the three spheres towards their centroid in steps that
 shrink each gap by 0.04 (configs/trimer_coalesce.yaml, 0.08 of liquid per ring, contact angle
 10 deg), relaxes each state from the last on the 3-D grid, and reports the merger as a "coalescence"
 event.  ``grid.mirror_swaps: true`` keeps the mirror plane that swaps two spheres, halving the box.
@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from phasefield.io.config import load_scene, read_config_file
-from phasefield.sweep import run_sweep
+from phasefield.studies.sweep import run_sweep
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "trimer_coalesce.yaml"
 STEP_GAP = 0.04       # each gap shrinks by this much per step

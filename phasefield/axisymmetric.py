@@ -34,62 +34,19 @@ from functools import lru_cache
 import numpy as np
 
 from . import calibration, geometry, kernels
-from .analysis import measures
 from . import grid as gridmod
+from .analysis import measures
 from .discrete import DIAGONAL_FLOOR
 from .errors import ConfigError
+from .geometry import CoaxialFrame, coaxial_frame  # noqa: F401  (the frame of every (r, z) run)
 from .model import SQRT2, EnergyModel
+from .scene import Scene, SolverSettings
 from .solvers import lbfgs
 from .solvers.constraints import offset_to_volume
+from .solvers.stability import lowest_eigenvalue_sparse
+from .symmetry import NO_MIRRORS
 
 MAX_BOX_GROWTHS = 4
-
-
-# -- the frame -------------------------------------------------------------
-
-@dataclass(frozen=True)
-class CoaxialFrame:
-    """The symmetry axis of a coaxial scene: a point ``origin`` on it, the unit vector ``axis``
-    (from the first sphere to the last), and a unit vector ``normal`` perpendicular to it."""
-
-    origin: np.ndarray
-    axis: np.ndarray
-    normal: np.ndarray
-
-    def to_scene(self, r, z):
-        """Scene coordinates (..., 3) of the points at radius r in the direction ``normal``, height z."""
-        r, z = np.asarray(r, float), np.asarray(z, float)
-        return self.origin + z[..., None] * self.axis + r[..., None] * self.normal
-
-    def canonical(self, scene):
-        """The same scene with the axis on z and the origin at 0 (spheres at (0, 0, z_s))."""
-        spheres = tuple(dataclasses.replace(s, center=(0.0, 0.0, float((np.asarray(s.center) - self.origin)
-                                                                         @ self.axis)))
-                        for s in scene.spheres)
-        return dataclasses.replace(scene, spheres=spheres)
-
-
-def coaxial_frame(scene, tol: float = 1e-9) -> CoaxialFrame | None:
-    """The common axis of the sphere centres, or None when they do not lie on one line
-    (or there are fewer than two spheres)."""
-    c = scene.centers
-    if len(c) < 2:
-        return None
-    far = int(np.argmax(np.linalg.norm(c - c[0], axis=1)))
-    length = float(np.linalg.norm(c[far] - c[0]))
-    if length == 0.0:
-        return None
-    u = (c[far] - c[0]) / length
-    off = (c - c[0]) - np.outer((c - c[0]) @ u, u)
-    if np.max(np.linalg.norm(off, axis=1)) > tol * max(length, float(scene.radii.max())):
-        return None
-    # orient the axis from the lowest to the highest centre along it
-    order = np.argsort((c - c[0]) @ u)
-    u = (c[order[-1]] - c[order[0]]) / np.linalg.norm(c[order[-1]] - c[order[0]])
-    a = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    n = np.cross(u, a)
-    n /= np.linalg.norm(n)
-    return CoaxialFrame(origin=np.array(c[order[0]], float), axis=u, normal=n)
 
 
 # -- the grid ----------------------------------------------------------------
@@ -367,6 +324,7 @@ class AxisymmetricProblem:
 
         the bulk, wall and volume terms (the wall term h(clip(phi)) is C^1 at |phi| = 1: its curvature is
         taken on the side the cell is on, 0 past the clip)."""
+        # imported on use: scipy.sparse adds to start-up; only this step needs it
         import scipy.sparse as sparse
 
         g, m = self.grid, self.model
@@ -424,8 +382,6 @@ def drop_surface_tension(cells_per_width: float, drop_radius: float = 15.0) -> f
     r"""sigma_h / sigma from the Laplace pressure of an axisymmetric drop of radius ``drop_radius``
     interface widths on this lattice, centred on the axis with its mid-plane on a no-flux face:
     sigma_h = dp R_V / 2 (:mod:`phasefield.calibration`)."""
-    from .scene import Scene, SolverSettings
-
     h = 1.0
     eps = float(cells_per_width)
     r0 = drop_radius * eps
@@ -436,7 +392,8 @@ def drop_surface_tension(cells_per_width: float, drop_radius: float = 15.0) -> f
     settings = SolverSettings(pressure_tol=1e-7, force_tol=1.0, energy_tol=1e-14, max_iterations=20000)
     r, z = g.axes()
     phi = np.tanh((r0 - np.hypot(r[:, None], z[None, :])) / (SQRT2 * eps))
-    problem = AxisymmetricProblem(Scene(spheres=(), volume=1.0, solver=settings), g, calibration.drop_model(eps))
+    problem = AxisymmetricProblem(Scene(spheres=(), volume=1.0, solver=settings,
+                                            config={"built_by": "phasefield.axisymmetric"}), g, calibration.drop_model(eps))
     return calibration.relaxed_drop_tension(problem, phi, settings, 2.0 / 3.0 * np.pi * r0 ** 3, fraction=0.5)
 
 
@@ -501,8 +458,6 @@ def revolve(scene, res, mirrors=None, spacing=None):
     """The field of ``res`` revolved about its axis onto a 3-D grid in scene coordinates: (grid, phi),
     the grid cut at the mirror planes of ``mirrors`` (as a 3-D run's), at ``spacing`` (default the
     (r, z) grid's)."""
-    from .symmetry import NO_MIRRORS
-
     mirrors = NO_MIRRORS if mirrors is None else mirrors
     g2, f = res.grid, res.frame
     h = g2.spacing if spacing is None else float(spacing)
@@ -539,6 +494,7 @@ class RevolvedView:
 
     def sample_points(self, phi, points) -> np.ndarray:
         """The (r, z) field ``phi`` at scene points (..., 3) (gas outside the (r, z) box)."""
+        # imported on use: scipy's submodules add 0.1-0.3 s each to start-up; only this step needs this one
         from scipy import ndimage
 
         rel = np.asarray(points, float) - self.frame.origin
@@ -591,8 +547,6 @@ def stability(res, *, constrained, start=None):
     (:func:`phasefield.solvers.stability.lowest_eigenvalue_sparse` on the sparse Hessian of its problem,
     :meth:`AxisymmetricProblem.hessian`; ``constrained``: at fixed volume; ``start``: the lowest mode of
     a nearby state), or None on a grid of more than STABILITY_MAX_CELLS active cells."""
-    from .solvers.stability import lowest_eigenvalue_sparse
-
     g = res.grid
     if g.n_active > STABILITY_MAX_CELLS:
         return None
@@ -704,10 +658,8 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
     if res.reason == "non_finite":
         warnings.append(f"the energy became non-finite at iteration {res.iterations}: stopped at the last "
                         "finite state")
-    if not res.converged:
-        warnings.append(f"not converged after {res.iterations} iterations ({res.reason})")
-    if not res.energy_monotone:
-        warnings.append("the energy increased during the relaxation")
+    # "not converged" and "the energy increased" are said once, by the measured result
+    # (phasefield.equilibrium), from res.converged and res.energy_monotone
     axial = np.asarray(res.forces) @ frame.axis
     necks = {p: neck_radius(canonical, g, phi, *p) for p in neighbour_pairs(canonical)}
     return AxisymmetricResult(

@@ -36,10 +36,13 @@ from pathlib import Path
 import numpy as np
 
 from .analysis.surface import liquid_gas_area, liquid_surface, sphere_meshes
-from .errors import OutputExistsError, PhasefieldError, SnapshotError
+from .errors import OutputExistsError, PhasefieldError
+from .io.export import grid_from_snapshot, scene_of_snapshot
+from .io.results import atomic_target
+from .io.snapshot import Snapshot, read_snapshot
 from .symmetry import NO_MIRRORS
 
-__all__ = ["RenderUnavailableError", "build_plotter", "check_window_size", "grid_from_snapshot", "headless_backend",
+__all__ = ["RenderUnavailableError", "build_plotter", "check_window_size", "headless_backend",
            "render_image", "render_scene", "render_snapshot", "write_png"]
 
 SPHERE_COLOR = "#a9a9a9"
@@ -88,6 +91,7 @@ def headless_backend() -> str:
 def _pyvista():
     """pyvista, imported on first use (it pulls in VTK), after checking that VTK can draw here."""
     headless_backend()
+    # imported on use: pyvista and VTK take about a second to import; only rendering and export need them
     import pyvista as pv
 
     return pv
@@ -99,6 +103,7 @@ def _quiet_x_fallback():
     if _has_display():
         yield
         return
+    # imported on use: pyvista and VTK take about a second to import; only rendering and export need them
     from vtkmodules.vtkCommonCore import vtkLogger
 
     before = vtkLogger.GetCurrentVerbosityCutoff()
@@ -252,9 +257,9 @@ def _check_target(path: Path, overwrite: bool) -> Path:
 
 def write_png(image: np.ndarray, path, *, overwrite: bool = False) -> Path:
     """Write an RGB array as a PNG atomically (temporary file beside it, then os.replace)."""
+    # imported on use: Pillow is needed only to write images
     from PIL import Image
 
-    from .io.results import atomic_target
 
     path = _check_target(path, overwrite)
     try:
@@ -281,35 +286,6 @@ def render_scene(scene, grid, phi, mirrors, path, *, window_size=(1200, 900), ov
     return write_png(image, path, overwrite=overwrite)
 
 
-def grid_from_snapshot(scene, snapshot):
-    """(grid, phi, mirrors) of a snapshot of ``scene``: the grid rebuilt as a restart rebuilds it."""
-    from . import grid as gridmod
-    from .symmetry import scene_mirrors
-
-    if snapshot.phi.ndim != 3:
-        raise SnapshotError(f"{snapshot.path}: phi is not a 3-D field")
-    _, eps = gridmod.resolve_resolution(scene)
-    h = float(snapshot.grid_spacing)
-    eps = float(snapshot.solver_state.get("interface_width") or eps)
-    lo = np.asarray(snapshot.grid_origin, float)
-    shape = np.array(snapshot.phi.shape)
-    g = gridmod.build_grid(scene, h, eps, lo, lo + shape * h)
-    if g.shape != tuple(shape):  # ceil() of an exact multiple can round up
-        g = gridmod.build_grid(scene, h, eps, lo, lo + (shape - 0.5) * h)
-    phi = np.array(snapshot.phi, dtype=float)
-    phi[g.active == 0] = -1.0
-    mirrors = scene_mirrors(scene)
-    factor = snapshot.solver_state.get("mirror_factor")
-    if isinstance(factor, (int, float)) and int(factor) != mirrors.factor:
-        raise SnapshotError(f"{snapshot.path}: the field covers 1/{int(factor)} of the scene but the scene's "
-                            f"symmetry gives 1/{mirrors.factor}")
-    for a in mirrors.axes:
-        if not np.isclose(g.origin[a], mirrors.planes[a], rtol=0, atol=1e-9 * max(1.0, h)):
-            raise SnapshotError(f"{snapshot.path}: the grid does not start at the mirror plane "
-                                f"{'xyz'[a]} = {mirrors.planes[a]:g} of the scene")
-    return g, phi, mirrors
-
-
 def render_snapshot(snapshot, png_path=None, *, overwrite: bool = False, **kwargs) -> Path:
     """Render a snapshot into ``png_path`` (default: beside it, ``<stem>.png``); returns the path.
 
@@ -319,17 +295,10 @@ def render_snapshot(snapshot, png_path=None, *, overwrite: bool = False, **kwarg
     (``grid.symmetry``).  A missing, truncated or foreign snapshot raises
     :class:`~phasefield.errors.SnapshotError`; further keywords as :func:`render_scene`.
     """
-    from .errors import ConfigError
-    from .io.config import load_scene
-    from .io.snapshot import Snapshot, read_snapshot
-
     snap = snapshot if isinstance(snapshot, Snapshot) else read_snapshot(snapshot)
     source = Path(snap.path) if snap.path is not None else Path("snapshot.h5")
     png = Path(png_path) if png_path is not None else source.with_suffix(".png")
     _check_target(png, overwrite)
-    try:
-        scene = load_scene(snap.config)
-    except ConfigError as exc:
-        raise SnapshotError(f"{source}: the config stored in the snapshot is invalid: {exc}") from None
+    scene = scene_of_snapshot(snap)
     g, phi, mirrors = grid_from_snapshot(scene, snap)
     return render_scene(scene, g, phi, mirrors, png, overwrite=overwrite, **kwargs)

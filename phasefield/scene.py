@@ -14,6 +14,7 @@ pascals.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -52,7 +53,9 @@ class GridSettings:
     max_cells: int = 40_000_000
     symmetry: bool = True                 # simulate only the part that mirror symmetries leave
     mirror_swaps: bool = True             # use mirror planes that swap spheres too (sweeps: false by default)
-    axisymmetric: bool = False            # coaxial spheres: solve on an (r, z) grid (phasefield.axisymmetric)
+    #: the (r, z) grid (phasefield.axisymmetric) for coaxial spheres: True, False (the 3-D grid), or "auto" (the
+    #: (r, z) grid where the scene allows it); a checked Scene holds True or False
+    axisymmetric: bool | str = "auto"
 
 
 @dataclass(frozen=True)
@@ -94,8 +97,8 @@ class SweepSettings:
     bisection to ``rupture_tolerance`` in lambda (default: step / 64).  ``tilt`` is the
     symmetry-breaking part of the carry from one step to the next (:data:`SWEEP_TILT`).
     ``extrapolate_rupture`` (two spheres on the (r, z) grid) runs the sweep once more at a spacing
-    :data:`phasefield.coaxial_sweep.EXTRAPOLATION_RATIO` times larger and extrapolates the rupture gap to zero
-    interface width where the fold governs (:func:`phasefield.coaxial_sweep.richardson_rupture`).
+    :data:`phasefield.studies.rupture.EXTRAPOLATION_RATIO` times larger and extrapolates the rupture gap to zero
+    interface width where the fold governs (:func:`phasefield.studies.rupture.richardson_rupture`).
     """
 
     move: tuple[int, ...]
@@ -131,6 +134,11 @@ class SweepSettings:
         return out
 
 
+#: the check every new Scene passes (:func:`phasefield.io.config.check_scene`, registered on its import;
+#: a hook rather than an import, so that the data layer does not depend on the parser above it)
+_CHECK: list = []
+
+
 @dataclass(frozen=True)
 class Scene:
     """A validated description of a capillary problem.
@@ -146,13 +154,17 @@ class Scene:
     grid: GridSettings = field(default_factory=GridSettings)
     solver: SolverSettings = field(default_factory=SolverSettings)
     sweep: SweepSettings | None = None
-    accuracy: str | float | None = None   # phasefield.accuracy: "fast", "default", "accurate" or a force error
+    accuracy: str | float | None = None   # phasefield.studies.accuracy: "fast", "default", "accurate" or a force error
     config: dict[str, Any] = field(default_factory=dict)  # the config as given, for snapshots
+
+    def __post_init__(self):
+        # A scene built in Python meets the checks of a YAML scene, with the same one-line errors: the
+        # scene parser (phasefield.io.config, imported with the package) registers itself in _CHECK.
+        if _CHECK:
+            _CHECK[0](self)
 
     def moved(self, displacements: np.ndarray) -> "Scene":
         """The same scene with sphere s moved by ``displacements[s]`` (no sweep, config updated)."""
-        import dataclasses
-
         spheres = tuple(dataclasses.replace(sp, center=tuple(float(c) for c in np.asarray(sp.center) + d))
                         for sp, d in zip(self.spheres, np.asarray(displacements, float)))
         config = dict(self.config)

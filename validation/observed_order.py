@@ -16,10 +16,10 @@ import time
 
 import numpy as np
 
-from phasefield.accuracy import PRESETS
+from phasefield.presets import PRESETS
 from phasefield.axisymmetric import relax_coaxial
 from phasefield.exact import young_laplace as yl
-from phasefield.scenes import two_spheres
+from phasefield.builders import two_spheres
 
 
 def pobs(q):

@@ -24,8 +24,9 @@ import sys
 import numpy as np
 
 from phasefield.exact import young_laplace as yl
-from phasefield.scenes import axial_force, two_spheres
-from phasefield.simulate import simulate
+from phasefield.analysis.measures import axial_force
+from phasefield.builders import two_spheres
+from phasefield.api import simulate
 
 
 def run_case(contact_angle, gap, *, volume=None, pressure=None, cells_per_meniscus=22.0, method="lbfgs"):
@@ -35,7 +36,7 @@ def run_case(contact_angle, gap, *, volume=None, pressure=None, cells_per_menisc
     else:
         exact = yl.bridge_fixed_pressure(pressure, gap, contact_angle)
     res = simulate(two_spheres(contact_angle, gap, volume=volume, pressure=pressure,
-                               grid={"cells_per_meniscus": cells_per_meniscus}, solver={"method": method}))
+                               grid={"cells_per_meniscus": cells_per_meniscus, "axisymmetric": False}, solver={"method": method}))
     sim = {"force": axial_force(res),   # attractive, averaged over the two spheres
            "laplace_pressure": res.laplace_pressure, "volume": res.volume,
            "neck_radius": res.bridges[0]["neck_radius"] if res.bridges else float("nan")}

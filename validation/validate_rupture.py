@@ -24,7 +24,7 @@ import time
 
 from phasefield.exact import bridge_fixed_volume, rupture_gap
 from phasefield.io.config import load_scene
-from phasefield.sweep import run_sweep
+from phasefield import sweep as run_sweep
 
 CASES = [(30.0, 0.05), (60.0, 0.05), (30.0, 0.01), (0.0, 0.05)]
 
@@ -34,7 +34,7 @@ def pull_off_scene(theta, volume, start_gap, step, level, tolerance):
         "spheres": [{"center": [0, 0, -1 - start_gap / 2], "radius": 1, "contact_angle": theta},
                     {"center": [0, 0, 1 + start_gap / 2], "radius": 1, "contact_angle": theta}],
         "liquid": {"volume": volume},
-        "grid": {"cells_per_meniscus": level},
+        "grid": {"cells_per_meniscus": level, "axisymmetric": False},
         "sweep": {"move": [1], "direction": [0, 0, 1], "step": step, "max_displacement": 2.0,
                   "rupture_tolerance": tolerance},
     })

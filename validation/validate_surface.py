@@ -29,14 +29,14 @@ from scipy.spatial import cKDTree
 from phasefield.analysis import surface
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
-from phasefield.simulate import simulate
+from phasefield import simulate
 
 
 def two_sphere_config(theta, gap, volume, cells_per_meniscus):
     z = 1.0 + gap / 2.0
     return {"spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": theta},
                         {"center": [0, 0, z], "radius": 1.0, "contact_angle": theta}],
-            "liquid": {"volume": volume}, "grid": {"cells_per_meniscus": cells_per_meniscus}}
+            "liquid": {"volume": volume}, "grid": {"cells_per_meniscus": cells_per_meniscus, "axisymmetric": False}}
 
 
 def meridian_distance(exact, points):

@@ -40,7 +40,7 @@ def sample(grid, phi, points, mirrors=NO_MIRRORS) -> np.ndarray:
         # between a mirror plane and the first cell centre phi is constant under
         # linear interpolation (the image cell holds the same value)
         idx[..., a] = np.maximum(idx[..., a], 0.0)
-    from scipy import ndimage      # imported on first use (0.2 s): the (r, z) solver does without it
+    from scipy import ndimage  # imported on first use (0.2 s): the (r, z) solver does without it
 
     return ndimage.map_coordinates(phi, idx.reshape(-1, 3).T, order=1, mode="constant", cval=-1.0).reshape(
         np.shape(points)[:-1])
@@ -92,3 +92,11 @@ def boundary_liquid(grid, phi, layers=2, threshold=-0.9) -> np.ndarray:
             sub = phi[tuple(sl)][act[tuple(sl)]]
             hits.append(bool(sub.size and np.max(sub) > threshold))
     return np.array(hits)
+
+
+def axial_force(result, axis=(0.0, 0.0, 1.0)) -> float:
+    """Attractive force of a two-sphere result along ``axis``: (F_0 - F_1) . u / 2."""
+    u = np.asarray(axis, float)
+    u = u / np.linalg.norm(u)
+    f0, f1 = (np.asarray(s["force"], float) for s in result.spheres[:2])
+    return float(0.5 * (f0 - f1) @ u)
