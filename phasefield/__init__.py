@@ -13,6 +13,8 @@ moves the spheres step by step and locates the rupture (a :class:`SweepResult`).
 by the input is a :class:`PhasefieldError` (a ``ValueError``); a bad key is a :class:`ConfigError`
 naming it.
 """
+import importlib
+
 from ._version import __version__
 from .errors import ConfigError, OutputExistsError, PhasefieldError, SnapshotError
 from .io.config import load_scene
@@ -26,9 +28,6 @@ _LAZY = {"simulate": "api", "sweep": "api", "Result": "equilibrium", "SweepResul
 
 def __getattr__(name):
     if name in _LAZY:
-        # imported on use: only for the names loaded on first use
-        import importlib
-
         value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
         globals()[name] = value
         return value

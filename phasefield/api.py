@@ -9,12 +9,25 @@ scene to the solver at its own resolution (:func:`phasefield.equilibrium.relax_s
 """
 from __future__ import annotations
 
+import os
 import time
+from collections.abc import Mapping
 
 from .equilibrium import Result, relax_scene
 from .errors import ConfigError
+from .io.config import load_scene
+from .scene import Scene
 from .studies.accuracy import simulate_to_accuracy, sweep_to_accuracy
 from .studies.sweep import SweepResult, run_sweep
+
+
+def _scene(scene) -> Scene:
+    """``scene`` itself, or the scene of a YAML file path or a config mapping (:func:`load_scene`)."""
+    if isinstance(scene, Scene):
+        return scene
+    if isinstance(scene, (Mapping, str, os.PathLike)):
+        return load_scene(scene)
+    raise TypeError(f"expected a Scene, a config mapping or a YAML path, not {type(scene).__name__}")
 
 
 def simulate(scene, *, restart=None, warm_start=None, snapshot_path=None, progress: bool = False) -> Result:
@@ -25,8 +38,10 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path=None, progre
     (:class:`~phasefield.equilibrium.EquilibriumState`, displacements of shape (n_spheres, 3)): the
     equilibrium of the same spheres before they moved, carried onto ``scene``; ``snapshot_path`` gets an
     HDF5 snapshot at every convergence check and at the end.  With an accuracy target the run starts
-    afresh (no restart, no warm start) and ``result.accuracy`` holds the error estimates.
+    afresh (no restart, no warm start) and ``result.accuracy`` holds the error estimates.  ``scene`` may
+    also be a config mapping or a YAML path, read by :func:`~phasefield.io.config.load_scene`.
     """
+    scene = _scene(scene)
     if scene.accuracy is not None:
         if restart is not None or warm_start is not None:
             raise ConfigError("accuracy", "a run with an accuracy target starts afresh: rerun it without --restart")
@@ -43,7 +58,9 @@ def sweep(scene, *, progress: bool = False, on_step=None, snapshot_path=None) ->
     equilibrium, the rupture located); returns a :class:`~phasefield.studies.sweep.SweepResult` with one
     record per state, the topology events and the rupture.  With an accuracy target a companion sweep at
     half the resolution gives every state and the rupture an error estimate.  With ``progress`` each
-    relaxed state is logged (logger ``phasefield``, level INFO); ``on_step`` is called with each record."""
+    relaxed state is logged (logger ``phasefield``, level INFO); ``on_step`` is called with each record.
+    ``scene`` may also be a config mapping or a YAML path."""
+    scene = _scene(scene)
     kwargs = {"progress": progress, "on_step": on_step, "snapshot_path": snapshot_path}
     if scene.accuracy is not None:
         return sweep_to_accuracy(scene, **kwargs)

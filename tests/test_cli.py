@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import subprocess
 import sys
 import types
 from dataclasses import dataclass, field
@@ -306,3 +307,44 @@ def test_too_large_a_grid_is_one_line_exit_2(tmp_path, capsys, monkeypatch):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("phasefield: error: grid.spacing:") and "GiB" in err[0]
     assert not (tmp_path / "out" / "result.json").exists()
+
+
+# --------------------------------------------------------------------------
+# exit codes and warnings (the conventions of a command-line science tool)
+# --------------------------------------------------------------------------
+
+def test_a_warning_is_printed_once_and_strict_makes_it_fail(fake_sim, config_file, tmp_path, capsys):
+    code, _, err = run_cli(capsys, "run", config_file, "--out", tmp_path / "a")
+    assert code == 0 and err.count("grid is coarse") == 1
+    code, _, err = run_cli(capsys, "run", config_file, "--out", tmp_path / "b", "--strict")
+    assert code == 1 and err.count("grid is coarse") == 1
+
+
+def test_exit_status():
+    assert cli.exit_status(True, None, [], strict=True) == 0
+    assert cli.exit_status(False, None, [], strict=False) == 1
+    assert cli.exit_status(True, {"target_confirmed": False}, [], strict=False) == 1
+    assert cli.exit_status(True, {"target_confirmed": True}, ["w"], strict=False) == 0
+    assert cli.exit_status(True, None, ["w"], strict=True) == 1
+
+
+@pytest.mark.parametrize("axisymmetric", [True, False])
+def test_a_run_that_does_not_converge_exits_1_and_says_so_once(axisymmetric, tmp_path, capsys):
+    """The real solver, stopped after 5 iterations: the results are written, the exit code is 1, and
+    the non-convergence is said once (summary on stdout, one warning on stderr)."""
+    cfg = tmp_path / "scene.yaml"
+    cfg.write_text(CONFIG_TEXT + f"grid: {{cells_per_meniscus: 8, axisymmetric: {str(axisymmetric).lower()}}}\n"
+                   "solver: {max_iterations: 5}\n")
+    code, out, err = run_cli(capsys, "run", cfg, "--out", tmp_path / "out", "--quiet")
+    assert code == 1
+    assert read_json(tmp_path / "out" / "result.json")["converged"] is False
+    warnings = [line for line in err.splitlines() if "warning" in line]
+    assert len(warnings) == len(set(warnings)) and sum("converge" in w for w in warnings) == 1, err
+
+
+def test_python_dash_m_phasefield():
+    done = subprocess.run([sys.executable, "-m", "phasefield", "--help"], capture_output=True, text=True)
+    assert done.returncode == 0 and "usage: phasefield" in done.stdout and "export" in done.stdout
+    done = subprocess.run([sys.executable, "-m", "phasefield", "run", "no-such-file.yaml", "--out", "x"],
+                          capture_output=True, text=True)
+    assert done.returncode == 2 and done.stderr.strip().count("\n") == 0 and "no-such-file.yaml" in done.stderr

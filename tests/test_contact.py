@@ -47,7 +47,7 @@ def scene_of(theta0, theta1=None, resolution=RESOLUTION, volume=VOLUME, gap=GAP)
     return load_scene({"spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": theta0},
                                    {"center": [0, 0, z], "radius": 1.0,
                                     "contact_angle": theta0 if theta1 is None else theta1}],
-                       "liquid": {"volume": volume}, "grid": {"cells_per_meniscus": resolution}})
+                       "liquid": {"volume": volume}, "grid": {"cells_per_meniscus": resolution, "axisymmetric": False}})
 
 
 def measure(result, **kw):

@@ -20,8 +20,14 @@ from phasefield.io.snapshot import Snapshot
 from phasefield.exact import young_laplace as yl
 from phasefield.exact.unequal import bridge_axisymmetric
 from phasefield.analysis.measures import axial_force
-from phasefield.builders import two_spheres
+from phasefield import builders
 from phasefield import simulate
+
+
+def two_spheres(*args, grid=None, **kwargs):
+    """:func:`phasefield.builders.two_spheres` on the 3-D grid, which these cases stress (auto would take
+    the (r, z) grid for a coaxial pair)."""
+    return builders.two_spheres(*args, grid={"axisymmetric": False, **(grid or {})}, **kwargs)
 
 LEVEL = 14.0
 GRID = {"cells_per_meniscus": LEVEL}

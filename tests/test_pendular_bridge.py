@@ -16,7 +16,7 @@ import pytest
 
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
-from phasefield import simulate
+from phasefield import builders, simulate
 
 TEST_RESOLUTION = 14.0
 FORCE_TOL = 0.035       # relative
@@ -26,14 +26,10 @@ VOLUME_TOL = 1e-8
 
 
 def two_spheres(contact_angle, gap, *, volume=None, pressure=None, resolution=TEST_RESOLUTION, **solver):
-    z = 1.0 + gap / 2.0
-    liquid = {"volume": volume} if volume is not None else {"pressure": pressure}
-    cfg = {"spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": contact_angle},
-                       {"center": [0, 0, z], "radius": 1.0, "contact_angle": contact_angle}],
-           "liquid": liquid, "grid": {"cells_per_meniscus": resolution}}
-    if solver:
-        cfg["solver"] = solver
-    return load_scene(cfg)
+    """The coaxial pair on the 3-D grid, which this file validates (auto would take the (r, z) grid,
+    validated in tests/test_axisymmetric.py)."""
+    return builders.two_spheres(contact_angle, gap, volume=volume, pressure=pressure,
+                                grid={"cells_per_meniscus": resolution, "axisymmetric": False}, solver=solver)
 
 
 def attraction(result):
@@ -160,7 +156,7 @@ def test_two_separate_bridges_are_two_bodies():
                        {"center": [-x, 0, 1.05], "radius": 1.0, "contact_angle": 30},
                        {"center": [x, 0, -1.05], "radius": 1.0, "contact_angle": 30},
                        {"center": [x, 0, 1.05], "radius": 1.0, "contact_angle": 30}],
-           "liquid": {"volume": 0.1}, "grid": {"cells_per_meniscus": 10.0 * np.sqrt(2)}}
+           "liquid": {"volume": 0.1}, "grid": {"cells_per_meniscus": 10.0 * np.sqrt(2), "axisymmetric": False}}
     res = simulate(load_scene(cfg))
     assert res.settings["symmetry"]["factor"] == 8
     assert sorted(c["spheres"] for c in res.clusters) == [[0, 1], [2, 3]]

@@ -21,7 +21,7 @@ SCENE = {
     "spheres": [{"center": [0, 0, -1.05], "radius": 1.0, "contact_angle": 30},
                 {"center": [0, 0, 1.05], "radius": 1.0, "contact_angle": 30}],
     "liquid": {"volume": 0.05},
-    "grid": {"cells_per_meniscus": 8},
+    "grid": {"cells_per_meniscus": 8, "axisymmetric": False},
 }
 SIZE = (320, 240)
 

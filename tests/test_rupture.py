@@ -42,7 +42,7 @@ def pull_off(theta, volume, start, step, tolerance):
         "spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": theta},
                     {"center": [0, 0, z], "radius": 1.0, "contact_angle": theta}],
         "liquid": {"volume": volume},
-        "grid": {"cells_per_meniscus": LEVEL, "mirror_swaps": True},
+        "grid": {"cells_per_meniscus": LEVEL, "mirror_swaps": True, "axisymmetric": False},
         "sweep": {"move": [1], "direction": [0, 0, 1], "step": step, "max_displacement": 2 * step,
                   "rupture_tolerance": tolerance},
     })

@@ -19,6 +19,7 @@ CONFIG = {
         {"center": [0, 0, 1.05], "radius": 1.0, "contact_angle": 30},
     ],
     "liquid": {"volume": 0.05},
+    "grid": {"axisymmetric": False},
     "solver": {"energy_tol": 1e-9},
 }
 

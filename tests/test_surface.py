@@ -8,6 +8,8 @@ Young-Laplace bridge.  Measured numbers are in docs/rendering.md
 """
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import types
 
 import numpy as np
@@ -40,7 +42,8 @@ def droplet(grid, center, radius, eps):
     return np.tanh((radius - r) / (SQRT2 * eps))
 
 
-NO_SPHERES = Scene(spheres=(), volume=1.0)
+# the analytic fields have no spheres to clip at: only ``spheres`` is read, and a Scene must have one
+NO_SPHERES = SimpleNamespace(spheres=())
 
 
 # --------------------------------------------------------------------------
@@ -215,7 +218,7 @@ def pendular_scene(level):
     z = 1.0 + GAP / 2.0
     return load_scene({"spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": THETA},
                                    {"center": [0, 0, z], "radius": 1.0, "contact_angle": THETA}],
-                       "liquid": {"volume": VOLUME}, "grid": {"cells_per_meniscus": level}})
+                       "liquid": {"volume": VOLUME}, "grid": {"cells_per_meniscus": level, "axisymmetric": False}})
 
 
 @pytest.fixture(scope="module")
