@@ -42,14 +42,17 @@ def test_field_points_are_the_scene_points(snapshot_3d, tmp_path):
     snap = read_snapshot(path)
     scene = export.scene_of_snapshot(snap)
     grid, phi, mirrors = export.grid_from_snapshot(scene, snap)
-    # every point of the image against the snapshot's field sampled at the same physical point
-    # (cell centres: trilinear sampling returns the cell's value, so the two agree to round-off)
-    expected = sample(grid, phi, np.asarray(image.points), mirrors)
-    np.testing.assert_allclose(image.point_data["phi"], expected, atol=1e-9)
+    # every point of the image is a cell centre of the snapshot's grid (folded into the reduced box),
+    # and carries that cell's value: no interpolation, no swapped axes
+    points = np.asarray(image.points)
+    index = (mirrors.fold_points(points) - grid.origin) / grid.spacing - 0.5
+    np.testing.assert_allclose(index, np.round(index), atol=1e-6)
+    i, j, k = np.round(index).astype(int).T
+    np.testing.assert_array_equal(image.point_data["phi"], phi[i, j, k])
     # the image covers the whole scene: both mirror images of the octant
     lo, hi = np.array(image.bounds[0::2]), np.array(image.bounds[1::2])
     np.testing.assert_allclose(lo, -hi, atol=1e-9)
-    liquid = np.asarray(image.points)[image.point_data["phi"] > 0]
+    liquid = np.asarray(image.points)[image.point_data["liquid_fraction"] > 0.5]
     extent = liquid.max(axis=0) - liquid.min(axis=0)
     assert extent[0] == pytest.approx(extent[1]) and extent[2] < 0.5 * extent[0]     # a ring about z
 
@@ -61,10 +64,13 @@ def test_liquid_fraction_sums_to_the_volume(snapshot_3d, tmp_path):
     volume = h ** 3 * float(np.sum(image.point_data["liquid_fraction"]))
     assert volume == pytest.approx(VOLUME, rel=1e-6)
     assert volume == pytest.approx(result.volume, rel=1e-6)
-    psi = image.point_data["fluid_fraction"]
-    inside = np.linalg.norm(np.asarray(image.points) - [0.0, 0.0, 1.05], axis=1) < 0.9
-    assert psi.min() >= 0.0 and psi.max() <= 1.0 and np.all(psi[inside] < 1e-6)    # 0 inside the spheres
-
+    # psi is the fluid indicator, psi = max(0, 1 - sum_s S(d_s)), S(d) = (1 - tanh(d / (sqrt2 w))) / 2,
+    # evaluated here from the points' distances to the two spheres (centres z = +-1.05, radius 1)
+    points = np.asarray(image.points)
+    d = np.array([np.linalg.norm(points - [0.0, 0.0, zc], axis=1) - 1.0 for zc in (-1.05, 1.05)])
+    width = result.settings["wall_width"]
+    expected = np.maximum(0.0, 1.0 - np.sum(0.5 * (1.0 - np.tanh(d / (np.sqrt(2.0) * width))), axis=0))
+    np.testing.assert_allclose(image.point_data["fluid_fraction"], expected, atol=1e-9)
 
 def test_surface_and_spheres_read_back(snapshot_3d, tmp_path):
     path, _ = snapshot_3d
@@ -89,7 +95,7 @@ def test_an_axisymmetric_run_exports_its_revolved_field(tmp_path):
     volume = image.spacing[0] ** 3 * float(np.sum(image.point_data["liquid_fraction"]))
     # revolving interpolates the (r, z) field onto 3-D cells: the sum is the volume to that error
     assert volume == pytest.approx(VOLUME, rel=0.02)
-    liquid = np.asarray(image.points)[image.point_data["phi"] > 0]
+    liquid = np.asarray(image.points)[image.point_data["liquid_fraction"] > 0.5]
     extent = liquid.max(axis=0) - liquid.min(axis=0)
     assert extent[0] == pytest.approx(extent[1], rel=0.05) and extent[2] < 0.5 * extent[0]
 
