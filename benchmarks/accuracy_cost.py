@@ -15,8 +15,8 @@ length, interface width 1.5 cells, force_tol 1e-3):
     python benchmarks/accuracy_cost.py --quick                 # 4 cases, 3 levels (about 2 min)
     python benchmarks/accuracy_cost.py --csv map.csv --plot map.png
 
-It writes the CSV and the plot (error against time, Pareto front marked) of README "What accuracy
-costs (first map)", docs/accuracy_cost.csv and docs/accuracy_cost.png (by default into the current
+It writes the CSV and the plot (error against time, Pareto front marked) of docs/performance.md, "What accuracy costs",
+docs/accuracy_cost.csv and docs/accuracy_cost.png (by default into the current
 folder).  It prints one row per run, then per setting the median and worst force error over the cases, and
 marks the Pareto front (no other setting is both faster and more accurate in median force error).
 Pressure errors are relative to max(|dp|, sigma/R).  Peak memory is the tracemalloc peak of the run (numpy arrays included), not the process RSS.

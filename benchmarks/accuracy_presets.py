@@ -7,7 +7,7 @@ the estimate brackets the exact answer, and its wall time.
     python benchmarks/accuracy_presets.py --3d --presets accurate --angles 60     # the 60 degree cases
 
 These wrote docs/accuracy_presets_rz.txt and .csv, docs/accuracy_presets_3d.txt and .csv and
-docs/accuracy_presets_3d_accurate.txt (README "The accuracy knob").  Cost on 2 cores: the (r, z) run
+docs/accuracy_presets_3d_accurate.txt (docs/validation.md, "The accuracy presets").  Cost on 2 cores: the (r, z) run
 about 3 min (its solves add up to 178 s, the ``accurate`` rows 2-51 s each); the 3-D fast and default
 run a few minutes (79 s of solves, plus compiling the 3-D kernels on a cold cache; this docstring said
 about 10 min before); the 3-D ``accurate`` preset takes 9-280 s a case, about an hour for all 12.

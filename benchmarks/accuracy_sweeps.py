@@ -10,8 +10,8 @@ Columns: the preset, the angle and volume, the states relaxed (fine sweep) and t
 estimate; over the estimated bridged states the largest |force error| and the largest relative estimate
 (both relative to the exact force), and how many estimates bracket the exact force; the rupture gap, its
 estimate and what governs it, the exact end and its kind, the error of the gap and whether the estimate
-brackets it; the wall time of both sweeps.  It prints the table of docs/accuracy_sweeps.txt (README
-"A sweep to an accuracy target").
+brackets it; the wall time of both sweeps.  It prints the table of docs/accuracy_sweeps.txt
+(docs/validation.md, "Sweeps to an accuracy target").
 
 Cost on 2 cores (docs/accuracy_sweeps.txt): the ``default`` sweeps about 5 s each; the ``accurate``
 sweeps 10-15 min each (160 cells per meniscus, 4-7 s a state), so the default run takes about 30 min.

@@ -17,7 +17,7 @@ stencil's loads and stores without its arithmetic (``stencil_access``): the part
 pattern reaches here.  Each timing is the best of ``--repeat`` rounds (the triad and every kernel once a round) after a warm-up
 (JIT compilation excluded); the best rather than the mean because other processes only slow a call.
 
-It prints the table of README "Kernel speed".  Cost: under a minute on 2 cores at 256^3 (each timed call
+It prints the table of docs/performance.md, "Kernel speed".  Cost: under a minute on 2 cores at 256^3 (each timed call
 is 10-50 ms; most of the run compiles the kernels and fills the arrays).
 """
 from __future__ import annotations

@@ -5,12 +5,12 @@ For each case, runs ``lbfgs`` (the default) and ``cahn-hilliard`` from the same
 initial field and prints iterations, energy evaluations, solve time (JIT
 excluded: a warm-up runs first) and how far apart their equilibria are, with
 the force error against the exact Young-Laplace bridge.  It reproduces the
-table of README "Solvers" (14 cells per meniscus).
+table of docs/performance.md, "The two solvers" (14 cells per meniscus).
 
     python benchmarks/compare_solvers.py          # 14 cells per meniscus
     python benchmarks/compare_solvers.py 22       # another resolution
 
-Cost: about a minute on 2 cores at 14 cells per meniscus (README "Solvers": 0.2-2.4 s a case with
+Cost: about a minute on 2 cores at 14 cells per meniscus (docs/performance.md, "The two solvers": 0.2-2.4 s a case with
 lbfgs, 2-35 s with cahn-hilliard).
 """
 from __future__ import annotations

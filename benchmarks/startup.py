@@ -13,7 +13,7 @@ phasefield again (0.25 s measured), which a user's installation does not pay.
 
     python benchmarks/startup.py
 
-It prints the table of docs/startup.txt (README "Start-up").  Cost: about half a minute on 2 cores
+It prints the table of docs/startup.txt (docs/performance.md, "Start-up").  Cost: about half a minute on 2 cores
 (each fresh process takes 0.5-1.3 s, five rounds of four processes and six CLI runs).
 """
 from __future__ import annotations

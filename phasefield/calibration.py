@@ -17,7 +17,7 @@ changes by 2e-5 between R = 15 eps and 30 eps.)  The gradient coefficient is
 then scaled by 1/sigma_h, so that the lattice interface carries sigma and
 Young's law sees the wall energy and the interface tension in the right ratio.
 
-``TABLE`` holds values measured by ``scripts/calibrate_lattice.py``; other
+``TABLE`` holds values measured by ``validation/calibrate_lattice.py``; other
 ratios are measured on first use (about a second) and cached.
 """
 from __future__ import annotations
@@ -32,7 +32,7 @@ from .model import SQRT2, EnergyModel
 from .scene import Scene, SolverSettings
 from .solvers.lbfgs import relax_lbfgs
 
-# cells per interface width -> sigma_h / sigma (scripts/calibrate_lattice.py)
+# cells per interface width -> sigma_h / sigma (validation/calibrate_lattice.py)
 TABLE = {
     1.5: 0.9954689000532155,
     2.0: 0.9974779192148591,

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: observed order of the force and pressure errors in the resolution (README "What accuracy costs")
+#: observed order of the force and pressure errors in the resolution (docs/performance.md, "What accuracy costs")
 ORDER = 1.5
 #: Roache's safety factor of a two-grid convergence index
 SAFETY = 3.0
@@ -63,7 +63,7 @@ PRESETS = {
     "fast": Preset("fast", 0.05, 8.0, False, 1e-7, 1e-2, 3e-2),
     "default": Preset("default", 0.01, 22.0, False, 1e-9, 1e-3, 1e-2),
     # on the (r, z) grid: 160 cells per meniscus at 3 cells per width, not extrapolated.  The finer
-    # lattice removes the pressure bias of a 1.5-cell interface (README "The accuracy knob": at 80 cells
+    # lattice removes the pressure bias of a 1.5-cell interface (docs/validation.md, "The accuracy presets": at 80 cells
     # per meniscus, pressure max 1.6% -> 0.66%, force max 0.51% -> 0.12%), the thinner interface the
     # rest; at 160 cells extrapolation no longer pays (force max 0.13% -> 0.14%) and its estimate, the
     # correction's size, brackets 4 of 12 forces where the convergence index brackets 10

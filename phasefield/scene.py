@@ -68,7 +68,7 @@ class SolverSettings:
     pressure_tol: float = 1e-2            # relative spread of the chemical potential
     force_tol: float = 1e-3               # relative change of force and pressure over a check interval
     check_every: int = 50
-    history: int = 4                      # L-BFGS memory (scripts/lbfgs_memory.py: 4 beats 6 and 10)
+    history: int = 4                      # L-BFGS memory (benchmarks/lbfgs_memory.py: 4 beats 6 and 10)
     time_step: float | None = None        # Cahn-Hilliard only: initial step (adaptive)
 
 
@@ -79,8 +79,8 @@ SWEEP_DIRECTIONS = ("radial", "inward")
 #: half their relative displacement per step.  Carried symmetrically (tilt 0) a symmetric bridge stays
 #: on its mirror-symmetric branch past the point where that branch becomes a saddle (theta 60, V 0.01,
 #: (r, z): broken at gap 0.330 instead of the onset 0.313); with 0.25-1.0 the pull-off breaks within
-#: 1.4% of the onset and the fold-limited 30 degree case does not change (README "Sweeps on the
-#: (r, z) grid", scripts/sweep_tilt.py).
+#: 1.4% of the onset and the fold-limited 30 degree case does not change (docs/validation.md,
+#: "The tilt of the carry", validation/sweep_tilt.py).
 SWEEP_TILT = 0.5
 
 

@@ -93,12 +93,13 @@ def test_a_sweep_to_accuracy_estimates_every_step_and_the_rupture(theta, gap, go
     fold (the rupture gap extrapolated to zero width), at 60 deg the onset of the antisymmetric mode (the
     gap as found)."""
     from phasefield.exact.unequal import antisymmetric_onset
-    from phasefield.studies.sweep import run_sweep, sweep_csv
+    from phasefield import sweep
+    from phasefield.studies.sweep import sweep_csv
 
     cfg = _config(theta, 0.01, gap, "default")
     del cfg["grid"]
     cfg["sweep"] = {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.1}
-    r = run_sweep(load_scene(cfg))
+    r = sweep(load_scene(cfg))
     assert r.settings["grid"]["axisymmetric"] == {"requested": "auto", "used": True}
     acc = r.accuracy
     assert acc["preset"] == "default" and acc["companion_cells_per_meniscus"] == 11.0
@@ -228,7 +229,8 @@ def test_command_line_reports_the_estimate(tmp_path, capsys):
     code = main(["run", str(cfg), "--out", str(tmp_path / "out")])
     out = capsys.readouterr().out
     data = json.loads((tmp_path / "out" / "result.json").read_text())
-    assert code == 0                      # warnings go to result.json (status), not the exit code
+    # exit 1 where the estimate does not confirm the target (the results are written all the same)
+    assert code == (0 if data["accuracy"]["target_confirmed"] else 1)
     assert data["accuracy"]["preset"] == "fast" and len(data["accuracy"]["error_estimate"]["force"]) == 2
     assert "accuracy:          fast (8 cells per meniscus, checked against a solve at 4)" in out
     assert "error estimate:" in out

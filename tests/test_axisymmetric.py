@@ -177,7 +177,7 @@ def test_fixed_volume_bridge_matches_exact(theta, volume, gap):
 
 def test_force_error_is_first_order_in_resolution():
     """Halving the spacing (and the interface width with it) divides the force error by 2 to 4:
-    an observed order between 1 and 2 (about 1.5 here; docs in README "What accuracy costs")."""
+    an observed order between 1 and 2 (about 1.5 here; docs in docs/performance.md, "What accuracy costs")."""
     ex = yl.bridge_fixed_volume(0.01, 0.1, 30.0)
     errs = [abs(_axial(ax.relax_coaxial(two_spheres(30.0, 0.1, volume=0.01, grid={"cells_per_meniscus": n})))
                 / ex.force - 1) for n in (12, 24)]
@@ -268,14 +268,14 @@ _OFF_AXIS = {"move": [1], "direction": [1, 0, 1], "step": 0.05, "max_displacemen
     ({"accuracy": "fast"}, True),                                          # the knob's default: auto
     ({"accuracy": "fast", "grid": {"axisymmetric": False}}, False),        # an explicit false is kept
     ({"grid": {"axisymmetric": "auto"}}, True),
-    ({}, False),                                                           # without a target: 3-D
+    ({}, True),                                                            # auto is every scene's default
     ({"accuracy": "fast", "spheres": _TRIANGLE}, False),                   # not coaxial
     ({"accuracy": "fast", "solver": {"method": "cahn-hilliard"}}, False),  # (r, z) runs L-BFGS only
     ({"grid": {"axisymmetric": "auto"}, "sweep": _OFF_AXIS}, False),       # a sweep off the axis
     ({"grid": {"axisymmetric": "auto"}, "spheres": _PAIR[:1]}, False),     # one sphere has no axis
 ])
 def test_axisymmetric_auto_takes_the_rz_grid_where_the_scene_allows_it(extra, used):
-    """grid.axisymmetric: auto (the default of a scene with an accuracy target) resolves at load time to
+    """grid.axisymmetric: auto (the default) resolves at load time to
     the (r, z) grid exactly where an explicit true would load, else to the 3-D grid."""
     from phasefield.io.config import load_scene
 

@@ -23,7 +23,9 @@ SCENE = {
                 {"center": [0, 0, 1.04], "radius": 1.0, "contact_angle": 20}],
     "liquid": {"volume": 0.04},
 }
-GRID = {"cells_per_meniscus": 40}   # fine enough to be still relaxing seconds after the first checkpoint
+# the 3-D grid, fine enough to be still relaxing seconds after the first checkpoint (an (r, z) run of the
+# coaxial pair would be over in a fraction of a second)
+GRID = {"cells_per_meniscus": 40, "axisymmetric": False}
 
 
 def _start(tmp_path, name):

@@ -173,7 +173,7 @@ def test_two_separate_bridges_are_two_bodies():
 @pytest.mark.parametrize("theta,tol", [(30.0, 0.08), (60.0, 0.03)])
 def test_energy_and_wetted_area_converge_to_exact(theta, tol):
     """The diffuse energy and wetted area carry a first-order error in the interface
-    width (README, Accuracy): within the measured bounds at test resolution, and
+    width (docs/validation.md, "Where the error comes from"): within the measured bounds at test resolution, and
     closer at the default resolution."""
     exact = yl.bridge_fixed_volume(0.05, 0.1, theta)
     errors = []

@@ -14,7 +14,7 @@ SCENE = {
     "spheres": [{"center": [0, 0, -1.04], "radius": 1.0, "contact_angle": 20},
                 {"center": [0, 0, 1.04], "radius": 1.0, "contact_angle": 20}],
     "liquid": {"volume": 0.04},
-    "grid": {"cells_per_meniscus": 10},
+    "grid": {"cells_per_meniscus": 10, "axisymmetric": False},   # a restart continues a 3-D run
 }
 
 
@@ -49,7 +49,7 @@ def test_restart_continues_to_the_same_equilibrium(scene_file, tmp_path):
     short = tmp_path / "short.yaml"
     short.write_text(yaml.safe_dump(cfg))
     a = tmp_path / "a"
-    assert main(["run", str(short), "--out", str(a), "--quiet"]) == 0
+    assert main(["run", str(short), "--out", str(a), "--quiet"]) == 1      # not converged: exit 1, state kept
     first = json.loads((a / "result.json").read_text())
     assert first["converged"] is False and first["status"] != 0
     b = tmp_path / "b"

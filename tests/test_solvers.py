@@ -19,7 +19,7 @@ from phasefield.symmetry import detect_mirrors
 def _setup(gap=0.06, volume=0.04, theta=25.0, h=0.025, **solver):
     z = 1.0 + gap / 2
     scene = Scene(spheres=(Sphere((0, 0, -z), 1.0, theta), Sphere((0, 0, z), 1.0, theta)), volume=volume,
-                  grid=GridSettings(spacing=h), solver=SolverSettings(**solver))
+                  grid=GridSettings(spacing=h, axisymmetric=False), solver=SolverSettings(**solver))
     h, eps = gridmod.resolve_resolution(scene)
     mirrors = detect_mirrors(scene)
     reach = gridmod.choose_initial_reach(scene)
@@ -153,12 +153,12 @@ def test_a_non_finite_energy_stops_at_the_last_finite_state(relax):
 def test_simulate_reports_a_non_finite_energy_and_saves_the_last_good_state(tmp_path, monkeypatch):
     import importlib
 
-    simmod = importlib.import_module("phasefield.equilibrium")
+    import phasefield
     from phasefield.io.snapshot import read_snapshot
 
-    monkeypatch.setattr(simmod, "DiscreteProblem", _PoisonedProblem)
+    monkeypatch.setattr(importlib.import_module("phasefield.equilibrium"), "DiscreteProblem", _PoisonedProblem)
     scene, *_ = _setup()
-    res = simmod.simulate(scene, snapshot_path=tmp_path / "s.h5")
+    res = phasefield.simulate(scene, snapshot_path=tmp_path / "s.h5")
     assert res.status != 0 and not res.converged
     assert any("non-finite" in w for w in res.warnings), res.warnings
     assert res.convergence["reason"] == "non_finite"

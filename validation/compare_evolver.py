@@ -15,7 +15,7 @@ meets it on that case, both times and their ratio (ours / Evolver's).
 
     python validation/compare_evolver.py            # skips cleanly when `evolver` is not installed
 
-It prints the table of docs/compare_evolver.txt (README "Against Surface Evolver").  Cost: under a minute
+It prints the table of docs/compare_evolver.txt (docs/validation.md, "Against Surface Evolver").  Cost: under a minute
 on 2 cores (there the 40 phasefield solves took 1.3 s together, each timed 3 times; Evolver's levels 0-4
 take hundredths of a second each).  Evolver is driven through phasefield.evolver; install it on
 Debian/Ubuntu with ``apt-get install -y --no-install-recommends evolver-nox``.

@@ -34,7 +34,7 @@ time is the best of ``--repeat`` runs (default 3; the CPU and the wall minima ar
     python validation/compare_evolver_sweep.py          # skips the Evolver rows without `evolver`
     python validation/compare_evolver_sweep.py --repeat 5
 
-It prints the table of docs/compare_evolver_sweep.txt (README "Against Surface Evolver").  Cost: about a
+It prints the table of docs/compare_evolver_sweep.txt (docs/validation.md, "Against Surface Evolver").  Cost: about a
 minute on 2 cores with the default 3 repeats (the rows of that table add up to 19 s of wall time a
 repeat).  Evolver is driven through phasefield.evolver.
 """

@@ -5,7 +5,7 @@ Richardson-extrapolated as the accuracy knob does (phasefield.studies.accuracy).
 the interface width (which the extrapolation in L removes) from that of the lattice (which it does not).
 Prints, per case and per cells-per-width: force and pressure errors (unextrapolated and
 extrapolated) against the exact bridge, and the time of both solves: the table of docs/lattice_width.txt
-(README "The accuracy knob").
+(docs/validation.md, "The accuracy presets").
 
     python validation/lattice_width.py 1.5 2 3       # docs/lattice_width.txt: about 1 min on 2 cores
     python validation/lattice_width.py               # 1.5 and 3 cells per width (under a minute)

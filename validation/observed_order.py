@@ -3,7 +3,7 @@ the 12 exact two-sphere cases at 40, 80 and 160 cells per meniscus (the ``accura
 and one finer), with its tolerances.  Prints the errors against the exact bridge at each level and
 the observed order p = log2((Q_40 - Q_80) / (Q_80 - Q_160)) of force and pressure (nan where the
 differences change sign: not in the asymptotic range), and the time of the three solves: the table of
-docs/observed_order.txt (README "The accuracy knob").
+docs/observed_order.txt (docs/validation.md, "The accuracy presets").
 
     python validation/observed_order.py                 # about 5 min on one thread
 

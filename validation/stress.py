@@ -12,7 +12,7 @@ A warning in a row is the simulator saying what it cannot vouch for (under-resol
 that may hold an unstable state); "expected" says what the physics is, so a row is judged by
 whether the number or the warning is right, not by being silent.
 
-It prints the table of README "Hard cases".  Cost on 2 cores at 14 cells per meniscus: about
+It prints the table of docs/validation.md, "Hard cases".  Cost on 2 cores at 14 cells per meniscus: about
 2.5 min (the static cases 0.5-6.5 s each, the pull-off sweep about 100 s; ``--no-sweep`` leaves it
 out); ``--slow`` adds about 5.5 min.
 """

@@ -28,7 +28,7 @@ liquid touching the box boundary still gives a closed surface there.  Point
 normals point out of the liquid (along :math:`-\nabla\phi`; liquid is
 :math:`\phi > 0`), and every triangle is wound to agree with them.
 
-Accuracy (docs/rendering.md, ``scripts/validate_surface.py``): for an analytic
+Accuracy (docs/rendering.md, ``validation/validate_surface.py``): for an analytic
 tanh droplet the area and enclosed volume are within 0.2 % and 0.4 % at 12.5
 cells per radius (second order).  For a relaxed bridge the surface away from
 the walls is the exact Young-Laplace meniscus to 0.2 cells, but inside the

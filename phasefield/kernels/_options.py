@@ -5,7 +5,7 @@ _OPTS = dict(parallel=True, fastmath=False, cache=True, nogil=True)
 
 
 #: the stencils may reassociate sums and fuse multiply-adds, which lets LLVM vectorise their inner loop
-#: (twice the speed of the scalar loop, scripts/bench_kernels.py); nothing that assumes finite values
+#: (twice the speed of the scalar loop, benchmarks/bench_kernels.py); nothing that assumes finite values
 #: ('nnan', 'ninf'), so a NaN still reaches the energy and stops the solver
 _STENCIL_OPTS = dict(_OPTS, fastmath={"reassoc", "contract", "nsz"})
 

@@ -86,7 +86,7 @@ def energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
     is computed once and carried to the next cell as its lower face's.  The threads take blocks of
     STENCIL_ROWS rows (j) through every plane (i), so the three planes a row reads stay in L2 for the
     block: 20% faster than whole planes per thread on a 512^3 grid (planes of 2 MB), the same on 256^3
-    (scripts/bench_kernels.py).
+    (benchmarks/bench_kernels.py).
     """
     nx, ny, nz = phi.shape
     h3 = h * h * h

@@ -3,7 +3,7 @@ and an error estimate from a second, coarser solve.
 
 ``accuracy: fast | default | accurate`` (or a number, the relative force error wanted) in a scene
 sets the resolution (cells per meniscus length at an interface width of 1.5 cells), the solver
-tolerances and whether to extrapolate, from the accuracy/cost map (README "What accuracy costs"):
+tolerances and whether to extrapolate, from the accuracy/cost map (docs/performance.md, "What accuracy costs"):
 
 =========  ==================  ===============  ===========  ========================
 preset     cells per meniscus  force target     extrapolate  tolerances (energy/force)
@@ -17,7 +17,7 @@ On the (r, z) grid ``accurate`` puts 3 cells across the interface and 160 cells 
 (an interface half as wide as the 3-D preset's), and does not extrapolate: the pressure bias of a
 1.5-cell interface is a lattice effect that the extrapolation in the resolution does not remove, at 80
 cells per meniscus 3 of the 12 validation cases were still 0.50-0.66% off in pressure even
-extrapolated, and at 160 the extrapolation no longer improves the force (README "The accuracy knob").
+extrapolated, and at 160 the extrapolation no longer improves the force (docs/validation.md, "The accuracy presets").
 Its shape and surface measures (contact angles, sharp areas, the liquid-gas surface) are those of the
 fine field, sampled on the (r, z) grid itself (:class:`phasefield.axisymmetric.RevolvedView`,
 :mod:`phasefield.analysis.meridian`; ``result.accuracy["shape_measures_from"]``).
@@ -37,7 +37,7 @@ nearer 1), so the error of an unextrapolated value is reported as Roache's two-g
 index, ``error_estimate`` = :math:`F_s|\delta|` with the safety factor :math:`F_s = 3` he gives for
 two grids.  With extrapolation (``accurate``) the reported value is :math:`Q^* = Q_L + \delta`
 (extrapolated to zero spacing and zero interface width together, at a fixed ratio of the two) and
-``error_estimate`` is :math:`|\delta|`, the size of the correction.  README "What accuracy costs"
+``error_estimate`` is :math:`|\delta|`, the size of the correction.  docs/performance.md, "What accuracy costs"
 shows where these estimates bracket the exact answer on the validation cases and where they do not.
 
 On the 3-D grid ``accurate`` adds to each estimate the lattice bias :math:`b |Q|` of its 1.5-cell
@@ -174,7 +174,7 @@ def _unconfirmed(worst: float, preset: Preset, where: str = "") -> str:
 
 #: the coarsest companion a sweep is checked against, in cells per meniscus length: at 4 (``fast``'s
 #: half) a 3-D pull-off lost its liquid body at gap 0.25 while its force was still 77% of the start's
-#: (theta 30, V 0.05; README "A sweep to an accuracy target"), so its events and states cannot be compared
+#: (theta 30, V 0.05; docs/validation.md, "Sweeps to an accuracy target"), so its events and states cannot be compared
 SWEEP_MIN_COMPANION_CELLS = 8.0
 
 

@@ -209,8 +209,8 @@ def _step_record(index, kind, lam, scene, result) -> dict:
 
 def _mirror_warnings(scene) -> list[str]:
     """A mirror plane that swaps two spheres forbids the mode that moves liquid from one to the other.
-    Pulled apart, a symmetric bridge can lose stability to that mode before its fold (README "Where
-    a pulled bridge breaks": 11-14% earlier at 60 degrees), which the reduced box cannot see.  Sweeps
+    Pulled apart, a symmetric bridge can lose stability to that mode before its fold (docs/validation.md,
+    "Where a pulled bridge breaks": 11-14% earlier at 60 degrees), which the reduced box cannot see.  Sweeps
     drop such planes unless ``grid.mirror_swaps: true`` is asked for; then say what it costs."""
 
     if scene.grid.axisymmetric:
