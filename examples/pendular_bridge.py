@@ -14,9 +14,10 @@ its cross-section,
     F = 2 pi sigma r_n - pi r_n^2 dp.
 
 ``phasefield.exact.young_laplace`` solves this sharp-interface problem to round-off (shooting along
-the meridian).  The simulator relaxes the diffuse-interface model on a 3-D voxel grid at fixed V and
-measures F and dp on the relaxed field; its error is first order in the interface width, so it falls
-as the grid (``grid.cells_per_meniscus``) is refined.
+the meridian).  The simulator relaxes the diffuse-interface model at fixed V and measures F and dp on
+the relaxed field; its error is first order in the interface width, so it falls as the grid
+(``grid.cells_per_meniscus``) is refined.  Two coaxial spheres need no 3-D grid: ``grid.axisymmetric:
+auto`` (the default) solves them on the (r, z) grid of the meridian plane.
 
 What it shows: the same bridge as configs/pendular.yaml (theta = 30 deg, V = 0.05 R^3) at three gaps;
 the bridge thins and pulls less as the gap opens, and the simulated force and pressure follow the exact

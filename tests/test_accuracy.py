@@ -10,6 +10,7 @@ from phasefield.errors import ConfigError
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene, scene_to_config
 from phasefield import simulate
+from _tiers import sample
 
 
 def _config(theta, volume, gap, acc, **grid):
@@ -85,7 +86,7 @@ def test_accuracy_with_an_extrapolated_sweep_is_refused():
     assert info.value.field == "accuracy"
 
 
-@pytest.mark.parametrize("theta, gap, governed_by", [(30.0, 0.22, "fold"), (60.0, 0.25, "instability")])
+@pytest.mark.parametrize("theta, gap, governed_by", sample([(30.0, 0.22, "fold"), (60.0, 0.25, "instability")], 2))
 def test_a_sweep_to_accuracy_estimates_every_step_and_the_rupture(theta, gap, governed_by):
     """``accuracy: default`` in a pull-off (V 0.01, the (r, z) grid chosen by the knob): a companion
     sweep at 11 cells per meniscus gives each regular state an error estimate that brackets the exact
@@ -195,6 +196,7 @@ def test_accurate_on_the_axisymmetric_grid_refines_the_lattice():
     assert r.bridges[0]["neck_radius"] == pytest.approx(ex.neck_radius, rel=2e-3)
 
 
+@pytest.mark.slow
 def test_accurate_on_the_3d_grid_adds_the_lattice_bias_to_its_estimates():
     """``accurate`` on the 3-D grid (grid.axisymmetric: false keeps the coaxial pair there) extrapolates
     40 and 20 cells per meniscus.  theta 60, V 0.1, gap 0.1: force within 0.3% and pressure within 0.5%

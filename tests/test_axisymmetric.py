@@ -15,6 +15,7 @@ from phasefield.model import EnergyModel
 from phasefield.scene import GridSettings, Scene, Sphere
 from phasefield.builders import two_spheres
 from phasefield import simulate
+from _tiers import sample
 
 
 @pytest.fixture(scope="module")
@@ -394,7 +395,7 @@ def test_pull_off_at_60_degrees_breaks_at_the_antisymmetric_onset():
     assert res.rupture_gap < 0.95 * yl.rupture_gap(0.01, 60.0).gap
 
 
-@pytest.mark.parametrize("tilt, near_onset", [(0.0, False), (0.25, True), (1.0, True)])
+@pytest.mark.parametrize("tilt, near_onset", sample([(0.25, True), (0.0, False), (1.0, True)], 3))
 def test_the_tilt_of_the_carry_lets_the_pull_off_leave_the_saddle(tilt, near_onset):
     """Without the stability test, only a change of topology ends the bridge.  Carried symmetrically
     (tilt 0) the bridge then stays on its symmetric branch well past the onset (a saddle there) until
@@ -412,7 +413,7 @@ def test_the_tilt_of_the_carry_lets_the_pull_off_leave_the_saddle(tilt, near_ons
         assert 1.03 * onset < res.rupture_gap < 1.01 * fold
 
 
-@pytest.mark.parametrize("tilt", [0.0, 0.5])
+@pytest.mark.parametrize("tilt", sample([0.5, 0.0], 2))
 def test_the_stability_test_finds_the_onset_whatever_the_tilt(tilt):
     """With the stability test (the default) the pull-off ends where the lowest eigenvalue of the
     constrained Hessian turns negative: within 1% of the exact onset at 14 cells per meniscus, with or
@@ -500,7 +501,7 @@ def test_lowest_eigenvalue_is_that_of_the_dense_constrained_hessian():
         assert sparse.lowest == pytest.approx(exact, rel=1e-3)
 
 
-@pytest.mark.parametrize("theta, volume, governed", [(30.0, 0.01, "fold"), (60.0, 0.01, "instability")])
+@pytest.mark.parametrize("theta, volume, governed", sample([(60.0, 0.01, "instability"), (30.0, 0.01, "fold")], 2))
 def test_extrapolated_rupture(theta, volume, governed):
     """Pull-offs at 8 and 14 cells per meniscus.  Where the fold governs, the diffuse rupture gap
     converges as h^2 and Richardson's extrapolation takes it from -2.1% to within 0.5% of the exact fold,
@@ -555,6 +556,7 @@ def test_sweep_on_the_axisymmetric_grid():
     assert out.settings["grid"]["geometry"] == "axisymmetric"
 
 
+@pytest.mark.slow
 def test_a_scene_sweep_extrapolates_its_rupture():
     """sweep.extrapolate_rupture: the scene's sweep runs again at 14/8 of its spacing; at theta 30,
     V 0.01 a change of topology ends both (the fold governs), and the rupture gap extrapolated with

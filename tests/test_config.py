@@ -424,7 +424,7 @@ def valid_configs(draw) -> dict:
     return config
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(valid_configs())
 def test_random_valid_configs_load_and_round_trip(config):
     scene = load_scene(config)

@@ -8,6 +8,7 @@ import pytest
 from phasefield.errors import PhasefieldError
 from phasefield.exact import young_laplace as yl
 from phasefield.exact.unequal import _lens_volume, bridge_axisymmetric
+from _tiers import sample
 
 
 @pytest.mark.parametrize("theta", [30.0, 80.0])
@@ -20,6 +21,7 @@ def test_equal_spheres_give_the_symmetric_bridge(theta):
     assert u.force_spread < 1e-8 * abs(u.force)
 
 
+@pytest.mark.slow
 def test_swapping_the_spheres_swaps_the_contact_lines():
     a = bridge_axisymmetric(0.05, 0.05, 20.0, 50.0, 1.0, 4.0)
     b = bridge_axisymmetric(0.05, 0.05, 50.0, 20.0, 4.0, 1.0)
@@ -71,7 +73,7 @@ def test_refuses_what_it_cannot_solve():
 EVOLVER_ONSETS = [(60.0, 0.01, 0.3133), (60.0, 0.05, 0.5448), (45.0, 0.01, 0.2999)]
 
 
-@pytest.mark.parametrize("theta, volume, evolver", EVOLVER_ONSETS)
+@pytest.mark.parametrize("theta, volume, evolver", sample(EVOLVER_ONSETS, 3))
 def test_antisymmetric_onset_matches_surface_evolver(theta, volume, evolver):
     from phasefield.exact.unequal import antisymmetric_onset
 
@@ -80,6 +82,7 @@ def test_antisymmetric_onset_matches_surface_evolver(theta, volume, evolver):
     assert onset < 0.99 * yl.rupture_gap(volume, theta).gap
 
 
+@pytest.mark.slow
 def test_wetting_bridge_stays_stable_up_to_its_fold():
     from phasefield.exact.unequal import antisymmetric_onset
 

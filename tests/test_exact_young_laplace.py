@@ -30,6 +30,7 @@ from phasefield.exact import (
     bridge_fixed_volume,
     rupture_gap,
 )
+from _tiers import sample
 
 REF = Path(__file__).resolve().parents[2] / "shared" / "reference"
 
@@ -123,7 +124,7 @@ def _independent_check(sol: BridgeSolution):
 # --------------------------------------------------------------------------- #
 # 1. reference tables                                                         #
 # --------------------------------------------------------------------------- #
-@pytest.mark.parametrize("row", _ref_rows("pendular_exact.tsv"), ids=_row_id)
+@pytest.mark.parametrize("row", sample(_ref_rows("pendular_exact.tsv"), 3), ids=_row_id)
 def test_reference_fixed_volume(row):
     sol = _fv(float(row["volume"]), float(row["gap"]), float(row["contact_angle_deg"]))
     _check_row(row, {
@@ -136,7 +137,7 @@ def test_reference_fixed_volume(row):
     assert sol.volume == pytest.approx(float(row["volume"]), rel=1e-9)
 
 
-@pytest.mark.parametrize("row", _ref_rows("pendular_exact_fixed_pressure.tsv"), ids=_row_id)
+@pytest.mark.parametrize("row", sample(_ref_rows("pendular_exact_fixed_pressure.tsv"), 3), ids=_row_id)
 def test_reference_fixed_pressure(row):
     dp, gap, theta = float(row["laplace_pressure"]), float(row["gap"]), float(row["contact_angle_deg"])
     if row["volume"] == "none":
@@ -167,8 +168,8 @@ def test_reference_rupture(row):
     })
 
 
-@pytest.mark.parametrize("theta,volume", [(t, v) for t in (0.0, 20.0, 40.0)
-                                          for v in (0.001, 0.01, 0.05, 0.2)] + [(30.0, 0.01)])
+@pytest.mark.parametrize("theta,volume", sample([(t, v) for t in (0.0, 20.0, 40.0)
+                                                 for v in (0.001, 0.01, 0.05, 0.2)] + [(30.0, 0.01)], 2))
 def test_rupture_distance_lian_willett(theta, volume):
     """D_rup/R = (1 + theta/2)(V*^(1/3) + 0.1 V*^(2/3)), D = full surface-surface gap.
 
@@ -322,10 +323,10 @@ def test_fixed_volume_branch_is_continuous_from_contact_to_rupture():
         rup.neck_radius, rel=0.05)
 
 
-@pytest.mark.parametrize("theta,volume,gap", [
+@pytest.mark.parametrize("theta,volume,gap", sample([
     (0.0, 0.001, 0.09), (20.0, 0.05, 0.3), (30.0, 0.2, 0.78), (40.0, 0.01, 0.29), (60.0, 0.2, 1.0),
     (80.0, 0.05, 0.7),
-])
+], 2))
 def test_fast_and_robust_fixed_volume_paths_agree(theta, volume, gap):
     """Newton in the arc-length chart vs. the neck-radius walk on the chart sheets."""
     from phasefield.exact import young_laplace as yl
@@ -337,6 +338,7 @@ def test_fast_and_robust_fixed_volume_paths_agree(theta, volume, gap):
     assert fast.dp == pytest.approx(slow.dp, rel=1e-8, abs=1e-8)
 
 
+@pytest.mark.slow
 def test_long_bridge_by_continuation():
     """theta = 80 deg, V = 0.2: r0 turns back along the family (central belly between
     two necks); rupture and near-rupture bridges come from the continuation."""
@@ -348,10 +350,10 @@ def test_long_bridge_by_continuation():
     assert r[1000] > r[1000:].min() + 1e-3  # the symmetry plane is a belly, the necks lie inside
 
 
-@pytest.mark.parametrize("theta,volume,frac", [
+@pytest.mark.parametrize("theta,volume,frac", sample([
     (0.0, 0.001, 0.3), (0.0, 0.05, 0.6), (20.0, 0.01, 0.5), (40.0, 0.01, 0.98), (60.0, 0.05, 0.9),
     (80.0, 0.001, 0.5),
-])
+], 2))
 def test_fixed_volume_solution_is_a_fixed_pressure_root(theta, volume, frac):
     """Solve at fixed V, then at the resulting (dp, gap): the same bridge must be found."""
     gap = frac * _rup(volume, theta).gap

@@ -22,6 +22,7 @@ from phasefield.exact.unequal import bridge_axisymmetric
 from phasefield.analysis.measures import axial_force
 from phasefield import builders
 from phasefield import simulate
+from _tiers import sample
 
 
 def two_spheres(*args, grid=None, **kwargs):
@@ -50,7 +51,7 @@ def _check_equilibrium(res, volume, third_law=1e-6):
 
 # -- contact angles ----------------------------------------------------------------------------
 
-@pytest.mark.parametrize("theta", [120.0, 150.0])
+@pytest.mark.parametrize("theta", sample([150.0, 120.0], 2))
 def test_non_wetting_bridge_is_the_exact_convex_one(theta):
     """Strongly non-wetting spheres: a convex bridge at positive pressure that pushes them apart."""
     volume, gap = 0.05, 0.02
@@ -64,6 +65,7 @@ def test_non_wetting_bridge_is_the_exact_convex_one(theta):
     assert res.status != 0 and any("non-wetting" in w for w in res.warnings)
 
 
+@pytest.mark.slow
 def test_non_wetting_bridge_escapes_sideways_without_the_symmetry():
     """The symmetric non-wetting bridge is a saddle: carried onto the full box and nudged two cells
     sideways it lowers its energy by letting the liquid out of the gap, and the repulsion vanishes."""
@@ -112,8 +114,8 @@ def test_very_different_angles_on_the_two_sides():
 
 # -- geometry -----------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("gap,volume,theta", [(-0.005, 0.05, 30.0), (-0.02, 0.05, 30.0), (-0.05, 0.05, 30.0),
-                                              (-0.02, 0.05, 60.0), (0.002, 0.01, 30.0)],
+@pytest.mark.parametrize("gap,volume,theta", sample([(-0.005, 0.05, 30.0), (-0.02, 0.05, 30.0), (-0.05, 0.05, 30.0),
+                                                     (-0.02, 0.05, 60.0), (0.002, 0.01, 30.0)], 2),
                          ids=["overlap0.5%", "overlap2%", "overlap5%", "overlap2%-60deg", "gap0.3cell"])
 def test_overlapping_and_sub_voxel_gaps(gap, volume, theta):
     """Overlaps up to the 5% the config allows, and a gap of 0.3 cells.  With overlap the liquid
@@ -178,6 +180,7 @@ def test_a_meniscus_of_a_few_interface_widths_is_flagged():
 
 # -- placement on the grid -----------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_rotated_scene_gives_the_same_force():
     """The bridge axis at 30 deg to the grid axes (no mirror plane left but one): force magnitude
     within 0.5% of the grid-aligned bridge, forces along the axis."""

@@ -17,6 +17,7 @@ import yaml
 
 from phasefield.cli import main
 from phasefield.io.snapshot import read_snapshot
+from _tiers import sample
 
 SCENE = {
     "spheres": [{"center": [0, 0, -1.04], "radius": 1.0, "contact_angle": 20},
@@ -48,7 +49,7 @@ def _start(tmp_path, name):
     return proc, out
 
 
-@pytest.mark.parametrize("sig,code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)], ids=["SIGTERM", "SIGINT"])
+@pytest.mark.parametrize("sig,code", sample([(signal.SIGTERM, 143), (signal.SIGINT, 130)], 2), ids=["SIGTERM", "SIGINT"])
 def test_killed_run_leaves_a_resumable_snapshot(tmp_path, sig, code):
     proc, out = _start(tmp_path, "run")
     proc.send_signal(sig)

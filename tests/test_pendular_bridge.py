@@ -17,6 +17,7 @@ import pytest
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
 from phasefield import builders, simulate
+from _tiers import sample
 
 TEST_RESOLUTION = 14.0
 FORCE_TOL = 0.035       # relative
@@ -40,7 +41,7 @@ def attraction(result):
 FIXED_VOLUME = list(itertools.product([0.0, 30.0, 60.0], [0.01, 0.05, 0.1], [0.0, 0.05, 0.1]))
 
 
-@pytest.mark.parametrize("theta,volume,gap", FIXED_VOLUME)
+@pytest.mark.parametrize("theta,volume,gap", sample(FIXED_VOLUME, 5))
 def test_fixed_volume_matches_exact(theta, volume, gap):
     exact = yl.bridge_fixed_volume(volume, gap, theta)
     res = simulate(two_spheres(theta, gap, volume=volume))
@@ -60,7 +61,7 @@ def test_fixed_volume_matches_exact(theta, volume, gap):
 FIXED_PRESSURE = [(0.0, -5.0, 0.05), (0.0, -2.0, 0.1), (30.0, -5.0, 0.02), (30.0, -2.0, 0.05)]
 
 
-@pytest.mark.parametrize("theta,pressure,gap", FIXED_PRESSURE)
+@pytest.mark.parametrize("theta,pressure,gap", sample(FIXED_PRESSURE, 2))
 def test_fixed_pressure_matches_exact(theta, pressure, gap):
     exact = yl.bridge_fixed_pressure(pressure, gap, theta)
     res = simulate(two_spheres(theta, gap, pressure=pressure))
@@ -96,6 +97,7 @@ def test_liquid_is_not_moved_through_the_bulk():
     assert res.clusters[0]["volume"] == pytest.approx(0.01, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_symmetry_reduction_gives_the_full_box_answer():
     sym = simulate(two_spheres(30.0, 0.05, volume=0.05, resolution=10.0))
     cfg = two_spheres(30.0, 0.05, volume=0.05, resolution=10.0).config
@@ -139,6 +141,7 @@ def test_box_grows_when_the_liquid_reaches_it(monkeypatch):
     assert grown.laplace_pressure == pytest.approx(normal.laplace_pressure, rel=0.01)
 
 
+@pytest.mark.slow
 def test_cahn_hilliard_at_fixed_pressure_reaches_the_same_equilibrium():
     lb = simulate(two_spheres(30.0, 0.05, pressure=-5.0, resolution=8.0))
     ch = simulate(two_spheres(30.0, 0.05, pressure=-5.0, resolution=8.0, method="cahn-hilliard"))
@@ -170,7 +173,7 @@ def test_two_separate_bridges_are_two_bodies():
     assert {tuple(b["spheres"]) for b in res.bridges} == {(0, 1), (2, 3)}
 
 
-@pytest.mark.parametrize("theta,tol", [(30.0, 0.08), (60.0, 0.03)])
+@pytest.mark.parametrize("theta,tol", sample([(30.0, 0.08), (60.0, 0.03)], 2))
 def test_energy_and_wetted_area_converge_to_exact(theta, tol):
     """The diffuse energy and wetted area carry a first-order error in the interface
     width (docs/validation.md, "Where the error comes from"): within the measured bounds at test resolution, and

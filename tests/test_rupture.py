@@ -35,6 +35,10 @@ FORCE_TOL = 0.035      # relative, the core validation tolerance, up to 90% of t
 # instead (tests/test_axisymmetric.py), where a pull-off takes seconds
 CASES = [(30.0, 0.05)]
 
+#: a 3-D pull-off at the default resolution takes over a minute: the slow tier (the (r, z) pull-offs of
+#: tests/test_axisymmetric.py check the same physics in the default tier)
+pytestmark = pytest.mark.slow
+
 
 def pull_off(theta, volume, start, step, tolerance):
     z = 1.0 + start / 2

@@ -5,7 +5,8 @@ rings stay joined over sphere 0 past 0.3, a metastable funicular state).  What i
 checked is the topology and the bookkeeping, which do not depend on the resolution: the start is one
 trimer binding all three spheres; the bridge between the two moving spheres breaks first, leaving two
 pendular rings that share the liquid equally (they are mirror images); the rupture is located by
-bisection and reported with the gaps; the volume is conserved to round-off at every state.
+bisection and reported with the gaps; the volume is conserved to round-off at every state.  These
+sweeps take a minute or more each (the slow tier); the default tier relaxes one trimer at a coarse grid.
 """
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ import numpy as np
 import pytest
 
 from phasefield.io.config import load_scene, read_config_file
+from phasefield import simulate
 from phasefield import sweep as run_sweep
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "trimer_split.yaml"
@@ -31,6 +33,33 @@ def split():
     return run_sweep(load_scene(cfg))
 
 
+def test_a_funicular_trimer_pulls_every_sphere_towards_the_centroid():
+    """One body of 0.24 wetting three unit spheres 0.04 apart (contact angle 10 deg), relaxed on the
+    3-D grid at 6 cells per meniscus.  The mirror planes the run uses (z = 0 and x = 0, which swaps
+    spheres 1 and 2) do not impose the three-fold symmetry, so it tests the field and the forces: the
+    body wets all three spheres, keeps its volume, and pulls each sphere towards the centroid with the
+    same force, the three summing to zero (the liquid exerts no net force on the cluster)."""
+    cfg = read_config_file(CONFIG.with_name("trimer_coalesce.yaml"))
+    del cfg["sweep"]
+    cfg["grid"].update(cells_per_meniscus=6, mirror_swaps=True)
+    rc = 2.04 / np.sqrt(3.0)                                   # centroid to centre: gaps 0.04
+    centers = np.array([[rc * np.cos(a), rc * np.sin(a), 0.0] for a in np.pi / 2 + 2 * np.pi * np.arange(3) / 3])
+    for sphere, c in zip(cfg["spheres"], centers):
+        sphere["center"] = [float(x) for x in c]
+    res = simulate(load_scene(cfg))
+    assert res.converged, res.warnings
+    assert res.settings["symmetry"]["factor"] == 4
+    assert [(c["spheres"], c["morphology"]) for c in res.clusters] == [([0, 1, 2], "trimer")]
+    assert res.volume == pytest.approx(0.24, rel=1e-9)
+    forces = np.array([s["force"] for s in res.spheres])
+    size = np.linalg.norm(forces, axis=1)
+    assert size == pytest.approx(np.full(3, size[0]), rel=1e-3)
+    assert np.linalg.norm(forces.sum(axis=0)) < 1e-3 * size[0]
+    for f, c in zip(forces, centers):
+        assert f @ (-c) > 0.999 * np.linalg.norm(f) * np.linalg.norm(c)
+
+
+@pytest.mark.slow
 def test_trimer_splits_into_two_pendular_rings(split):
     first = split.steps[0]
     assert [b["morphology"] for b in first["bodies"]] == ["trimer"]
@@ -48,6 +77,7 @@ def test_trimer_splits_into_two_pendular_rings(split):
         assert last["bodies"][0]["volume"] == pytest.approx(last["bodies"][1]["volume"], rel=1e-9)
 
 
+@pytest.mark.slow
 def test_rupture_is_located_and_volume_conserved(split):
     assert split.rupture_displacement is not None
     assert split.rupture_uncertainty <= 0.01 + 1e-12
@@ -72,6 +102,7 @@ def test_rupture_is_located_and_volume_conserved(split):
     assert f1 @ towards > 0.99 * np.linalg.norm(f1) > 0
 
 
+@pytest.mark.slow
 def test_pendular_rings_coalesce_into_a_trimer():
     """configs/trimer_coalesce.yaml from gap 0.08 (three rings, 0.08 of liquid each) one step closer,
     to gap 0.04: the menisci meet in the middle and the rings merge into one trimer (measured with the
