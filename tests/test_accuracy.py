@@ -86,6 +86,7 @@ def test_accuracy_with_an_extrapolated_sweep_is_refused():
     assert info.value.field == "accuracy"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("theta, gap, governed_by", sample([(30.0, 0.22, "fold"), (60.0, 0.25, "instability")], 2))
 def test_a_sweep_to_accuracy_estimates_every_step_and_the_rupture(theta, gap, governed_by):
     """``accuracy: default`` in a pull-off (V 0.01, the (r, z) grid chosen by the knob): a companion

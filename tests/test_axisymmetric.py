@@ -360,7 +360,7 @@ def test_carry_moves_the_liquid_with_the_spheres():
 
 # -- pull-off on the (r, z) grid ------------------------------------------------
 
-@pytest.mark.parametrize("theta, volume", [(30.0, 0.01), (0.0, 0.05)])
+@pytest.mark.parametrize("theta, volume", sample([(30.0, 0.01), (0.0, 0.05)], 2))
 def test_pull_off_ruptures_at_the_fold(theta, volume):
     """Where the symmetric bridge stays stable up to its fold, the pull-off breaks there: rupture
     gap within 3% of the exact fold at 14 cells per meniscus, located to step / 64."""
@@ -395,6 +395,7 @@ def test_pull_off_at_60_degrees_breaks_at_the_antisymmetric_onset():
     assert res.rupture_gap < 0.95 * yl.rupture_gap(0.01, 60.0).gap
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("tilt, near_onset", sample([(0.25, True), (0.0, False), (1.0, True)], 3))
 def test_the_tilt_of_the_carry_lets_the_pull_off_leave_the_saddle(tilt, near_onset):
     """Without the stability test, only a change of topology ends the bridge.  Carried symmetrically
@@ -501,6 +502,7 @@ def test_lowest_eigenvalue_is_that_of_the_dense_constrained_hessian():
         assert sparse.lowest == pytest.approx(exact, rel=1e-3)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("theta, volume, governed", sample([(60.0, 0.01, "instability"), (30.0, 0.01, "fold")], 2))
 def test_extrapolated_rupture(theta, volume, governed):
     """Pull-offs at 8 and 14 cells per meniscus.  Where the fold governs, the diffuse rupture gap

@@ -506,6 +506,7 @@ def test_random_invalid_configs_raise_config_error(case):
     assert err.reason
 
 
+@pytest.mark.slow
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(valid_configs())
 def test_random_valid_scenes_build_a_grid(config):

@@ -128,6 +128,7 @@ def test_sharp_forces_match_exact_and_virtual_work(relaxed, theta):
     assert not [w for w in res.warnings if "sharp" in w or "apparent" in w]
 
 
+@pytest.mark.slow
 def test_errors_shrink_with_resolution(relaxed):
     theta = 30.0
     ex, length, area = exact_line(theta)

@@ -124,7 +124,7 @@ def _independent_check(sol: BridgeSolution):
 # --------------------------------------------------------------------------- #
 # 1. reference tables                                                         #
 # --------------------------------------------------------------------------- #
-@pytest.mark.parametrize("row", sample(_ref_rows("pendular_exact.tsv"), 3), ids=_row_id)
+@pytest.mark.parametrize("row", sample(_ref_rows("pendular_exact.tsv"), 6), ids=_row_id)
 def test_reference_fixed_volume(row):
     sol = _fv(float(row["volume"]), float(row["gap"]), float(row["contact_angle_deg"]))
     _check_row(row, {
@@ -137,7 +137,7 @@ def test_reference_fixed_volume(row):
     assert sol.volume == pytest.approx(float(row["volume"]), rel=1e-9)
 
 
-@pytest.mark.parametrize("row", sample(_ref_rows("pendular_exact_fixed_pressure.tsv"), 3), ids=_row_id)
+@pytest.mark.parametrize("row", sample(_ref_rows("pendular_exact_fixed_pressure.tsv"), 9), ids=_row_id)
 def test_reference_fixed_pressure(row):
     dp, gap, theta = float(row["laplace_pressure"]), float(row["gap"]), float(row["contact_angle_deg"])
     if row["volume"] == "none":
@@ -156,7 +156,7 @@ def test_reference_fixed_pressure(row):
     assert sol.gap == pytest.approx(gap, abs=1e-11)
 
 
-@pytest.mark.parametrize("row", _ref_rows("pendular_rupture.tsv"), ids=_row_id)
+@pytest.mark.parametrize("row", sample(_ref_rows("pendular_rupture.tsv"), 3), ids=_row_id)
 def test_reference_rupture(row):
     sol = _rup(float(row["volume"]), float(row["contact_angle_deg"]))
     _check_row(row, {
@@ -169,7 +169,7 @@ def test_reference_rupture(row):
 
 
 @pytest.mark.parametrize("theta,volume", sample([(t, v) for t in (0.0, 20.0, 40.0)
-                                                 for v in (0.001, 0.01, 0.05, 0.2)] + [(30.0, 0.01)], 2))
+                                                 for v in (0.001, 0.01, 0.05, 0.2)] + [(30.0, 0.01)], 4))
 def test_rupture_distance_lian_willett(theta, volume):
     """D_rup/R = (1 + theta/2)(V*^(1/3) + 0.1 V*^(2/3)), D = full surface-surface gap.
 
@@ -308,6 +308,7 @@ def test_profile(theta, volume, gap):
     assert vol == pytest.approx(sol.volume, rel=2e-5)
 
 
+@pytest.mark.slow
 def test_fixed_volume_branch_is_continuous_from_contact_to_rupture():
     """Along the stable branch the neck thins monotonically up to the fold, beyond it nothing."""
     volume, theta = 0.05, 40.0

@@ -101,6 +101,7 @@ def test_nearly_drying_spheres_squeeze_the_liquid_out():
         assert any("mirror-image copies" in w for w in res.warnings)
 
 
+@pytest.mark.slow
 def test_very_different_angles_on_the_two_sides():
     """10 deg below, 80 deg above: no mirror plane between the spheres; pressure near zero, so
     the pressure is held to 3% of the Laplace scale sigma/R."""
@@ -115,7 +116,7 @@ def test_very_different_angles_on_the_two_sides():
 # -- geometry -----------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("gap,volume,theta", sample([(-0.005, 0.05, 30.0), (-0.02, 0.05, 30.0), (-0.05, 0.05, 30.0),
-                                                     (-0.02, 0.05, 60.0), (0.002, 0.01, 30.0)], 2),
+                                                     (-0.02, 0.05, 60.0), (0.002, 0.01, 30.0)], 5),
                          ids=["overlap0.5%", "overlap2%", "overlap5%", "overlap2%-60deg", "gap0.3cell"])
 def test_overlapping_and_sub_voxel_gaps(gap, volume, theta):
     """Overlaps up to the 5% the config allows, and a gap of 0.3 cells.  With overlap the liquid
@@ -195,6 +196,7 @@ def test_rotated_scene_gives_the_same_force():
     assert rotated.laplace_pressure == pytest.approx(aligned.laplace_pressure, rel=0.005)
 
 
+@pytest.mark.slow
 def test_grid_offset_by_a_fraction_of_a_cell_gives_the_same_force():
     """The box is placed relative to the scene, so translating the scene changes nothing; what could
     matter is where the spheres fall between cell centres.  Shift the grid by (0.37, 0.21, 0.13)

@@ -49,6 +49,7 @@ def _start(tmp_path, name):
     return proc, out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig,code", sample([(signal.SIGTERM, 143), (signal.SIGINT, 130)], 2), ids=["SIGTERM", "SIGINT"])
 def test_killed_run_leaves_a_resumable_snapshot(tmp_path, sig, code):
     proc, out = _start(tmp_path, "run")

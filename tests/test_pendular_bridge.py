@@ -41,7 +41,7 @@ def attraction(result):
 FIXED_VOLUME = list(itertools.product([0.0, 30.0, 60.0], [0.01, 0.05, 0.1], [0.0, 0.05, 0.1]))
 
 
-@pytest.mark.parametrize("theta,volume,gap", sample(FIXED_VOLUME, 5))
+@pytest.mark.parametrize("theta,volume,gap", sample(FIXED_VOLUME, 9))
 def test_fixed_volume_matches_exact(theta, volume, gap):
     exact = yl.bridge_fixed_volume(volume, gap, theta)
     res = simulate(two_spheres(theta, gap, volume=volume))
@@ -61,7 +61,7 @@ def test_fixed_volume_matches_exact(theta, volume, gap):
 FIXED_PRESSURE = [(0.0, -5.0, 0.05), (0.0, -2.0, 0.1), (30.0, -5.0, 0.02), (30.0, -2.0, 0.05)]
 
 
-@pytest.mark.parametrize("theta,pressure,gap", sample(FIXED_PRESSURE, 2))
+@pytest.mark.parametrize("theta,pressure,gap", sample(FIXED_PRESSURE, 4))
 def test_fixed_pressure_matches_exact(theta, pressure, gap):
     exact = yl.bridge_fixed_pressure(pressure, gap, theta)
     res = simulate(two_spheres(theta, gap, pressure=pressure))
@@ -72,6 +72,7 @@ def test_fixed_pressure_matches_exact(theta, pressure, gap):
     assert res.bridges[0]["neck_radius"] == pytest.approx(exact.neck_radius, rel=NECK_TOL)
 
 
+@pytest.mark.slow
 def test_default_resolution_is_more_accurate():
     """The default setting (22 cells per meniscus) reaches the documented accuracy on a case."""
     exact = yl.bridge_fixed_volume(0.05, 0.05, 30.0)
@@ -88,6 +89,7 @@ def test_force_agrees_with_neck_formula():
     assert attraction(res) == pytest.approx(neck_force, rel=0.01)
 
 
+@pytest.mark.slow
 def test_liquid_is_not_moved_through_the_bulk():
     """Strong suction at fixed volume: the bulk phases stay at exactly +-1 (h'(+-1) = 0),
     so no liquid leaks into the gas and the bridge holds all of it."""
@@ -150,6 +152,7 @@ def test_cahn_hilliard_at_fixed_pressure_reaches_the_same_equilibrium():
     assert ch.volume == pytest.approx(lb.volume, rel=5e-3)
 
 
+@pytest.mark.slow
 def test_two_separate_bridges_are_two_bodies():
     """Four spheres in two pairs, mirror images of each other: the reduced box holds one
     bridge; the full scene reports two bodies, each with half the liquid and the
@@ -173,6 +176,7 @@ def test_two_separate_bridges_are_two_bodies():
     assert {tuple(b["spheres"]) for b in res.bridges} == {(0, 1), (2, 3)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("theta,tol", sample([(30.0, 0.08), (60.0, 0.03)], 2))
 def test_energy_and_wetted_area_converge_to_exact(theta, tol):
     """The diffuse energy and wetted area carry a first-order error in the interface
