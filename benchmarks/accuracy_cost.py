@@ -32,10 +32,10 @@ import tracemalloc
 
 import numpy as np
 
-from phasefield.exact import young_laplace as yl
+from phasefield import simulate
 from phasefield.analysis.measures import axial_force
 from phasefield.builders import two_spheres
-from phasefield import simulate
+from phasefield.exact import young_laplace as yl
 
 ANGLES = (0.0, 30.0, 60.0)
 VOLUMES = (0.01, 0.1)

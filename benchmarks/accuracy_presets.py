@@ -25,9 +25,9 @@ import time
 
 import numpy as np
 
+from phasefield import simulate
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
-from phasefield import simulate
 
 ANGLES = (0.0, 30.0, 60.0)
 VOLUMES = (0.01, 0.1)

@@ -22,10 +22,10 @@ import argparse
 import sys
 import time
 
+from phasefield import sweep as run_sweep
 from phasefield.exact import young_laplace as yl
 from phasefield.exact.unequal import antisymmetric_onset
 from phasefield.io.config import load_scene
-from phasefield import sweep as run_sweep
 
 #: (contact angle, volume, starting gap, step): pull-offs that end at the fold (30 deg) and at the onset
 #: of the antisymmetric mode (60 deg, 12% before its fold)

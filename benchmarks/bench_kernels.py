@@ -121,7 +121,7 @@ def main(argv=None):
     print(f"STREAM-like triad: {stream / 1e9:6.2f} GB/s ({t_triad * 1e3:.2f} ms)")
     print(f"{'kernel':26s} {'time/ms':>9s} {'ns/cell':>8s} {'bytes/cell':>10s} {'GB/s':>7s} {'of triad':>8s}")
     ratios = []
-    for (name, call, nbytes), t in zip(cases, best[2:]):
+    for (name, _call, nbytes), t in zip(cases, best[2:]):
         bw = nbytes * cells / t
         ratios.append(bw / stream)
         print(f"{name:26s} {t * 1e3:9.2f} {t / cells * 1e9:8.2f} {nbytes:10d} {bw / 1e9:7.2f} {bw / stream:8.0%}")

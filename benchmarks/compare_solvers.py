@@ -18,10 +18,10 @@ from __future__ import annotations
 import argparse
 import sys
 
-from phasefield.exact import young_laplace as yl
 from phasefield.analysis.measures import axial_force
-from phasefield.builders import two_spheres
 from phasefield.api import simulate
+from phasefield.builders import two_spheres
+from phasefield.exact import young_laplace as yl
 
 CASES = [dict(contact_angle=30.0, gap=0.1, volume=0.05), dict(contact_angle=0.0, gap=0.05, volume=0.05),
          dict(contact_angle=60.0, gap=0.05, volume=0.01), dict(contact_angle=30.0, gap=0.05, pressure=-5.0)]

@@ -17,10 +17,8 @@ import argparse
 import sys
 import time
 
-
-from phasefield import exact
+from phasefield import exact, simulate
 from phasefield.builders import two_spheres
-from phasefield import simulate
 
 CASES = [(th, v, gap) for th in (0.0, 30.0, 60.0) for v in (0.01, 0.1) for gap in (0.0, 0.1)]
 

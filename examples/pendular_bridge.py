@@ -35,10 +35,10 @@ from __future__ import annotations
 import argparse
 import sys
 
-from phasefield.exact import young_laplace as yl
-from phasefield.io.config import load_scene
 from phasefield.analysis.measures import axial_force
 from phasefield.api import simulate
+from phasefield.exact import young_laplace as yl
+from phasefield.io.config import load_scene
 
 THETA = 30.0          # contact angle, degrees
 VOLUME = 0.05         # liquid volume, in R^3

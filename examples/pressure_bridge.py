@@ -30,10 +30,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from phasefield.exact import young_laplace as yl
-from phasefield.io.config import load_scene, read_config_file
 from phasefield.analysis.measures import axial_force
 from phasefield.api import simulate
+from phasefield.exact import young_laplace as yl
+from phasefield.io.config import load_scene, read_config_file
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "pendular_pressure.yaml"
 GAPS = (0.0, 0.03, 0.06)

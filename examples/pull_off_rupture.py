@@ -31,8 +31,8 @@ import argparse
 import math
 import sys
 
-from phasefield.exact import young_laplace as yl
 from phasefield.builders import two_spheres
+from phasefield.exact import young_laplace as yl
 from phasefield.studies.sweep import run_sweep
 
 THETA = 30.0          # contact angle, degrees

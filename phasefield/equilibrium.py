@@ -57,7 +57,7 @@ class Result:
     surface: dict | None = None
     accuracy: dict | None = None     # the accuracy target, its settings and error estimate (phasefield.studies.accuracy)
     stability: dict | None = None    # (r, z) runs: the lowest eigenvalue of the constrained Hessian (a saddle?)
-    state: "EquilibriumState | None" = field(default=None, repr=False, compare=False)
+    state: EquilibriumState | None = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON-able measures (everything but ``state``)."""

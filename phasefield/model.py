@@ -95,7 +95,7 @@ class EnergyModel:
     pressure: float | None
 
     @classmethod
-    def for_scene(cls, scene, interface_width: float, kappa_scale: float = 1.0) -> "EnergyModel":
+    def for_scene(cls, scene, interface_width: float, kappa_scale: float = 1.0) -> EnergyModel:
         """Compose the model for ``scene``.
 
         ``kappa_scale`` corrects the discrete surface tension of the lattice

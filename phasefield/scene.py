@@ -163,7 +163,7 @@ class Scene:
         if _CHECK:
             _CHECK[0](self)
 
-    def moved(self, displacements: np.ndarray) -> "Scene":
+    def moved(self, displacements: np.ndarray) -> Scene:
         """The same scene with sphere s moved by ``displacements[s]`` (no sweep, config updated)."""
         spheres = tuple(dataclasses.replace(sp, center=tuple(float(c) for c in np.asarray(sp.center) + d))
                         for sp, d in zip(self.spheres, np.asarray(displacements, float)))

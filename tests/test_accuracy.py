@@ -4,13 +4,12 @@ solve takes well under a second)."""
 import dataclasses
 
 import pytest
+from _tiers import sample
 
-from phasefield import presets
+from phasefield import presets, simulate
 from phasefield.errors import ConfigError
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene, scene_to_config
-from phasefield import simulate
-from _tiers import sample
 
 
 def _config(theta, volume, gap, acc, **grid):
@@ -39,6 +38,7 @@ def test_bad_accuracy_is_refused(acc, grid, match):
     assert info.value.field == "accuracy"
 
 
+@pytest.mark.slow
 def test_a_sweep_at_fixed_pressure_estimates_the_volume():
     """At fixed pressure (dp = -2, 20 deg, from gap 0.1, ``default``) a state's volume is an output: its
     estimate brackets the exact bridge's volume, as the force estimate brackets its force."""
@@ -63,8 +63,8 @@ def test_a_fast_sweep_has_no_companion():
     """``fast``'s half resolution (4 cells per meniscus) is below what a sweep's companion needs to
     resolve a bridge's topology: the sweep runs at 8 cells per meniscus and says its states have no
     estimate."""
-    from phasefield.cli import format_sweep_summary
     from phasefield import sweep as run_sweep
+    from phasefield.cli import format_sweep_summary
 
     cfg = _config(30.0, 0.01, 0.2, "fast")
     del cfg["grid"]
@@ -94,8 +94,8 @@ def test_a_sweep_to_accuracy_estimates_every_step_and_the_rupture(theta, gap, go
     force at its gap, and the rupture an estimate that brackets the exact end of the branch: at 30 deg the
     fold (the rupture gap extrapolated to zero width), at 60 deg the onset of the antisymmetric mode (the
     gap as found)."""
-    from phasefield.exact.unequal import antisymmetric_onset
     from phasefield import sweep
+    from phasefield.exact.unequal import antisymmetric_onset
     from phasefield.studies.sweep import sweep_csv
 
     cfg = _config(theta, 0.01, gap, "default")

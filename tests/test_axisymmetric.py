@@ -4,18 +4,17 @@ import dataclasses
 
 import numpy as np
 import pytest
+from _tiers import sample
 
 from phasefield import axisymmetric as ax
-from phasefield import kernels
-from phasefield.kernels import reference as kernels_reference
+from phasefield import kernels, simulate
+from phasefield.builders import two_spheres
 from phasefield.errors import ConfigError
 from phasefield.exact import young_laplace as yl
 from phasefield.exact.unequal import bridge_axisymmetric
+from phasefield.kernels import reference as kernels_reference
 from phasefield.model import EnergyModel
 from phasefield.scene import GridSettings, Scene, Sphere
-from phasefield.builders import two_spheres
-from phasefield import simulate
-from _tiers import sample
 
 
 @pytest.fixture(scope="module")
@@ -304,6 +303,7 @@ def test_axisymmetric_sweeps_that_keep_the_axis_load():
         assert sc.grid.axisymmetric and sc.sweep.move == tuple(sweep["move"])
 
 
+@pytest.mark.slow
 def test_a_step_of_many_interface_widths_keeps_the_volume():
     """A bridge carried by a step of 13 interface widths (60 deg, V 0.01, gap 0.05 -> 0.10, 80 cells per
     meniscus at 3 cells per width) holds 45% too much liquid, more than the Newton retraction can take out
@@ -385,8 +385,8 @@ def test_pull_off_at_60_degrees_breaks_at_the_antisymmetric_onset():
     """theta 60, V 0.01: the pulled bridge breaks where the symmetric bridge loses stability to the
     antisymmetric mode (exact onset 0.3134), not at the fold (0.3593): within 3% of the onset, by the
     change of topology alone (the stability test is off)."""
-    from phasefield.studies.pull_off import pull_off
     from phasefield.exact.unequal import antisymmetric_onset
+    from phasefield.studies.pull_off import pull_off
 
     onset = antisymmetric_onset(0.01, 60.0)
     res = pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
@@ -402,8 +402,8 @@ def test_the_tilt_of_the_carry_lets_the_pull_off_leave_the_saddle(tilt, near_ons
     (tilt 0) the bridge then stays on its symmetric branch well past the onset (a saddle there) until
     round-off and the grid's asymmetry seed the mode; with a tilt between a quarter and a whole step it
     breaks within 2% of the onset: the rupture found does not hinge on the tilt's size."""
-    from phasefield.studies import pull_off as coaxial_sweep
     from phasefield.exact.unequal import antisymmetric_onset
+    from phasefield.studies import pull_off as coaxial_sweep
 
     res = coaxial_sweep.pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
                                  max_displacement=1.0, tilt=tilt, stability=False)
@@ -414,14 +414,15 @@ def test_the_tilt_of_the_carry_lets_the_pull_off_leave_the_saddle(tilt, near_ons
         assert 1.03 * onset < res.rupture_gap < 1.01 * fold
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("tilt", sample([0.5, 0.0], 2))
 def test_the_stability_test_finds_the_onset_whatever_the_tilt(tilt):
     """With the stability test (the default) the pull-off ends where the lowest eigenvalue of the
     constrained Hessian turns negative: within 1% of the exact onset at 14 cells per meniscus, with or
     without the tilt that lets a relaxation leave the saddle.  The eigenvalue falls along the pull and
     is negative at the first state past the bracket."""
-    from phasefield.studies import pull_off as coaxial_sweep
     from phasefield.exact.unequal import antisymmetric_onset
+    from phasefield.studies import pull_off as coaxial_sweep
 
     res = coaxial_sweep.pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
                                  max_displacement=1.0, tilt=tilt)
@@ -509,8 +510,8 @@ def test_extrapolated_rupture(theta, volume, governed):
     converges as h^2 and Richardson's extrapolation takes it from -2.1% to within 0.5% of the exact fold,
     inside its estimate; where the instability governs, the onset of the stability test is reported
     unextrapolated, within 1% of the exact onset and inside the two-grid difference."""
-    from phasefield.studies.pull_off import extrapolated_rupture
     from phasefield.exact.unequal import antisymmetric_onset
+    from phasefield.studies.pull_off import extrapolated_rupture
 
     res = extrapolated_rupture(two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": 14}),
                                step=0.02, max_displacement=1.0)
@@ -525,14 +526,15 @@ def test_extrapolated_rupture(theta, volume, governed):
     assert abs(res.rupture_gap - exact) <= res.error_estimate
 
 
+@pytest.mark.slow
 def test_sweep_on_the_axisymmetric_grid():
     """A scene's sweep: block with grid.axisymmetric: the same pull-off through run_sweep (warm starts
     carried on the (r, z) grid): the rupture within 1% of the exact onset, where the bridge turns
     unstable (the first event; the bridge is lost a step later), located by the secant refinement, the
     volume held, the force on the bridged steps within 3.5% of the exact fixed-volume bridge."""
+    from phasefield import sweep as run_sweep
     from phasefield.exact.unequal import antisymmetric_onset
     from phasefield.io.config import load_scene
-    from phasefield import sweep as run_sweep
 
     sc = load_scene({"spheres": [{"center": [0, 0, -1.025], "radius": 1, "contact_angle": 60},
                                  {"center": [0, 0, 1.025], "radius": 1, "contact_angle": 60}],
@@ -564,9 +566,9 @@ def test_a_scene_sweep_extrapolates_its_rupture():
     V 0.01 a change of topology ends both (the fold governs), and the rupture gap extrapolated with
     order 2 is within 0.5% of the exact fold and inside its estimate, where the 14-cell sweep alone is
     2% short.  The summary reports it."""
+    from phasefield import sweep as run_sweep
     from phasefield.cli import format_sweep_summary
     from phasefield.io.config import load_scene
-    from phasefield import sweep as run_sweep
 
     sc = load_scene({"spheres": [{"center": [0, 0, -1.025], "radius": 1, "contact_angle": 30},
                                  {"center": [0, 0, 1.025], "radius": 1, "contact_angle": 30}],

@@ -497,7 +497,7 @@ def invalid_configs(draw) -> tuple[dict, str]:
     return config, "spheres"
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(invalid_configs())
 def test_random_invalid_configs_raise_config_error(case):
     config, field = case

@@ -21,15 +21,16 @@ import math
 
 import numpy as np
 import pytest
+from _tiers import sample
 from scipy.spatial import cKDTree
 
 from phasefield import grid as gridmod
+from phasefield import simulate
 from phasefield.analysis import contact
 from phasefield.exact import young_laplace as yl
 from phasefield.exact.unequal import bridge_unequal_angles
 from phasefield.io.config import load_scene
 from phasefield.model import SQRT2
-from phasefield import simulate
 from phasefield.symmetry import NO_MIRRORS, detect_mirrors
 
 RESOLUTION = 14.0
@@ -94,7 +95,7 @@ def unequal():
 def test_contact_line_and_wetted_area_match_exact(relaxed, theta):
     res = relaxed(theta)
     ex, length, area = exact_line(theta)
-    for s, e in enumerate(res.spheres):
+    for e in res.spheres:
         assert e["contact_lines"] == "ok" and e["n_contact_lines"] == 1
         assert e["contact_line_length"] == pytest.approx(length, rel=LENGTH_TOL)
         assert e["wetted_area_sharp"] == pytest.approx(area, rel=AREA_TOL)
@@ -141,6 +142,7 @@ def test_errors_shrink_with_resolution(relaxed):
         assert fine < 0.8 * coarse
 
 
+@pytest.mark.slow
 def test_unequal_angles_without_mirror(unequal):
     """20 / 60 degrees: no mirror plane between the spheres; each sphere's line has its own angle."""
     res = unequal
@@ -245,8 +247,8 @@ def synthetic(theta, axis=(0.0, 0.0, 1.0), resolution=RESOLUTION):
     return scene, grid, phi, mirrors, ex
 
 
-@pytest.mark.parametrize("theta,axis", [(30.0, (0.0, 0.0, 1.0)), (60.0, (0.0, 0.0, 1.0)),
-                                        (30.0, (0.3, 0.5, 0.81))])
+@pytest.mark.parametrize("theta,axis", sample([(30.0, (0.0, 0.0, 1.0)), (60.0, (0.0, 0.0, 1.0)),
+                                               (30.0, (0.3, 0.5, 0.81))], 3))
 def test_synthetic_meniscus_is_recovered(theta, axis):
     """Only interpolation error is left: line, area and angle to 0.3 % / 0.5 deg, forces to 0.2 %,
     also for a bridge axis oblique to the grid (no mirrors)."""

@@ -4,11 +4,11 @@ from __future__ import annotations
 import math
 
 import pytest
+from _tiers import sample
 
 from phasefield.errors import PhasefieldError
 from phasefield.exact import young_laplace as yl
 from phasefield.exact.unequal import _lens_volume, bridge_axisymmetric
-from _tiers import sample
 
 
 @pytest.mark.parametrize("theta", [30.0, 80.0])
@@ -73,6 +73,7 @@ def test_refuses_what_it_cannot_solve():
 EVOLVER_ONSETS = [(60.0, 0.01, 0.3133), (60.0, 0.05, 0.5448), (45.0, 0.01, 0.2999)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("theta, volume, evolver", sample(EVOLVER_ONSETS, 3))
 def test_antisymmetric_onset_matches_surface_evolver(theta, volume, evolver):
     from phasefield.exact.unequal import antisymmetric_onset

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _tiers import sample
 from scipy.integrate import solve_ivp
 
 from phasefield.errors import PhasefieldError
@@ -30,7 +31,6 @@ from phasefield.exact import (
     bridge_fixed_volume,
     rupture_gap,
 )
-from _tiers import sample
 
 REF = Path(__file__).resolve().parents[2] / "shared" / "reference"
 
@@ -71,12 +71,12 @@ def _check_row(row, got):
     assert not bad, "; ".join(bad)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _fv(volume, gap, theta):
     return bridge_fixed_volume(volume, gap, theta)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _rup(volume, theta):
     return rupture_gap(volume, theta)
 
@@ -169,7 +169,7 @@ def test_reference_rupture(row):
 
 
 @pytest.mark.parametrize("theta,volume", sample([(t, v) for t in (0.0, 20.0, 40.0)
-                                                 for v in (0.001, 0.01, 0.05, 0.2)] + [(30.0, 0.01)], 4))
+                                                 for v in (0.001, 0.01, 0.05, 0.2)] + [(30.0, 0.01)], 13))
 def test_rupture_distance_lian_willett(theta, volume):
     """D_rup/R = (1 + theta/2)(V*^(1/3) + 0.1 V*^(2/3)), D = full surface-surface gap.
 
@@ -354,7 +354,7 @@ def test_long_bridge_by_continuation():
 @pytest.mark.parametrize("theta,volume,frac", sample([
     (0.0, 0.001, 0.3), (0.0, 0.05, 0.6), (20.0, 0.01, 0.5), (40.0, 0.01, 0.98), (60.0, 0.05, 0.9),
     (80.0, 0.001, 0.5),
-], 2))
+], 6))
 def test_fixed_volume_solution_is_a_fixed_pressure_root(theta, volume, frac):
     """Solve at fixed V, then at the resulting (dp, gap): the same bridge must be found."""
     gap = frac * _rup(volume, theta).gap

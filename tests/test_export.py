@@ -13,7 +13,6 @@ import pytest
 
 import phasefield as pf
 from phasefield import cli
-from phasefield.analysis.measures import sample
 from phasefield.builders import two_spheres
 from phasefield.errors import OutputExistsError
 from phasefield.io import export

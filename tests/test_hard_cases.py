@@ -13,16 +13,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _tiers import sample
 
+from phasefield import builders, simulate
 from phasefield import grid as gridmod
 from phasefield.analysis import measures
-from phasefield.io.snapshot import Snapshot
+from phasefield.analysis.measures import axial_force
 from phasefield.exact import young_laplace as yl
 from phasefield.exact.unequal import bridge_axisymmetric
-from phasefield.analysis.measures import axial_force
-from phasefield import builders
-from phasefield import simulate
-from _tiers import sample
+from phasefield.io.snapshot import Snapshot
 
 
 def two_spheres(*args, grid=None, **kwargs):
@@ -86,6 +85,7 @@ def test_non_wetting_bridge_escapes_sideways_without_the_symmetry():
     assert np.linalg.norm(free.spheres[1]["force"]) < 0.02 * abs(axial_force(held))
 
 
+@pytest.mark.slow
 def test_nearly_drying_spheres_squeeze_the_liquid_out():
     """At 170 deg the liquid leaves the gap as free droplets; their pressure is that of a sphere of
     their volume, 2 sigma / rho, and no force is left on the spheres."""
@@ -144,6 +144,7 @@ def test_radii_one_to_ten():
     assert res.state.grid.n_cells < 400_000
 
 
+@pytest.mark.slow
 def test_a_tiny_volume_is_flagged_and_the_suggested_spacing_resolves_it():
     """V = 0.01 on a grid of spacing 0.06 (the meniscus is 0.06 across): the run says it is
     under-resolved (status 1; its force is 8% off) and names a spacing; at that spacing the
@@ -225,6 +226,7 @@ def test_grid_offset_by_a_fraction_of_a_cell_gives_the_same_force():
     assert np.hypot(*forces_b[1][:2]) < 1e-3 * abs(f_b)        # off-centre cells: no spurious side force
 
 
+@pytest.mark.slow
 def test_translating_the_scene_changes_nothing():
     a = simulate(two_spheres(30.0, 0.05, volume=0.05, grid=GRID))
     b = simulate(two_spheres(30.0, 0.05, volume=0.05, center=(0.123, -4.56, 7.89), grid=GRID))

@@ -14,10 +14,10 @@ import time
 
 import pytest
 import yaml
+from _tiers import sample
 
 from phasefield.cli import main
 from phasefield.io.snapshot import read_snapshot
-from _tiers import sample
 
 SCENE = {
     "spheres": [{"center": [0, 0, -1.04], "radius": 1.0, "contact_angle": 20},

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from phasefield import kernels
-from phasefield.kernels import reference as kernels_reference
 from phasefield.discrete import DiscreteProblem
 from phasefield.grid import build_grid
+from phasefield.kernels import reference as kernels_reference
 from phasefield.model import EnergyModel
 from phasefield.scene import GridSettings, Scene, Sphere
 

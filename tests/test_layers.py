@@ -144,7 +144,7 @@ def test_imports_inside_functions_say_why():
     """An import inside a function is there for start-up time (or to break nothing else): a comment on
     its line or the line above says so."""
     silent = []
-    for name, path in MODULES.items():
+    for path in MODULES.values():
         lines = path.read_text().splitlines()
         for node in ast.walk(ast.parse("\n".join(lines))):
             if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):

@@ -9,8 +9,8 @@ import pytest
 
 from phasefield import axisymmetric as ax
 from phasefield.analysis import meridian, surface
-from phasefield.scene import Sphere
 from phasefield.builders import two_spheres
+from phasefield.scene import Sphere
 from phasefield.symmetry import scene_mirrors
 
 

@@ -13,11 +13,11 @@ import itertools
 
 import numpy as np
 import pytest
+from _tiers import sample
 
+from phasefield import builders, simulate
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
-from phasefield import builders, simulate
-from _tiers import sample
 
 TEST_RESOLUTION = 14.0
 FORCE_TOL = 0.035       # relative
@@ -41,7 +41,7 @@ def attraction(result):
 FIXED_VOLUME = list(itertools.product([0.0, 30.0, 60.0], [0.01, 0.05, 0.1], [0.0, 0.05, 0.1]))
 
 
-@pytest.mark.parametrize("theta,volume,gap", sample(FIXED_VOLUME, 9))
+@pytest.mark.parametrize("theta,volume,gap", sample(FIXED_VOLUME, 27))
 def test_fixed_volume_matches_exact(theta, volume, gap):
     exact = yl.bridge_fixed_volume(volume, gap, theta)
     res = simulate(two_spheres(theta, gap, volume=volume))
@@ -61,6 +61,7 @@ def test_fixed_volume_matches_exact(theta, volume, gap):
 FIXED_PRESSURE = [(0.0, -5.0, 0.05), (0.0, -2.0, 0.1), (30.0, -5.0, 0.02), (30.0, -2.0, 0.05)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("theta,pressure,gap", sample(FIXED_PRESSURE, 4))
 def test_fixed_pressure_matches_exact(theta, pressure, gap):
     exact = yl.bridge_fixed_pressure(pressure, gap, theta)

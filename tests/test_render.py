@@ -151,8 +151,8 @@ def test_headless_backend_is_available_here():
 
 def test_render_scene_from_the_state(tmp_path):
     """The Python API: render a relaxed state directly, with no title."""
-    from phasefield.io.config import load_scene
     from phasefield import simulate
+    from phasefield.io.config import load_scene
 
     res = simulate(load_scene(SCENE))
     st = res.state

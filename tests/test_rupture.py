@@ -23,9 +23,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from phasefield import sweep as run_sweep
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
-from phasefield import sweep as run_sweep
 
 LEVEL = 22.0
 RUPTURE_TOL = 0.03     # relative, on the gap

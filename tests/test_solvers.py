@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _tiers import sample
 
 from phasefield import grid as gridmod
 from phasefield.calibration import drop_surface_tension, lattice_surface_tension
@@ -14,7 +15,6 @@ from phasefield.scene import GridSettings, Scene, SolverSettings, Sphere
 from phasefield.solvers.cahn_hilliard import relax_cahn_hilliard
 from phasefield.solvers.lbfgs import relax_lbfgs
 from phasefield.symmetry import detect_mirrors
-from _tiers import sample
 
 
 def _setup(gap=0.06, volume=0.04, theta=25.0, h=0.025, **solver):
@@ -106,6 +106,7 @@ def test_suction_does_not_shift_the_bulk_phases():
     assert np.median(np.abs(res.phi[gas] + 1)) < 1e-3 * shift
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("time_step", sample([1e6, 1e3], 2))
 def test_cahn_hilliard_rejects_steps_that_raise_the_energy(time_step):
     """From a noisy field (amplitude 0.3), steps far beyond the explicit parts' stability limit are

@@ -8,19 +8,18 @@ Young-Laplace bridge.  Measured numbers are in docs/rendering.md
 """
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import types
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
+from phasefield import simulate
 from phasefield.analysis import surface as S
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
 from phasefield.scene import Scene, Sphere
-from phasefield import simulate
 from phasefield.symmetry import NO_MIRRORS, Mirrors, detect_mirrors
 
 SQRT2 = np.sqrt(2.0)

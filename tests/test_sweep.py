@@ -55,8 +55,8 @@ def test_displacement_field_tilt_moves_the_mid_gap_liquid():
     """u(x) of the 3-D carry: the mean of the two spheres' displacements midway between them, plus
     tilt times their relative displacement (4 w_a w_b / (w_a + w_b)^2 = 1 there); at a sphere's
     surface the sphere's own displacement, the tilt term nearly gone."""
-    from phasefield.remap import displacement_field
     from phasefield.builders import two_spheres
+    from phasefield.remap import displacement_field
 
     sc = two_spheres(30.0, 0.2, volume=0.05)
     disp = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.1]])
@@ -261,10 +261,10 @@ def test_sweeps_drop_mirrors_that_swap_spheres():
     grid.mirror_swaps: true is asked for, and then it warns."""
     import dataclasses
 
-    from phasefield.grid import resolve_resolution
     from phasefield.builders import two_spheres
-    from phasefield.symmetry import scene_mirrors
+    from phasefield.grid import resolve_resolution
     from phasefield.studies.sweep import _mirror_warnings, _sweep_grid
+    from phasefield.symmetry import scene_mirrors
 
     pull = {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.2}
 

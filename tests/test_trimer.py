@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from phasefield.io.config import load_scene, read_config_file
 from phasefield import simulate
 from phasefield import sweep as run_sweep
+from phasefield.io.config import load_scene, read_config_file
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "trimer_split.yaml"
 

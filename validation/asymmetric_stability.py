@@ -57,10 +57,10 @@ def evolver_onset(theta, volume, lo, hi, tol=1e-3):
 
 def main(argv=None):
     argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter).parse_args(argv)
-    from phasefield.studies.pull_off import pull_off
+    from phasefield.builders import two_spheres
     from phasefield.exact import young_laplace as yl
     from phasefield.exact.unequal import antisymmetric_onset
-    from phasefield.builders import two_spheres
+    from phasefield.studies.pull_off import pull_off
 
     have_evolver = evolver.available()
     if not have_evolver:

@@ -172,10 +172,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=3, help="time each sweep this many times, keep the best")
     args = ap.parse_args(argv)
-    from phasefield.studies.pull_off import extrapolated_rupture, pull_off
+    from phasefield.builders import two_spheres
     from phasefield.exact import young_laplace as yl
     from phasefield.exact.unequal import antisymmetric_onset
-    from phasefield.builders import two_spheres
+    from phasefield.studies.pull_off import extrapolated_rupture, pull_off
 
     have = evolver.available()
     if not have:

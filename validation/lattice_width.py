@@ -19,10 +19,10 @@ import time
 
 import numpy as np
 
-from phasefield.presets import PRESETS, richardson
 from phasefield.axisymmetric import relax_coaxial
-from phasefield.exact import young_laplace as yl
 from phasefield.builders import two_spheres
+from phasefield.exact import young_laplace as yl
+from phasefield.presets import PRESETS, richardson
 
 
 def main(argv=None):
@@ -49,8 +49,10 @@ def main(argv=None):
                 out.append((0.5 * (r.axial_forces[0] - r.axial_forces[1]), r.laplace_pressure))
             t = time.perf_counter() - t
             (f1, p1), (f2, p2) = out
-            fe = f1 / ex.force - 1; fx = (f1 + richardson(f1, f2)) / ex.force - 1
-            pe = (p1 - ex.laplace_pressure) / ps; px = (p1 + richardson(p1, p2) - ex.laplace_pressure) / ps
+            fe = f1 / ex.force - 1
+            fx = (f1 + richardson(f1, f2)) / ex.force - 1
+            pe = (p1 - ex.laplace_pressure) / ps
+            px = (p1 + richardson(p1, p2) - ex.laplace_pressure) / ps
             summ[c].append((fe, fx, pe, px, t))
             cols.append(f"{fe:+.3%} {fx:+.3%} {pe:+.3%} {px:+.3%} {t:5.2f}s")
         print(f"{th:3.0f} {v:4.2f} {gap:3.1f} | " + " | ".join(cols), flush=True)

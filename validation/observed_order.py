@@ -16,10 +16,10 @@ import time
 
 import numpy as np
 
-from phasefield.presets import PRESETS
 from phasefield.axisymmetric import relax_coaxial
-from phasefield.exact import young_laplace as yl
 from phasefield.builders import two_spheres
+from phasefield.exact import young_laplace as yl
+from phasefield.presets import PRESETS
 
 
 def pobs(q):
@@ -34,7 +34,8 @@ def main(argv=None):
     acc = PRESETS["accurate"]
     print("theta V gap | F: L/2, L, 2L err% | p_obs F | dp err% L/2 L 2L | p_obs dp")
     for th, v, gap in itertools.product((0.0, 30.0, 60.0), (0.01, 0.1), (0.0, 0.1)):
-        ex = yl.bridge_fixed_volume(v, gap, th); ps = max(abs(ex.laplace_pressure), 1.0)
+        ex = yl.bridge_fixed_volume(v, gap, th)
+        ps = max(abs(ex.laplace_pressure), 1.0)
         vals = []
         t = time.perf_counter()
         for lev in (40.0, 80.0, 160.0):
@@ -42,7 +43,8 @@ def main(argv=None):
                              solver={"energy_tol": acc.energy_tol, "force_tol": acc.force_tol, "pressure_tol": acc.pressure_tol})
             r = relax_coaxial(sc)
             vals.append((0.5 * (r.axial_forces[0] - r.axial_forces[1]), r.laplace_pressure))
-        f = np.array([x[0] for x in vals]); p = np.array([x[1] for x in vals])
+        f = np.array([x[0] for x in vals])
+        p = np.array([x[1] for x in vals])
         print(f"{th:3.0f} {v:4.2f} {gap:3.1f} | " + " ".join(f"{x/ex.force-1:+.3%}" for x in f) + f" | {pobs(f):5.2f} | "
               + " ".join(f"{(x-ex.laplace_pressure)/ps:+.3%}" for x in p) + f" | {pobs(p):5.2f}  {time.perf_counter()-t:.1f}s", flush=True)
     return 0

@@ -24,12 +24,12 @@ import math
 import sys
 import time
 
-from phasefield.exact import young_laplace as yl
-from phasefield.exact.unequal import bridge_axisymmetric
-from phasefield.analysis.measures import axial_force
-from phasefield.builders import two_spheres
 from phasefield import simulate
 from phasefield import sweep as run_sweep
+from phasefield.analysis.measures import axial_force
+from phasefield.builders import two_spheres
+from phasefield.exact import young_laplace as yl
+from phasefield.exact.unequal import bridge_axisymmetric
 
 
 def _pair(label, theta, gap, volume, *, exact=None, radii=(1.0, 1.0), axis=(0, 0, 1), grid=None,

@@ -22,9 +22,9 @@ import sys
 import time
 
 from phasefield import exact
-from phasefield.studies.pull_off import pull_off
-from phasefield.exact.unequal import antisymmetric_onset
 from phasefield.builders import two_spheres
+from phasefield.exact.unequal import antisymmetric_onset
+from phasefield.studies.pull_off import pull_off
 
 CASES = [(60.0, 0.01), (30.0, 0.01), (60.0, 0.05)]
 

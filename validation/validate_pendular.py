@@ -23,10 +23,10 @@ import sys
 
 import numpy as np
 
-from phasefield.exact import young_laplace as yl
 from phasefield.analysis.measures import axial_force
-from phasefield.builders import two_spheres
 from phasefield.api import simulate
+from phasefield.builders import two_spheres
+from phasefield.exact import young_laplace as yl
 
 
 def run_case(contact_angle, gap, *, volume=None, pressure=None, cells_per_meniscus=22.0, method="lbfgs"):
@@ -63,13 +63,15 @@ def main(argv=None):
               "dp_err%", "neck_exact", "neck_sim", "neck_err%", "V_exact", "V_sim", "V_err%", "iters", "time_s", "conv")
     rows = []
     print(" ".join(f"{h:>10}" for h in header))
+    def err(a, b):
+        return 100.0 * (a / b - 1.0)
+
     for case, level in itertools.product(cases, args.levels):
         try:
             exact, res, sim = run_case(**case, cells_per_meniscus=level, method=args.method)
         except ValueError as exc:
             print(f"{case}: {exc}", file=sys.stderr)
             continue
-        err = lambda a, b: 100.0 * (a / b - 1.0)
         row = (case["contact_angle"], case.get("volume", case.get("pressure")), case["gap"], level,
                res.settings["spacing"], exact.force, sim["force"], err(sim["force"], exact.force),
                exact.laplace_pressure, sim["laplace_pressure"], err(sim["laplace_pressure"], exact.laplace_pressure),

@@ -22,9 +22,9 @@ import csv
 import sys
 import time
 
+from phasefield import sweep as run_sweep
 from phasefield.exact import bridge_fixed_volume, rupture_gap
 from phasefield.io.config import load_scene
-from phasefield import sweep as run_sweep
 
 CASES = [(30.0, 0.05), (60.0, 0.05), (30.0, 0.01), (0.0, 0.05)]
 

@@ -20,10 +20,10 @@ import math
 import sys
 import time
 
+from phasefield import simulate
 from phasefield.exact import young_laplace as yl
 from phasefield.exact.unequal import bridge_unequal_angles
 from phasefield.io.config import load_scene
-from phasefield import simulate
 
 VOLUME, GAP = 0.05, 0.1
 

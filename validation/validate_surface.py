@@ -26,10 +26,10 @@ import sys
 import numpy as np
 from scipy.spatial import cKDTree
 
+from phasefield import simulate
 from phasefield.analysis import surface
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
-from phasefield import simulate
 
 
 def two_sphere_config(theta, gap, volume, cells_per_meniscus):

@@ -63,7 +63,7 @@ def _axisym_retract(phi, psi, active, h, n, dm2, v0, max_newton):
     Returns whether it got there, in which case ``n`` holds the volume gradient at the final ``phi``."""
     pf, nf = phi.reshape(-1), n.reshape(-1)
     wf = dm2.reshape(-1)
-    for it in range(max_newton):
+    for _ in range(max_newton):
         vol = axisym_volume_gradient(phi, psi, active, h, n)
         r = v0 - vol
         if abs(r) <= 1e-13 * abs(v0):

@@ -47,9 +47,10 @@ import itertools
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -446,7 +447,7 @@ def plot_force_distance(result: SweepResult, path: str | Path) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")     # no display: the plot goes to a file
-    import matplotlib.pyplot as plt     # after the backend is chosen
+    import matplotlib.pyplot as plt  # after the backend is chosen
 
     steps = result.steps
     lam = np.array([r["displacement"] for r in steps])
