@@ -135,14 +135,7 @@ def _restart_grid(scene, snapshot, h, eps):
         raise SnapshotError(f"{snapshot.path}: phi is not a 3-D field")
     if not np.isclose(snapshot.grid_spacing, h, rtol=1e-12):
         raise SnapshotError(f"{snapshot.path}: grid spacing {snapshot.grid_spacing} differs from the scene's {h}")
-    lo = np.asarray(snapshot.grid_origin, float)
-    hi = lo + np.array(snapshot.phi.shape) * h
-    g = gridmod.build_grid(scene, h, eps, lo, hi)
-    if g.shape != snapshot.phi.shape:  # ceil() of an exact multiple can round up
-        g = gridmod.build_grid(scene, h, eps, lo, lo + (np.array(snapshot.phi.shape) - 0.5) * h)
-    phi = np.array(snapshot.phi, dtype=float)
-    phi[g.active == 0] = -1.0
-    return g, phi
+    return gridmod.grid_of_field(scene, h, eps, snapshot.grid_origin, snapshot.phi)
 
 
 def relax_scene(scene, *, restart=None, warm_start=None, snapshot_path: str | Path | None = None,

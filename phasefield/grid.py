@@ -317,6 +317,20 @@ def build_grid(scene, h, eps, lo, hi, wall_width=None) -> Grid:
     return grid
 
 
+def grid_of_field(scene, h, eps, origin, phi) -> tuple[Grid, np.ndarray]:
+    """The grid of a stored 3-D field: cells of spacing ``h`` from ``origin``, as many as ``phi`` has
+    (``phi.shape``), the spheres embedded; returns (grid, phi as floats with the cells outside the
+    active region set to gas, -1)."""
+    lo = np.asarray(origin, float)
+    shape = np.array(phi.shape)
+    grid = build_grid(scene, h, eps, lo, lo + shape * h)
+    if grid.shape != tuple(shape):  # ceil() of an exact multiple can round up
+        grid = build_grid(scene, h, eps, lo, lo + (shape - 0.5) * h)
+    field = np.array(phi, dtype=float)
+    field[grid.active == 0] = -1.0
+    return grid, field
+
+
 def initial_box(scene, h, eps, reach):
     """Box [lo, hi] around the initial liquid, with room for the wall margin
     inside the solids beneath it and for the liquid to spread.

@@ -45,13 +45,7 @@ def grid_from_snapshot(scene, snapshot: Snapshot):
     _, eps = gridmod.resolve_resolution(scene)
     h = float(snapshot.grid_spacing)
     eps = float(snapshot.solver_state.get("interface_width") or eps)
-    lo = np.asarray(snapshot.grid_origin, float)
-    shape = np.array(snapshot.phi.shape)
-    g = gridmod.build_grid(scene, h, eps, lo, lo + shape * h)
-    if g.shape != tuple(shape):  # ceil() of an exact multiple can round up
-        g = gridmod.build_grid(scene, h, eps, lo, lo + (shape - 0.5) * h)
-    phi = np.array(snapshot.phi, dtype=float)
-    phi[g.active == 0] = -1.0
+    g, phi = gridmod.grid_of_field(scene, h, eps, snapshot.grid_origin, snapshot.phi)
     mirrors = scene_mirrors(scene)
     factor = snapshot.solver_state.get("mirror_factor")
     if isinstance(factor, (int, float)) and int(factor) != mirrors.factor:
