@@ -16,6 +16,7 @@ brackets it; the wall time of both sweeps.  It prints the table of docs/accuracy
 Cost on 2 cores (docs/accuracy_sweeps.txt): the ``default`` sweeps about 5 s each; the ``accurate``
 sweeps 10-15 min each (160 cells per meniscus, 4-7 s a state), so the default run takes about 30 min.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -33,11 +34,17 @@ CASES = ((30.0, 0.01, 0.16, 0.02), (60.0, 0.01, 0.05, 0.02))
 
 
 def pull_off(theta, volume, gap, step, preset, max_displacement):
-    return load_scene({
-        "spheres": [{"center": [0, 0, -1 - gap / 2], "radius": 1, "contact_angle": theta},
-                    {"center": [0, 0, 1 + gap / 2], "radius": 1, "contact_angle": theta}],
-        "liquid": {"volume": volume}, "accuracy": preset,
-        "sweep": {"move": [1], "direction": [0, 0, 1], "step": step, "max_displacement": max_displacement}})
+    return load_scene(
+        {
+            "spheres": [
+                {"center": [0, 0, -1 - gap / 2], "radius": 1, "contact_angle": theta},
+                {"center": [0, 0, 1 + gap / 2], "radius": 1, "contact_angle": theta},
+            ],
+            "liquid": {"volume": volume},
+            "accuracy": preset,
+            "sweep": {"move": [1], "direction": [0, 0, 1], "step": step, "max_displacement": max_displacement},
+        }
+    )
 
 
 def exact_end(theta, volume):
@@ -68,12 +75,22 @@ def measure(theta, volume, gap, step, preset):
     g = (rup.get("gaps") or {}).get("0-1")
     e = rup.get("error_estimate")
     return {
-        "preset": preset, "theta": theta, "volume": volume, "states": len(r.steps),
-        "estimated": len(errors), "force_err_max": max(errors, default=None),
-        "force_est_max": max(estimates, default=None), "bracketed": bracketed,
-        "rupture_gap": g, "rupture_est": e, "governed_by": rup.get("governed_by"), "exact_end": end,
-        "exact_kind": kind, "gap_err": None if g is None else g / end - 1.0,
-        "gap_bracketed": None if g is None or e is None else abs(g - end) <= e, "time_s": wall,
+        "preset": preset,
+        "theta": theta,
+        "volume": volume,
+        "states": len(r.steps),
+        "estimated": len(errors),
+        "force_err_max": max(errors, default=None),
+        "force_est_max": max(estimates, default=None),
+        "bracketed": bracketed,
+        "rupture_gap": g,
+        "rupture_est": e,
+        "governed_by": rup.get("governed_by"),
+        "exact_end": end,
+        "exact_kind": kind,
+        "gap_err": None if g is None else g / end - 1.0,
+        "gap_bracketed": None if g is None or e is None else abs(g - end) <= e,
+        "time_s": wall,
     }
 
 
@@ -86,9 +103,11 @@ def main(argv=None):
     ap.add_argument("--presets", nargs="+", default=["default", "accurate"])
     ap.add_argument("--angles", nargs="+", type=float, default=[c[0] for c in CASES])
     args = ap.parse_args(argv)
-    print(f"{'preset':9s} {'theta':>5s} {'V':>5s} {'states':>6s} {'est':>4s} {'F err max':>10s} "
-          f"{'F est max':>10s} {'br':>5s} {'rupture gap':>12s} {'+-':>7s} {'by':>11s} {'exact':>8s} "
-          f"{'':6s} {'gap err':>8s} {'br':>3s} {'time s':>7s}")
+    print(
+        f"{'preset':9s} {'theta':>5s} {'V':>5s} {'states':>6s} {'est':>4s} {'F err max':>10s} "
+        f"{'F est max':>10s} {'br':>5s} {'rupture gap':>12s} {'+-':>7s} {'by':>11s} {'exact':>8s} "
+        f"{'':6s} {'gap err':>8s} {'br':>3s} {'time s':>7s}"
+    )
     for preset in args.presets:
         for theta, volume, gap, step in CASES:
             if theta not in args.angles:
@@ -97,11 +116,13 @@ def main(argv=None):
             gap_s = "-" if m["rupture_gap"] is None else f"{m['rupture_gap']:.5f}"
             est_s = "-" if m["rupture_est"] is None else f"{m['rupture_est']:.2g}"
             br = "-" if m["gap_bracketed"] is None else ("y" if m["gap_bracketed"] else "n")
-            print(f"{preset:9s} {theta:5.0f} {volume:5.2f} {m['states']:6d} {m['estimated']:4d} "
-                  f"{_pct(m['force_err_max']):>10s} {_pct(m['force_est_max']):>10s} "
-                  f"{m['bracketed']:2d}/{m['estimated']:<2d} {gap_s:>12s} {est_s:>7s} {str(m['governed_by']):>11s} "
-                  f"{m['exact_end']:8.5f} {m['exact_kind']:6s} {_pct(m['gap_err']):>8s} {br:>3s} {m['time_s']:7.1f}",
-                  flush=True)
+            print(
+                f"{preset:9s} {theta:5.0f} {volume:5.2f} {m['states']:6d} {m['estimated']:4d} "
+                f"{_pct(m['force_err_max']):>10s} {_pct(m['force_est_max']):>10s} "
+                f"{m['bracketed']:2d}/{m['estimated']:<2d} {gap_s:>12s} {est_s:>7s} {str(m['governed_by']):>11s} "
+                f"{m['exact_end']:8.5f} {m['exact_kind']:6s} {_pct(m['gap_err']):>8s} {br:>3s} {m['time_s']:7.1f}",
+                flush=True,
+            )
     return 0
 
 

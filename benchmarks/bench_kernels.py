@@ -20,6 +20,7 @@ pattern reaches here.  Each timing is the best of ``--repeat`` rounds (the triad
 It prints the table of docs/performance.md, "Kernel speed".  Cost: under a minute on 2 cores at 256^3 (each timed call
 is 10-50 ms; most of the run compiles the kernels and fills the arrays).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -54,9 +55,20 @@ def stencil_access(phi, psi, wall, active, grad):
         for i in range(1, nx - 1):
             for j in range(max(1, b * rows), min(ny - 1, (b + 1) * rows)):
                 for k in range(1, nz - 1):
-                    g = (phi[i + 1, j, k] + phi[i - 1, j, k] + phi[i, j + 1, k] + phi[i, j - 1, k] + phi[i, j, k + 1]
-                         + phi[i, j, k] * psi[i, j, k] + psi[i + 1, j, k] + psi[i - 1, j, k] + psi[i, j + 1, k]
-                         + psi[i, j - 1, k] + psi[i, j, k + 1] + wall[i, j, k] * active[i, j, k])
+                    g = (
+                        phi[i + 1, j, k]
+                        + phi[i - 1, j, k]
+                        + phi[i, j + 1, k]
+                        + phi[i, j - 1, k]
+                        + phi[i, j, k + 1]
+                        + phi[i, j, k] * psi[i, j, k]
+                        + psi[i + 1, j, k]
+                        + psi[i - 1, j, k]
+                        + psi[i, j + 1, k]
+                        + psi[i, j - 1, k]
+                        + psi[i, j, k + 1]
+                        + wall[i, j, k] * active[i, j, k]
+                    )
                     acc += g
                     grad[i, j, k] = g
         parts[b] = acc
@@ -70,7 +82,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     n = args.n
     shape = (n, n, n)
-    cells = n ** 3
+    cells = n**3
     rng = np.random.default_rng(0)
     phi = rng.uniform(-1, 1, shape)
     psi = rng.uniform(0, 1, shape)
@@ -87,13 +99,22 @@ def main(argv=None):
     triad_call = lambda: triad(x, y, z, 0.5)  # noqa: E731
     # (name, call, bytes moved at least: 8 per float64 (4 per float32) array read or written, 1 per uint8 mask)
     cases = [
-        ("energy_gradient", lambda: kernels.energy_gradient(phi, psi, wall, active, h, kappa, eps, 0.0, grad),
-         8 * 4 + 1),
-        ("energy_gradient float32", lambda: kernels.energy_gradient(phi32, psi32, wall32, active, h, kappa, eps, 0.0,
-                                                                    grad32), 4 * 4 + 1),
+        (
+            "energy_gradient",
+            lambda: kernels.energy_gradient(phi, psi, wall, active, h, kappa, eps, 0.0, grad),
+            8 * 4 + 1,
+        ),
+        (
+            "energy_gradient float32",
+            lambda: kernels.energy_gradient(phi32, psi32, wall32, active, h, kappa, eps, 0.0, grad32),
+            4 * 4 + 1,
+        ),
         ("volume_gradient", lambda: kernels.volume_gradient(phi, psi, active, h, out), 8 * 3 + 1),
-        ("psi_derivative_weight", lambda: kernels.psi_derivative_weight(phi, psi, active, h, kappa, eps, 0.0, out),
-         8 * 3 + 1),
+        (
+            "psi_derivative_weight",
+            lambda: kernels.psi_derivative_weight(phi, psi, active, h, kappa, eps, 0.0, out),
+            8 * 3 + 1,
+        ),
         ("dot", lambda: kernels.dot(x, y), 16),
         ("axpy", lambda: kernels.axpy(x, 1e-9, y), 24),
         ("axpy_dot", lambda: kernels.axpy_dot(x, 1e-9, y, z), 32),
@@ -108,7 +129,7 @@ def main(argv=None):
     access_call = lambda: stencil_access(phi, psi, wall, active, grad)  # noqa: E731
     calls = [triad_call, access_call] + [c for _, c, _ in cases]
     for call in calls:
-        call()                               # warm-up: compilation, page faults
+        call()  # warm-up: compilation, page faults
     best = np.full(len(calls), np.inf)
     for _ in range(args.repeat):
         for m, call in enumerate(calls):
@@ -127,9 +148,11 @@ def main(argv=None):
         print(f"{name:26s} {t * 1e3:9.2f} {t / cells * 1e9:8.2f} {nbytes:10d} {bw / 1e9:7.2f} {bw / stream:8.0%}")
     print(f"median ratio to the triad: {np.median(ratios):.0%} (target >= 60%)")
     bw_access = 33 * cells / t_access
-    print(f"reference: the stencil's access pattern without its arithmetic (stencil_access): {t_access * 1e3:.2f} ms, "
-          f"{bw_access / 1e9:.2f} GB/s, {bw_access / stream:.0%} of the triad; energy_gradient takes "
-          f"{t_access / best[2]:.0%} of its speed")
+    print(
+        f"reference: the stencil's access pattern without its arithmetic (stencil_access): {t_access * 1e3:.2f} ms, "
+        f"{bw_access / 1e9:.2f} GB/s, {bw_access / stream:.0%} of the triad; energy_gradient takes "
+        f"{t_access / best[2]:.0%} of its speed"
+    )
     return 0
 
 

@@ -11,6 +11,7 @@ direction (fewer iterations); this measures which wins.
 It prints the table of docs/lbfgs_memory.txt, behind the default ``solver.history`` of 4.  Cost: about
 2 min on 2 cores (28-37 s of solves per memory there).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -28,16 +29,22 @@ def main(argv=None):
     ap.add_argument("--memories", type=int, nargs="+", default=[4, 6, 10])
     ap.add_argument("--level", type=float, default=22.0, help="cells per meniscus length")
     args = ap.parse_args(argv)
-    simulate(two_spheres(30.0, 0.1, volume=0.05, grid={"cells_per_meniscus": 8, "axisymmetric": False}))   # compile / load the cache
-    print(f"{'theta':>5s} {'V':>5s} {'gap':>4s} " + " ".join(f"{'m=' + str(m) + ' its':>9s} {'time s':>7s} {'F err':>8s}"
-                                                         for m in args.memories))
+    simulate(
+        two_spheres(30.0, 0.1, volume=0.05, grid={"cells_per_meniscus": 8, "axisymmetric": False})
+    )  # compile / load the cache
+    print(
+        f"{'theta':>5s} {'V':>5s} {'gap':>4s} "
+        + " ".join(f"{'m=' + str(m) + ' its':>9s} {'time s':>7s} {'F err':>8s}" for m in args.memories)
+    )
     totals = {m: [0.0, 0] for m in args.memories}
     worst = {m: 0.0 for m in args.memories}
     for th, v, gap in CASES:
         exact_force = exact.bridge_fixed_volume(v, gap, th).force
         cols = []
         for m in args.memories:
-            sc = two_spheres(th, gap, volume=v, grid={"cells_per_meniscus": args.level, "axisymmetric": False}, solver={"history": m})
+            sc = two_spheres(
+                th, gap, volume=v, grid={"cells_per_meniscus": args.level, "axisymmetric": False}, solver={"history": m}
+            )
             t = time.perf_counter()
             r = simulate(sc)
             t = time.perf_counter() - t

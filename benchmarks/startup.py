@@ -16,6 +16,7 @@ phasefield again (0.25 s measured), which a user's installation does not pay.
 It prints the table of docs/startup.txt (docs/performance.md, "Start-up").  Cost: about half a minute on 2 cores
 (each fresh process takes 0.5-1.3 s, five rounds of four processes and six CLI runs).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -54,7 +55,7 @@ TRIVIAL = """import numba
 def one(x):
     return x + 1.0
 """
-CACHED_CALL = "import trivial_kernel; trivial_kernel.one(1.0)"     # trivial_kernel.py's folder on PYTHONPATH
+CACHED_CALL = "import trivial_kernel; trivial_kernel.one(1.0)"  # trivial_kernel.py's folder on PYTHONPATH
 
 SCENE = """spheres:
   - {center: [0, 0, -1.05], radius: 1.0, contact_angle: 30}
@@ -81,7 +82,7 @@ def main(argv=None):
     Path(tmp_kernel.name, "trivial_kernel.py").write_text(TRIVIAL)
     kernel_env = dict(ENV, PYTHONPATH=os.pathsep.join(p for p in (tmp_kernel.name, ENV.get("PYTHONPATH")) if p))
     cached_call = [sys.executable, "-c", CACHED_CALL]
-    wall([sys.executable, "-c", PHASES])            # fill numba's and Python's caches if they are empty
+    wall([sys.executable, "-c", PHASES])  # fill numba's and Python's caches if they are empty
     wall(cached_call, kernel_env)
     api, phases, floor, numba_floor = [], [], [], []
     for _ in range(args.repeat):
@@ -98,15 +99,20 @@ def main(argv=None):
         cfg.write_text(SCENE)
         cli = []
         for k in range(args.repeat + 1):
-            t, _ = wall([sys.executable, "-m", "phasefield.cli", "run", str(cfg), "--out", str(Path(tmp) / f"r{k}"),
-                         "--quiet"])
+            t, _ = wall(
+                [sys.executable, "-m", "phasefield.cli", "run", str(cfg), "--out", str(Path(tmp) / f"r{k}"), "--quiet"]
+            )
             cli.append(t)
         cli = cli[1:]
     print(f"fresh process, best of {args.repeat} (median):")
-    print(f"  python -c 'import numba, scipy.linalg'   {min(floor):.2f} s ({statistics.median(floor):.2f} s)"
-          "   (the dependencies' floor)")
-    print(f"  one cached numba function, called        {min(numba_floor):.2f} s "
-          f"({statistics.median(numba_floor):.2f} s)   (numba's own start)")
+    print(
+        f"  python -c 'import numba, scipy.linalg'   {min(floor):.2f} s ({statistics.median(floor):.2f} s)"
+        "   (the dependencies' floor)"
+    )
+    print(
+        f"  one cached numba function, called        {min(numba_floor):.2f} s "
+        f"({statistics.median(numba_floor):.2f} s)   (numba's own start)"
+    )
     print(f"  import + solve one (r, z) bridge (API)   {min(api):.2f} s ({statistics.median(api):.2f} s)")
     print(f"  phasefield run of the same scene (CLI)   {min(cli):.2f} s ({statistics.median(cli):.2f} s)")
     print("phases inside the API process (median):")

@@ -30,6 +30,7 @@ tolerance, the largest gap only) a few seconds.
     python examples/pendular_bridge.py
     python examples/pendular_bridge.py --smoke
 """
+
 from __future__ import annotations
 
 import argparse
@@ -40,20 +41,24 @@ from phasefield.api import simulate
 from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
 
-THETA = 30.0          # contact angle, degrees
-VOLUME = 0.05         # liquid volume, in R^3
+THETA = 30.0  # contact angle, degrees
+VOLUME = 0.05  # liquid volume, in R^3
 GAPS = (0.0, 0.05, 0.1)
 
 
 def scene(gap, cells_per_meniscus):
     """Two unit spheres on the z axis, ``gap`` apart, holding VOLUME of liquid (as a scene file would)."""
     z = 1.0 + gap / 2
-    return load_scene({
-        "spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": THETA},
-                    {"center": [0, 0, z], "radius": 1.0, "contact_angle": THETA}],
-        "liquid": {"volume": VOLUME},
-        "grid": {"cells_per_meniscus": cells_per_meniscus},
-    })
+    return load_scene(
+        {
+            "spheres": [
+                {"center": [0, 0, -z], "radius": 1.0, "contact_angle": THETA},
+                {"center": [0, 0, z], "radius": 1.0, "contact_angle": THETA},
+            ],
+            "liquid": {"volume": VOLUME},
+            "grid": {"cells_per_meniscus": cells_per_meniscus},
+        }
+    )
 
 
 def main(argv=None):
@@ -68,12 +73,14 @@ def main(argv=None):
     for gap in gaps:
         exact = yl.bridge_fixed_volume(VOLUME, gap, THETA)
         res = simulate(scene(gap, cells))
-        force = axial_force(res)              # attractive > 0, the mean over the two spheres
+        force = axial_force(res)  # attractive > 0, the mean over the two spheres
         f_err = force / exact.force - 1
         p_err = res.laplace_pressure / exact.laplace_pressure - 1
         worst = max(worst, abs(f_err), abs(p_err))
-        print(f"{gap:5.2f} {force:8.4f} {exact.force:8.4f} {100 * f_err:+6.2f}% {res.laplace_pressure:8.3f} "
-              f"{exact.laplace_pressure:8.3f} {100 * p_err:+6.2f}%")
+        print(
+            f"{gap:5.2f} {force:8.4f} {exact.force:8.4f} {100 * f_err:+6.2f}% {res.laplace_pressure:8.3f} "
+            f"{exact.laplace_pressure:8.3f} {100 * p_err:+6.2f}%"
+        )
     print(f"largest error {100 * worst:.2f}% (tolerance {100 * tolerance:g}%)")
     return 0 if worst <= tolerance else 1
 

@@ -24,6 +24,7 @@ gaps) about as long as the start-up.
     python examples/pressure_bridge.py
     python examples/pressure_bridge.py --smoke
 """
+
 from __future__ import annotations
 
 import argparse
@@ -65,8 +66,10 @@ def main(argv=None):
         force = axial_force(res)
         v_err, f_err = res.volume / exact.volume - 1, force / exact.force - 1
         worst = max(worst, abs(v_err), abs(f_err))
-        print(f"{gap:5.2f} {res.volume:8.5f} {exact.volume:8.5f} {100 * v_err:+6.2f}% {force:8.4f} "
-              f"{exact.force:8.4f} {100 * f_err:+6.2f}%")
+        print(
+            f"{gap:5.2f} {res.volume:8.5f} {exact.volume:8.5f} {100 * v_err:+6.2f}% {force:8.4f} "
+            f"{exact.force:8.4f} {100 * f_err:+6.2f}%"
+        )
     print(f"largest error {100 * worst:.2f}% (tolerance {100 * tolerance:g}%)")
     return 0 if worst <= tolerance else 1
 

@@ -25,6 +25,7 @@ Cost on 2 cores: about 10 s at 22 cells per meniscus; ``--smoke`` (8 cells, a co
     python examples/pull_off_rupture.py
     python examples/pull_off_rupture.py --smoke
 """
+
 from __future__ import annotations
 
 import argparse
@@ -35,8 +36,8 @@ from phasefield.builders import two_spheres
 from phasefield.exact import young_laplace as yl
 from phasefield.studies.sweep import run_sweep
 
-THETA = 30.0          # contact angle, degrees
-VOLUME = 0.01         # liquid volume, in R^3
+THETA = 30.0  # contact angle, degrees
+VOLUME = 0.01  # liquid volume, in R^3
 START, STEP = 0.15, 0.02
 
 
@@ -47,26 +48,40 @@ def main(argv=None):
     cells, bisect_to, tolerance = (8, STEP / 4, 0.10) if args.smoke else (22, STEP / 64, 0.02)
 
     fold = yl.rupture_gap(VOLUME, THETA).gap
-    scene = two_spheres(THETA, START, volume=VOLUME, grid={"cells_per_meniscus": cells, "axisymmetric": True},
-                        sweep={"move": [1], "direction": [0, 0, 1], "step": STEP, "max_displacement": 0.3,
-                               "rupture_tolerance": bisect_to})
+    scene = two_spheres(
+        THETA,
+        START,
+        volume=VOLUME,
+        grid={"cells_per_meniscus": cells, "axisymmetric": True},
+        sweep={
+            "move": [1],
+            "direction": [0, 0, 1],
+            "step": STEP,
+            "max_displacement": 0.3,
+            "rupture_tolerance": bisect_to,
+        },
+    )
     res = run_sweep(scene)
 
     print(f"theta {THETA:g} deg, V {VOLUME:g}, {cells} cells per meniscus, (r, z) grid; F in sigma R")
     print(f"{'gap':>7} {'state':>10} {'bridged':>7} {'F':>8} {'F exact':>8} {'error':>7}")
     for rec in sorted(res.steps, key=lambda r: r["gaps"]["0-1"]):
         gap = rec["gaps"]["0-1"]
-        force = -rec["forces"][1][2]               # the attraction pulls the upper sphere down
+        force = -rec["forces"][1][2]  # the attraction pulls the upper sphere down
         bridged = any(len(b["spheres"]) == 2 for b in rec["bodies"])
         exact = yl.bridge_fixed_volume(VOLUME, gap, THETA).force if bridged and gap < fold else None
         err = f"{100 * (force / exact - 1):+6.2f}%" if exact else ""
-        print(f"{gap:7.4f} {rec['kind']:>10} {'yes' if bridged else 'no':>7} {force:8.4f} "
-              f"{exact if exact else float('nan'):8.4f} {err:>7}")
+        print(
+            f"{gap:7.4f} {rec['kind']:>10} {'yes' if bridged else 'no':>7} {force:8.4f} "
+            f"{exact if exact else float('nan'):8.4f} {err:>7}"
+        )
     rupture = res.rupture_gaps["0-1"]
     lian = (1 + math.radians(THETA) / 2) * VOLUME ** (1 / 3)
     error = rupture / fold - 1
-    print(f"rupture gap {rupture:.4f} +- {res.rupture_uncertainty:.4f}; exact fold {fold:.4f} "
-          f"({100 * error:+.2f}%); Lian et al. {lian:.4f}")
+    print(
+        f"rupture gap {rupture:.4f} +- {res.rupture_uncertainty:.4f}; exact fold {fold:.4f} "
+        f"({100 * error:+.2f}%); Lian et al. {lian:.4f}"
+    )
     return 0 if abs(error) <= tolerance else 1
 
 

@@ -24,6 +24,7 @@ Cost on 2 cores: about 2 min at 10 cells per meniscus (four states, gaps 0.16 to
     python examples/trimer.py
     python examples/trimer.py --smoke
 """
+
 from __future__ import annotations
 
 import argparse
@@ -36,18 +37,18 @@ from phasefield.io.config import load_scene, read_config_file
 from phasefield.studies.sweep import run_sweep
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "trimer_coalesce.yaml"
-STEP_GAP = 0.04       # each gap shrinks by this much per step
+STEP_GAP = 0.04  # each gap shrinks by this much per step
 
 
 def scene(start_gap, end_gap, cells_per_meniscus):
     """configs/trimer_coalesce.yaml with the spheres ``start_gap`` apart, swept inwards to ``end_gap``."""
     cfg = read_config_file(CONFIG)
-    rc = (2.0 + start_gap) / np.sqrt(3.0)               # centroid to centre, unit spheres
+    rc = (2.0 + start_gap) / np.sqrt(3.0)  # centroid to centre, unit spheres
     for s, sphere in enumerate(cfg["spheres"]):
         angle = np.pi / 2 + 2 * np.pi * s / 3
         sphere["center"] = [float(rc * np.cos(angle)), float(rc * np.sin(angle)), 0.0]
     cfg["grid"].update(cells_per_meniscus=cells_per_meniscus, mirror_swaps=True)
-    step = STEP_GAP / np.sqrt(3.0)                      # a centre moves this far to shrink a gap by STEP_GAP
+    step = STEP_GAP / np.sqrt(3.0)  # a centre moves this far to shrink a gap by STEP_GAP
     cfg["sweep"].update(step=step, max_displacement=(start_gap - end_gap) / np.sqrt(3.0) + 1e-9)
     return load_scene(cfg)
 
@@ -65,8 +66,10 @@ def main(argv=None):
         shapes = ", ".join(sorted({b["morphology"] for b in rec["bodies"]}))
         volumes = " ".join(f"{b['volume']:.3f}" for b in rec["bodies"])
         forces = np.linalg.norm(np.array(rec["forces"]), axis=1)
-        print(f"{rec['gaps']['0-1']:5.2f} {len(rec['bodies']):6d} {shapes:>28} {volumes:>20} {forces.mean():9.4f} "
-              f"{rec['laplace_pressure']:7.3f}")
+        print(
+            f"{rec['gaps']['0-1']:5.2f} {len(rec['bodies']):6d} {shapes:>28} {volumes:>20} {forces.mean():9.4f} "
+            f"{rec['laplace_pressure']:7.3f}"
+        )
     for event in res.events:
         print(f"event: {event['type']} ({event['what']}) at displacement {event['displacement']:.4f}")
     last = res.steps[-1]

@@ -13,6 +13,7 @@ moves the spheres step by step and locates the rupture (a :class:`SweepResult`).
 by the input is a :class:`PhasefieldError` (a ``ValueError``); a bad key is a :class:`ConfigError`
 naming it.
 """
+
 import importlib
 
 from ._version import __version__
@@ -22,8 +23,13 @@ from .scene import GridSettings, Scene, SolverSettings, Sphere, SweepSettings
 
 # The solver pulls in numba and its compiled kernels (about a second); ``import phasefield`` stays light
 # and the names below load them on first use (PEP 562).
-_LAZY = {"simulate": "api", "sweep": "api", "Result": "equilibrium", "SweepResult": "studies.sweep",
-         "two_spheres": "builders"}
+_LAZY = {
+    "simulate": "api",
+    "sweep": "api",
+    "Result": "equilibrium",
+    "SweepResult": "studies.sweep",
+    "two_spheres": "builders",
+}
 
 
 def __getattr__(name):
@@ -34,6 +40,21 @@ def __getattr__(name):
     raise AttributeError(f"module 'phasefield' has no attribute {name!r}")
 
 
-__all__ = ["ConfigError", "GridSettings", "OutputExistsError", "PhasefieldError", "Result", "Scene", "SnapshotError",
-           "SolverSettings", "Sphere", "SweepResult", "SweepSettings", "__version__", "load_scene", "simulate",
-           "sweep", "two_spheres"]
+__all__ = [
+    "ConfigError",
+    "GridSettings",
+    "OutputExistsError",
+    "PhasefieldError",
+    "Result",
+    "Scene",
+    "SnapshotError",
+    "SolverSettings",
+    "Sphere",
+    "SweepResult",
+    "SweepSettings",
+    "__version__",
+    "load_scene",
+    "simulate",
+    "sweep",
+    "two_spheres",
+]

@@ -1,4 +1,5 @@
 """``python -m phasefield``: the command line, as the ``phasefield`` command."""
+
 import sys
 
 from .cli import main

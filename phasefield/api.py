@@ -7,6 +7,7 @@ the run at the preset's resolution plus a coarser companion for the error estima
 scene to the solver at its own resolution (:func:`phasefield.equilibrium.relax_scene`,
 :func:`phasefield.studies.sweep.run_sweep`).
 """
+
 from __future__ import annotations
 
 import os
@@ -47,10 +48,9 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path=None, progre
             raise ConfigError("accuracy", "a run with an accuracy target starts afresh: rerun it without --restart")
         started = time.perf_counter()
         result = simulate_to_accuracy(scene, snapshot_path=snapshot_path, progress=progress)
-        result.wall_time_s = time.perf_counter() - started     # both solves, not the fine one alone
+        result.wall_time_s = time.perf_counter() - started  # both solves, not the fine one alone
         return result
-    return relax_scene(scene, restart=restart, warm_start=warm_start, snapshot_path=snapshot_path,
-                       progress=progress)
+    return relax_scene(scene, restart=restart, warm_start=warm_start, snapshot_path=snapshot_path, progress=progress)
 
 
 def sweep(scene, *, progress: bool = False, on_step=None, snapshot_path=None) -> SweepResult:

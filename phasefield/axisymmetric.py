@@ -24,6 +24,7 @@ mirror symmetries of the 3-D grid.
 The lattice correction of the gradient coefficient is measured on an axisymmetric drop on this
 lattice (:func:`lattice_surface_tension`), as :mod:`phasefield.calibration` does in 3-D.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -50,6 +51,7 @@ MAX_BOX_GROWTHS = 4
 
 
 # -- the grid ----------------------------------------------------------------
+
 
 @dataclass
 class AxisymmetricGrid:
@@ -81,7 +83,7 @@ class AxisymmetricGrid:
     def cell_volume(self) -> np.ndarray:
         """2 pi r_i h^2, shape (nr, 1) (broadcasts over the grid)."""
         r = (np.arange(self.shape[0]) + 0.5) * self.spacing
-        return (2.0 * np.pi * r * self.spacing ** 2)[:, None]
+        return (2.0 * np.pi * r * self.spacing**2)[:, None]
 
     def axes(self):
         h = self.spacing
@@ -95,14 +97,21 @@ class AxisymmetricGrid:
             return cached[1]
         r, z = self.axes()
         d = np.stack([np.hypot(r[:, None], z[None, :] - c) - a for c, a in key])
-        d.setflags(write=False)              # shared by every caller of this grid
+        d.setflags(write=False)  # shared by every caller of this grid
         self._distances = (key, d)
         return d
 
     def describe(self) -> dict:
-        return {"geometry": "axisymmetric", "spacing": self.spacing, "interface_width": self.interface_width,
-                "wall_width": self.wall_width, "z0": self.z0, "shape": [int(n) for n in self.shape],
-                "cells": self.n_cells, "active_cells": self.n_active}
+        return {
+            "geometry": "axisymmetric",
+            "spacing": self.spacing,
+            "interface_width": self.interface_width,
+            "wall_width": self.wall_width,
+            "z0": self.z0,
+            "shape": [int(n) for n in self.shape],
+            "cells": self.n_cells,
+            "active_cells": self.n_active,
+        }
 
 
 def build_grid(canonical, h, eps, r_max, z_lo, z_hi, wall_width=None) -> AxisymmetricGrid:
@@ -112,12 +121,20 @@ def build_grid(canonical, h, eps, r_max, z_lo, z_hi, wall_width=None) -> Axisymm
         wall_width = canonical.grid.wall_width * eps
     shape = (int(np.ceil(r_max / h)), int(np.ceil((z_hi - z_lo) / h)))
     gridmod.check_grid_size(canonical, shape)
-    g = AxisymmetricGrid(z0=float(z_lo), spacing=float(h), shape=shape, interface_width=float(eps),
-                         psi=None, wall=None, active=None, wall_width=float(wall_width))
+    g = AxisymmetricGrid(
+        z0=float(z_lo),
+        spacing=float(h),
+        shape=shape,
+        interface_width=float(eps),
+        psi=None,
+        wall=None,
+        active=None,
+        wall_width=float(wall_width),
+    )
     d = g.distances(canonical)
     g.psi = geometry.fluid_indicator(d, wall_width)
     g.wall = geometry.wall_energy_density(d, canonical.cos_thetas, canonical.surface_tension, wall_width)
-    g.wall[g.psi <= 0.0] = 0.0          # as in 3-D: nothing bounds phi where psi is clipped
+    g.wall[g.psi <= 0.0] = 0.0  # as in 3-D: nothing bounds phi where psi is clipped
     g.active = (d.min(axis=0) > -canonical.grid.solid_margin * eps).astype(np.uint8)
     return g
 
@@ -142,10 +159,11 @@ def _lens_sample(canonical, reach, n=160):
 def initial_reach(canonical) -> float:
     """Reach of the initial lens (:func:`phasefield.grid.choose_initial_reach`), with the lens
     volume integrated on rings (2 pi r dr dz) instead of a 3-D sample."""
+
     def ring_volume(t):
         # a coarse sample: the reach only shapes the initial lens, the solver then holds V exactly
         R, _, mask, step = _lens_sample(canonical, t, n=64)
-        return float(np.sum(2.0 * np.pi * R[mask])) * step ** 2
+        return float(np.sum(2.0 * np.pi * R[mask])) * step**2
 
     return gridmod.choose_initial_reach(canonical, lens_volume=ring_volume)
 
@@ -160,8 +178,7 @@ def initial_box(canonical, h, eps, reach):
     wall = canonical.grid.solid_margin * eps
     extent = max(float(R[mask].max()), float(Z[mask].max() - Z[mask].min()))
     pad = canonical.grid.box_margin * eps + 0.15 * extent + step + 2 * h
-    return (float(R[mask].max()) + wall + pad, float(Z[mask].min()) - wall - pad,
-            float(Z[mask].max()) + wall + pad)
+    return (float(R[mask].max()) + wall + pad, float(Z[mask].min()) - wall - pad, float(Z[mask].max()) + wall + pad)
 
 
 def initial_field(canonical, g: AxisymmetricGrid, reach) -> np.ndarray:
@@ -191,8 +208,6 @@ def sample(g: AxisymmetricGrid, phi, r, z) -> np.ndarray:
             vals = np.where(inside, phi[np.clip(i, 0, nr - 1), np.clip(k, 0, nz - 1)], -1.0)
             out += wr * wz * vals
     return out
-
-
 
 
 @dataclass
@@ -226,8 +241,7 @@ def carry(res, canonical, tilt: float = 0.0) -> CarriedField:
     shifts = np.repeat(d[order], 2)
     z_lo = g.z0 + d[order[0]]
     nz = int(np.ceil((g.z0 + g.shape[1] * h + d[order[-1]] - z_lo) / h - 1e-9))
-    moved = dataclasses.replace(g, z0=float(z_lo), shape=(g.shape[0], max(nz, 1)), psi=None, wall=None,
-                                active=None)
+    moved = dataclasses.replace(g, z0=float(z_lo), shape=(g.shape[0], max(nz, 1)), psi=None, wall=None, active=None)
     r, z = moved.axes()
     shift = np.interp(z, knots, shifts)
     if tilt:
@@ -243,6 +257,7 @@ def carry(res, canonical, tilt: float = 0.0) -> CarriedField:
 
 
 # -- the discrete problem ------------------------------------------------------
+
 
 class AxisymmetricProblem:
     """Energy, volume and axial forces of phi(r, z): the interface of
@@ -262,8 +277,9 @@ class AxisymmetricProblem:
 
     def energy_gradient(self, phi, dp, grad):
         g, m = self.grid, self.model
-        e_b, e_g, e_w, vol = kernels.axisym_energy_gradient(phi, g.psi, g.wall, g.active, g.spacing, m.kappa,
-                                                             m.interface_width, float(dp), grad)
+        e_b, e_g, e_w, vol = kernels.axisym_energy_gradient(
+            phi, g.psi, g.wall, g.active, g.spacing, m.kappa, m.interface_width, float(dp), grad
+        )
         self.evaluations += 1
         return e_b + e_g + e_w - dp * vol, {"bulk": e_b, "gradient": e_g, "wall": e_w, "volume": vol}
 
@@ -271,8 +287,9 @@ class AxisymmetricProblem:
         g = self.grid
         return kernels.axisym_volume_gradient(phi, g.psi, g.active, g.spacing, out)
 
-    def lbfgs_iterations(self, phis, gps, nus, cur, S, Y, rho, ring_state, state, objectives, n_iter, objective,
-                         work, memory, max_step):
+    def lbfgs_iterations(
+        self, phis, gps, nus, cur, S, Y, rho, ring_state, state, objectives, n_iter, objective, work, memory, max_step
+    ):
         """Iterations of :func:`phasefield.solvers.lbfgs.relax_lbfgs` run by one compiled loop
         (:func:`phasefield.kernels.axisym_lbfgs_iterations`); ``objective`` is the solver's
         ``_Objective`` (its metric, work buffers, volume target and pressure), ``work`` two more
@@ -281,19 +298,61 @@ class AxisymmetricProblem:
         fixed = o.v0 is not None
         d, step = work
         return kernels.axisym_lbfgs_iterations(
-            phis, gps, nus, cur, S, Y, rho, ring_state, state, objectives, n_iter, g.psi, g.wall, g.active,
-            g.spacing, m.kappa, m.interface_width, float(o.dp), float(o.v0) if fixed else 0.0, fixed, o.dm,
-            o.dm2, o.sqrt_d, o.g, o.n, d, step, memory, float(max_step))
+            phis,
+            gps,
+            nus,
+            cur,
+            S,
+            Y,
+            rho,
+            ring_state,
+            state,
+            objectives,
+            n_iter,
+            g.psi,
+            g.wall,
+            g.active,
+            g.spacing,
+            m.kappa,
+            m.interface_width,
+            float(o.dp),
+            float(o.v0) if fixed else 0.0,
+            fixed,
+            o.dm,
+            o.dm2,
+            o.sqrt_d,
+            o.g,
+            o.n,
+            d,
+            step,
+            memory,
+            float(max_step),
+        )
 
     def axial_forces(self, phi, dp) -> np.ndarray:
         """F_z,s = -d Omega_h / d z_s of every sphere (canonical frame)."""
         g, m = self.grid, self.model
-        kernels.axisym_psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width,
-                                             float(dp), self._work)
-        return np.array([kernels.axisym_sphere_force(phi, g.psi, g.active, self._work, g.z0, g.spacing,
-                                                     float(s.center[2]), float(s.radius), s.cos_theta,
-                                                     m.surface_tension, g.wall_width)
-                         for s in self.scene.spheres])
+        kernels.axisym_psi_derivative_weight(
+            phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, float(dp), self._work
+        )
+        return np.array(
+            [
+                kernels.axisym_sphere_force(
+                    phi,
+                    g.psi,
+                    g.active,
+                    self._work,
+                    g.z0,
+                    g.spacing,
+                    float(s.center[2]),
+                    float(s.radius),
+                    s.cos_theta,
+                    m.surface_tension,
+                    g.wall_width,
+                )
+                for s in self.scene.spheres
+            ]
+        )
 
     def forces(self, phi, dp) -> np.ndarray:
         """Force vectors (n_spheres, 3): the axial force along the axis of ``frame``."""
@@ -307,10 +366,12 @@ class AxisymmetricProblem:
         g = self.grid
         h, psi = g.spacing, g.psi
         act = g.active.astype(bool)
-        radial = (2.0 * np.pi * np.arange(1, g.shape[0]) * h)[:, None]    # 2 pi r_face h / h
-        axial = g.cell_volume / (h * h)                                     # 2 pi r_i h^2 / h
-        for lo, hi, area in (((slice(None, -1), slice(None)), (slice(1, None), slice(None)), radial),
-                             ((slice(None), slice(None, -1)), (slice(None), slice(1, None)), axial)):
+        radial = (2.0 * np.pi * np.arange(1, g.shape[0]) * h)[:, None]  # 2 pi r_face h / h
+        axial = g.cell_volume / (h * h)  # 2 pi r_i h^2 / h
+        for lo, hi, area in (
+            ((slice(None, -1), slice(None)), (slice(1, None), slice(None)), radial),
+            ((slice(None), slice(None, -1)), (slice(None), slice(1, None)), axial),
+        ):
             yield lo, hi, np.where(act[lo] & act[hi], 0.5 * (psi[lo] + psi[hi]), 0.0) * area
 
     def hessian(self, phi, dp):
@@ -332,14 +393,17 @@ class AxisymmetricProblem:
         act = g.active.astype(bool)
         psi, p = g.psi, np.asarray(phi, float)
         vc = g.cell_volume
-        diag = vc * (kappa / eps * psi * (3.0 * p * p - 1.0)
-                     + np.where(np.abs(p) < 1.0, -1.5 * g.wall * p, 0.0) + 1.5 * float(dp) * psi * p)
+        diag = vc * (
+            kappa / eps * psi * (3.0 * p * p - 1.0)
+            + np.where(np.abs(p) < 1.0, -1.5 * g.wall * p, 0.0)
+            + 1.5 * float(dp) * psi * p
+        )
         index = np.full(g.shape, -1, np.int64)
         index[act] = np.arange(int(act.sum()))
         rows, cols, vals = [], [], []
         for lo, hi, weight in self._faces():
             both = act[lo] & act[hi]
-            half = kappa * eps * weight              # a_f / 2
+            half = kappa * eps * weight  # a_f / 2
             diag[lo] += half
             diag[hi] += half
             a, b, c = index[lo][both], index[hi][both], half[both]
@@ -387,14 +451,25 @@ def drop_surface_tension(cells_per_width: float, drop_radius: float = 15.0) -> f
     r0 = drop_radius * eps
     n = int(np.ceil((r0 + 10 * eps) / h))
     shape = (n, n)
-    g = AxisymmetricGrid(z0=0.0, spacing=h, shape=shape, interface_width=eps, psi=np.ones(shape),
-                         wall=np.zeros(shape), active=np.ones(shape, np.uint8), wall_width=eps)
+    g = AxisymmetricGrid(
+        z0=0.0,
+        spacing=h,
+        shape=shape,
+        interface_width=eps,
+        psi=np.ones(shape),
+        wall=np.zeros(shape),
+        active=np.ones(shape, np.uint8),
+        wall_width=eps,
+    )
     settings = SolverSettings(pressure_tol=1e-7, force_tol=1.0, energy_tol=1e-14, max_iterations=20000)
     r, z = g.axes()
     phi = np.tanh((r0 - np.hypot(r[:, None], z[None, :])) / (SQRT2 * eps))
-    problem = AxisymmetricProblem(Scene(spheres=(), volume=1.0, solver=settings,
-                                            config={"built_by": "phasefield.axisymmetric"}), g, calibration.drop_model(eps))
-    return calibration.relaxed_drop_tension(problem, phi, settings, 2.0 / 3.0 * np.pi * r0 ** 3, fraction=0.5)
+    problem = AxisymmetricProblem(
+        Scene(spheres=(), volume=1.0, solver=settings, config={"built_by": "phasefield.axisymmetric"}),
+        g,
+        calibration.drop_model(eps),
+    )
+    return calibration.relaxed_drop_tension(problem, phi, settings, 2.0 / 3.0 * np.pi * r0**3, fraction=0.5)
 
 
 @lru_cache(maxsize=32)
@@ -405,11 +480,13 @@ def lattice_surface_tension(cells_per_width: float) -> float:
 
 # -- measures ------------------------------------------------------------------
 
+
 def neck_radius(canonical, g, phi, i, j) -> float | None:
     """Radius of the phi = 0 contour in the plane midway between the surfaces of spheres i and j
     (the definition of :func:`phasefield.analysis.measures.neck_radius`); None without liquid on the axis."""
-    (zi, ri), (zj, rj) = sorted([(canonical.spheres[i].center[2], canonical.radii[i]),
-                                 (canonical.spheres[j].center[2], canonical.radii[j])])
+    (zi, ri), (zj, rj) = sorted(
+        [(canonical.spheres[i].center[2], canonical.radii[i]), (canonical.spheres[j].center[2], canonical.radii[j])]
+    )
     zm = zi + ri + 0.5 * ((zj - zi) - ri - rj)
     # phi along r at z = zm, linear in z between two columns (gas outside the box): bilinear sampling
     # (:func:`sample`) is linear in r between cell centres and flat inside the first, so the first zero of
@@ -450,7 +527,7 @@ def _revolved_box(res):
     g, f = res.grid, res.frame
     z_lo, z_hi, r_max = g.z0, g.z0 + g.shape[1] * g.spacing, g.shape[0] * g.spacing
     ends = np.array([f.origin + z_lo * f.axis, f.origin + z_hi * f.axis])
-    half = r_max * np.sqrt(np.maximum(1.0 - f.axis ** 2, 0.0))      # the disk's extent along each axis
+    half = r_max * np.sqrt(np.maximum(1.0 - f.axis**2, 0.0))  # the disk's extent along each axis
     return ends.min(axis=0) - half, ends.max(axis=0) + half
 
 
@@ -508,6 +585,7 @@ class RevolvedView:
 
 # -- relaxation ------------------------------------------------------------------
 
+
 @dataclass
 class AxisymmetricResult:
     """An equilibrium on the (r, z) grid; forces are in scene coordinates."""
@@ -518,9 +596,9 @@ class AxisymmetricResult:
     laplace_pressure: float
     volume: float
     energy: float
-    forces: np.ndarray             # (n_spheres, 3)
-    axial_forces: np.ndarray       # (n_spheres,), along frame.axis
-    neck_radii: dict               # {(i, j): radius or None} for neighbouring spheres along the axis
+    forces: np.ndarray  # (n_spheres, 3)
+    axial_forces: np.ndarray  # (n_spheres,), along frame.axis
+    neck_radii: dict  # {(i, j): radius or None} for neighbouring spheres along the axis
     wetted_areas: np.ndarray
     energy_monotone: bool
     frame: CoaxialFrame
@@ -557,8 +635,14 @@ def stability(res, *, constrained, start=None):
         grad_v = np.zeros(g.shape)
         problem.volume_gradient(res.phi, grad_v)
         normal = grad_v[act]
-    return lowest_eigenvalue_sparse(problem.hessian(res.phi, res.laplace_pressure), problem.diagonal_scale()[act],
-                                    normal, shape=g.shape, active=act, start=start)
+    return lowest_eigenvalue_sparse(
+        problem.hessian(res.phi, res.laplace_pressure),
+        problem.diagonal_scale()[act],
+        normal,
+        shape=g.shape,
+        active=act,
+        start=start,
+    )
 
 
 def neighbour_pairs(canonical):
@@ -567,8 +651,9 @@ def neighbour_pairs(canonical):
     return [tuple(sorted((int(a), int(b)))) for a, b in zip(order[:-1], order[1:])]
 
 
-def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, callback=None,
-                  max_step=0.2, stop=None) -> AxisymmetricResult:
+def relax_coaxial(
+    scene, *, spacing=None, interface_width=None, initial=None, callback=None, max_step=0.2, stop=None
+) -> AxisymmetricResult:
     """Relax a coaxial ``scene`` on the (r, z) grid (module docstring) and measure it.
 
     ``spacing`` and ``interface_width`` override the scene's grid settings (as
@@ -594,10 +679,16 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
         # the earlier box, on this spacing: it holds the earlier liquid, and the box grows below if the
         # relaxed liquid reaches its boundary (the initial lens is not needed, and costs more than a
         # warm-started (r, z) solve to sample)
-        g = build_grid(canonical, h, eps, initial.grid.shape[0] * initial.grid.spacing, initial.grid.z0,
-                       initial.grid.z0 + initial.grid.shape[1] * initial.grid.spacing)
+        g = build_grid(
+            canonical,
+            h,
+            eps,
+            initial.grid.shape[0] * initial.grid.spacing,
+            initial.grid.z0,
+            initial.grid.z0 + initial.grid.shape[1] * initial.grid.spacing,
+        )
         if g.shape == initial.grid.shape and g.spacing == initial.grid.spacing and g.z0 == initial.grid.z0:
-            phi = np.array(initial.phi)          # the same lattice: nothing to interpolate
+            phi = np.array(initial.phi)  # the same lattice: nothing to interpolate
         else:
             r, z = g.axes()
             phi = sample(initial.grid, initial.phi, r[:, None], z[None, :])
@@ -607,8 +698,12 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
             # interfaces, which the Newton retraction cannot do once that takes more than a width
             # (steps of 10 widths with accurate)
             work = np.empty(g.shape)
-            offset_to_volume(lambda f: kernels.axisym_volume_gradient(f, g.psi, g.active, g.spacing, work), phi,
-                             scene.volume, g.active)
+            offset_to_volume(
+                lambda f: kernels.axisym_volume_gradient(f, g.psi, g.active, g.spacing, work),
+                phi,
+                scene.volume,
+                g.active,
+            )
     else:
         reach = initial_reach(canonical)
         g = build_grid(canonical, h, eps, *initial_box(canonical, h, eps, reach))
@@ -632,8 +727,15 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
                 return True
             return False
 
-        res = lbfgs.relax_lbfgs(problem, phi, scene.solver, volume_target=scene.volume,
-                                pressure=scene.pressure, callback=check, max_step=max_step)
+        res = lbfgs.relax_lbfgs(
+            problem,
+            phi,
+            scene.solver,
+            volume_target=scene.volume,
+            pressure=scene.pressure,
+            callback=check,
+            max_step=max_step,
+        )
         solve_time += res.wall_time_s
         evaluations += res.evaluations
         phi = res.phi
@@ -643,30 +745,52 @@ def relax_coaxial(scene, *, spacing=None, interface_width=None, initial=None, ca
         if not (out_r or out_lo or out_hi):
             break
         if growths >= MAX_BOX_GROWTHS:
-            warnings.append(f"the liquid still reaches the box boundary after {MAX_BOX_GROWTHS} box "
-                            "enlargements: results are not those of a free liquid")
+            warnings.append(
+                f"the liquid still reaches the box boundary after {MAX_BOX_GROWTHS} box "
+                "enlargements: results are not those of a free liquid"
+            )
             break
         growths += 1
         ext_r, ext_z = g.shape[0] * h, g.shape[1] * h
-        new = build_grid(canonical, h, eps, ext_r * (4 / 3 if out_r else 1.0),
-                         g.z0 - (ext_z / 3 if out_lo else 0.0),
-                         g.z0 + ext_z + (ext_z / 3 if out_hi else 0.0))
+        new = build_grid(
+            canonical,
+            h,
+            eps,
+            ext_r * (4 / 3 if out_r else 1.0),
+            g.z0 - (ext_z / 3 if out_lo else 0.0),
+            g.z0 + ext_z + (ext_z / 3 if out_hi else 0.0),
+        )
         r, z = new.axes()
         phi = sample(g, phi, r[:, None], z[None, :])
         phi[new.active == 0] = -1.0
         g = new
     if res.reason == "non_finite":
-        warnings.append(f"the energy became non-finite at iteration {res.iterations}: stopped at the last "
-                        "finite state")
+        warnings.append(f"the energy became non-finite at iteration {res.iterations}: stopped at the last finite state")
     # "not converged" and "the energy increased" are said once, by the measured result
     # (phasefield.equilibrium), from res.converged and res.energy_monotone
     axial = np.asarray(res.forces) @ frame.axis
     necks = {p: neck_radius(canonical, g, phi, *p) for p in neighbour_pairs(canonical)}
     return AxisymmetricResult(
-        converged=bool(res.converged), reason=res.reason, iterations=int(res.iterations),
-        laplace_pressure=float(res.laplace_pressure), volume=float(res.volume), energy=float(res.energy),
-        forces=np.asarray(res.forces), axial_forces=axial, neck_radii=necks,
-        wetted_areas=measures.wetted_areas(canonical, g, phi), energy_monotone=bool(res.energy_monotone), frame=frame,
-        grid=g, phi=phi, canonical=canonical, model=model, box_enlargements=growths, warnings=warnings,
-        history=res.history, wall_time_s=time.perf_counter() - t0, solve_time_s=solve_time,
-        evaluations=evaluations)
+        converged=bool(res.converged),
+        reason=res.reason,
+        iterations=int(res.iterations),
+        laplace_pressure=float(res.laplace_pressure),
+        volume=float(res.volume),
+        energy=float(res.energy),
+        forces=np.asarray(res.forces),
+        axial_forces=axial,
+        neck_radii=necks,
+        wetted_areas=measures.wetted_areas(canonical, g, phi),
+        energy_monotone=bool(res.energy_monotone),
+        frame=frame,
+        grid=g,
+        phi=phi,
+        canonical=canonical,
+        model=model,
+        box_enlargements=growths,
+        warnings=warnings,
+        history=res.history,
+        wall_time_s=time.perf_counter() - t0,
+        solve_time_s=solve_time,
+        evaluations=evaluations,
+    )

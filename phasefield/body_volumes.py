@@ -9,6 +9,7 @@ bodies that merged during a relaxation pool their volumes
 liquid on its side of the neck (:func:`split_body_volumes`).  The total is
 always rescaled to the scene's volume, so it is conserved to round-off.
 """
+
 from __future__ import annotations
 
 import numpy as np

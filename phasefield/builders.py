@@ -3,6 +3,7 @@
 These build ordinary validated scenes (:func:`phasefield.io.config.load_scene`),
 so what they return is exactly what the same YAML would give.
 """
+
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
@@ -14,11 +15,19 @@ from .io.config import load_scene
 from .scene import Scene
 
 
-def two_spheres(contact_angle: float | Sequence[float], gap: float, *, volume: float | None = None,
-                pressure: float | None = None, radii: Sequence[float] = (1.0, 1.0),
-                center: Sequence[float] = (0.0, 0.0, 0.0), axis: Sequence[float] = (0.0, 0.0, 1.0),
-                grid: Mapping[str, Any] | None = None, solver: Mapping[str, Any] | None = None,
-                sweep: Mapping[str, Any] | None = None) -> Scene:
+def two_spheres(
+    contact_angle: float | Sequence[float],
+    gap: float,
+    *,
+    volume: float | None = None,
+    pressure: float | None = None,
+    radii: Sequence[float] = (1.0, 1.0),
+    center: Sequence[float] = (0.0, 0.0, 0.0),
+    axis: Sequence[float] = (0.0, 0.0, 1.0),
+    grid: Mapping[str, Any] | None = None,
+    solver: Mapping[str, Any] | None = None,
+    sweep: Mapping[str, Any] | None = None,
+) -> Scene:
     """Two spheres whose surfaces are ``gap`` apart (negative: overlapping) along ``axis``.
 
     Sphere 0 (radius ``radii[0]``) lies on the -axis side, sphere 1 on the +axis side, and the
@@ -36,8 +45,10 @@ def two_spheres(contact_angle: float | Sequence[float], gap: float, *, volume: f
     if pressure is not None:
         liquid["pressure"] = pressure
     cfg: dict[str, Any] = {
-        "spheres": [{"center": [float(x) for x in c0], "radius": r0, "contact_angle": float(angles[0])},
-                    {"center": [float(x) for x in c1], "radius": r1, "contact_angle": float(angles[1])}],
+        "spheres": [
+            {"center": [float(x) for x in c0], "radius": r0, "contact_angle": float(angles[0])},
+            {"center": [float(x) for x in c1], "radius": r1, "contact_angle": float(angles[1])},
+        ],
         "liquid": liquid,
     }
     for key, block in (("grid", grid), ("solver", solver), ("sweep", sweep)):

@@ -20,6 +20,7 @@ Young's law sees the wall energy and the interface tension in the right ratio.
 ``TABLE`` holds values measured by ``validation/calibrate_lattice.py``; other
 ratios are measured on first use (about a second) and cached.
 """
+
 from __future__ import annotations
 
 from functools import lru_cache
@@ -52,20 +53,33 @@ def drop_surface_tension(cells_per_width: float, drop_radius: float = 15.0) -> f
     ax = (np.arange(n) + 0.5) * h
     x, y, z = np.meshgrid(ax, ax, ax, indexing="ij")
     r = np.sqrt(x * x + y * y + z * z)
-    grid = Grid(origin=np.zeros(3), spacing=h, shape=shape, interface_width=eps, psi=np.ones(shape),
-                wall=np.zeros(shape), active=np.ones(shape, np.uint8))
+    grid = Grid(
+        origin=np.zeros(3),
+        spacing=h,
+        shape=shape,
+        interface_width=eps,
+        psi=np.ones(shape),
+        wall=np.zeros(shape),
+        active=np.ones(shape, np.uint8),
+    )
     settings = SolverSettings(pressure_tol=1e-6, force_tol=1.0, energy_tol=1e-13, max_iterations=5000)
     # a free drop: no spheres, so not a user's scene (the config marks it as built here, unchecked)
     scene = Scene(spheres=(), volume=1.0, solver=settings, config={"built_by": "phasefield.calibration"})
     phi = np.tanh((r0 - r) / (SQRT2 * eps))
-    return relaxed_drop_tension(DiscreteProblem(scene, grid, drop_model(eps)), phi, settings,
-                                4.0 / 3.0 * np.pi * r0 ** 3 / 8.0, fraction=1.0 / 8.0)
+    return relaxed_drop_tension(
+        DiscreteProblem(scene, grid, drop_model(eps)),
+        phi,
+        settings,
+        4.0 / 3.0 * np.pi * r0**3 / 8.0,
+        fraction=1.0 / 8.0,
+    )
 
 
 def drop_model(interface_width: float):
     """The energy of a free drop (sigma = 1, no walls, no lattice correction) for the calibrations."""
-    return EnergyModel(surface_tension=1.0, interface_width=interface_width, kappa=3.0 / (2.0 * SQRT2),
-                       wetting=False, pressure=None)
+    return EnergyModel(
+        surface_tension=1.0, interface_width=interface_width, kappa=3.0 / (2.0 * SQRT2), wetting=False, pressure=None
+    )
 
 
 def relaxed_drop_tension(problem, phi, settings, volume_target, fraction) -> float:

@@ -8,6 +8,7 @@ are one line ``phasefield: error: <message>`` on stderr; anything else is a bug 
 traceback.  Progress and warnings go through :mod:`logging` (logger ``phasefield``) to stderr, each
 warning once; a sweep shows a progress bar when stderr is a terminal.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -35,8 +36,8 @@ from .scene import Scene
 
 RESULT_NAME = "result.json"
 SNAPSHOT_NAME = "snapshot.h5"
-RENDER_NAME = "bridge.png"   # written by run --render
-SWEEP_JSON = "sweep.json"    # a scene with a sweep: section writes these instead of result.json
+RENDER_NAME = "bridge.png"  # written by run --render
+SWEEP_JSON = "sweep.json"  # a scene with a sweep: section writes these instead of result.json
 SWEEP_CSV = "sweep.csv"
 SWEEP_PLOT = "force_distance.png"
 OUTPUT_NAMES = (RESULT_NAME, SNAPSHOT_NAME, SWEEP_JSON, SWEEP_CSV, SWEEP_PLOT)
@@ -44,10 +45,10 @@ DEFAULT_PICTURE_SIZE = (1200, 900)
 
 log = logging.getLogger("phasefield")
 EXIT_OK = 0
-EXIT_FAILED = 1      # not converged, an accuracy target not confirmed, or (--strict) a warning
+EXIT_FAILED = 1  # not converged, an accuracy target not confirmed, or (--strict) a warning
 EXIT_USER_ERROR = 2
 EXIT_INTERRUPTED = 130  # the shell convention for SIGINT (128 + 2)
-EXIT_TERMINATED = 143   # and for SIGTERM (128 + 15)
+EXIT_TERMINATED = 143  # and for SIGTERM (128 + 15)
 
 
 def _picture_size(text: str) -> tuple[int, int]:
@@ -81,33 +82,46 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("config", nargs="?", metavar="CONFIG", help="scene file (YAML)")
     run.add_argument("--out", "-o", required=True, metavar="DIR", help="output directory (created if needed)")
     run.add_argument("--restart", metavar="SNAPSHOT", help="continue from this snapshot")
-    run.add_argument("--overwrite", action="store_true",
-                     help=f"replace {RESULT_NAME} and {SNAPSHOT_NAME} already in DIR")
+    run.add_argument(
+        "--overwrite", action="store_true", help=f"replace {RESULT_NAME} and {SNAPSHOT_NAME} already in DIR"
+    )
     run.add_argument("--quiet", "-q", action="store_true", help="no progress output and no summary (warnings still)")
     run.add_argument("--strict", action="store_true", help="exit 1 on any warning, not only when not converged")
-    run.add_argument("--render", action="store_true",
-                     help=f"also write DIR/{RENDER_NAME}, a picture of the spheres, the liquid and the contact lines")
+    run.add_argument(
+        "--render",
+        action="store_true",
+        help=f"also write DIR/{RENDER_NAME}, a picture of the spheres, the liquid and the contact lines",
+    )
     run.set_defaults(handler=cmd_run)
 
     render = commands.add_parser(
         "render",
         help="draw a snapshot (spheres, liquid surface, contact lines) into a PNG",
-        description=("Draw the spheres, the liquid-gas surface and the contact lines of a snapshot off-screen "
-                     "into a PNG (no display needed)."),
+        description=(
+            "Draw the spheres, the liquid-gas surface and the contact lines of a snapshot off-screen "
+            "into a PNG (no display needed)."
+        ),
     )
     render.add_argument("snapshot", metavar="SNAPSHOT", help="snapshot file written by phasefield run (HDF5)")
     render.add_argument("--out", "-o", metavar="PNG", help="picture to write (default: beside SNAPSHOT, <stem>.png)")
     render.add_argument("--overwrite", action="store_true", help="replace the PNG if it exists")
-    render.add_argument("--size", type=_picture_size, default=DEFAULT_PICTURE_SIZE, metavar="WxH",
-                        help=f"picture size in pixels (default {DEFAULT_PICTURE_SIZE[0]}x{DEFAULT_PICTURE_SIZE[1]})")
+    render.add_argument(
+        "--size",
+        type=_picture_size,
+        default=DEFAULT_PICTURE_SIZE,
+        metavar="WxH",
+        help=f"picture size in pixels (default {DEFAULT_PICTURE_SIZE[0]}x{DEFAULT_PICTURE_SIZE[1]})",
+    )
     render.set_defaults(handler=cmd_render)
 
     export = commands.add_parser(
         "export",
         help="write a snapshot as VTK files for ParaView (field .vti, liquid surface .vtp, spheres .vtp)",
-        description=("Write the field of a snapshot, unfolded across its mirror planes, as DIR/field.vti (point data "
-                     "phi, fluid_fraction, liquid_fraction at the cell centres), the liquid-gas surface as "
-                     "DIR/surface.vtp and the spheres as DIR/spheres.vtp."),
+        description=(
+            "Write the field of a snapshot, unfolded across its mirror planes, as DIR/field.vti (point data "
+            "phi, fluid_fraction, liquid_fraction at the cell centres), the liquid-gas surface as "
+            "DIR/surface.vtp and the spheres as DIR/spheres.vtp."
+        ),
     )
     export.add_argument("snapshot", metavar="SNAPSHOT", help="snapshot file written by phasefield run (HDF5)")
     export.add_argument("--out", "-o", required=True, metavar="DIR", help="output directory (created if needed)")
@@ -119,6 +133,7 @@ def build_parser() -> argparse.ArgumentParser:
 # --------------------------------------------------------------------------
 # run
 # --------------------------------------------------------------------------
+
 
 def _scene_for_run(config: str | None, snapshot: Snapshot | None) -> Scene:
     """The scene: from CONFIG when given, else from the restart snapshot's stored config."""
@@ -143,7 +158,8 @@ def _prepare_output_dir(out: Path, *, overwrite: bool) -> Path:
     existing = [name for name in OUTPUT_NAMES if (out / name).exists()]
     if existing and not overwrite:
         raise OutputExistsError(
-            f"{out} already holds {' and '.join(existing)}; pass --overwrite to replace, or choose another --out")
+            f"{out} already holds {' and '.join(existing)}; pass --overwrite to replace, or choose another --out"
+        )
     try:
         out.mkdir(parents=True, exist_ok=True)
         # A stale result.json next to the new run's snapshot would describe another run.
@@ -171,12 +187,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     out = _prepare_output_dir(Path(args.out), overwrite=args.overwrite)
     render_path = out / RENDER_NAME if getattr(args, "render", False) else None
     if render_path is not None and render_path.exists() and not args.overwrite:
-        raise OutputExistsError(f"{render_path} already exists; pass --overwrite to replace it, or choose another --out")
+        raise OutputExistsError(
+            f"{render_path} already exists; pass --overwrite to replace it, or choose another --out"
+        )
 
     if scene.sweep is not None:
         if snapshot is not None:
-            raise PhasefieldError("run: --restart continues a single relaxation, not a sweep; "
-                                  "rerun the sweep from its CONFIG")
+            raise PhasefieldError(
+                "run: --restart continues a single relaxation, not a sweep; rerun the sweep from its CONFIG"
+            )
         return _run_sweep(scene, out, args, render_path)
 
     simulate = _simulator()
@@ -200,8 +219,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     warnings = _log_warnings(data.get("warnings"))
     status = exit_status(bool(data.get("converged")), data.get("accuracy"), warnings, strict=args.strict)
     if render_path is not None:
-        status = max(status, _render_after_run(lambda: _render_result(result, out / SNAPSHOT_NAME, render_path),
-                                               render_path))
+        status = max(
+            status, _render_after_run(lambda: _render_result(result, out / SNAPSHOT_NAME, render_path), render_path)
+        )
     if not args.quiet:
         print(format_summary(data, scene, out))
     return status
@@ -232,8 +252,10 @@ def _render_after_run(render: Callable[[], Any], render_path: Path) -> int:
     try:
         render()
     except PhasefieldError as exc:
-        print(f"phasefield: error: cannot render {render_path} (the results are written): {_one_line(exc)}",
-              file=sys.stderr)
+        print(
+            f"phasefield: error: cannot render {render_path} (the results are written): {_one_line(exc)}",
+            file=sys.stderr,
+        )
         return EXIT_USER_ERROR
     return EXIT_OK
 
@@ -247,9 +269,19 @@ def _run_sweep(scene: Scene, out: Path, args: argparse.Namespace, render_path: P
 
     def save(partial: dict, final=None) -> None:
         """sweep.json and sweep.csv of the steps done so far, or of the ``final`` result."""
-        table = final if final is not None else sweep.SweepResult(
-            steps=sorted(done, key=lambda r: (r["displacement"], r["step"])), events=[], rupture_displacement=None,
-            rupture_uncertainty=None, rupture_gaps=None, settings={}, wall_time_s=0.0)
+        table = (
+            final
+            if final is not None
+            else sweep.SweepResult(
+                steps=sorted(done, key=lambda r: (r["displacement"], r["step"])),
+                events=[],
+                rupture_displacement=None,
+                rupture_uncertainty=None,
+                rupture_gaps=None,
+                settings={},
+                wall_time_s=0.0,
+            )
+        )
         try:
             write_json_atomic(out / SWEEP_JSON, {**partial, **header})
             with atomic_target(out / SWEEP_CSV) as tmp:
@@ -267,7 +299,8 @@ def _run_sweep(scene: Scene, out: Path, args: argparse.Namespace, render_path: P
 
     try:
         result = importlib.import_module("phasefield.api").sweep(
-            scene, progress=not args.quiet and bar is None, on_step=on_step, snapshot_path=out / SNAPSHOT_NAME)
+            scene, progress=not args.quiet and bar is None, on_step=on_step, snapshot_path=out / SNAPSHOT_NAME
+        )
     finally:
         if bar is not None:
             bar.close()
@@ -278,9 +311,13 @@ def _run_sweep(scene: Scene, out: Path, args: argparse.Namespace, render_path: P
     status = exit_status(converged, result.accuracy, warnings, strict=args.strict)
     if render_path is not None and result.last_state is not None:
         st = result.last_state
-        status = max(status, _render_after_run(
-            lambda: _renderer().render_scene(st.scene, st.grid, st.phi, st.mirrors, render_path, overwrite=True),
-            render_path))
+        status = max(
+            status,
+            _render_after_run(
+                lambda: _renderer().render_scene(st.scene, st.grid, st.phi, st.mirrors, render_path, overwrite=True),
+                render_path,
+            ),
+        )
     if not args.quiet:
         print(format_sweep_summary(result.to_dict(), out))
     return status
@@ -295,9 +332,14 @@ class _SweepBar:
         from tqdm import tqdm
 
         self.total = float(scene.sweep.max_displacement)
-        self.bar = tqdm(total=self.total, unit="", desc="sweep", file=sys.stderr, dynamic_ncols=True,
-                        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.4g}/{total:.4g} [{elapsed}<{remaining}] "
-                                   "{postfix}")
+        self.bar = tqdm(
+            total=self.total,
+            unit="",
+            desc="sweep",
+            file=sys.stderr,
+            dynamic_ncols=True,
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.4g}/{total:.4g} [{elapsed}<{remaining}] {postfix}",
+        )
 
     def update(self, record: dict) -> None:
         x = min(float(record.get("displacement", 0.0)), self.total)
@@ -305,8 +347,9 @@ class _SweepBar:
             self.bar.update(x - self.bar.n)
         dp = record.get("laplace_pressure")
         dp = f"{dp:.4g}" if isinstance(dp, (int, float)) else "n/a"
-        self.bar.set_postfix_str(f"{record.get('kind', '')} {record.get('step')}: dp={dp}, "
-                                 f"{len(record.get('bodies') or [])} bodies")
+        self.bar.set_postfix_str(
+            f"{record.get('kind', '')} {record.get('step')}: dp={dp}, {len(record.get('bodies') or [])} bodies"
+        )
 
     def close(self) -> None:
         self.bar.close()
@@ -331,40 +374,57 @@ def format_sweep_summary(data: dict[str, Any], out: Path | None = None) -> str:
     steps = data.get("steps") or []
     lines = [f"sweep:             {len(steps)} relaxed states in {data.get('wall_time_s', 0.0):.1f} s"]
     for e in data.get("events") or []:
-        lines.append(f"  {e['type']:<12s} {e['what']:<14s} spheres {e['spheres']} at displacement "
-                     f"{e['displacement']:.6g} (step {e['step']})")
+        lines.append(
+            f"  {e['type']:<12s} {e['what']:<14s} spheres {e['spheres']} at displacement "
+            f"{e['displacement']:.6g} (step {e['step']})"
+        )
     rup = data.get("rupture_displacement")
     if rup is None:
         lines.append("rupture:           none within the sweep")
     else:
         gaps = ", ".join(f"{k}: {v:.6g}" for k, v in (data.get("rupture_gaps") or {}).items())
-        lines.append(f"rupture:           displacement {rup:.6g} +- {data.get('rupture_uncertainty'):.2g}  (gaps {gaps})")
+        lines.append(
+            f"rupture:           displacement {rup:.6g} +- {data.get('rupture_uncertainty'):.2g}  (gaps {gaps})"
+        )
     ex = data.get("rupture_extrapolation")
     if isinstance(ex, dict) and isinstance(ex.get("rupture_gap"), (int, float)):
         est = ex.get("error_estimate")
         how = _rupture_how(ex, f"checked at {ex['ratio']:.3g} times the spacing")
-        lines.append(f"rupture gap {ex['pair']}:   {ex['rupture_gap']:.6g}"
-                     + (f" +- {est:.2g}" if isinstance(est, (int, float)) else "") + f"  ({how})")
+        lines.append(
+            f"rupture gap {ex['pair']}:   {ex['rupture_gap']:.6g}"
+            + (f" +- {est:.2g}" if isinstance(est, (int, float)) else "")
+            + f"  ({how})"
+        )
     acc = data.get("accuracy")
     if isinstance(acc, dict) and acc.get("companion") is None:
-        lines.append(f"accuracy:          {acc.get('preset')} ({_num(acc.get('cells_per_meniscus'))} cells per "
-                     f"meniscus); error estimates {acc.get('estimates')}")
+        lines.append(
+            f"accuracy:          {acc.get('preset')} ({_num(acc.get('cells_per_meniscus'))} cells per "
+            f"meniscus); error estimates {acc.get('estimates')}"
+        )
     elif isinstance(acc, dict):
         w = acc.get("worst_force_estimate")
-        worst = (f", the largest force estimate {100 * w['force_relative']:.2g}% (displacement "
-                 f"{w['displacement']:.6g})" if isinstance(w, dict) else "")
-        lines.append(f"accuracy:          {acc.get('preset')} ({_num(acc.get('cells_per_meniscus'))} cells per meniscus, "
-                     f"checked against a sweep at {_num(acc.get('companion_cells_per_meniscus'))}): "
-                     f"{acc.get('states_estimated', 0)} states with an error estimate{worst}")
+        worst = (
+            f", the largest force estimate {100 * w['force_relative']:.2g}% (displacement {w['displacement']:.6g})"
+            if isinstance(w, dict)
+            else ""
+        )
+        lines.append(
+            f"accuracy:          {acc.get('preset')} ({_num(acc.get('cells_per_meniscus'))} cells per meniscus, "
+            f"checked against a sweep at {_num(acc.get('companion_cells_per_meniscus'))}): "
+            f"{acc.get('states_estimated', 0)} states with an error estimate{worst}"
+        )
         rup = acc.get("rupture")
         if isinstance(rup, dict) and isinstance(rup.get("displacement"), (int, float)):
             how = _rupture_how(rup, "checked against the companion")
             gaps = ", ".join(f"{k}: {v:.6g}" for k, v in (rup.get("gaps") or {}).items())
-            lines.append(f"  rupture:         displacement {rup['displacement']:.6g} +- {rup['error_estimate']:.2g}  "
-                         f"(gaps {gaps}; {how})")
+            lines.append(
+                f"  rupture:         displacement {rup['displacement']:.6g} +- {rup['error_estimate']:.2g}  "
+                f"(gaps {gaps}; {how})"
+            )
     if out is not None:
-        written = [str(out / n) for n in (SWEEP_JSON, SWEEP_CSV, SWEEP_PLOT, SNAPSHOT_NAME, RENDER_NAME)
-                   if (out / n).exists()]
+        written = [
+            str(out / n) for n in (SWEEP_JSON, SWEEP_CSV, SWEEP_PLOT, SNAPSHOT_NAME, RENDER_NAME) if (out / n).exists()
+        ]
         lines.append(f"output:            {', '.join(written)}")
     return "\n".join(lines)
 
@@ -387,15 +447,17 @@ def _render_result(result: Any, snapshot_path: Path, png: Path) -> Path:
 # render
 # --------------------------------------------------------------------------
 
+
 def cmd_render(args: argparse.Namespace) -> int:
     """``phasefield render``: read the snapshot, draw it, write the PNG atomically."""
     snapshot_path = Path(args.snapshot)
     png = Path(args.out) if args.out else snapshot_path.with_suffix(".png")
-    snapshot = read_snapshot(snapshot_path)    # a bad snapshot is reported before anything else
+    snapshot = read_snapshot(snapshot_path)  # a bad snapshot is reported before anything else
     if png.exists() and not args.overwrite:
         raise OutputExistsError(f"{png} already exists; pass --overwrite to replace it, or choose another --out")
-    written = _renderer().render_snapshot(snapshot, png, overwrite=args.overwrite,
-                                          window_size=getattr(args, "size", DEFAULT_PICTURE_SIZE))
+    written = _renderer().render_snapshot(
+        snapshot, png, overwrite=args.overwrite, window_size=getattr(args, "size", DEFAULT_PICTURE_SIZE)
+    )
     print(written)
     return EXIT_OK
 
@@ -412,6 +474,7 @@ def cmd_export(args: argparse.Namespace) -> int:
 # --------------------------------------------------------------------------
 # Summary
 # --------------------------------------------------------------------------
+
 
 def _num(value: Any) -> str:
     """A number for humans; lists element-wise; missing values as n/a."""
@@ -478,11 +541,13 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
     else:
         mode = f"fixed pressure dp = {_num(scene.pressure)}"
     iterations = _num(data.get("iterations"))
-    status = (f"converged after {iterations} iterations" if data.get("converged")
-              else f"NOT converged after {iterations} iterations")
+    status = (
+        f"converged after {iterations} iterations"
+        if data.get("converged")
+        else f"NOT converged after {iterations} iterations"
+    )
     lines = [
-        f"phasefield {phasefield_version()}: {n} sphere{'s' if n != 1 else ''}, {mode}, "
-        f"method {scene.solver.method}",
+        f"phasefield {phasefield_version()}: {n} sphere{'s' if n != 1 else ''}, {mode}, method {scene.solver.method}",
         f"status:            {status}",
         f"wall time:         {_duration(data.get('wall_time_s'))}",
         f"grid:              {_grid_line(data.get('settings'))}",
@@ -494,8 +559,7 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
     if len(clusters) > 1:
         lines.append(f"liquid clusters:   {len(clusters)}")
         for k, cluster in enumerate(clusters):
-            lines.append(f"  cluster {k}: volume {_num(cluster.get('volume'))}, "
-                         f"spheres {cluster.get('spheres', [])}")
+            lines.append(f"  cluster {k}: volume {_num(cluster.get('volume'))}, spheres {cluster.get('spheres', [])}")
     spheres = data.get("spheres") or []
     if spheres:
         lines.append("forces on the spheres:")
@@ -505,19 +569,24 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
         lines.append(f"stability:         not tested ({stab['skipped']})")
     elif isinstance(stab, dict) and isinstance(stab.get("lowest_eigenvalue"), (int, float)):
         what = "a minimum" if stab.get("stable") else "a SADDLE: unstable"
-        lines.append(f"stability:         {what} (lowest eigenvalue of the constrained Hessian "
-                     f"{stab['lowest_eigenvalue']:.3g})")
+        lines.append(
+            f"stability:         {what} (lowest eigenvalue of the constrained Hessian {stab['lowest_eigenvalue']:.3g})"
+        )
     acc = data.get("accuracy")
     if isinstance(acc, dict) and isinstance(acc.get("error_estimate"), dict):
         est = acc["error_estimate"]
         how = "extrapolated with" if acc.get("extrapolated") else "checked against"
         worst = max(est.get("force_relative") or [0.0])
-        lines.append(f"accuracy:          {acc.get('preset')} ({_num(acc.get('cells_per_meniscus'))} cells per meniscus, "
-                     f"{how} a solve at {_num(acc.get('companion_cells_per_meniscus'))})")
+        lines.append(
+            f"accuracy:          {acc.get('preset')} ({_num(acc.get('cells_per_meniscus'))} cells per meniscus, "
+            f"{how} a solve at {_num(acc.get('companion_cells_per_meniscus'))})"
+        )
         bias = acc.get("lattice_bias") if isinstance(acc.get("lattice_bias"), dict) else {}
         with_bias = ", each with the 3-D lattice bias" if any(bias.values()) else ""
-        lines.append(f"  error estimate:  force {100 * worst:.2g}% (largest sphere), Laplace pressure "
-                     f"+-{_num(est.get('laplace_pressure'))}{with_bias}")
+        lines.append(
+            f"  error estimate:  force {100 * worst:.2g}% (largest sphere), Laplace pressure "
+            f"+-{_num(est.get('laplace_pressure'))}{with_bias}"
+        )
     if out is not None:
         written = [str(out / name) for name in (RESULT_NAME, SNAPSHOT_NAME, RENDER_NAME) if (out / name).exists()]
         lines.append(f"output:            {', '.join(written) if written else 'none'}")
@@ -527,6 +596,7 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
 # --------------------------------------------------------------------------
 # Entry point
 # --------------------------------------------------------------------------
+
 
 def _one_line(exc: BaseException) -> str:
     """An error message on one line."""
@@ -570,7 +640,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     try:
         previous = signal.signal(signal.SIGTERM, terminate)
-    except ValueError:          # not the main thread: leave signals alone
+    except ValueError:  # not the main thread: leave signals alone
         previous = None
     handler = _log_handler(quiet=getattr(args, "quiet", False))
     try:
@@ -585,8 +655,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         if sweep_json is not None and sweep_json.exists():
             message += f"; the finished sweep steps are in {sweep_json}"
         elif isinstance(exc, Interrupted) and exc.snapshot is not None:
-            message += (f"; the last complete state (iteration {exc.iteration}) is in {exc.snapshot}; resume with: "
-                        f"phasefield run --restart {exc.snapshot} --out {Path(exc.snapshot).parent} --overwrite")
+            message += (
+                f"; the last complete state (iteration {exc.iteration}) is in {exc.snapshot}; resume with: "
+                f"phasefield run --restart {exc.snapshot} --out {Path(exc.snapshot).parent} --overwrite"
+            )
         print(message, file=sys.stderr)
         return EXIT_TERMINATED if received else EXIT_INTERRUPTED
     finally:

@@ -12,6 +12,7 @@ the derivative of the very energy the solver minimises.  At an equilibrium
 total derivative of the equilibrium energy with respect to the sphere's
 position, by the envelope theorem, hence the capillary force.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -33,7 +34,7 @@ class DiscreteProblem:
 
     def __init__(self, scene, grid: Grid, model: EnergyModel, mirrors=NO_MIRRORS, regions=None):
         self.scene = scene
-        self.regions = regions      # body index of every cell, when each body has its own pressure
+        self.regions = regions  # body index of every cell, when each body has its own pressure
         self.mirrors = mirrors
         self.grid = grid
         self.model = model
@@ -47,8 +48,9 @@ class DiscreteProblem:
         Returns (omega, parts) with parts = dict(bulk, gradient, wall, volume).
         """
         g, m = self.grid, self.model
-        e_b, e_g, e_w, vol = kernels.energy_gradient(phi, g.psi, g.wall, g.active, g.spacing,
-                                                      m.kappa, m.interface_width, float(dp), grad)
+        e_b, e_g, e_w, vol = kernels.energy_gradient(
+            phi, g.psi, g.wall, g.active, g.spacing, m.kappa, m.interface_width, float(dp), grad
+        )
         self.evaluations += 1
         omega = e_b + e_g + e_w - dp * vol
         return omega, {"bulk": e_b, "gradient": e_g, "wall": e_w, "volume": vol}
@@ -69,21 +71,34 @@ class DiscreteProblem:
         """
         g, m = self.grid, self.model
         if np.ndim(dp) == 0:
-            kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width,
-                                          float(dp), self._work)
+            kernels.psi_derivative_weight(
+                phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, float(dp), self._work
+            )
         else:
             if self.regions is None:
                 raise ValueError("one pressure per body needs the bodies' regions")
             w1 = np.empty(g.shape)
-            kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, 0.0,
-                                          self._work)
+            kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, 0.0, self._work)
             kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, 1.0, w1)
             self._work -= np.asarray(dp, float)[self.regions] * (self._work - w1)
         out = []
         for s in self.scene.spheres:
-            out.append(kernels.sphere_force(phi, g.psi, g.active, self._work, g.origin, g.spacing,
-                                            np.asarray(s.center, float), float(s.radius), s.cos_theta,
-                                            m.surface_tension, m.interface_width, g.wall_width))
+            out.append(
+                kernels.sphere_force(
+                    phi,
+                    g.psi,
+                    g.active,
+                    self._work,
+                    g.origin,
+                    g.spacing,
+                    np.asarray(s.center, float),
+                    float(s.radius),
+                    s.cos_theta,
+                    m.surface_tension,
+                    m.interface_width,
+                    g.wall_width,
+                )
+            )
         return self.mirrors.symmetrize_forces(np.array(out).reshape(-1, 3))
 
     def diagonal_scale(self) -> np.ndarray:
@@ -106,8 +121,8 @@ class DiscreteProblem:
             pf = np.where(both, 0.5 * (psi[tuple(lo)] + psi[tuple(hi)]), 0.0)
             face_sum[tuple(lo)] += pf
             face_sum[tuple(hi)] += pf
-        d = h ** 3 * m.kappa * 2.0 * psi / m.interface_width + h * m.kappa * m.interface_width * face_sum
+        d = h**3 * m.kappa * 2.0 * psi / m.interface_width + h * m.kappa * m.interface_width * face_sum
         d = np.where(act, d, 1.0)
         # cells deep in the wall barely couple; do not let them dominate the metric
-        floor = DIAGONAL_FLOOR * h ** 3 * m.kappa * 2.0 / m.interface_width
+        floor = DIAGONAL_FLOOR * h**3 * m.kappa * 2.0 / m.interface_width
         return np.maximum(d, floor)

@@ -7,6 +7,7 @@ boundary, and measures forces, pressure, volume, energy, wetted areas and the
 connected liquid bodies.  A scene with an accuracy target is solved by the accuracy layer on top of
 it (:func:`phasefield.studies.accuracy.simulate_to_accuracy`), which :func:`phasefield.equilibrium` calls.
 """
+
 from __future__ import annotations
 
 import copy
@@ -55,8 +56,8 @@ class Result:
     warnings: list[str] = field(default_factory=list)
     status: int = 0
     surface: dict | None = None
-    accuracy: dict | None = None     # the accuracy target, its settings and error estimate (phasefield.studies.accuracy)
-    stability: dict | None = None    # (r, z) runs: the lowest eigenvalue of the constrained Hessian (a saddle?)
+    accuracy: dict | None = None  # the accuracy target, its settings and error estimate (phasefield.studies.accuracy)
+    stability: dict | None = None  # (r, z) runs: the lowest eigenvalue of the constrained Hessian (a saddle?)
     state: EquilibriumState | None = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
@@ -75,8 +76,7 @@ class EquilibriumState:
     measures of an (r, z) run do without them; a snapshot, a picture or a 3-D warm start needs them).
     """
 
-    def __init__(self, scene, grid, phi, mirrors, model, bodies=None, coaxial=None, revolve=None,
-                 stability_mode=None):
+    def __init__(self, scene, grid, phi, mirrors, model, bodies=None, coaxial=None, revolve=None, stability_mode=None):
         self.scene, self.mirrors, self.model, self.bodies, self.coaxial = scene, mirrors, model, bodies, coaxial
         self._field = None if revolve is not None else (grid, phi)
         self._revolve = revolve
@@ -104,12 +104,16 @@ class EquilibriumState:
 def _progress_printer(factor=1):
     """One log line (logger ``phasefield``, level INFO) per convergence check (energies of the full scene:
     the solver sees the reduced box)."""
+
     def show(it, phi, info):
         f = np.asarray(info["forces"])
         dp = " ".join(f"{x:.6g}" for x in np.atleast_1d(info["laplace_pressure"]))
-        log.info(f"iter {it:6d}  E={info['energy'] * factor:.8g}  dp={dp}  "
-                 f"|F|max={np.max(np.linalg.norm(f, axis=1)):.6g}  spread={info['pressure_spread']:.1e}  "
-                 f"dF={info['force_change']:.1e}")
+        log.info(
+            f"iter {it:6d}  E={info['energy'] * factor:.8g}  dp={dp}  "
+            f"|F|max={np.max(np.linalg.norm(f, axis=1)):.6g}  spread={info['pressure_spread']:.1e}  "
+            f"dF={info['force_change']:.1e}"
+        )
+
     return show
 
 
@@ -138,8 +142,9 @@ def _restart_grid(scene, snapshot, h, eps):
     return gridmod.grid_of_field(scene, h, eps, snapshot.grid_origin, snapshot.phi)
 
 
-def relax_scene(scene, *, restart=None, warm_start=None, snapshot_path: str | Path | None = None,
-             progress: bool = False) -> Result:
+def relax_scene(
+    scene, *, restart=None, warm_start=None, snapshot_path: str | Path | None = None, progress: bool = False
+) -> Result:
     """Relax ``scene`` to equilibrium and measure it.
 
     ``restart`` is a :class:`~phasefield.io.snapshot.Snapshot` to continue
@@ -151,13 +156,19 @@ def relax_scene(scene, *, restart=None, warm_start=None, snapshot_path: str | Pa
     """
     t_start = time.perf_counter()
     if scene.accuracy is not None:
-        raise ConfigError("accuracy", "relax_scene() solves at the scene's own resolution: solve a scene with an "
-                          "accuracy target with phasefield.simulate()")
+        raise ConfigError(
+            "accuracy",
+            "relax_scene() solves at the scene's own resolution: solve a scene with an "
+            "accuracy target with phasefield.simulate()",
+        )
     if scene.grid.axisymmetric:
         if restart is not None:
-            raise ConfigError("grid.axisymmetric", "an axisymmetric run starts afresh (it takes about a second): "
-                              "rerun it without --restart, or set grid.axisymmetric: false to continue it on the "
-                              "3-D grid")
+            raise ConfigError(
+                "grid.axisymmetric",
+                "an axisymmetric run starts afresh (it takes about a second): "
+                "rerun it without --restart, or set grid.axisymmetric: false to continue it on the "
+                "3-D grid",
+            )
         return _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start)
     h, eps = gridmod.resolve_resolution(scene)
     cells_per_width = eps / h
@@ -165,8 +176,8 @@ def relax_scene(scene, *, restart=None, warm_start=None, snapshot_path: str | Pa
     model = EnergyModel.for_scene(scene, eps, kappa_scale=kappa_scale)
     mirrors = scene_mirrors(scene)
     start_iteration = 0
-    constraint = None        # BodyVolumes: one fixed volume per liquid body (warm-started sweeps)
-    watch = None             # bridged pairs and body count to watch for a rupture during the relaxation
+    constraint = None  # BodyVolumes: one fixed volume per liquid body (warm-started sweeps)
+    watch = None  # bridged pairs and body count to watch for a rupture during the relaxation
     watch_field = (None, None)
     if restart is not None:
         g, phi = _restart_grid(scene, restart, h, eps)
@@ -178,8 +189,11 @@ def relax_scene(scene, *, restart=None, warm_start=None, snapshot_path: str | Pa
         swaps = any(t != k for perm in mirrors.permutations for k, t in enumerate(perm))
         g, phi = carry(state, scene, displacements, h, eps, mirrors, tilt=0.0 if swaps else _sweep_tilt(scene))
         if scene.volume is not None and scene.solver.method == "lbfgs":
-            previous = state.bodies if state.bodies is not None else topology.liquid_bodies(
-                state.scene, state.grid, state.phi, state.mirrors)
+            previous = (
+                state.bodies
+                if state.bodies is not None
+                else topology.liquid_bodies(state.scene, state.grid, state.phi, state.mirrors)
+            )
             constraint = body_volumes.carried_body_volumes(scene, g, phi, mirrors, previous)
             watch, watch_field = body_volumes.topology_signature(scene, g, phi), (g, phi.copy())
     else:
@@ -199,22 +213,56 @@ def relax_scene(scene, *, restart=None, warm_start=None, snapshot_path: str | Pa
     writers: list = []
     try:
         res, g, phi, constraint, growths = _relax_to_equilibrium(
-            scene, g, phi, model, mirrors, relax, show, snapshot_path, constraint, watch, watch_field,
-            start_iteration, warnings, writers)
+            scene,
+            g,
+            phi,
+            model,
+            mirrors,
+            relax,
+            show,
+            snapshot_path,
+            constraint,
+            watch,
+            watch_field,
+            start_iteration,
+            warnings,
+            writers,
+        )
     except KeyboardInterrupt:
         # SIGINT/SIGTERM: save the last field the solver checked (a complete, resumable state), atomically
         last = writers[-1].flush_last() if writers else None
         raise Interrupted(snapshot_path if last is not None else None, last) from None
     if res.reason == "non_finite":
-        warnings.append(f"the energy became non-finite at iteration {res.iterations}: stopped at the last finite "
-                        "state (reported and saved); try a smaller solver.time_step or a finer grid")
+        warnings.append(
+            f"the energy became non-finite at iteration {res.iterations}: stopped at the last finite "
+            "state (reported and saved); try a smaller solver.time_step or a finer grid"
+        )
 
-    settings = {"method": method, "axisymmetric": grid_choice(scene), **g.describe(), "symmetry": mirrors.describe(),
-                "cells_per_width": cells_per_width, "kappa_lattice_correction": kappa_scale, "box_enlargements": growths,
-                "volume_constraints": 1 if constraint is None else constraint.count}
-    return _measured_result(scene, g, phi, mirrors, model, res, forces=res.forces,
-                            areas=measures.wetted_areas(scene, g, phi, mirrors), constraint=constraint,
-                            settings=settings, warnings=warnings, t_start=t_start, snapshot_path=snapshot_path)
+    settings = {
+        "method": method,
+        "axisymmetric": grid_choice(scene),
+        **g.describe(),
+        "symmetry": mirrors.describe(),
+        "cells_per_width": cells_per_width,
+        "kappa_lattice_correction": kappa_scale,
+        "box_enlargements": growths,
+        "volume_constraints": 1 if constraint is None else constraint.count,
+    }
+    return _measured_result(
+        scene,
+        g,
+        phi,
+        mirrors,
+        model,
+        res,
+        forces=res.forces,
+        areas=measures.wetted_areas(scene, g, phi, mirrors),
+        constraint=constraint,
+        settings=settings,
+        warnings=warnings,
+        t_start=t_start,
+        snapshot_path=snapshot_path,
+    )
 
 
 def grid_choice(scene) -> dict:
@@ -224,8 +272,10 @@ def grid_choice(scene) -> dict:
     the (r, z) grid."""
     raw = scene.config or {}
     requested = axisymmetric_choice(raw.get("grid"), raw.get("accuracy"))
-    return {"requested": requested if isinstance(requested, str) else bool(requested),
-            "used": bool(scene.grid.axisymmetric)}
+    return {
+        "requested": requested if isinstance(requested, str) else bool(requested),
+        "used": bool(scene.grid.axisymmetric),
+    }
 
 
 def _sweep_tilt(scene) -> float:
@@ -252,12 +302,15 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
         initial = axisymmetric.carry(state.coaxial, frame.canonical(scene), tilt=_sweep_tilt(scene))
         # small steps from a carried field: a stretched bridge near its end must not be jumped past it
         max_step = 0.05
-    res = axisymmetric.relax_coaxial(scene, callback=_progress_printer() if progress else None, initial=initial,
-                                     max_step=max_step)
+    res = axisymmetric.relax_coaxial(
+        scene, callback=_progress_printer() if progress else None, initial=initial, max_step=max_step
+    )
     bodies = topology.liquid_bodies(res.canonical, res.grid, res.phi)
     if scene.volume is not None and len(bodies) > 1:
-        res.warnings.append(f"{len(bodies)} liquid bodies share one volume constraint on the (r, z) grid: they "
-                            "exchange liquid to one Laplace pressure instead of each keeping its own volume")
+        res.warnings.append(
+            f"{len(bodies)} liquid bodies share one volume constraint on the (r, z) grid: they "
+            "exchange liquid to one Laplace pressure instead of each keeping its own volume"
+        )
     mirrors = scene_mirrors(scene)
     # the shape and surface measures sample the (r, z) field itself (seen in 3-D, or its meridian); the
     # revolved 3-D field is made only for the snapshot, a picture or a 3-D warm start, at the (r, z)
@@ -269,24 +322,57 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
     def revolve():
         return axisymmetric.revolve(scene, res, mirrors, spacing=revolved_spacing)
 
-    settings = {"method": scene.solver.method, "axisymmetric": grid_choice(scene), **res.grid.describe(),
-                "shape_field": "the (r, z) field", "snapshot_spacing": revolved_spacing, "symmetry": mirrors.describe(),
-                "cells_per_width": res.grid.interface_width / res.grid.spacing,
-                "kappa_lattice_correction": res.model.kappa / gradient_coefficient(scene.surface_tension),
-                "box_enlargements": res.box_enlargements, "volume_constraints": 1}
+    settings = {
+        "method": scene.solver.method,
+        "axisymmetric": grid_choice(scene),
+        **res.grid.describe(),
+        "shape_field": "the (r, z) field",
+        "snapshot_spacing": revolved_spacing,
+        "symmetry": mirrors.describe(),
+        "cells_per_width": res.grid.interface_width / res.grid.spacing,
+        "kappa_lattice_correction": res.model.kappa / gradient_coefficient(scene.surface_tension),
+        "box_enlargements": res.box_enlargements,
+        "volume_constraints": 1,
+    }
     stability, mode = coaxial_stability(res, scene, start=mode)
     if stability["stable"] is False:
-        res.warnings.append(f"the equilibrium found is a saddle, not a minimum: the lowest eigenvalue of the "
-                            f"constrained Hessian is {stability['lowest_eigenvalue']:.3g} < 0, so a small "
-                            "perturbation takes the liquid elsewhere (a pulled bridge: past its rupture)")
-    state = EquilibriumState(scene=scene, grid=None, phi=None, mirrors=mirrors, model=res.model, bodies=bodies,
-                             coaxial=res, revolve=revolve, stability_mode=mode)
-    return _measured_result(scene, axisymmetric.RevolvedView(res), res.phi, mirrors, res.model, res,
-                            forces=res.forces, areas=res.wetted_areas, constraint=None, settings=settings,
-                            warnings=list(res.warnings), t_start=t_start, snapshot_path=snapshot_path, factor=1,
-                            bodies=bodies, necks=res.neck_radii, state=state,
-                            surface=lambda: meridian.surface_measures(res.canonical, res.grid, res.phi),
-                            stability=stability)
+        res.warnings.append(
+            f"the equilibrium found is a saddle, not a minimum: the lowest eigenvalue of the "
+            f"constrained Hessian is {stability['lowest_eigenvalue']:.3g} < 0, so a small "
+            "perturbation takes the liquid elsewhere (a pulled bridge: past its rupture)"
+        )
+    state = EquilibriumState(
+        scene=scene,
+        grid=None,
+        phi=None,
+        mirrors=mirrors,
+        model=res.model,
+        bodies=bodies,
+        coaxial=res,
+        revolve=revolve,
+        stability_mode=mode,
+    )
+    return _measured_result(
+        scene,
+        axisymmetric.RevolvedView(res),
+        res.phi,
+        mirrors,
+        res.model,
+        res,
+        forces=res.forces,
+        areas=res.wetted_areas,
+        constraint=None,
+        settings=settings,
+        warnings=list(res.warnings),
+        t_start=t_start,
+        snapshot_path=snapshot_path,
+        factor=1,
+        bodies=bodies,
+        necks=res.neck_radii,
+        state=state,
+        surface=lambda: meridian.surface_measures(res.canonical, res.grid, res.phi),
+        stability=stability,
+    )
 
 
 def coaxial_stability(res, scene, start=None):
@@ -296,18 +382,51 @@ def coaxial_stability(res, scene, start=None):
     constrained = scene.volume is not None
     st = axisymmetric.stability(res, constrained=constrained, start=start)
     if st is None:
-        return ({"lowest_eigenvalue": None, "stable": None,
-                 "skipped": f"the grid has {res.grid.n_active} active cells, more than the "
-                            f"{axisymmetric.STABILITY_MAX_CELLS} the test is run on"}, None)
-    return ({"lowest_eigenvalue": st.lowest, "stable": st.stable, "residual": st.residual,
-             "converged": st.converged, "lanczos_steps": st.steps,
-             "method": "shift-invert Lanczos on the sparse Hessian",
-             "constraint": "volume" if constrained else "none (fixed pressure)"}, st.mode)
+        return (
+            {
+                "lowest_eigenvalue": None,
+                "stable": None,
+                "skipped": f"the grid has {res.grid.n_active} active cells, more than the "
+                f"{axisymmetric.STABILITY_MAX_CELLS} the test is run on",
+            },
+            None,
+        )
+    return (
+        {
+            "lowest_eigenvalue": st.lowest,
+            "stable": st.stable,
+            "residual": st.residual,
+            "converged": st.converged,
+            "lanczos_steps": st.steps,
+            "method": "shift-invert Lanczos on the sparse Hessian",
+            "constraint": "volume" if constrained else "none (fixed pressure)",
+        },
+        st.mode,
+    )
 
 
-def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, constraint, settings, warnings,
-                     t_start, snapshot_path, factor=None, bodies=None, necks=None, state=None, surface=None,
-                     stability=None):
+def _measured_result(
+    scene,
+    g,
+    phi,
+    mirrors,
+    model,
+    res,
+    *,
+    forces,
+    areas,
+    constraint,
+    settings,
+    warnings,
+    t_start,
+    snapshot_path,
+    factor=None,
+    bodies=None,
+    necks=None,
+    state=None,
+    surface=None,
+    stability=None,
+):
     """Measure an equilibrium ``phi`` on the 3-D grid ``g`` (bodies, bridges, shape, surface, warnings)
     and assemble the :class:`Result`; ``res`` is the relaxation result (for its convergence record and
     its pressure, volume and energy, those of the reduced box), ``forces`` and ``areas`` those of the
@@ -346,9 +465,11 @@ def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, const
                 bridges.append({"spheres": [i, j], "neck_radius": r})
     if not bodies and (scene.volume or 0.0) > 0:
         suggest = gridmod.meniscus_length(scene) / RESOLVING_CELLS_PER_MENISCUS
-        warnings.append("under-resolved: no liquid body is resolved, the liquid lies in films thinner than about "
-                        f"two cells (spacing {h:.3g}); refine to spacing <= {suggest:.3g} "
-                        f"({RESOLVING_CELLS_PER_MENISCUS:g} cells per meniscus length)")
+        warnings.append(
+            "under-resolved: no liquid body is resolved, the liquid lies in films thinner than about "
+            f"two cells (spacing {h:.3g}); refine to spacing <= {suggest:.3g} "
+            f"({RESOLVING_CELLS_PER_MENISCUS:g} cells per meniscus length)"
+        )
     _resolution_warnings(scene, bridges, bodies, float(pressures), eps, cells_per_width, mirrors, warnings)
     # sharp-interface shape measures and their consistency checks (phasefield.analysis.contact, docs/shape.md)
     # imported on use: it imports scikit-image (0.3 s of a start-up that the measures may not need)
@@ -382,20 +503,28 @@ def _measured_result(scene, g, phi, mirrors, model, res, *, forces, areas, const
         volume=float(res.volume) * factor,
         laplace_pressure=float(pressures),
         energy=float(res.energy) * factor,
-        spheres=[{"force": [float(v) for v in forces[s]], "wetted_area": float(areas[s]), **shape["spheres"][s]}
-                 for s in range(len(scene.spheres))],
+        spheres=[
+            {"force": [float(v) for v in forces[s]], "wetted_area": float(areas[s]), **shape["spheres"][s]}
+            for s in range(len(scene.spheres))
+        ],
         clusters=bodies,
         bridges=bridges,
         surface=surface_info,
         settings={**settings, "shape_measures": shape["settings"]},
-        convergence={"reason": res.reason, "pressure_spread": last.get("pressure_spread"),
-                     "energy_change": last.get("energy_change"), "force_change": last.get("force_change"),
-                     "energy_monotone": bool(res.energy_monotone), "evaluations": int(res.evaluations),
-                     "solve_time_s": res.wall_time_s},
+        convergence={
+            "reason": res.reason,
+            "pressure_spread": last.get("pressure_spread"),
+            "energy_change": last.get("energy_change"),
+            "force_change": last.get("force_change"),
+            "energy_monotone": bool(res.energy_monotone),
+            "evaluations": int(res.evaluations),
+            "solve_time_s": res.wall_time_s,
+        },
         warnings=warnings,
         status=0 if (res.converged and not warnings) else 1,
-        state=state if state is not None else EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors,
-                                                               model=model, bodies=bodies),
+        state=state
+        if state is not None
+        else EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors, model=model, bodies=bodies),
         stability=stability,
     )
     if snapshot_path:
@@ -408,8 +537,8 @@ def write_result_snapshot(result, path) -> None:
     st = result.state
     g = st.grid
     _SnapshotWriter(st.scene, g, path, st.model, g.spacing, g.interface_width, st.mirrors)(
-        result.iterations, st.phi, {}, result=result)
-
+        result.iterations, st.phi, {}, result=result
+    )
 
 
 #: a neck narrower than this many interface widths, or a meniscus whose curvature radius is below
@@ -447,28 +576,52 @@ def _resolution_warnings(scene, bridges, bodies, laplace_pressure, eps, cells_pe
         r = br["neck_radius"]
         rho = meniscus_radius(r, laplace_pressure, scene.surface_tension)
         br["meniscus_radius"] = rho
-        short = [(name, x, k) for name, x, k in (("neck radius", r, MIN_NECK_WIDTHS),
-                                                 ("meniscus curvature radius", rho, MIN_MENISCUS_WIDTHS))
-                 if x is not None and x < k * eps]
+        short = [
+            (name, x, k)
+            for name, x, k in (
+                ("neck radius", r, MIN_NECK_WIDTHS),
+                ("meniscus curvature radius", rho, MIN_MENISCUS_WIDTHS),
+            )
+            if x is not None and x < k * eps
+        ]
         if short:
             # the spacing that satisfies every criterion at the same cells per width
             suggest = min(x / (k * cells_per_width) for _, x, k in short)
-            what = " and ".join(f"{name} {x:.4g} is below {k:g} interface widths ({k * eps:.4g})"
-                                for name, x, k in short)
+            what = " and ".join(
+                f"{name} {x:.4g} is below {k:g} interface widths ({k * eps:.4g})" for name, x, k in short
+            )
             warnings.append(f"under-resolved: bridge {br['spheres']} {what}; refine to spacing <= {suggest:.3g}")
     if mirrors.factor > 1:
         wet_by = {s for br in bridges for s in br["spheres"]}
         if any(scene.spheres[s].contact_angle > 90.0 for s in wet_by):
-            warnings.append("a bridge wets a non-wetting sphere (contact angle > 90 deg): its mirror-symmetric "
-                            "equilibrium may be unstable to the liquid escaping sideways, which the symmetry "
-                            "forbids; check with grid.symmetry: false")
+            warnings.append(
+                "a bridge wets a non-wetting sphere (contact angle > 90 deg): its mirror-symmetric "
+                "equilibrium may be unstable to the liquid escaping sideways, which the symmetry "
+                "forbids; check with grid.symmetry: false"
+            )
         if any(not b["spheres"] for b in bodies):
-            warnings.append("free droplets under mirror symmetry come in mirror-image copies the full scene "
-                            "need not have; check with grid.symmetry: false")
+            warnings.append(
+                "free droplets under mirror symmetry come in mirror-image copies the full scene "
+                "need not have; check with grid.symmetry: false"
+            )
 
 
-def _relax_to_equilibrium(scene, g, phi, model, mirrors, relax, show, snapshot_path, constraint, watch,
-                          watch_field, iterations_total, warnings, writers):
+def _relax_to_equilibrium(
+    scene,
+    g,
+    phi,
+    model,
+    mirrors,
+    relax,
+    show,
+    snapshot_path,
+    constraint,
+    watch,
+    watch_field,
+    iterations_total,
+    warnings,
+    writers,
+):
     """Relax, and relax again after each event that changes the problem: a rupture seen during the
     relaxation (each piece then keeps its own volume, :mod:`phasefield.body_volumes`), bodies that
     coalesced (they now share one volume), liquid reaching the box boundary (the box grows).
@@ -479,8 +632,9 @@ def _relax_to_equilibrium(scene, g, phi, model, mirrors, relax, show, snapshot_p
     h, eps = g.spacing, g.interface_width
     growths = merges = 0
     while True:
-        problem = DiscreteProblem(scene, g, model, mirrors,
-                                  regions=constraint.regions if constraint is not None else None)
+        problem = DiscreteProblem(
+            scene, g, model, mirrors, regions=constraint.regions if constraint is not None else None
+        )
         writer = _SnapshotWriter(scene, g, snapshot_path, model, h, eps, mirrors) if snapshot_path else None
         if writer is not None:
             writers.append(writer)
@@ -503,8 +657,15 @@ def _relax_to_equilibrium(scene, g, phi, model, mirrors, relax, show, snapshot_p
         volume_target = None if scene.volume is None else scene.volume / mirrors.factor
         if constraint is not None:
             volume_target = constraint
-        res = relax(problem, phi, scene.solver, volume_target=volume_target, pressure=scene.pressure,
-                    start_iteration=iterations_total, callback=callback)
+        res = relax(
+            problem,
+            phi,
+            scene.solver,
+            volume_target=volume_target,
+            pressure=scene.pressure,
+            start_iteration=iterations_total,
+            callback=callback,
+        )
         iterations_total = res.iterations
         phi = res.phi
         if ruptured[0]:
@@ -514,8 +675,9 @@ def _relax_to_equilibrium(scene, g, phi, model, mirrors, relax, show, snapshot_p
             # bridged, and the relaxation starts again from there.
             carried = last_bridged[0] if last_bridged[0] is not None else phi
             seen = body_volumes.topology_signature(scene, g, phi)
-            split = body_volumes.split_body_volumes(scene, g, carried, watch, seen, constraint,
-                                                    scene.volume / mirrors.factor)
+            split = body_volumes.split_body_volumes(
+                scene, g, carried, watch, seen, constraint, scene.volume / mirrors.factor
+            )
             if split is not None:
                 # cut each broken bridge at its neck, or the pieces' constraints would hold it together
                 constraint, within = split
@@ -533,12 +695,14 @@ def _relax_to_equilibrium(scene, g, phi, model, mirrors, relax, show, snapshot_p
                 continue
         faces = measures.boundary_liquid(g, phi)
         for a in mirrors.axes:
-            faces[2 * a] = False      # the mirror plane is no boundary
+            faces[2 * a] = False  # the mirror plane is no boundary
         if not faces.any():
             return res, g, phi, constraint, growths
         if growths >= MAX_BOX_GROWTHS:
-            warnings.append("the liquid still reaches the box boundary after "
-                            f"{MAX_BOX_GROWTHS} box enlargements: results are not those of a free liquid")
+            warnings.append(
+                "the liquid still reaches the box boundary after "
+                f"{MAX_BOX_GROWTHS} box enlargements: results are not those of a free liquid"
+            )
             return res, g, phi, constraint, growths
         growths += 1
         bodies_before = topology.liquid_bodies(scene, g, phi, mirrors) if constraint is not None else None
@@ -558,8 +722,11 @@ def _surface_measures(scene, g, phi, mirrors, warnings, measure=None):
         from .analysis import surface
 
         points, faces, _ = surface.surface_arrays(scene, g, phi, mirrors)
-        return {"liquid_gas_area": surface.triangle_area(points, faces),
-                "pieces": surface.mesh_topology(points, faces), "time_s": time.perf_counter() - t0}
+        return {
+            "liquid_gas_area": surface.triangle_area(points, faces),
+            "pieces": surface.mesh_topology(points, faces),
+            "time_s": time.perf_counter() - t0,
+        }
     except Exception as exc:  # a failed measurement must not lose the relaxation
         warnings.append(f"the liquid surface could not be extracted: {type(exc).__name__}: {exc}")
         return None
@@ -570,10 +737,18 @@ class _SnapshotWriter:
     request (an interrupt) the last field the solver checked.  Every file is written atomically."""
 
     def __init__(self, scene, g, path, model, h, eps, mirrors):
-        self.scene, self.g, self.path, self.model, self.h, self.eps, self.mirrors = scene, g, path, model, h, eps, mirrors
+        self.scene, self.g, self.path, self.model, self.h, self.eps, self.mirrors = (
+            scene,
+            g,
+            path,
+            model,
+            h,
+            eps,
+            mirrors,
+        )
         self.config = scene_to_config(scene)
         self.written = -1e300
-        self.last = None             # (iteration, phi copy, info) of the last check
+        self.last = None  # (iteration, phi copy, info) of the last check
 
     def __call__(self, it, phi, info, result=None):
         if result is None:
@@ -597,11 +772,20 @@ class _SnapshotWriter:
         # imported on use: h5py only when a snapshot is written
         from .io.snapshot import write_snapshot
 
-        write_snapshot(self.path, config=self.config, phi=phi, grid_origin=self.g.origin, grid_spacing=self.h,
-                       iteration=int(it),
-                       solver_state={"method": self.scene.solver.method, "interface_width": self.eps,
-                                     "mirror_factor": self.mirrors.factor, "kappa": self.model.kappa,
-                                     "laplace_pressure": measures_.get("laplace_pressure")},
-                       measures=measures_, extra_arrays={"psi": self.g.psi, "active": self.g.active})
-
-
+        write_snapshot(
+            self.path,
+            config=self.config,
+            phi=phi,
+            grid_origin=self.g.origin,
+            grid_spacing=self.h,
+            iteration=int(it),
+            solver_state={
+                "method": self.scene.solver.method,
+                "interface_width": self.eps,
+                "mirror_factor": self.mirrors.factor,
+                "kappa": self.model.kappa,
+                "laplace_pressure": measures_.get("laplace_pressure"),
+            },
+            measures=measures_,
+            extra_arrays={"psi": self.g.psi, "active": self.g.active},
+        )

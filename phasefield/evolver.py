@@ -21,6 +21,7 @@ Evolver is not a dependency of phasefield: :func:`available` says whether it is 
 Ubuntu: ``apt-get install -y --no-install-recommends evolver-nox``).  Units are those of the templates:
 sphere radius 1, surface tension 1.
 """
+
 from __future__ import annotations
 
 import math
@@ -76,8 +77,9 @@ def template(name: str) -> Path:
     """
     path = TEMPLATES / name
     if not path.is_file():
-        raise FileNotFoundError(f"no Surface Evolver template {path} (the templates are in the repository's "
-                                f"validation/evolver/)")
+        raise FileNotFoundError(
+            f"no Surface Evolver template {path} (the templates are in the repository's validation/evolver/)"
+        )
     return path
 
 
@@ -101,6 +103,7 @@ def cylinder_guess(volume: float, gap: float) -> float:
     float
         The half-filling angle beta in radians; the cylinder's radius is ``sin(beta)``.
     """
+
     def vol(b):
         hc = 1.0 - math.cos(b)
         return math.pi * math.sin(b) ** 2 * (gap + 2 * hc) - 2 * math.pi * hc * hc * (3.0 - hc) / 3.0
@@ -133,8 +136,7 @@ def set_parameters(text: str, params: Mapping[str, float]) -> str:
         When a name does not stand in exactly one ``parameter`` line.
     """
     for name, value in params.items():
-        text, n = re.subn(rf"^parameter {re.escape(name)} = .*$", f"parameter {name} = {value!r}", text,
-                          flags=re.M)
+        text, n = re.subn(rf"^parameter {re.escape(name)} = .*$", f"parameter {name} = {value!r}", text, flags=re.M)
         if n != 1:
             raise ValueError(f"the datafile has {n} lines 'parameter {name} = ...', not one")
     return text
@@ -164,8 +166,9 @@ def bridge_datafile(template_path: str | Path, contact_angle: float, volume: flo
         The datafile's text.
     """
     rc = math.sin(cylinder_guess(volume, gap))
-    return set_parameters(Path(template_path).read_text(),
-                          {"gap": gap, "theta": contact_angle, "vol": volume, "r0": rc, "rc": rc})
+    return set_parameters(
+        Path(template_path).read_text(), {"gap": gap, "theta": contact_angle, "vol": volume, "r0": rc, "rc": rc}
+    )
 
 
 def refinement_commands(levels: int, after: Iterable[str] = ()) -> list[str]:
@@ -193,8 +196,9 @@ def refinement_commands(levels: int, after: Iterable[str] = ()) -> list[str]:
     return commands
 
 
-def run(datafile: str, commands: str | Iterable[str], *, timeout: float = 600.0,
-        executable: str = EXECUTABLE) -> tuple[str | None, float]:
+def run(
+    datafile: str, commands: str | Iterable[str], *, timeout: float = 600.0, executable: str = EXECUTABLE
+) -> tuple[str | None, float]:
     """Run Surface Evolver on a datafile with a command file, in a temporary folder.
 
     Runs ``executable -x -f COMMANDS DATAFILE`` (``-x``: exit on error rather than wait for input).
@@ -224,8 +228,9 @@ def run(datafile: str, commands: str | Iterable[str], *, timeout: float = 600.0,
         cmd.write_text(text)
         t0 = time.perf_counter()
         try:
-            out = subprocess.run([executable, "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True,
-                                 timeout=timeout).stdout
+            out = subprocess.run(
+                [executable, "-x", "-f", str(cmd), str(fe)], capture_output=True, text=True, timeout=timeout
+            ).stdout
         except subprocess.TimeoutExpired:
             out = None
         return out, time.perf_counter() - t0

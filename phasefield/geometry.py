@@ -27,6 +27,7 @@ part of each wall and adds a spurious repulsion of about
 :math:`S_1 S_2` (1/4 at the contact point) in the overlap, on which the
 Laplace pressure acts: at contact it made the force 4-5% too weak.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -98,14 +99,19 @@ def lens_level(points, centers, radii, pairs, reach):
     """
     q = np.full(points.shape[:-1], np.inf)
     for i, j in pairs:
-        qi = 0.5 * (np.linalg.norm(points - centers[i], axis=-1)
-                    + np.linalg.norm(points - centers[j], axis=-1)
-                    - radii[i] - radii[j] - reach)
+        qi = 0.5 * (
+            np.linalg.norm(points - centers[i], axis=-1)
+            + np.linalg.norm(points - centers[j], axis=-1)
+            - radii[i]
+            - radii[j]
+            - reach
+        )
         q = np.minimum(q, qi)
     return q
 
 
 # -- the frame of coaxial spheres -------------------------------------------
+
 
 @dataclass(frozen=True)
 class CoaxialFrame:
@@ -123,9 +129,10 @@ class CoaxialFrame:
 
     def canonical(self, scene):
         """The same scene with the axis on z and the origin at 0 (spheres at (0, 0, z_s))."""
-        spheres = tuple(dataclasses.replace(s, center=(0.0, 0.0, float((np.asarray(s.center) - self.origin)
-                                                                         @ self.axis)))
-                        for s in scene.spheres)
+        spheres = tuple(
+            dataclasses.replace(s, center=(0.0, 0.0, float((np.asarray(s.center) - self.origin) @ self.axis)))
+            for s in scene.spheres
+        )
         return dataclasses.replace(scene, spheres=spheres)
 
 

@@ -7,6 +7,7 @@ cells, those less than ``solid_margin`` interface widths inside every solid,
 carry unknowns.  Deeper solid cells are neither stored as unknowns nor visited
 by the stencils.
 """
+
 from __future__ import annotations
 
 import os
@@ -23,14 +24,14 @@ from .model import SQRT2, double_well
 class Grid:
     """A box of cells and the fields that embed the spheres in it."""
 
-    origin: np.ndarray          # (3,) corner of the box
-    spacing: float              # h
+    origin: np.ndarray  # (3,) corner of the box
+    spacing: float  # h
     shape: tuple[int, int, int]
-    interface_width: float      # epsilon (liquid-gas)
-    psi: np.ndarray             # fluid indicator at cell centres
-    wall: np.ndarray            # w = -sigma sum_s cos(theta_s) g_s
-    active: np.ndarray          # uint8 mask of cells carrying unknowns
-    wall_width: float = 0.0     # width of the solid indicators' tanh profile
+    interface_width: float  # epsilon (liquid-gas)
+    psi: np.ndarray  # fluid indicator at cell centres
+    wall: np.ndarray  # w = -sigma sum_s cos(theta_s) g_s
+    active: np.ndarray  # uint8 mask of cells carrying unknowns
+    wall_width: float = 0.0  # width of the solid indicators' tanh profile
 
     def __post_init__(self):
         if not self.wall_width:
@@ -47,7 +48,7 @@ class Grid:
     @property
     def cell_volume(self) -> float:
         """h^3 (the axisymmetric grid has one volume per ring instead)."""
-        return self.spacing ** 3
+        return self.spacing**3
 
     def axes(self):
         return [self.origin[a] + (np.arange(n) + 0.5) * self.spacing for a, n in enumerate(self.shape)]
@@ -137,7 +138,7 @@ def discrete_surface_tension(cells_per_width: float, n: int = 400) -> float:
 
     def grad(inner):
         phi = np.concatenate(([-1.0], inner, [1.0]))
-        g = kappa / eps * (phi ** 3 - phi)
+        g = kappa / eps * (phi**3 - phi)
         d = np.diff(phi)
         g[:-1] -= kappa * eps * d
         g[1:] += kappa * eps * d
@@ -146,7 +147,9 @@ def discrete_surface_tension(cells_per_width: float, n: int = 400) -> float:
     from scipy import optimize  # imported here: scipy.optimize alone takes 0.2 s to import
 
     x0 = np.tanh(x / (SQRT2 * eps))[1:-1]
-    res = optimize.minimize(energy, x0, jac=grad, method="L-BFGS-B", options={"gtol": 1e-12, "ftol": 1e-15, "maxiter": 5000})
+    res = optimize.minimize(
+        energy, x0, jac=grad, method="L-BFGS-B", options={"gtol": 1e-12, "ftol": 1e-15, "maxiter": 5000}
+    )
     return float(res.fun)
 
 
@@ -182,8 +185,8 @@ def _sample_box(scene, reach):
         dist = float(np.linalg.norm(c[j] - c[i]))
         u = (c[j] - c[i]) / dist
         ai, aj = r[i] + reach, r[j] + reach
-        s0, s1 = dist - aj, ai                       # axial span, measured from c_i
-        x0 = (dist * dist + ai * ai - aj * aj) / (2 * dist)   # plane of the intersection circle
+        s0, s1 = dist - aj, ai  # axial span, measured from c_i
+        x0 = (dist * dist + ai * ai - aj * aj) / (2 * dist)  # plane of the intersection circle
         rad = np.sqrt(max(ai * ai - x0 * x0, 0.0)) if s0 <= x0 <= s1 else min(ai, aj)
         p0, p1 = c[i] + s0 * u, c[i] + s1 * u
         half = rad * np.sqrt(np.maximum(1.0 - u * u, 0.0))
@@ -204,7 +207,7 @@ def liquid_region_sample(scene, reach, n=96):
     """
     lo, hi = _sample_box(scene, reach)
     ext = np.maximum(hi - lo, 1e-12)
-    step = float(np.prod(ext) / n ** 3) ** (1.0 / 3.0)
+    step = float(np.prod(ext) / n**3) ** (1.0 / 3.0)
     # resolve the thinnest dimension, but never more than 2n points along an axis
     step = max(min(step, float(ext.min()) / 16), float(ext.max()) / (2 * n))
     counts = [int(np.ceil(e / step)) + 1 for e in ext]
@@ -224,16 +227,22 @@ def choose_initial_reach(scene, lens_volume=None) -> float:
     then adjusts the volume)."""
     rmin = float(scene.radii.min())
     centers, radii = scene.centers, scene.radii
-    gaps = [np.linalg.norm(centers[i] - centers[j]) - radii[i] - radii[j]
-            for i in range(len(radii)) for j in range(i + 1, len(radii))]
+    gaps = [
+        np.linalg.norm(centers[i] - centers[j]) - radii[i] - radii[j]
+        for i in range(len(radii))
+        for j in range(i + 1, len(radii))
+    ]
     min_gap = max(min(gaps), 0.0) if gaps else 0.0
     if scene.volume is None:
-        return min_gap + min(2.0 * scene.surface_tension / max(abs(scene.pressure), 1e-12), 0.5 * rmin) \
-            if scene.pressure < 0 else min_gap + 0.5 * rmin
+        return (
+            min_gap + min(2.0 * scene.surface_tension / max(abs(scene.pressure), 1e-12), 0.5 * rmin)
+            if scene.pressure < 0
+            else min_gap + 0.5 * rmin
+        )
 
     def sampled_volume(t):
         _, mask, step = liquid_region_sample(scene, t, n=64)
-        return mask.sum() * step ** 3
+        return mask.sum() * step**3
 
     vol = lens_volume or sampled_volume
     lo, hi = min_gap + 1e-6, min_gap + 0.05 * rmin
@@ -281,7 +290,7 @@ def available_memory() -> int | None:
 
 
 def _gib(n_bytes: float) -> str:
-    return f"{n_bytes / 2 ** 30:.3g} GiB"
+    return f"{n_bytes / 2**30:.3g} GiB"
 
 
 def check_grid_size(scene, shape) -> None:
@@ -289,13 +298,18 @@ def check_grid_size(scene, shape) -> None:
     would need more memory than the machine has available."""
     n_cells = int(np.prod([int(n) for n in shape]))
     if n_cells > scene.grid.max_cells:
-        raise ConfigError("grid.spacing", f"the box needs {n_cells:,} cells (> grid.max_cells = {scene.grid.max_cells:,}); "
-                          f"use a larger spacing")
+        raise ConfigError(
+            "grid.spacing",
+            f"the box needs {n_cells:,} cells (> grid.max_cells = {scene.grid.max_cells:,}); use a larger spacing",
+        )
     need = memory_estimate(n_cells, len(scene.spheres), scene.solver.history)
     have = available_memory()
     if have is not None and need > have:
-        raise ConfigError("grid.spacing", f"the box needs {n_cells:,} cells, about {_gib(need)} of memory, more than "
-                          f"the {_gib(have)} available; use a larger spacing")
+        raise ConfigError(
+            "grid.spacing",
+            f"the box needs {n_cells:,} cells, about {_gib(need)} of memory, more than "
+            f"the {_gib(have)} available; use a larger spacing",
+        )
 
 
 def build_grid(scene, h, eps, lo, hi, wall_width=None) -> Grid:
@@ -305,8 +319,16 @@ def build_grid(scene, h, eps, lo, hi, wall_width=None) -> Grid:
         wall_width = scene.grid.wall_width * eps
     shape = tuple(int(np.ceil((hi[a] - lo[a]) / h)) for a in range(3))
     check_grid_size(scene, shape)
-    grid = Grid(origin=np.asarray(lo, float), spacing=h, shape=shape, interface_width=eps,
-                psi=None, wall=None, active=None, wall_width=wall_width)
+    grid = Grid(
+        origin=np.asarray(lo, float),
+        spacing=h,
+        shape=shape,
+        interface_width=eps,
+        psi=None,
+        wall=None,
+        active=None,
+        wall_width=wall_width,
+    )
     d = grid.distances(scene)
     grid.psi = geometry.fluid_indicator(d, wall_width)
     grid.wall = geometry.wall_energy_density(d, scene.cos_thetas, scene.surface_tension, wall_width)

@@ -40,6 +40,7 @@ Every term is optional and composed per scene (:class:`EnergyModel`): the
 wetting term is skipped when every wall is neutral (90 deg), the pressure term
 is used only in grand-canonical runs.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

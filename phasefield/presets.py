@@ -4,6 +4,7 @@ means in resolution and solver tolerances, and Richardson's estimate from two re
 The presets are plain data, read by the scene parser (:mod:`phasefield.io.config`) and applied by the
 accuracy layer (:mod:`phasefield.studies.accuracy`), which documents how they were measured.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -71,8 +72,19 @@ PRESETS = {
     # 0.19% in force and 0.99% in pressure, and the correction |delta| bracketed only 8 of the forces and
     # 5 of the pressures: a lattice bias the difference of the two solves does not see
     # (docs/accuracy_presets_3d_accurate.txt), so those worst errors are added to the estimates there
-    "accurate": Preset("accurate", 0.003, 40.0, True, 1e-10, 1e-4, 1e-3, rz_cells_per_width=3.0,
-                       rz_cells_per_meniscus=160.0, rz_extrapolate=False, lattice_bias_3d=(0.002, 0.01)),
+    "accurate": Preset(
+        "accurate",
+        0.003,
+        40.0,
+        True,
+        1e-10,
+        1e-4,
+        1e-3,
+        rz_cells_per_width=3.0,
+        rz_cells_per_meniscus=160.0,
+        rz_extrapolate=False,
+        lattice_bias_3d=(0.002, 0.01),
+    ),
 }
 NAMES = tuple(PRESETS)
 #: the smallest numeric target a preset is validated for
@@ -93,13 +105,15 @@ def apply_preset(scene, preset: Preset, scale: float = 1.0):
     """``scene`` with the preset's resolution (:meth:`Preset.resolution`, times ``scale``) and tolerances
     and no ``accuracy`` (so it runs once)."""
     level, cpw = preset.resolution(scene.grid.axisymmetric, scale)
-    grid = dataclasses.replace(scene.grid, spacing=None, interface_width=None, cells_per_width=cpw,
-                               cells_per_meniscus=level)
-    solver = dataclasses.replace(scene.solver, energy_tol=preset.energy_tol, force_tol=preset.force_tol,
-                                 pressure_tol=preset.pressure_tol)
+    grid = dataclasses.replace(
+        scene.grid, spacing=None, interface_width=None, cells_per_width=cpw, cells_per_meniscus=level
+    )
+    solver = dataclasses.replace(
+        scene.solver, energy_tol=preset.energy_tol, force_tol=preset.force_tol, pressure_tol=preset.pressure_tol
+    )
     return dataclasses.replace(scene, grid=grid, solver=solver, accuracy=None)
 
 
 def richardson(fine, coarse, order: float = ORDER):
     r"""delta = (Q_L - Q_{L/2}) / (2^p - 1), elementwise."""
-    return (np.asarray(fine, float) - np.asarray(coarse, float)) / (2.0 ** order - 1.0)
+    return (np.asarray(fine, float) - np.asarray(coarse, float)) / (2.0**order - 1.0)

@@ -13,6 +13,7 @@ carried along the smooth displacement field
 volume is not exactly that of the old field; the fixed-volume solver projects
 it back onto the constraint before its first step.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -22,8 +23,9 @@ from . import grid as gridmod
 from .analysis import measures
 
 
-def displacement_field(scene, points: np.ndarray, displacements: np.ndarray, eps: float,
-                       tilt: float = 0.0) -> np.ndarray:
+def displacement_field(
+    scene, points: np.ndarray, displacements: np.ndarray, eps: float, tilt: float = 0.0
+) -> np.ndarray:
     r"""u(x) at ``points`` (..., 3) for sphere displacements (n_spheres, 3); see the module docstring.
 
     ``tilt`` adds :math:`\mathrm{tilt}\sum_{a<b}(\Delta_b - \Delta_a)\,4 w_a w_b / (\sum_s w_s)^2`:
@@ -47,7 +49,7 @@ def displacement_field(scene, points: np.ndarray, displacements: np.ndarray, eps
             for b in range(a + 1, len(weights)):
                 rel = disp[b] - disp[a]
                 if np.any(rel):
-                    u += tilt * (4.0 * weights[a] * weights[b] / den ** 2)[..., None] * rel
+                    u += tilt * (4.0 * weights[a] * weights[b] / den**2)[..., None] * rel
     return u
 
 

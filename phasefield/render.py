@@ -25,6 +25,7 @@ there is no display and neither library can be loaded, VTK would crash, so
 :class:`RenderUnavailableError` is raised first.  The warning VTK logs when
 its X attempt fails is silenced while a picture is made.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -42,13 +43,21 @@ from .io.results import atomic_target
 from .io.snapshot import Snapshot, read_snapshot
 from .symmetry import NO_MIRRORS
 
-__all__ = ["RenderUnavailableError", "build_plotter", "check_window_size", "headless_backend",
-           "render_image", "render_scene", "render_snapshot", "write_png"]
+__all__ = [
+    "RenderUnavailableError",
+    "build_plotter",
+    "check_window_size",
+    "headless_backend",
+    "render_image",
+    "render_scene",
+    "render_snapshot",
+    "write_png",
+]
 
 SPHERE_COLOR = "#a9a9a9"
 LIQUID_COLOR = "#2a7fd4"
 CONTACT_LINE_COLOR = "#0b1f3a"
-BACKGROUND = ("#ffffff", "#dfe6ee")   # bottom, top
+BACKGROUND = ("#ffffff", "#dfe6ee")  # bottom, top
 
 
 class RenderUnavailableError(PhasefieldError):
@@ -85,7 +94,8 @@ def headless_backend() -> str:
         return "osmesa"
     raise RenderUnavailableError(
         "cannot render off-screen: no display, and neither libEGL nor libOSMesa can be loaded "
-        "(Debian/Ubuntu: apt install libegl1 libgl1-mesa-dri, or libosmesa6; see docs/rendering.md)")
+        "(Debian/Ubuntu: apt install libegl1 libgl1-mesa-dri, or libosmesa6; see docs/rendering.md)"
+    )
 
 
 def _pyvista():
@@ -137,7 +147,7 @@ def _view(points, fallback_center, fallback_extent, elevation_deg, axis=None):
         up = vecs[:, 0]
     else:
         up = np.array([0.0, 0.0, 1.0])
-    k = int(np.argmax(np.abs(up)))             # show the dominant axis pointing up, not down
+    k = int(np.argmax(np.abs(up)))  # show the dominant axis pointing up, not down
     if up[k] < 0:
         up = -up
     w = np.array([1.0, -0.6, 0.0]) if k == 2 else np.array([0.0, 0.0, 1.0])
@@ -156,7 +166,7 @@ def _place_camera(camera, focal, direction, up, pts, aspect, fill):
     rel = pts - focal
     half_w = max(float(np.max(np.abs(rel @ right))), 1e-12)
     half_h = max(float(np.max(np.abs(rel @ up))), 1e-12)
-    depth = float(np.max(rel @ direction))     # the part of the liquid nearest to the camera
+    depth = float(np.max(rel @ direction))  # the part of the liquid nearest to the camera
     tan_half = np.tan(np.deg2rad(camera.view_angle) / 2)
     dist = max(half_w / (fill * tan_half * aspect), half_h / (fill * tan_half)) + max(depth, 0.0)
     camera.focal_point = tuple(focal)
@@ -172,8 +182,19 @@ def _default_title(scene, area):
     return f"{n} sphere{'s' if n != 1 else ''}, contact angle {th}\u00b0, {liquid}\nliquid\u2013gas area {area:.4g}"
 
 
-def build_plotter(scene, grid, phi, mirrors=NO_MIRRORS, *, window_size=(1200, 900), title=None,
-                  opacity=0.5, elevation=10.0, fill=0.5, surface=None):
+def build_plotter(
+    scene,
+    grid,
+    phi,
+    mirrors=NO_MIRRORS,
+    *,
+    window_size=(1200, 900),
+    title=None,
+    opacity=0.5,
+    elevation=10.0,
+    fill=0.5,
+    surface=None,
+):
     """The off-screen :class:`pyvista.Plotter` with the scene set up (not yet rendered).
 
     ``surface`` is a precomputed :func:`liquid_surface` (computed when None);
@@ -186,10 +207,19 @@ def build_plotter(scene, grid, phi, mirrors=NO_MIRRORS, *, window_size=(1200, 90
     for sph in sphere_meshes(scene):
         p.add_mesh(sph, color=SPHERE_COLOR, smooth_shading=True, specular=0.25, specular_power=20)
     if mesh.n_points:
-        p.add_mesh(mesh, color=LIQUID_COLOR, opacity=opacity, smooth_shading=True, specular=0.6,
-                   specular_power=40, show_scalar_bar=False, scalars=None)
-        edges = mesh.extract_feature_edges(boundary_edges=True, feature_edges=False, manifold_edges=False,
-                                           non_manifold_edges=False)
+        p.add_mesh(
+            mesh,
+            color=LIQUID_COLOR,
+            opacity=opacity,
+            smooth_shading=True,
+            specular=0.6,
+            specular_power=40,
+            show_scalar_bar=False,
+            scalars=None,
+        )
+        edges = mesh.extract_feature_edges(
+            boundary_edges=True, feature_edges=False, manifold_edges=False, non_manifold_edges=False
+        )
         if edges.n_cells:
             size = float(np.max(np.ptp(mesh.points, axis=0)))
             tubes = edges.strip().tube(radius=max(0.006 * size, 0.25 * grid.spacing), n_sides=12)
@@ -197,8 +227,9 @@ def build_plotter(scene, grid, phi, mirrors=NO_MIRRORS, *, window_size=(1200, 90
     centers = scene.centers
     extent = float(np.ptp(np.vstack([centers - scene.radii[:, None], centers + scene.radii[:, None]]), axis=0).max())
     axis = centers[1] - centers[0] if len(centers) == 2 else None
-    focal, direction, up, pts = _view(mesh.points if mesh.n_points else [], centers.mean(axis=0), extent,
-                                      elevation, axis=axis)
+    focal, direction, up, pts = _view(
+        mesh.points if mesh.n_points else [], centers.mean(axis=0), extent, elevation, axis=axis
+    )
     _place_camera(p.camera, focal, direction, up, pts, window_size[0] / window_size[1], fill)
     p.renderer.ResetCameraClippingRange()
     if title is None:
@@ -219,7 +250,7 @@ def build_plotter(scene, grid, phi, mirrors=NO_MIRRORS, *, window_size=(1200, 90
 
 def render_image(scene, grid, phi, mirrors=NO_MIRRORS, **kwargs) -> np.ndarray:
     """The picture as an (height, width, 3) uint8 array (keywords as :func:`build_plotter`)."""
-    _pyvista()      # fails cleanly where VTK cannot draw
+    _pyvista()  # fails cleanly where VTK cannot draw
     with _quiet_x_fallback():
         p = build_plotter(scene, grid, phi, mirrors, **kwargs)
         try:
@@ -260,7 +291,6 @@ def write_png(image: np.ndarray, path, *, overwrite: bool = False) -> Path:
     # imported on use: Pillow is needed only to write images
     from PIL import Image
 
-
     path = _check_target(path, overwrite)
     try:
         with atomic_target(path) as tmp:
@@ -270,8 +300,9 @@ def write_png(image: np.ndarray, path, *, overwrite: bool = False) -> Path:
     return path
 
 
-def render_scene(scene, grid, phi, mirrors, path, *, window_size=(1200, 900), overwrite: bool = False,
-                 **kwargs) -> Path:
+def render_scene(
+    scene, grid, phi, mirrors, path, *, window_size=(1200, 900), overwrite: bool = False, **kwargs
+) -> Path:
     """Render the scene with its liquid (see the module docstring) into the PNG ``path``.
 
     ``grid``, ``phi``, ``mirrors`` as in ``result.state``; ``window_size`` is

@@ -12,6 +12,7 @@ length^2, pressures in ``surface_tension`` / length, forces in
 ``surface_tension`` in N/m: forces then come out in newtons and pressures in
 pascals.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -45,14 +46,14 @@ class GridSettings:
 
     spacing: float | None = None
     interface_width: float | None = None  # epsilon of the Cahn-Hilliard energy
-    cells_per_width: float = 1.5          # epsilon / spacing when only one is given
-    cells_per_meniscus: float = 22.0      # spacing = meniscus length / this, when neither is given
-    wall_width: float = 1.0               # solid indicator width, in units of interface_width
-    solid_margin: float = 8.0             # diffuse wall kept this many epsilon inside each solid
-    box_margin: float = 6.0               # gas kept this many epsilon around the initial liquid
+    cells_per_width: float = 1.5  # epsilon / spacing when only one is given
+    cells_per_meniscus: float = 22.0  # spacing = meniscus length / this, when neither is given
+    wall_width: float = 1.0  # solid indicator width, in units of interface_width
+    solid_margin: float = 8.0  # diffuse wall kept this many epsilon inside each solid
+    box_margin: float = 6.0  # gas kept this many epsilon around the initial liquid
     max_cells: int = 40_000_000
-    symmetry: bool = True                 # simulate only the part that mirror symmetries leave
-    mirror_swaps: bool = True             # use mirror planes that swap spheres too (sweeps: false by default)
+    symmetry: bool = True  # simulate only the part that mirror symmetries leave
+    mirror_swaps: bool = True  # use mirror planes that swap spheres too (sweeps: false by default)
     #: the (r, z) grid (phasefield.axisymmetric) for coaxial spheres: True, False (the 3-D grid), or "auto" (the
     #: (r, z) grid where the scene allows it); a checked Scene holds True or False
     axisymmetric: bool | str = "auto"
@@ -62,14 +63,14 @@ class GridSettings:
 class SolverSettings:
     """Relaxation scheme and stopping rules."""
 
-    method: str = "lbfgs"                 # "lbfgs" (default) or "cahn-hilliard"
+    method: str = "lbfgs"  # "lbfgs" (default) or "cahn-hilliard"
     max_iterations: int = 20000
-    energy_tol: float = 1e-9              # relative energy change per iteration, over a window
-    pressure_tol: float = 1e-2            # relative spread of the chemical potential
-    force_tol: float = 1e-3               # relative change of force and pressure over a check interval
+    energy_tol: float = 1e-9  # relative energy change per iteration, over a window
+    pressure_tol: float = 1e-2  # relative spread of the chemical potential
+    force_tol: float = 1e-3  # relative change of force and pressure over a check interval
     check_every: int = 50
-    history: int = 4                      # L-BFGS memory (benchmarks/lbfgs_memory.py: 4 beats 6 and 10)
-    time_step: float | None = None        # Cahn-Hilliard only: initial step (adaptive)
+    history: int = 4  # L-BFGS memory (benchmarks/lbfgs_memory.py: 4 beats 6 and 10)
+    time_step: float | None = None  # Cahn-Hilliard only: initial step (adaptive)
 
 
 SWEEP_DIRECTIONS = ("radial", "inward")
@@ -154,7 +155,7 @@ class Scene:
     grid: GridSettings = field(default_factory=GridSettings)
     solver: SolverSettings = field(default_factory=SolverSettings)
     sweep: SweepSettings | None = None
-    accuracy: str | float | None = None   # phasefield.studies.accuracy: "fast", "default", "accurate" or a force error
+    accuracy: str | float | None = None  # phasefield.studies.accuracy: "fast", "default", "accurate" or a force error
     config: dict[str, Any] = field(default_factory=dict)  # the config as given, for snapshots
 
     def __post_init__(self):
@@ -165,13 +166,16 @@ class Scene:
 
     def moved(self, displacements: np.ndarray) -> Scene:
         """The same scene with sphere s moved by ``displacements[s]`` (no sweep, config updated)."""
-        spheres = tuple(dataclasses.replace(sp, center=tuple(float(c) for c in np.asarray(sp.center) + d))
-                        for sp, d in zip(self.spheres, np.asarray(displacements, float)))
+        spheres = tuple(
+            dataclasses.replace(sp, center=tuple(float(c) for c in np.asarray(sp.center) + d))
+            for sp, d in zip(self.spheres, np.asarray(displacements, float))
+        )
         config = dict(self.config)
         config.pop("sweep", None)
         if "spheres" in config:
-            config["spheres"] = [{"center": list(sp.center), "radius": sp.radius, "contact_angle": sp.contact_angle}
-                                 for sp in spheres]
+            config["spheres"] = [
+                {"center": list(sp.center), "radius": sp.radius, "contact_angle": sp.contact_angle} for sp in spheres
+            ]
         return dataclasses.replace(self, spheres=spheres, sweep=None, config=config)
 
     @property

@@ -21,6 +21,7 @@ summed over the :math:`2^k` combinations T of the reflections, with
 :math:`T(D)` of the reduced box contributes to sphere s what D contributes to
 sphere T(s), reflected.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -35,7 +36,7 @@ class Mirrors:
 
     axes: tuple[int, ...]
     planes: tuple[float, float, float]
-    permutations: tuple[tuple[int, ...], ...]   # sphere map of each mirror, aligned with axes
+    permutations: tuple[tuple[int, ...], ...]  # sphere map of each mirror, aligned with axes
 
     @property
     def factor(self) -> int:
@@ -94,8 +95,11 @@ class Mirrors:
         return pts
 
     def describe(self) -> dict:
-        return {"mirror_axes": ["xyz"[a] for a in self.axes],
-                "mirror_planes": [float(self.planes[a]) for a in self.axes], "factor": self.factor}
+        return {
+            "mirror_axes": ["xyz"[a] for a in self.axes],
+            "mirror_planes": [float(self.planes[a]) for a in self.axes],
+            "factor": self.factor,
+        }
 
 
 NO_MIRRORS = Mirrors(axes=(), planes=(0.0, 0.0, 0.0), permutations=())
@@ -115,9 +119,13 @@ def detect_mirrors(scene, tol: float = 1e-9) -> Mirrors:
         for s in range(len(r)):
             img = c[s].copy()
             img[a] = 2 * m - img[a]
-            match = [t for t in range(len(r))
-                     if np.all(np.abs(c[t] - img) <= tol * scale) and abs(r[t] - r[s]) <= tol * scale
-                     and abs(th[t] - th[s]) <= 1e-9]
+            match = [
+                t
+                for t in range(len(r))
+                if np.all(np.abs(c[t] - img) <= tol * scale)
+                and abs(r[t] - r[s]) <= tol * scale
+                and abs(th[t] - th[s]) <= 1e-9
+            ]
             if not match:
                 break
             perm.append(match[0])
@@ -139,5 +147,6 @@ def scene_mirrors(scene) -> Mirrors:
     if scene.grid.mirror_swaps:
         return m
     keep = [k for k, perm in enumerate(m.permutations) if all(t == s for s, t in enumerate(perm))]
-    return Mirrors(axes=tuple(m.axes[k] for k in keep), planes=m.planes,
-                   permutations=tuple(m.permutations[k] for k in keep))
+    return Mirrors(
+        axes=tuple(m.axes[k] for k in keep), planes=m.planes, permutations=tuple(m.permutations[k] for k in keep)
+    )

@@ -4,6 +4,7 @@ The default tier must stay a few minutes on 2 cores, so a table of physics cases
 ``every``-th row to it (the first row included); the other rows are marked ``slow`` and run in the
 long validation tier.  Both tiers together cover every row.
 """
+
 from __future__ import annotations
 
 import pytest

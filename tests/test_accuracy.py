@@ -1,6 +1,7 @@
 """The accuracy knob: presets chosen from a name or a number, their settings, the error estimate
 from the companion coarse solve, and the targets on exact bridges (on the (r, z) grid, where a
 solve takes well under a second)."""
+
 import dataclasses
 
 import pytest
@@ -13,25 +14,44 @@ from phasefield.io.config import load_scene, scene_to_config
 
 
 def _config(theta, volume, gap, acc, **grid):
-    return {"spheres": [{"center": [0, 0, -1 - gap / 2], "radius": 1, "contact_angle": theta},
-                        {"center": [0, 0, 1 + gap / 2], "radius": 1, "contact_angle": theta}],
-            "liquid": {"volume": volume}, "grid": {"axisymmetric": True, **grid}, "accuracy": acc}
+    return {
+        "spheres": [
+            {"center": [0, 0, -1 - gap / 2], "radius": 1, "contact_angle": theta},
+            {"center": [0, 0, 1 + gap / 2], "radius": 1, "contact_angle": theta},
+        ],
+        "liquid": {"volume": volume},
+        "grid": {"axisymmetric": True, **grid},
+        "accuracy": acc,
+    }
 
 
-@pytest.mark.parametrize("value, name", [("fast", "fast"), ("accurate", "accurate"), (0.06, "fast"),
-                                         (0.05, "fast"), (0.02, "default"), (0.01, "default"),
-                                         (0.005, "accurate"), (0.003, "accurate")])
+@pytest.mark.parametrize(
+    "value, name",
+    [
+        ("fast", "fast"),
+        ("accurate", "accurate"),
+        (0.06, "fast"),
+        (0.05, "fast"),
+        (0.02, "default"),
+        (0.01, "default"),
+        (0.005, "accurate"),
+        (0.003, "accurate"),
+    ],
+)
 def test_preset_for(value, name):
     assert presets.preset_for(value).name == name
 
 
-@pytest.mark.parametrize("acc, grid, match", [
-    ("fastest", {}, "did you mean 'fast'"),
-    (1e-4, {}, r"\[0.003, 1\]"),
-    (True, {}, "expected one of"),
-    ("default", {"spacing": 0.02}, "remove grid.spacing"),
-    ("default", {"cells_per_meniscus": 30}, "remove grid.cells_per_meniscus"),
-])
+@pytest.mark.parametrize(
+    "acc, grid, match",
+    [
+        ("fastest", {}, "did you mean 'fast'"),
+        (1e-4, {}, r"\[0.003, 1\]"),
+        (True, {}, "expected one of"),
+        ("default", {"spacing": 0.02}, "remove grid.spacing"),
+        ("default", {"cells_per_meniscus": 30}, "remove grid.cells_per_meniscus"),
+    ],
+)
 def test_bad_accuracy_is_refused(acc, grid, match):
     with pytest.raises(ConfigError, match=match) as info:
         load_scene(_config(30.0, 0.05, 0.1, acc, **grid))
@@ -79,8 +99,13 @@ def test_a_fast_sweep_has_no_companion():
 def test_accuracy_with_an_extrapolated_sweep_is_refused():
     cfg = _config(30.0, 0.05, 0.1, "fast")
     cfg["grid"] = {}
-    cfg["sweep"] = {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2,
-                    "extrapolate_rupture": True}
+    cfg["sweep"] = {
+        "move": [1],
+        "direction": [0, 0, 1],
+        "step": 0.05,
+        "max_displacement": 0.2,
+        "extrapolate_rupture": True,
+    }
     with pytest.raises(ConfigError, match="drop sweep.extrapolate_rupture") as info:
         load_scene(cfg)
     assert info.value.field == "accuracy"
@@ -138,7 +163,7 @@ def test_apply_preset_sets_resolution_and_tolerances():
 
 def test_richardson_is_exact_for_a_power_law():
     """Q(L) = Q* + C L^-p: Q_L + (Q_L - Q_{L/2}) / (2^p - 1) recovers Q* exactly."""
-    q = lambda n: 2.0 + 0.7 * n ** -presets.ORDER      # noqa: E731
+    q = lambda n: 2.0 + 0.7 * n**-presets.ORDER  # noqa: E731
     assert q(40) + presets.richardson(q(40), q(20)) == pytest.approx(2.0, rel=1e-13)
 
 
@@ -212,7 +237,7 @@ def test_accurate_on_the_3d_grid_adds_the_lattice_bias_to_its_estimates():
     f, dp, est = r.spheres[0]["force"][2], r.laplace_pressure, r.accuracy["error_estimate"]
     assert abs(f / ex.force - 1) < 0.003 and abs(dp / ex.laplace_pressure - 1) < 0.005
     delta_dp = abs(dp - r.accuracy["unextrapolated"]["laplace_pressure"])
-    assert abs(dp - ex.laplace_pressure) > 3 * delta_dp             # the correction alone misses it
+    assert abs(dp - ex.laplace_pressure) > 3 * delta_dp  # the correction alone misses it
     assert est["laplace_pressure"] == pytest.approx(delta_dp + 0.01 * abs(dp), rel=1e-9)
     assert abs(dp - ex.laplace_pressure) <= est["laplace_pressure"]
     assert abs(f - ex.force) <= est["force"][0]
@@ -227,7 +252,7 @@ def test_command_line_reports_the_estimate(tmp_path, capsys):
 
     cfg = tmp_path / "scene.yaml"
     raw = _config(30.0, 0.05, 0.1, "fast")
-    del raw["grid"]                       # the knob picks the (r, z) grid of the coaxial pair itself
+    del raw["grid"]  # the knob picks the (r, z) grid of the coaxial pair itself
     cfg.write_text(yaml.safe_dump(raw))
     code = main(["run", str(cfg), "--out", str(tmp_path / "out")])
     out = capsys.readouterr().out

@@ -4,6 +4,7 @@ The solver's names load on first use (``import phasefield`` stays light), stay t
 whatever else is imported, and a :class:`~phasefield.Scene` built in Python meets the same checks, with
 the same one-line errors, as a YAML scene.
 """
+
 from __future__ import annotations
 
 import subprocess
@@ -57,14 +58,18 @@ def test_a_scene_built_in_python_gets_the_yaml_defaults_resolved():
     assert pf.Scene(spheres=three, volume=0.05).grid.axisymmetric is False
     asked = pf.Scene(spheres=pair, volume=0.05, grid=pf.GridSettings(axisymmetric=False))
     assert asked.grid.axisymmetric is False
-    yaml = pf.load_scene({"spheres": [{"center": list(s.center), "radius": s.radius, "contact_angle": s.contact_angle}
-                                      for s in pair], "liquid": {"volume": 0.05}})
+    yaml = pf.load_scene(
+        {
+            "spheres": [{"center": list(s.center), "radius": s.radius, "contact_angle": s.contact_angle} for s in pair],
+            "liquid": {"volume": 0.05},
+        }
+    )
     assert yaml.grid == pf.Scene(spheres=pair, volume=0.05).grid
 
 
 def test_simulate_takes_a_scene_a_mapping_or_a_path(tmp_path):
     with pytest.raises(ConfigError) as info:
-        pf.simulate({"spheres": [], "liquid": {"volume": 0.1}})      # a mapping is read by load_scene
+        pf.simulate({"spheres": [], "liquid": {"volume": 0.1}})  # a mapping is read by load_scene
     assert info.value.field == "spheres"
     with pytest.raises(pf.PhasefieldError):
         pf.sweep(tmp_path / "missing.yaml")

@@ -1,5 +1,6 @@
 """The axisymmetric (r, z) solver: its kernels against their numpy twins and against finite
 differences of the discrete energy, and its bridges against the exact Young-Laplace solution."""
+
 import dataclasses
 
 import numpy as np
@@ -19,8 +20,11 @@ from phasefield.scene import GridSettings, Scene, Sphere
 
 @pytest.fixture(scope="module")
 def small():
-    canonical = Scene(spheres=(Sphere((0.0, 0.0, -1.04), 1.0, 30.0), Sphere((0.0, 0.0, 1.06), 0.9, 70.0)),
-                      volume=0.05, grid=GridSettings(spacing=0.05))
+    canonical = Scene(
+        spheres=(Sphere((0.0, 0.0, -1.04), 1.0, 30.0), Sphere((0.0, 0.0, 1.06), 0.9, 70.0)),
+        volume=0.05,
+        grid=GridSettings(spacing=0.05),
+    )
     eps = 0.075
     g = ax.build_grid(canonical, 0.05, eps, 0.6, -0.9, 0.95)
     rng = np.random.default_rng(2)
@@ -40,8 +44,9 @@ def test_energy_gradient_matches_reference(small, dp):
     _, g, phi, m = small
     a, b = np.zeros(g.shape), np.zeros(g.shape)
     args = (phi, g.psi, g.wall, g.active, g.spacing, m.kappa, m.interface_width, dp)
-    np.testing.assert_allclose(kernels.axisym_energy_gradient(*args, a),
-                               kernels_reference.axisym_energy_gradient(*args, b), rtol=1e-11)
+    np.testing.assert_allclose(
+        kernels.axisym_energy_gradient(*args, a), kernels_reference.axisym_energy_gradient(*args, b), rtol=1e-11
+    )
     np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-15)
 
 
@@ -49,7 +54,8 @@ def test_volume_psi_weight_and_force_match_reference(small):
     canonical, g, phi, m = small
     a, b = np.zeros(g.shape), np.zeros(g.shape)
     assert kernels.axisym_volume_gradient(phi, g.psi, g.active, g.spacing, a) == pytest.approx(
-        kernels_reference.axisym_volume_gradient(phi, g.psi, g.active, g.spacing, b), rel=1e-12)
+        kernels_reference.axisym_volume_gradient(phi, g.psi, g.active, g.spacing, b), rel=1e-12
+    )
     np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-18)
     args = (phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, -2.0)
     kernels.axisym_psi_derivative_weight(*args, a)
@@ -57,8 +63,9 @@ def test_volume_psi_weight_and_force_match_reference(small):
     np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-18)
     for s in canonical.spheres:
         fargs = (phi, g.psi, g.active, a, g.z0, g.spacing, s.center[2], s.radius, s.cos_theta, 1.0, g.wall_width)
-        assert kernels.axisym_sphere_force(*fargs) == pytest.approx(kernels_reference.axisym_sphere_force(*fargs),
-                                                                    rel=1e-10)
+        assert kernels.axisym_sphere_force(*fargs) == pytest.approx(
+            kernels_reference.axisym_sphere_force(*fargs), rel=1e-10
+        )
 
 
 def test_ring_volumes_are_exact():
@@ -99,7 +106,7 @@ def test_force_is_minus_derivative_of_energy_in_sphere_position(small):
             spheres[s] = dataclasses.replace(spheres[s], center=(0.0, 0.0, c[2] + dz))
             moved = dataclasses.replace(canonical, spheres=tuple(spheres))
             gm = ax.build_grid(moved, g.spacing, g.interface_width, 0.6, -0.9, 0.95)
-            gm.active = g.active          # the same unknowns (the margin cut does not move with dz)
+            gm.active = g.active  # the same unknowns (the margin cut does not move with dz)
             omegas.append(ax.AxisymmetricProblem(moved, gm, m).energy_gradient(phi, dp, np.zeros(g.shape))[0])
         assert forces[s] == pytest.approx(-(omegas[0] - omegas[1]) / 2e-5, rel=2e-4)
 
@@ -112,6 +119,7 @@ def test_lattice_table_is_measured():
 
 class _PythonLoopProblem(ax.AxisymmetricProblem):
     """The (r, z) problem without its compiled iteration: relax_lbfgs runs its Python loop."""
+
     lbfgs_iterations = None
 
 
@@ -132,10 +140,13 @@ def test_compiled_iteration_is_the_python_loop(fixed):
     phi0 = ax.initial_field(canonical, g, reach)
     target = dict(volume_target=scene.volume, pressure=scene.pressure)
     # a fixed number of iterations, checked every 20 (each block of the compiled loop ends at a check)
-    steps = dataclasses.replace(scene.solver, energy_tol=0.0, pressure_tol=0.0, force_tol=0.0,
-                                max_iterations=60, check_every=20)
-    runs = [lbfgs.relax_lbfgs(P(canonical, g, model), phi0, steps, **target)
-            for P in (ax.AxisymmetricProblem, _PythonLoopProblem)]
+    steps = dataclasses.replace(
+        scene.solver, energy_tol=0.0, pressure_tol=0.0, force_tol=0.0, max_iterations=60, check_every=20
+    )
+    runs = [
+        lbfgs.relax_lbfgs(P(canonical, g, model), phi0, steps, **target)
+        for P in (ax.AxisymmetricProblem, _PythonLoopProblem)
+    ]
     fused, plain = runs
     assert fused.iterations == plain.iterations == 60
     np.testing.assert_allclose(fused.objectives, plain.objectives, rtol=1e-9)
@@ -144,14 +155,17 @@ def test_compiled_iteration_is_the_python_loop(fixed):
     assert fused.energy_monotone and plain.energy_monotone
     if fixed == "volume":
         assert fused.volume == pytest.approx(0.05, rel=1e-12)
-    ends = [lbfgs.relax_lbfgs(P(canonical, g, model), phi0, scene.solver, **target)
-            for P in (ax.AxisymmetricProblem, _PythonLoopProblem)]
+    ends = [
+        lbfgs.relax_lbfgs(P(canonical, g, model), phi0, scene.solver, **target)
+        for P in (ax.AxisymmetricProblem, _PythonLoopProblem)
+    ]
     assert all(e.converged for e in ends)
     np.testing.assert_allclose(ends[0].forces, ends[1].forces, rtol=1e-4, atol=1e-8)
     assert ends[0].laplace_pressure == pytest.approx(ends[1].laplace_pressure, rel=1e-4)
 
 
 # -- physics against the exact bridge ----------------------------------------
+
 
 def _axial(res):
     return 0.5 * (res.axial_forces[0] - res.axial_forces[1])
@@ -179,15 +193,22 @@ def test_force_error_is_first_order_in_resolution():
     """Halving the spacing (and the interface width with it) divides the force error by 2 to 4:
     an observed order between 1 and 2 (about 1.5 here; docs in docs/performance.md, "What accuracy costs")."""
     ex = yl.bridge_fixed_volume(0.01, 0.1, 30.0)
-    errs = [abs(_axial(ax.relax_coaxial(two_spheres(30.0, 0.1, volume=0.01, grid={"cells_per_meniscus": n})))
-                / ex.force - 1) for n in (12, 24)]
+    errs = [
+        abs(
+            _axial(ax.relax_coaxial(two_spheres(30.0, 0.1, volume=0.01, grid={"cells_per_meniscus": n}))) / ex.force - 1
+        )
+        for n in (12, 24)
+    ]
     assert 0.25 < errs[1] / errs[0] < 0.5
 
 
 def test_unequal_spheres_and_angles_match_exact():
     ex = bridge_axisymmetric(0.05, 0.05, 20.0, 50.0, radius0=1.0, radius1=2.0)
-    sc = Scene(spheres=(Sphere((0.0, 0.0, -1.0), 1.0, 20.0), Sphere((0.0, 0.0, 2.05), 2.0, 50.0)), volume=0.05,
-               grid=GridSettings(cells_per_meniscus=16))
+    sc = Scene(
+        spheres=(Sphere((0.0, 0.0, -1.0), 1.0, 20.0), Sphere((0.0, 0.0, 2.05), 2.0, 50.0)),
+        volume=0.05,
+        grid=GridSettings(cells_per_meniscus=16),
+    )
     res = ax.relax_coaxial(sc)
     assert res.converged
     assert _axial(res) == pytest.approx(ex.force, rel=0.015)
@@ -206,8 +227,9 @@ def test_placement_does_not_matter():
     """The scene along a tilted axis, shifted off the origin: the same axial force, along that axis."""
     base = ax.relax_coaxial(two_spheres(30.0, 0.1, volume=0.05, grid={"cells_per_meniscus": 14}))
     u = np.array([1.0, 2.0, -0.5]) / np.linalg.norm([1.0, 2.0, -0.5])
-    tilted = ax.relax_coaxial(two_spheres(30.0, 0.1, volume=0.05, axis=u, center=(0.3, -1.1, 2.0),
-                                          grid={"cells_per_meniscus": 14}))
+    tilted = ax.relax_coaxial(
+        two_spheres(30.0, 0.1, volume=0.05, axis=u, center=(0.3, -1.1, 2.0), grid={"cells_per_meniscus": 14})
+    )
     assert _axial(tilted) == pytest.approx(_axial(base), rel=1e-9)
     np.testing.assert_allclose(tilted.forces[1], tilted.axial_forces[1] * u, atol=1e-12)
 
@@ -231,49 +253,124 @@ def test_simulate_axisymmetric_agrees_with_3d():
     assert r2.bridges[0]["neck_radius"] == pytest.approx(r3.bridges[0]["neck_radius"], rel=0.01)
 
 
-@pytest.mark.parametrize("cfg, field, reason", [
-    ({"spheres": [{"center": [0, 0, 0], "radius": 1, "contact_angle": 20}, {"center": [2.1, 0, 0], "radius": 1, "contact_angle": 20},
-                  {"center": [1, 1.9, 0], "radius": 1, "contact_angle": 20}]}, "grid.axisymmetric", "one line"),
-    ({"solver": {"method": "cahn-hilliard"}}, "grid.axisymmetric", "lbfgs"),
-    ({"sweep": {"move": [1], "direction": [1, 0, 1], "step": 0.05, "max_displacement": 0.2}}, "sweep.direction",
-     "along their common axis"),
-    ({"sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2, "stop_at_rupture": False}},
-     "sweep.stop_at_rupture", "one volume per piece"),
-    ({"grid": {"axisymmetric": False},
-      "sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2, "extrapolate_rupture": True}},
-     "sweep.extrapolate_rupture", "two spheres on the"),
-    ({"sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2, "extrapolate_rupture": True,
-                "locate_rupture": False}}, "sweep.extrapolate_rupture", "locate_rupture: true"),
-    ({"sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.2,
-                "extrapolate_rupture": "yes"}}, "sweep.extrapolate_rupture", "true or false"),
-])
+@pytest.mark.parametrize(
+    "cfg, field, reason",
+    [
+        (
+            {
+                "spheres": [
+                    {"center": [0, 0, 0], "radius": 1, "contact_angle": 20},
+                    {"center": [2.1, 0, 0], "radius": 1, "contact_angle": 20},
+                    {"center": [1, 1.9, 0], "radius": 1, "contact_angle": 20},
+                ]
+            },
+            "grid.axisymmetric",
+            "one line",
+        ),
+        ({"solver": {"method": "cahn-hilliard"}}, "grid.axisymmetric", "lbfgs"),
+        (
+            {"sweep": {"move": [1], "direction": [1, 0, 1], "step": 0.05, "max_displacement": 0.2}},
+            "sweep.direction",
+            "along their common axis",
+        ),
+        (
+            {
+                "sweep": {
+                    "move": [1],
+                    "direction": [0, 0, 1],
+                    "step": 0.05,
+                    "max_displacement": 0.2,
+                    "stop_at_rupture": False,
+                }
+            },
+            "sweep.stop_at_rupture",
+            "one volume per piece",
+        ),
+        (
+            {
+                "grid": {"axisymmetric": False},
+                "sweep": {
+                    "move": [1],
+                    "direction": [0, 0, 1],
+                    "step": 0.05,
+                    "max_displacement": 0.2,
+                    "extrapolate_rupture": True,
+                },
+            },
+            "sweep.extrapolate_rupture",
+            "two spheres on the",
+        ),
+        (
+            {
+                "sweep": {
+                    "move": [1],
+                    "direction": [0, 0, 1],
+                    "step": 0.05,
+                    "max_displacement": 0.2,
+                    "extrapolate_rupture": True,
+                    "locate_rupture": False,
+                }
+            },
+            "sweep.extrapolate_rupture",
+            "locate_rupture: true",
+        ),
+        (
+            {
+                "sweep": {
+                    "move": [1],
+                    "direction": [0, 0, 1],
+                    "step": 0.05,
+                    "max_displacement": 0.2,
+                    "extrapolate_rupture": "yes",
+                }
+            },
+            "sweep.extrapolate_rupture",
+            "true or false",
+        ),
+    ],
+)
 def test_axisymmetric_config_errors(cfg, field, reason):
     from phasefield.io.config import load_scene
 
-    raw = {"spheres": [{"center": [0, 0, -1.05], "radius": 1, "contact_angle": 20}, {"center": [0, 0, 1.05], "radius": 1, "contact_angle": 20}],
-           "liquid": {"volume": 0.05}, "grid": {"axisymmetric": True}}
+    raw = {
+        "spheres": [
+            {"center": [0, 0, -1.05], "radius": 1, "contact_angle": 20},
+            {"center": [0, 0, 1.05], "radius": 1, "contact_angle": 20},
+        ],
+        "liquid": {"volume": 0.05},
+        "grid": {"axisymmetric": True},
+    }
     raw.update(cfg)
     with pytest.raises(ConfigError, match=reason) as info:
         load_scene(raw)
     assert info.value.field == field
 
 
-_PAIR = [{"center": [0, 0, -1.05], "radius": 1, "contact_angle": 20}, {"center": [0, 0, 1.05], "radius": 1, "contact_angle": 20}]
-_TRIANGLE = [{"center": [0, 0, 0], "radius": 1, "contact_angle": 20}, {"center": [2.1, 0, 0], "radius": 1, "contact_angle": 20},
-             {"center": [1, 1.9, 0], "radius": 1, "contact_angle": 20}]
+_PAIR = [
+    {"center": [0, 0, -1.05], "radius": 1, "contact_angle": 20},
+    {"center": [0, 0, 1.05], "radius": 1, "contact_angle": 20},
+]
+_TRIANGLE = [
+    {"center": [0, 0, 0], "radius": 1, "contact_angle": 20},
+    {"center": [2.1, 0, 0], "radius": 1, "contact_angle": 20},
+    {"center": [1, 1.9, 0], "radius": 1, "contact_angle": 20},
+]
 _OFF_AXIS = {"move": [1], "direction": [1, 0, 1], "step": 0.05, "max_displacement": 0.2}
 
 
-@pytest.mark.parametrize("extra, used", [
-    ({"accuracy": "fast"}, True),                                          # the knob's default: auto
-    ({"accuracy": "fast", "grid": {"axisymmetric": False}}, False),        # an explicit false is kept
-    ({"grid": {"axisymmetric": "auto"}}, True),
-    ({}, True),                                                            # auto is every scene's default
-    ({"accuracy": "fast", "spheres": _TRIANGLE}, False),                   # not coaxial
-    ({"accuracy": "fast", "solver": {"method": "cahn-hilliard"}}, False),  # (r, z) runs L-BFGS only
-    ({"grid": {"axisymmetric": "auto"}, "sweep": _OFF_AXIS}, False),       # a sweep off the axis
-    ({"grid": {"axisymmetric": "auto"}, "spheres": _PAIR[:1]}, False),     # one sphere has no axis
-])
+@pytest.mark.parametrize(
+    "extra, used",
+    [
+        ({"accuracy": "fast"}, True),  # the knob's default: auto
+        ({"accuracy": "fast", "grid": {"axisymmetric": False}}, False),  # an explicit false is kept
+        ({"grid": {"axisymmetric": "auto"}}, True),
+        ({}, True),  # auto is every scene's default
+        ({"accuracy": "fast", "spheres": _TRIANGLE}, False),  # not coaxial
+        ({"accuracy": "fast", "solver": {"method": "cahn-hilliard"}}, False),  # (r, z) runs L-BFGS only
+        ({"grid": {"axisymmetric": "auto"}, "sweep": _OFF_AXIS}, False),  # a sweep off the axis
+        ({"grid": {"axisymmetric": "auto"}, "spheres": _PAIR[:1]}, False),  # one sphere has no axis
+    ],
+)
 def test_axisymmetric_auto_takes_the_rz_grid_where_the_scene_allows_it(extra, used):
     """grid.axisymmetric: auto (the default) resolves at load time to
     the (r, z) grid exactly where an explicit true would load, else to the 3-D grid."""
@@ -294,11 +391,20 @@ def test_axisymmetric_takes_only_a_boolean_or_auto():
 def test_axisymmetric_sweeps_that_keep_the_axis_load():
     from phasefield.io.config import load_scene
 
-    base = {"spheres": [{"center": [0, 0, -1.05], "radius": 1, "contact_angle": 20}, {"center": [0, 0, 1.05], "radius": 1, "contact_angle": 20}],
-            "grid": {"axisymmetric": True}}
-    for liquid, sweep in (({"volume": 0.05}, {"move": [0, 1], "direction": "radial", "step": 0.05, "max_displacement": 0.2}),
-                          ({"pressure": -1.0}, {"move": [1], "direction": [0, 0, -2], "step": 0.05, "max_displacement": 0.2,
-                                                "stop_at_rupture": False})):
+    base = {
+        "spheres": [
+            {"center": [0, 0, -1.05], "radius": 1, "contact_angle": 20},
+            {"center": [0, 0, 1.05], "radius": 1, "contact_angle": 20},
+        ],
+        "grid": {"axisymmetric": True},
+    }
+    for liquid, sweep in (
+        ({"volume": 0.05}, {"move": [0, 1], "direction": "radial", "step": 0.05, "max_displacement": 0.2}),
+        (
+            {"pressure": -1.0},
+            {"move": [1], "direction": [0, 0, -2], "step": 0.05, "max_displacement": 0.2, "stop_at_rupture": False},
+        ),
+    ):
         sc = load_scene({**base, "liquid": liquid, "sweep": sweep})
         assert sc.grid.axisymmetric and sc.sweep.move == tuple(sweep["move"])
 
@@ -338,7 +444,9 @@ def test_carry_moves_the_liquid_with_the_spheres():
     sc = two_spheres(30.0, 0.1, volume=0.05, grid={"cells_per_meniscus": 10})
     res = ax.relax_coaxial(sc)
     lower, upper = res.canonical.spheres
-    moved = dataclasses.replace(res.canonical, spheres=(lower, dataclasses.replace(upper, center=(0.0, 0.0, upper.center[2] + 0.1))))
+    moved = dataclasses.replace(
+        res.canonical, spheres=(lower, dataclasses.replace(upper, center=(0.0, 0.0, upper.center[2] + 0.1)))
+    )
     h = res.grid.spacing
     for tilt in (0.0, 0.5):
         c = ax.carry(res, moved, tilt=tilt)
@@ -354,11 +462,14 @@ def test_carry_moves_the_liquid_with_the_spheres():
     k = np.argmin(np.abs(mid.grid.axes()[1] - (lower.center[2] + 1.0 + 0.1)))
     zk = mid.grid.axes()[1][k]
     t = (zk - (lower.center[2] + 1.0)) / 0.2
-    expect = ax.sample(res.grid, res.phi, mid.grid.axes()[0], np.full(res.grid.shape[0], zk - 0.1 * t - 0.05 * np.sin(np.pi * t)))
+    expect = ax.sample(
+        res.grid, res.phi, mid.grid.axes()[0], np.full(res.grid.shape[0], zk - 0.1 * t - 0.05 * np.sin(np.pi * t))
+    )
     np.testing.assert_allclose(mid.phi[:, k], expect)
 
 
 # -- pull-off on the (r, z) grid ------------------------------------------------
+
 
 @pytest.mark.parametrize("theta, volume", sample([(30.0, 0.01), (0.0, 0.05)], 2))
 def test_pull_off_ruptures_at_the_fold(theta, volume):
@@ -367,8 +478,9 @@ def test_pull_off_ruptures_at_the_fold(theta, volume):
     from phasefield.studies.pull_off import pull_off
 
     fold = yl.rupture_gap(volume, theta).gap
-    res = pull_off(two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": 14}),
-                   step=0.02, max_displacement=1.0)
+    res = pull_off(
+        two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": 14}), step=0.02, max_displacement=1.0
+    )
     assert res.rupture_gap == pytest.approx(fold, rel=0.03)
     lo, hi = res.rupture_bracket
     assert lo < res.rupture_gap < hi and hi - lo <= 0.02 / 64 + 1e-12
@@ -389,8 +501,12 @@ def test_pull_off_at_60_degrees_breaks_at_the_antisymmetric_onset():
     from phasefield.studies.pull_off import pull_off
 
     onset = antisymmetric_onset(0.01, 60.0)
-    res = pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
-                   max_displacement=1.0, stability=False)
+    res = pull_off(
+        two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}),
+        step=0.02,
+        max_displacement=1.0,
+        stability=False,
+    )
     assert res.rupture_gap == pytest.approx(onset, rel=0.03)
     assert res.rupture_gap < 0.95 * yl.rupture_gap(0.01, 60.0).gap
 
@@ -405,8 +521,13 @@ def test_the_tilt_of_the_carry_lets_the_pull_off_leave_the_saddle(tilt, near_ons
     from phasefield.exact.unequal import antisymmetric_onset
     from phasefield.studies import pull_off as coaxial_sweep
 
-    res = coaxial_sweep.pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
-                                 max_displacement=1.0, tilt=tilt, stability=False)
+    res = coaxial_sweep.pull_off(
+        two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}),
+        step=0.02,
+        max_displacement=1.0,
+        tilt=tilt,
+        stability=False,
+    )
     onset, fold = antisymmetric_onset(0.01, 60.0), yl.rupture_gap(0.01, 60.0).gap
     if near_onset:
         assert res.rupture_gap == pytest.approx(onset, rel=0.02)
@@ -424,8 +545,12 @@ def test_the_stability_test_finds_the_onset_whatever_the_tilt(tilt):
     from phasefield.exact.unequal import antisymmetric_onset
     from phasefield.studies import pull_off as coaxial_sweep
 
-    res = coaxial_sweep.pull_off(two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}), step=0.02,
-                                 max_displacement=1.0, tilt=tilt)
+    res = coaxial_sweep.pull_off(
+        two_spheres(60.0, 0.05, volume=0.01, grid={"cells_per_meniscus": 14}),
+        step=0.02,
+        max_displacement=1.0,
+        tilt=tilt,
+    )
     onset = antisymmetric_onset(0.01, 60.0)
     assert res.rupture_gap == pytest.approx(onset, rel=0.01)
     tested = sorted((s["gap"], s["lowest_eigenvalue"]) for s in res.steps if s["lowest_eigenvalue"] is not None)
@@ -447,8 +572,8 @@ def testeigenvalue_root_is_the_secant_zero_inside_the_bracket():
     line = {x: 2.0 * (0.3 - x) for x in (0.20, 0.26, 0.28)}
     assert eigenvalue_root(line, 0.28, 0.32) == pytest.approx(0.3, abs=1e-12)
     assert eigenvalue_root({**line, 0.32: -5.0}, 0.28, 0.32) == pytest.approx(0.3, abs=1e-12)
-    assert eigenvalue_root({0.28: 0.04, 0.26: 0.05}, 0.28, 0.30) is None     # zero at 0.36: past hi
-    assert eigenvalue_root({0.28: 0.04, 0.31: -0.02}, 0.28, 0.31) is None   # one stable state only
+    assert eigenvalue_root({0.28: 0.04, 0.26: 0.05}, 0.28, 0.30) is None  # zero at 0.36: past hi
+    assert eigenvalue_root({0.28: 0.04, 0.31: -0.02}, 0.28, 0.31) is None  # one stable state only
     assert eigenvalue_root({}, 0.28, 0.30) is None
 
 
@@ -463,8 +588,9 @@ def test_lowest_eigenvalue_is_that_of_the_dense_constrained_hessian():
     from phasefield.solvers import stability
 
     for cells_per_meniscus, gap, sign in ((5, 0.2, 1.0), (8, 0.34, -1.0)):
-        scene = two_spheres(60.0, gap, volume=0.01, grid={"cells_per_meniscus": cells_per_meniscus,
-                                                          "axisymmetric": True})
+        scene = two_spheres(
+            60.0, gap, volume=0.01, grid={"cells_per_meniscus": cells_per_meniscus, "axisymmetric": True}
+        )
         res = ax.relax_coaxial(scene)
         p = ax.AxisymmetricProblem(res.canonical, res.grid, res.model, res.frame)
         act = res.grid.active.astype(bool)
@@ -476,7 +602,7 @@ def test_lowest_eigenvalue_is_that_of_the_dense_constrained_hessian():
         cells = int(act.sum())
         dense = np.empty((cells, cells))
         gp, gm, trial = np.zeros(res.phi.shape), np.zeros(res.phi.shape), res.phi.copy()
-        step = 1e-6                # in phi: column i of D^-1/2 H D^-1/2 is dm * (H e_i) * dm[i]
+        step = 1e-6  # in phi: column i of D^-1/2 H D^-1/2 is dm * (H e_i) * dm[i]
         for i in range(cells):
             col = np.zeros(cells)
             col[i] = step
@@ -513,8 +639,9 @@ def test_extrapolated_rupture(theta, volume, governed):
     from phasefield.exact.unequal import antisymmetric_onset
     from phasefield.studies.pull_off import extrapolated_rupture
 
-    res = extrapolated_rupture(two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": 14}),
-                               step=0.02, max_displacement=1.0)
+    res = extrapolated_rupture(
+        two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": 14}), step=0.02, max_displacement=1.0
+    )
     assert res.governed_by == governed and res.extrapolated == (governed == "fold")
     if governed == "fold":
         exact = yl.rupture_gap(volume, theta).gap
@@ -536,10 +663,17 @@ def test_sweep_on_the_axisymmetric_grid():
     from phasefield.exact.unequal import antisymmetric_onset
     from phasefield.io.config import load_scene
 
-    sc = load_scene({"spheres": [{"center": [0, 0, -1.025], "radius": 1, "contact_angle": 60},
-                                 {"center": [0, 0, 1.025], "radius": 1, "contact_angle": 60}],
-                     "liquid": {"volume": 0.01}, "grid": {"axisymmetric": True, "cells_per_meniscus": 14},
-                     "sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.4}})
+    sc = load_scene(
+        {
+            "spheres": [
+                {"center": [0, 0, -1.025], "radius": 1, "contact_angle": 60},
+                {"center": [0, 0, 1.025], "radius": 1, "contact_angle": 60},
+            ],
+            "liquid": {"volume": 0.01},
+            "grid": {"axisymmetric": True, "cells_per_meniscus": 14},
+            "sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.4},
+        }
+    )
     out = run_sweep(sc)
     onset = antisymmetric_onset(0.01, 60.0)
     assert out.rupture_gaps["0-1"] == pytest.approx(onset, rel=0.01)
@@ -570,11 +704,23 @@ def test_a_scene_sweep_extrapolates_its_rupture():
     from phasefield.cli import format_sweep_summary
     from phasefield.io.config import load_scene
 
-    sc = load_scene({"spheres": [{"center": [0, 0, -1.025], "radius": 1, "contact_angle": 30},
-                                 {"center": [0, 0, 1.025], "radius": 1, "contact_angle": 30}],
-                     "liquid": {"volume": 0.01}, "grid": {"axisymmetric": True, "cells_per_meniscus": 14},
-                     "sweep": {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.4,
-                               "extrapolate_rupture": True}})
+    sc = load_scene(
+        {
+            "spheres": [
+                {"center": [0, 0, -1.025], "radius": 1, "contact_angle": 30},
+                {"center": [0, 0, 1.025], "radius": 1, "contact_angle": 30},
+            ],
+            "liquid": {"volume": 0.01},
+            "grid": {"axisymmetric": True, "cells_per_meniscus": 14},
+            "sweep": {
+                "move": [1],
+                "direction": [0, 0, 1],
+                "step": 0.02,
+                "max_displacement": 0.4,
+                "extrapolate_rupture": True,
+            },
+        }
+    )
     out = run_sweep(sc)
     fold = yl.rupture_gap(0.01, 30.0).gap
     ex = out.rupture_extrapolation
@@ -598,7 +744,7 @@ def test_symmetric_bridge_breaks_asymmetrically_before_its_fold():
         sc = two_spheres(60.0, gap, volume=0.01, grid={"cells_per_meniscus": 14})
         sym = ax.relax_coaxial(sc, max_step=0.05)
         r, z = sym.grid.axes()
-        shift = 0.05 * np.tanh((z - (1.0 + gap / 2)) / 0.05)[None, :] * np.exp(-(r[:, None] / 0.15) ** 2)
+        shift = 0.05 * np.tanh((z - (1.0 + gap / 2)) / 0.05)[None, :] * np.exp(-((r[:, None] / 0.15) ** 2))
         pert = ax.relax_coaxial(sc, initial=ax.CarriedField(grid=sym.grid, phi=sym.phi + shift), max_step=0.05)
         out[gap] = (_bridged(sym), _bridged(pert))
     assert out[0.30] == (True, True)

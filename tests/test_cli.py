@@ -1,4 +1,5 @@
 """The command line (phasefield.cli), with a fake simulator."""
+
 from __future__ import annotations
 
 import math
@@ -41,8 +42,10 @@ class FakeResult:
             "volume": 0.05,
             "laplace_pressure": -3.25,
             "energy": 1.75,
-            "spheres": [{"force": [0.0, 0.0, 3.0], "wetted_area": 0.4},
-                        {"force": [0.0, 4.0, -3.0], "wetted_area": 0.4}],
+            "spheres": [
+                {"force": [0.0, 0.0, 3.0], "wetted_area": 0.4},
+                {"force": [0.0, 4.0, -3.0], "wetted_area": 0.4},
+            ],
             "clusters": [{"volume": 0.05, "spheres": [0, 1]}],
             "settings": {"spacing": 0.02},
             "warnings": ["grid is coarse"],
@@ -63,9 +66,16 @@ def fake_sim(monkeypatch):
     def simulate(scene, *, restart=None, snapshot_path=None, progress=False):
         fake.calls.append({"scene": scene, "restart": restart, "snapshot_path": snapshot_path, "progress": progress})
         if snapshot_path is not None:
-            write_snapshot(snapshot_path, config=scene_to_config(scene), phi=np.zeros((4, 4, 4)),
-                           grid_origin=(0, 0, 0), grid_spacing=0.1, iteration=321,
-                           solver_state={}, measures={"volume": 0.05})
+            write_snapshot(
+                snapshot_path,
+                config=scene_to_config(scene),
+                phi=np.zeros((4, 4, 4)),
+                grid_origin=(0, 0, 0),
+                grid_spacing=0.1,
+                iteration=321,
+                solver_state={},
+                measures={"volume": 0.05},
+            )
         return FakeResult(converged=fake.options["converged"])
 
     module = types.ModuleType("phasefield.api")
@@ -101,6 +111,7 @@ def assert_one_line_error(err: str) -> str:
 # successful runs
 # --------------------------------------------------------------------------
 
+
 def test_run_writes_results_and_prints_summary(fake_sim, config_file, tmp_path, capsys):
     out_dir = tmp_path / "out"
     code, out, err = run_cli(capsys, "run", config_file, "--out", out_dir)
@@ -111,7 +122,7 @@ def test_run_writes_results_and_prints_summary(fake_sim, config_file, tmp_path, 
     assert data["config"]["liquid"] == {"volume": 0.05}  # provenance added by the CLI
     assert "phasefield_version" in data
 
-    call, = fake_sim.calls
+    (call,) = fake_sim.calls
     assert call["restart"] is None and call["progress"] is True
     assert Path(call["snapshot_path"]) == out_dir / "snapshot.h5"
     assert call["scene"].volume == 0.05
@@ -121,15 +132,15 @@ def test_run_writes_results_and_prints_summary(fake_sim, config_file, tmp_path, 
     assert "12.5 s" in out
     sphere_rows = [line.split() for line in out.splitlines() if line.strip().startswith(("0 ", "1 "))]
     assert [row[0] for row in sphere_rows] == ["0", "1"]
-    assert float(sphere_rows[0][-1]) == 3.0   # |F| of (0, 0, 3)
-    assert float(sphere_rows[1][-1]) == 5.0   # |F| of (0, 4, -3)
+    assert float(sphere_rows[0][-1]) == 3.0  # |F| of (0, 0, 3)
+    assert float(sphere_rows[1][-1]) == 5.0  # |F| of (0, 4, -3)
     assert "warning: grid is coarse" in err
 
 
 def test_not_converged_is_reported(fake_sim, config_file, tmp_path, capsys):
     fake_sim.options["converged"] = False
     code, out, _ = run_cli(capsys, "run", config_file, "--out", tmp_path / "out")
-    assert code == 1                                   # not converged: the result is written, the exit says so
+    assert code == 1  # not converged: the result is written, the exit says so
     assert "NOT converged after 321 iterations" in out
 
 
@@ -142,8 +153,9 @@ def test_quiet_prints_no_summary(fake_sim, config_file, tmp_path, capsys):
 def test_format_summary_tolerates_missing_keys():
     from phasefield.io.config import load_scene
 
-    scene = load_scene({"spheres": [{"center": [0, 0, 0], "radius": 1, "contact_angle": 0}],
-                        "liquid": {"pressure": -1}})
+    scene = load_scene(
+        {"spheres": [{"center": [0, 0, 0], "radius": 1, "contact_angle": 0}], "liquid": {"pressure": -1}}
+    )
     text = cli.format_summary({"spheres": [{"force": None}]}, scene)
     assert "n/a" in text and "fixed pressure" in text
 
@@ -156,6 +168,7 @@ def test_version(capsys):
 # --------------------------------------------------------------------------
 # errors
 # --------------------------------------------------------------------------
+
 
 def test_bad_config_one_line_exit_2(fake_sim, tmp_path, capsys):
     path = tmp_path / "bad.yaml"
@@ -242,6 +255,7 @@ def test_usage_error_exit_2(capsys):
 # restart
 # --------------------------------------------------------------------------
 
+
 def test_restart_takes_scene_from_snapshot(fake_sim, config_file, tmp_path, capsys):
     first = tmp_path / "first"
     assert run_cli(capsys, "run", config_file, "--out", first, "-q")[0] == 0
@@ -298,11 +312,13 @@ def test_too_large_a_grid_is_one_line_exit_2(tmp_path, capsys, monkeypatch):
     """Not the fake simulator: the real one refuses before allocating, and the CLI says so in one line."""
     from phasefield import grid as gridmod
 
-    monkeypatch.setattr(gridmod, "available_memory", lambda: 2 ** 20)
+    monkeypatch.setattr(gridmod, "available_memory", lambda: 2**20)
     cfg = tmp_path / "big.yaml"
-    cfg.write_text("spheres:\n  - {center: [0, 0, -1.05], radius: 1, contact_angle: 30}\n"
-                   "  - {center: [0, 0, 1.05], radius: 1, contact_angle: 30}\nliquid: {volume: 0.05}\n"
-                   "grid: {axisymmetric: false}\n")
+    cfg.write_text(
+        "spheres:\n  - {center: [0, 0, -1.05], radius: 1, contact_angle: 30}\n"
+        "  - {center: [0, 0, 1.05], radius: 1, contact_angle: 30}\nliquid: {volume: 0.05}\n"
+        "grid: {axisymmetric: false}\n"
+    )
     assert cli.main(["run", str(cfg), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("phasefield: error: grid.spacing:") and "GiB" in err[0]
@@ -312,6 +328,7 @@ def test_too_large_a_grid_is_one_line_exit_2(tmp_path, capsys, monkeypatch):
 # --------------------------------------------------------------------------
 # exit codes and warnings (the conventions of a command-line science tool)
 # --------------------------------------------------------------------------
+
 
 def test_a_warning_is_printed_once_and_strict_makes_it_fail(fake_sim, config_file, tmp_path, capsys):
     code, _, err = run_cli(capsys, "run", config_file, "--out", tmp_path / "a")
@@ -333,8 +350,10 @@ def test_a_run_that_does_not_converge_exits_1_and_says_so_once(axisymmetric, tmp
     """The real solver, stopped after 5 iterations: the results are written, the exit code is 1, and
     the non-convergence is said once (summary on stdout, one warning on stderr)."""
     cfg = tmp_path / "scene.yaml"
-    cfg.write_text(CONFIG_TEXT + f"grid: {{cells_per_meniscus: 8, axisymmetric: {str(axisymmetric).lower()}}}\n"
-                   "solver: {max_iterations: 5}\n")
+    cfg.write_text(
+        CONFIG_TEXT + f"grid: {{cells_per_meniscus: 8, axisymmetric: {str(axisymmetric).lower()}}}\n"
+        "solver: {max_iterations: 5}\n"
+    )
     code, out, err = run_cli(capsys, "run", cfg, "--out", tmp_path / "out", "--quiet")
     assert code == 1
     assert read_json(tmp_path / "out" / "result.json")["converged"] is False
@@ -345,6 +364,7 @@ def test_a_run_that_does_not_converge_exits_1_and_says_so_once(axisymmetric, tmp
 def test_python_dash_m_phasefield():
     done = subprocess.run([sys.executable, "-m", "phasefield", "--help"], capture_output=True, text=True)
     assert done.returncode == 0 and "usage: phasefield" in done.stdout and "export" in done.stdout
-    done = subprocess.run([sys.executable, "-m", "phasefield", "run", "no-such-file.yaml", "--out", "x"],
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "phasefield", "run", "no-such-file.yaml", "--out", "x"], capture_output=True, text=True
+    )
     assert done.returncode == 2 and done.stderr.strip().count("\n") == 0 and "no-such-file.yaml" in done.stderr

@@ -1,4 +1,5 @@
 """Scene config loading and validation (phasefield.io.config)."""
+
 from __future__ import annotations
 
 import copy
@@ -48,6 +49,7 @@ def without_scene_config(scene: Scene) -> Scene:
 # valid configs
 # --------------------------------------------------------------------------
 
+
 def test_minimal_config_loads_with_defaults():
     scene = load_scene(base())
     assert scene.spheres == (Sphere((0.0, 0.0, -1.05), 1.0, 30.0), Sphere((0.0, 0.0, 1.05), 1.0, 30.0))
@@ -70,10 +72,24 @@ def test_full_config_loads():
     raw = base()
     raw["liquid"] = {"pressure": -3}
     raw["surface_tension"] = 0.072
-    raw["grid"] = {"spacing": 0.02, "interface_width": 0.03, "cells_per_width": 2, "solid_margin": 4,
-                   "box_margin": 3, "max_cells": 1_000_000}
-    raw["solver"] = {"method": "cahn-hilliard", "max_iterations": 100, "energy_tol": 1e-8,
-                     "pressure_tol": 1e-2, "force_tol": 0, "check_every": 10, "history": 5, "time_step": 0.1}
+    raw["grid"] = {
+        "spacing": 0.02,
+        "interface_width": 0.03,
+        "cells_per_width": 2,
+        "solid_margin": 4,
+        "box_margin": 3,
+        "max_cells": 1_000_000,
+    }
+    raw["solver"] = {
+        "method": "cahn-hilliard",
+        "max_iterations": 100,
+        "energy_tol": 1e-8,
+        "pressure_tol": 1e-2,
+        "force_tol": 0,
+        "check_every": 10,
+        "history": 5,
+        "time_step": 0.1,
+    }
     scene = load_scene(raw)
     assert scene.pressure == -3.0 and scene.volume is None and scene.mode == "fixed_pressure"
     assert scene.grid.spacing == 0.02 and scene.grid.max_cells == 1_000_000
@@ -82,8 +98,12 @@ def test_full_config_loads():
 
 
 def test_single_sphere_and_null_auto_settings():
-    raw = {"spheres": [{"center": [0, 0, 0], "radius": 2, "contact_angle": 180}],
-           "liquid": {"volume": 1}, "grid": {"spacing": None}, "solver": None}
+    raw = {
+        "spheres": [{"center": [0, 0, 0], "radius": 2, "contact_angle": 180}],
+        "liquid": {"volume": 1},
+        "grid": {"spacing": None},
+        "solver": None,
+    }
     scene = load_scene(raw)
     assert scene.grid.spacing is None and scene.solver == SolverSettings()
 
@@ -149,6 +169,7 @@ def test_load_scene_rejects_other_types():
 # round trip
 # --------------------------------------------------------------------------
 
+
 def test_round_trip_of_a_full_scene():
     raw = base()
     raw["grid"] = {"spacing": 0.01}
@@ -181,6 +202,7 @@ def test_specs_cover_every_dataclass_field():
 # --------------------------------------------------------------------------
 # validation errors
 # --------------------------------------------------------------------------
+
 
 def mutate(path: tuple, value=None, delete: bool = False) -> dict:
     """A copy of base() with the item at ``path`` set to ``value`` (or deleted)."""
@@ -256,15 +278,18 @@ def test_validation_error(config, field, words):
     assert str(err).startswith(field)
 
 
-@pytest.mark.parametrize("path, typo, suggestion, field", [
-    ((), "sphere", "spheres", "sphere"),
-    ((), "surface_tenson", "surface_tension", "surface_tenson"),
-    (("spheres", 0), "radus", "radius", "spheres[0].radus"),
-    (("spheres", 1), "contact_angel", "contact_angle", "spheres[1].contact_angel"),
-    (("liquid",), "volum", "volume", "liquid.volum"),
-    (("grid",), "spaceing", "spacing", "grid.spaceing"),
-    (("solver",), "max_iteration", "max_iterations", "solver.max_iteration"),
-])
+@pytest.mark.parametrize(
+    "path, typo, suggestion, field",
+    [
+        ((), "sphere", "spheres", "sphere"),
+        ((), "surface_tenson", "surface_tension", "surface_tenson"),
+        (("spheres", 0), "radus", "radius", "spheres[0].radus"),
+        (("spheres", 1), "contact_angel", "contact_angle", "spheres[1].contact_angel"),
+        (("liquid",), "volum", "volume", "liquid.volum"),
+        (("grid",), "spaceing", "spacing", "grid.spaceing"),
+        (("solver",), "max_iteration", "max_iterations", "solver.max_iteration"),
+    ],
+)
 def test_unknown_key_did_you_mean(path, typo, suggestion, field):
     raw = base()
     raw.setdefault("grid", {})
@@ -315,6 +340,7 @@ def test_coincident_spheres():
 # --------------------------------------------------------------------------
 # files
 # --------------------------------------------------------------------------
+
 
 def test_missing_file(tmp_path):
     path = tmp_path / "nope.yaml"
@@ -407,20 +433,30 @@ def valid_configs(draw) -> dict:
     if draw(st.booleans()):
         config["surface_tension"] = draw(st.floats(1e-3, 100.0))
     if draw(st.booleans()):
-        config["grid"] = draw(st.fixed_dictionaries({}, optional={
-            "spacing": st.one_of(st.none(), st.floats(1e-3, 1.0)),
-            "interface_width": st.one_of(st.none(), st.floats(1e-3, 1.0)),
-            "cells_per_width": st.floats(0.5, 4.0),
-            "max_cells": st.integers(1, 10**8),
-        }))
+        config["grid"] = draw(
+            st.fixed_dictionaries(
+                {},
+                optional={
+                    "spacing": st.one_of(st.none(), st.floats(1e-3, 1.0)),
+                    "interface_width": st.one_of(st.none(), st.floats(1e-3, 1.0)),
+                    "cells_per_width": st.floats(0.5, 4.0),
+                    "max_cells": st.integers(1, 10**8),
+                },
+            )
+        )
     if draw(st.booleans()):
-        config["solver"] = draw(st.fixed_dictionaries({}, optional={
-            "method": st.sampled_from(["lbfgs", "cahn-hilliard"]),
-            "max_iterations": st.integers(0, 10**6),
-            "energy_tol": st.floats(0, 1e-3),
-            "check_every": st.integers(1, 1000),
-            "time_step": st.one_of(st.none(), st.floats(1e-6, 1.0)),
-        }))
+        config["solver"] = draw(
+            st.fixed_dictionaries(
+                {},
+                optional={
+                    "method": st.sampled_from(["lbfgs", "cahn-hilliard"]),
+                    "max_iterations": st.integers(0, 10**6),
+                    "energy_tol": st.floats(0, 1e-3),
+                    "check_every": st.integers(1, 1000),
+                    "time_step": st.one_of(st.none(), st.floats(1e-6, 1.0)),
+                },
+            )
+        )
     return config
 
 
@@ -435,8 +471,14 @@ def test_random_valid_configs_load_and_round_trip(config):
 
 
 BAD_VALUES = st.one_of(
-    st.just(float("nan")), st.just(float("inf")), st.just(-float("inf")),
-    st.booleans(), st.text(max_size=5), st.none(), st.just([1.0]), st.just({"a": 1}),
+    st.just(float("nan")),
+    st.just(float("inf")),
+    st.just(-float("inf")),
+    st.booleans(),
+    st.text(max_size=5),
+    st.none(),
+    st.just([1.0]),
+    st.just({"a": 1}),
 )
 
 
@@ -446,10 +488,26 @@ def invalid_configs(draw) -> tuple[dict, str]:
     config = copy.deepcopy(draw(valid_configs()))
     i = draw(st.integers(0, len(config["spheres"]) - 1))
     sphere = config["spheres"][i]
-    kind = draw(st.sampled_from([
-        "radius", "angle", "bad_radius", "center", "missing", "unknown", "liquid_both", "liquid_none",
-        "volume", "method", "spacing", "integer", "overlap", "empty",
-    ]))
+    kind = draw(
+        st.sampled_from(
+            [
+                "radius",
+                "angle",
+                "bad_radius",
+                "center",
+                "missing",
+                "unknown",
+                "liquid_both",
+                "liquid_none",
+                "volume",
+                "method",
+                "spacing",
+                "integer",
+                "overlap",
+                "empty",
+            ]
+        )
+    )
     if kind == "radius":
         sphere["radius"] = draw(st.floats(-10, 0))
         return config, f"spheres[{i}].radius"
@@ -460,8 +518,11 @@ def invalid_configs(draw) -> tuple[dict, str]:
         sphere["radius"] = draw(BAD_VALUES)
         return config, f"spheres[{i}].radius"
     if kind == "center":
-        sphere["center"] = draw(st.one_of(
-            st.lists(finite, max_size=2), st.lists(finite, min_size=4, max_size=6), finite, st.text(max_size=3)))
+        sphere["center"] = draw(
+            st.one_of(
+                st.lists(finite, max_size=2), st.lists(finite, min_size=4, max_size=6), finite, st.text(max_size=3)
+            )
+        )
         return config, f"spheres[{i}].center"
     if kind == "missing":
         key = draw(st.sampled_from(["center", "radius", "contact_angle"]))
@@ -486,7 +547,9 @@ def invalid_configs(draw) -> tuple[dict, str]:
         config["grid"] = {"spacing": draw(st.one_of(st.floats(-1, 0), st.just(float("nan")), st.booleans()))}
         return config, "grid.spacing"
     if kind == "integer":
-        config["solver"] = {"check_every": draw(st.one_of(st.floats(0.1, 0.9), st.integers(-5, 0), st.text(max_size=3)))}
+        config["solver"] = {
+            "check_every": draw(st.one_of(st.floats(0.1, 0.9), st.integers(-5, 0), st.text(max_size=3)))
+        }
         return config, "solver.check_every"
     if kind == "overlap":
         if len(config["spheres"]) < 2:
@@ -515,7 +578,7 @@ def test_random_valid_scenes_build_a_grid(config):
 
     config = copy.deepcopy(config)
     rmax = max(s["radius"] for s in config["spheres"])
-    config["grid"] = {"spacing": rmax / 4, "max_cells": 300_000}     # coarse: the test is the plumbing
+    config["grid"] = {"spacing": rmax / 4, "max_cells": 300_000}  # coarse: the test is the plumbing
     config.pop("solver", None)
     scene = load_scene(config)
     try:
@@ -535,18 +598,18 @@ def test_a_grid_larger_than_the_memory_is_refused_before_allocating(monkeypatch)
     from phasefield import grid as gridmod
     from phasefield import simulate
 
-    monkeypatch.setattr(gridmod, "available_memory", lambda: 50 * 2 ** 20)   # 50 MiB
+    monkeypatch.setattr(gridmod, "available_memory", lambda: 50 * 2**20)  # 50 MiB
     scene = load_scene(dict(base(), grid={"cells_per_meniscus": 30, "axisymmetric": False}))
     with pytest.raises(ConfigError) as info:
         simulate(scene)
     assert info.value.field == "grid.spacing"
     assert "GiB of memory" in info.value.reason and "available" in info.value.reason
-    need = gridmod.memory_estimate(10 ** 6, 2, 10)
-    assert need == 10 ** 6 * 8 * (gridmod.ARRAYS_PER_CELL + 20 + 2)
+    need = gridmod.memory_estimate(10**6, 2, 10)
+    assert need == 10**6 * 8 * (gridmod.ARRAYS_PER_CELL + 20 + 2)
 
 
 def test_available_memory_is_read():
     from phasefield import grid as gridmod
 
     mem = gridmod.available_memory()
-    assert mem is None or mem > 2 ** 20
+    assert mem is None or mem > 2**20

@@ -14,6 +14,7 @@ The geometry alone is checked on synthetic fields phi = tanh(d / (sqrt2 eps))
 of the exact meniscus (d its signed distance), where only interpolation error
 is left.
 """
+
 from __future__ import annotations
 
 import json
@@ -35,20 +36,26 @@ from phasefield.symmetry import NO_MIRRORS, detect_mirrors
 
 RESOLUTION = 14.0
 VOLUME, GAP = 0.05, 0.1
-LENGTH_TOL = 0.015        # relative, contact-line length vs 2 pi R sin(beta)
-AREA_TOL = 0.03           # relative, sharp wetted area vs 2 pi R^2 (1 - cos beta)
-ANGLE_TOL = 1.5           # degrees, mean apparent angle vs Young's angle (30 and 60 deg)
-ANGLE_TOL_SMALL = 3.0     # degrees, at 20 deg (the fit is less well conditioned near tangency)
-FORCE_EXACT_TOL = 0.02    # relative, section and contact-line force vs the exact force
-FORCE_VW_TOL = 0.005      # relative, section and contact-line force vs the virtual-work force
+LENGTH_TOL = 0.015  # relative, contact-line length vs 2 pi R sin(beta)
+AREA_TOL = 0.03  # relative, sharp wetted area vs 2 pi R^2 (1 - cos beta)
+ANGLE_TOL = 1.5  # degrees, mean apparent angle vs Young's angle (30 and 60 deg)
+ANGLE_TOL_SMALL = 3.0  # degrees, at 20 deg (the fit is less well conditioned near tangency)
+FORCE_EXACT_TOL = 0.02  # relative, section and contact-line force vs the exact force
+FORCE_VW_TOL = 0.005  # relative, section and contact-line force vs the virtual-work force
 
 
 def scene_of(theta0, theta1=None, resolution=RESOLUTION, volume=VOLUME, gap=GAP):
     z = 1.0 + gap / 2.0
-    return load_scene({"spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": theta0},
-                                   {"center": [0, 0, z], "radius": 1.0,
-                                    "contact_angle": theta0 if theta1 is None else theta1}],
-                       "liquid": {"volume": volume}, "grid": {"cells_per_meniscus": resolution, "axisymmetric": False}})
+    return load_scene(
+        {
+            "spheres": [
+                {"center": [0, 0, -z], "radius": 1.0, "contact_angle": theta0},
+                {"center": [0, 0, z], "radius": 1.0, "contact_angle": theta0 if theta1 is None else theta1},
+            ],
+            "liquid": {"volume": volume},
+            "grid": {"cells_per_meniscus": resolution, "axisymmetric": False},
+        }
+    )
 
 
 def measure(result, **kw):
@@ -78,6 +85,7 @@ def relaxed():
             cache[key] = simulate(scene_of(theta, resolution=resolution))
             assert cache[key].converged, cache[key].warnings
         return cache[key]
+
     return get
 
 
@@ -111,7 +119,7 @@ def test_apparent_angle_is_youngs_angle(relaxed, theta):
         assert e["contact_angle_mean"] == pytest.approx(theta, abs=ANGLE_TOL)
         lo, hi = e["contact_angle_range"]
         assert lo <= e["contact_angle_mean"] <= hi
-        assert e["contact_angle_std"] < 0.5        # an axisymmetric line: one angle all round
+        assert e["contact_angle_std"] < 0.5  # an axisymmetric line: one angle all round
         assert hi - lo < 2.0
 
 
@@ -123,7 +131,7 @@ def test_sharp_forces_match_exact_and_virtual_work(relaxed, theta):
         f_vw = axial(e["force"], s)
         for key in ("force_sharp", "force_contact_line"):
             f = np.asarray(e[key])
-            assert np.hypot(f[0], f[1]) < 1e-3 * ex.force           # along the axis
+            assert np.hypot(f[0], f[1]) < 1e-3 * ex.force  # along the axis
             assert axial(f, s) == pytest.approx(ex.force, rel=FORCE_EXACT_TOL)
             assert axial(f, s) == pytest.approx(f_vw, rel=FORCE_VW_TOL)
     assert not [w for w in res.warnings if "sharp" in w or "apparent" in w]
@@ -136,8 +144,14 @@ def test_errors_shrink_with_resolution(relaxed):
     errors = []
     for resolution in (RESOLUTION, 22.0):
         e = relaxed(theta, resolution).spheres[0]
-        errors.append((abs(e["contact_line_length"] / length - 1), abs(e["wetted_area_sharp"] / area - 1),
-                       abs(e["contact_angle_mean"] - theta), abs(axial(e["force_sharp"], 0) / ex.force - 1)))
+        errors.append(
+            (
+                abs(e["contact_line_length"] / length - 1),
+                abs(e["wetted_area_sharp"] / area - 1),
+                abs(e["contact_angle_mean"] - theta),
+                abs(axial(e["force_sharp"], 0) / ex.force - 1),
+            )
+        )
     for coarse, fine in zip(*errors):
         assert fine < 0.8 * coarse
 
@@ -152,7 +166,7 @@ def test_unequal_angles_without_mirror(unequal):
     assert e0["contact_angle_mean"] == pytest.approx(20.0, abs=ANGLE_TOL_SMALL)
     assert e1["contact_angle_mean"] == pytest.approx(60.0, abs=ANGLE_TOL)
     for s, e in enumerate(res.spheres):
-        tol = 2 if s == 0 else 1                  # the 20-degree side extrapolates less well
+        tol = 2 if s == 0 else 1  # the 20-degree side extrapolates less well
         assert e["contact_line_length"] == pytest.approx(ex.contact_line_lengths[s], rel=tol * LENGTH_TOL)
         assert e["wetted_area_sharp"] == pytest.approx(ex.wetted_areas[s], rel=tol * AREA_TOL)
         assert axial(e["force_sharp"], s) == pytest.approx(ex.force, rel=FORCE_EXACT_TOL)
@@ -214,7 +228,7 @@ def _rotation(axis):
     v = np.cross(z, axis)
     c = float(z @ axis)
     vx = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-    return np.eye(3) + vx + vx @ vx / (1 + c)      # maps z onto axis
+    return np.eye(3) + vx + vx @ vx / (1 + c)  # maps z onto axis
 
 
 def synthetic(theta, axis=(0.0, 0.0, 1.0), resolution=RESOLUTION):
@@ -224,18 +238,24 @@ def synthetic(theta, axis=(0.0, 0.0, 1.0), resolution=RESOLUTION):
     rot = _rotation(axis)
     z = 1.0 + GAP / 2
     c0, c1 = rot @ [0, 0, -z], rot @ [0, 0, z]
-    scene = load_scene({"spheres": [{"center": list(c0), "radius": 1.0, "contact_angle": theta},
-                                    {"center": list(c1), "radius": 1.0, "contact_angle": theta}],
-                        "liquid": {"volume": VOLUME},
-                        "grid": {"cells_per_meniscus": resolution, "symmetry": tuple(axis) == (0.0, 0.0, 1.0)}})
+    scene = load_scene(
+        {
+            "spheres": [
+                {"center": list(c0), "radius": 1.0, "contact_angle": theta},
+                {"center": list(c1), "radius": 1.0, "contact_angle": theta},
+            ],
+            "liquid": {"volume": VOLUME},
+            "grid": {"cells_per_meniscus": resolution, "symmetry": tuple(axis) == (0.0, 0.0, 1.0)},
+        }
+    )
     h, eps = gridmod.resolve_resolution(scene)
     mirrors = detect_mirrors(scene) if scene.grid.symmetry else NO_MIRRORS
-    half = np.abs(rot) @ [0.6, 0.6, 0.45]          # the bridge and the fitting shells
+    half = np.abs(rot) @ [0.6, 0.6, 0.45]  # the bridge and the fitting shells
     lo, hi = mirrors.clip_box(-half, half)
     grid = gridmod.build_grid(scene, h, eps, lo, hi)
     r_p, z_p = ex.profile(8001)
     tree = cKDTree(np.c_[r_p, z_p])
-    local = grid.points() @ rot                    # coordinates in the bridge frame
+    local = grid.points() @ rot  # coordinates in the bridge frame
     r = np.hypot(local[..., 0], local[..., 1])
     zl = local[..., 2]
     d, _ = tree.query(np.c_[r.ravel(), zl.ravel()])
@@ -247,8 +267,9 @@ def synthetic(theta, axis=(0.0, 0.0, 1.0), resolution=RESOLUTION):
     return scene, grid, phi, mirrors, ex
 
 
-@pytest.mark.parametrize("theta,axis", sample([(30.0, (0.0, 0.0, 1.0)), (60.0, (0.0, 0.0, 1.0)),
-                                               (30.0, (0.3, 0.5, 0.81))], 3))
+@pytest.mark.parametrize(
+    "theta,axis", sample([(30.0, (0.0, 0.0, 1.0)), (60.0, (0.0, 0.0, 1.0)), (30.0, (0.3, 0.5, 0.81))], 3)
+)
 def test_synthetic_meniscus_is_recovered(theta, axis):
     """Only interpolation error is left: line, area and angle to 0.3 % / 0.5 deg, forces to 0.2 %,
     also for a bridge axis oblique to the grid (no mirrors)."""
@@ -270,15 +291,20 @@ def test_synthetic_meniscus_is_recovered(theta, axis):
 
 
 def test_dry_and_fully_wet_spheres():
-    scene = load_scene({"spheres": [{"center": [0, 0, 0], "radius": 1.0, "contact_angle": 30.0}],
-                        "liquid": {"volume": 0.1}, "grid": {"spacing": 0.04}})
+    scene = load_scene(
+        {
+            "spheres": [{"center": [0, 0, 0], "radius": 1.0, "contact_angle": 30.0}],
+            "liquid": {"volume": 0.1},
+            "grid": {"spacing": 0.04},
+        }
+    )
     h, eps = gridmod.resolve_resolution(scene)
     grid = gridmod.build_grid(scene, h, eps, [-1.4] * 3, [1.4] * 3)
     radius = np.linalg.norm(grid.points(), axis=-1)
     dry = contact.shape_measures(scene, grid, -np.ones(grid.shape), NO_MIRRORS, 0.0)["spheres"][0]
     assert dry["contact_lines"] == "dry" and dry["contact_line_length"] == 0.0 and dry["wetted_area_sharp"] == 0.0
     assert dry["contact_angle_mean"] is None and dry["force_sharp"] == [0.0, 0.0, 0.0]
-    film = np.tanh((1.2 - radius) / (SQRT2 * eps))       # a film 0.2 thick all round
+    film = np.tanh((1.2 - radius) / (SQRT2 * eps))  # a film 0.2 thick all round
     wet = contact.shape_measures(scene, grid, film, NO_MIRRORS, 0.0)["spheres"][0]
     assert wet["contact_lines"] == "fully wet" and wet["wetted_area_sharp"] == pytest.approx(4 * math.pi)
     assert wet["contact_angle_mean"] is None and wet["force_contact_line"] is None
@@ -286,8 +312,14 @@ def test_dry_and_fully_wet_spheres():
 
 def test_pressure_of_each_body():
     """With several liquid bodies, a cap takes the pressure of the body reaching towards its pole."""
-    scene = load_scene({"spheres": [{"center": c, "radius": 1.0, "contact_angle": 30.0}
-                                    for c in ([0, 0, 0], [2.1, 0, 0], [0, 2.1, 0])], "liquid": {"volume": 0.1}})
+    scene = load_scene(
+        {
+            "spheres": [
+                {"center": c, "radius": 1.0, "contact_angle": 30.0} for c in ([0, 0, 0], [2.1, 0, 0], [0, 2.1, 0])
+            ],
+            "liquid": {"volume": 0.1},
+        }
+    )
     bodies = [{"spheres": [0, 1], "laplace_pressure": -3.0}, {"spheres": [0, 2], "laplace_pressure": -1.0}]
     p = contact._Pressures(scene, 7.0, bodies)
     assert p.cap(0, np.array([1.0, 0, 0])) == -3.0
@@ -306,4 +338,4 @@ def test_unequal_exact_reduces_to_the_symmetric_bridge():
         assert u.neck_radius == pytest.approx(e.neck_radius, rel=1e-6)
     u = bridge_unequal_angles(VOLUME, GAP, 20.0, 60.0)
     assert u.force_spread < 1e-8 * u.force
-    assert u.half_filling_angles[0] > u.half_filling_angles[1]      # the more wetting sphere holds more
+    assert u.half_filling_angles[0] > u.half_filling_angles[1]  # the more wetting sphere holds more

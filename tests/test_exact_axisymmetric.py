@@ -1,4 +1,5 @@
 """The general axisymmetric two-sphere bridge (phasefield.exact.unequal) against what it must reduce to."""
+
 from __future__ import annotations
 
 import math

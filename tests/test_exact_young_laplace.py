@@ -11,6 +11,7 @@
    cylinder solution, fixed-volume vs fixed-pressure solutions, branch stability;
 4. scaling with radius and surface tension.
 """
+
 from __future__ import annotations
 
 import functools
@@ -101,10 +102,9 @@ def _independent_check(sol: BridgeSolution):
     def rhs(z, y):
         r, p, v = y
         q = 1.0 + p * p
-        return [p, q / r - dp * q ** 1.5, math.pi * r * r]
+        return [p, q / r - dp * q**1.5, math.pi * r * r]
 
-    out = solve_ivp(rhs, (0.0, zc), [r0, 0.0, 0.0], method="LSODA", rtol=1e-12, atol=1e-14,
-                    dense_output=True)
+    out = solve_ivp(rhs, (0.0, zc), [r0, 0.0, 0.0], method="LSODA", rtol=1e-12, atol=1e-14, dense_output=True)
     assert out.status == 0
     r, p, v = out.y[:, -1]
     beta = math.atan2(r, zc0 - zc)
@@ -115,10 +115,10 @@ def _independent_check(sol: BridgeSolution):
     assert math.degrees(angle) == pytest.approx(sol.contact_angle, abs=1e-6)
     h = 1.0 - math.cos(beta)
     vol = 2.0 * (v - math.pi * h * h * (3.0 - h) / 3.0)
-    assert vol * R ** 3 == pytest.approx(sol.volume, rel=1e-7)
+    assert vol * R**3 == pytest.approx(sol.volume, rel=1e-7)
     zz = np.linspace(0.0, zc, 2001)[:-1]
     rr = out.sol(zz)[0]
-    assert np.all(rr ** 2 + (zz - zc0) ** 2 > 1.0 - 1e-9), "interface cuts through the sphere"
+    assert np.all(rr**2 + (zz - zc0) ** 2 > 1.0 - 1e-9), "interface cuts through the sphere"
 
 
 # --------------------------------------------------------------------------- #
@@ -127,12 +127,15 @@ def _independent_check(sol: BridgeSolution):
 @pytest.mark.parametrize("row", sample(_ref_rows("pendular_exact.tsv"), 6), ids=_row_id)
 def test_reference_fixed_volume(row):
     sol = _fv(float(row["volume"]), float(row["gap"]), float(row["contact_angle_deg"]))
-    _check_row(row, {
-        "force_over_2piRsigma": sol.force / (2 * math.pi),
-        "half_filling_angle_deg": sol.half_filling_angle,
-        "laplace_pressure": sol.laplace_pressure,
-        "neck_radius": sol.neck_radius,
-    })
+    _check_row(
+        row,
+        {
+            "force_over_2piRsigma": sol.force / (2 * math.pi),
+            "half_filling_angle_deg": sol.half_filling_angle,
+            "laplace_pressure": sol.laplace_pressure,
+            "neck_radius": sol.neck_radius,
+        },
+    )
     assert sol.gap == pytest.approx(float(row["gap"]), abs=1e-10)
     assert sol.volume == pytest.approx(float(row["volume"]), rel=1e-9)
 
@@ -146,12 +149,15 @@ def test_reference_fixed_pressure(row):
         assert bridge_fixed_pressure_all(dp, gap, theta) == []
         return
     sol = bridge_fixed_pressure(dp, gap, theta)
-    _check_row(row, {
-        "half_filling_angle_deg": sol.half_filling_angle,
-        "volume": sol.volume,
-        "force_over_2piRsigma": sol.force / (2 * math.pi),
-        "neck_radius": sol.neck_radius,
-    })
+    _check_row(
+        row,
+        {
+            "half_filling_angle_deg": sol.half_filling_angle,
+            "volume": sol.volume,
+            "force_over_2piRsigma": sol.force / (2 * math.pi),
+            "neck_radius": sol.neck_radius,
+        },
+    )
     assert sol.laplace_pressure == pytest.approx(dp, rel=1e-12)
     assert sol.gap == pytest.approx(gap, abs=1e-11)
 
@@ -159,17 +165,21 @@ def test_reference_fixed_pressure(row):
 @pytest.mark.parametrize("row", sample(_ref_rows("pendular_rupture.tsv"), 3), ids=_row_id)
 def test_reference_rupture(row):
     sol = _rup(float(row["volume"]), float(row["contact_angle_deg"]))
-    _check_row(row, {
-        "rupture_gap": sol.gap,
-        "half_filling_angle_deg_at_rupture": sol.half_filling_angle,
-        "neck_radius_at_rupture": sol.neck_radius,
-        "laplace_pressure_at_rupture": sol.laplace_pressure,
-        "force_over_2piRsigma_at_rupture": sol.force / (2 * math.pi),
-    })
+    _check_row(
+        row,
+        {
+            "rupture_gap": sol.gap,
+            "half_filling_angle_deg_at_rupture": sol.half_filling_angle,
+            "neck_radius_at_rupture": sol.neck_radius,
+            "laplace_pressure_at_rupture": sol.laplace_pressure,
+            "force_over_2piRsigma_at_rupture": sol.force / (2 * math.pi),
+        },
+    )
 
 
-@pytest.mark.parametrize("theta,volume", sample([(t, v) for t in (0.0, 20.0, 40.0)
-                                                 for v in (0.001, 0.01, 0.05, 0.2)] + [(30.0, 0.01)], 13))
+@pytest.mark.parametrize(
+    "theta,volume", sample([(t, v) for t in (0.0, 20.0, 40.0) for v in (0.001, 0.01, 0.05, 0.2)] + [(30.0, 0.01)], 13)
+)
 def test_rupture_distance_lian_willett(theta, volume):
     """D_rup/R = (1 + theta/2)(V*^(1/3) + 0.1 V*^(2/3)), D = full surface-surface gap.
 
@@ -184,13 +194,19 @@ def test_rupture_distance_lian_willett(theta, volume):
 
 def _willett_simple(gap, volume, theta):
     s_plus = (gap / 2.0) * math.sqrt(1.0 / volume)  # half separation * sqrt(R/V)
-    return math.cos(math.radians(theta)) / (1.0 + 2.1 * s_plus + 10.0 * s_plus ** 2)
+    return math.cos(math.radians(theta)) / (1.0 + 2.1 * s_plus + 10.0 * s_plus**2)
 
 
-@pytest.mark.parametrize("theta,volume,tol", [
-    (0.0, 1e-6, 0.03), (20.0, 1e-6, 0.03), (40.0, 1e-6, 0.03),
-    (0.0, 1e-5, 0.04), (20.0, 1e-5, 0.04),
-])
+@pytest.mark.parametrize(
+    "theta,volume,tol",
+    [
+        (0.0, 1e-6, 0.03),
+        (20.0, 1e-6, 0.03),
+        (40.0, 1e-6, 0.03),
+        (0.0, 1e-5, 0.04),
+        (20.0, 1e-5, 0.04),
+    ],
+)
 @pytest.mark.parametrize("s_plus", [0.0, 0.25, 0.5, 1.0])
 def test_force_willett_simple_small_volume(theta, volume, tol, s_plus):
     """Willett et al. (2000): F/(2 pi R sigma) = cos(theta)/(1 + 2.1 S+ + 10 S+^2).
@@ -209,8 +225,10 @@ def test_force_willett_simple_small_volume(theta, volume, tol, s_plus):
 @pytest.mark.parametrize("theta", [0.0, 40.0])
 def test_force_willett_is_small_volume_limit(theta):
     """The deviation from Willett's simple law (largest at contact) shrinks as V -> 0."""
-    errs = [abs(bridge_fixed_volume(v, 0.0, theta).force / (2 * math.pi) / math.cos(math.radians(theta)) - 1)
-            for v in (1e-3, 1e-4, 1e-5, 1e-6)]
+    errs = [
+        abs(bridge_fixed_volume(v, 0.0, theta).force / (2 * math.pi) / math.cos(math.radians(theta)) - 1)
+        for v in (1e-3, 1e-4, 1e-5, 1e-6)
+    ]
     assert errs == sorted(errs, reverse=True)
     assert errs[-1] < 0.02 and errs[0] > 0.05
 
@@ -320,14 +338,23 @@ def test_fixed_volume_branch_is_continuous_from_contact_to_rupture():
     with pytest.raises(NoBridgeError):
         bridge_fixed_volume(volume, 1.001 * rup.gap, theta)
     # at the fold the gap is stationary: nearby volumes rupture at nearby gaps only
-    assert bridge_fixed_volume(volume, 0.99999 * rup.gap, theta).neck_radius == pytest.approx(
-        rup.neck_radius, rel=0.05)
+    assert bridge_fixed_volume(volume, 0.99999 * rup.gap, theta).neck_radius == pytest.approx(rup.neck_radius, rel=0.05)
 
 
-@pytest.mark.parametrize("theta,volume,gap", sample([
-    (0.0, 0.001, 0.09), (20.0, 0.05, 0.3), (30.0, 0.2, 0.78), (40.0, 0.01, 0.29), (60.0, 0.2, 1.0),
-    (80.0, 0.05, 0.7),
-], 2))
+@pytest.mark.parametrize(
+    "theta,volume,gap",
+    sample(
+        [
+            (0.0, 0.001, 0.09),
+            (20.0, 0.05, 0.3),
+            (30.0, 0.2, 0.78),
+            (40.0, 0.01, 0.29),
+            (60.0, 0.2, 1.0),
+            (80.0, 0.05, 0.7),
+        ],
+        2,
+    ),
+)
 def test_fast_and_robust_fixed_volume_paths_agree(theta, volume, gap):
     """Newton in the arc-length chart vs. the neck-radius walk on the chart sheets."""
     from phasefield.exact import young_laplace as yl
@@ -351,10 +378,20 @@ def test_long_bridge_by_continuation():
     assert r[1000] > r[1000:].min() + 1e-3  # the symmetry plane is a belly, the necks lie inside
 
 
-@pytest.mark.parametrize("theta,volume,frac", sample([
-    (0.0, 0.001, 0.3), (0.0, 0.05, 0.6), (20.0, 0.01, 0.5), (40.0, 0.01, 0.98), (60.0, 0.05, 0.9),
-    (80.0, 0.001, 0.5),
-], 6))
+@pytest.mark.parametrize(
+    "theta,volume,frac",
+    sample(
+        [
+            (0.0, 0.001, 0.3),
+            (0.0, 0.05, 0.6),
+            (20.0, 0.01, 0.5),
+            (40.0, 0.01, 0.98),
+            (60.0, 0.05, 0.9),
+            (80.0, 0.001, 0.5),
+        ],
+        6,
+    ),
+)
 def test_fixed_volume_solution_is_a_fixed_pressure_root(theta, volume, frac):
     """Solve at fixed V, then at the resulting (dp, gap): the same bridge must be found."""
     gap = frac * _rup(volume, theta).gap
@@ -379,8 +416,10 @@ def test_fixed_pressure_branches(theta, dp, gap):
         again = bridge_fixed_volume(sol.volume, gap, theta)
         assert again.neck_radius == pytest.approx(sol.neck_radius, rel=1e-7)
         h = 1e-3 * sol.volume
-        slope = (bridge_fixed_volume(sol.volume + h, gap, theta).laplace_pressure
-                 - bridge_fixed_volume(sol.volume - h, gap, theta).laplace_pressure) / (2 * h)
+        slope = (
+            bridge_fixed_volume(sol.volume + h, gap, theta).laplace_pressure
+            - bridge_fixed_volume(sol.volume - h, gap, theta).laplace_pressure
+        ) / (2 * h)
         assert sign * slope > 0
 
 
@@ -392,15 +431,18 @@ def test_no_stable_bridge_message_and_type():
     assert issubclass(NoBridgeError, ValueError)
 
 
-@pytest.mark.parametrize("kwargs", [
-    dict(volume=-1e-3, gap=0.1, contact_angle=0.0),
-    dict(volume=1e-3, gap=-0.1, contact_angle=0.0),
-    dict(volume=1e-3, gap=0.1, contact_angle=90.0),
-    dict(volume=1e-3, gap=0.1, contact_angle=-5.0),
-    dict(volume=1e-3, gap=0.1, contact_angle=0.0, radius=0.0),
-    dict(volume=1e-3, gap=0.1, contact_angle=0.0, surface_tension=-1.0),
-    dict(volume=float("nan"), gap=0.1, contact_angle=0.0),
-])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(volume=-1e-3, gap=0.1, contact_angle=0.0),
+        dict(volume=1e-3, gap=-0.1, contact_angle=0.0),
+        dict(volume=1e-3, gap=0.1, contact_angle=90.0),
+        dict(volume=1e-3, gap=0.1, contact_angle=-5.0),
+        dict(volume=1e-3, gap=0.1, contact_angle=0.0, radius=0.0),
+        dict(volume=1e-3, gap=0.1, contact_angle=0.0, surface_tension=-1.0),
+        dict(volume=float("nan"), gap=0.1, contact_angle=0.0),
+    ],
+)
 def test_invalid_input(kwargs):
     with pytest.raises(PhasefieldError):
         bridge_fixed_volume(**kwargs)
@@ -412,13 +454,20 @@ def test_invalid_input(kwargs):
 def test_scaling_with_radius_and_surface_tension():
     R, sigma = 2.5e-3, 0.072
     ref = _fv(0.05, 0.2, 30.0)
-    sol = bridge_fixed_volume(0.05 * R ** 3, 0.2 * R, 30.0, radius=R, surface_tension=sigma)
+    sol = bridge_fixed_volume(0.05 * R**3, 0.2 * R, 30.0, radius=R, surface_tension=sigma)
     assert sol.gap == pytest.approx(ref.gap * R, rel=1e-12)
-    assert sol.volume == pytest.approx(ref.volume * R ** 3, rel=1e-12)
-    for name, factor in (("laplace_pressure", sigma / R), ("force", sigma * R), ("neck_radius", R),
-                         ("contact_radius", R), ("contact_height", R), ("liquid_gas_area", R * R),
-                         ("wetted_area", R * R), ("surface_energy", sigma * R * R),
-                         ("force_contact_line", sigma * R)):
+    assert sol.volume == pytest.approx(ref.volume * R**3, rel=1e-12)
+    for name, factor in (
+        ("laplace_pressure", sigma / R),
+        ("force", sigma * R),
+        ("neck_radius", R),
+        ("contact_radius", R),
+        ("contact_height", R),
+        ("liquid_gas_area", R * R),
+        ("wetted_area", R * R),
+        ("surface_energy", sigma * R * R),
+        ("force_contact_line", sigma * R),
+    ):
         assert getattr(sol, name) == pytest.approx(getattr(ref, name) * factor, rel=1e-8), name
     assert sol.half_filling_angle == pytest.approx(ref.half_filling_angle, rel=1e-8)
     assert sol.force_over_2piRsigma == pytest.approx(ref.force_over_2piRsigma, rel=1e-8)
@@ -427,12 +476,11 @@ def test_scaling_with_radius_and_surface_tension():
     np.testing.assert_allclose(r, r1 * R, rtol=1e-8)
     np.testing.assert_allclose(z, z1 * R, rtol=1e-8, atol=1e-14)
 
-    p = bridge_fixed_pressure(ref.laplace_pressure * sigma / R, 0.2 * R, 30.0, radius=R,
-                              surface_tension=sigma)
-    assert p.volume == pytest.approx(0.05 * R ** 3, rel=1e-7)
+    p = bridge_fixed_pressure(ref.laplace_pressure * sigma / R, 0.2 * R, 30.0, radius=R, surface_tension=sigma)
+    assert p.volume == pytest.approx(0.05 * R**3, rel=1e-7)
     assert p.force == pytest.approx(ref.force * sigma * R, rel=1e-7)
 
     rup_ref = _rup(0.01, 20.0)
-    rup = rupture_gap(0.01 * R ** 3, 20.0, radius=R, surface_tension=sigma)
+    rup = rupture_gap(0.01 * R**3, 20.0, radius=R, surface_tension=sigma)
     assert rup.gap == pytest.approx(rup_ref.gap * R, rel=1e-6)
     assert rup.force == pytest.approx(rup_ref.force * sigma * R, rel=1e-4)

@@ -5,6 +5,7 @@ comparison fails, so a smoke run is a physics test at a coarse grid and a loose 
 scripts of ``validation/`` and ``benchmarks/`` take minutes to hours; here only their command line is
 checked (they import, parse their arguments and describe themselves).
 """
+
 from __future__ import annotations
 
 import importlib.util
@@ -28,9 +29,13 @@ def load(path: Path):
 
 
 def test_every_example_and_script_is_collected():
-    assert [p.name for p in EXAMPLES] == ["pendular_bridge.py", "pressure_bridge.py", "pull_off_rupture.py",
-                                          "trimer.py"]
-    assert len(SCRIPTS) >= 19          # the globs find the scripts: validation/ and benchmarks/ hold 19
+    assert [p.name for p in EXAMPLES] == [
+        "pendular_bridge.py",
+        "pressure_bridge.py",
+        "pull_off_rupture.py",
+        "trimer.py",
+    ]
+    assert len(SCRIPTS) >= 19  # the globs find the scripts: validation/ and benchmarks/ hold 19
 
 
 @pytest.mark.parametrize("path", SCRIPTS + EXAMPLES, ids=lambda p: f"{p.parent.name}/{p.name}")
@@ -42,8 +47,11 @@ def test_help(path, capsys):
     assert out.startswith("usage:") and len(out.splitlines()) > 2
 
 
-@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow) if p.name in SLOW_EXAMPLES else p
-                                  for p in EXAMPLES], ids=lambda p: p.name)
+@pytest.mark.parametrize(
+    "path",
+    [pytest.param(p, marks=pytest.mark.slow) if p.name in SLOW_EXAMPLES else p for p in EXAMPLES],
+    ids=lambda p: p.name,
+)
 def test_example_smoke_run_meets_its_tolerance(path, capsys):
     status = load(path).main(["--smoke"])
     out = capsys.readouterr().out

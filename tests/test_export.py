@@ -6,6 +6,7 @@ covers the whole scene (the mirror images included), and the liquid fraction sum
 volume, V = h^3 sum psi h(phi).  The bridge of these scenes is a ring about the z axis, wider in x and y
 than tall in z, so a swap of axes cannot go unseen.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -29,7 +30,7 @@ def snapshot_3d(tmp_path_factory):
     path = tmp_path_factory.mktemp("export3d") / "snapshot.h5"
     scene = two_spheres(30.0, 0.1, volume=VOLUME, grid={"cells_per_meniscus": 8, "axisymmetric": False})
     result = pf.simulate(scene, snapshot_path=path)
-    assert result.settings["symmetry"]["factor"] == 8          # the field is an octant: unfolding is tested
+    assert result.settings["symmetry"]["factor"] == 8  # the field is an octant: unfolding is tested
     return path, result
 
 
@@ -53,14 +54,14 @@ def test_field_points_are_the_scene_points(snapshot_3d, tmp_path):
     np.testing.assert_allclose(lo, -hi, atol=1e-9)
     liquid = np.asarray(image.points)[image.point_data["liquid_fraction"] > 0.5]
     extent = liquid.max(axis=0) - liquid.min(axis=0)
-    assert extent[0] == pytest.approx(extent[1]) and extent[2] < 0.5 * extent[0]     # a ring about z
+    assert extent[0] == pytest.approx(extent[1]) and extent[2] < 0.5 * extent[0]  # a ring about z
 
 
 def test_liquid_fraction_sums_to_the_volume(snapshot_3d, tmp_path):
     path, result = snapshot_3d
     image = pv.read(export.export_snapshot(path, tmp_path / "vtk")[export.FIELD_NAME])
     h = image.spacing[0]
-    volume = h ** 3 * float(np.sum(image.point_data["liquid_fraction"]))
+    volume = h**3 * float(np.sum(image.point_data["liquid_fraction"]))
     assert volume == pytest.approx(VOLUME, rel=1e-6)
     assert volume == pytest.approx(result.volume, rel=1e-6)
     # psi is the fluid indicator, psi = max(0, 1 - sum_s S(d_s)), S(d) = (1 - tanh(d / (sqrt2 w))) / 2,
@@ -70,6 +71,7 @@ def test_liquid_fraction_sums_to_the_volume(snapshot_3d, tmp_path):
     width = result.settings["wall_width"]
     expected = np.maximum(0.0, 1.0 - np.sum(0.5 * (1.0 - np.tanh(d / (np.sqrt(2.0) * width))), axis=0))
     np.testing.assert_allclose(image.point_data["fluid_fraction"], expected, atol=1e-9)
+
 
 def test_surface_and_spheres_read_back(snapshot_3d, tmp_path):
     path, _ = snapshot_3d
@@ -88,7 +90,7 @@ def test_an_axisymmetric_run_exports_its_revolved_field(tmp_path):
     """The (r, z) run's snapshot is its field revolved into 3-D; the export is that field, whole."""
     path = tmp_path / "snapshot.h5"
     scene = two_spheres(30.0, 0.1, volume=VOLUME, grid={"cells_per_meniscus": 10})
-    assert scene.grid.axisymmetric is True                       # auto: coaxial spheres
+    assert scene.grid.axisymmetric is True  # auto: coaxial spheres
     pf.simulate(scene, snapshot_path=path)
     image = pv.read(export.export_snapshot(path, tmp_path / "vtk")[export.FIELD_NAME])
     volume = image.spacing[0] ** 3 * float(np.sum(image.point_data["liquid_fraction"]))
@@ -114,7 +116,7 @@ def test_export_command(snapshot_3d, tmp_path, capsys):
     assert cli.main(["export", str(path), "--out", str(tmp_path / "vtk")]) == 0
     printed = capsys.readouterr().out.split()
     assert sorted(printed) == sorted(str(tmp_path / "vtk" / n) for n in export.EXPORT_NAMES)
-    assert cli.main(["export", str(path), "--out", str(tmp_path / "vtk")]) == 2     # exists: one line, exit 2
+    assert cli.main(["export", str(path), "--out", str(tmp_path / "vtk")]) == 2  # exists: one line, exit 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--overwrite" in err[0]
     assert cli.main(["export", str(tmp_path / "missing.h5"), "--out", str(tmp_path / "x")]) == 2

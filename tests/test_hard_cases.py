@@ -9,6 +9,7 @@ Complete wetting (0 deg) and touching spheres (gap 0) are in the core validation
 tests/test_pendular_bridge.py; the solvers' step rejection and non-finite guard in
 tests/test_solvers.py; volume conservation across a rupture in tests/test_rupture.py.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -28,6 +29,7 @@ def two_spheres(*args, grid=None, **kwargs):
     """:func:`phasefield.builders.two_spheres` on the 3-D grid, which these cases stress (auto would take
     the (r, z) grid for a coaxial pair)."""
     return builders.two_spheres(*args, grid={"axisymmetric": False, **(grid or {})}, **kwargs)
+
 
 LEVEL = 14.0
 GRID = {"cells_per_meniscus": LEVEL}
@@ -49,6 +51,7 @@ def _check_equilibrium(res, volume, third_law=1e-6):
 
 
 # -- contact angles ----------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("theta", sample([150.0, 120.0], 2))
 def test_non_wetting_bridge_is_the_exact_convex_one(theta):
@@ -77,8 +80,9 @@ def test_non_wetting_bridge_escapes_sideways_without_the_symmetry():
     h, eps = gridmod.resolve_resolution(full)
     g = gridmod.build_grid(full, h, eps, *gridmod.initial_box(full, h, eps, gridmod.choose_initial_reach(full)))
     phi = np.roll(measures.sample(st.grid, st.phi, g.points(), st.mirrors), 2, axis=0)
-    nudged = Snapshot(config={}, phi=phi, grid_origin=g.origin, grid_spacing=h, iteration=0, solver_state={},
-                      measures={})
+    nudged = Snapshot(
+        config={}, phi=phi, grid_origin=g.origin, grid_spacing=h, iteration=0, solver_state={}, measures={}
+    )
     free = simulate(full, restart=nudged)
     assert free.converged and free.volume == pytest.approx(volume, rel=VOLUME_TOL)
     assert free.energy < held.energy - 0.1
@@ -97,7 +101,7 @@ def test_nearly_drying_spheres_squeeze_the_liquid_out():
     rho = (3 * each / (4 * np.pi)) ** (1 / 3)
     assert res.laplace_pressure == pytest.approx(2 / rho, rel=0.03)
     assert max(np.linalg.norm(s["force"]) for s in res.spheres) < 0.01 * 2 * np.pi
-    if len(res.clusters) > 1:       # mirror images of one droplet: said, not hidden
+    if len(res.clusters) > 1:  # mirror images of one droplet: said, not hidden
         assert any("mirror-image copies" in w for w in res.warnings)
 
 
@@ -115,9 +119,14 @@ def test_very_different_angles_on_the_two_sides():
 
 # -- geometry -----------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("gap,volume,theta", sample([(-0.005, 0.05, 30.0), (-0.02, 0.05, 30.0), (-0.05, 0.05, 30.0),
-                                                     (-0.02, 0.05, 60.0), (0.002, 0.01, 30.0)], 5),
-                         ids=["overlap0.5%", "overlap2%", "overlap5%", "overlap2%-60deg", "gap0.3cell"])
+
+@pytest.mark.parametrize(
+    "gap,volume,theta",
+    sample(
+        [(-0.005, 0.05, 30.0), (-0.02, 0.05, 30.0), (-0.05, 0.05, 30.0), (-0.02, 0.05, 60.0), (0.002, 0.01, 30.0)], 5
+    ),
+    ids=["overlap0.5%", "overlap2%", "overlap5%", "overlap2%-60deg", "gap0.3cell"],
+)
 def test_overlapping_and_sub_voxel_gaps(gap, volume, theta):
     """Overlaps up to the 5% the config allows, and a gap of 0.3 cells.  With overlap the liquid
     presses on each sphere only outside their intersection circle (the exact force subtracts the
@@ -140,7 +149,7 @@ def test_radii_one_to_ten():
     _check_equilibrium(res, volume, third_law=2e-3)
     assert axial_force(res) == pytest.approx(exact.force, rel=FORCE_TOL)
     assert res.laplace_pressure == pytest.approx(exact.laplace_pressure, rel=PRESSURE_TOL)
-    assert not res.warnings                    # incl. the sharp section force agreeing within 1%
+    assert not res.warnings  # incl. the sharp section force agreeing within 1%
     assert res.state.grid.n_cells < 400_000
 
 
@@ -177,10 +186,11 @@ def test_a_meniscus_of_a_few_interface_widths_is_flagged():
     assert rho == pytest.approx(rho_exact, rel=0.1)
     cells_per_width = res.settings["interface_width"] / res.settings["spacing"]
     suggested = float(flagged[0].split("refine to spacing <= ")[1].split()[0])
-    assert suggested == pytest.approx(rho / (3 * cells_per_width), rel=5e-3)     # printed to 3 digits
+    assert suggested == pytest.approx(rho / (3 * cells_per_width), rel=5e-3)  # printed to 3 digits
 
 
 # -- placement on the grid -----------------------------------------------------------------------
+
 
 @pytest.mark.slow
 def test_rotated_scene_gives_the_same_force():
@@ -216,24 +226,29 @@ def test_grid_offset_by_a_fraction_of_a_cell_gives_the_same_force():
     out = []
     for shift in (np.zeros(3), h * np.array([0.37, 0.21, 0.13])):
         g = gridmod.build_grid(scene, h, eps, lo + shift, hi + shift)
-        res = relax_lbfgs(DiscreteProblem(scene, g, model, NO_MIRRORS), gridmod.initial_field(scene, g, reach),
-                          scene.solver, volume_target=scene.volume)
+        res = relax_lbfgs(
+            DiscreteProblem(scene, g, model, NO_MIRRORS),
+            gridmod.initial_field(scene, g, reach),
+            scene.solver,
+            volume_target=scene.volume,
+        )
         assert res.converged
         out.append((0.5 * (res.forces[0][2] - res.forces[1][2]), res.laplace_pressure, res.forces))
     (f_a, p_a, _), (f_b, p_b, forces_b) = out
     assert f_b == pytest.approx(f_a, rel=0.005)
     assert p_b == pytest.approx(p_a, rel=0.005)
-    assert np.hypot(*forces_b[1][:2]) < 1e-3 * abs(f_b)        # off-centre cells: no spurious side force
+    assert np.hypot(*forces_b[1][:2]) < 1e-3 * abs(f_b)  # off-centre cells: no spurious side force
 
 
 @pytest.mark.slow
 def test_translating_the_scene_changes_nothing():
     a = simulate(two_spheres(30.0, 0.05, volume=0.05, grid=GRID))
     b = simulate(two_spheres(30.0, 0.05, volume=0.05, center=(0.123, -4.56, 7.89), grid=GRID))
-    assert axial_force(b) == pytest.approx(axial_force(a), rel=1e-6)     # the same to the solver tolerance
+    assert axial_force(b) == pytest.approx(axial_force(a), rel=1e-6)  # the same to the solver tolerance
 
 
 # -- near the fold -------------------------------------------------------------------------------
+
 
 def test_bridge_at_97_percent_of_the_fold_from_a_cold_start():
     """Near the fold the bridge's soft mode makes relaxation slow and a thin neck tempts a naive

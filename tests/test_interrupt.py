@@ -3,6 +3,7 @@
 The run is a real ``phasefield run`` in a child process whose tolerances are zero, so it would
 relax for ever; it is signalled once its first checkpoint exists.
 """
+
 from __future__ import annotations
 
 import json
@@ -20,8 +21,10 @@ from phasefield.cli import main
 from phasefield.io.snapshot import read_snapshot
 
 SCENE = {
-    "spheres": [{"center": [0, 0, -1.04], "radius": 1.0, "contact_angle": 20},
-                {"center": [0, 0, 1.04], "radius": 1.0, "contact_angle": 20}],
+    "spheres": [
+        {"center": [0, 0, -1.04], "radius": 1.0, "contact_angle": 20},
+        {"center": [0, 0, 1.04], "radius": 1.0, "contact_angle": 20},
+    ],
     "liquid": {"volume": 0.04},
 }
 # the 3-D grid, fine enough to be still relaxing seconds after the first checkpoint (an (r, z) run of the
@@ -30,27 +33,37 @@ GRID = {"cells_per_meniscus": 40, "axisymmetric": False}
 
 
 def _start(tmp_path, name):
-    endless = dict(SCENE, grid=GRID, solver={"energy_tol": 0, "pressure_tol": 0, "force_tol": 0, "check_every": 5,
-                                  "max_iterations": 10 ** 7})
+    endless = dict(
+        SCENE,
+        grid=GRID,
+        solver={"energy_tol": 0, "pressure_tol": 0, "force_tol": 0, "check_every": 5, "max_iterations": 10**7},
+    )
     cfg = tmp_path / f"{name}.yaml"
     cfg.write_text(yaml.safe_dump(endless))
     out = tmp_path / name
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
-    proc = subprocess.Popen([sys.executable, "-m", "phasefield.cli", "run", str(cfg), "--out", str(out), "--quiet"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "phasefield.cli", "run", str(cfg), "--out", str(out), "--quiet"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
     deadline = time.monotonic() + 120
     while not (out / "snapshot.h5").exists():
         if proc.poll() is not None or time.monotonic() > deadline:
             proc.kill()
             pytest.fail(f"the run never wrote a checkpoint: {proc.communicate()}")
         time.sleep(0.05)
-    time.sleep(1.0)          # let it iterate past the first checkpoint
+    time.sleep(1.0)  # let it iterate past the first checkpoint
     assert proc.poll() is None, proc.communicate()
     return proc, out
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("sig,code", sample([(signal.SIGTERM, 143), (signal.SIGINT, 130)], 2), ids=["SIGTERM", "SIGINT"])
+@pytest.mark.parametrize(
+    "sig,code", sample([(signal.SIGTERM, 143), (signal.SIGINT, 130)], 2), ids=["SIGTERM", "SIGINT"]
+)
 def test_killed_run_leaves_a_resumable_snapshot(tmp_path, sig, code):
     proc, out = _start(tmp_path, "run")
     proc.send_signal(sig)
@@ -67,8 +80,9 @@ def test_killed_run_leaves_a_resumable_snapshot(tmp_path, sig, code):
     # resume with ordinary tolerances: the run converges to the bridge's volume from the saved state
     cfg = tmp_path / "scene.yaml"
     cfg.write_text(yaml.safe_dump(dict(SCENE, grid=GRID)))
-    assert main(["run", str(cfg), "--restart", str(out / "snapshot.h5"), "--out", str(out), "--overwrite",
-                 "--quiet"]) == 0
+    assert (
+        main(["run", str(cfg), "--restart", str(out / "snapshot.h5"), "--out", str(out), "--overwrite", "--quiet"]) == 0
+    )
     data = json.loads((out / "result.json").read_text())
     assert data["converged"] is True and data["iterations"] > snap.iteration
     assert data["volume"] == pytest.approx(0.04, rel=1e-8)

@@ -1,5 +1,6 @@
 """The compiled stencils agree with their plain-numpy twins, and the gradient
 and force are the derivatives of the discrete energy (finite differences)."""
+
 import numpy as np
 import pytest
 
@@ -13,13 +14,19 @@ from phasefield.scene import GridSettings, Scene, Sphere
 
 @pytest.fixture(scope="module")
 def small():
-    scene = Scene(spheres=(Sphere((0.013, -0.021, -1.04), 1.0, 30.0), Sphere((0.0, 0.017, 1.06), 0.9, 70.0)),
-                  volume=0.05, grid=GridSettings(spacing=0.05))
+    scene = Scene(
+        spheres=(Sphere((0.013, -0.021, -1.04), 1.0, 30.0), Sphere((0.0, 0.017, 1.06), 0.9, 70.0)),
+        volume=0.05,
+        grid=GridSettings(spacing=0.05),
+    )
     eps = 0.075
     g = build_grid(scene, 0.05, eps, np.array([-0.5, -0.45, -0.9]), np.array([0.45, 0.5, 0.95]))
     rng = np.random.default_rng(1)
-    phi = np.clip(np.tanh((0.3 - np.linalg.norm(g.points()[..., :2], axis=-1)) / 0.1)
-                  + 0.1 * rng.standard_normal(g.shape), -1.2, 1.2)
+    phi = np.clip(
+        np.tanh((0.3 - np.linalg.norm(g.points()[..., :2], axis=-1)) / 0.1) + 0.1 * rng.standard_normal(g.shape),
+        -1.2,
+        1.2,
+    )
     phi[g.active == 0] = -1.0
     model = EnergyModel.for_scene(scene, eps)
     return scene, g, phi, model
@@ -57,10 +64,16 @@ def test_vector_kernels_match_reference(n):
     """The solvers' vector kernels against numpy, on sizes from 1 to 10^5."""
     rng = np.random.default_rng(n)
     a, b, c, w = (rng.standard_normal(n) for _ in range(4))
-    for name, args, out in (("dot", (a, b), None), ("weighted_dots", (a, b, np.abs(w)), None), ("max_abs", (a,), None),
-                            ("axpy", (None, 0.3, b), 0), ("axpy_dot", (None, -0.7, b, c), 0),
-                            ("axpy_weighted", (None, 0.3, b, w), 0), ("lincomb", (None, a, 0.4, b), 0),
-                            ("scaled_combination", (None, a, 0.4, b, c), 0)):
+    for name, args, out in (
+        ("dot", (a, b), None),
+        ("weighted_dots", (a, b, np.abs(w)), None),
+        ("max_abs", (a,), None),
+        ("axpy", (None, 0.3, b), 0),
+        ("axpy_dot", (None, -0.7, b, c), 0),
+        ("axpy_weighted", (None, 0.3, b, w), 0),
+        ("lincomb", (None, a, 0.4, b), 0),
+        ("scaled_combination", (None, a, 0.4, b, c), 0),
+    ):
         results = []
         for mod in (kernels, kernels_reference):
             y = None if out is None else (c.copy() if name.startswith("axpy") else np.zeros(n))
@@ -78,8 +91,20 @@ def test_force_matches_reference(small):
     w = np.zeros(g.shape)
     kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, -2.0, w)
     for s in scene.spheres:
-        args = (phi, g.psi, g.active, w, g.origin, g.spacing, np.asarray(s.center), s.radius, s.cos_theta,
-                1.0, m.interface_width, m.interface_width)
+        args = (
+            phi,
+            g.psi,
+            g.active,
+            w,
+            g.origin,
+            g.spacing,
+            np.asarray(s.center),
+            s.radius,
+            s.cos_theta,
+            1.0,
+            m.interface_width,
+            m.interface_width,
+        )
         np.testing.assert_allclose(kernels.sphere_force(*args), kernels_reference.sphere_force(*args), rtol=1e-10)
 
 
@@ -116,7 +141,7 @@ def test_force_is_minus_derivative_of_energy_wrt_sphere_position(small):
                 spheres[s] = Sphere(tuple(c), spheres[s].radius, spheres[s].contact_angle)
                 sc2 = Scene(spheres=tuple(spheres), volume=scene.volume, grid=scene.grid)
                 g2 = build_grid(sc2, g.spacing, g.interface_width, lo, hi)
-                g2.active = g.active   # the same unknowns: differentiate at a fixed active set
+                g2.active = g.active  # the same unknowns: differentiate at a fixed active set
                 f, _ = DiscreteProblem(sc2, g2, m).energy_gradient(phi, dp, np.zeros(g.shape))
                 vals.append(f)
             fd = -(vals[0] - vals[1]) / (2 * d)
@@ -136,4 +161,4 @@ def test_meridian_crossings_match_reference():
         np.testing.assert_array_equal(np.isnan(a), np.isnan(b))
         np.testing.assert_allclose(a[~np.isnan(a)], b[~np.isnan(b)], rtol=1e-12)
         assert not np.isnan(a).all()
-    assert np.isnan(a).any()       # 60 steps of 0.002 do not reach the outer shells
+    assert np.isnan(a).any()  # 60 steps of 0.002 do not reach the outer shells

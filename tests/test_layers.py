@@ -17,6 +17,7 @@ The layers, lowest first (docs/architecture.md describes each module):
 10. the public calls (api), export, rendering, Surface Evolver
 11. the command line and the package facade
 """
+
 from __future__ import annotations
 
 import ast
@@ -69,8 +70,11 @@ def _imports(name: str, path: Path, modules) -> set[str]:
         else:
             continue
         for t in targets:
-            t = t.removeprefix("phasefield.").removeprefix("phasefield") if t.startswith("phasefield") else (
-                t if node.__class__ is ast.ImportFrom and node.level else None)
+            t = (
+                t.removeprefix("phasefield.").removeprefix("phasefield")
+                if t.startswith("phasefield")
+                else (t if node.__class__ is ast.ImportFrom and node.level else None)
+            )
             # the package itself (``from . import grid``) is not an edge: its submodule is
             if t and t in modules and t != name:
                 found.add(t)
@@ -137,7 +141,7 @@ def test_the_cycle_finder_finds_a_cycle():
 
 def test_the_import_walker_sees_imports_inside_functions():
     assert "studies.accuracy" in GRAPH["api"]
-    assert "analysis.contact" in GRAPH["equilibrium"]         # imported on use, inside a function
+    assert "analysis.contact" in GRAPH["equilibrium"]  # imported on use, inside a function
 
 
 def test_imports_inside_functions_say_why():
@@ -154,9 +158,13 @@ def test_imports_inside_functions_say_why():
                     k = sub.lineno - 1
                     # a block of imports (and the calls between them) shares one comment above it
                     j = k
-                    while j > 0 and lines[j - 1].strip() and not lines[j - 1].strip().startswith(("#", '"""')) \
-                            and lines[j - 1].startswith(lines[k][: len(lines[k]) - len(lines[k].lstrip())]) \
-                            and lines[j - 1].strip().startswith(("import ", "from ", "matplotlib.use(")):
+                    while (
+                        j > 0
+                        and lines[j - 1].strip()
+                        and not lines[j - 1].strip().startswith(("#", '"""'))
+                        and lines[j - 1].startswith(lines[k][: len(lines[k]) - len(lines[k].lstrip())])
+                        and lines[j - 1].strip().startswith(("import ", "from ", "matplotlib.use("))
+                    ):
                         j -= 1
                     above = lines[j - 1].strip() if j else ""
                     if "#" not in lines[k] and not above.startswith("#"):

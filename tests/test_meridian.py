@@ -1,6 +1,7 @@
 """The liquid-gas surface of an (r, z) field from its meridian (phasefield.analysis.meridian), and the
 (r, z) field seen in 3-D (phasefield.axisymmetric.RevolvedView): against surfaces of revolution with
 known area and topology, and against the revolved 3-D field and its marching-cubes isosurface."""
+
 import math
 from types import SimpleNamespace
 
@@ -46,7 +47,7 @@ def test_a_ring_off_the_axis_is_a_torus():
     pieces = meridian.surface_topology(NO_SPHERES, g, phi)
     assert len(pieces) == 1
     assert (pieces[0]["euler_characteristic"], pieces[0]["boundary_loops"], pieces[0]["genus"]) == (0, 0, 1)
-    assert pieces[0]["area"] == pytest.approx(4 * math.pi ** 2 * R * a, rel=5e-4)
+    assert pieces[0]["area"] == pytest.approx(4 * math.pi**2 * R * a, rel=5e-4)
 
 
 def test_a_cap_on_a_sphere_is_a_disk_cut_on_the_sphere():
@@ -61,7 +62,7 @@ def test_a_cap_on_a_sphere_is_a_disk_cut_on_the_sphere():
     # the circle of intersection: z* = (zc^2 + 1 - b^2) / (2 zc); the cap beyond it has height zc + b - z*
     z_star = (zc * zc + 1 - b * b) / (2 * zc)
     assert piece["area"] == pytest.approx(2 * math.pi * b * (zc + b - z_star), rel=1e-3)
-    (curve, closed), = [c for c in meridian.meridian_curves(sph, g, phi) if c[0][:, 0].min() < 0 < c[0][:, 0].max()]
+    ((curve, closed),) = [c for c in meridian.meridian_curves(sph, g, phi) if c[0][:, 0].min() < 0 < c[0][:, 0].max()]
     assert not closed
     assert np.hypot(*curve[[0, -1]].T) == pytest.approx(1.0, abs=1e-12)
 
@@ -91,6 +92,6 @@ def test_a_broken_bridge_leaves_caps():
     res = ax.relax_coaxial(scene)
     zs = [s.center[2] for s in res.canonical.spheres]
     r, z = res.grid.axes()
-    phi = np.where(z[None, :] < 0.5 * (zs[0] + zs[1]), res.phi, -1.0)    # the upper half drained away
+    phi = np.where(z[None, :] < 0.5 * (zs[0] + zs[1]), res.phi, -1.0)  # the upper half drained away
     pieces = meridian.surface_topology(res.canonical, res.grid, phi)
     assert [(p["euler_characteristic"], p["boundary_loops"]) for p in pieces] == [(1, 1)]

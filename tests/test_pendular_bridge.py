@@ -7,6 +7,7 @@ any physics error we know of: a wrong contact angle by 5 degrees, a missing
 pressure term, the wrong wall construction or a wrong force derivative each
 move force or pressure by 5-50%.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -20,7 +21,7 @@ from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
 
 TEST_RESOLUTION = 14.0
-FORCE_TOL = 0.035       # relative
+FORCE_TOL = 0.035  # relative
 PRESSURE_TOL = 0.05
 NECK_TOL = 0.02
 VOLUME_TOL = 1e-8
@@ -29,8 +30,14 @@ VOLUME_TOL = 1e-8
 def two_spheres(contact_angle, gap, *, volume=None, pressure=None, resolution=TEST_RESOLUTION, **solver):
     """The coaxial pair on the 3-D grid, which this file validates (auto would take the (r, z) grid,
     validated in tests/test_axisymmetric.py)."""
-    return builders.two_spheres(contact_angle, gap, volume=volume, pressure=pressure,
-                                grid={"cells_per_meniscus": resolution, "axisymmetric": False}, solver=solver)
+    return builders.two_spheres(
+        contact_angle,
+        gap,
+        volume=volume,
+        pressure=pressure,
+        grid={"cells_per_meniscus": resolution, "axisymmetric": False},
+        solver=solver,
+    )
 
 
 def attraction(result):
@@ -52,8 +59,9 @@ def test_fixed_volume_matches_exact(theta, volume, gap):
     np.testing.assert_allclose(f0, -f1, atol=1e-6 * exact.force)
     assert np.hypot(f0[0], f0[1]) < 1e-6 * exact.force
     assert attraction(res) == pytest.approx(exact.force, rel=FORCE_TOL)
-    assert res.laplace_pressure == pytest.approx(exact.laplace_pressure, rel=PRESSURE_TOL,
-                                                 abs=0.02)  # near-zero pressures: absolute, in sigma/R
+    assert res.laplace_pressure == pytest.approx(
+        exact.laplace_pressure, rel=PRESSURE_TOL, abs=0.02
+    )  # near-zero pressures: absolute, in sigma/R
     assert res.bridges[0]["neck_radius"] == pytest.approx(exact.neck_radius, rel=NECK_TOL)
     assert len(res.clusters) == 1 and res.clusters[0]["spheres"] == [0, 1]
 
@@ -133,7 +141,7 @@ def test_box_grows_when_the_liquid_reaches_it(monkeypatch):
     def tight_box(scene_, h, eps, reach):
         lo, hi = original(scene_, h, eps, reach)
         mid = 0.5 * (lo + hi)
-        shrink = np.array([0.55, 0.55, 1.0])      # cuts through the bridge laterally
+        shrink = np.array([0.55, 0.55, 1.0])  # cuts through the bridge laterally
         return mid - shrink * (mid - lo), mid + shrink * (hi - mid)
 
     monkeypatch.setattr(gridmod, "initial_box", tight_box)
@@ -159,11 +167,16 @@ def test_two_separate_bridges_are_two_bodies():
     bridge; the full scene reports two bodies, each with half the liquid and the
     two-sphere force."""
     x = 1.6
-    cfg = {"spheres": [{"center": [-x, 0, -1.05], "radius": 1.0, "contact_angle": 30},
-                       {"center": [-x, 0, 1.05], "radius": 1.0, "contact_angle": 30},
-                       {"center": [x, 0, -1.05], "radius": 1.0, "contact_angle": 30},
-                       {"center": [x, 0, 1.05], "radius": 1.0, "contact_angle": 30}],
-           "liquid": {"volume": 0.1}, "grid": {"cells_per_meniscus": 10.0 * np.sqrt(2), "axisymmetric": False}}
+    cfg = {
+        "spheres": [
+            {"center": [-x, 0, -1.05], "radius": 1.0, "contact_angle": 30},
+            {"center": [-x, 0, 1.05], "radius": 1.0, "contact_angle": 30},
+            {"center": [x, 0, -1.05], "radius": 1.0, "contact_angle": 30},
+            {"center": [x, 0, 1.05], "radius": 1.0, "contact_angle": 30},
+        ],
+        "liquid": {"volume": 0.1},
+        "grid": {"cells_per_meniscus": 10.0 * np.sqrt(2), "axisymmetric": False},
+    }
     res = simulate(load_scene(cfg))
     assert res.settings["symmetry"]["factor"] == 8
     assert sorted(c["spheres"] for c in res.clusters) == [[0, 1], [2, 3]]

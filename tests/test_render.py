@@ -3,6 +3,7 @@
 Needs no display: VTK falls back to EGL or OSMesa (docs/rendering.md).  One
 coarse run (8 cells per meniscus) is shared by the module; pictures are small.
 """
+
 from __future__ import annotations
 
 import shutil
@@ -18,8 +19,10 @@ from phasefield.cli import main
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 SCENE = {
-    "spheres": [{"center": [0, 0, -1.05], "radius": 1.0, "contact_angle": 30},
-                {"center": [0, 0, 1.05], "radius": 1.0, "contact_angle": 30}],
+    "spheres": [
+        {"center": [0, 0, -1.05], "radius": 1.0, "contact_angle": 30},
+        {"center": [0, 0, 1.05], "radius": 1.0, "contact_angle": 30},
+    ],
     "liquid": {"volume": 0.05},
     "grid": {"cells_per_meniscus": 8, "axisymmetric": False},
 }
@@ -41,7 +44,7 @@ def read_png(path):
     """(height, width, 3) uint8 pixels of a PNG written by phasefield."""
     data = path.read_bytes()
     assert data[:8] == PNG_SIGNATURE
-    img = mpimg.imread(path)              # floats in [0, 1] for PNG
+    img = mpimg.imread(path)  # floats in [0, 1] for PNG
     assert img.dtype == np.float32
     return np.round(img[..., :3] * 255).astype(np.int16)
 
@@ -50,18 +53,18 @@ def colour_fractions(img):
     """Fractions of the picture that are liquid blue, sphere grey and dark contact line."""
     r, g, b = img[..., 0], img[..., 1], img[..., 2]
     blue = (b - r > 40) & (b > 90)
-    grey = (np.abs(r - g) < 8) & (np.abs(g - b) < 8) & (r > 40) & (r < 215)   # the background is >= 223
+    grey = (np.abs(r - g) < 8) & (np.abs(g - b) < 8) & (r > 40) & (r < 215)  # the background is >= 223
     dark = (r < 60) & (g < 70) & (b < 100) & (b > r)
     return blue.mean(), grey.mean(), dark.mean()
 
 
 def check_picture(img, size):
     assert img.shape == (size[1], size[0], 3)
-    assert img.std() > 20                                   # not blank
+    assert img.std() > 20  # not blank
     blue, grey, dark = colour_fractions(img)
-    assert blue > 0.03, blue                                # the liquid, translucent blue
-    assert grey > 0.3, grey                                 # the spheres
-    assert dark > 0.001, dark                               # the contact lines
+    assert blue > 0.03, blue  # the liquid, translucent blue
+    assert grey > 0.3, grey  # the spheres
+    assert dark > 0.001, dark  # the contact lines
     # the bridge is framed: its blue pixels centred in the picture, wider than tall (axis upright)
     rows, cols = np.nonzero((img[..., 2] - img[..., 0] > 40) & (img[..., 2] > 90))
     assert abs(cols.mean() / size[0] - 0.5) < 0.1 and abs(rows.mean() / size[1] - 0.5) < 0.15
@@ -79,7 +82,7 @@ def test_render_command_writes_a_picture(run_dir, tmp_path, capsys):
     assert main(["render", str(run_dir / "snapshot.h5"), "--out", str(png), "--size", f"{SIZE[0]}x{SIZE[1]}"]) == 0
     assert capsys.readouterr().out.strip() == str(png)
     check_picture(read_png(png), SIZE)
-    assert not list(tmp_path.glob(".pic.png.*"))            # no temporary file left behind
+    assert not list(tmp_path.glob(".pic.png.*"))  # no temporary file left behind
 
 
 def test_render_default_output_is_beside_the_snapshot(run_dir, tmp_path):

@@ -1,4 +1,5 @@
 """The command line on a real (coarse) scene, snapshots and restart."""
+
 from __future__ import annotations
 
 import json
@@ -11,10 +12,12 @@ from phasefield.cli import main
 from phasefield.io.snapshot import read_snapshot
 
 SCENE = {
-    "spheres": [{"center": [0, 0, -1.04], "radius": 1.0, "contact_angle": 20},
-                {"center": [0, 0, 1.04], "radius": 1.0, "contact_angle": 20}],
+    "spheres": [
+        {"center": [0, 0, -1.04], "radius": 1.0, "contact_angle": 20},
+        {"center": [0, 0, 1.04], "radius": 1.0, "contact_angle": 20},
+    ],
     "liquid": {"volume": 0.04},
-    "grid": {"cells_per_meniscus": 10, "axisymmetric": False},   # a restart continues a 3-D run
+    "grid": {"cells_per_meniscus": 10, "axisymmetric": False},  # a restart continues a 3-D run
 }
 
 
@@ -29,8 +32,16 @@ def test_run_writes_result_and_snapshot(scene_file, tmp_path, capsys):
     out = tmp_path / "run"
     assert main(["run", str(scene_file), "--out", str(out)]) == 0
     data = json.loads((out / "result.json").read_text())
-    for key in ("converged", "iterations", "wall_time_s", "volume", "laplace_pressure", "energy",
-                "spheres", "clusters"):
+    for key in (
+        "converged",
+        "iterations",
+        "wall_time_s",
+        "volume",
+        "laplace_pressure",
+        "energy",
+        "spheres",
+        "clusters",
+    ):
         assert key in data
     assert data["converged"] is True
     assert data["volume"] == pytest.approx(0.04, rel=1e-8)
@@ -49,7 +60,7 @@ def test_restart_continues_to_the_same_equilibrium(scene_file, tmp_path):
     short = tmp_path / "short.yaml"
     short.write_text(yaml.safe_dump(cfg))
     a = tmp_path / "a"
-    assert main(["run", str(short), "--out", str(a), "--quiet"]) == 1      # not converged: exit 1, state kept
+    assert main(["run", str(short), "--out", str(a), "--quiet"]) == 1  # not converged: exit 1, state kept
     first = json.loads((a / "result.json").read_text())
     assert first["converged"] is False and first["status"] != 0
     b = tmp_path / "b"
@@ -70,11 +81,18 @@ def test_run_with_a_sweep_writes_sweep_files(tmp_path, capsys):
     import csv
 
     scene = dict(SCENE)
-    scene["spheres"] = [{"center": [0, 0, -1.15], "radius": 1.0, "contact_angle": 20},
-                        {"center": [0, 0, 1.15], "radius": 1.0, "contact_angle": 20}]
+    scene["spheres"] = [
+        {"center": [0, 0, -1.15], "radius": 1.0, "contact_angle": 20},
+        {"center": [0, 0, 1.15], "radius": 1.0, "contact_angle": 20},
+    ]
     scene["grid"] = {"cells_per_meniscus": 8}
-    scene["sweep"] = {"move": [0, 1], "direction": "radial", "step": 0.1, "max_displacement": 0.4,
-                      "rupture_tolerance": 0.02}
+    scene["sweep"] = {
+        "move": [0, 1],
+        "direction": "radial",
+        "step": 0.1,
+        "max_displacement": 0.4,
+        "rupture_tolerance": 0.02,
+    }
     path = tmp_path / "sweep.yaml"
     path.write_text(yaml.safe_dump(scene))
     out = tmp_path / "run"
@@ -102,4 +120,4 @@ def test_run_with_a_sweep_writes_sweep_files(tmp_path, capsys):
     assert len(rows) == len(data["steps"]) and "gap_0-1" in rows[0] and "F1_z" in rows[0]
     assert (out / "force_distance.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert read_snapshot(out / "snapshot.h5").phi.ndim == 3
-    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 2      # not overwritten unasked
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 2  # not overwritten unasked

@@ -18,6 +18,7 @@ stable up to its fold (asserted below), so these sweeps keep the mirror (``grid.
 and run on an eighth of the box: without it the post-rupture relaxations alone took over 4 minutes.
 The rupture through the antisymmetric mode is tested on the (r, z) grid (tests/test_axisymmetric.py).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -28,8 +29,8 @@ from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene
 
 LEVEL = 22.0
-RUPTURE_TOL = 0.03     # relative, on the gap
-FORCE_TOL = 0.035      # relative, the core validation tolerance, up to 90% of the rupture gap
+RUPTURE_TOL = 0.03  # relative, on the gap
+FORCE_TOL = 0.035  # relative, the core validation tolerance, up to 90% of the rupture gap
 # (30 deg, V 0.01) took 4 of the suite's 15 minutes on the 3-D grid (post-rupture relaxations of 45-66 s);
 # it and (60 deg, V 0.05), which breaks through the antisymmetric mode, are checked on the (r, z) grid
 # instead (tests/test_axisymmetric.py), where a pull-off takes seconds
@@ -42,14 +43,23 @@ pytestmark = pytest.mark.slow
 
 def pull_off(theta, volume, start, step, tolerance):
     z = 1.0 + start / 2
-    return load_scene({
-        "spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": theta},
-                    {"center": [0, 0, z], "radius": 1.0, "contact_angle": theta}],
-        "liquid": {"volume": volume},
-        "grid": {"cells_per_meniscus": LEVEL, "mirror_swaps": True, "axisymmetric": False},
-        "sweep": {"move": [1], "direction": [0, 0, 1], "step": step, "max_displacement": 2 * step,
-                  "rupture_tolerance": tolerance},
-    })
+    return load_scene(
+        {
+            "spheres": [
+                {"center": [0, 0, -z], "radius": 1.0, "contact_angle": theta},
+                {"center": [0, 0, z], "radius": 1.0, "contact_angle": theta},
+            ],
+            "liquid": {"volume": volume},
+            "grid": {"cells_per_meniscus": LEVEL, "mirror_swaps": True, "axisymmetric": False},
+            "sweep": {
+                "move": [1],
+                "direction": [0, 0, 1],
+                "step": step,
+                "max_displacement": 2 * step,
+                "rupture_tolerance": tolerance,
+            },
+        }
+    )
 
 
 @pytest.fixture(scope="module", params=CASES, ids=lambda c: f"theta{c[0]:g}-V{c[1]:g}")
@@ -108,7 +118,7 @@ def test_the_bridge_survives_to_the_fold_neck(sweep):
     neck = last["bridges"][0]["neck_radius"]
     eps = res.settings["grid"]["interface_width"]
     assert neck < 1.15 * fold.neck_radius
-    assert fold.neck_radius < 8 * eps      # the test means something: the fold neck is only a few widths
+    assert fold.neck_radius < 8 * eps  # the test means something: the fold neck is only a few widths
     after = [r for r in res.steps if r["displacement"] > res.rupture_displacement]
     assert after and all(not r["bridges"] for r in after)
     assert all(np.linalg.norm(r["forces"][1]) < 0.02 * abs(fold.force) for r in after)

@@ -1,4 +1,5 @@
 """HDF5 snapshots and JSON results (phasefield.io.snapshot, phasefield.io.results)."""
+
 from __future__ import annotations
 
 import json
@@ -57,6 +58,7 @@ def error_of(path) -> SnapshotError:
 # --------------------------------------------------------------------------
 # round trip
 # --------------------------------------------------------------------------
+
 
 def test_round_trip(tmp_path):
     path = tmp_path / "snapshot.h5"
@@ -124,6 +126,7 @@ def test_invalid_arguments_write_nothing(tmp_path):
 # atomic writes
 # --------------------------------------------------------------------------
 
+
 def test_atomic_write_leaves_no_temp_file(tmp_path):
     path = tmp_path / "snapshot.h5"
     write_snapshot(path, **snapshot_kwargs())
@@ -145,8 +148,15 @@ def test_failed_write_keeps_previous_snapshot(tmp_path):
 
 def test_json_round_trip_and_numpy(tmp_path):
     path = tmp_path / "result.json"
-    obj = {"a": np.float32(1.5), "b": np.arange(3), "c": (1, 2), "d": np.bool_(True),
-           "e": float("nan"), "f": {"g": [np.int64(7)]}, "p": tmp_path}
+    obj = {
+        "a": np.float32(1.5),
+        "b": np.arange(3),
+        "c": (1, 2),
+        "d": np.bool_(True),
+        "e": float("nan"),
+        "f": {"g": [np.int64(7)]},
+        "p": tmp_path,
+    }
     write_json_atomic(path, obj)
     assert list_dir(tmp_path) == ["result.json"]
     data = read_json(path)
@@ -174,6 +184,7 @@ def test_json_unserialisable_leaves_nothing(tmp_path):
 # --------------------------------------------------------------------------
 # unreadable snapshots
 # --------------------------------------------------------------------------
+
 
 def test_missing_file(tmp_path):
     err = error_of(tmp_path / "nope.h5")

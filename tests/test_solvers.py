@@ -1,6 +1,7 @@
 """Relaxation schemes: the energy never increases, the volume is conserved to
 round-off along the way, and the virtual-work force is the derivative of the
 equilibrium energy with respect to the sphere positions."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -19,8 +20,12 @@ from phasefield.symmetry import detect_mirrors
 
 def _setup(gap=0.06, volume=0.04, theta=25.0, h=0.025, **solver):
     z = 1.0 + gap / 2
-    scene = Scene(spheres=(Sphere((0, 0, -z), 1.0, theta), Sphere((0, 0, z), 1.0, theta)), volume=volume,
-                  grid=GridSettings(spacing=h, axisymmetric=False), solver=SolverSettings(**solver))
+    scene = Scene(
+        spheres=(Sphere((0, 0, -z), 1.0, theta), Sphere((0, 0, z), 1.0, theta)),
+        volume=volume,
+        grid=GridSettings(spacing=h, axisymmetric=False),
+        solver=SolverSettings(**solver),
+    )
     h, eps = gridmod.resolve_resolution(scene)
     mirrors = detect_mirrors(scene)
     reach = gridmod.choose_initial_reach(scene)
@@ -58,18 +63,24 @@ def test_force_is_derivative_of_equilibrium_energy():
     the relaxed energy with both spheres moved apart by +-delta on the same grid."""
     tight = dict(max_iterations=4000, pressure_tol=1e-6, force_tol=1e-7, energy_tol=1e-14)
     scene, g, phi, model, mirrors, (lo, hi) = _setup(**tight)
-    base = relax_lbfgs(DiscreteProblem(scene, g, model, mirrors), phi, scene.solver,
-                       volume_target=scene.volume / mirrors.factor)
+    base = relax_lbfgs(
+        DiscreteProblem(scene, g, model, mirrors), phi, scene.solver, volume_target=scene.volume / mirrors.factor
+    )
     delta = 2e-3
     energies = []
     for sign in (1, -1):
         z = 1.0 + 0.03 + sign * delta
-        sc = Scene(spheres=(Sphere((0, 0, -z), 1.0, 25.0), Sphere((0, 0, z), 1.0, 25.0)), volume=scene.volume,
-                   grid=scene.grid, solver=scene.solver)
+        sc = Scene(
+            spheres=(Sphere((0, 0, -z), 1.0, 25.0), Sphere((0, 0, z), 1.0, 25.0)),
+            volume=scene.volume,
+            grid=scene.grid,
+            solver=scene.solver,
+        )
         g2 = gridmod.build_grid(sc, g.spacing, g.interface_width, lo, hi)
         g2.active = g.active
-        r = relax_lbfgs(DiscreteProblem(sc, g2, model, mirrors), base.phi, sc.solver,
-                        volume_target=scene.volume / mirrors.factor)
+        r = relax_lbfgs(
+            DiscreteProblem(sc, g2, model, mirrors), base.phi, sc.solver, volume_target=scene.volume / mirrors.factor
+        )
         energies.append(r.energy * mirrors.factor)
     # top sphere +delta, bottom -delta: dE = 2 F delta for the attractive force F
     fd = (energies[0] - energies[1]) / (4 * delta)
@@ -94,10 +105,12 @@ def test_suction_does_not_shift_the_bulk_phases():
     """With a constraint on int(phi) the multiplier dp would shift the bulk gas to
     phi = -1 + dp eps / (2 kappa) (about 0.05 here) and move liquid through the
     bulk; with V = int(psi h(phi)) the bulk stays at exactly -1."""
-    scene, g, phi, model, mirrors, _ = _setup(gap=0.0, volume=0.01, theta=0.0, h=0.012,
-                                              pressure_tol=1e-4, max_iterations=3000)
-    res = relax_lbfgs(DiscreteProblem(scene, g, model, mirrors), phi, scene.solver,
-                      volume_target=scene.volume / mirrors.factor)
+    scene, g, phi, model, mirrors, _ = _setup(
+        gap=0.0, volume=0.01, theta=0.0, h=0.012, pressure_tol=1e-4, max_iterations=3000
+    )
+    res = relax_lbfgs(
+        DiscreteProblem(scene, g, model, mirrors), phi, scene.solver, volume_target=scene.volume / mirrors.factor
+    )
     assert res.laplace_pressure < -12
     shift = abs(res.laplace_pressure) * g.interface_width / (2 * model.kappa)
     assert shift > 0.05
@@ -116,8 +129,9 @@ def test_cahn_hilliard_rejects_steps_that_raise_the_energy(time_step):
     phi = np.clip(phi + 0.3 * np.random.default_rng(0).standard_normal(phi.shape) * g.active, -1.0, 1.0)
     prob = DiscreteProblem(scene, g, model, mirrors)
     v0 = scene.volume / mirrors.factor
-    res = relax_cahn_hilliard(prob, phi, SolverSettings(max_iterations=3000, check_every=10, time_step=time_step),
-                              volume_target=v0)
+    res = relax_cahn_hilliard(
+        prob, phi, SolverSettings(max_iterations=3000, check_every=10, time_step=time_step), volume_target=v0
+    )
     assert res.history[0]["rejections"] > 0, "the huge first step was not rejected"
     assert np.all(np.diff(res.objectives) <= 0.0)
     assert res.volume == pytest.approx(v0, rel=1e-10)
@@ -183,11 +197,11 @@ def test_shift_invert_finds_the_lowest_eigenvalue_far_below_zero(constrained):
     spectrum = np.array([-5.0, -0.3, 1e-3, 2e-3, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0])
     q = ortho_group.rvs(len(spectrum), random_state=1)
     m = sparse.csc_matrix(q @ np.diag(spectrum) @ q.T)
-    normal = q[:, 1] if constrained else None        # the mode of -0.3 is constrained away
+    normal = q[:, 1] if constrained else None  # the mode of -0.3 is constrained away
     st = lowest_eigenvalue_sparse(m, np.ones(len(spectrum)), normal)
     assert st.lowest == pytest.approx(-5.0, rel=1e-8) and not st.stable and st.converged
-    flipped = spectrum * np.where(np.arange(len(spectrum)) == 1, -1.0, 1.0)     # -5, 0.3, 1e-3, ...
-    normal = q[:, 0] if constrained else None        # the mode of -5 is constrained away
+    flipped = spectrum * np.where(np.arange(len(spectrum)) == 1, -1.0, 1.0)  # -5, 0.3, 1e-3, ...
+    normal = q[:, 0] if constrained else None  # the mode of -5 is constrained away
     st = lowest_eigenvalue_sparse(sparse.csc_matrix(q @ np.diag(flipped) @ q.T), np.ones(len(spectrum)), normal)
     assert st.lowest == pytest.approx(1e-3 if constrained else -5.0, rel=1e-8)
     assert _permutation_sign([1, 2, 0]) == 1 and _permutation_sign([1, 0, 2]) == -1

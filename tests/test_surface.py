@@ -6,6 +6,7 @@ the clip at the spheres, the contact lines and the area against the exact
 Young-Laplace bridge.  Measured numbers are in docs/rendering.md
 (``validation/validate_surface.py``).
 """
+
 from __future__ import annotations
 
 import types
@@ -50,7 +51,7 @@ NO_SPHERES = SimpleNamespace(spheres=())
 # --------------------------------------------------------------------------
 
 R0 = 0.5
-CENTER = (0.013, -0.021, 0.007)     # off the lattice, so no grid alignment helps
+CENTER = (0.013, -0.021, 0.007)  # off the lattice, so no grid alignment helps
 
 
 @pytest.mark.parametrize("cells_per_radius,area_tol,volume_tol", [(12.5, 4e-3, 6e-3), (25.0, 1.2e-3, 1.5e-3)])
@@ -65,12 +66,12 @@ def test_droplet_area_volume_and_normals(cells_per_radius, area_tol, volume_tol)
     mesh = S.liquid_surface(NO_SPHERES, grid, phi)
     assert mesh.n_cells > 100 and mesh.is_all_triangles
     area, volume = S.liquid_gas_area(mesh), S.enclosed_volume(mesh)
-    assert area == pytest.approx(4 * np.pi * R0 ** 2, rel=area_tol)
-    assert volume == pytest.approx(4 / 3 * np.pi * R0 ** 3, rel=volume_tol)
+    assert area == pytest.approx(4 * np.pi * R0**2, rel=area_tol)
+    assert volume == pytest.approx(4 / 3 * np.pi * R0**3, rel=volume_tol)
     # every vertex on the sphere to a fraction of a cell
     radial = mesh.points - np.asarray(CENTER)
     dist = np.linalg.norm(radial, axis=1)
-    assert np.max(np.abs(dist - R0)) < 0.03 * h          # measured 0.01 h
+    assert np.max(np.abs(dist - R0)) < 0.03 * h  # measured 0.01 h
     # point normals along the outward radius
     outward = np.einsum("ij,ij->i", mesh.point_data["Normals"], radial / dist[:, None])
     assert outward.min() > 0.99
@@ -82,8 +83,9 @@ def test_droplet_area_volume_and_normals(cells_per_radius, area_tol, volume_tol)
 
 
 def test_droplet_with_a_sphere_far_away_is_not_clipped():
-    scene = load_scene({"spheres": [{"center": [5.0, 0, 0], "radius": 1.0, "contact_angle": 30}],
-                        "liquid": {"volume": 0.1}})
+    scene = load_scene(
+        {"spheres": [{"center": [5.0, 0, 0], "radius": 1.0, "contact_angle": 30}], "liquid": {"volume": 0.1}}
+    )
     h = R0 / 12.5
     grid = box_grid([-0.8] * 3, (40, 40, 40), h)
     phi = droplet(grid, CENTER, R0, eps=1.5 * h)
@@ -97,7 +99,7 @@ def test_droplet_with_a_sphere_far_away_is_not_clipped():
 def test_droplet_touching_the_box_is_closed():
     """The field is padded with gas: a drop cut by the box boundary still gives a closed surface."""
     h = 0.04
-    grid = box_grid([0.0, -0.8, -0.8], (20, 40, 40), h)     # the box starts through the drop's middle
+    grid = box_grid([0.0, -0.8, -0.8], (20, 40, 40), h)  # the box starts through the drop's middle
     phi = droplet(grid, (0.0, 0.0, 0.0), R0, eps=1.5 * h)
     topo = S.surface_topology(S.liquid_surface(NO_SPHERES, grid, phi))
     assert len(topo) == 1 and topo[0]["closed"] and topo[0]["euler_characteristic"] == 2
@@ -113,10 +115,11 @@ def test_no_interface_gives_an_empty_mesh():
 # (b) mirrors
 # --------------------------------------------------------------------------
 
+
 def symmetric_field(points, planes):
     """A field mirror-symmetric about x_a = planes[a] on every axis, and nothing more."""
     a, b, c = (np.abs(points[..., k] - planes[k]) for k in range(3))
-    return np.cos(3 * a) + 2 * b ** 2 - 1.5 * c ** 3 + a * b * c + 0.3 * a * c
+    return np.cos(3 * a) + 2 * b**2 - 1.5 * c**3 + a * b * c + 0.3 * a * c
 
 
 @pytest.mark.parametrize("axes", [(0, 1, 2), (2,), (0, 2)])
@@ -145,9 +148,15 @@ def test_full_field_refuses_a_box_off_the_mirror_plane():
 
 def test_liquid_surface_of_a_reduced_box_is_that_of_the_full_box():
     """An octant of a drop centred on the three mirror planes gives the whole drop."""
-    scene = load_scene({"spheres": [{"center": [0, 0, -1.05], "radius": 1.0, "contact_angle": 30},
-                                    {"center": [0, 0, 1.05], "radius": 1.0, "contact_angle": 30}],
-                        "liquid": {"volume": 0.05}})
+    scene = load_scene(
+        {
+            "spheres": [
+                {"center": [0, 0, -1.05], "radius": 1.0, "contact_angle": 30},
+                {"center": [0, 0, 1.05], "radius": 1.0, "contact_angle": 30},
+            ],
+            "liquid": {"volume": 0.05},
+        }
+    )
     mirrors = detect_mirrors(scene)
     assert mirrors.axes == (0, 1, 2) and mirrors.planes == (0.0, 0.0, 0.0)
     h = 0.02
@@ -167,6 +176,7 @@ def test_liquid_surface_of_a_reduced_box_is_that_of_the_full_box():
 # clipping at the spheres
 # --------------------------------------------------------------------------
 
+
 def test_clip_cuts_a_plane_exactly_at_a_sphere():
     """A flat sheet through a unit sphere: the hole's rim lies on the sphere, the rest is kept whole."""
     scene = Scene(spheres=(Sphere(center=(0.0, 0.0, 0.0), radius=1.0),), volume=1.0)
@@ -182,13 +192,14 @@ def test_clip_cuts_a_plane_exactly_at_a_sphere():
     clearance = np.linalg.norm(p, axis=1) - 1.0
     assert clearance.min() > -1e-12
     mesh = S._polydata(p, f, nrm)
-    edges = mesh.extract_feature_edges(boundary_edges=True, feature_edges=False, manifold_edges=False,
-                                       non_manifold_edges=False)
+    edges = mesh.extract_feature_edges(
+        boundary_edges=True, feature_edges=False, manifold_edges=False, non_manifold_edges=False
+    )
     rim = edges.points[np.abs(edges.points[:, 0]) < half - 1e-9]
     rim = rim[np.abs(rim[:, 1]) < half - 1e-9]
     assert len(rim) > 20
     np.testing.assert_allclose(np.linalg.norm(rim, axis=1), 1.0, rtol=0, atol=1e-12)
-    hole = np.pi * (1.0 - 0.1 ** 2)
+    hole = np.pi * (1.0 - 0.1**2)
     assert S.liquid_gas_area(mesh) == pytest.approx((2 * half) ** 2 - hole, rel=2e-3)
     # orientation kept: all triangle normals still +z
     t = p[f]
@@ -202,22 +213,29 @@ def test_clip_cuts_a_plane_exactly_at_a_sphere():
 # (c) relaxed pendular bridge against the exact Young-Laplace bridge
 # --------------------------------------------------------------------------
 
-THETA, VOLUME, GAP = 30.0, 0.05, 0.1          # configs/pendular.yaml
-LEVELS = (10.0, 14.0)                          # cells per meniscus length (eps = 0.034, 0.024)
+THETA, VOLUME, GAP = 30.0, 0.05, 0.1  # configs/pendular.yaml
+LEVELS = (10.0, 14.0)  # cells per meniscus length (eps = 0.034, 0.024)
 # The phi = 0 surface is clipped at the sharp spheres, but inside the diffuse wall (width ~eps) it
 # does not follow the sharp meniscus: it reaches the sphere short of the exact contact line.  The
 # area therefore has a first-order deficit, measured -4.2 eps/R (relative) at both levels for this
 # case (-14.0 % and -10.0 %); the bulk of the surface is within 0.2 h of the exact meridian.
 # (At 0 degrees the deficit is larger and shrinks more slowly, see docs/rendering.md.)
-AREA_DEFICIT_PER_EPS = (-5.5, -3.0)            # bounds on (A/A_exact - 1) / (eps/R)
-EXTRAPOLATED_TOL = 0.02                        # linear extrapolation eps -> 0 (measured +0.2 %)
+AREA_DEFICIT_PER_EPS = (-5.5, -3.0)  # bounds on (A/A_exact - 1) / (eps/R)
+EXTRAPOLATED_TOL = 0.02  # linear extrapolation eps -> 0 (measured +0.2 %)
 
 
 def pendular_scene(level):
     z = 1.0 + GAP / 2.0
-    return load_scene({"spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": THETA},
-                                   {"center": [0, 0, z], "radius": 1.0, "contact_angle": THETA}],
-                       "liquid": {"volume": VOLUME}, "grid": {"cells_per_meniscus": level, "axisymmetric": False}})
+    return load_scene(
+        {
+            "spheres": [
+                {"center": [0, 0, -z], "radius": 1.0, "contact_angle": THETA},
+                {"center": [0, 0, z], "radius": 1.0, "contact_angle": THETA},
+            ],
+            "liquid": {"volume": VOLUME},
+            "grid": {"cells_per_meniscus": level, "axisymmetric": False},
+        }
+    )
 
 
 @pytest.fixture(scope="module")
@@ -228,7 +246,7 @@ def bridges():
         res = simulate(pendular_scene(level))
         assert res.converged, res.warnings
         st = res.state
-        assert st.mirrors.factor == 8                  # the simulator's octant
+        assert st.mirrors.factor == 8  # the simulator's octant
         out[level] = (st, S.liquid_surface(st.scene, st.grid, st.phi, st.mirrors))
     return out
 
@@ -243,8 +261,9 @@ def sphere_distances(scene, points):
 
 
 def boundary_points(mesh):
-    edges = mesh.extract_feature_edges(boundary_edges=True, feature_edges=False, manifold_edges=False,
-                                       non_manifold_edges=False)
+    edges = mesh.extract_feature_edges(
+        boundary_edges=True, feature_edges=False, manifold_edges=False, non_manifold_edges=False
+    )
     return np.asarray(edges.points)
 
 
@@ -252,7 +271,7 @@ def test_bridge_surface_lies_outside_the_spheres_and_ends_on_them(bridges):
     for st, mesh in bridges.values():
         assert mesh.n_cells > 1000 and mesh.is_all_triangles
         d = sphere_distances(st.scene, np.asarray(mesh.points))
-        assert d.min() >= -1e-9                                    # no vertex inside a sphere
+        assert d.min() >= -1e-9  # no vertex inside a sphere
         rim = boundary_points(mesh)
         assert len(rim) > 100
         # the contact lines: on the sphere surfaces to round-off (exact cut, not interpolation)
@@ -269,7 +288,7 @@ def test_bridge_surface_is_an_annulus(bridges):
         assert S.boundary_loops(mesh) == 2
         assert S.euler_characteristic(mesh) == 0
         topo = S.surface_topology(mesh)
-        assert len(topo) == 1, topo            # no spurious sheets from inside the diffuse walls
+        assert len(topo) == 1, topo  # no spurious sheets from inside the diffuse walls
         t = topo[0]
         assert (t["euler_characteristic"], t["boundary_loops"], t["genus"]) == (0, 2, 0)
         assert t["manifold"] and t["oriented"] and not t["closed"]
@@ -280,7 +299,7 @@ def test_bridge_normals_point_out_of_the_liquid(bridges):
     st, mesh = bridges[LEVELS[0]]
     pts, nrm = np.asarray(mesh.points), np.asarray(mesh.point_data["Normals"])
     radial = pts[:, :2] / np.linalg.norm(pts[:, :2], axis=1, keepdims=True)
-    assert np.einsum("ij,ij->i", nrm[:, :2], radial).min() > 0.8    # liquid on the axis side (measured 0.93)
+    assert np.einsum("ij,ij->i", nrm[:, :2], radial).min() > 0.8  # liquid on the axis side (measured 0.93)
 
 
 def test_bridge_shape_matches_the_exact_meridian(bridges, exact):
@@ -322,7 +341,7 @@ def test_bridge_contact_line_radius(bridges, exact):
     for st, mesh in bridges.values():
         rim = boundary_points(mesh)
         rho = np.hypot(rim[:, 0], rim[:, 1])
-        assert rho.max() - rho.min() < 0.25 * st.grid.spacing         # a circle: axisymmetric
+        assert rho.max() - rho.min() < 0.25 * st.grid.spacing  # a circle: axisymmetric
         short = exact.contact_radius - rho.mean()
         assert 0.4 < short / st.grid.interface_width < 0.9
 
@@ -330,6 +349,7 @@ def test_bridge_contact_line_radius(bridges, exact):
 # --------------------------------------------------------------------------
 # topology
 # --------------------------------------------------------------------------
+
 
 def test_closed_sphere_topology():
     h = 0.05
@@ -349,7 +369,7 @@ def test_torus_topology():
     mesh = S.liquid_surface(NO_SPHERES, grid, np.tanh((0.22 - tube) / (SQRT2 * 1.5 * h)))
     (t,) = S.surface_topology(mesh)
     assert (t["euler_characteristic"], t["boundary_loops"], t["genus"], t["closed"]) == (0, 0, 1, True)
-    assert t["area"] == pytest.approx(4 * np.pi ** 2 * 0.6 * 0.22, rel=5e-3)
+    assert t["area"] == pytest.approx(4 * np.pi**2 * 0.6 * 0.22, rel=5e-3)
 
 
 def test_topology_merges_duplicate_points_and_splits_components():
@@ -365,8 +385,8 @@ def test_topology_merges_duplicate_points_and_splits_components():
     for m in (mesh, soup):
         topo = S.surface_topology(m)
         assert [(t["euler_characteristic"], t["boundary_loops"], t["genus"]) for t in topo] == [(2, 0, 0)] * 2
-        assert topo[0]["area"] == pytest.approx(4 * np.pi * 0.4 ** 2, rel=1e-2)
-        assert topo[1]["area"] == pytest.approx(4 * np.pi * 0.3 ** 2, rel=1e-2)
+        assert topo[0]["area"] == pytest.approx(4 * np.pi * 0.4**2, rel=1e-2)
+        assert topo[1]["area"] == pytest.approx(4 * np.pi * 0.3**2, rel=1e-2)
         assert S.euler_characteristic(m) == 4
     assert S.surface_topology(mesh)[0]["vertices"] == S.surface_topology(soup)[0]["vertices"]
 

@@ -3,6 +3,7 @@
 The physics of a whole pull-off sweep against the exact rupture gap is in
 tests/test_rupture.py; these are the cheap parts, each checked on its own.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -24,12 +25,18 @@ from phasefield.studies.sweep import bridged_pairs, surface_gaps, topology_event
 def _config(**sweep):
     base = {"move": [1], "direction": [0, 0, 1], "step": 0.05, "max_displacement": 0.3}
     base.update(sweep)
-    return {"spheres": [{"center": [0, 0, -1.1], "radius": 1.0, "contact_angle": 30},
-                        {"center": [0, 0, 1.1], "radius": 1.0, "contact_angle": 30}],
-            "liquid": {"volume": 0.05}, "sweep": base}
+    return {
+        "spheres": [
+            {"center": [0, 0, -1.1], "radius": 1.0, "contact_angle": 30},
+            {"center": [0, 0, 1.1], "radius": 1.0, "contact_angle": 30},
+        ],
+        "liquid": {"volume": 0.05},
+        "sweep": base,
+    }
 
 
 # --------------------------------------------------------------------------- config
+
 
 def test_sweep_block_is_read_and_written_back():
     scene = load_scene(_config(direction="radial", rupture_tolerance=0.001, stop_at_rupture=False))
@@ -60,12 +67,12 @@ def test_displacement_field_tilt_moves_the_mid_gap_liquid():
 
     sc = two_spheres(30.0, 0.2, volume=0.05)
     disp = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.1]])
-    mid = np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0]])           # on the axis and off it, in the mid-plane
+    mid = np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0]])  # on the axis and off it, in the mid-plane
     for tilt in (0.0, 0.5):
         u = displacement_field(sc, mid, disp, 0.02, tilt=tilt)
         np.testing.assert_allclose(u[:, 2], 0.05 + tilt * 0.1, rtol=1e-12)
         np.testing.assert_allclose(u[:, :2], 0.0, atol=1e-15)
-        surface = displacement_field(sc, np.array([[0.0, 0.0, 0.1]]), disp, 0.02, tilt=tilt)   # on sphere 1
+        surface = displacement_field(sc, np.array([[0.0, 0.0, 0.1]]), disp, 0.02, tilt=tilt)  # on sphere 1
         assert surface[0, 2] == pytest.approx(0.1, abs=0.01)
 
 
@@ -76,21 +83,24 @@ def test_inward_and_vector_directions():
     np.testing.assert_allclose(scene.sweep.unit_directions(scene.centers)[1], [0.6, 0, 0.8])
 
 
-@pytest.mark.parametrize("change,field,words", [
-    ({"move": [2]}, "sweep.move[0]", "out of range"),
-    ({"move": [1, 1]}, "sweep.move", "twice"),
-    ({"move": []}, "sweep.move", "non-empty"),
-    ({"move": [True]}, "sweep.move[0]", "integer"),
-    ({"direction": "radiall"}, "sweep.direction", "did you mean 'radial'"),
-    ({"direction": [0, 0, 0]}, "sweep.direction", "zero"),
-    ({"step": -0.1}, "sweep.step", ""),
-    ({"step": 0.5}, "sweep.step", "larger than sweep.max_displacement"),
-    ({"max_displacement": float("nan")}, "sweep.max_displacement", ""),
-    ({"rupture_tolerance": 0.05}, "sweep.rupture_tolerance", "smaller than sweep.step"),
-    ({"stop_at_rupture": "yes"}, "sweep.stop_at_rupture", ""),
-    ({"tilt": -0.5}, "sweep.tilt", ">= 0"),
-    ({"steps": 3}, "sweep", "steps"),
-])
+@pytest.mark.parametrize(
+    "change,field,words",
+    [
+        ({"move": [2]}, "sweep.move[0]", "out of range"),
+        ({"move": [1, 1]}, "sweep.move", "twice"),
+        ({"move": []}, "sweep.move", "non-empty"),
+        ({"move": [True]}, "sweep.move[0]", "integer"),
+        ({"direction": "radiall"}, "sweep.direction", "did you mean 'radial'"),
+        ({"direction": [0, 0, 0]}, "sweep.direction", "zero"),
+        ({"step": -0.1}, "sweep.step", ""),
+        ({"step": 0.5}, "sweep.step", "larger than sweep.max_displacement"),
+        ({"max_displacement": float("nan")}, "sweep.max_displacement", ""),
+        ({"rupture_tolerance": 0.05}, "sweep.rupture_tolerance", "smaller than sweep.step"),
+        ({"stop_at_rupture": "yes"}, "sweep.stop_at_rupture", ""),
+        ({"tilt": -0.5}, "sweep.tilt", ">= 0"),
+        ({"steps": 3}, "sweep", "steps"),
+    ],
+)
 def test_bad_sweep_blocks_name_the_field(change, field, words):
     with pytest.raises(ConfigError) as info:
         load_scene(_config(**change))
@@ -116,6 +126,7 @@ def test_moved_scene_and_gaps():
 
 
 # --------------------------------------------------------------------------- events
+
 
 def _body(spheres, volume=0.1):
     return {"spheres": list(spheres), "volume": volume}
@@ -150,17 +161,28 @@ def test_match_bodies_by_wetted_spheres():
 
 def test_morphology_names():
     assert [topology.morphology(n) for n in range(6)] == [
-        "free droplet", "isolated drop", "pendular ring", "trimer", "cluster", "cluster"]
+        "free droplet",
+        "isolated drop",
+        "pendular ring",
+        "trimer",
+        "cluster",
+        "cluster",
+    ]
 
 
 # --------------------------------------------------------------------------- per-body volumes
+
 
 def _two_droplets(h=0.04, radii=(0.3, 0.45)):
     """Two free droplets 10 interface widths apart in a box (the scene's only sphere is far away,
     outside the box).  Free drops may translate at no cost; closer together the attraction of
     their tails would let the solver slide them into each other."""
-    scene = Scene(spheres=(Sphere((0.0, 0.0, -6.0), 1.0, 90.0),), volume=1.0,
-                  grid=GridSettings(spacing=h), solver=SolverSettings(max_iterations=3000, check_every=25))
+    scene = Scene(
+        spheres=(Sphere((0.0, 0.0, -6.0), 1.0, 90.0),),
+        volume=1.0,
+        grid=GridSettings(spacing=h),
+        solver=SolverSettings(max_iterations=3000, check_every=25),
+    )
     h, eps = gridmod.resolve_resolution(scene)
     g = gridmod.build_grid(scene, h, eps, np.array([-1.5, -0.72, -0.72]), np.array([1.65, 0.72, 0.72]))
     pts = g.points()
@@ -196,15 +218,22 @@ def test_per_body_forces_equal_single_pressure_forces_when_pressures_agree():
     """The force with one pressure per region equals the single-pressure force when all are equal."""
     from phasefield.io.config import load_scene as load
 
-    scene = load({"spheres": [{"center": [0, 0, -1.05], "radius": 1.0, "contact_angle": 30},
-                              {"center": [0, 0, 1.05], "radius": 1.0, "contact_angle": 30}],
-                  "liquid": {"volume": 0.05}, "grid": {"cells_per_meniscus": 8, "symmetry": False}})
+    scene = load(
+        {
+            "spheres": [
+                {"center": [0, 0, -1.05], "radius": 1.0, "contact_angle": 30},
+                {"center": [0, 0, 1.05], "radius": 1.0, "contact_angle": 30},
+            ],
+            "liquid": {"volume": 0.05},
+            "grid": {"cells_per_meniscus": 8, "symmetry": False},
+        }
+    )
     h, eps = gridmod.resolve_resolution(scene)
     reach = gridmod.choose_initial_reach(scene)
     g = gridmod.build_grid(scene, h, eps, *gridmod.initial_box(scene, h, eps, reach))
     phi = gridmod.initial_field(scene, g, reach)
     model = EnergyModel.for_scene(scene, eps)
-    regions = (g.points()[..., 0] > 0.0).astype(np.intp)   # two arbitrary regions
+    regions = (g.points()[..., 0] > 0.0).astype(np.intp)  # two arbitrary regions
     single = DiscreteProblem(scene, g, model).forces(phi, -2.5)
     split = DiscreteProblem(scene, g, model, regions=regions).forces(phi, np.array([-2.5, -2.5]))
     np.testing.assert_allclose(split, single, rtol=1e-12, atol=1e-14)
@@ -214,13 +243,16 @@ def test_per_body_forces_equal_single_pressure_forces_when_pressures_agree():
 
 def test_neck_partition_cuts_at_the_narrowest_section():
     """A liquid column between two spheres with its neck off centre: the pieces meet at the neck."""
-    scene = Scene(spheres=(Sphere((0, 0, -1.2), 1.0, 30.0), Sphere((0, 0, 1.2), 1.0, 30.0)), volume=0.1,
-                  grid=GridSettings(spacing=0.02))
+    scene = Scene(
+        spheres=(Sphere((0, 0, -1.2), 1.0, 30.0), Sphere((0, 0, 1.2), 1.0, 30.0)),
+        volume=0.1,
+        grid=GridSettings(spacing=0.02),
+    )
     h, eps = gridmod.resolve_resolution(scene)
     g = gridmod.build_grid(scene, h, eps, np.array([-0.5, -0.5, -0.4]), np.array([0.5, 0.5, 0.4]))
     pts = g.points()
     z_neck = 0.08
-    radius = np.minimum(0.08 + 3.0 * (pts[..., 2] - z_neck) ** 2, 0.3)   # clear of the box sides
+    radius = np.minimum(0.08 + 3.0 * (pts[..., 2] - z_neck) ** 2, 0.3)  # clear of the box sides
     phi = np.tanh((radius - np.hypot(pts[..., 0], pts[..., 1])) / (np.sqrt(2) * eps))
     regions = topology.neck_partition(scene, g, phi, [[0], [1]])
     axis = regions[g.shape[0] // 2, g.shape[1] // 2, :]
@@ -238,10 +270,16 @@ def test_resolution_resolves_each_ring_of_a_cluster():
     one ring, sqrt(V / (3 R)); two spheres keep sqrt(V / R)."""
     from phasefield.grid import close_pairs, meniscus_length
 
-    tri = load_scene({"spheres": [{"center": [0, 1.2702, 0], "radius": 1.0, "contact_angle": 10},
-                                  {"center": [1.1, -0.6351, 0], "radius": 1.0, "contact_angle": 10},
-                                  {"center": [-1.1, -0.6351, 0], "radius": 1.0, "contact_angle": 10}],
-                      "liquid": {"volume": 0.15}})
+    tri = load_scene(
+        {
+            "spheres": [
+                {"center": [0, 1.2702, 0], "radius": 1.0, "contact_angle": 10},
+                {"center": [1.1, -0.6351, 0], "radius": 1.0, "contact_angle": 10},
+                {"center": [-1.1, -0.6351, 0], "radius": 1.0, "contact_angle": 10},
+            ],
+            "liquid": {"volume": 0.15},
+        }
+    )
     assert close_pairs(tri) == 3
     assert meniscus_length(tri) == pytest.approx(np.sqrt(0.05))
     pair = load_scene(_config())
@@ -275,7 +313,7 @@ def test_sweeps_drop_mirrors_that_swap_spheres():
     b = base()
     assert scene_mirrors(b).axes == (0, 1) and _mirror_warnings(b) == []
     static = two_spheres(60.0, 0.05, volume=0.01, grid={"axisymmetric": False})
-    assert scene_mirrors(static).axes == (0, 1, 2)   # a static run keeps it
+    assert scene_mirrors(static).axes == (0, 1, 2)  # a static run keeps it
     forced = base(mirror_swaps=True)
     assert scene_mirrors(forced).axes == (0, 1, 2)
     w = _mirror_warnings(forced)

@@ -8,6 +8,7 @@ pendular rings that share the liquid equally (they are mirror images); the ruptu
 bisection and reported with the gaps; the volume is conserved to round-off at every state.  These
 sweeps take a minute or more each (the slow tier); the default tier relaxes one trimer at a coarse grid.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -42,7 +43,7 @@ def test_a_funicular_trimer_pulls_every_sphere_towards_the_centroid():
     cfg = read_config_file(CONFIG.with_name("trimer_coalesce.yaml"))
     del cfg["sweep"]
     cfg["grid"].update(cells_per_meniscus=6, mirror_swaps=True)
-    rc = 2.04 / np.sqrt(3.0)                                   # centroid to centre: gaps 0.04
+    rc = 2.04 / np.sqrt(3.0)  # centroid to centre: gaps 0.04
     centers = np.array([[rc * np.cos(a), rc * np.sin(a), 0.0] for a in np.pi / 2 + 2 * np.pi * np.arange(3) / 3])
     for sphere, c in zip(cfg["spheres"], centers):
         sphere["center"] = [float(x) for x in c]
@@ -109,7 +110,7 @@ def test_pendular_rings_coalesce_into_a_trimer():
     full sweep of that config at 10 cells per meniscus: rings at gaps 0.2 ... 0.08, a trimer at 0.04)."""
     cfg = read_config_file(CONFIG.with_name("trimer_coalesce.yaml"))
     cfg["grid"]["cells_per_meniscus"] = 10
-    cfg["grid"]["mirror_swaps"] = True          # as in split(): the events, on half the box
+    cfg["grid"]["mirror_swaps"] = True  # as in split(): the events, on half the box
     start_gap, end_gap = 0.08, 0.04
     rc = (2.0 + start_gap) / np.sqrt(3.0)
     for s, sph in enumerate(cfg["spheres"]):

@@ -21,6 +21,7 @@ and tests/test_exact_axisymmetric.py checks the exact onsets against its Evolver
 minute on 2 cores (the six pull-offs took 1.0-1.5 s each; each Evolver onset is a bisection of about ten
 level-3 solves).  The Evolver models are driven through phasefield.evolver.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -65,22 +66,27 @@ def main(argv=None):
     have_evolver = evolver.available()
     if not have_evolver:
         print("asymmetric_stability: Surface Evolver is not installed; the Evolver column is skipped")
-    print(f"{'theta':>5} {'V':>5} {'fold gap':>9} {'exact onset':>12} {'Evolver onset':>14} {'phasefield rupture':>19} "
-          f"{'pf vs fold':>10} {'pf vs onset':>11} {'pf time s':>9}")
+    print(
+        f"{'theta':>5} {'V':>5} {'fold gap':>9} {'exact onset':>12} {'Evolver onset':>14} {'phasefield rupture':>19} "
+        f"{'pf vs fold':>10} {'pf vs onset':>11} {'pf time s':>9}"
+    )
     for theta, volume in CASES:
         fold = yl.rupture_gap(volume, theta).gap
         exact = antisymmetric_onset(volume, theta) if theta >= 5.0 else None
         onset = evolver_onset(theta, volume, 0.5 * fold, 0.995 * fold) if have_evolver else None
         t0 = time.perf_counter()
-        res = pull_off(two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": 22}), step=0.02,
-                       max_displacement=2.0)
+        res = pull_off(
+            two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": 22}), step=0.02, max_displacement=2.0
+        )
         wall = time.perf_counter() - t0
         rg = res.rupture_gap
         ev = f"{onset:14.4f}" if onset is not None else f"{'none < fold' if have_evolver else 'n/a':>14}"
         ex = f"{exact:12.4f}" if exact is not None else f"{'none':>12}"
         vs = f"{100 * (rg / exact - 1):+10.2f}%" if exact is not None else f"{'':>11}"
-        print(f"{theta:5g} {volume:5g} {fold:9.4f} {ex} {ev} {rg:19.4f} {100 * (rg / fold - 1):+9.2f}% {vs} "
-              f"{wall:9.1f}", flush=True)
+        print(
+            f"{theta:5g} {volume:5g} {fold:9.4f} {ex} {ev} {rg:19.4f} {100 * (rg / fold - 1):+9.2f}% {vs} {wall:9.1f}",
+            flush=True,
+        )
     return 0
 
 

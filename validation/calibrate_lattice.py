@@ -14,6 +14,7 @@ Cost: a few minutes on 2 cores, estimated rather than timed: phasefield.calibrat
 for a drop of R = 15 eps; the R = 30 eps drop has 8 times its cells (an octant of 120^3 at 3 cells per
 width).  The time column prints the time of both drops, per width.
 """
+
 import argparse
 import sys
 import time
@@ -24,8 +25,13 @@ from phasefield.grid import discrete_surface_tension
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("cells_per_width", type=float, nargs="*", default=[1.25, 1.5, 2.0, 3.0],
-                    help="eps/h values to measure (default: 1.25 1.5 2 3)")
+    ap.add_argument(
+        "cells_per_width",
+        type=float,
+        nargs="*",
+        default=[1.25, 1.5, 2.0, 3.0],
+        help="eps/h values to measure (default: 1.25 1.5 2 3)",
+    )
     widths = ap.parse_args(argv).cells_per_width
     print(f"{'eps/h':>6} {'flat':>10} {'drop R=15eps':>14} {'drop R=30eps':>14} {'time_s':>7}")
     for c in widths:

@@ -20,6 +20,7 @@ on 2 cores (there the 40 phasefield solves took 1.3 s together, each timed 3 tim
 take hundredths of a second each).  Evolver is driven through phasefield.evolver; install it on
 Debian/Ubuntu with ``apt-get install -y --no-install-recommends evolver-nox``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -42,8 +43,10 @@ def evolver_run(theta, volume, gap, levels):
     cmds = ["lev := 0", "g 5", "hessian", "hessian", "report"]
     cmds += evolver.refinement_commands(levels, after=["report"]) + ["q"]
     out, wall = evolver.run(evolver.bridge_datafile(MODEL, theta, volume, gap), cmds, timeout=600)
-    rows = [(int(r["level"]), int(r["vertices"]), r["force"], r["pressure"], r["seconds"])
-            for r in evolver.records(out, "RESULT")]
+    rows = [
+        (int(r["level"]), int(r["vertices"]), r["force"], r["pressure"], r["seconds"])
+        for r in evolver.records(out, "RESULT")
+    ]
     if not rows:
         raise RuntimeError("Evolver printed no result:\n" + (out[-2000:] if out is not None else "(timed out)"))
     return rows, wall
@@ -65,10 +68,12 @@ def ours_run(theta, volume, gap, level, repeat=1):
 
 def startup_time():
     """Wall time of a fresh process that imports phasefield and solves one coarse bridge (warm JIT cache)."""
-    code = ("import time; t=time.perf_counter(); from phasefield import axisymmetric; "
-            "from phasefield.builders import two_spheres; t1=time.perf_counter(); "
-            "axisymmetric.relax_coaxial(two_spheres(30.0, 0.1, volume=0.1, grid={'cells_per_meniscus': 10})); "
-            "print(t1-t, time.perf_counter()-t1)")
+    code = (
+        "import time; t=time.perf_counter(); from phasefield import axisymmetric; "
+        "from phasefield.builders import two_spheres; t1=time.perf_counter(); "
+        "axisymmetric.relax_coaxial(two_spheres(30.0, 0.1, volume=0.1, grid={'cells_per_meniscus': 10})); "
+        "print(t1-t, time.perf_counter()-t1)"
+    )
     t0 = time.perf_counter()
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     total = time.perf_counter() - t0
@@ -90,12 +95,14 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=3, help="best of this many timings on both sides")
     args = ap.parse_args(argv)
     if not evolver.available():
-        print("compare_evolver: Surface Evolver (`evolver`) is not installed; skipping "
-              "(apt-get install -y --no-install-recommends evolver-nox)")
+        print(
+            "compare_evolver: Surface Evolver (`evolver`) is not installed; skipping "
+            "(apt-get install -y --no-install-recommends evolver-nox)"
+        )
         return 0
     from phasefield.exact import young_laplace as yl
 
-    ours_run(30.0, 0.1, 0.1, 10)          # compile / load the JIT cache before timing
+    ours_run(30.0, 0.1, 0.1, 10)  # compile / load the JIT cache before timing
     total, imp, solve = startup_time()
     print(f"fresh-process start-up: {total:.3f} s wall (imports {imp:.3f} s, first coarse solve {solve:.3f} s)\n")
     summary = []
@@ -109,23 +116,29 @@ def main(argv=None):
         for lev, nv, f, dp, clock in ev:
             err = f / ex.force - 1
             ev_rows.append((f"level {lev} ({nv} vertices)", err, clock))
-            print(f"  evolver  level {lev}  vertices {nv:6d}  force err {100 * err:+8.3f}%  "
-                  f"dp err {100 * (dp - ex.laplace_pressure) / max(abs(ex.laplace_pressure), 1):+8.3f}%  "
-                  f"clock {clock:.4f} s")
+            print(
+                f"  evolver  level {lev}  vertices {nv:6d}  force err {100 * err:+8.3f}%  "
+                f"dp err {100 * (dp - ex.laplace_pressure) / max(abs(ex.laplace_pressure), 1):+8.3f}%  "
+                f"clock {clock:.4f} s"
+            )
         print(f"  evolver  whole process {ev_wall:.3f} s")
         our_rows = []
         for level in LEVELS:
             f, dp, wall, res = ours_run(theta, volume, gap, level, repeat=args.repeat)
             err = f / ex.force - 1
             our_rows.append((f"{level} cells/meniscus ({res.grid.n_active} cells)", err, wall))
-            print(f"  ours     {level:3d} cells/meniscus  cells {res.grid.n_active:6d}  force err {100 * err:+8.3f}%  "
-                  f"dp err {100 * (dp - ex.laplace_pressure) / max(abs(ex.laplace_pressure), 1):+8.3f}%  "
-                  f"time {wall:.4f} s  iterations {res.iterations}")
+            print(
+                f"  ours     {level:3d} cells/meniscus  cells {res.grid.n_active:6d}  force err {100 * err:+8.3f}%  "
+                f"dp err {100 * (dp - ex.laplace_pressure) / max(abs(ex.laplace_pressure), 1):+8.3f}%  "
+                f"time {wall:.4f} s  iterations {res.iterations}"
+            )
         for target in TARGETS:
             summary.append(((theta, volume, gap), target, cheapest(ev_rows, target), cheapest(our_rows, target)))
         print()
-    print(f"{'case':>18} {'target':>7} {'evolver setting':>26} {'time s':>8} {'ours setting':>32} {'time s':>8} "
-          f"{'ratio':>6}")
+    print(
+        f"{'case':>18} {'target':>7} {'evolver setting':>26} {'time s':>8} {'ours setting':>32} {'time s':>8} "
+        f"{'ratio':>6}"
+    )
     for case, target, e, o in summary:
         name = "{:g}deg V{:g} g{:g}".format(*case)
         es = f"{e[0]:>26} {e[1]:8.4f}" if e else f"{'not reached':>26} {'':>8}"

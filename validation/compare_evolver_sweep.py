@@ -38,6 +38,7 @@ It prints the table of docs/compare_evolver_sweep.txt (docs/validation.md, "Agai
 minute on 2 cores with the default 3 repeats (the rows of that table add up to 19 s of wall time a
 repeat).  Evolver is driven through phasefield.evolver.
 """
+
 from __future__ import annotations
 
 import sys
@@ -77,8 +78,9 @@ def _run_evolver(theta, volume, gap, level, commands, timeout):
     started from the cylinder holding ``volume``, running ``commands`` (with ``{levels}``: the refinements
     up to ``level``)."""
     levels = "\n".join(evolver.refinement_commands(level))
-    return evolver.run(evolver.bridge_datafile(MODEL, theta, volume, gap), commands.format(levels=levels),
-                       timeout=timeout)
+    return evolver.run(
+        evolver.bridge_datafile(MODEL, theta, volume, gap), commands.format(levels=levels), timeout=timeout
+    )
 
 
 def evolver_sweep(theta, volume, level):
@@ -106,7 +108,8 @@ def evolver_state(theta, volume, gap, level, lowest=False):
     refined level by level with Hessian steps (the per-solve protocol of compare_evolver.py), or None if
     Evolver failed.  ``lowest``: also the lowest eigenvalue of the Hessian (``ritz``, 1-2 ms a state)."""
     commands = STATE.replace("{ritz}", "ritz(-0.001, 1)" if lowest else "").replace(
-        "{lowest}", "eigenvalues[1]" if lowest else "0")
+        "{lowest}", "eigenvalues[1]" if lowest else "0"
+    )
     out, wall = _run_evolver(theta, volume, gap, level, commands, 120)
     found = evolver.records(out, "STATE")
     if not found:
@@ -180,10 +183,13 @@ def main(argv=None):
     have = evolver.available()
     if not have:
         print("compare_evolver_sweep: Surface Evolver is not installed; its rows are skipped")
-    pull_off(two_spheres(30.0, START, volume=0.01, grid={"cells_per_meniscus": 8}), step=0.1,
-             max_displacement=0.3)                                  # load the JIT cache before timing
-    print(f"{'theta':>5} {'V':>5} {'exact rupture':>14} {'tool':>9} {'setting':>22} {'rupture gap':>11} "
-          f"{'error':>8} {'states':>6} {'cpu s':>6} {'wall s':>7}")
+    pull_off(
+        two_spheres(30.0, START, volume=0.01, grid={"cells_per_meniscus": 8}), step=0.1, max_displacement=0.3
+    )  # load the JIT cache before timing
+    print(
+        f"{'theta':>5} {'V':>5} {'exact rupture':>14} {'tool':>9} {'setting':>22} {'rupture gap':>11} "
+        f"{'error':>8} {'states':>6} {'cpu s':>6} {'wall s':>7}"
+    )
     for theta, volume in CASES:
         onset = antisymmetric_onset(volume, theta)
         exact = onset if onset is not None else yl.rupture_gap(volume, theta).gap
@@ -198,8 +204,9 @@ def main(argv=None):
             for level, secant in ((1, False), (2, False), (3, False), (2, True), (3, True)):
                 runs = [evolver_sweep_level_by_level(theta, volume, level, secant) for _ in range(args.repeat)]
                 r = min(runs, key=lambda x: x[2]) if all(runs) else None
-                rows.append(("evolver", f"level {level}, fresh{', secant' if secant else ''}",
-                             *(r if r else (None,) * 4)))
+                rows.append(
+                    ("evolver", f"level {level}, fresh{', secant' if secant else ''}", *(r if r else (None,) * 4))
+                )
 
         def timed(run):
             """(result, best CPU time, best wall time) of ``--repeat`` calls."""
@@ -210,22 +217,51 @@ def main(argv=None):
                 cpu, wall = min(cpu, time.process_time() - c0), min(wall, time.perf_counter() - w0)
             return out, cpu, wall
 
-        est, cpu, wall = timed(lambda: extrapolated_rupture(
-            two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": 14}), step=STEP, max_displacement=2.0))
-        rows.append(("phasefield", f"8+14, {'extrapolated' if est.extrapolated else 'as found'}", est.rupture_gap,
-                     len(est.fine.steps) + len(est.coarse.steps), cpu, wall))
+        est, cpu, wall = timed(
+            lambda: extrapolated_rupture(
+                two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": 14}),
+                step=STEP,
+                max_displacement=2.0,
+            )
+        )
+        rows.append(
+            (
+                "phasefield",
+                f"8+14, {'extrapolated' if est.extrapolated else 'as found'}",
+                est.rupture_gap,
+                len(est.fine.steps) + len(est.coarse.steps),
+                cpu,
+                wall,
+            )
+        )
         for cells, stability in ((8, False), (8, True), (14, False), (14, True), (22, False), (22, True)):
-            res, cpu, wall = timed(lambda: pull_off(
-                two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": cells}), step=STEP,
-                max_displacement=2.0, stability=stability))
-            rows.append(("phasefield", f"{cells} cells{'' if stability else ', topology'}", res.rupture_gap,
-                         len(res.steps), cpu, wall))
+            res, cpu, wall = timed(
+                lambda: pull_off(
+                    two_spheres(theta, START, volume=volume, grid={"cells_per_meniscus": cells}),
+                    step=STEP,
+                    max_displacement=2.0,
+                    stability=stability,
+                )
+            )
+            rows.append(
+                (
+                    "phasefield",
+                    f"{cells} cells{'' if stability else ', topology'}",
+                    res.rupture_gap,
+                    len(res.steps),
+                    cpu,
+                    wall,
+                )
+            )
         for tool, setting, gap, n, cpu, wall in rows:
             if gap is None:
                 print(f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>22} {'failed':>11}")
                 continue
-            print(f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>22} {gap:11.4f} "
-                  f"{100 * (gap / exact - 1):+7.2f}% {n:6d} {cpu:6.2f} {wall:7.2f}", flush=True)
+            print(
+                f"{theta:5g} {volume:5g} {exact:9.4f} {kind:>4} {tool:>9} {setting:>22} {gap:11.4f} "
+                f"{100 * (gap / exact - 1):+7.2f}% {n:6d} {cpu:6.2f} {wall:7.2f}",
+                flush=True,
+            )
     return 0
 
 

@@ -12,6 +12,7 @@ extrapolated) against the exact bridge, and the time of both solves: the table o
 
 Cost: the solves of docs/lattice_width.txt add up to 36 s (0.1-5 s a case and width), plus start-up.
 """
+
 import argparse
 import itertools
 import sys
@@ -27,12 +28,20 @@ from phasefield.presets import PRESETS, richardson
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("cells_per_width", type=float, nargs="*", default=[1.5, 3.0],
-                    help="cells across the interface width (default: 1.5 3)")
+    ap.add_argument(
+        "cells_per_width",
+        type=float,
+        nargs="*",
+        default=[1.5, 3.0],
+        help="cells across the interface width (default: 1.5 3)",
+    )
     args = ap.parse_args(argv)
     acc = PRESETS["accurate"]
     cpws = args.cells_per_width
-    print("theta V gap | " + " | ".join(f"cpw {c}: F err unextr, F err extr, dp err unextr, dp err extr, time" for c in cpws))
+    print(
+        "theta V gap | "
+        + " | ".join(f"cpw {c}: F err unextr, F err extr, dp err unextr, dp err extr, time" for c in cpws)
+    )
     summ = {c: [] for c in cpws}
     for th, v, gap in itertools.product((0.0, 30.0, 60.0), (0.01, 0.1), (0.0, 0.1)):
         ex = yl.bridge_fixed_volume(v, gap, th)
@@ -43,8 +52,13 @@ def main(argv=None):
             t = time.perf_counter()
             out = []
             for lev in (L, L / 2):
-                sc = two_spheres(th, gap, volume=v, grid={"cells_per_meniscus": lev, "cells_per_width": c, "axisymmetric": True},
-                                 solver={"energy_tol": acc.energy_tol, "force_tol": acc.force_tol, "pressure_tol": acc.pressure_tol})
+                sc = two_spheres(
+                    th,
+                    gap,
+                    volume=v,
+                    grid={"cells_per_meniscus": lev, "cells_per_width": c, "axisymmetric": True},
+                    solver={"energy_tol": acc.energy_tol, "force_tol": acc.force_tol, "pressure_tol": acc.pressure_tol},
+                )
                 r = relax_coaxial(sc)
                 out.append((0.5 * (r.axial_forces[0] - r.axial_forces[1]), r.laplace_pressure))
             t = time.perf_counter() - t
@@ -58,7 +72,9 @@ def main(argv=None):
         print(f"{th:3.0f} {v:4.2f} {gap:3.1f} | " + " | ".join(cols), flush=True)
     for c in cpws:
         a = np.array(summ[c])
-        print(f"cpw {c}: max |F| unextr {np.abs(a[:,0]).max():.3%} extr {np.abs(a[:,1]).max():.3%} (median {np.median(np.abs(a[:,1])):.3%}); max |dp| unextr {np.abs(a[:,2]).max():.3%} extr {np.abs(a[:,3]).max():.3%}; median time {np.median(a[:,4]):.2f}s")
+        print(
+            f"cpw {c}: max |F| unextr {np.abs(a[:, 0]).max():.3%} extr {np.abs(a[:, 1]).max():.3%} (median {np.median(np.abs(a[:, 1])):.3%}); max |dp| unextr {np.abs(a[:, 2]).max():.3%} extr {np.abs(a[:, 3]).max():.3%}; median time {np.median(a[:, 4]):.2f}s"
+        )
     return 0
 
 

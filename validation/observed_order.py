@@ -9,6 +9,7 @@ docs/observed_order.txt (docs/validation.md, "The accuracy presets").
 
 Cost: the solves of docs/observed_order.txt add up to 258 s (1-76 s a case; the 160-cell level dominates).
 """
+
 import argparse
 import itertools
 import sys
@@ -25,7 +26,7 @@ from phasefield.presets import PRESETS
 def pobs(q):
     """Observed order log2((q0 - q1) / (q1 - q2)) of three values on grids refined by 2 (nan: not monotone)."""
     a, b = q[0] - q[1], q[1] - q[2]
-    return np.log2(a / b) if a * b > 0 else float('nan')
+    return np.log2(a / b) if a * b > 0 else float("nan")
 
 
 def main(argv=None):
@@ -39,14 +40,25 @@ def main(argv=None):
         vals = []
         t = time.perf_counter()
         for lev in (40.0, 80.0, 160.0):
-            sc = two_spheres(th, gap, volume=v, grid={"cells_per_meniscus": lev, "cells_per_width": 3.0, "axisymmetric": True},
-                             solver={"energy_tol": acc.energy_tol, "force_tol": acc.force_tol, "pressure_tol": acc.pressure_tol})
+            sc = two_spheres(
+                th,
+                gap,
+                volume=v,
+                grid={"cells_per_meniscus": lev, "cells_per_width": 3.0, "axisymmetric": True},
+                solver={"energy_tol": acc.energy_tol, "force_tol": acc.force_tol, "pressure_tol": acc.pressure_tol},
+            )
             r = relax_coaxial(sc)
             vals.append((0.5 * (r.axial_forces[0] - r.axial_forces[1]), r.laplace_pressure))
         f = np.array([x[0] for x in vals])
         p = np.array([x[1] for x in vals])
-        print(f"{th:3.0f} {v:4.2f} {gap:3.1f} | " + " ".join(f"{x/ex.force-1:+.3%}" for x in f) + f" | {pobs(f):5.2f} | "
-              + " ".join(f"{(x-ex.laplace_pressure)/ps:+.3%}" for x in p) + f" | {pobs(p):5.2f}  {time.perf_counter()-t:.1f}s", flush=True)
+        print(
+            f"{th:3.0f} {v:4.2f} {gap:3.1f} | "
+            + " ".join(f"{x / ex.force - 1:+.3%}" for x in f)
+            + f" | {pobs(f):5.2f} | "
+            + " ".join(f"{(x - ex.laplace_pressure) / ps:+.3%}" for x in p)
+            + f" | {pobs(p):5.2f}  {time.perf_counter() - t:.1f}s",
+            flush=True,
+        )
     return 0
 
 

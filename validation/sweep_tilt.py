@@ -15,6 +15,7 @@ relaxation leaves the saddle by itself.
 It prints the table of docs/sweep_tilt.txt, the measurement behind phasefield.scene.SWEEP_TILT.
 Cost: under half a minute on 2 cores (the twelve pull-offs there took 1.1-1.3 s each).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -34,18 +35,28 @@ def main(argv=None):
     ap.add_argument("--tilts", type=float, nargs="+", default=[0.0, 0.25, 0.5, 1.0])
     ap.add_argument("--level", type=float, default=14.0, help="cells per meniscus length")
     args = ap.parse_args(argv)
-    print(f"{'theta':>5s} {'V':>5s} {'limit':>14s} {'tilt':>5s} {'rupture gap':>11s} {'error':>8s} {'states':>6s} {'time s':>6s}")
+    print(
+        f"{'theta':>5s} {'V':>5s} {'limit':>14s} {'tilt':>5s} {'rupture gap':>11s} {'error':>8s} {'states':>6s} {'time s':>6s}"
+    )
     for theta, volume in CASES:
         fold = exact.rupture_gap(volume, theta).gap
         onset = antisymmetric_onset(volume, theta)
         limit, name = (onset, "onset") if onset is not None else (fold, "fold")
         for tilt in args.tilts:
             t = time.perf_counter()
-            res = pull_off(two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": args.level}),
-                           step=0.02, max_displacement=1.0, tilt=tilt, stability=False)
+            res = pull_off(
+                two_spheres(theta, 0.05, volume=volume, grid={"cells_per_meniscus": args.level}),
+                step=0.02,
+                max_displacement=1.0,
+                tilt=tilt,
+                stability=False,
+            )
             t = time.perf_counter() - t
-            print(f"{theta:5.0f} {volume:5.2f} {name:>6s} {limit:7.4f} {tilt:5.2f} {res.rupture_gap:11.4f} "
-                  f"{res.rupture_gap / limit - 1:+8.2%} {len(res.steps):6d} {t:6.1f}", flush=True)
+            print(
+                f"{theta:5.0f} {volume:5.2f} {name:>6s} {limit:7.4f} {tilt:5.2f} {res.rupture_gap:11.4f} "
+                f"{res.rupture_gap / limit - 1:+8.2%} {len(res.steps):6d} {t:6.1f}",
+                flush=True,
+            )
     return 0
 
 

@@ -15,6 +15,7 @@ Cost on 2 cores, on the 3-D grid: ``--cases 60:0.05 --levels 10`` takes 80-95 s;
 each pull-off takes several minutes (the post-rupture relaxations alone took over 4 minutes at 30 deg,
 V 0.05), so the four default cases take the better part of an hour.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,14 +31,23 @@ CASES = [(30.0, 0.05), (60.0, 0.05), (30.0, 0.01), (0.0, 0.05)]
 
 
 def pull_off_scene(theta, volume, start_gap, step, level, tolerance):
-    return load_scene({
-        "spheres": [{"center": [0, 0, -1 - start_gap / 2], "radius": 1, "contact_angle": theta},
-                    {"center": [0, 0, 1 + start_gap / 2], "radius": 1, "contact_angle": theta}],
-        "liquid": {"volume": volume},
-        "grid": {"cells_per_meniscus": level, "axisymmetric": False},
-        "sweep": {"move": [1], "direction": [0, 0, 1], "step": step, "max_displacement": 2.0,
-                  "rupture_tolerance": tolerance},
-    })
+    return load_scene(
+        {
+            "spheres": [
+                {"center": [0, 0, -1 - start_gap / 2], "radius": 1, "contact_angle": theta},
+                {"center": [0, 0, 1 + start_gap / 2], "radius": 1, "contact_angle": theta},
+            ],
+            "liquid": {"volume": volume},
+            "grid": {"cells_per_meniscus": level, "axisymmetric": False},
+            "sweep": {
+                "move": [1],
+                "direction": [0, 0, 1],
+                "step": step,
+                "max_displacement": 2.0,
+                "rupture_tolerance": tolerance,
+            },
+        }
+    )
 
 
 def main(argv=None):
@@ -50,7 +60,9 @@ def main(argv=None):
     args = ap.parse_args(argv)
     cases = [tuple(map(float, c.split(":"))) for c in args.cases] if args.cases else CASES
     rows = []
-    print(f"{'theta':>5} {'V':>6} {'level':>5} {'gap':>7} {'F err %':>8} {'dp err %':>8} {'neck err %':>10} {'|dV|/V':>8}")
+    print(
+        f"{'theta':>5} {'V':>6} {'level':>5} {'gap':>7} {'F err %':>8} {'dp err %':>8} {'neck err %':>10} {'|dV|/V':>8}"
+    )
     summary = []
     for level in args.levels:
         for theta, volume in cases:
@@ -64,21 +76,34 @@ def main(argv=None):
                 gap = rec["gaps"]["0-1"]
                 ex = bridge_fixed_volume(volume, gap, theta) if gap < exact_rupture else None
                 f = -rec["forces"][1][2]  # attraction pulls the upper sphere down
-                row = {"theta": theta, "volume": volume, "level": level, "kind": rec["kind"], "gap": gap,
-                       "gap_over_rupture": gap / exact_rupture, "force": f, "laplace_pressure": rec["laplace_pressure"],
-                       "bridged": any(len(b["spheres"]) == 2 for b in rec["bodies"]),
-                       "neck_radius": rec["bridges"][0]["neck_radius"] if rec["bridges"] else None,
-                       "volume_error": rec["volume"] / volume - 1}
+                row = {
+                    "theta": theta,
+                    "volume": volume,
+                    "level": level,
+                    "kind": rec["kind"],
+                    "gap": gap,
+                    "gap_over_rupture": gap / exact_rupture,
+                    "force": f,
+                    "laplace_pressure": rec["laplace_pressure"],
+                    "bridged": any(len(b["spheres"]) == 2 for b in rec["bodies"]),
+                    "neck_radius": rec["bridges"][0]["neck_radius"] if rec["bridges"] else None,
+                    "volume_error": rec["volume"] / volume - 1,
+                }
                 if ex is not None and row["bridged"]:
-                    row.update(force_exact=ex.force, force_error=f / ex.force - 1,
-                               pressure_exact=ex.laplace_pressure,
-                               pressure_error=rec["laplace_pressure"] / ex.laplace_pressure - 1,
-                               neck_exact=ex.neck_radius,
-                               neck_error=(row["neck_radius"] / ex.neck_radius - 1) if row["neck_radius"] else None)
-                    print(f"{theta:5.0f} {volume:6.3f} {level:5.0f} {gap:7.4f} {100 * row['force_error']:8.2f} "
-                          f"{100 * row['pressure_error']:8.2f} "
-                          f"{100 * row['neck_error'] if row['neck_error'] is not None else float('nan'):10.2f} "
-                          f"{abs(row['volume_error']):8.1e}")
+                    row.update(
+                        force_exact=ex.force,
+                        force_error=f / ex.force - 1,
+                        pressure_exact=ex.laplace_pressure,
+                        pressure_error=rec["laplace_pressure"] / ex.laplace_pressure - 1,
+                        neck_exact=ex.neck_radius,
+                        neck_error=(row["neck_radius"] / ex.neck_radius - 1) if row["neck_radius"] else None,
+                    )
+                    print(
+                        f"{theta:5.0f} {volume:6.3f} {level:5.0f} {gap:7.4f} {100 * row['force_error']:8.2f} "
+                        f"{100 * row['pressure_error']:8.2f} "
+                        f"{100 * row['neck_error'] if row['neck_error'] is not None else float('nan'):10.2f} "
+                        f"{abs(row['volume_error']):8.1e}"
+                    )
                 rows.append(row)
             g = res.rupture_gaps["0-1"] if res.rupture_gaps else None
             err = (g / exact_rupture - 1) if g is not None else None
@@ -87,8 +112,10 @@ def main(argv=None):
     print()
     print(f"{'theta':>5} {'V':>6} {'level':>5} {'rupture gap':>11} {'exact':>8} {'err %':>7} {'+-':>7} {'time s':>7}")
     for theta, volume, level, g, ex, err, unc, wall in summary:
-        print(f"{theta:5.0f} {volume:6.3f} {level:5.0f} {g if g is not None else float('nan'):11.4f} {ex:8.4f} "
-              f"{100 * err if err is not None else float('nan'):7.2f} {unc if unc else float('nan'):7.4f} {wall:7.1f}")
+        print(
+            f"{theta:5.0f} {volume:6.3f} {level:5.0f} {g if g is not None else float('nan'):11.4f} {ex:8.4f} "
+            f"{100 * err if err is not None else float('nan'):7.2f} {unc if unc else float('nan'):7.4f} {wall:7.1f}"
+        )
     if args.csv:
         keys = sorted({k for r in rows for k in r})
         with open(args.csv, "w", newline="") as fh:

@@ -13,6 +13,7 @@ shape measures against the time of the run.
 Cost: under a minute on 2 cores for those 12 runs (1-5 s each in docs/shape.md, plus a warm-up); the
 table's 32-cell rows take 3.5-5 s each.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,9 +31,16 @@ VOLUME, GAP = 0.05, 0.1
 
 def scene_of(angles, resolution):
     z = 1.0 + GAP / 2.0
-    return load_scene({"spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": angles[0]},
-                                   {"center": [0, 0, z], "radius": 1.0, "contact_angle": angles[-1]}],
-                       "liquid": {"volume": VOLUME}, "grid": {"cells_per_meniscus": resolution, "axisymmetric": False}})
+    return load_scene(
+        {
+            "spheres": [
+                {"center": [0, 0, -z], "radius": 1.0, "contact_angle": angles[0]},
+                {"center": [0, 0, z], "radius": 1.0, "contact_angle": angles[-1]},
+            ],
+            "liquid": {"volume": VOLUME},
+            "grid": {"cells_per_meniscus": resolution, "axisymmetric": False},
+        }
+    )
 
 
 def exact_of(angles):
@@ -52,10 +60,26 @@ def main(argv=None):
     args = ap.parse_args(argv)
     levels = [float(v) for v in args.levels.split(",")]
     cases = [tuple(float(a) for a in c.split("/")) for c in args.cases.split(",")]
-    head = ("case", "cells", "sph", "dL%", "dA_sharp%", "dA_diff%", "dtheta", "th_std", "Fsec/ex%", "Fsec/vw%",
-            "Fcl/ex%", "Fcl/vw%", "Fvw/ex%", "band", "t_shape", "t_run")
+    head = (
+        "case",
+        "cells",
+        "sph",
+        "dL%",
+        "dA_sharp%",
+        "dA_diff%",
+        "dtheta",
+        "th_std",
+        "Fsec/ex%",
+        "Fsec/vw%",
+        "Fcl/ex%",
+        "Fcl/vw%",
+        "Fvw/ex%",
+        "band",
+        "t_shape",
+        "t_run",
+    )
     print(" ".join(f"{h:>9}" for h in head))
-    simulate(scene_of((30.0,), 8.0))        # JIT compilation outside the timings
+    simulate(scene_of((30.0,), 8.0))  # JIT compilation outside the timings
     for angles in cases:
         force, lengths, areas = exact_of(angles)
         for level in levels:
@@ -72,13 +96,24 @@ def main(argv=None):
                     print(" ".join(f"{v:>9}" for v in row), e["contact_lines"])
                     continue
                 f_sec, f_cl = sign * e["force_sharp"][2], sign * e["force_contact_line"][2]
-                vals = [100 * (e["contact_line_length"] / lengths[s] - 1), 100 * (e["wetted_area_sharp"] / areas[s] - 1),
-                        100 * (e["wetted_area"] / areas[s] - 1), e["contact_angle_mean"] - theta,
-                        e["contact_angle_std"], 100 * (f_sec / force - 1), 100 * (f_sec / f_vw - 1),
-                        100 * (f_cl / force - 1), 100 * (f_cl / f_vw - 1), 100 * (f_vw / force - 1)]
+                vals = [
+                    100 * (e["contact_line_length"] / lengths[s] - 1),
+                    100 * (e["wetted_area_sharp"] / areas[s] - 1),
+                    100 * (e["wetted_area"] / areas[s] - 1),
+                    e["contact_angle_mean"] - theta,
+                    e["contact_angle_std"],
+                    100 * (f_sec / force - 1),
+                    100 * (f_sec / f_vw - 1),
+                    100 * (f_cl / force - 1),
+                    100 * (f_cl / f_vw - 1),
+                    100 * (f_vw / force - 1),
+                ]
                 row += [f"{v:.3f}" for v in vals]
-                row += ["{:g}-{:g}".format(*e["contact_fit_band"]), f"{res.settings['shape_measures']['time_s']:.3f}",
-                        f"{t_run:.2f}"]
+                row += [
+                    "{:g}-{:g}".format(*e["contact_fit_band"]),
+                    f"{res.settings['shape_measures']['time_s']:.3f}",
+                    f"{t_run:.2f}",
+                ]
                 print(" ".join(f"{v:>9}" for v in row), flush=True)
             if res.warnings:
                 print("   warnings:", res.warnings)

@@ -18,6 +18,7 @@ from here.
 Cost: under a minute on 2 cores for the default 9 runs (V 0.05, gap 0.1: 1-2 s a relaxation, as in
 docs/shape.md, and a fraction of a second for each surface); 32 cells adds about 5 s a case.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -34,9 +35,14 @@ from phasefield.io.config import load_scene
 
 def two_sphere_config(theta, gap, volume, cells_per_meniscus):
     z = 1.0 + gap / 2.0
-    return {"spheres": [{"center": [0, 0, -z], "radius": 1.0, "contact_angle": theta},
-                        {"center": [0, 0, z], "radius": 1.0, "contact_angle": theta}],
-            "liquid": {"volume": volume}, "grid": {"cells_per_meniscus": cells_per_meniscus, "axisymmetric": False}}
+    return {
+        "spheres": [
+            {"center": [0, 0, -z], "radius": 1.0, "contact_angle": theta},
+            {"center": [0, 0, z], "radius": 1.0, "contact_angle": theta},
+        ],
+        "liquid": {"volume": volume},
+        "grid": {"cells_per_meniscus": cells_per_meniscus, "axisymmetric": False},
+    }
 
 
 def meridian_distance(exact, points):
@@ -55,21 +61,34 @@ def measure(theta, gap, volume, level):
     mesh = surface.liquid_surface(st.scene, st.grid, st.phi, st.mirrors)
     area = surface.liquid_gas_area(mesh)
     eps, h = st.grid.interface_width, st.grid.spacing
-    edges = mesh.extract_feature_edges(boundary_edges=True, feature_edges=False, manifold_edges=False,
-                                       non_manifold_edges=False)
+    edges = mesh.extract_feature_edges(
+        boundary_edges=True, feature_edges=False, manifold_edges=False, non_manifold_edges=False
+    )
     r_contact = float(np.mean(np.hypot(edges.points[:, 0], edges.points[:, 1])))
     pts = np.asarray(mesh.points)
     bulk = pts[np.asarray(mesh.point_data["clearance"]) > 2 * eps]
     dev = meridian_distance(exact, bulk)
     topo = surface.surface_topology(mesh)
-    return {"theta": theta, "V": volume, "gap": gap, "cells/men": level, "h": h, "eps": eps,
-            "A_exact": exact.liquid_gas_area, "A_mesh": area, "A_err%": 100 * (area / exact.liquid_gas_area - 1),
-            "err/eps": (area / exact.liquid_gas_area - 1) / eps,
-            "rc_exact": exact.contact_radius, "rc_mesh": r_contact,
-            "bulk_dev/h": float(np.max(np.abs(dev)) / h) if len(dev) else float("nan"),
-            "pieces": len(topo), "chi": topo[0]["euler_characteristic"] if topo else None,
-            "loops": topo[0]["boundary_loops"] if topo else None, "genus": topo[0]["genus"] if topo else None,
-            "converged": res.converged}
+    return {
+        "theta": theta,
+        "V": volume,
+        "gap": gap,
+        "cells/men": level,
+        "h": h,
+        "eps": eps,
+        "A_exact": exact.liquid_gas_area,
+        "A_mesh": area,
+        "A_err%": 100 * (area / exact.liquid_gas_area - 1),
+        "err/eps": (area / exact.liquid_gas_area - 1) / eps,
+        "rc_exact": exact.contact_radius,
+        "rc_mesh": r_contact,
+        "bulk_dev/h": float(np.max(np.abs(dev)) / h) if len(dev) else float("nan"),
+        "pieces": len(topo),
+        "chi": topo[0]["euler_characteristic"] if topo else None,
+        "loops": topo[0]["boundary_loops"] if topo else None,
+        "genus": topo[0]["genus"] if topo else None,
+        "converged": res.converged,
+    }
 
 
 def main(argv=None):
@@ -79,9 +98,27 @@ def main(argv=None):
     ap.add_argument("--volume", type=float, default=0.05)
     ap.add_argument("--gap", type=float, default=0.1)
     args = ap.parse_args(argv)
-    measure(30.0, args.gap, args.volume, 6.0)      # JIT warm-up
-    cols = ["theta", "V", "gap", "cells/men", "h", "eps", "A_exact", "A_mesh", "A_err%", "err/eps",
-            "rc_exact", "rc_mesh", "bulk_dev/h", "pieces", "chi", "loops", "genus", "converged"]
+    measure(30.0, args.gap, args.volume, 6.0)  # JIT warm-up
+    cols = [
+        "theta",
+        "V",
+        "gap",
+        "cells/men",
+        "h",
+        "eps",
+        "A_exact",
+        "A_mesh",
+        "A_err%",
+        "err/eps",
+        "rc_exact",
+        "rc_mesh",
+        "bulk_dev/h",
+        "pieces",
+        "chi",
+        "loops",
+        "genus",
+        "converged",
+    ]
     print(" ".join(f"{c:>10}" for c in cols))
     for theta in args.angles:
         rows = []
@@ -93,8 +130,10 @@ def main(argv=None):
         if len(rows) >= 2:
             a, b = rows[-2], rows[-1]
             extrapolated = (b["A_mesh"] * a["eps"] - a["A_mesh"] * b["eps"]) / (a["eps"] - b["eps"])
-            print(f"   theta {theta:g}: area extrapolated to eps -> 0 from {a['cells/men']:g} and {b['cells/men']:g} "
-                  f"cells: {extrapolated:.4f} ({100 * (extrapolated / a['A_exact'] - 1):+.2f}% of exact)")
+            print(
+                f"   theta {theta:g}: area extrapolated to eps -> 0 from {a['cells/men']:g} and {b['cells/men']:g} "
+                f"cells: {extrapolated:.4f} ({100 * (extrapolated / a['A_exact'] - 1):+.2f}% of exact)"
+            )
     return 0
 
 

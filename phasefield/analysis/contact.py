@@ -78,6 +78,7 @@ pressure of its own body (:class:`_Pressures`).
 :func:`shape_measures` collects everything per sphere (JSON-able) and
 :func:`consistency_warnings` gives the warnings of the consistency checks.
 """
+
 from __future__ import annotations
 
 import math
@@ -92,18 +93,18 @@ from ..solvers.constraints import components
 from ..symmetry import NO_MIRRORS
 from .measures import sample
 
-DEFAULT_BAND = (2.5, 12.0)     # shells for the contact-line fit, in wall widths (lowest, farthest)
-CAP_DELTA = 0.5                # wet caps are found on the shell this many wall widths out
-MIN_BAND = 1.5                 # the lowest shell used when the meniscus is too short for band[0]
-SHELL_STEP = 0.25              # spacing of the sampled shells, in wall widths
-POLAR_STEP = 0.5               # sampling step along the shells, in grid spacings
-DEFAULT_CLEARANCE = 2.0        # crossings nearer than this (wall widths) to another sphere are not used
+DEFAULT_BAND = (2.5, 12.0)  # shells for the contact-line fit, in wall widths (lowest, farthest)
+CAP_DELTA = 0.5  # wet caps are found on the shell this many wall widths out
+MIN_BAND = 1.5  # the lowest shell used when the meniscus is too short for band[0]
+SHELL_STEP = 0.25  # spacing of the sampled shells, in wall widths
+POLAR_STEP = 0.5  # sampling step along the shells, in grid spacings
+DEFAULT_CLEARANCE = 2.0  # crossings nearer than this (wall widths) to another sphere are not used
 DEFAULT_SHELLS = 8
-MIN_WIDTH = 1.0                # the band spans at least this many wall widths
-FAR_FRACTION = 0.5             # the band starts no nearer than this fraction of its reach
-MIN_COVERAGE = 0.75            # a shell is used when this fraction of the rays cross the meniscus on it
+MIN_WIDTH = 1.0  # the band spans at least this many wall widths
+FAR_FRACTION = 0.5  # the band starts no nearer than this fraction of its reach
+MIN_COVERAGE = 0.75  # a shell is used when this fraction of the rays cross the meniscus on it
 DEFAULT_AZIMUTHS = 32
-RMS_TOLERANCE = 0.05           # rays whose fit misses the crossings by more (in wall widths) are dropped
+RMS_TOLERANCE = 0.05  # rays whose fit misses the crossings by more (in wall widths) are dropped
 
 
 @dataclass
@@ -126,14 +127,14 @@ class ContactLine:
     ok: np.ndarray
     rms: np.ndarray
     points: np.ndarray
-    dl: np.ndarray            # line element at each point
+    dl: np.ndarray  # line element at each point
     length: float
-    area: float               # of the cap it encloses
-    vector_area: np.ndarray   # int_cap n_s dA
-    tension: np.ndarray       # oint m dl (times sigma: the tension force)
+    area: float  # of the cap it encloses
+    vector_area: np.ndarray  # int_cap n_s dA
+    tension: np.ndarray  # oint m dl (times sigma: the tension force)
     band: tuple = (0.0, 0.0)  # shells used, in wall widths
     n_shells: int = 0
-    laplace_pressure: float = 0.0   # of the liquid body the line bounds (used in the fit and the force)
+    laplace_pressure: float = 0.0  # of the liquid body the line bounds (used in the fit and the force)
 
 
 # --------------------------------------------------------------------------- #
@@ -225,7 +226,7 @@ def wet_caps(scene, grid, phi, s, mirrors=NO_MIRRORS, delta=None, n_polar=90):
     for row in (0, n_polar - 1):
         ls = np.unique(labels[row][wet[row]])
         pairs += [(ls[0], l_) for l_ in ls[1:]]
-    labels = components(n + 1, [(int(a), int(b)) for a, b in pairs])[labels]   # 0 stays 0: it has no pairs
+    labels = components(n + 1, [(int(a), int(b)) for a, b in pairs])[labels]  # 0 stays 0: it has no pairs
     if not (valid & ~wet).any():
         return [(None, np.pi, True)]
     caps = []
@@ -233,10 +234,10 @@ def wet_caps(scene, grid, phi, s, mirrors=NO_MIRRORS, delta=None, n_polar=90):
     for lab in np.unique(labels[wet]):
         m = labels == lab
         if weight[m].sum() * R * R < (2 * w) ** 2:
-            continue             # a speck, not a cap
+            continue  # a speck, not a cap
         v = (dirs[m] * weight[m, None]).sum(axis=0)
         if np.linalg.norm(v) < 0.2 * weight[m].sum():
-            caps.append((None, np.pi, False))      # a belt or a ring: no pole to see it from
+            caps.append((None, np.pi, False))  # a belt or a ring: no pole to see it from
             continue
         p = v / np.linalg.norm(v)
         extent = float(np.max(np.arccos(np.clip(dirs[m] @ p, -1, 1))))
@@ -258,8 +259,16 @@ def _meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps):
     """
     beta = np.ascontiguousarray(beta, dtype=float)
     out = np.empty((beta.size, np.size(radii)))
-    return kernels.meridian_crossings(beta, np.ascontiguousarray(theta, dtype=float), float(curvature), float(R),
-                                      np.ascontiguousarray(radii, dtype=float), float(ds), int(max_steps), out)
+    return kernels.meridian_crossings(
+        beta,
+        np.ascontiguousarray(theta, dtype=float),
+        float(curvature),
+        float(R),
+        np.ascontiguousarray(radii, dtype=float),
+        float(ds),
+        int(max_steps),
+        out,
+    )
 
 
 def _fit_meridians(alpha, radii, curvature, R, ds, max_steps, beta0, theta0, iterations=20):
@@ -272,9 +281,10 @@ def _fit_meridians(alpha, radii, curvature, R, ds, max_steps, beta0, theta0, ite
     res = np.zeros_like(alpha)
     ok = np.zeros_like(alpha, bool)
     for _ in range(iterations):
-        m = _meridian_crossings(np.concatenate([b, b + eb, b]), np.concatenate([t, t, t + et]),
-                                curvature, R, radii, ds, max_steps)
-        m0, mb, mt = m[:n], m[n:2 * n], m[2 * n:]
+        m = _meridian_crossings(
+            np.concatenate([b, b + eb, b]), np.concatenate([t, t, t + et]), curvature, R, radii, ds, max_steps
+        )
+        m0, mb, mt = m[:n], m[n : 2 * n], m[2 * n :]
         res = (m0 - alpha) * radii
         jb = (mb - m0) / eb * radii
         jt = (mt - m0) / et * radii
@@ -295,7 +305,7 @@ def _fit_meridians(alpha, radii, curvature, R, ds, max_steps, beta0, theta0, ite
         if np.all(np.abs(db) < 1e-9) and np.all(np.abs(dt) < 1e-8):
             break
     cnt = ok.sum(1)
-    rms = np.sqrt((res ** 2).sum(1) / np.maximum(cnt, 1))
+    rms = np.sqrt((res**2).sum(1) / np.maximum(cnt, 1))
     rms[cnt < 3] = np.inf
     return b, t, rms
 
@@ -322,8 +332,8 @@ class _ShellSamples:
         a_max = min(np.pi, extent + 0.3 + 3 * deltas[-1] / R)
         self.dal = POLAR_STEP * grid.spacing / R
         self.al = np.arange(0.0, a_max + self.dal, self.dal)
-        dirs = (np.cos(self.al)[None, :, None] * pole + np.sin(self.al)[None, :, None] * ray[:, None, :])
-        pts = c + (R + deltas)[:, None, None, None] * dirs[None]            # (K, n_az, n_al, 3)
+        dirs = np.cos(self.al)[None, :, None] * pole + np.sin(self.al)[None, :, None] * ray[:, None, :]
+        pts = c + (R + deltas)[:, None, None, None] * dirs[None]  # (K, n_az, n_al, 3)
         self.ph = sample(grid, phi, pts, mirrors)
         self.dist = np.full(self.ph.shape, np.inf)
         for j in _neighbours(scene, s, 2 * R + deltas[-1]):
@@ -413,8 +423,14 @@ def _fit_cap(alpha, deltas, curvature, R, w):
         max_steps = int(40 * deltas[-1] / ds) + 100
         b, t, r_ = _fit_meridians(alpha[fit], R + deltas, curvature, R, ds, max_steps, beta0[fit], theta0[fit])
         beta[fit], theta_pl[fit], rms[fit] = b, t, r_ / w
-    ok = np.isfinite(beta) & (rms < RMS_TOLERANCE) & (beta > 0) & (beta < np.pi) & (theta_pl > -0.5) \
+    ok = (
+        np.isfinite(beta)
+        & (rms < RMS_TOLERANCE)
+        & (beta > 0)
+        & (beta < np.pi)
+        & (theta_pl > -0.5)
         & (theta_pl < np.pi + 0.5)
+    )
     return beta, theta_pl, rms, ok
 
 
@@ -425,7 +441,7 @@ def _cap_line(scene, grid, phi, mirrors, s, pole, extent, curvature, band, n_she
     c, R = scene.centers[s], scene.radii[s]
     e1, e2 = _frame(pole)
     phis = 2 * np.pi * np.arange(n_azimuth) / n_azimuth
-    ray = np.cos(phis)[:, None] * e1 + np.sin(phis)[:, None] * e2          # (n_az, 3)
+    ray = np.cos(phis)[:, None] * e1 + np.sin(phis)[:, None] * e2  # (n_az, 3)
     # dense shells every SHELL_STEP wall widths from MIN_BAND to band[1]
     b_min = min(MIN_BAND, band[0])
     dense = np.arange(b_min, band[1] + 1e-9, SHELL_STEP) * w
@@ -447,13 +463,17 @@ def _cap_line(scene, grid, phi, mirrors, s, pole, extent, curvature, band, n_she
     theta = np.arctan2(np.sin(theta_pl), np.cos(theta_pl) * cos_g)
     theta[~ok] = np.nan
     # geometry of the sharp line
-    nrm = np.cos(beta)[:, None] * pole + np.sin(beta)[:, None] * ray       # sphere normals
+    nrm = np.cos(beta)[:, None] * pole + np.sin(beta)[:, None] * ray  # sphere normals
     pts_line = c + R * nrm
-    dl = R * np.sqrt(np.sin(beta) ** 2 + dbeta ** 2) * dphi               # |dx/dphi| dphi
+    dl = R * np.sqrt(np.sin(beta) ** 2 + dbeta**2) * dphi  # |dx/dphi| dphi
     length = float(dl.sum())
     area = float(R * R * np.sum(1 - np.cos(beta)) * dphi)
-    vec_area = R * R * dphi * (np.sum(0.5 * np.sin(beta) ** 2) * pole
-                               + ((0.5 * beta - 0.25 * np.sin(2 * beta))[:, None] * ray).sum(axis=0))
+    vec_area = (
+        R
+        * R
+        * dphi
+        * (np.sum(0.5 * np.sin(beta) ** 2) * pole + ((0.5 * beta - 0.25 * np.sin(2 * beta))[:, None] * ray).sum(axis=0))
+    )
     tangent = np.roll(pts_line, -1, axis=0) - np.roll(pts_line, 1, axis=0)
     e = np.cross(tangent, nrm)
     u_beta = np.cos(beta)[:, None] * ray - np.sin(beta)[:, None] * pole
@@ -462,10 +482,25 @@ def _cap_line(scene, grid, phi, mirrors, s, pole, extent, curvature, band, n_she
     th = np.where(ok, theta, np.interp(np.arange(n_azimuth), np.nonzero(ok)[0], theta[ok], period=n_azimuth))
     m = -np.cos(th)[:, None] * e + np.sin(th)[:, None] * nrm
     tension = (m * dl[:, None]).sum(axis=0)
-    return ContactLine(sphere=s, pole=pole, azimuth=phis, beta=beta, theta=theta, theta_plane=theta_pl, ok=ok,
-                       rms=rms, points=pts_line, dl=dl, length=length, area=area, vector_area=vec_area,
-                       tension=tension, band=(float(deltas[0] / w), float(deltas[-1] / w)), n_shells=len(deltas),
-                       laplace_pressure=float(curvature * sigma))
+    return ContactLine(
+        sphere=s,
+        pole=pole,
+        azimuth=phis,
+        beta=beta,
+        theta=theta,
+        theta_plane=theta_pl,
+        ok=ok,
+        rms=rms,
+        points=pts_line,
+        dl=dl,
+        length=length,
+        area=area,
+        vector_area=vec_area,
+        tension=tension,
+        band=(float(deltas[0] / w), float(deltas[-1] / w)),
+        n_shells=len(deltas),
+        laplace_pressure=float(curvature * sigma),
+    )
 
 
 class _Pressures:
@@ -490,6 +525,7 @@ class _Pressures:
             if not others:
                 return -2.0
             return max(float(pole @ (c[t] - c[s])) / float(np.linalg.norm(c[t] - c[s])) for t in others)
+
         return float(max(cand, key=alignment)["laplace_pressure"])
 
     def face(self, i, j):
@@ -500,9 +536,21 @@ class _Pressures:
         return self.default
 
 
-def contact_lines(scene, grid, phi, mirrors=NO_MIRRORS, laplace_pressure=0.0, surface_tension=None, *,
-                  spheres=None, band=DEFAULT_BAND, n_shells=DEFAULT_SHELLS, n_azimuth=DEFAULT_AZIMUTHS,
-                  clearance=DEFAULT_CLEARANCE, bodies=None):
+def contact_lines(
+    scene,
+    grid,
+    phi,
+    mirrors=NO_MIRRORS,
+    laplace_pressure=0.0,
+    surface_tension=None,
+    *,
+    spheres=None,
+    band=DEFAULT_BAND,
+    n_shells=DEFAULT_SHELLS,
+    n_azimuth=DEFAULT_AZIMUTHS,
+    clearance=DEFAULT_CLEARANCE,
+    bodies=None,
+):
     """The sharp contact lines of each sphere (module docstring).
 
     Returns a list over ``spheres`` (default: all): for each sphere a list with
@@ -522,9 +570,28 @@ def contact_lines(scene, grid, phi, mirrors=NO_MIRRORS, laplace_pressure=0.0, su
         if any(full for _, _, full in caps):
             out.append("fully wet")
             continue
-        out.append([None if pole is None else
-                    _cap_line(scene, grid, phi, mirrors, s, pole, extent, pressure.cap(s, pole) / sigma, band,
-                              n_shells, n_azimuth, clearance, sigma) for pole, extent, _ in caps])
+        out.append(
+            [
+                None
+                if pole is None
+                else _cap_line(
+                    scene,
+                    grid,
+                    phi,
+                    mirrors,
+                    s,
+                    pole,
+                    extent,
+                    pressure.cap(s, pole) / sigma,
+                    band,
+                    n_shells,
+                    n_azimuth,
+                    clearance,
+                    sigma,
+                )
+                for pole, extent, _ in caps
+            ]
+        )
     return out
 
 
@@ -558,7 +625,7 @@ def _face_contribution(scene, grid, phi, mirrors, i, j, dp, sigma, box, resoluti
     dist = float(np.linalg.norm(dvec))
     n = dvec / dist
     if np.isclose(r[i], r[j], rtol=1e-9):
-        t0 = 0.5 * dist                    # the radical plane
+        t0 = 0.5 * dist  # the radical plane
     else:
         # Mid-gap plane.  The radical plane of very unequal spheres runs within a few interface widths
         # of the larger sphere's surface (1:10, gap 0.05: 0.004 from it), where the meniscus is hidden
@@ -602,8 +669,11 @@ def _face_contribution(scene, grid, phi, mirrors, i, j, dp, sigma, box, resoluti
     away = face & _clear_of(scene, range(len(r)), pts, grid.wall_width)
     tvec = np.zeros(3)
     for cnt in skmeasure.find_contours(ph, 0.0, mask=away):
-        p = (o + np.interp(cnt[:, 0], np.arange(len(u)), u)[:, None] * e1
-             + np.interp(cnt[:, 1], np.arange(len(v)), v)[:, None] * e2)
+        p = (
+            o
+            + np.interp(cnt[:, 0], np.arange(len(u)), u)[:, None] * e1
+            + np.interp(cnt[:, 1], np.arange(len(v)), v)[:, None] * e2
+        )
         seg = np.diff(p, axis=0)
         dl = np.linalg.norm(seg, axis=1)
         mid = 0.5 * (p[1:] + p[:-1])
@@ -615,8 +685,9 @@ def _face_contribution(scene, grid, phi, mirrors, i, j, dp, sigma, box, resoluti
     return -dp * area * n + sigma * tvec
 
 
-def section_forces(scene, grid, phi, mirrors=NO_MIRRORS, laplace_pressure=0.0, surface_tension=None, *,
-                   resolution=0.5, bodies=None) -> np.ndarray:
+def section_forces(
+    scene, grid, phi, mirrors=NO_MIRRORS, laplace_pressure=0.0, surface_tension=None, *, resolution=0.5, bodies=None
+) -> np.ndarray:
     """Sharp-interface force on every sphere from its Laguerre cell's faces (module docstring).
 
     ``resolution`` is the sampling step on the faces in grid spacings.
@@ -648,14 +719,35 @@ def _line_stats(lines):
     return mean, std, [float(th.min()), float(th.max())], float(ok.mean())
 
 
-SHAPE_KEYS = ("contact_lines", "n_contact_lines", "contact_line_length", "wetted_area_sharp", "contact_angle_mean",
-              "contact_angle_std", "contact_angle_range", "contact_fit_rays_ok", "contact_fit_band",
-              "force_contact_line", "force_sharp")
+SHAPE_KEYS = (
+    "contact_lines",
+    "n_contact_lines",
+    "contact_line_length",
+    "wetted_area_sharp",
+    "contact_angle_mean",
+    "contact_angle_std",
+    "contact_angle_range",
+    "contact_fit_rays_ok",
+    "contact_fit_band",
+    "force_contact_line",
+    "force_sharp",
+)
 
 
-def shape_measures(scene, grid, phi, mirrors=NO_MIRRORS, laplace_pressure=0.0, surface_tension=None, *,
-                   band=DEFAULT_BAND, n_shells=DEFAULT_SHELLS, n_azimuth=DEFAULT_AZIMUTHS,
-                   clearance=DEFAULT_CLEARANCE, bodies=None) -> dict:
+def shape_measures(
+    scene,
+    grid,
+    phi,
+    mirrors=NO_MIRRORS,
+    laplace_pressure=0.0,
+    surface_tension=None,
+    *,
+    band=DEFAULT_BAND,
+    n_shells=DEFAULT_SHELLS,
+    n_azimuth=DEFAULT_AZIMUTHS,
+    clearance=DEFAULT_CLEARANCE,
+    bodies=None,
+) -> dict:
     """Sharp-interface measures of every sphere of the full scene, JSON-able.
 
     Returns ``{"spheres": [...], "settings": {...}}``.  Each sphere's entry
@@ -680,9 +772,25 @@ def shape_measures(scene, grid, phi, mirrors=NO_MIRRORS, laplace_pressure=0.0, s
     n = len(scene.spheres)
     rep = _representatives(n, mirrors)
     todo = sorted({t for t, _ in rep})
-    lines = dict(zip(todo, contact_lines(scene, grid, phi, mirrors, laplace_pressure, sigma, spheres=todo,
-                                         band=band, n_shells=n_shells, n_azimuth=n_azimuth,
-                                         clearance=clearance, bodies=bodies)))
+    lines = dict(
+        zip(
+            todo,
+            contact_lines(
+                scene,
+                grid,
+                phi,
+                mirrors,
+                laplace_pressure,
+                sigma,
+                spheres=todo,
+                band=band,
+                n_shells=n_shells,
+                n_azimuth=n_azimuth,
+                clearance=clearance,
+                bodies=bodies,
+            ),
+        )
+    )
     f_sec = section_forces(scene, grid, phi, mirrors, laplace_pressure, sigma, bodies=bodies)
     per = {}
     for t in todo:
@@ -690,22 +798,32 @@ def shape_measures(scene, grid, phi, mirrors=NO_MIRRORS, laplace_pressure=0.0, s
         entry = dict.fromkeys(SHAPE_KEYS)
         entry["n_contact_lines"] = 0
         if isinstance(ls, str):
-            entry.update(contact_lines="fully wet", contact_line_length=0.0,
-                         wetted_area_sharp=float(4 * np.pi * scene.radii[t] ** 2))
+            entry.update(
+                contact_lines="fully wet",
+                contact_line_length=0.0,
+                wetted_area_sharp=float(4 * np.pi * scene.radii[t] ** 2),
+            )
         elif not ls:
-            entry.update(contact_lines="dry", contact_line_length=0.0, wetted_area_sharp=0.0,
-                         force_contact_line=[0.0, 0.0, 0.0])
+            entry.update(
+                contact_lines="dry", contact_line_length=0.0, wetted_area_sharp=0.0, force_contact_line=[0.0, 0.0, 0.0]
+            )
         elif any(ln is None for ln in ls):
             entry.update(contact_lines="unresolved", n_contact_lines=len(ls))
         else:
             mean, std, rng, frac = _line_stats(ls)
             fcl = contact_line_forces(scene, [ls], sigma)[0]
-            entry.update(contact_lines="ok", n_contact_lines=len(ls),
-                         contact_line_length=float(sum(ln.length for ln in ls)),
-                         wetted_area_sharp=float(sum(ln.area for ln in ls)), contact_angle_mean=mean,
-                         contact_angle_std=std, contact_angle_range=rng, contact_fit_rays_ok=frac,
-                         contact_fit_band=[min(ln.band[0] for ln in ls), max(ln.band[1] for ln in ls)],
-                         force_contact_line=[float(x) for x in fcl])
+            entry.update(
+                contact_lines="ok",
+                n_contact_lines=len(ls),
+                contact_line_length=float(sum(ln.length for ln in ls)),
+                wetted_area_sharp=float(sum(ln.area for ln in ls)),
+                contact_angle_mean=mean,
+                contact_angle_std=std,
+                contact_angle_range=rng,
+                contact_fit_rays_ok=frac,
+                contact_fit_band=[min(ln.band[0] for ln in ls), max(ln.band[1] for ln in ls)],
+                force_contact_line=[float(x) for x in fcl],
+            )
         per[t] = entry
     out = []
     for s in range(n):
@@ -715,16 +833,22 @@ def shape_measures(scene, grid, phi, mirrors=NO_MIRRORS, laplace_pressure=0.0, s
             e["force_contact_line"] = [float(x) for x in refl @ np.asarray(e["force_contact_line"])]
         e["force_sharp"] = [float(x) for x in f_sec[s]]
         out.append(e)
-    return {"spheres": out,
-            "settings": {"band_wall_widths": [float(band[0]), float(band[1])], "clearance_wall_widths": float(clearance),
-                         "n_shells": int(n_shells), "n_azimuth": int(n_azimuth),
-                         "face_sampling_spacing": 0.5 * grid.spacing,
-                         "ray_sampling_spacing": POLAR_STEP * grid.spacing}}
+    return {
+        "spheres": out,
+        "settings": {
+            "band_wall_widths": [float(band[0]), float(band[1])],
+            "clearance_wall_widths": float(clearance),
+            "n_shells": int(n_shells),
+            "n_azimuth": int(n_azimuth),
+            "face_sampling_spacing": 0.5 * grid.spacing,
+            "ray_sampling_spacing": POLAR_STEP * grid.spacing,
+        },
+    }
 
 
-ANGLE_TOLERANCE = 3.0        # degrees: |mean apparent angle - Young's angle| that raises a warning
-ANGLE_CHECK_MIN = 15.0       # degrees: below this Young angle the apparent angle is not checked
-FORCE_TOLERANCE = 0.01       # relative: |section force - virtual-work force| that raises a warning
+ANGLE_TOLERANCE = 3.0  # degrees: |mean apparent angle - Young's angle| that raises a warning
+ANGLE_CHECK_MIN = 15.0  # degrees: below this Young angle the apparent angle is not checked
+FORCE_TOLERANCE = 0.01  # relative: |section force - virtual-work force| that raises a warning
 
 
 def consistency_warnings(scene, shape, forces, tolerance_angle=ANGLE_TOLERANCE, tolerance_force=FORCE_TOLERANCE):
@@ -746,17 +870,26 @@ def consistency_warnings(scene, shape, forces, tolerance_angle=ANGLE_TOLERANCE, 
     for s, (sph, e) in enumerate(zip(scene.spheres, shape["spheres"])):
         th = sph.contact_angle
         if e["contact_lines"] == "unresolved":
-            out.append(f"sphere {s}: a contact line could not be fitted (meniscus too short for the fitting band, "
-                       f"or far from axisymmetric); its sharp shape measures are not given")
-        elif (e["contact_angle_mean"] is not None and ANGLE_CHECK_MIN <= th <= 180 - ANGLE_CHECK_MIN
-              and abs(e["contact_angle_mean"] - th) > tolerance_angle):
-            out.append(f"sphere {s}: the mean apparent contact angle {e['contact_angle_mean']:.2f} deg differs from "
-                       f"the prescribed {th:g} deg by more than {tolerance_angle:g} deg (refine the grid)")
+            out.append(
+                f"sphere {s}: a contact line could not be fitted (meniscus too short for the fitting band, "
+                f"or far from axisymmetric); its sharp shape measures are not given"
+            )
+        elif (
+            e["contact_angle_mean"] is not None
+            and ANGLE_CHECK_MIN <= th <= 180 - ANGLE_CHECK_MIN
+            and abs(e["contact_angle_mean"] - th) > tolerance_angle
+        ):
+            out.append(
+                f"sphere {s}: the mean apparent contact angle {e['contact_angle_mean']:.2f} deg differs from "
+                f"the prescribed {th:g} deg by more than {tolerance_angle:g} deg (refine the grid)"
+            )
         f_vw = np.asarray(forces[s], float)
         f_sh = np.asarray(e["force_sharp"], float)
         scale = max(float(np.linalg.norm(f_vw)), 0.1 * 2 * np.pi * sigma * float(sph.radius))
         diff = float(np.linalg.norm(f_sh - f_vw))
         if not np.isfinite(diff) or diff > tolerance_force * scale:
-            out.append(f"sphere {s}: the sharp section force differs from the virtual-work force by "
-                       f"{100 * diff / scale:.2f}% (> {100 * tolerance_force:g}%; refine the grid)")
+            out.append(
+                f"sphere {s}: the sharp section force differs from the virtual-work force by "
+                f"{100 * diff / scale:.2f}% (> {100 * tolerance_force:g}%; refine the grid)"
+            )
     return out

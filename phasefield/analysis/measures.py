@@ -10,6 +10,7 @@ energy that was minimised:
   axis in the plane midway between the two surfaces (trilinear interpolation,
   averaged over 16 directions).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -23,7 +24,7 @@ def wetted_areas(scene, grid, phi, mirrors=NO_MIRRORS) -> np.ndarray:
     """A_wet,s for every sphere of the full scene (see module docstring)."""
     act = grid.active.astype(bool)
     hp = np.where(act, liquid_fraction(phi), 0.0)
-    hp = hp * grid.cell_volume          # h^3, or the ring volumes of an axisymmetric grid
+    hp = hp * grid.cell_volume  # h^3, or the ring volumes of an axisymmetric grid
     d = grid.distances(scene)
     reduced = np.array([float(np.sum(-geometry.solid_indicator_prime(ds, grid.wall_width) * hp)) for ds in d])
     return mirrors.symmetrize_scalars(reduced)
@@ -43,7 +44,8 @@ def sample(grid, phi, points, mirrors=NO_MIRRORS) -> np.ndarray:
     from scipy import ndimage  # imported on first use (0.2 s): the (r, z) solver does without it
 
     return ndimage.map_coordinates(phi, idx.reshape(-1, 3).T, order=1, mode="constant", cval=-1.0).reshape(
-        np.shape(points)[:-1])
+        np.shape(points)[:-1]
+    )
 
 
 def neck_radius(scene, grid, phi, i, j, n_dirs=16, mirrors=NO_MIRRORS) -> float | None:

@@ -25,6 +25,7 @@ loops, the contact lines) or a torus when it is closed (0, none, genus 1); a pie
 axis revolves into a disk when it ends on spheres (a cap: 1, one loop) or a sphere when it is
 closed (a droplet: 2, none).  Pieces in r < 0 are the mirror images and are not counted again.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -74,11 +75,11 @@ def _clip(canonical, curve, closed, tol):
         j = i
         while j + 1 < n and fluid[j + 1]:
             j += 1
-        run = [curve[i:j + 1]]
+        run = [curve[i : j + 1]]
         if i > 0:
-            run.insert(0, _exit(canonical, curve[i:i + 1], curve[i - 1:i]))
+            run.insert(0, _exit(canonical, curve[i : i + 1], curve[i - 1 : i]))
         if j + 1 < n:
-            run.append(_exit(canonical, curve[j:j + 1], curve[j + 1:j + 2]))
+            run.append(_exit(canonical, curve[j : j + 1], curve[j + 1 : j + 2]))
         pts = np.concatenate(run)
         if len(pts) >= 2:
             pieces.append((pts, False))
@@ -147,14 +148,26 @@ def surface_topology(canonical, grid, phi) -> list[dict]:
         r = pts[:, 0]
         through = r.min() < 0 < r.max()
         if not through and r.mean() < 0:
-            continue                       # the mirror image of a piece in r > 0
+            continue  # the mirror image of a piece in r > 0
         if through:
             chi, loops, genus = (2, 0, 0) if closed else (1, 1, 0)
         else:
             chi, loops, genus = (0, 0, 1) if closed else (0, 2, 0)
-        out.append({"euler_characteristic": chi, "boundary_loops": loops, "genus": genus,
-                    "area": revolved_area(pts, closed), "closed": loops == 0, "manifold": True, "oriented": True,
-                    "vertices": None, "edges": None, "triangles": None, "meridian_points": int(len(pts))})
+        out.append(
+            {
+                "euler_characteristic": chi,
+                "boundary_loops": loops,
+                "genus": genus,
+                "area": revolved_area(pts, closed),
+                "closed": loops == 0,
+                "manifold": True,
+                "oriented": True,
+                "vertices": None,
+                "edges": None,
+                "triangles": None,
+                "meridian_points": int(len(pts)),
+            }
+        )
     out.sort(key=lambda d: -d["area"])
     return out
 

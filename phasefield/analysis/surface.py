@@ -43,6 +43,7 @@ Topology (:func:`surface_topology`): per connected piece the Euler
 characteristic, the boundary loops (contact lines) and the genus; a pendular
 ring is an annulus (chi 0, two loops, genus 0).
 """
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
@@ -54,8 +55,18 @@ from ..symmetry import NO_MIRRORS
 if TYPE_CHECKING:
     import pyvista as pv
 
-__all__ = ["full_field", "isosurface", "clip_outside_spheres", "liquid_surface", "liquid_gas_area", "enclosed_volume",
-           "sphere_meshes", "euler_characteristic", "boundary_loops", "surface_topology"]
+__all__ = [
+    "full_field",
+    "isosurface",
+    "clip_outside_spheres",
+    "liquid_surface",
+    "liquid_gas_area",
+    "enclosed_volume",
+    "sphere_meshes",
+    "euler_characteristic",
+    "boundary_loops",
+    "surface_topology",
+]
 
 
 def full_field(grid, phi, mirrors=NO_MIRRORS):
@@ -70,8 +81,10 @@ def full_field(grid, phi, mirrors=NO_MIRRORS):
     h = float(grid.spacing)
     for a in mirrors.axes:
         if not np.isclose(origin[a], mirrors.planes[a], rtol=0.0, atol=1e-9 * max(1.0, h)):
-            raise ValueError(f"the grid does not start at the mirror plane x{'xyz'[a]} = {mirrors.planes[a]} "
-                             f"(origin {origin[a]}): is it the reduced box of these mirrors?")
+            raise ValueError(
+                f"the grid does not start at the mirror plane x{'xyz'[a]} = {mirrors.planes[a]} "
+                f"(origin {origin[a]}): is it the reduced box of these mirrors?"
+            )
         full = np.concatenate([np.flip(full, axis=a), full], axis=a)
         origin[a] -= full.shape[a] // 2 * h
     return full, origin
@@ -88,8 +101,7 @@ def _isosurface_arrays(field, origin, spacing, level=0.0, pad_value=-1.0):
     padded = np.pad(np.asarray(field, dtype=float), 1, mode="constant", constant_values=pad_value)
     if not (padded.max() > level > padded.min()):
         return None
-    verts, faces, _, _ = measure.marching_cubes(padded, level=level, spacing=(h, h, h),
-                                                allow_degenerate=False)
+    verts, faces, _, _ = measure.marching_cubes(padded, level=level, spacing=(h, h, h), allow_degenerate=False)
     # the padded array's index 0 is the pad layer, one cell below the first cell centre
     verts = verts + (np.asarray(origin, float) - 0.5 * h)
     # -grad(field) at the vertices (central differences, trilinear interpolation)
@@ -190,13 +202,13 @@ def clip_outside_spheres(scene, points, faces, normals=None, tol=None):
         ends_in = np.concatenate([m_in[:, [0, 1]], m_in[:, [1, 2]], m_in[:, [2, 0]]])
         cut = ends_in[:, 0] != ends_in[:, 1]
         pairs = ends[cut]
-        pairs = np.where(ends_in[cut][:, :1], pairs, pairs[:, ::-1])      # (inside vertex, outside vertex)
+        pairs = np.where(ends_in[cut][:, :1], pairs, pairs[:, ::-1])  # (inside vertex, outside vertex)
         n = len(pts)
         keys, first = np.unique(pairs[:, 0] * n + pairs[:, 1], return_index=True)
         a_idx, b_idx = pairs[first, 0], pairs[first, 1]
         t = _segment_exit(scene, pts[a_idx], pts[b_idx])
         length = np.linalg.norm(pts[b_idx] - pts[a_idx], axis=1)
-        at_a = t * length <= tol                  # the inside vertex is on the sphere already
+        at_a = t * length <= tol  # the inside vertex is on the sphere already
         index = np.where(at_a, a_idx, -1)
         fresh = ~at_a
         index[fresh] = n + np.arange(int(fresh.sum()))
@@ -211,7 +223,9 @@ def clip_outside_spheres(scene, points, faces, normals=None, tol=None):
 
         # rotate every mixed triangle to (i, j, k) with i the lone inside vertex (one in)
         # or k the lone outside vertex (two in), keeping its winding
-        lone = np.where(n_in[(n_in == 1) | (n_in == 2)] == 1, np.argmax(m_in, axis=1), (np.argmin(m_in, axis=1) + 1) % 3)
+        lone = np.where(
+            n_in[(n_in == 1) | (n_in == 2)] == 1, np.argmax(m_in, axis=1), (np.argmin(m_in, axis=1) + 1) % 3
+        )
         rot = mixed[np.arange(len(mixed))[:, None], (lone[:, None] + np.arange(3)) % 3]
         one = n_in[(n_in == 1) | (n_in == 2)] == 1
         i, j, k = rot[one].T
@@ -317,14 +331,21 @@ def sphere_meshes(scene, resolution: int = 96) -> list[pv.PolyData]:
     # imported on use: pyvista and VTK take about a second to import; only rendering and export need them
     import pyvista as pv
 
-    return [pv.Sphere(radius=float(s.radius), center=tuple(float(c) for c in s.center),
-                      theta_resolution=int(resolution), phi_resolution=max(int(resolution) // 2, 8))
-            for s in scene.spheres]
+    return [
+        pv.Sphere(
+            radius=float(s.radius),
+            center=tuple(float(c) for c in s.center),
+            theta_resolution=int(resolution),
+            phi_resolution=max(int(resolution) // 2, 8),
+        )
+        for s in scene.spheres
+    ]
 
 
 # --------------------------------------------------------------------------
 # Topology
 # --------------------------------------------------------------------------
+
 
 def _merged_faces(mesh, tol=None):
     """(points, triangles) of ``mesh`` with coincident points (within ``tol``) merged into one vertex."""
@@ -352,7 +373,7 @@ def _merge_points(pts, faces, tol=None):
         graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(pts), len(pts)))
         _, rep = connected_components(graph, directed=False)
         faces = rep[faces]
-        merged = np.zeros((rep.max() + 1, 3))      # each merged vertex at the mean of its points
+        merged = np.zeros((rep.max() + 1, 3))  # each merged vertex at the mean of its points
         np.add.at(merged, rep, pts)
         pts = merged / np.bincount(rep)[:, None]
     faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 2] != faces[:, 0])]
@@ -453,9 +474,19 @@ def mesh_topology(points, faces) -> list[dict]:
         oriented = bool(manifold and not np.any(directed_dup[esel]))
         twice_g = 2 - chi - b
         genus = twice_g // 2 if (manifold and oriented and twice_g >= 0 and twice_g % 2 == 0) else None
-        out.append({"euler_characteristic": int(chi), "boundary_loops": int(b),
-                    "genus": None if genus is None else int(genus), "area": float(areas[fsel].sum()),
-                    "closed": b == 0, "manifold": manifold, "oriented": oriented,
-                    "vertices": n_v, "edges": n_e, "triangles": n_f})
+        out.append(
+            {
+                "euler_characteristic": int(chi),
+                "boundary_loops": int(b),
+                "genus": None if genus is None else int(genus),
+                "area": float(areas[fsel].sum()),
+                "closed": b == 0,
+                "manifold": manifold,
+                "oriented": oriented,
+                "vertices": n_v,
+                "edges": n_e,
+                "triangles": n_f,
+            }
+        )
     out.sort(key=lambda d: -d["area"])
     return out

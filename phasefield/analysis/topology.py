@@ -14,6 +14,7 @@ the bodies is given to the nearest body, so that the body volumes add up to
 the total.  A sphere is wetted by a body when the body comes within 3
 interface widths plus 2 cells of its surface.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -22,7 +23,7 @@ from scipy import ndimage
 from ..model import liquid_fraction
 from ..symmetry import NO_MIRRORS
 
-STRUCTURE = ndimage.generate_binary_structure(3, 3)   # face, edge and corner neighbours
+STRUCTURE = ndimage.generate_binary_structure(3, 3)  # face, edge and corner neighbours
 
 MORPHOLOGIES = {0: "free droplet", 1: "isolated drop", 2: "pendular ring", 3: "trimer"}
 
@@ -105,11 +106,17 @@ def liquid_bodies(scene, grid, phi, mirrors=NO_MIRRORS) -> list[dict]:
         touched = frozenset(a for a in mirrors.axes if np.any(np.take(cells, 0, axis=a)))
         full = {}
         for _, perm, axes in images:
-            key = axes - touched          # images differing by touched planes are one body
+            key = axes - touched  # images differing by touched planes are one body
             full.setdefault(key, set()).update(perm[s] for s in wets[b])
         for spheres in full.values():
-            bodies.append({"volume": float(volumes[b]) * 2 ** len(touched), "spheres": sorted(spheres),
-                           "morphology": morphology(len(spheres)), "region": b})
+            bodies.append(
+                {
+                    "volume": float(volumes[b]) * 2 ** len(touched),
+                    "spheres": sorted(spheres),
+                    "morphology": morphology(len(spheres)),
+                    "region": b,
+                }
+            )
     bodies.sort(key=lambda x: -x["volume"])
     return bodies
 
@@ -135,7 +142,7 @@ def neck_partition(scene, grid, phi, groups) -> np.ndarray:
     depth = ndimage.distance_transform_edt(~gas)
     d = grid.distances(scene)
     reach = 3.0 * grid.interface_width + 2.0 * grid.spacing
-    owner = np.argmin(d, axis=0)                     # nearest sphere of every cell
+    owner = np.argmin(d, axis=0)  # nearest sphere of every cell
     markers = np.zeros(phi.shape, dtype=np.int32)
     for k, group in enumerate(groups):
         for s in group:

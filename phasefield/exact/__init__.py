@@ -1,4 +1,5 @@
 """Exact (sharp-interface) reference solutions used to validate the phase-field simulator."""
+
 from .young_laplace import (
     BridgeNotResolvedError,
     BridgeSolution,

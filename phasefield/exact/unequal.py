@@ -38,6 +38,7 @@ for overlapping spheres the liquid does not press on the disk of radius
 :math:`a` inside their intersection circle (solid-solid contact), so the
 force the liquid exerts is :math:`F + \pi a^2\Delta p`.
 """
+
 from __future__ import annotations
 
 import math
@@ -105,7 +106,7 @@ def _shoot(beta0, dp, gap, th0, th1, r0=1.0, r1=1.0):
     c0, c1 = -(r0 + gap / 2), r1 + gap / 2
     y0 = [r0 * math.sin(beta0), c0 + r0 * math.cos(beta0), math.pi - beta0 - th0, 0.0]
     if not 0.0 < beta0 < math.pi or math.hypot(y0[0], y0[1] - c1) <= r1:
-        return None                      # off the sphere, or inside sphere 1 (overlap lens)
+        return None  # off the sphere, or inside sphere 1 (overlap lens)
     size = 4.0 * max(r0, r1)
 
     def rhs(s, y):
@@ -114,23 +115,27 @@ def _shoot(beta0, dp, gap, th0, th1, r0=1.0, r1=1.0):
 
     def hit(s, y):
         return math.hypot(y[0], y[1] - c1) - r1
+
     hit.terminal, hit.direction = True, -1
 
-    def lost(s, y):            # reached the axis, turned back or left the box: no bridge
-        return min(y[0] - 1e-3 * min(r0, r1), size - y[0], y[2] + 0.5 * math.pi, 1.5 * math.pi - y[2],
-                   c1 + r1 - y[1])
+    def lost(s, y):  # reached the axis, turned back or left the box: no bridge
+        return min(y[0] - 1e-3 * min(r0, r1), size - y[0], y[2] + 0.5 * math.pi, 1.5 * math.pi - y[2], c1 + r1 - y[1])
+
     lost.terminal = True
 
     step = 0.01 * min(r0, r1)
-    sol = solve_ivp(rhs, (0.0, 4.0 * size), y0, events=(hit, lost), rtol=1e-11, atol=1e-13, dense_output=True,
-                    max_step=step)
+    sol = solve_ivp(
+        rhs, (0.0, 4.0 * size), y0, events=(hit, lost), rtol=1e-11, atol=1e-13, dense_output=True, max_step=step
+    )
     if not len(sol.t_events[0]):
         return None
     s_end = sol.t_events[0][0]
     r, z, a, vol = sol.y_events[0][0]
     beta1 = math.atan2(r, c1 - z)
-    caps = sum(math.pi * hh * hh * (3.0 * rr - hh) / 3.0
-               for hh, rr in ((r0 * (1 - math.cos(beta0)), r0), (r1 * (1 - math.cos(beta1)), r1)))
+    caps = sum(
+        math.pi * hh * hh * (3.0 * rr - hh) / 3.0
+        for hh, rr in ((r0 * (1 - math.cos(beta0)), r0), (r1 * (1 - math.cos(beta1)), r1))
+    )
     return sol, s_end, beta1, a - beta1 - th1, vol - caps + _lens_volume(r0, r1, r0 + r1 + gap)
 
 
@@ -179,9 +184,11 @@ def bridge_axisymmetric(volume, gap, theta0, theta1, radius0=1.0, radius1=1.0, s
         if new is None:
             dt *= 0.5
             if dt < 1e-3:
-                raise PhasefieldError(f"axisymmetric bridge not found (continuation stalled at "
-                                      f"angles {p[0]:.4g}, {p[1]:.4g}, radii {math.exp(p[2]):.4g}, "
-                                      f"{math.exp(p[3]):.4g}, gap {p[4]:.4g})")
+                raise PhasefieldError(
+                    f"axisymmetric bridge not found (continuation stalled at "
+                    f"angles {p[0]:.4g}, {p[1]:.4g}, radii {math.exp(p[2]):.4g}, "
+                    f"{math.exp(p[3]):.4g}, gap {p[4]:.4g})"
+                )
             continue
         x, t = new, t + dt
         dt *= 1.5
@@ -197,12 +204,20 @@ def bridge_axisymmetric(volume, gap, theta0, theta1, radius0=1.0, radius1=1.0, s
     # (radius a); the disk inside it is solid-solid contact, through which the first integral passes.
     lens = _lens_radius(radius0, radius1, radius0 + radius1 + gap)
     return UnequalBridge(
-        gap=gap, contact_angles=(theta0, theta1), radii=radii, volume=volume, laplace_pressure=dp,
-        force=float(first[0] + math.pi * lens * lens * dp), half_filling_angles=tuple(math.degrees(b) for b in betas),
+        gap=gap,
+        contact_angles=(theta0, theta1),
+        radii=radii,
+        volume=volume,
+        laplace_pressure=dp,
+        force=float(first[0] + math.pi * lens * lens * dp),
+        half_filling_angles=tuple(math.degrees(b) for b in betas),
         contact_radii=tuple(R * math.sin(b) for R, b in zip(radii, betas)),
         contact_line_lengths=tuple(2 * math.pi * R * math.sin(b) for R, b in zip(radii, betas)),
         wetted_areas=tuple(2 * math.pi * R * R * (1 - math.cos(b)) for R, b in zip(radii, betas)),
-        neck_radius=float(np.min(r)), bulge_radius=float(np.max(r)), force_spread=float(np.ptp(first)))
+        neck_radius=float(np.min(r)),
+        bulge_radius=float(np.max(r)),
+        force_spread=float(np.ptp(first)),
+    )
 
 
 def bridge_unequal_angles(volume, gap, theta0, theta1):

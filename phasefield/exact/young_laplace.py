@@ -141,6 +141,7 @@ internal consistency checks for :math:`\theta \le 80^\circ`,
 :class:`BridgeNotResolvedError` (a ``ValueError``) is raised where the solver
 cannot follow the family, instead of returning a wrong answer.
 """
+
 from __future__ import annotations
 
 import math
@@ -246,8 +247,9 @@ def _phi0(r0, th):
 
 
 def _integrate(y0, s0, s1, dp, events, dense=False):
-    return solve_ivp(_rhs, (s0, s1), y0, args=(dp,), method="DOP853", rtol=_RTOL, atol=_ATOL,
-                     events=events, dense_output=dense)
+    return solve_ivp(
+        _rhs, (s0, s1), y0, args=(dp,), method="DOP853", rtol=_RTOL, atol=_ATOL, events=events, dense_output=dense
+    )
 
 
 def _contact(r0, dp, th, sheet):
@@ -416,8 +418,7 @@ def _fold_on_line(point, t_ok, t_bad, th):
     t_chk = a + sgn * min(1e-8 * (abs(a) + 1.0), 0.5 * abs(t_ok - a))
     s1 = _shoot_nudged(*point(t_chk), th, 1)
     s2 = _shoot_nudged(*point(t_chk), th, 2)
-    genuine = (s1 is not None and s2 is not None
-               and abs(s2.s_c - s1.s_c) < 1e-2 * max(s1.s_c, 1e-12))
+    genuine = s1 is not None and s2 is not None and abs(s2.s_c - s1.s_c) < 1e-2 * max(s1.s_c, 1e-12)
     return a, genuine
 
 
@@ -552,7 +553,6 @@ def _secant(f, x0, scale, tol_f):
     return None
 
 
-
 def _walk_up(f1, lo, scale):
     """Step up from ``lo`` with doubling steps until f1 >= 0 (a bracket), f1 is
     inadmissible (None), or the steps run past 1e9 * scale.
@@ -593,6 +593,7 @@ def _dp_on_volume(r0, volume, th, guess=None):
         def f(q):
             s = _shoot_nudged(r0, sg * q, th, sheet)
             return None if s is None else s.volume - volume
+
         return f
 
     f1, f2 = fs(1), fs(2)
@@ -702,8 +703,9 @@ class _VolumeFamily:
 
     def _nearest(self, r0):
         """Guess (dp, sheet) from the nearest solved neck radii (linear extrapolation)."""
-        known = sorted(((abs(math.log(r / r0)), r, sol) for r, sol in self.cache.items()
-                        if sol is not None), key=lambda t: t[0])
+        known = sorted(
+            ((abs(math.log(r / r0)), r, sol) for r, sol in self.cache.items() if sol is not None), key=lambda t: t[0]
+        )
         if not known:
             return None
         _, r1, (p1, k1) = known[0]
@@ -742,11 +744,9 @@ class _VolumeFamily:
             return -g
 
         try:
-            res = minimize_scalar(neg, bounds=(lo, hi), method="bounded",
-                                  options={"xatol": 1e-10 * hi, "maxiter": 200})
+            res = minimize_scalar(neg, bounds=(lo, hi), method="bounded", options={"xatol": 1e-10 * hi, "maxiter": 200})
         except _Inadmissible:
-            raise BridgeNotResolvedError(
-                "the fixed-volume family has gaps in neck radius near its fold") from None
+            raise BridgeNotResolvedError("the fixed-volume family has gaps in neck radius near its fold") from None
         r = float(res.x)
         return r, self.gap(r)
 
@@ -774,8 +774,7 @@ def _rupture(volume, th):
             gs = [fam.gap(rs[0])] + gs[:2]
         else:
             if rs[2] * fac >= _R0_MAX:
-                raise BridgeNotResolvedError(
-                    "could not bracket the rupture point of the fixed-volume family")
+                raise BridgeNotResolvedError("could not bracket the rupture point of the fixed-volume family")
             rs = rs[1:] + [rs[2] * fac]
             gs = gs[1:] + [fam.gap(rs[2])]
     else:
@@ -793,8 +792,7 @@ def _check_fold(fam, r_max, g_max):
     if ok:
         # slope of the gap along the family (chart independent) must vanish there
         slope = (near[2] - near[1]) / (2e-4 * r_max)
-        ok = (all(g <= g_max + 1e-12 for g in near)
-              and abs(slope) < 1e-2 * max(abs(g_max), 1e-3) / r_max)
+        ok = all(g <= g_max + 1e-12 for g in near) and abs(slope) < 1e-2 * max(abs(g_max), 1e-3) / r_max
     if not ok:
         raise BridgeNotResolvedError(
             f"cannot resolve the rupture point of the fixed-volume family (volume "
@@ -825,8 +823,18 @@ def _state_at(r0, dp, S, th):
         return None
     cb = math.sqrt(1.0 - r * r)
     shot = _Shot(
-        r0=r0, dp=dp, theta=th, sheet=0, s_c=S, r_c=r, z_c=z, a_c=a, beta=math.asin(r),
-        gap=2.0 * (z + cb - 1.0), volume=2.0 * (v - _cap_volume(1.0 - cb)), area=2.0 * area,
+        r0=r0,
+        dp=dp,
+        theta=th,
+        sheet=0,
+        s_c=S,
+        r_c=r,
+        z_c=z,
+        a_c=a,
+        beta=math.asin(r),
+        gap=2.0 * (z + cb - 1.0),
+        volume=2.0 * (v - _cap_volume(1.0 - cb)),
+        area=2.0 * area,
         force_neck=2.0 * _PI * r0 - _PI * r0 * r0 * dp,
         force_contact=2.0 * _PI * r * math.sin(a) - _PI * r * r * dp,
     )
@@ -976,8 +984,9 @@ def _fixed_volume_robust(volume, gap, th):
             break
         hist.append((r_new, g_new))
         r, g = r_new, g_new
-    r_sol = _brentq_adm(lambda x: (lambda v: None if v is None else v - gap)(fam.gap(x)), lo, hi,
-                        xtol=1e-14, rtol=1e-13)
+    r_sol = _brentq_adm(
+        lambda x: (lambda v: None if v is None else v - gap)(fam.gap(x)), lo, hi, xtol=1e-14, rtol=1e-13
+    )
     if r_sol is None:
         raise BridgeNotResolvedError(
             f"cannot follow the fixed-volume family (volume {volume:g} R^3, gap {gap:g} R, "
@@ -1141,7 +1150,8 @@ def _rupture_arc(volume, th):
     if out is None or out[0] != "fold":
         raise BridgeNotResolvedError(
             f"cannot follow the fixed-volume family (volume {volume:g} R^3, contact angle "
-            f"{math.degrees(th):g} deg) to its rupture point")
+            f"{math.degrees(th):g} deg) to its rupture point"
+        )
     _, y_a, y_b, t_a = out
     best = _fold_maximum(fam, y_a, y_b, t_a)
     res = fam.point_along(y_a, t_a, float(best.x))
@@ -1159,8 +1169,9 @@ def _fold_maximum(fam, y_a, y_b, t_a):
         res = fam.point_along(y_a, t_a, sig)
         return 1e3 if res is None else -res[1][1][2]
 
-    return minimize_scalar(neg_gap, bounds=(0.0, 1.5 * sig_b), method="bounded",
-                           options={"xatol": 1e-10, "maxiter": 200})
+    return minimize_scalar(
+        neg_gap, bounds=(0.0, 1.5 * sig_b), method="bounded", options={"xatol": 1e-10, "maxiter": 200}
+    )
 
 
 def _fixed_volume_arc(volume, gap, th):
@@ -1178,15 +1189,16 @@ def _fixed_volume_arc(volume, gap, th):
     if out is None:
         raise BridgeNotResolvedError(
             f"cannot follow the fixed-volume family (volume {volume:g} R^3, contact angle "
-            f"{math.degrees(th):g} deg) to gap {gap:g} R")
+            f"{math.degrees(th):g} deg) to gap {gap:g} R"
+        )
     if out[0] == "fold":
         _, y_a, y_b, t_a = out
         best = _fold_maximum(fam, y_a, y_b, t_a)
         g_max = -best.fun
         if g_max < gap:
             raise NoBridgeError(
-                f"no bridge of volume {volume:g} R^3 at gap {gap:g} R: the rupture gap "
-                f"of this volume is {g_max:.6g} R")
+                f"no bridge of volume {volume:g} R^3 at gap {gap:g} R: the rupture gap of this volume is {g_max:.6g} R"
+            )
         y_b = fam.point_along(y_a, t_a, float(best.x))[0]
     else:
         _, y_a, y_b = out
@@ -1249,8 +1261,7 @@ class BridgeSolution:
         n = int(n)
         if n < 2:
             raise ValueError("profile needs n >= 2 points")
-        sol = _integrate([self._r0, 0.0, _PI / 2, 0.0, 0.0], 0.0, self._s_c, self._dp, None,
-                         dense=True)
+        sol = _integrate([self._r0, 0.0, _PI / 2, 0.0, 0.0], 0.0, self._s_c, self._dp, None, dense=True)
         s = np.linspace(-self._s_c, self._s_c, n)
         y = sol.sol(np.abs(s))
         r = y[0] * self.radius
@@ -1261,8 +1272,12 @@ class BridgeSolution:
 
 
 def _check_common(gap, contact_angle, radius, surface_tension):
-    for name, v in (("gap", gap), ("contact_angle", contact_angle), ("radius", radius),
-                    ("surface_tension", surface_tension)):
+    for name, v in (
+        ("gap", gap),
+        ("contact_angle", contact_angle),
+        ("radius", radius),
+        ("surface_tension", surface_tension),
+    ):
         if not isinstance(v, (int, float, np.floating, np.integer)) or not math.isfinite(float(v)):
             raise PhasefieldError(f"{name} must be a finite number, got {v!r}")
     if radius <= 0:
@@ -1281,8 +1296,7 @@ def _finish(shot, radius, sigma, what):
         raise NoBridgeError(f"no bridge found ({what})")
     if abs(shot.force_neck - shot.force_contact) > 1e-7 * max(1.0, abs(shot.force_neck)):
         raise RuntimeError(
-            f"internal error: force at neck {shot.force_neck!r} != force at contact line "
-            f"{shot.force_contact!r}"
+            f"internal error: force at neck {shot.force_neck!r} != force at contact line {shot.force_contact!r}"
         )
     if shot.gap < -1e-9:
         raise NoBridgeError(f"no bridge: the solution has overlapping spheres ({what})")
@@ -1295,7 +1309,7 @@ def _finish(shot, radius, sigma, what):
         raise NoBridgeError(f"no bridge: the interface would cut through the sphere ({what})")
     th = shot.theta
     wet = 2.0 * _PI * (1.0 - math.cos(shot.beta))
-    L, L2, L3 = radius, radius * radius, radius ** 3
+    L, L2, L3 = radius, radius * radius, radius**3
     return BridgeSolution(
         gap=max(shot.gap, 0.0) * L,
         contact_angle=math.degrees(th),
@@ -1365,7 +1379,7 @@ def bridge_fixed_volume(volume, gap, contact_angle, radius=1.0, surface_tension=
     _check_common(gap, contact_angle, radius, surface_tension)
     if not math.isfinite(volume) or volume <= 0:
         raise PhasefieldError(f"volume must be > 0, got {volume!r}")
-    V = volume / radius ** 3
+    V = volume / radius**3
     g = gap / radius
     th = math.radians(contact_angle)
     shot = _solve_fixed_volume(V, g, th)
@@ -1377,7 +1391,7 @@ def rupture_gap(volume, contact_angle, radius=1.0, surface_tension=1.0):
     _check_common(0.0, contact_angle, radius, surface_tension)
     if not math.isfinite(volume) or volume <= 0:
         raise PhasefieldError(f"volume must be > 0, got {volume!r}")
-    V = volume / radius ** 3
+    V = volume / radius**3
     th = math.radians(contact_angle)
     try:
         fam, r_max, _ = _rupture(V, th)
@@ -1399,6 +1413,7 @@ def _pressure_roots(dp, g, th):
         def f(r0):
             s = _shoot_nudged(r0, dp, th, sheet)
             return None if s is None else s.gap - g
+
         return f
 
     fs = {1: fsheet(1), 2: fsheet(2)}
@@ -1409,17 +1424,20 @@ def _pressure_roots(dp, g, th):
         grid = ct * np.geomspace(1e-3, 1.0 - 1e-9, 40)
         sheets = (1,)
     else:
-        grid = np.unique(np.concatenate([
-            np.geomspace(1e-3, _R0_MAX, 80),
-            ct * np.array([0.98, 0.995, 0.999]),
-            np.minimum(ct * np.array([1.001, 1.005, 1.02]), _R0_MAX),
-        ]))
+        grid = np.unique(
+            np.concatenate(
+                [
+                    np.geomspace(1e-3, _R0_MAX, 80),
+                    ct * np.array([0.98, 0.995, 0.999]),
+                    np.minimum(ct * np.array([1.001, 1.005, 1.02]), _R0_MAX),
+                ]
+            )
+        )
         sheets = (1, 2)
     n = len(grid)
     vals = {1: [fs[1](r) for r in grid]}
     # sheet 2 can only exist where sheet 1 does
-    vals[2] = [fs[2](r) if (2 in sheets and vals[1][i] is not None) else None
-               for i, r in enumerate(grid)]
+    vals[2] = [fs[2](r) if (2 in sheets and vals[1][i] is not None) else None for i, r in enumerate(grid)]
     roots = []  # (r0, sheet)
 
     def add(f, sheet, a, b):
@@ -1442,8 +1460,7 @@ def _pressure_roots(dp, g, th):
             va, vm, vb = v[i - 1], v[i], v[i + 1]
             if va is None or vm is None or vb is None:
                 continue
-            if not ((vm >= va and vm >= vb and vb < 0 and va < 0)
-                    or (vm <= va and vm <= vb and va > 0 and vb > 0)):
+            if not ((vm >= va and vm >= vb and vb < 0 and va < 0) or (vm <= va and vm <= vb and va > 0 and vb > 0)):
                 continue
             sgn = -1.0 if vm >= va else 1.0
 
@@ -1451,8 +1468,7 @@ def _pressure_roots(dp, g, th):
                 x = f(r)
                 return 1e3 if x is None else sgn * x
 
-            res = minimize_scalar(obj, bounds=(grid[i - 1], grid[i + 1]), method="bounded",
-                                  options={"xatol": 1e-12})
+            res = minimize_scalar(obj, bounds=(grid[i - 1], grid[i + 1]), method="bounded", options={"xatol": 1e-12})
             re = float(res.x)
             ve = f(re)
             if ve is not None and ve * vm < 0:
@@ -1516,8 +1532,7 @@ def bridge_fixed_pressure_all(laplace_pressure, gap, contact_angle, radius=1.0, 
     return out
 
 
-def bridge_fixed_pressure(laplace_pressure, gap, contact_angle, radius=1.0, surface_tension=1.0,
-                          branch="stable"):
+def bridge_fixed_pressure(laplace_pressure, gap, contact_angle, radius=1.0, surface_tension=1.0, branch="stable"):
     """Bridge with prescribed Laplace pressure p_liquid - p_gas at a prescribed gap.
 
     At fixed pressure and gap there are generally two bridges (see the module

@@ -2,6 +2,7 @@
 
 The snapshot names are loaded on first use (PEP 562): h5py is not imported by a run that writes none.
 """
+
 from .config import load_scene, scene_to_config
 from .results import read_json, write_json_atomic
 

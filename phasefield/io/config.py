@@ -16,6 +16,7 @@ every problem is reported as a :class:`~phasefield.errors.ConfigError` naming
 the offending key by its dotted path (``spheres[1].radius``) and saying in one
 line what is wrong.  :func:`scene_to_config` goes the other way.
 """
+
 from __future__ import annotations
 
 import copy
@@ -65,8 +66,17 @@ SOLVER_METHODS: tuple[str, ...] = ("lbfgs", "cahn-hilliard")
 MAX_OVERLAP = 0.05
 
 _TOP_KEYS = ("spheres", "liquid", "surface_tension", "grid", "solver", "sweep", "accuracy")
-_SWEEP_KEYS = ("move", "direction", "step", "max_displacement", "stop_at_rupture", "rupture_tolerance",
-               "locate_rupture", "tilt", "extrapolate_rupture")
+_SWEEP_KEYS = (
+    "move",
+    "direction",
+    "step",
+    "max_displacement",
+    "stop_at_rupture",
+    "rupture_tolerance",
+    "locate_rupture",
+    "tilt",
+    "extrapolate_rupture",
+)
 _SWEEP_REQUIRED = ("move", "direction", "step", "max_displacement")
 _TOP_REQUIRED = ("spheres", "liquid")
 # contact_angle is required although Sphere has a default: the wetting of the
@@ -83,6 +93,7 @@ AXISYMMETRIC_AUTO = "auto"
 # --------------------------------------------------------------------------
 # YAML reading
 # --------------------------------------------------------------------------
+
 
 class _SceneLoader(yaml.SafeLoader):
     """SafeLoader that reads ``1e-9`` as a float and rejects duplicate keys.
@@ -102,7 +113,8 @@ class _SceneLoader(yaml.SafeLoader):
             ident = (key_node.tag, key_node.value)
             if ident in seen:
                 raise yaml.constructor.ConstructorError(
-                    None, None, f"duplicate key {key_node.value!r}", key_node.start_mark)
+                    None, None, f"duplicate key {key_node.value!r}", key_node.start_mark
+                )
             seen[ident] = key_node
         return super().construct_mapping(node, deep=deep)
 
@@ -155,6 +167,7 @@ def read_config_file(path: str | os.PathLike) -> Any:
 # Value checks.  Each takes (value, field) and returns the converted value.
 # --------------------------------------------------------------------------
 
+
 def _describe(value: Any) -> str:
     """Short description of a bad value for an error message."""
     if value is None:
@@ -201,8 +214,9 @@ def _fmt(x: float) -> str:
     return f"{x:g}"
 
 
-def number(*, gt: float | None = None, ge: float | None = None, le: float | None = None,
-           optional: bool = False, unit: str = "") -> Validator:
+def number(
+    *, gt: float | None = None, ge: float | None = None, le: float | None = None, optional: bool = False, unit: str = ""
+) -> Validator:
     """Validator for a finite float with optional bounds (``optional``: null means "auto")."""
 
     def check(value: Any, field: str) -> float | None:
@@ -329,8 +343,8 @@ GRID_SPEC: dict[str, Validator] = {
 
 SOLVER_SPEC: dict[str, Validator] = {
     "method": choice(SOLVER_METHODS),
-    "max_iterations": integer(ge=0),   # 0: only evaluate a restarted state
-    "energy_tol": number(ge=0),        # 0 disables the criterion
+    "max_iterations": integer(ge=0),  # 0: only evaluate a restarted state
+    "energy_tol": number(ge=0),  # 0 disables the criterion
     "pressure_tol": number(ge=0),
     "force_tol": number(ge=0),
     "check_every": integer(ge=1),
@@ -342,6 +356,7 @@ SOLVER_SPEC: dict[str, Validator] = {
 # --------------------------------------------------------------------------
 # Block parsers
 # --------------------------------------------------------------------------
+
 
 def _parse_center(value: Any, field: str) -> tuple[float, float, float]:
     """A list of exactly three finite numbers."""
@@ -416,7 +431,9 @@ def _parse_liquid(value: Any) -> tuple[float | None, float | None]:
     _check_keys(block, "liquid", _LIQUID_KEYS)
     has_volume, has_pressure = "volume" in block, "pressure" in block
     if has_volume and has_pressure:
-        raise ConfigError("liquid", "give either 'volume' (fixed volume) or 'pressure' (fixed Laplace pressure), not both")
+        raise ConfigError(
+            "liquid", "give either 'volume' (fixed volume) or 'pressure' (fixed Laplace pressure), not both"
+        )
     if not (has_volume or has_pressure):
         raise ConfigError("liquid", "give one of 'volume' (fixed volume) or 'pressure' (fixed Laplace pressure)")
     if has_volume:
@@ -438,18 +455,26 @@ def _parse_sweep(value: Any, n_spheres: int) -> SweepSettings | None:
         if isinstance(m, bool) or not isinstance(m, (int, np.integer)):
             raise ConfigError(f"sweep.move[{i}]", f"expected a sphere index (integer), got {_describe(m)}")
         if not 0 <= int(m) < n_spheres:
-            raise ConfigError(f"sweep.move[{i}]", f"sphere index {m} is out of range (the scene has {n_spheres} "
-                                                  f"sphere{'s' if n_spheres != 1 else ''}, indices 0..{n_spheres - 1})")
+            raise ConfigError(
+                f"sweep.move[{i}]",
+                f"sphere index {m} is out of range (the scene has {n_spheres} "
+                f"sphere{'s' if n_spheres != 1 else ''}, indices 0..{n_spheres - 1})",
+            )
         indices.append(int(m))
     if len(set(indices)) != len(indices):
         raise ConfigError("sweep.move", "a sphere index is listed twice")
     direction = block["direction"]
     if isinstance(direction, str):
         if direction not in SWEEP_DIRECTIONS:
-            raise ConfigError("sweep.direction", f"expected a vector [x, y, z] or one of {', '.join(SWEEP_DIRECTIONS)}, "
-                                                 f"got {direction!r}{_suggest(direction, SWEEP_DIRECTIONS)}")
+            raise ConfigError(
+                "sweep.direction",
+                f"expected a vector [x, y, z] or one of {', '.join(SWEEP_DIRECTIONS)}, "
+                f"got {direction!r}{_suggest(direction, SWEEP_DIRECTIONS)}",
+            )
         if n_spheres < 2:
-            raise ConfigError("sweep.direction", f"'{direction}' needs at least two spheres (it is relative to their centroid)")
+            raise ConfigError(
+                "sweep.direction", f"'{direction}' needs at least two spheres (it is relative to their centroid)"
+            )
     else:
         direction = _parse_center(direction, "sweep.direction")
         if math.hypot(*direction) == 0:
@@ -457,12 +482,17 @@ def _parse_sweep(value: Any, n_spheres: int) -> SweepSettings | None:
     step = number(gt=0)(block["step"], "sweep.step")
     max_displacement = number(gt=0)(block["max_displacement"], "sweep.max_displacement")
     if step > max_displacement:
-        raise ConfigError("sweep.step", f"{_fmt(step)} is larger than sweep.max_displacement ({_fmt(max_displacement)})")
+        raise ConfigError(
+            "sweep.step", f"{_fmt(step)} is larger than sweep.max_displacement ({_fmt(max_displacement)})"
+        )
     tol = number(gt=0, optional=True)(block.get("rupture_tolerance"), "sweep.rupture_tolerance")
     if tol is not None and tol >= step:
         raise ConfigError("sweep.rupture_tolerance", f"{_fmt(tol)} must be smaller than sweep.step ({_fmt(step)})")
     return SweepSettings(
-        move=tuple(indices), direction=direction, step=step, max_displacement=max_displacement,
+        move=tuple(indices),
+        direction=direction,
+        step=step,
+        max_displacement=max_displacement,
         stop_at_rupture=boolean()(block.get("stop_at_rupture", True), "sweep.stop_at_rupture"),
         rupture_tolerance=tol,
         locate_rupture=boolean()(block.get("locate_rupture", True), "sweep.locate_rupture"),
@@ -507,12 +537,16 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
     grid = _resolve_axisymmetric(grid, raw.get("grid"), accuracy, spheres, solver, sweep, volume)
     if sweep is not None and sweep.extrapolate_rupture:
         if not (grid.axisymmetric and len(spheres) == 2):
-            raise ConfigError("sweep.extrapolate_rupture", "the extrapolation of the rupture gap is measured for "
-                              "two spheres on the (r, z) grid: set grid.axisymmetric: true with two spheres, or "
-                              "drop it")
+            raise ConfigError(
+                "sweep.extrapolate_rupture",
+                "the extrapolation of the rupture gap is measured for "
+                "two spheres on the (r, z) grid: set grid.axisymmetric: true with two spheres, or "
+                "drop it",
+            )
         if not sweep.locate_rupture:
-            raise ConfigError("sweep.extrapolate_rupture", "extrapolates a located rupture: it needs "
-                              "sweep.locate_rupture: true")
+            raise ConfigError(
+                "sweep.extrapolate_rupture", "extrapolates a located rupture: it needs sweep.locate_rupture: true"
+            )
     return Scene(
         spheres=spheres,
         volume=volume,
@@ -542,14 +576,20 @@ def _parse_accuracy(value: Any, grid_block: Any, sweep) -> str | float | None:
         try:
             value = number(ge=MIN_TARGET, le=1.0)(value, "accuracy")
         except ConfigError as exc:
-            raise ConfigError("accuracy", f"expected one of {', '.join(map(repr, NAMES))} or a relative force "
-                              f"error in [{MIN_TARGET:g}, 1]; {exc.reason}") from None
+            raise ConfigError(
+                "accuracy",
+                f"expected one of {', '.join(map(repr, NAMES))} or a relative force "
+                f"error in [{MIN_TARGET:g}, 1]; {exc.reason}",
+            ) from None
     for key in _RESOLUTION_KEYS:
         if isinstance(grid_block, Mapping) and grid_block.get(key) is not None:
             raise ConfigError("accuracy", f"sets the grid resolution itself: remove grid.{key}, or accuracy")
     if sweep is not None and sweep.extrapolate_rupture:
-        raise ConfigError("accuracy", "a sweep with an accuracy target makes its own companion sweep and "
-                          "extrapolates the rupture from it: drop sweep.extrapolate_rupture, or accuracy")
+        raise ConfigError(
+            "accuracy",
+            "a sweep with an accuracy target makes its own companion sweep and "
+            "extrapolates the rupture from it: drop sweep.extrapolate_rupture, or accuracy",
+        )
     return value
 
 
@@ -581,8 +621,11 @@ def _check_axisymmetric(spheres, solver, sweep, volume) -> None:
     """grid.axisymmetric needs coaxial spheres and the L-BFGS solver; a sweep must keep the spheres on
     their axis, and at fixed volume stop at the rupture (the (r, z) grid holds one volume for all the
     liquid, not one per piece)."""
-    frame = coaxial_frame(SimpleNamespace(centers=np.array([s.center for s in spheres], float),
-                                          radii=np.array([s.radius for s in spheres], float)))
+    frame = coaxial_frame(
+        SimpleNamespace(
+            centers=np.array([s.center for s in spheres], float), radii=np.array([s.radius for s in spheres], float)
+        )
+    )
     if frame is None:
         raise ConfigError("grid.axisymmetric", "needs at least two spheres whose centres lie on one line")
     if solver.method != "lbfgs":
@@ -592,13 +635,19 @@ def _check_axisymmetric(spheres, solver, sweep, volume) -> None:
     unit = sweep.unit_directions(np.array([s.center for s in spheres]))
     off = np.linalg.norm(unit - np.outer(unit @ frame.axis, frame.axis), axis=1)
     if np.max(off) > 1e-9:
-        raise ConfigError("sweep.direction", "with grid.axisymmetric the spheres must move along their common "
-                          "axis (the direction off it breaks the symmetry): give a direction along the axis or "
-                          "set grid.axisymmetric: false")
+        raise ConfigError(
+            "sweep.direction",
+            "with grid.axisymmetric the spheres must move along their common "
+            "axis (the direction off it breaks the symmetry): give a direction along the axis or "
+            "set grid.axisymmetric: false",
+        )
     if volume is not None and not sweep.stop_at_rupture:
-        raise ConfigError("sweep.stop_at_rupture", "with grid.axisymmetric a fixed-volume sweep stops at the "
-                          "rupture (the (r, z) grid does not hold one volume per piece): set it true or "
-                          "set grid.axisymmetric: false")
+        raise ConfigError(
+            "sweep.stop_at_rupture",
+            "with grid.axisymmetric a fixed-volume sweep stops at the "
+            "rupture (the (r, z) grid does not hold one volume per piece): set it true or "
+            "set grid.axisymmetric: false",
+        )
 
 
 def check_scene(scene: Scene) -> None:
@@ -611,8 +660,9 @@ def check_scene(scene: Scene) -> None:
     """
     if scene.config:
         if scene.grid.axisymmetric == AXISYMMETRIC_AUTO:
-            grid = _resolve_axisymmetric(scene.grid, None, scene.accuracy, scene.spheres, scene.solver,
-                                         scene.sweep, scene.volume)
+            grid = _resolve_axisymmetric(
+                scene.grid, None, scene.accuracy, scene.spheres, scene.solver, scene.sweep, scene.volume
+            )
             object.__setattr__(scene, "grid", grid)
         return
     try:
@@ -647,6 +697,7 @@ def load_scene(source: str | os.PathLike | Mapping[str, Any]) -> Scene:
 # Writing back
 # --------------------------------------------------------------------------
 
+
 def _plain(value: Any) -> Any:
     """Plain Python scalar (numpy scalars would not survive yaml.safe_dump)."""
     if isinstance(value, np.generic):
@@ -673,8 +724,11 @@ def scene_to_config(scene: Scene) -> dict[str, Any]:
         "liquid": liquid,
         "surface_tension": float(scene.surface_tension),
         # with an accuracy target the resolution is the target's, not a setting of its own
-        "grid": {f.name: _plain(getattr(scene.grid, f.name)) for f in dataclasses.fields(scene.grid)
-                 if scene.accuracy is None or f.name not in _RESOLUTION_KEYS},
+        "grid": {
+            f.name: _plain(getattr(scene.grid, f.name))
+            for f in dataclasses.fields(scene.grid)
+            if scene.accuracy is None or f.name not in _RESOLUTION_KEYS
+        },
         "solver": {f.name: _plain(getattr(scene.solver, f.name)) for f in dataclasses.fields(scene.solver)},
         **({"sweep": _sweep_config(scene.sweep)} if scene.sweep is not None else {}),
         **({"accuracy": scene.accuracy} if scene.accuracy is not None else {}),

@@ -15,6 +15,7 @@ liquid-gas surface.
 
 Each file is written atomically.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -49,12 +50,16 @@ def grid_from_snapshot(scene, snapshot: Snapshot):
     mirrors = scene_mirrors(scene)
     factor = snapshot.solver_state.get("mirror_factor")
     if isinstance(factor, (int, float)) and int(factor) != mirrors.factor:
-        raise SnapshotError(f"{snapshot.path}: the field covers 1/{int(factor)} of the scene but the scene's "
-                            f"symmetry gives 1/{mirrors.factor}")
+        raise SnapshotError(
+            f"{snapshot.path}: the field covers 1/{int(factor)} of the scene but the scene's "
+            f"symmetry gives 1/{mirrors.factor}"
+        )
     for a in mirrors.axes:
         if not np.isclose(g.origin[a], mirrors.planes[a], rtol=0, atol=1e-9 * max(1.0, h)):
-            raise SnapshotError(f"{snapshot.path}: the grid does not start at the mirror plane "
-                                f"{'xyz'[a]} = {mirrors.planes[a]:g} of the scene")
+            raise SnapshotError(
+                f"{snapshot.path}: the grid does not start at the mirror plane "
+                f"{'xyz'[a]} = {mirrors.planes[a]:g} of the scene"
+            )
     return g, phi, mirrors
 
 
@@ -97,8 +102,9 @@ def export_snapshot(snapshot, out_dir, *, overwrite: bool = False) -> dict[str, 
         raise PhasefieldError(f"--out {out}: exists and is not a directory")
     existing = [n for n in EXPORT_NAMES if (out / n).exists()]
     if existing and not overwrite:
-        raise OutputExistsError(f"{out} already holds {' and '.join(existing)}; pass --overwrite to replace, "
-                                "or choose another --out")
+        raise OutputExistsError(
+            f"{out} already holds {' and '.join(existing)}; pass --overwrite to replace, or choose another --out"
+        )
     scene = scene_of_snapshot(snap)
     g, phi, mirrors = grid_from_snapshot(scene, snap)
     try:
@@ -115,9 +121,11 @@ def export_snapshot(snapshot, out_dir, *, overwrite: bool = False) -> dict[str, 
         meshes.append(mesh)
     spheres = meshes[0].append_polydata(*meshes[1:]) if meshes else pv.PolyData()
     written = {}
-    for name, mesh in ((FIELD_NAME, field_image(scene, g, phi, mirrors)),
-                       (SURFACE_NAME, liquid_surface(scene, g, phi, mirrors)),
-                       (SPHERES_NAME, spheres)):
+    for name, mesh in (
+        (FIELD_NAME, field_image(scene, g, phi, mirrors)),
+        (SURFACE_NAME, liquid_surface(scene, g, phi, mirrors)),
+        (SPHERES_NAME, spheres),
+    ):
         try:
             _save(mesh, out / name)
         except OSError as exc:

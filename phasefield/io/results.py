@@ -6,6 +6,7 @@ same directory, are fsync'ed, and the temporary file is renamed over the target
 with :func:`os.replace` (atomic on POSIX and Windows when both lie on one file
 system, which is why the temporary file sits next to the target).
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -113,7 +114,9 @@ def to_jsonable(obj: Any, *, nonfinite: str = "null", _where: str = "") -> Any:
             if isinstance(key, np.generic):
                 key = key.item()
             if not isinstance(key, (str, int, float, bool)) and key is not None:
-                raise TypeError(f"JSON keys must be strings or numbers, got {type(key).__name__} at {_where or 'top level'}")
+                raise TypeError(
+                    f"JSON keys must be strings or numbers, got {type(key).__name__} at {_where or 'top level'}"
+                )
             out[key] = to_jsonable(value, nonfinite=nonfinite, _where=f"{_where}.{key}" if _where else str(key))
         return out
     if isinstance(obj, (list, tuple)):

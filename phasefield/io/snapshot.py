@@ -17,6 +17,7 @@ attributes are limited to 64 KiB, which a config with many spheres can exceed.
 Files are written to a temporary file and renamed over the target, so a crash
 during a write never destroys the previous snapshot.
 """
+
 from __future__ import annotations
 
 import json
@@ -78,6 +79,7 @@ class Snapshot:
 # --------------------------------------------------------------------------
 # Writing
 # --------------------------------------------------------------------------
+
 
 def _check_name(name: Any, what: str) -> str:
     """An HDF5-safe dataset name."""
@@ -177,6 +179,7 @@ def write_snapshot(
 # Reading
 # --------------------------------------------------------------------------
 
+
 def _one_line(exc: BaseException) -> str:
     """The first line of an exception message."""
     text = str(exc).strip().splitlines()
@@ -218,13 +221,18 @@ def _check_format(f: h5py.File, path: Path) -> int:
     if fmt != FORMAT_NAME:
         raise SnapshotError(f"{path}: HDF5 file is not a phasefield snapshot (format is {fmt!r})")
     version = f.attrs.get("format_version")
-    if version is None or isinstance(version, (bool, np.bool_)) or not np.issubdtype(np.asarray(version).dtype, np.integer):
+    if (
+        version is None
+        or isinstance(version, (bool, np.bool_))
+        or not np.issubdtype(np.asarray(version).dtype, np.integer)
+    ):
         raise SnapshotError(f"{path}: snapshot has no valid 'format_version' attribute")
     version = int(version)
     if version > FORMAT_VERSION:
         raise SnapshotError(
             f"{path}: snapshot format version {version} is newer than this phasefield "
-            f"({phasefield_version()}) can read (up to {FORMAT_VERSION}); upgrade phasefield")
+            f"({phasefield_version()}) can read (up to {FORMAT_VERSION}); upgrade phasefield"
+        )
     if version < 1:
         raise SnapshotError(f"{path}: invalid snapshot format version {version}")
     return version

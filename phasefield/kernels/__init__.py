@@ -23,36 +23,57 @@ with :math:`\bar\phi = \min(1, \max(-1, \phi))` in the wall term and the volume
 :math:`V_h = \sum_c h^3 \psi_c h(\phi_c)`.  The callers use this package's namespace
 (``kernels.energy_gradient``); the submodules only organise it.
 """
+
 from .axisymmetric import (
-                           TWO_PI,
-                           axisym_energy_gradient,
-                           axisym_psi_derivative_weight,
-                           axisym_sphere_force,
-                           axisym_volume_gradient,
+    TWO_PI,
+    axisym_energy_gradient,
+    axisym_psi_derivative_weight,
+    axisym_sphere_force,
+    axisym_volume_gradient,
 )
 from .cartesian import (
-                           STENCIL_ROWS,
-                           energy_gradient,
-                           psi_derivative_weight,
-                           sphere_force,
-                           volume_gradient,
+    STENCIL_ROWS,
+    energy_gradient,
+    psi_derivative_weight,
+    sphere_force,
+    volume_gradient,
 )
 from .crossings import meridian_crossings
 from .lbfgs_rz import axisym_lbfgs_iterations
 from .vector import (
-                           PARALLEL,
-                           SERIAL,
-                           axpy,
-                           axpy_dot,
-                           axpy_weighted,
-                           dot,
-                           lincomb,
-                           max_abs,
-                           scaled_combination,
-                           weighted_dots,
+    PARALLEL,
+    SERIAL,
+    axpy,
+    axpy_dot,
+    axpy_weighted,
+    dot,
+    lincomb,
+    max_abs,
+    scaled_combination,
+    weighted_dots,
 )
 
-__all__ = ["PARALLEL", "SERIAL", "STENCIL_ROWS", "TWO_PI", "axisym_energy_gradient", "axisym_lbfgs_iterations",
-           "axisym_psi_derivative_weight", "axisym_sphere_force", "axisym_volume_gradient", "axpy", "axpy_dot",
-           "axpy_weighted", "dot", "energy_gradient", "lincomb", "max_abs", "meridian_crossings",
-           "psi_derivative_weight", "scaled_combination", "sphere_force", "volume_gradient", "weighted_dots"]
+__all__ = [
+    "PARALLEL",
+    "SERIAL",
+    "STENCIL_ROWS",
+    "TWO_PI",
+    "axisym_energy_gradient",
+    "axisym_lbfgs_iterations",
+    "axisym_psi_derivative_weight",
+    "axisym_sphere_force",
+    "axisym_volume_gradient",
+    "axpy",
+    "axpy_dot",
+    "axpy_weighted",
+    "dot",
+    "energy_gradient",
+    "lincomb",
+    "max_abs",
+    "meridian_crossings",
+    "psi_derivative_weight",
+    "scaled_combination",
+    "sphere_force",
+    "volume_gradient",
+    "weighted_dots",
+]

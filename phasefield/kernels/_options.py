@@ -1,4 +1,5 @@
 """Compilation options shared by the kernels (one place, so that every kernel caches alike)."""
+
 from __future__ import annotations
 
 _OPTS = dict(parallel=True, fastmath=False, cache=True, nogil=True)

@@ -6,6 +6,7 @@ the face between k and k+1 has area 2 pi r_i h; a face's gradient term is
 (area / h) kappa eps / 2 psi_f (phi_b - phi_a)^2.  The axis r = 0 is a face of zero area, so it
 needs no boundary condition.  These grids are small (10^3-10^5 cells): the kernels run serially.
 """
+
 from __future__ import annotations
 
 import numba as nb
@@ -24,7 +25,7 @@ def _axisym_energy_cell(phi, psi, wall, active, i, k, vc, cr, crm, cz, cb, dp):
     p = phi[i, k]
     s = psi[i, k]
     p2 = p * p
-    pc = min(1.0, max(-1.0, p))      # the wall sees h(clip(phi, -1, 1)), as in 3-D
+    pc = min(1.0, max(-1.0, p))  # the wall sees h(clip(phi, -1, 1)), as in 3-D
     e_bulk = cb * s * 0.25 * (1.0 - p2) * (1.0 - p2)
     e_wall = vc * wall[i, k] * 0.25 * (2.0 + 3.0 * pc - pc * pc * pc)
     vol = vc * s * 0.25 * (2.0 + 3.0 * p - p2 * p)
@@ -59,9 +60,9 @@ def axisym_energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
     vol = 0.0
     for i in range(nr):
         vc = TWO_PI * (i + 0.5) * h * h * h
-        cr = TWO_PI * (i + 1.0) * h * kappa * eps       # radial face (i, i+1)
-        crm = TWO_PI * i * h * kappa * eps              # radial face (i-1, i)
-        cz = TWO_PI * (i + 0.5) * h * kappa * eps       # axial faces
+        cr = TWO_PI * (i + 1.0) * h * kappa * eps  # radial face (i, i+1)
+        crm = TWO_PI * i * h * kappa * eps  # radial face (i-1, i)
+        cz = TWO_PI * (i + 0.5) * h * kappa * eps  # axial faces
         cb = vc * kappa / eps
         interior = 0 < i < nr - 1
         for k in range(1, nz - 1 if interior else 1):
@@ -164,7 +165,7 @@ def axisym_sphere_force(phi, psi, active, dpsi_weight, z0, h, center_z, radius, 
             rr = np.sqrt(r * r + z * z)
             u = (rr - radius) / (r2 * wall_width)
             if abs(u) > 20.0:
-                continue            # 1 - tanh^2 < 2e-17: nothing of this sphere's wall reaches the cell
+                continue  # 1 - tanh^2 < 2e-17: nothing of this sphere's wall reaches the cell
             t = np.tanh(u)
             s1 = -(1.0 - t * t) / (2.0 * r2 * wall_width)
             s2 = (1.0 - t * t) * t / (2.0 * wall_width * wall_width)
@@ -174,4 +175,3 @@ def axisym_sphere_force(phi, psi, active, dpsi_weight, z0, h, center_z, radius, 
             dw = -sigma * cos_theta * s2
             fz += -(dpsi_weight[i, k] * dpsi + vc * hp * dw) * z / rr
     return fz
-

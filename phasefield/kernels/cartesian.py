@@ -18,6 +18,7 @@ with :math:`\bar\phi = \min(1, \max(-1, \phi))` in the wall term (the same for |
 C^1 because h'(+-1) = 0) and the volume :math:`V_h = \sum_c h^3 \psi_c h(\phi_c)`.  At fixed volume
 ``dp`` is 0 in the energy and the multiplier is found by the solver.
 """
+
 from __future__ import annotations
 
 import numba as nb
@@ -90,11 +91,11 @@ def energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
     """
     nx, ny, nz = phi.shape
     h3 = h * h * h
-    cg = h * kappa * eps          # face coefficient, times psi_face
+    cg = h * kappa * eps  # face coefficient, times psi_face
     cb = h3 * kappa / eps
     rows = max(1, min(STENCIL_ROWS, ny // 4))
     blocks = (ny + rows - 1) // rows
-    parts = np.zeros((blocks, 4))     # per-block partial sums: a reduction numba's prange accepts
+    parts = np.zeros((blocks, 4))  # per-block partial sums: a reduction numba's prange accepts
     for b in nb.prange(blocks):
         e_bulk = 0.0
         e_grad = 0.0
@@ -105,8 +106,13 @@ def energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
                 interior = 0 < i < nx - 1 and 0 < j < ny - 1
                 f_lower = 0.0
                 if interior:
-                    f_lower = (1.0 * active[i, j, 0] * active[i, j, 1] * (psi[i, j, 0] + psi[i, j, 1])
-                               * (phi[i, j, 1] - phi[i, j, 0]))
+                    f_lower = (
+                        1.0
+                        * active[i, j, 0]
+                        * active[i, j, 1]
+                        * (psi[i, j, 0] + psi[i, j, 1])
+                        * (phi[i, j, 1] - phi[i, j, 0])
+                    )
                 for k in range(1, nz - 1 if interior else 1):
                     ac = 1.0 * active[i, j, k]
                     p = phi[i, j, k]
@@ -227,8 +233,7 @@ def psi_derivative_weight(phi, psi, active, h, kappa, eps, dp, out):
 
 
 @nb.njit(**_OPTS)
-def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius,
-                 cos_theta, sigma, eps, wall_width):
+def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius, cos_theta, sigma, eps, wall_width):
     r"""Virtual-work force on one sphere, F_s = -d Omega_h / d c_s at fixed phi.
 
     With n = (x - c_s)/|x - c_s| and S_s the sphere's indicator (profile width
@@ -264,7 +269,7 @@ def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius,
                 t = np.tanh(u)
                 s1 = -(1.0 - t * t) / (2.0 * r2 * wall_width)
                 s2 = (1.0 - t * t) * t / (2.0 * wall_width * wall_width)
-                p = min(max(phi[i, j, k], -1.0), 1.0)      # the wall's h(clip(phi)), as in energy_gradient
+                p = min(max(phi[i, j, k], -1.0), 1.0)  # the wall's h(clip(phi)), as in energy_gradient
                 hp = 0.25 * (2.0 + 3.0 * p - p * p * p)
                 dpsi = s1 if psi[i, j, k] > 0.0 else 0.0
                 dw = -sigma * cos_theta * s2
@@ -276,4 +281,3 @@ def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius,
         fy[i] = ay
         fz[i] = az
     return np.array([fx.sum(), fy.sum(), fz.sum()])
-

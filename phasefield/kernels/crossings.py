@@ -1,5 +1,6 @@
 """The sharp meniscus of the shape measures (:mod:`phasefield.analysis.contact`): the meridian of a
 constant-curvature surface integrated from its contact line, and where it crosses the spheres."""
+
 from __future__ import annotations
 
 import numba as nb

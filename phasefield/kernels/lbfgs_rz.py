@@ -5,6 +5,7 @@ per iteration); this loop runs whole blocks of iterations between two convergenc
 iteration of phasefield.solvers.lbfgs.relax_lbfgs (single volume constraint or fixed pressure),
 operation for operation; that Python loop is its reference (tests/test_axisymmetric.py).
 """
+
 from __future__ import annotations
 
 import numba as nb
@@ -137,9 +138,37 @@ def _two_loop_ring(q, S, Y, rho, count, head, alpha):
 
 
 @nb.njit(**_FUSED_OPTS)
-def axisym_lbfgs_iterations(phis, gps, nus, cur, S, Y, rho, ring_state, state, objectives, n_iter,
-                            psi, wall, active, h, kappa, eps, dp, v0, fixed, dm, dm2, sqrt_d, g, n, d, step,
-                            memory, max_step):
+def axisym_lbfgs_iterations(
+    phis,
+    gps,
+    nus,
+    cur,
+    S,
+    Y,
+    rho,
+    ring_state,
+    state,
+    objectives,
+    n_iter,
+    psi,
+    wall,
+    active,
+    h,
+    kappa,
+    eps,
+    dp,
+    v0,
+    fixed,
+    dm,
+    dm2,
+    sqrt_d,
+    g,
+    n,
+    d,
+    step,
+    memory,
+    max_step,
+):
     r"""Up to ``n_iter`` accepted L-BFGS iterations on the (r, z) grid (see the comment above).
 
     ``phis``, ``gps``, ``nus`` are pairs of buffers (field, projected u-gradient, u-normal); ``cur``
@@ -193,8 +222,9 @@ def axisym_lbfgs_iterations(phis, gps, nus, cur, S, Y, rho, ring_state, state, o
             for i in range(size):
                 trialf[i] = phif[i] + t * stepf[i]
             have_n = fixed and _axisym_retract(trial, psi, active, h, n, dm2, v0, 8)
-            _axisym_evaluate(trial, gp_t, nu_t, psi, wall, active, h, kappa, eps, dp, fixed, have_n, dm, dm2, g,
-                             n, trial_state)
+            _axisym_evaluate(
+                trial, gp_t, nu_t, psi, wall, active, h, kappa, eps, dp, fixed, have_n, dm, dm2, g, n, trial_state
+            )
             ring_state[4] += 1
             f_t = trial_state[0]
             if np.isfinite(f_t) and f_t <= f + _ARMIJO * t * slope:
@@ -238,4 +268,3 @@ def axisym_lbfgs_iterations(phis, gps, nus, cur, S, Y, rho, ring_state, state, o
         objectives[done] = f_t
         done += 1
     return 0, done, cur
-

@@ -2,6 +2,7 @@
 results to rounding).  They are slow and used only in tests, to check the
 compiled stencils against a transparent implementation of the same formulas.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -16,9 +17,10 @@ from ..model import (
 
 def _faces(active):
     """For each axis, the mask of faces (a, a+1) joining two active cells."""
-    return [np.logical_and(np.take(active, range(0, n - 1), axis=ax),
-                           np.take(active, range(1, n), axis=ax))
-            for ax, n in enumerate(active.shape)]
+    return [
+        np.logical_and(np.take(active, range(0, n - 1), axis=ax), np.take(active, range(1, n), axis=ax))
+        for ax, n in enumerate(active.shape)
+    ]
 
 
 def _lo_hi(a, ax):
@@ -28,15 +30,16 @@ def _lo_hi(a, ax):
 
 def energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
     act = active.astype(bool)
-    h3 = h ** 3
+    h3 = h**3
     hp = liquid_fraction(phi)
     inside = np.abs(phi) <= 1.0
     # the wall term sees h(clip(phi, -1, 1)); its derivative vanishes outside [-1, 1]
     e_bulk = float(np.sum((h3 * kappa / eps * psi * double_well(phi))[act]))
     e_wall = float(np.sum((h3 * wall * liquid_fraction(np.clip(phi, -1.0, 1.0)))[act]))
     vol = float(np.sum((h3 * psi * hp)[act]))
-    g = (h3 * kappa / eps * psi * double_well_prime(phi)
-         + h3 * (wall * np.where(inside, 1.0, 0.0) - dp * psi) * liquid_fraction_prime(phi))
+    g = h3 * kappa / eps * psi * double_well_prime(phi) + h3 * (
+        wall * np.where(inside, 1.0, 0.0) - dp * psi
+    ) * liquid_fraction_prime(phi)
     e_grad = 0.0
     for ax, face in enumerate(_faces(act)):
         lo, hi = _lo_hi(phi, ax)
@@ -57,13 +60,13 @@ def energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
 
 def volume_gradient(phi, psi, active, h, out):
     act = active.astype(bool)
-    out[...] = np.where(act, h ** 3 * psi * liquid_fraction_prime(phi), 0.0)
-    return float(np.sum((h ** 3 * psi * liquid_fraction(phi))[act]))
+    out[...] = np.where(act, h**3 * psi * liquid_fraction_prime(phi), 0.0)
+    return float(np.sum((h**3 * psi * liquid_fraction(phi))[act]))
 
 
 def psi_derivative_weight(phi, psi, active, h, kappa, eps, dp, out):
     act = active.astype(bool)
-    a = h ** 3 * (kappa / eps * double_well(phi) - dp * liquid_fraction(phi))
+    a = h**3 * (kappa / eps * double_well(phi) - dp * liquid_fraction(phi))
     for ax, face in enumerate(_faces(act)):
         lo, hi = _lo_hi(phi, ax)
         q = np.where(face, 0.25 * h * kappa * eps * (hi - lo) ** 2, 0.0)
@@ -77,23 +80,23 @@ def psi_derivative_weight(phi, psi, active, h, kappa, eps, dp, out):
     out[...] = np.where(act, a, 0.0)
 
 
-def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius,
-                 cos_theta, sigma, eps, wall_width):
+def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius, cos_theta, sigma, eps, wall_width):
     act = active.astype(bool)
     axes = [origin[a] + (np.arange(n) + 0.5) * h - center[a] for a, n in enumerate(phi.shape)]
     x, y, z = np.meshgrid(*axes, indexing="ij")
     rr = np.sqrt(x * x + y * y + z * z)
     t = np.tanh((rr - radius) / (np.sqrt(2.0) * wall_width))
     dpsi = np.where(psi > 0, -(1.0 - t * t) / (2.0 * np.sqrt(2.0) * wall_width), 0.0)
-    dw = -sigma * cos_theta * (1.0 - t * t) * t / (2.0 * wall_width ** 2)
+    dw = -sigma * cos_theta * (1.0 - t * t) * t / (2.0 * wall_width**2)
     hw = liquid_fraction(np.clip(phi, -1.0, 1.0))
-    c = np.where(act & (rr > 0), -(dpsi_weight * dpsi + h ** 3 * hw * dw) / np.where(rr > 0, rr, 1.0), 0.0)
+    c = np.where(act & (rr > 0), -(dpsi_weight * dpsi + h**3 * hw * dw) / np.where(rr > 0, rr, 1.0), 0.0)
     return np.array([np.sum(c * x), np.sum(c * y), np.sum(c * z)])
 
 
 # -- the axisymmetric (r, z) kernels
 
 # -- the vector kernels of the solvers (flat arrays) ------------------------------------------------
+
 
 def dot(a, b):
     return float(np.dot(a, b))
@@ -145,8 +148,10 @@ def axisym_energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
     e_bulk = float(np.sum((vc * kappa / eps * psi * double_well(phi))[act]))
     e_wall = float(np.sum((vc * wall * liquid_fraction(np.clip(phi, -1.0, 1.0)))[act]))
     vol = float(np.sum((vc * psi * liquid_fraction(phi))[act]))
-    g = vc * (kappa / eps * psi * double_well_prime(phi)
-              + (wall * np.where(inside, 1.0, 0.0) - dp * psi) * liquid_fraction_prime(phi))
+    g = vc * (
+        kappa / eps * psi * double_well_prime(phi)
+        + (wall * np.where(inside, 1.0, 0.0) - dp * psi) * liquid_fraction_prime(phi)
+    )
     e_grad = 0.0
     for ax, face in enumerate(_faces(act)):
         lo, hi = _lo_hi(phi, ax)
@@ -195,7 +200,7 @@ def axisym_sphere_force(phi, psi, active, dpsi_weight, z0, h, center_z, radius, 
     rr = np.sqrt(r * r + z * z)
     t = np.tanh((rr - radius) / (np.sqrt(2.0) * wall_width))
     dpsi = np.where(psi > 0, -(1.0 - t * t) / (2.0 * np.sqrt(2.0) * wall_width), 0.0)
-    dw = -sigma * cos_theta * (1.0 - t * t) * t / (2.0 * wall_width ** 2)
+    dw = -sigma * cos_theta * (1.0 - t * t) * t / (2.0 * wall_width**2)
     hw = liquid_fraction(np.clip(phi, -1.0, 1.0))
     return float(np.sum(np.where(act, -(dpsi_weight * dpsi + vc * hw * dw) * z / rr, 0.0)))
 
@@ -214,7 +219,7 @@ def meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps, out):
     out[:] = np.nan
     rho0 = np.hypot(r, z)
     al0 = np.arctan2(r, -z)
-    h = -ds                  # outward = against the meridian's arc length
+    h = -ds  # outward = against the meridian's arc length
 
     def f(r_, a_):
         return np.cos(a_), np.sin(a_), curvature - np.sin(a_) / np.maximum(r_, 1e-12)

@@ -2,6 +2,7 @@
 
 numpy's ``y += a * x`` allocates a temporary and runs on one core; these run in place on all cores
 (:data:`PARALLEL`), or serially for small grids (:data:`SERIAL`)."""
+
 from __future__ import annotations
 
 import types
@@ -90,8 +91,16 @@ def _serial_twin(kernel):
     return nb.njit(parallel=False, fastmath=False, cache=True, nogil=True)(twin)
 
 
-_VECTOR_KERNELS = ("dot", "axpy", "axpy_dot", "scaled_combination", "lincomb", "axpy_weighted", "weighted_dots",
-                   "max_abs")
+_VECTOR_KERNELS = (
+    "dot",
+    "axpy",
+    "axpy_dot",
+    "scaled_combination",
+    "lincomb",
+    "axpy_weighted",
+    "weighted_dots",
+    "max_abs",
+)
 
 #: the solvers' vector kernels, threaded (3-D grids) ...
 PARALLEL = types.SimpleNamespace(**{name: globals()[name] for name in _VECTOR_KERNELS})
@@ -100,4 +109,3 @@ PARALLEL = types.SimpleNamespace(**{name: globals()[name] for name in _VECTOR_KE
 #: the cores (a 0.05 s (r, z) solve took 7-20 s with 2 threads beside a busy 3-D run, 2026-12-16); a
 #: process that never starts one does not launch numba's threads at all
 SERIAL = types.SimpleNamespace(**{name: _serial_twin(globals()[name]) for name in _VECTOR_KERNELS})
-

@@ -34,6 +34,7 @@ therefore never increases and the volume is conserved to round-off.  At fixed
 pressure the same scheme relaxes :math:`\Omega = E - \Delta p V` with
 :math:`\lambda = \Delta p`.
 """
+
 from __future__ import annotations
 
 import time
@@ -53,15 +54,16 @@ def _laplacian_symbol(shape, h):
     lam = np.zeros(shape)
     for ax, n in enumerate(shape):
         k = np.arange(n)
-        ev = (2.0 - 2.0 * np.cos(np.pi * k / n)) / h ** 2
+        ev = (2.0 - 2.0 * np.cos(np.pi * k / n)) / h**2
         sh = [1, 1, 1]
         sh[ax] = n
         lam = lam + ev.reshape(sh)
     return lam
 
 
-def relax_cahn_hilliard(problem, phi, settings, *, volume_target=None, pressure=None,
-                        start_iteration=0, callback=None) -> RelaxResult:
+def relax_cahn_hilliard(
+    problem, phi, settings, *, volume_target=None, pressure=None, start_iteration=0, callback=None
+) -> RelaxResult:
     """Relax ``phi`` by the stabilised semi-implicit scheme above (see module docstring)."""
     t0 = time.perf_counter()
     evals0 = problem.evaluations
@@ -76,8 +78,8 @@ def relax_cahn_hilliard(problem, phi, settings, *, volume_target=None, pressure=
     # dimensionless operators on the unit lattice (u-space, see module docstring)
     lap = _laplacian_symbol(g.shape, 1.0)
     lsym = lap.copy()
-    lsym.flat[0] = 1.0                         # the P0 mode: the metric is definite
-    beta = m.interface_width ** 2 / (2.0 * g.spacing ** 2)
+    lsym.flat[0] = 1.0  # the P0 mode: the metric is definite
+    beta = m.interface_width**2 / (2.0 * g.spacing**2)
     asym = (1.0 + beta * lap) / (1.0 + 6.0 * beta)
     act = g.active.astype(bool)
 
@@ -129,13 +131,33 @@ def relax_cahn_hilliard(problem, phi, settings, *, volume_target=None, pressure=
         dt = min(1.5 * dt, MAX_TIME_STEP)
         it += 1
         if monitor.due(it):
-            stop, why = monitor.check(phi, iteration=it, objective=f, parts=parts, laplace_pressure=lam, grad_u=gp,
-                                      normal_u=(nu if fixed_volume else obj.normal_u(phi, nu)), time_step=dt, rejections=rejections)
+            stop, why = monitor.check(
+                phi,
+                iteration=it,
+                objective=f,
+                parts=parts,
+                laplace_pressure=lam,
+                grad_u=gp,
+                normal_u=(nu if fixed_volume else obj.normal_u(phi, nu)),
+                time_step=dt,
+                rejections=rejections,
+            )
             if stop:
                 converged, reason = why == "converged", why
                 break
     forces = problem.forces(phi, lam)
-    return RelaxResult(phi=phi, converged=converged, iterations=it, reason=reason, laplace_pressure=float(lam),
-                       energy=parts["bulk"] + parts["gradient"] + parts["wall"], volume=parts["volume"],
-                       forces=forces, energy_monotone=bool(np.all(np.diff(objectives) <= 0)), history=monitor.history, objectives=objectives,
-                       wall_time_s=time.perf_counter() - t0, evaluations=problem.evaluations - evals0)
+    return RelaxResult(
+        phi=phi,
+        converged=converged,
+        iterations=it,
+        reason=reason,
+        laplace_pressure=float(lam),
+        energy=parts["bulk"] + parts["gradient"] + parts["wall"],
+        volume=parts["volume"],
+        forces=forces,
+        energy_monotone=bool(np.all(np.diff(objectives) <= 0)),
+        history=monitor.history,
+        objectives=objectives,
+        wall_time_s=time.perf_counter() - t0,
+        evaluations=problem.evaluations - evals0,
+    )

@@ -16,6 +16,7 @@ the solver's diagonal metric and every operation (projection of the gradient,
 Newton retraction onto the constraint, multiplier :math:`\lambda_b = \Delta p_b`,
 the Laplace pressure of body b) splits into independent per-region sums.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -56,7 +57,7 @@ class BodyVolumes:
 
 def volume_density(phi, psi, active, h) -> np.ndarray:
     r"""Per-cell liquid volume :math:`h^3\psi_c h(\phi_c)` (0 on inactive cells), as in V_h."""
-    return np.where(active, h ** 3 * psi * 0.25 * (2.0 + 3.0 * phi - phi ** 3), 0.0)
+    return np.where(active, h**3 * psi * 0.25 * (2.0 + 3.0 * phi - phi**3), 0.0)
 
 
 def match_bodies(previous: list[dict], carried: list[dict]) -> list[float | None]:
@@ -126,7 +127,7 @@ def offset_to_volume(volume, phi: np.ndarray, v0: float, active: np.ndarray, max
     while excess(hi) < 0 and hi < max_offset:
         hi *= 2.0
     if excess(lo) > 0 or excess(hi) < 0:
-        return 0.0                     # no offset reaches v0: leave the field to the retraction
+        return 0.0  # no offset reaches v0: leave the field to the retraction
     c = brentq(excess, lo, hi, xtol=1e-14, rtol=1e-14)
     phi[on] = np.tanh(u + c)
     return c

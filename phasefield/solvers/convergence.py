@@ -15,6 +15,7 @@ Convergence is measured, not assumed.  At every check the solver reports
 
 and the relaxation stops when all three are below their tolerances.
 """
+
 from __future__ import annotations
 
 import time
@@ -26,8 +27,23 @@ def _dot(a, b, problem):
     return float(problem.vector_kernels.dot(a.ravel(), b.ravel()))
 
 
-def check(problem, settings, phi, *, iteration, objective, parts, laplace_pressure, grad_u, normal_u,
-          previous_objective, previous_forces, previous_pressure, t0, **extra):
+def check(
+    problem,
+    settings,
+    phi,
+    *,
+    iteration,
+    objective,
+    parts,
+    laplace_pressure,
+    grad_u,
+    normal_u,
+    previous_objective,
+    previous_forces,
+    previous_pressure,
+    t0,
+    **extra,
+):
     """(info dict, converged?) at a convergence check; see the module docstring."""
     scene = problem.scene
     rmin = float(scene.radii.min()) if len(scene.spheres) else 1.0
@@ -39,19 +55,30 @@ def check(problem, settings, phi, *, iteration, objective, parts, laplace_pressu
     p_scale = max(float(np.max(np.abs(dp_all))), sigma / rmin)
     spread_rel = spread / p_scale
     dp_rel = float(np.max(np.abs(dp_all - np.asarray(previous_pressure, float)))) / p_scale
-    e_scale = max(abs(objective), sigma * rmin ** 2 * 1e-3)
+    e_scale = max(abs(objective), sigma * rmin**2 * 1e-3)
     de_rel = abs(previous_objective - objective) / e_scale / settings.check_every
     f_scale = max(float(np.max(np.linalg.norm(forces, axis=1), initial=0.0)), sigma * rmin * 1e-3)
     df_rel = float(np.max(np.linalg.norm(forces - previous_forces, axis=1), initial=0.0)) / f_scale
-    info = {"iteration": iteration, "objective": objective,
-            "energy": parts["bulk"] + parts["gradient"] + parts["wall"],
-            "volume": parts["volume"],
-            "laplace_pressure": float(dp_all[0]) if np.ndim(laplace_pressure) == 0 else dp_all.tolist(),
-            "pressure_spread": spread_rel,
-            "energy_change": de_rel, "force_change": df_rel, "pressure_change": dp_rel, **extra,
-            "forces": forces.tolist(), "time_s": time.perf_counter() - t0}
-    ok = (spread_rel < settings.pressure_tol and de_rel < settings.energy_tol
-          and df_rel < settings.force_tol and dp_rel < settings.force_tol)
+    info = {
+        "iteration": iteration,
+        "objective": objective,
+        "energy": parts["bulk"] + parts["gradient"] + parts["wall"],
+        "volume": parts["volume"],
+        "laplace_pressure": float(dp_all[0]) if np.ndim(laplace_pressure) == 0 else dp_all.tolist(),
+        "pressure_spread": spread_rel,
+        "energy_change": de_rel,
+        "force_change": df_rel,
+        "pressure_change": dp_rel,
+        **extra,
+        "forces": forces.tolist(),
+        "time_s": time.perf_counter() - t0,
+    }
+    ok = (
+        spread_rel < settings.pressure_tol
+        and de_rel < settings.energy_tol
+        and df_rel < settings.force_tol
+        and dp_rel < settings.force_tol
+    )
     return info, forces, ok
 
 
@@ -71,10 +98,22 @@ class Monitor:
 
     def check(self, phi, *, iteration, objective, parts, laplace_pressure, grad_u, normal_u, **extra):
         """Measure; returns (stop?, reason).  Reason is "converged", "stopped" or None."""
-        info, forces, ok = check(self.problem, self.settings, phi, iteration=iteration, objective=objective,
-                                 parts=parts, laplace_pressure=laplace_pressure, grad_u=grad_u,
-                                 normal_u=normal_u, previous_objective=self.objective,
-                                 previous_forces=self.forces, previous_pressure=self.pressure, t0=self.t0, **extra)
+        info, forces, ok = check(
+            self.problem,
+            self.settings,
+            phi,
+            iteration=iteration,
+            objective=objective,
+            parts=parts,
+            laplace_pressure=laplace_pressure,
+            grad_u=grad_u,
+            normal_u=normal_u,
+            previous_objective=self.objective,
+            previous_forces=self.forces,
+            previous_pressure=self.pressure,
+            t0=self.t0,
+            **extra,
+        )
         self.history.append(info)
         self.objective, self.forces, self.pressure = objective, forces, laplace_pressure
         if self.callback is not None and self.callback(iteration, phi, info):

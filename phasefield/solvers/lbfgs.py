@@ -28,6 +28,7 @@ sphere, and stops when all three are below tolerance.
 All vector work is done in place in preallocated buffers (numba kernels):
 allocating grid-sized temporaries costs more than the stencil itself.
 """
+
 from __future__ import annotations
 
 import time
@@ -50,11 +51,11 @@ class RelaxResult:
     iterations: int
     reason: str
     laplace_pressure: float
-    energy: float           # E_h (interfacial energy, without the -dp V term)
+    energy: float  # E_h (interfacial energy, without the -dp V term)
     volume: float
     forces: np.ndarray
     energy_monotone: bool
-    history: list = field(default_factory=list)   # one dict per check
+    history: list = field(default_factory=list)  # one dict per check
     objectives: list = field(default_factory=list)  # the objective after every accepted step
     wall_time_s: float = 0.0
     evaluations: int = 0
@@ -69,7 +70,7 @@ class _Objective:
 
     def __init__(self, problem, volume_target, pressure):
         self.p = problem
-        self.vk = problem.vector_kernels    # threaded on 3-D grids, serial on (r, z) grids
+        self.vk = problem.vector_kernels  # threaded on 3-D grids, serial on (r, z) grids
         # one volume per body (a BodyVolumes with several regions) or one total volume
         self.bodies = None
         if isinstance(volume_target, BodyVolumes):
@@ -79,8 +80,8 @@ class _Objective:
         self.v0 = volume_target
         self.dp = 0.0 if volume_target is not None else float(pressure)
         d = problem.diagonal_scale()
-        self.dm = 1.0 / np.sqrt(d)            # D^{-1/2}
-        self.dm2 = 1.0 / d                    # D^{-1}
+        self.dm = 1.0 / np.sqrt(d)  # D^{-1/2}
+        self.dm2 = 1.0 / d  # D^{-1}
         self.sqrt_d = np.sqrt(d)
         shape = problem.grid.shape
         self.g = np.zeros(shape)
@@ -163,16 +164,18 @@ def _check(monitor, obj, phi, it, f, parts, lam, gp, nu):
     """A convergence check of the state (phi, its objective f, parts, multiplier lam, u-gradient gp and,
     at fixed volume, u-normal nu); returns the monitor's (stop?, reason)."""
     normal = nu if obj.v0 is not None else obj.normal_u(phi, nu)
-    return monitor.check(phi, iteration=it, objective=f, parts=parts, laplace_pressure=lam, grad_u=gp,
-                         normal_u=normal)
+    return monitor.check(phi, iteration=it, objective=f, parts=parts, laplace_pressure=lam, grad_u=gp, normal_u=normal)
 
 
 def _flat_converged(monitor, settings) -> bool:
     """Whether a state where the energy is flat to round-off (no measurable descent) is converged: the
     pressure spread, force change and pressure change of the last check are within tolerance."""
     info = monitor.history[-1]
-    return bool(info["pressure_spread"] < settings.pressure_tol and info["force_change"] < settings.force_tol
-                and info["pressure_change"] < settings.force_tol)
+    return bool(
+        info["pressure_spread"] < settings.pressure_tol
+        and info["force_change"] < settings.force_tol
+        and info["pressure_change"] < settings.force_tol
+    )
 
 
 def _two_loop(q, S, Y, rho, vk=kernels.PARALLEL):
@@ -200,8 +203,9 @@ def _two_loop(q, S, Y, rho, vk=kernels.PARALLEL):
     return q
 
 
-def relax_lbfgs(problem, phi, settings, *, volume_target=None, pressure=None,
-                start_iteration=0, callback=None, max_step=0.2) -> RelaxResult:
+def relax_lbfgs(
+    problem, phi, settings, *, volume_target=None, pressure=None, start_iteration=0, callback=None, max_step=0.2
+) -> RelaxResult:
     """Relax ``phi`` to a minimum; see the module docstring.
 
     ``settings`` is a :class:`~phasefield.scene.SolverSettings`.  ``callback``
@@ -221,7 +225,7 @@ def relax_lbfgs(problem, phi, settings, *, volume_target=None, pressure=None,
     nu, nu_t = np.zeros(shape), np.zeros(shape)
     d = np.empty(shape)
     step = np.empty(shape)
-    spare = []                      # recycled history buffers
+    spare = []  # recycled history buffers
     fixed_volume = volume_target is not None
 
     obj.retract(phi)
@@ -262,7 +266,7 @@ def relax_lbfgs(problem, phi, settings, *, volume_target=None, pressure=None,
                 accepted = True
                 break
             if np.isfinite(f_t) and abs(t * slope) < ROUNDOFF * abs(f):
-                flat = True       # the decrease asked for is below the round-off of the energy
+                flat = True  # the decrease asked for is below the round-off of the energy
                 break
             t *= 0.5
         if not accepted:
@@ -316,10 +320,21 @@ def relax_lbfgs(problem, phi, settings, *, volume_target=None, pressure=None,
 
 def _result(problem, phi, lam, parts, converged, it, reason, monotone, monitor, objectives, t0, evals0):
     forces = problem.forces(phi, lam)
-    return RelaxResult(phi=phi, converged=converged, iterations=it, reason=reason, laplace_pressure=_pressure(lam),
-                       energy=parts["bulk"] + parts["gradient"] + parts["wall"], volume=parts["volume"],
-                       forces=forces, energy_monotone=monotone, history=monitor.history, objectives=objectives,
-                       wall_time_s=time.perf_counter() - t0, evaluations=problem.evaluations - evals0)
+    return RelaxResult(
+        phi=phi,
+        converged=converged,
+        iterations=it,
+        reason=reason,
+        laplace_pressure=_pressure(lam),
+        energy=parts["bulk"] + parts["gradient"] + parts["wall"],
+        volume=parts["volume"],
+        forces=forces,
+        energy_monotone=monotone,
+        history=monitor.history,
+        objectives=objectives,
+        wall_time_s=time.perf_counter() - t0,
+        evaluations=problem.evaluations - evals0,
+    )
 
 
 def _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_step, t0, evals0):
@@ -331,8 +346,8 @@ def _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_ste
     phis[0] = phi
     ring = settings.history + 1
     S, Y, rho = np.zeros((ring, phi.size)), np.zeros((ring, phi.size)), np.zeros(ring)
-    ring_state = np.array([0, 0, 1, 1, 0], dtype=np.int64)      # count, head, fresh, monotone, evaluations
-    state = np.zeros(6)                                         # f, lam, E_bulk, E_gradient, E_wall, V
+    ring_state = np.array([0, 0, 1, 1, 0], dtype=np.int64)  # count, head, fresh, monotone, evaluations
+    state = np.zeros(6)  # f, lam, E_bulk, E_gradient, E_wall, V
     cur = 0
     obj.retract(phis[0])
     f, lam, parts = obj.evaluate(phis[0], gps[0], nus[0])
@@ -345,18 +360,23 @@ def _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_ste
     it = start_iteration
     end = start_iteration + settings.max_iterations
     block = np.empty(settings.check_every)
-    work = (np.empty(shape), np.empty(shape))        # direction and step of the compiled loop
+    work = (np.empty(shape), np.empty(shape))  # direction and step of the compiled loop
 
     def now():
         f, lam = float(state[0]), float(state[1])
-        parts = {"bulk": float(state[2]), "gradient": float(state[3]), "wall": float(state[4]),
-                 "volume": float(state[5])}
+        parts = {
+            "bulk": float(state[2]),
+            "gradient": float(state[3]),
+            "wall": float(state[4]),
+            "volume": float(state[5]),
+        }
         return phis[cur], gps[cur], nus[cur], f, lam, parts
 
     while it < end:
         n_iter = min(settings.check_every - (it - start_iteration) % settings.check_every, end - it)
-        status, done, cur = problem.lbfgs_iterations(phis, gps, nus, cur, S, Y, rho, ring_state, state, block,
-                                                     n_iter, obj, work, settings.history, max_step)
+        status, done, cur = problem.lbfgs_iterations(
+            phis, gps, nus, cur, S, Y, rho, ring_state, state, block, n_iter, obj, work, settings.history, max_step
+        )
         objectives.extend(block[:done].tolist())
         it += done
         phi, gp, nu, f, lam, parts = now()
@@ -380,5 +400,6 @@ def _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_ste
                 break
     phi, gp, nu, f, lam, parts = now()
     problem.evaluations += int(ring_state[4])
-    return _result(problem, phi.copy(), lam, parts, converged, it, reason, bool(ring_state[3]), monitor,
-                   objectives, t0, evals0)
+    return _result(
+        problem, phi.copy(), lam, parts, converged, it, reason, bool(ring_state[3]), monitor, objectives, t0, evals0
+    )

@@ -24,6 +24,7 @@ Sylvester's law of inertia the signs of the eigenvalues of A on the tangent spac
 constrained Hessian in any metric; in this one the bulk modes sit near 1 and the spectrum is O(1).
 The smallest Ritz value bounds the lowest eigenvalue from above, so a negative one proves a saddle.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -42,12 +43,12 @@ FD_STEP = 1e-7
 class Stability:
     """The lowest eigenvalue of the constrained Hessian (solver metric) and how it was found."""
 
-    lowest: float            # the smallest Ritz value (an upper bound of the lowest eigenvalue)
-    residual: float          # |A y - lowest y| of its Ritz vector y (unit norm)
-    converged: bool          # lowest < 0 (a proven saddle), its residual below the tolerance, or its sign settled
-    steps: int               # Lanczos steps (two gradient evaluations each; sparse: one solve each)
-    largest: float           # the scale of the spectrum: the largest Ritz value (sparse: the largest diagonal entry)
-    mode: np.ndarray | None = None   # the Ritz vector of ``lowest`` over the grid (u-space; 0 off the active cells)
+    lowest: float  # the smallest Ritz value (an upper bound of the lowest eigenvalue)
+    residual: float  # |A y - lowest y| of its Ritz vector y (unit norm)
+    converged: bool  # lowest < 0 (a proven saddle), its residual below the tolerance, or its sign settled
+    steps: int  # Lanczos steps (two gradient evaluations each; sparse: one solve each)
+    largest: float  # the scale of the spectrum: the largest Ritz value (sparse: the largest diagonal entry)
+    mode: np.ndarray | None = None  # the Ritz vector of ``lowest`` over the grid (u-space; 0 off the active cells)
 
     @property
     def stable(self) -> bool:
@@ -76,8 +77,9 @@ def _fitted(start, shape, active):
     return out if np.any(out) else None
 
 
-def lowest_eigenvalue(problem, phi, laplace_pressure, *, constrained=True, max_steps=300, tol=1e-5,
-                      start=None, seed=0) -> Stability:
+def lowest_eigenvalue(
+    problem, phi, laplace_pressure, *, constrained=True, max_steps=300, tol=1e-5, start=None, seed=0
+) -> Stability:
     """Lanczos estimate of the lowest eigenvalue of the constrained Hessian at ``phi`` (module docstring).
 
     ``problem`` is the relaxation's problem (:class:`~phasefield.discrete.DiscreteProblem` or
@@ -148,14 +150,21 @@ def lowest_eigenvalue(problem, phi, laplace_pressure, *, constrained=True, max_s
             w -= basis[:k].T @ (basis[:k] @ w)
             beta = float(np.linalg.norm(w))
         if k % RITZ_EVERY == 0 or k == steps_max or beta == 0.0:
-            theta, s = eigh_tridiagonal(alphas[:k], betas[:k - 1], select="i", select_range=(0, 0))
+            theta, s = eigh_tridiagonal(alphas[:k], betas[: k - 1], select="i", select_range=(0, 0))
             lowest, residual, ritz = float(theta[0]), abs(beta * float(s[-1, 0])), s[:, 0]
-            largest = float(eigh_tridiagonal(alphas[:k], betas[:k - 1], eigvals_only=True, select="i",
-                                             select_range=(k - 1, k - 1))[0])
+            largest = float(
+                eigh_tridiagonal(
+                    alphas[:k], betas[: k - 1], eigvals_only=True, select="i", select_range=(k - 1, k - 1)
+                )[0]
+            )
             # stop at a proven saddle, at a converged Ritz value, or once the sign is settled: an eigenvalue
             # lies within the residual of the Ritz value, so one residual below a quarter of it is positive
-            if (lowest < 0.0 or residual <= tol * abs(largest) or residual <= SIGN_MARGIN * lowest
-                    or beta <= 1e-14 * abs(largest)):
+            if (
+                lowest < 0.0
+                or residual <= tol * abs(largest)
+                or residual <= SIGN_MARGIN * lowest
+                or beta <= 1e-14 * abs(largest)
+            ):
                 done = True
                 break
         betas[k - 1] = beta
@@ -163,7 +172,7 @@ def lowest_eigenvalue(problem, phi, laplace_pressure, *, constrained=True, max_s
     mode = None
     if ritz is not None:
         mode = np.zeros(shape)
-        mode[act] = ritz @ basis[:len(ritz)]
+        mode[act] = ritz @ basis[: len(ritz)]
     return Stability(lowest=lowest, residual=residual, converged=done, steps=k, largest=largest, mode=mode)
 
 
@@ -204,8 +213,9 @@ def _permutation_sign(perm) -> int:
     return -1 if (len(perm) - cycles) % 2 else 1
 
 
-def lowest_eigenvalue_sparse(hessian, scale, normal=None, *, k=SHIFT_INVERT_K, tol=1e-8,
-                             shape=None, active=None, start=None) -> Stability:
+def lowest_eigenvalue_sparse(
+    hessian, scale, normal=None, *, k=SHIFT_INVERT_K, tol=1e-8, shape=None, active=None, start=None
+) -> Stability:
     r"""The lowest eigenvalue of the constrained Hessian from its sparse matrix, by shift-invert Lanczos
     (ARPACK) about zero: the same operator as :func:`lowest_eigenvalue`, :math:`A = P M P` with
     :math:`M = D^{-1/2} H D^{-1/2}` on the tangent space :math:`\hat n^T w = 0`,
@@ -230,7 +240,7 @@ def lowest_eigenvalue_sparse(hessian, scale, normal=None, *, k=SHIFT_INVERT_K, t
     # imported on use: scipy.sparse.linalg is loaded only for the sparse stability test
     import importlib
 
-    importlib.import_module("scipy.sparse.linalg")     # loads scipy's BLAS before the controller looks for it
+    importlib.import_module("scipy.sparse.linalg")  # loads scipy's BLAS before the controller looks for it
 
     with _one_blas_thread():
         return _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, start)
@@ -294,8 +304,9 @@ def _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, sta
         mode = np.zeros(shape)
         mode[np.asarray(active, bool)] = y
     # converged: the eigenvalues found account for the parity of those below the last shift
-    return Stability(lowest=float(lam[j]), residual=residual, converged=consistent, steps=solves[0],
-                     largest=top, mode=mode)
+    return Stability(
+        lowest=float(lam[j]), residual=residual, converged=consistent, steps=solves[0], largest=top, mode=mode
+    )
 
 
 def _tangent_apply(m_op, n_hat, y):

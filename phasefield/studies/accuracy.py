@@ -46,6 +46,7 @@ interface (``Preset.lattice_bias_3d``; ``result.accuracy["lattice_bias"]``): the
 systematic uncertainty taken from the validation, not a property of the run; on the (r, z) grid, whose
 ``accurate`` lattice (3 cells per width) removes that bias, it is zero.
 """
+
 from __future__ import annotations
 
 import logging
@@ -77,8 +78,18 @@ def lattice_bias(preset: Preset, axisymmetric: bool) -> tuple[float, float]:
     return preset.lattice_bias_3d
 
 
-def error_estimates(forces, c_forces, dp, c_dp, scene, *, safety: float, bias: tuple[float, float],
-                    extrapolate: bool, force_scale: float | None = None) -> tuple[np.ndarray, float, dict]:
+def error_estimates(
+    forces,
+    c_forces,
+    dp,
+    c_dp,
+    scene,
+    *,
+    safety: float,
+    bias: tuple[float, float],
+    extrapolate: bool,
+    force_scale: float | None = None,
+) -> tuple[np.ndarray, float, dict]:
     r"""The Richardson corrections of the forces (n, 3) and the Laplace pressure from their values at L
     and L/2, and the ``error_estimate`` dict of the values reported (extrapolated or not):
     ``safety`` :math:`|\delta|` + ``bias`` :math:`|Q|`, absolute and relative (the force relative to the
@@ -91,12 +102,16 @@ def error_estimates(forces, c_forces, dp, c_dp, scene, *, safety: float, bias: t
     d_dp = float(richardson(dp, c_dp))
     reported = forces + d_force if extrapolate else forces
     dp_reported = dp + d_dp if extrapolate else dp
-    est_force = [safety * float(np.linalg.norm(d)) + bias[0] * float(np.linalg.norm(f))
-                 for d, f in zip(d_force, reported)]
+    est_force = [
+        safety * float(np.linalg.norm(d)) + bias[0] * float(np.linalg.norm(f)) for d, f in zip(d_force, reported)
+    ]
     est_dp = safety * abs(d_dp) + bias[1] * abs(dp_reported)
     # a sphere without liquid has no force: scale by the largest force of the scene
-    f_scale = max(float(np.max(np.linalg.norm(forces, axis=1), initial=0.0)), force_scale or 0.0,
-                  1e-3 * scene.surface_tension * float(scene.radii.min()))
+    f_scale = max(
+        float(np.max(np.linalg.norm(forces, axis=1), initial=0.0)),
+        force_scale or 0.0,
+        1e-3 * scene.surface_tension * float(scene.radii.min()),
+    )
     estimates = {
         "force": est_force,
         "force_relative": [e / f_scale for e in est_force],
@@ -121,8 +136,9 @@ def simulate_to_accuracy(scene, **kwargs):
     extrapolate = preset.extrapolates(scene.grid.axisymmetric)
     fs = 1.0 if extrapolate else SAFETY
     bias = lattice_bias(preset, scene.grid.axisymmetric)
-    d_force, d_dp, estimates = error_estimates(forces, c_forces, result.laplace_pressure, c_dp, scene, safety=fs,
-                                               bias=bias, extrapolate=extrapolate)
+    d_force, d_dp, estimates = error_estimates(
+        forces, c_forces, result.laplace_pressure, c_dp, scene, safety=fs, bias=bias, extrapolate=extrapolate
+    )
     fixed_pressure = scene.volume is None
     d_vol = float(richardson(result.volume, c_vol)) if fixed_pressure else 0.0
     info = {
@@ -132,8 +148,11 @@ def simulate_to_accuracy(scene, **kwargs):
         "companion": {"forces": c_forces.tolist(), "laplace_pressure": float(c_dp), "volume": float(c_vol)},
     }
     if extrapolate:
-        info["unextrapolated"] = {"forces": forces.tolist(), "laplace_pressure": float(result.laplace_pressure),
-                                  "volume": float(result.volume)}
+        info["unextrapolated"] = {
+            "forces": forces.tolist(),
+            "laplace_pressure": float(result.laplace_pressure),
+            "volume": float(result.volume),
+        }
         for s, d in zip(result.spheres, d_force):
             s["force"] = [float(v) for v in np.asarray(s["force"]) + d]
         result.laplace_pressure = float(result.laplace_pressure + d_dp)
@@ -168,8 +187,10 @@ def _settings_info(scene, preset, fine_scene, coarse_scene, safety, bias) -> dic
 
 
 def _unconfirmed(worst: float, preset: Preset, where: str = "") -> str:
-    return (f"accuracy: the force error estimate {100 * worst:.2g}%{where} is above the {preset.name!r} target of "
-            f"{100 * preset.force_target:g}%: the target is not confirmed (a finer preset or grid would confirm it)")
+    return (
+        f"accuracy: the force error estimate {100 * worst:.2g}%{where} is above the {preset.name!r} target of "
+        f"{100 * preset.force_target:g}%: the target is not confirmed (a finer preset or grid would confirm it)"
+    )
 
 
 #: the coarsest companion a sweep is checked against, in cells per meniscus length: at 4 (``fast``'s
@@ -205,17 +226,25 @@ def sweep_to_accuracy(scene, *, progress: bool = False, **kwargs):
         for rec in result.steps:
             rec["error_estimate"] = None
         result.accuracy = {
-            **_settings_info(scene, preset, fine_scene, coarse_scene, SAFETY,
-                             lattice_bias(preset, scene.grid.axisymmetric)),
-            "companion_cells_per_meniscus": None, "extrapolated": False, "states_estimated": 0,
-            "worst_force_estimate": None, "rupture": None, "companion": None,
+            **_settings_info(
+                scene, preset, fine_scene, coarse_scene, SAFETY, lattice_bias(preset, scene.grid.axisymmetric)
+            ),
+            "companion_cells_per_meniscus": None,
+            "extrapolated": False,
+            "states_estimated": 0,
+            "worst_force_estimate": None,
+            "rupture": None,
+            "companion": None,
             "estimates": f"none: a companion at {coarse_scene.grid.cells_per_meniscus:g} cells per meniscus does "
-                         f"not resolve a bridge's topology (a sweep's companion has at least "
-                         f"{SWEEP_MIN_COMPANION_CELLS:g}); a finer preset has estimates"}
+            f"not resolve a bridge's topology (a sweep's companion has at least "
+            f"{SWEEP_MIN_COMPANION_CELLS:g}); a finer preset has estimates",
+        }
         return result
     if progress:
-        log.info(f"accuracy {preset.name}: the companion sweep at {coarse_scene.grid.cells_per_meniscus:g} cells "
-                 "per meniscus")
+        log.info(
+            f"accuracy {preset.name}: the companion sweep at {coarse_scene.grid.cells_per_meniscus:g} cells "
+            "per meniscus"
+        )
     coarse = run_sweep(coarse_scene, progress=progress)
     if progress:
         log.info(f"accuracy {preset.name}: the sweep at {fine_scene.grid.cells_per_meniscus:g} cells per meniscus")
@@ -232,30 +261,44 @@ def sweep_to_accuracy(scene, *, progress: bool = False, **kwargs):
         rec["error_estimate"] = None
         if c is None or bridged_pairs(c["bodies"], c["bridges"]) != bridged_pairs(rec["bodies"], rec["bridges"]):
             continue
-        _, _, rec["error_estimate"] = error_estimates(rec["forces"], c["forces"], rec["laplace_pressure"],
-                                                      c["laplace_pressure"], scene, safety=SAFETY, bias=bias,
-                                                      extrapolate=False,
-                                                      force_scale=None if rec["bridges"] else f_sweep)
-        if scene.volume is None:      # at fixed pressure the volume is an output too
+        _, _, rec["error_estimate"] = error_estimates(
+            rec["forces"],
+            c["forces"],
+            rec["laplace_pressure"],
+            c["laplace_pressure"],
+            scene,
+            safety=SAFETY,
+            bias=bias,
+            extrapolate=False,
+            force_scale=None if rec["bridges"] else f_sweep,
+        )
+        if scene.volume is None:  # at fixed pressure the volume is an output too
             rec["error_estimate"]["volume"] = SAFETY * abs(float(richardson(rec["volume"], c["volume"])))
         estimated += 1
         here = max(rec["error_estimate"]["force_relative"], default=0.0)
-        if rec["bridges"] and here > worst:        # the target is a bridge's force
-            worst, worst_at = here, {"step": rec["step"], "displacement": rec["displacement"],
-                                     "force_relative": here}
+        if rec["bridges"] and here > worst:  # the target is a bridge's force
+            worst, worst_at = here, {"step": rec["step"], "displacement": rec["displacement"], "force_relative": here}
     rupture = None
     lf, lc = result.rupture_displacement, coarse.rupture_displacement
     if lf is not None and lc is not None:
         both = two_sweep_rupture(lf, lc, result.events, coarse.events, 2.0)
         lam = both["value"]
-        rupture = {"displacement": lam, "error_estimate": both["error_estimate"], "extrapolated": both["extrapolated"],
-                   "governed_by": both["governed_by"],
-                   "gaps": surface_gaps(scene.moved(scene.sweep.unit_directions(scene.centers) * lam)),
-                   "fine_displacement": lf, "companion_displacement": lc,
-                   "fine_ended_by": both["fine_ended_by"], "companion_ended_by": both["coarse_ended_by"]}
+        rupture = {
+            "displacement": lam,
+            "error_estimate": both["error_estimate"],
+            "extrapolated": both["extrapolated"],
+            "governed_by": both["governed_by"],
+            "gaps": surface_gaps(scene.moved(scene.sweep.unit_directions(scene.centers) * lam)),
+            "fine_displacement": lf,
+            "companion_displacement": lc,
+            "fine_ended_by": both["fine_ended_by"],
+            "companion_ended_by": both["coarse_ended_by"],
+        }
     elif (lf is None) != (lc is None):
-        result.warnings.append(f"accuracy: the {'companion' if lf is not None else 'fine'} sweep found no rupture: "
-                               "the rupture displacement has no error estimate")
+        result.warnings.append(
+            f"accuracy: the {'companion' if lf is not None else 'fine'} sweep found no rupture: "
+            "the rupture displacement has no error estimate"
+        )
     result.accuracy = {
         **_settings_info(scene, preset, fine_scene, coarse_scene, SAFETY, bias),
         "estimates": "the convergence index of each state and the rupture against the companion sweep",
@@ -263,14 +306,19 @@ def sweep_to_accuracy(scene, *, progress: bool = False, **kwargs):
         "states_estimated": estimated,
         "worst_force_estimate": worst_at,
         "rupture": rupture,
-        "companion": {"rupture_displacement": lc, "rupture_gaps": coarse.rupture_gaps,
-                      "states": len(coarse.steps), "wall_time_s": coarse.wall_time_s},
+        "companion": {
+            "rupture_displacement": lc,
+            "rupture_gaps": coarse.rupture_gaps,
+            "states": len(coarse.steps),
+            "wall_time_s": coarse.wall_time_s,
+        },
     }
     result.warnings.extend(f"companion sweep: {w}" for w in coarse.warnings)
     result.accuracy["target_confirmed"] = bool(worst <= preset.force_target)
     if worst > preset.force_target:
-        result.warnings.append(_unconfirmed(worst, preset, f" of the state at displacement "
-                                            f"{worst_at['displacement']:.6g}"))
+        result.warnings.append(
+            _unconfirmed(worst, preset, f" of the state at displacement {worst_at['displacement']:.6g}")
+        )
     result.status = 0 if result.status == 0 and not result.warnings else 1
     result.wall_time_s += coarse.wall_time_s
     return result

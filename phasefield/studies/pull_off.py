@@ -36,6 +36,7 @@ extrapolation with order 2 (at θ = 30°, V = 0.01: -6.8%, -2.1% and -0.63% at 8
 meniscus, error ratios 3.2 and 3.4 against 3.1 and 2.5 for h^2); where an instability ends the bridge
 first, the onset found by the stability test is reported as it is.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -65,15 +66,19 @@ class PullOffResult:
     steps: list = field(default_factory=list)
     rupture_displacement: float | None = None
     rupture_gap: float | None = None
-    rupture_bracket: tuple | None = None      # (last intact gap, first broken or unstable gap)
-    rupture_by: str | None = None             # what ended the bridge at the bracket: "topology" or "instability"
+    rupture_bracket: tuple | None = None  # (last intact gap, first broken or unstable gap)
+    rupture_by: str | None = None  # what ended the bridge at the bracket: "topology" or "instability"
     wall_time_s: float = 0.0
 
     def to_dict(self) -> dict:
-        return {"steps": self.steps, "rupture_displacement": self.rupture_displacement,
-                "rupture_gap": self.rupture_gap,
-                "rupture_bracket": list(self.rupture_bracket) if self.rupture_bracket else None,
-                "rupture_by": self.rupture_by, "wall_time_s": self.wall_time_s}
+        return {
+            "steps": self.steps,
+            "rupture_displacement": self.rupture_displacement,
+            "rupture_gap": self.rupture_gap,
+            "rupture_bracket": list(self.rupture_bracket) if self.rupture_bracket else None,
+            "rupture_by": self.rupture_by,
+            "wall_time_s": self.wall_time_s,
+        }
 
 
 def _joined(canonical, g, phi) -> bool:
@@ -94,8 +99,17 @@ def _moved(scene, frame, upper, displacement):
     return dataclasses.replace(scene, spheres=tuple(spheres))
 
 
-def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | None = None,
-             progress=None, max_step=0.05, tilt: float = SWEEP_TILT, stability: bool = True) -> PullOffResult:
+def pull_off(
+    scene,
+    *,
+    step: float,
+    max_displacement: float,
+    tolerance: float | None = None,
+    progress=None,
+    max_step=0.05,
+    tilt: float = SWEEP_TILT,
+    stability: bool = True,
+) -> PullOffResult:
     """Pull the upper sphere of a two-sphere coaxial ``scene`` away in steps of ``step`` up to
     ``max_displacement`` and locate the rupture to ``tolerance`` (default step / 64); see the
     module docstring.  ``progress`` (if given) is called with each step's record; ``tilt`` is that
@@ -115,11 +129,11 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
     z = [(np.asarray(s.center) - frame.origin) @ frame.axis for s in scene.spheres]
     upper = int(np.argmax(z))
     gap0 = abs(z[1] - z[0]) - float(scene.radii.sum())
-    h, eps = ax.gridmod.resolve_resolution(scene)      # kept for the whole sweep
+    h, eps = ax.gridmod.resolve_resolution(scene)  # kept for the whole sweep
     out = PullOffResult()
-    mode = [None]         # the lowest mode of the last stability test (starts the next one)
+    mode = [None]  # the lowest mode of the last stability test (starts the next one)
 
-    lowest = {}           # displacement -> lowest eigenvalue of every tested state (for the secant)
+    lowest = {}  # displacement -> lowest eigenvalue of every tested state (for the secant)
 
     def test(res, rec):
         """Test a bridged state's stability; updates its record; True when stable (or too large to test)."""
@@ -139,7 +153,7 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
         t = time.perf_counter()
         canonical = frame.canonical(sc)
         initial = ax.carry(start[0], canonical, tilt=tilt) if start is not None else None
-        checked = []          # (field, joined?) at the last convergence check
+        checked = []  # (field, joined?) at the last convergence check
 
         def broken(g, phi):
             joined = _joined(canonical, g, phi)
@@ -147,18 +161,25 @@ def pull_off(scene, *, step: float, max_displacement: float, tolerance: float | 
             return not joined
 
         # a relaxation that has broken the bridge is stopped there: the refinement needs only the verdict
-        res = ax.relax_coaxial(sc, spacing=h, interface_width=eps, initial=initial, max_step=max_step,
-                               stop=broken)
+        res = ax.relax_coaxial(sc, spacing=h, interface_width=eps, initial=initial, max_step=max_step, stop=broken)
         # the last check's verdict, when it was taken on the final field (it usually is: a relaxation ends
         # at a check)
         same = checked and checked[0][0].shape == res.phi.shape and np.array_equal(checked[0][0], res.phi)
         bridged = checked[0][1] if same else _bridged(res)
         f = 0.5 * (res.axial_forces[0] - res.axial_forces[1]) * (1.0 if upper == 1 else -1.0)
-        rec = {"displacement": float(displacement), "gap": float(gap0 + displacement),
-               "force": float(f), "laplace_pressure": float(res.laplace_pressure),
-               "neck_radius": res.neck_radii.get((0, 1)), "bridged": bool(bridged), "lowest_eigenvalue": None,
-               "intact": bool(bridged), "converged": bool(res.converged), "iterations": int(res.iterations),
-               "kind": kind}
+        rec = {
+            "displacement": float(displacement),
+            "gap": float(gap0 + displacement),
+            "force": float(f),
+            "laplace_pressure": float(res.laplace_pressure),
+            "neck_radius": res.neck_radii.get((0, 1)),
+            "bridged": bool(bridged),
+            "lowest_eigenvalue": None,
+            "intact": bool(bridged),
+            "converged": bool(res.converged),
+            "iterations": int(res.iterations),
+            "kind": kind,
+        }
         if tested and bridged:
             test(res, rec)
         rec["wall_time_s"] = time.perf_counter() - t
@@ -229,19 +250,26 @@ class RuptureEstimate:
     rupture_gap: float | None
     error_estimate: float | None
     extrapolated: bool
-    governed_by: str | None       # "fold" (a change of topology ended both) or "instability"
+    governed_by: str | None  # "fold" (a change of topology ended both) or "instability"
     fine: PullOffResult
     coarse: PullOffResult
-    ratio: float                  # coarse spacing / fine spacing
+    ratio: float  # coarse spacing / fine spacing
 
     def to_dict(self) -> dict:
-        return {"rupture_gap": self.rupture_gap, "error_estimate": self.error_estimate,
-                "extrapolated": self.extrapolated, "governed_by": self.governed_by, "ratio": self.ratio,
-                "fine": self.fine.to_dict(), "coarse": self.coarse.to_dict()}
+        return {
+            "rupture_gap": self.rupture_gap,
+            "error_estimate": self.error_estimate,
+            "extrapolated": self.extrapolated,
+            "governed_by": self.governed_by,
+            "ratio": self.ratio,
+            "fine": self.fine.to_dict(),
+            "coarse": self.coarse.to_dict(),
+        }
 
 
-def extrapolated_rupture(scene, *, step: float, max_displacement: float, ratio: float = EXTRAPOLATION_RATIO,
-                         **kwargs) -> RuptureEstimate:
+def extrapolated_rupture(
+    scene, *, step: float, max_displacement: float, ratio: float = EXTRAPOLATION_RATIO, **kwargs
+) -> RuptureEstimate:
     r"""The rupture gap of the pull-off of ``scene`` (:func:`pull_off`, with its stability test) at the
     scene's resolution and at a spacing ``ratio`` times larger, extrapolated to zero width where the fold
     governs (module docstring):

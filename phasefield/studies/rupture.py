@@ -11,6 +11,7 @@ extrapolation with order 2 removes (:func:`richardson_rupture`).  Both sweep dri
 :func:`phasefield.studies.sweep.run_sweep` and the bare (r, z) pull-off
 :func:`phasefield.studies.pull_off.pull_off`.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -74,7 +75,7 @@ def richardson_rupture(fine_gap: float, coarse_gap: float, ratio: float, fold: b
     otherwise (the onset of an instability, which does not converge as :math:`h^2`) :math:`g_h` as it
     is, with :math:`|g_h - g_{rh}|` as the estimate."""
     if fold:
-        g = fine_gap + (fine_gap - coarse_gap) / (ratio ** FOLD_ORDER - 1.0)
+        g = fine_gap + (fine_gap - coarse_gap) / (ratio**FOLD_ORDER - 1.0)
         return g, abs(g - fine_gap), True
     return fine_gap, abs(fine_gap - coarse_gap), False
 
@@ -83,7 +84,9 @@ def coarser_scene(scene, factor):
     """``scene`` with a spacing ``factor`` times larger (the same cells per interface width)."""
     g = scene.grid
     grid = dataclasses.replace(
-        g, spacing=None if g.spacing is None else g.spacing * factor,
+        g,
+        spacing=None if g.spacing is None else g.spacing * factor,
         interface_width=None if g.interface_width is None else g.interface_width * factor,
-        cells_per_meniscus=g.cells_per_meniscus / factor)
+        cells_per_meniscus=g.cells_per_meniscus / factor,
+    )
     return dataclasses.replace(scene, grid=grid)

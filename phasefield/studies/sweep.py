@@ -38,6 +38,7 @@ bridge breaks, each piece keeps the liquid on its side of the neck (the
 watershed of :func:`phasefield.analysis.topology.neck_partition`) of the last
 bridged field, and bodies that coalesce pool their volumes.
 """
+
 from __future__ import annotations
 
 import csv
@@ -115,8 +116,10 @@ def pair_key(i: int, j: int) -> str:
 def surface_gaps(scene) -> dict[str, float]:
     """Surface-to-surface distance |c_i - c_j| - R_i - R_j of every pair of spheres."""
     c, r = scene.centers, scene.radii
-    return {pair_key(i, j): float(np.linalg.norm(c[j] - c[i]) - r[i] - r[j])
-            for i, j in itertools.combinations(range(len(r)), 2)}
+    return {
+        pair_key(i, j): float(np.linalg.norm(c[j] - c[i]) - r[i] - r[j])
+        for i, j in itertools.combinations(range(len(r)), 2)
+    }
 
 
 def bridged_pairs(bodies: list[dict], bridges: list[dict] | None = None) -> set[tuple[int, int]]:
@@ -138,8 +141,12 @@ def bridged_pairs(bodies: list[dict], bridges: list[dict] | None = None) -> set[
     return out
 
 
-def topology_events(before: list[dict], after: list[dict], before_bridges: list[dict] | None = None,
-                    after_bridges: list[dict] | None = None) -> list[dict]:
+def topology_events(
+    before: list[dict],
+    after: list[dict],
+    before_bridges: list[dict] | None = None,
+    after_bridges: list[dict] | None = None,
+) -> list[dict]:
     """Rupture and coalescence events between two lists of liquid bodies (module docstring);
     with the bridge lists, bridges are those of :func:`bridged_pairs`."""
     events = []
@@ -153,13 +160,20 @@ def topology_events(before: list[dict], after: list[dict], before_bridges: list[
     for old in wet_b:
         parts = [new for new in wet_a if new <= old]
         if len(parts) > 1:
-            events.append({"type": "rupture", "what": "body split",
-                           "spheres": sorted(old), "into": [sorted(p) for p in parts]})
+            events.append(
+                {"type": "rupture", "what": "body split", "spheres": sorted(old), "into": [sorted(p) for p in parts]}
+            )
     for new in wet_a:
         parts = [old for old in wet_b if old <= new]
         if len(parts) > 1:
-            events.append({"type": "coalescence", "what": "bodies merged",
-                           "spheres": sorted(new), "from": [sorted(p) for p in parts]})
+            events.append(
+                {
+                    "type": "coalescence",
+                    "what": "bodies merged",
+                    "spheres": sorted(new),
+                    "from": [sorted(p) for p in parts],
+                }
+            )
     return events
 
 
@@ -174,9 +188,14 @@ def _events(a, b) -> list[dict]:
     breaks it, which a relaxation may not leave within its tolerances), a rupture too."""
     events = topology_events(a.clusters, b.clusters, a.bridges, b.bridges)
     if _unstable(b) and not _unstable(a) and not _is_rupture(events):
-        events.append({"type": "rupture", "what": "bridge unstable",
-                       "spheres": sorted({s for br in b.bridges for s in br["spheres"]}),
-                       "lowest_eigenvalue": b.stability["lowest_eigenvalue"]})
+        events.append(
+            {
+                "type": "rupture",
+                "what": "bridge unstable",
+                "spheres": sorted({s for br in b.bridges for s in br["spheres"]}),
+                "lowest_eigenvalue": b.stability["lowest_eigenvalue"],
+            }
+        )
     return events
 
 
@@ -194,8 +213,15 @@ def _step_record(index, kind, lam, scene, result) -> dict:
         "laplace_pressure": result.laplace_pressure,
         "volume": result.volume,
         "energy": result.energy,
-        "bodies": [{"spheres": b["spheres"], "volume": b["volume"], "morphology": b.get("morphology"),
-                    "laplace_pressure": b.get("laplace_pressure")} for b in result.clusters],
+        "bodies": [
+            {
+                "spheres": b["spheres"],
+                "volume": b["volume"],
+                "morphology": b.get("morphology"),
+                "laplace_pressure": b.get("laplace_pressure"),
+            }
+            for b in result.clusters
+        ],
         "bridges": result.bridges,
         "converged": result.converged,
         "iterations": result.iterations,
@@ -215,13 +241,15 @@ def _mirror_warnings(scene) -> list[str]:
     drop such planes unless ``grid.mirror_swaps: true`` is asked for; then say what it costs."""
 
     if scene.grid.axisymmetric:
-        return []          # the (r, z) grid has no mirror plane across the gap
+        return []  # the (r, z) grid has no mirror plane across the gap
     mirrors = scene_mirrors(scene)
     for axis, perm in zip(mirrors.axes, mirrors.permutations):
         if any(t != s for s, t in enumerate(perm)):
-            return [f"the mirror plane {'xyz'[axis]} = {mirrors.planes[axis]:g} swaps spheres (grid.mirror_swaps: "
-                    "true): it forbids liquid moving from one to the other, so a rupture through that "
-                    "(antisymmetric) mode is not seen and the rupture found may be too late (by 11-14% at 60 deg)"]
+            return [
+                f"the mirror plane {'xyz'[axis]} = {mirrors.planes[axis]:g} swaps spheres (grid.mirror_swaps: "
+                "true): it forbids liquid moving from one to the other, so a rupture through that "
+                "(antisymmetric) mode is not seen and the rupture found may be too late (by 11-14% at 60 deg)"
+            ]
     return []
 
 
@@ -232,8 +260,9 @@ def _sweep_grid(scene, h, eps):
     return dataclasses.replace(scene.grid, spacing=h, interface_width=eps, mirror_swaps=bool(asked))
 
 
-def run_sweep(scene, *, progress: bool = False,
-              on_step: Callable[[dict], None] | None = None, snapshot_path=None) -> SweepResult:
+def run_sweep(
+    scene, *, progress: bool = False, on_step: Callable[[dict], None] | None = None, snapshot_path=None
+) -> SweepResult:
     """Run the scene's sweep (see the module docstring).
 
     ``on_step`` is called with every step record; ``snapshot_path`` receives
@@ -246,8 +275,11 @@ def run_sweep(scene, *, progress: bool = False,
     if sw is None:
         raise PhasefieldError("the scene has no sweep section")
     if scene.accuracy is not None:
-        raise ConfigError("accuracy", "run_sweep() sweeps at the scene's own resolution: sweep a scene with an "
-                          "accuracy target with phasefield.sweep()")
+        raise ConfigError(
+            "accuracy",
+            "run_sweep() sweeps at the scene's own resolution: sweep a scene with an "
+            "accuracy target with phasefield.sweep()",
+        )
     t0 = time.perf_counter()
     # one spacing and interface width for the whole sweep, resolved from the starting scene
     h, eps = resolve_resolution(scene)
@@ -258,7 +290,7 @@ def run_sweep(scene, *, progress: bool = False,
     events: list[dict] = []
     warnings: list[str] = _mirror_warnings(base)
 
-    written = [-math.inf, None]          # when the snapshot was last written, and the latest result
+    written = [-math.inf, None]  # when the snapshot was last written, and the latest result
     stable_lowest: dict[float, float] = {}  # displacement -> lowest eigenvalue of each stable state (r, z)
 
     def solve(lam, state=None, lam_from=0.0):
@@ -284,9 +316,11 @@ def run_sweep(scene, *, progress: bool = False,
         if progress:
             f = np.linalg.norm(np.asarray(rec["forces"]), axis=1)
             ev = "; ".join(f"{e['type']} {e['spheres']}" for e in evs)
-            log.info(f"{kind:10s} {rec['step']:4d}  displacement={lam:.6g}  dp={res.laplace_pressure:.6g}  "
-                     f"|F|={' '.join(f'{x:.5g}' for x in f)}  bodies={len(res.clusters)}  "
-                     f"its={res.iterations}  {res.wall_time_s:.1f}s  {ev}")
+            log.info(
+                f"{kind:10s} {rec['step']:4d}  displacement={lam:.6g}  dp={res.laplace_pressure:.6g}  "
+                f"|F|={' '.join(f'{x:.5g}' for x in f)}  bodies={len(res.clusters)}  "
+                f"its={res.iterations}  {res.wall_time_s:.1f}s  {ev}"
+            )
         if on_step:
             on_step(rec)
         return rec
@@ -317,12 +351,16 @@ def run_sweep(scene, *, progress: bool = False,
             if res_hi is not None:
                 # the rupture is recorded once, with the first ruptured state of the final bracket
                 rec_hi["events"] = _events(res_lo, res_hi)
-                events.extend({**e, "step": rec_hi["step"], "displacement": rec_hi["displacement"]}
-                              for e in rec_hi["events"])
+                events.extend(
+                    {**e, "step": rec_hi["step"], "displacement": rec_hi["displacement"]} for e in rec_hi["events"]
+                )
             rupture_lam, rupture_unc = 0.5 * (lo + hi), 0.5 * (hi - lo)
             root = eigenvalue_root(stable_lowest, lo, hi)
-            if root is not None and rec_hi is not None and any(e["what"] == "bridge unstable"
-                                                               for e in _events(res_lo, res_hi)):
+            if (
+                root is not None
+                and rec_hi is not None
+                and any(e["what"] == "bridge unstable" for e in _events(res_lo, res_hi))
+            ):
                 # the onset is the zero of the lowest eigenvalue (linear in the displacement there), known
                 # within the bracket
                 rupture_lam, rupture_unc = root, max(root - lo, hi - root)
@@ -331,7 +369,7 @@ def run_sweep(scene, *, progress: bool = False,
                 # the pieces keep the liquid they took when the bridge broke just past the last
                 # bridged state (within the tolerance of the fold), not that of a break a whole step later
                 sc, res = solve(lam, res_hi.state, hi)
-                evs = _events(res_hi, res)     # the rupture itself is recorded with the bisection state
+                evs = _events(res_hi, res)  # the rupture itself is recorded with the bisection state
         elif _is_rupture(evs) and rupture_lam is None:
             rupture_lam, rupture_unc = 0.5 * (lam_prev + lam), 0.5 * (lam - lam_prev)
             rupture_gaps = surface_gaps(base.moved(unit * rupture_lam))
@@ -347,15 +385,30 @@ def run_sweep(scene, *, progress: bool = False,
         extrapolation = _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress)
         warnings.extend(f"coarse sweep of the extrapolation: {w}" for w in extrapolation.pop("warnings"))
     status = 0 if all(s["converged"] for s in steps) and not warnings else 1
-    settings = {"move": list(sw.move),
-                "direction": sw.direction if isinstance(sw.direction, str) else list(sw.direction),
-                "unit_directions": unit.tolist(), "step": sw.step, "max_displacement": sw.max_displacement,
-                "rupture_tolerance": sw.tolerance, "stop_at_rupture": sw.stop_at_rupture,
-                "mode": scene.mode, "grid": res.settings}
-    return SweepResult(steps=steps, events=events, rupture_displacement=rupture_lam,
-                       rupture_uncertainty=rupture_unc, rupture_gaps=rupture_gaps, settings=settings,
-                       wall_time_s=time.perf_counter() - t0, warnings=warnings, status=status,
-                       last_state=res_prev.state, rupture_extrapolation=extrapolation)
+    settings = {
+        "move": list(sw.move),
+        "direction": sw.direction if isinstance(sw.direction, str) else list(sw.direction),
+        "unit_directions": unit.tolist(),
+        "step": sw.step,
+        "max_displacement": sw.max_displacement,
+        "rupture_tolerance": sw.tolerance,
+        "stop_at_rupture": sw.stop_at_rupture,
+        "mode": scene.mode,
+        "grid": res.settings,
+    }
+    return SweepResult(
+        steps=steps,
+        events=events,
+        rupture_displacement=rupture_lam,
+        rupture_uncertainty=rupture_unc,
+        rupture_gaps=rupture_gaps,
+        settings=settings,
+        wall_time_s=time.perf_counter() - t0,
+        warnings=warnings,
+        status=status,
+        last_state=res_prev.state,
+        rupture_extrapolation=extrapolation,
+    )
 
 
 def rupture_cause(events) -> str | None:
@@ -378,8 +431,14 @@ def two_sweep_rupture(fine: float, coarse: float, fine_events, coarse_events, ra
     fold = ended == ("topology", "topology")
     value, estimate, extrapolated = richardson_rupture(fine, coarse, ratio, fold)
     governed = "fold" if fold else ("instability" if ended[0] == "instability" else None)
-    return {"value": value, "error_estimate": estimate, "extrapolated": extrapolated, "governed_by": governed,
-            "fine_ended_by": ended[0], "coarse_ended_by": ended[1]}
+    return {
+        "value": value,
+        "error_estimate": estimate,
+        "extrapolated": extrapolated,
+        "governed_by": governed,
+        "fine_ended_by": ended[0],
+        "coarse_ended_by": ended[1],
+    }
 
 
 def _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress) -> dict:
@@ -389,22 +448,37 @@ def _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress) -> dict
     found with the two-grid difference as its estimate."""
 
     ratio = EXTRAPOLATION_RATIO
-    fine = dataclasses.replace(scene, grid=dataclasses.replace(scene.grid, spacing=h, interface_width=eps),
-                               sweep=dataclasses.replace(scene.sweep, extrapolate_rupture=False))
+    fine = dataclasses.replace(
+        scene,
+        grid=dataclasses.replace(scene.grid, spacing=h, interface_width=eps),
+        sweep=dataclasses.replace(scene.sweep, extrapolate_rupture=False),
+    )
     if progress:
         log.info(f"the same sweep at {ratio:.4g} times the spacing, for the extrapolated rupture")
     coarse = run_sweep(coarser_scene(fine, ratio))
     key = pair_key(0, 1)
     gf = None if rupture_gaps is None else rupture_gaps.get(key)
     gc = None if coarse.rupture_gaps is None else coarse.rupture_gaps.get(key)
-    out = {"pair": key, "ratio": ratio, "fine_gap": gf, "coarse_gap": gc, "fine_ended_by": rupture_cause(events),
-           "coarse_ended_by": rupture_cause(coarse.events), "coarse_wall_time_s": coarse.wall_time_s,
-           "warnings": coarse.warnings}
+    out = {
+        "pair": key,
+        "ratio": ratio,
+        "fine_gap": gf,
+        "coarse_gap": gc,
+        "fine_ended_by": rupture_cause(events),
+        "coarse_ended_by": rupture_cause(coarse.events),
+        "coarse_wall_time_s": coarse.wall_time_s,
+        "warnings": coarse.warnings,
+    }
     if gf is None or gc is None:
         return {**out, "rupture_gap": gf, "error_estimate": None, "extrapolated": False, "governed_by": None}
     both = two_sweep_rupture(gf, gc, events, coarse.events, ratio)
-    return {**out, "rupture_gap": both["value"], "error_estimate": both["error_estimate"],
-            "extrapolated": both["extrapolated"], "governed_by": both["governed_by"]}
+    return {
+        **out,
+        "rupture_gap": both["value"],
+        "error_estimate": both["error_estimate"],
+        "extrapolated": both["extrapolated"],
+        "governed_by": both["governed_by"],
+    }
 
 
 def sweep_csv(result: SweepResult) -> str:
@@ -415,21 +489,35 @@ def sweep_csv(result: SweepResult) -> str:
     gap_keys = list(steps[0]["gaps"])
     n = len(steps[0]["forces"])
     estimated = result.accuracy is not None
-    header = (["step", "kind", "displacement"] + [f"gap_{k}" for k in gap_keys]
-              + [f"F{s}_{c}" for s in range(n) for c in "xyz"]
-              + ["laplace_pressure", "volume", "energy", "n_bodies", "bodies", "events", "converged", "iterations"]
-              + ([f"F{s}_error_estimate" for s in range(n)] + ["laplace_pressure_error_estimate"] if estimated else []))
+    header = (
+        ["step", "kind", "displacement"]
+        + [f"gap_{k}" for k in gap_keys]
+        + [f"F{s}_{c}" for s in range(n) for c in "xyz"]
+        + ["laplace_pressure", "volume", "energy", "n_bodies", "bodies", "events", "converged", "iterations"]
+        + ([f"F{s}_error_estimate" for s in range(n)] + ["laplace_pressure_error_estimate"] if estimated else [])
+    )
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)
     for r in steps:
         bodies = " ".join("[" + ",".join(map(str, b["spheres"])) + "]" for b in r["bodies"])
         evs = " ".join(f"{e['type']}[{','.join(map(str, e['spheres']))}]" for e in r["events"])
-        w.writerow([r["step"], r["kind"], repr(r["displacement"])] + [repr(r["gaps"][k]) for k in gap_keys]
-                   + [repr(v) for f in r["forces"] for v in f]
-                   + [repr(r["laplace_pressure"]), repr(r["volume"]), repr(r["energy"]), len(r["bodies"]), bodies, evs,
-                      int(r["converged"]), r["iterations"]]
-                   + (_estimate_cells(r.get("error_estimate"), n) if estimated else []))
+        w.writerow(
+            [r["step"], r["kind"], repr(r["displacement"])]
+            + [repr(r["gaps"][k]) for k in gap_keys]
+            + [repr(v) for f in r["forces"] for v in f]
+            + [
+                repr(r["laplace_pressure"]),
+                repr(r["volume"]),
+                repr(r["energy"]),
+                len(r["bodies"]),
+                bodies,
+                evs,
+                int(r["converged"]),
+                r["iterations"],
+            ]
+            + (_estimate_cells(r.get("error_estimate"), n) if estimated else [])
+        )
     return buf.getvalue()
 
 
@@ -446,7 +534,7 @@ def plot_force_distance(result: SweepResult, path: str | Path) -> Path:
     # imported on use: matplotlib adds about 0.5 s to start-up; only the sweep plot needs it
     import matplotlib
 
-    matplotlib.use("Agg")     # no display: the plot goes to a file
+    matplotlib.use("Agg")  # no display: the plot goes to a file
     import matplotlib.pyplot as plt  # after the backend is chosen
 
     steps = result.steps
