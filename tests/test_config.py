@@ -613,3 +613,28 @@ def test_available_memory_is_read():
 
     mem = gridmod.available_memory()
     assert mem is None or mem > 2**20
+
+
+def test_the_user_guide_documents_every_scene_key():
+    """docs/user_guide.md's scene file reference names every key the parser accepts (as `block.key` or
+    under the block's own heading), so a key added to the parser without its documentation fails here."""
+    from phasefield.io import config
+
+    guide = (Path(__file__).resolve().parents[1] / "docs" / "user_guide.md").read_text()
+    reference = guide[guide.index("## Scene file reference") :]
+    reference = reference[: reference.index("\n## ", 1)]
+    blocks = {
+        "": config._TOP_KEYS,
+        "spheres": config._SPHERE_KEYS,
+        "liquid": config._LIQUID_KEYS,
+        "grid": tuple(config.GRID_SPEC),
+        "solver": tuple(config.SOLVER_SPEC),
+        "sweep": config._SWEEP_KEYS,
+    }
+    missing = [
+        f"{block}.{key}".lstrip(".")
+        for block, keys in blocks.items()
+        for key in keys
+        if f"`{key}`" not in reference and f"{key}:" not in reference
+    ]
+    assert not missing, f"not in docs/user_guide.md's scene file reference: {missing}"
