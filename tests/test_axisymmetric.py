@@ -493,6 +493,7 @@ def test_pull_off_ruptures_at_the_fold(theta, volume):
             assert s["force"] == pytest.approx(yl.bridge_fixed_volume(volume, s["gap"], theta).force, rel=0.035)
 
 
+@pytest.mark.slow
 def test_pull_off_at_60_degrees_breaks_at_the_antisymmetric_onset():
     """theta 60, V 0.01: the pulled bridge breaks where the symmetric bridge loses stability to the
     antisymmetric mode (exact onset 0.3134), not at the fold (0.3593): within 3% of the onset, by the

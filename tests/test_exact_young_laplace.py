@@ -451,6 +451,7 @@ def test_invalid_input(kwargs):
 # --------------------------------------------------------------------------- #
 # 4. scaling                                                                  #
 # --------------------------------------------------------------------------- #
+@pytest.mark.slow
 def test_scaling_with_radius_and_surface_tension():
     R, sigma = 2.5e-3, 0.072
     ref = _fv(0.05, 0.2, 30.0)

@@ -141,6 +141,7 @@ def test_overlapping_and_sub_voxel_gaps(gap, volume, theta):
     assert not res.warnings
 
 
+@pytest.mark.slow
 def test_radii_one_to_ten():
     """A grain on a ten times larger one: the box spans only the liquid, not the big sphere."""
     volume, gap = 0.05, 0.05
@@ -250,6 +251,7 @@ def test_translating_the_scene_changes_nothing():
 # -- near the fold -------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_bridge_at_97_percent_of_the_fold_from_a_cold_start():
     """Near the fold the bridge's soft mode makes relaxation slow and a thin neck tempts a naive
     code to rupture.  At the default resolution the diffuse fold lies 1.3% before the exact one

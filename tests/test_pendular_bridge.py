@@ -90,6 +90,7 @@ def test_default_resolution_is_more_accurate():
     assert res.laplace_pressure == pytest.approx(exact.laplace_pressure, rel=0.02)
 
 
+@pytest.mark.slow
 def test_force_agrees_with_neck_formula():
     """Independent estimate: F = 2 pi sigma r_n - pi r_n^2 dp from the measured neck and pressure."""
     res = simulate(two_spheres(30.0, 0.05, volume=0.05))
@@ -130,6 +131,7 @@ def test_cahn_hilliard_reaches_the_same_equilibrium():
     assert ch.laplace_pressure == pytest.approx(lb.laplace_pressure, rel=5e-3)
 
 
+@pytest.mark.slow
 def test_box_grows_when_the_liquid_reaches_it(monkeypatch):
     """A box too small for the liquid is enlarged and the answer is unchanged."""
     import phasefield.grid as gridmod

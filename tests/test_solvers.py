@@ -101,6 +101,7 @@ def test_grid_aligned_interface_is_the_worst_orientation():
     assert 0.99 < flat < lattice_surface_tension(1.5)
 
 
+@pytest.mark.slow
 def test_suction_does_not_shift_the_bulk_phases():
     """With a constraint on int(phi) the multiplier dp would shift the bulk gas to
     phi = -1 + dp eps / (2 kappa) (about 0.05 here) and move liquid through the
@@ -166,6 +167,7 @@ def test_a_non_finite_energy_stops_at_the_last_finite_state(relax):
     assert np.all(np.diff(res.objectives) <= 0.0)
 
 
+@pytest.mark.slow
 def test_simulate_reports_a_non_finite_energy_and_saves_the_last_good_state(tmp_path, monkeypatch):
     import importlib
 
