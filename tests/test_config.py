@@ -624,12 +624,12 @@ def test_the_user_guide_documents_every_scene_key():
     reference = guide[guide.index("## Scene file reference") :]
     reference = reference[: reference.index("\n## ", 1)]
     blocks = {
-        "": config._TOP_KEYS,
-        "spheres": config._SPHERE_KEYS,
-        "liquid": config._LIQUID_KEYS,
+        "": config.SCENE_KEYS,
+        "spheres": config.SPHERE_KEYS,
+        "liquid": config.LIQUID_KEYS,
         "grid": tuple(config.GRID_SPEC),
         "solver": tuple(config.SOLVER_SPEC),
-        "sweep": config._SWEEP_KEYS,
+        "sweep": config.SWEEP_KEYS,
     }
     missing = [
         f"{block}.{key}".lstrip(".")

@@ -65,8 +65,10 @@ SOLVER_METHODS: tuple[str, ...] = ("lbfgs", "cahn-hilliard")
 #: spheres with rounded coordinates; more is almost surely a typo.
 MAX_OVERLAP = 0.05
 
-_TOP_KEYS = ("spheres", "liquid", "surface_tension", "grid", "solver", "sweep", "accuracy")
-_SWEEP_KEYS = (
+#: The keys of a scene, of its ``sweep`` block, of each sphere and of ``liquid`` (``grid`` and ``solver``
+#: keys are those of :data:`GRID_SPEC` and :data:`SOLVER_SPEC`).
+SCENE_KEYS = ("spheres", "liquid", "surface_tension", "grid", "solver", "sweep", "accuracy")
+SWEEP_KEYS = (
     "move",
     "direction",
     "step",
@@ -81,8 +83,8 @@ _SWEEP_REQUIRED = ("move", "direction", "step", "max_displacement")
 _TOP_REQUIRED = ("spheres", "liquid")
 # contact_angle is required although Sphere has a default: the wetting of the
 # spheres decides the answer, so a forgotten angle must not silently mean 0.
-_SPHERE_KEYS = ("center", "radius", "contact_angle")
-_LIQUID_KEYS = ("volume", "pressure")
+SPHERE_KEYS = ("center", "radius", "contact_angle")
+LIQUID_KEYS = ("volume", "pressure")
 
 Validator = Callable[[Any, str], Any]
 
@@ -371,7 +373,7 @@ def _parse_center(value: Any, field: str) -> tuple[float, float, float]:
 def _parse_sphere(value: Any, field: str) -> Sphere:
     """One entry of ``spheres``."""
     block = _mapping(value, field)
-    _check_keys(block, field, _SPHERE_KEYS, required=_SPHERE_KEYS)
+    _check_keys(block, field, SPHERE_KEYS, required=SPHERE_KEYS)
     center = _parse_center(block["center"], f"{field}.center")
     radius = number(gt=0)(block["radius"], f"{field}.radius")
     angle = number(ge=0, le=180, unit="degrees")(block["contact_angle"], f"{field}.contact_angle")
@@ -428,7 +430,7 @@ def _check_overlaps(spheres: Sequence[Sphere]) -> None:
 def _parse_liquid(value: Any) -> tuple[float | None, float | None]:
     """``(volume, pressure)``, exactly one of them set."""
     block = _mapping(value, "liquid")
-    _check_keys(block, "liquid", _LIQUID_KEYS)
+    _check_keys(block, "liquid", LIQUID_KEYS)
     has_volume, has_pressure = "volume" in block, "pressure" in block
     if has_volume and has_pressure:
         raise ConfigError(
@@ -446,7 +448,7 @@ def _parse_sweep(value: Any, n_spheres: int) -> SweepSettings | None:
     if value is None:
         return None
     block = _mapping(value, "sweep")
-    _check_keys(block, "sweep", _SWEEP_KEYS, required=_SWEEP_REQUIRED)
+    _check_keys(block, "sweep", SWEEP_KEYS, required=_SWEEP_REQUIRED)
     move = block["move"]
     if isinstance(move, bool) or not isinstance(move, (list, tuple)) or not move:
         raise ConfigError("sweep.move", f"expected a non-empty list of sphere indices, got {_describe(move)}")
@@ -520,8 +522,8 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
     if raw is None:
         raise ConfigError(origin, "the scene is empty")
     if not isinstance(raw, Mapping):
-        raise ConfigError(origin, f"expected a mapping with keys {', '.join(_TOP_KEYS)}, got {_describe(raw)}")
-    _check_keys(raw, "", _TOP_KEYS, required=_TOP_REQUIRED)
+        raise ConfigError(origin, f"expected a mapping with keys {', '.join(SCENE_KEYS)}, got {_describe(raw)}")
+    _check_keys(raw, "", SCENE_KEYS, required=_TOP_REQUIRED)
     spheres = _parse_spheres(raw["spheres"])
     volume, pressure = _parse_liquid(raw["liquid"])
     surface_tension = number(gt=0)(raw.get("surface_tension", 1.0), "surface_tension")
