@@ -47,9 +47,6 @@ from .solvers.constraints import offset_to_volume
 from .solvers.stability import lowest_eigenvalue_sparse
 from .symmetry import NO_MIRRORS
 
-MAX_BOX_GROWTHS = 4
-
-
 # -- the grid ----------------------------------------------------------------
 
 
@@ -722,7 +719,7 @@ def relax_coaxial(
             # liquid at the box boundary: the box grows now rather than after a relaxation that cannot
             # converge to the free state (a wetting film creeping along the spheres towards the boundary
             # took 4000 iterations on 89k cells before the box grew)
-            if growths < MAX_BOX_GROWTHS and any(boundary_liquid(_g, phi_now)):
+            if growths < gridmod.MAX_BOX_GROWTHS and any(boundary_liquid(_g, phi_now)):
                 reached.append(it)
                 return True
             return False
@@ -744,9 +741,9 @@ def relax_coaxial(
         out_r, out_lo, out_hi = boundary_liquid(g, phi)
         if not (out_r or out_lo or out_hi):
             break
-        if growths >= MAX_BOX_GROWTHS:
+        if growths >= gridmod.MAX_BOX_GROWTHS:
             warnings.append(
-                f"the liquid still reaches the box boundary after {MAX_BOX_GROWTHS} box "
+                f"the liquid still reaches the box boundary after {gridmod.MAX_BOX_GROWTHS} box "
                 "enlargements: results are not those of a free liquid"
             )
             break

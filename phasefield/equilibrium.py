@@ -32,8 +32,6 @@ from .scene import SWEEP_TILT
 from .solvers import lbfgs
 from .symmetry import scene_mirrors
 
-MAX_BOX_GROWTHS = 4
-
 log = logging.getLogger("phasefield")
 
 
@@ -688,7 +686,7 @@ def _relax_to_equilibrium(
             continue
         if constraint is not None:
             merged = body_volumes.merged_body_volumes(scene, g, phi, constraint)
-            if merged is not None and merges < MAX_BOX_GROWTHS:
+            if merged is not None and merges < gridmod.MAX_BOX_GROWTHS:
                 # bodies coalesced: they now share one volume; relax again with that constraint
                 merges += 1
                 constraint = merged if merged.count > 1 else None
@@ -698,10 +696,10 @@ def _relax_to_equilibrium(
             faces[2 * a] = False  # the mirror plane is no boundary
         if not faces.any():
             return res, g, phi, constraint, growths
-        if growths >= MAX_BOX_GROWTHS:
+        if growths >= gridmod.MAX_BOX_GROWTHS:
             warnings.append(
                 "the liquid still reaches the box boundary after "
-                f"{MAX_BOX_GROWTHS} box enlargements: results are not those of a free liquid"
+                f"{gridmod.MAX_BOX_GROWTHS} box enlargements: results are not those of a free liquid"
             )
             return res, g, phi, constraint, growths
         growths += 1

@@ -312,6 +312,11 @@ def check_grid_size(scene, shape) -> None:
         )
 
 
+#: How many times a relaxation may enlarge its box when the liquid reaches the boundary (both grids)
+#: before it reports that the result is not that of a free liquid.
+MAX_BOX_GROWTHS = 4
+
+
 def build_grid(scene, h, eps, lo, hi, wall_width=None) -> Grid:
     """Cells of spacing h over [lo, hi] with the spheres embedded (walls of
     width ``wall_width``, by default the scene's ``grid.wall_width`` times eps)."""
