@@ -23,9 +23,9 @@ What it shows: the same bridge as configs/pendular.yaml (theta = 30 deg, V = 0.0
 the bridge thins and pulls less as the gap opens, and the simulated force and pressure follow the exact
 ones to about 1% at the default resolution (22 cells per meniscus length).
 
-Cost on 2 cores: about 10 s at 22 cells per meniscus (touching spheres take the longest), plus about a
-minute the very first time, while numba compiles and caches the kernels; ``--smoke`` (8 cells, 10%
-tolerance, the largest gap only) a few seconds.
+Cost on 2 cores: a few seconds at 22 cells per meniscus on the (r, z) grid, plus about a minute the very
+first time, while numba compiles and caches the kernels; ``--smoke`` (8 cells, 10% tolerance, the
+largest gap only) about as long as the start-up.
 
     python examples/pendular_bridge.py
     python examples/pendular_bridge.py --smoke

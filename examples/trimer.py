@@ -19,7 +19,9 @@ What it shows: three pendular rings at the larger gaps, one trimer at gap 0.04, 
 sphere, which grows at the merger.
 
 Cost on 2 cores: about 2 min at 10 cells per meniscus (four states, gaps 0.16 to 0.04); ``--smoke``
-(6 cells, the last step only, gap 0.08 to 0.04) about 20 s.
+(the last step only, gap 0.08 to 0.04, at the same 10 cells) about a minute.  A coarser grid gets the
+topology wrong: at 6 cells the three rings are already one trimer at gap 0.08, at 8 cells they merge
+only partly at 0.04.
 
     python examples/trimer.py
     python examples/trimer.py --smoke
