@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from phasefield.builders import triangle_centers
 from phasefield.io.config import load_scene, read_config_file
 from phasefield.studies.sweep import run_sweep
 
@@ -45,10 +46,8 @@ STEP_GAP = 0.04  # each gap shrinks by this much per step
 def scene(start_gap, end_gap, cells_per_meniscus):
     """configs/trimer_coalesce.yaml with the spheres ``start_gap`` apart, swept inwards to ``end_gap``."""
     cfg = read_config_file(CONFIG)
-    rc = (2.0 + start_gap) / np.sqrt(3.0)  # centroid to centre, unit spheres
-    for s, sphere in enumerate(cfg["spheres"]):
-        angle = np.pi / 2 + 2 * np.pi * s / 3
-        sphere["center"] = [float(rc * np.cos(angle)), float(rc * np.sin(angle)), 0.0]
+    for sphere, center in zip(cfg["spheres"], triangle_centers(start_gap)):
+        sphere["center"] = [float(x) for x in center]
     cfg["grid"].update(cells_per_meniscus=cells_per_meniscus, mirror_swaps=True)
     step = STEP_GAP / np.sqrt(3.0)  # a centre moves this far to shrink a gap by STEP_GAP
     cfg["sweep"].update(step=step, max_displacement=(start_gap - end_gap) / np.sqrt(3.0) + 1e-9)

@@ -1,4 +1,5 @@
-"""Ready-made scenes for examples, scripts and tests: the two-sphere bridge in any placement.
+"""Ready-made scenes for examples, scripts and tests: the two-sphere bridge in any placement, and the
+centres of three spheres on an equilateral triangle.
 
 These build ordinary validated scenes (:func:`phasefield.io.config.load_scene`),
 so what they return is exactly what the same YAML would give.
@@ -55,3 +56,14 @@ def two_spheres(
         if block:
             cfg[key] = dict(block)
     return load_scene(cfg)
+
+
+def triangle_centers(gap: float, radius: float = 1.0) -> np.ndarray:
+    """Centres, shape (3, 3), of three spheres of ``radius`` on an equilateral triangle in the z = 0
+    plane, their surfaces ``gap`` apart: centroid at the origin, sphere 0 on the +y axis, sphere 1 at
+    210 and sphere 2 at 330 degrees from +x (mirror images in x = 0).  Each centre is
+    (2 radius + gap) / sqrt(3) from the centroid, so moving all three inwards by d shrinks every gap
+    by sqrt(3) d."""
+    rc = (2.0 * radius + gap) / np.sqrt(3.0)
+    angles = np.pi / 2 + 2 * np.pi * np.arange(3) / 3
+    return np.stack([rc * np.cos(angles), rc * np.sin(angles), np.zeros(3)], axis=1)

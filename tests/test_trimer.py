@@ -18,6 +18,7 @@ import pytest
 
 from phasefield import simulate
 from phasefield import sweep as run_sweep
+from phasefield.builders import triangle_centers
 from phasefield.io.config import load_scene, read_config_file
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "trimer_split.yaml"
@@ -43,8 +44,7 @@ def test_a_funicular_trimer_pulls_every_sphere_towards_the_centroid():
     cfg = read_config_file(CONFIG.with_name("trimer_coalesce.yaml"))
     del cfg["sweep"]
     cfg["grid"].update(cells_per_meniscus=6, mirror_swaps=True)
-    rc = 2.04 / np.sqrt(3.0)  # centroid to centre: gaps 0.04
-    centers = np.array([[rc * np.cos(a), rc * np.sin(a), 0.0] for a in np.pi / 2 + 2 * np.pi * np.arange(3) / 3])
+    centers = triangle_centers(0.04)
     for sphere, c in zip(cfg["spheres"], centers):
         sphere["center"] = [float(x) for x in c]
     res = simulate(load_scene(cfg))
@@ -112,10 +112,8 @@ def test_pendular_rings_coalesce_into_a_trimer():
     cfg["grid"]["cells_per_meniscus"] = 10
     cfg["grid"]["mirror_swaps"] = True  # as in split(): the events, on half the box
     start_gap, end_gap = 0.08, 0.04
-    rc = (2.0 + start_gap) / np.sqrt(3.0)
-    for s, sph in enumerate(cfg["spheres"]):
-        angle = np.pi / 2 + 2 * np.pi * s / 3
-        sph["center"] = [float(rc * np.cos(angle)), float(rc * np.sin(angle)), 0.0]
+    for sphere, center in zip(cfg["spheres"], triangle_centers(start_gap)):
+        sphere["center"] = [float(x) for x in center]
     step = (start_gap - end_gap) / np.sqrt(3.0)
     cfg["sweep"].update(step=step, max_displacement=step)
     res = run_sweep(load_scene(cfg))
