@@ -738,7 +738,7 @@ def test_symmetric_bridge_breaks_asymmetrically_before_its_fold():
     """theta 60, V 0.01: the mirror-symmetric bridge exists up to the fold (gap 0.359), but from
     gap ~0.32 on it is a saddle: a small antisymmetric shift of its liquid breaks it, while at 0.30
     the same shift relaxes back.  (The 3-D grid with its mid-plane mirror cannot see this mode.)"""
-    from phasefield.studies.pull_off import _bridged
+    from phasefield.studies.pull_off import is_bridged
 
     out = {}
     for gap in (0.30, 0.33):
@@ -747,7 +747,7 @@ def test_symmetric_bridge_breaks_asymmetrically_before_its_fold():
         r, z = sym.grid.axes()
         shift = 0.05 * np.tanh((z - (1.0 + gap / 2)) / 0.05)[None, :] * np.exp(-((r[:, None] / 0.15) ** 2))
         pert = ax.relax_coaxial(sc, initial=ax.CarriedField(grid=sym.grid, phi=sym.phi + shift), max_step=0.05)
-        out[gap] = (_bridged(sym), _bridged(pert))
+        out[gap] = (is_bridged(sym), is_bridged(pert))
     assert out[0.30] == (True, True)
     assert out[0.33] == (True, False)
 

@@ -9,7 +9,7 @@ from _tiers import sample
 
 from phasefield.errors import PhasefieldError
 from phasefield.exact import young_laplace as yl
-from phasefield.exact.unequal import _lens_volume, bridge_axisymmetric
+from phasefield.exact.unequal import bridge_axisymmetric, lens_volume
 
 
 @pytest.mark.parametrize("theta", [30.0, 80.0])
@@ -49,10 +49,10 @@ def test_the_overlap_is_continuous_with_contact():
 
 
 def test_lens_volume():
-    assert _lens_volume(1.0, 1.0, 2.0) == 0.0
-    assert _lens_volume(1.0, 2.0, 0.5) == pytest.approx(4 / 3 * math.pi)
+    assert lens_volume(1.0, 1.0, 2.0) == 0.0
+    assert lens_volume(1.0, 2.0, 0.5) == pytest.approx(4 / 3 * math.pi)
     # two unit balls with centres 1 apart: 5 pi / 12
-    assert _lens_volume(1.0, 1.0, 1.0) == pytest.approx(5 * math.pi / 12)
+    assert lens_volume(1.0, 1.0, 1.0) == pytest.approx(5 * math.pi / 12)
 
 
 def test_non_wetting_bridge_is_convex_and_repulsive():

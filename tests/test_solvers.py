@@ -194,7 +194,7 @@ def test_shift_invert_finds_the_lowest_eigenvalue_far_below_zero(constrained):
     import scipy.sparse as sparse
     from scipy.stats import ortho_group
 
-    from phasefield.solvers.stability import _permutation_sign, lowest_eigenvalue_sparse
+    from phasefield.solvers.stability import lowest_eigenvalue_sparse, permutation_sign
 
     spectrum = np.array([-5.0, -0.3, 1e-3, 2e-3, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0])
     q = ortho_group.rvs(len(spectrum), random_state=1)
@@ -206,5 +206,5 @@ def test_shift_invert_finds_the_lowest_eigenvalue_far_below_zero(constrained):
     normal = q[:, 0] if constrained else None  # the mode of -5 is constrained away
     st = lowest_eigenvalue_sparse(sparse.csc_matrix(q @ np.diag(flipped) @ q.T), np.ones(len(spectrum)), normal)
     assert st.lowest == pytest.approx(1e-3 if constrained else -5.0, rel=1e-8)
-    assert _permutation_sign([1, 2, 0]) == 1 and _permutation_sign([1, 0, 2]) == -1
-    assert _permutation_sign(np.arange(7)) == 1 and _permutation_sign([3, 0, 1, 2]) == -1
+    assert permutation_sign([1, 2, 0]) == 1 and permutation_sign([1, 0, 2]) == -1
+    assert permutation_sign(np.arange(7)) == 1 and permutation_sign([3, 0, 1, 2]) == -1

@@ -301,20 +301,20 @@ def test_sweeps_drop_mirrors_that_swap_spheres():
 
     from phasefield.builders import two_spheres
     from phasefield.grid import resolve_resolution
-    from phasefield.studies.sweep import _mirror_warnings, _sweep_grid
+    from phasefield.studies.sweep import mirror_warnings, sweep_grid
     from phasefield.symmetry import scene_mirrors
 
     pull = {"move": [1], "direction": [0, 0, 1], "step": 0.02, "max_displacement": 0.2}
 
     def base(**grid):
         sc = two_spheres(60.0, 0.05, volume=0.01, sweep=pull, grid={"axisymmetric": False, **grid})
-        return dataclasses.replace(sc, grid=_sweep_grid(sc, *resolve_resolution(sc)))
+        return dataclasses.replace(sc, grid=sweep_grid(sc, *resolve_resolution(sc)))
 
     b = base()
-    assert scene_mirrors(b).axes == (0, 1) and _mirror_warnings(b) == []
+    assert scene_mirrors(b).axes == (0, 1) and mirror_warnings(b) == []
     static = two_spheres(60.0, 0.05, volume=0.01, grid={"axisymmetric": False})
     assert scene_mirrors(static).axes == (0, 1, 2)  # a static run keeps it
     forced = base(mirror_swaps=True)
     assert scene_mirrors(forced).axes == (0, 1, 2)
-    w = _mirror_warnings(forced)
+    w = mirror_warnings(forced)
     assert len(w) == 1 and "z = 0" in w[0] and "mirror_swaps" in w[0]

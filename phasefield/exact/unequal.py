@@ -85,7 +85,7 @@ class UnequalBridge:
     force_spread: float
 
 
-def _lens_volume(r0, r1, d):
+def lens_volume(r0, r1, d):
     """Volume common to two balls of radii r0, r1 with centres d apart (0 if disjoint)."""
     if d >= r0 + r1:
         return 0.0
@@ -136,7 +136,7 @@ def _shoot(beta0, dp, gap, th0, th1, r0=1.0, r1=1.0):
         math.pi * hh * hh * (3.0 * rr - hh) / 3.0
         for hh, rr in ((r0 * (1 - math.cos(beta0)), r0), (r1 * (1 - math.cos(beta1)), r1))
     )
-    return sol, s_end, beta1, a - beta1 - th1, vol - caps + _lens_volume(r0, r1, r0 + r1 + gap)
+    return sol, s_end, beta1, a - beta1 - th1, vol - caps + lens_volume(r0, r1, r0 + r1 + gap)
 
 
 def _solve(x0, volume, gap, th0, th1, r0, r1):

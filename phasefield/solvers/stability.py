@@ -200,7 +200,7 @@ def _one_blas_thread():
     return _BLAS[0].limit(limits=1, user_api="blas")
 
 
-def _permutation_sign(perm) -> int:
+def permutation_sign(perm) -> int:
     """(-1)^(n - number of cycles) of a permutation array: each cycle's label, its smallest index, by
     pointer doubling (log2 n vectorised steps)."""
     perm = np.asarray(perm, np.int64)
@@ -269,7 +269,7 @@ def _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, sta
     consistent = False
     for _ in range(12):
         lu = splu((m_op - shift * sparse.identity(n, format="csc")).tocsc(), permc_spec="MMD_AT_PLUS_A")
-        parity = _permutation_sign(lu.perm_r) * _permutation_sign(lu.perm_c) * int(np.prod(np.sign(lu.U.diagonal())))
+        parity = permutation_sign(lu.perm_r) * permutation_sign(lu.perm_c) * int(np.prod(np.sign(lu.U.diagonal())))
         b = s_nb = None
         if n_hat is not None:
             b = lu.solve(n_hat)

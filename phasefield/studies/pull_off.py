@@ -88,7 +88,9 @@ def _joined(canonical, g, phi) -> bool:
     return any({0, 1} <= set(w) for w in topology.body_labels(canonical, g, phi)[1])
 
 
-def _bridged(res) -> bool:
+def is_bridged(res) -> bool:
+    """Whether a relaxed (r, z) state still holds a bridge: liquid on the axis in the mid-gap plane, and a
+    liquid body that wets both spheres."""
     return _joined(res.canonical, res.grid, res.phi)
 
 
@@ -165,7 +167,7 @@ def pull_off(
         # the last check's verdict, when it was taken on the final field (it usually is: a relaxation ends
         # at a check)
         same = checked and checked[0][0].shape == res.phi.shape and np.array_equal(checked[0][0], res.phi)
-        bridged = checked[0][1] if same else _bridged(res)
+        bridged = checked[0][1] if same else is_bridged(res)
         f = 0.5 * (res.axial_forces[0] - res.axial_forces[1]) * (1.0 if upper == 1 else -1.0)
         rec = {
             "displacement": float(displacement),

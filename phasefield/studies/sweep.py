@@ -234,7 +234,7 @@ def _step_record(index, kind, lam, scene, result) -> dict:
     }
 
 
-def _mirror_warnings(scene) -> list[str]:
+def mirror_warnings(scene) -> list[str]:
     """A mirror plane that swaps two spheres forbids the mode that moves liquid from one to the other.
     Pulled apart, a symmetric bridge can lose stability to that mode before its fold (docs/validation.md,
     "Where a pulled bridge breaks": 11-14% earlier at 60 degrees), which the reduced box cannot see.  Sweeps
@@ -253,7 +253,7 @@ def _mirror_warnings(scene) -> list[str]:
     return []
 
 
-def _sweep_grid(scene, h, eps):
+def sweep_grid(scene, h, eps):
     """The grid settings of every state of a sweep: the starting scene's spacing and width, and no
     mirror plane that swaps spheres unless the config asks for them (``grid.mirror_swaps``)."""
     asked = (scene.config.get("grid") or {}).get("mirror_swaps") if isinstance(scene.config, dict) else None
@@ -283,12 +283,12 @@ def run_sweep(
     t0 = time.perf_counter()
     # one spacing and interface width for the whole sweep, resolved from the starting scene
     h, eps = resolve_resolution(scene)
-    base = dataclasses.replace(scene.moved(np.zeros((len(scene.spheres), 3))), grid=_sweep_grid(scene, h, eps))
+    base = dataclasses.replace(scene.moved(np.zeros((len(scene.spheres), 3))), grid=sweep_grid(scene, h, eps))
     unit = sw.unit_directions(scene.centers)
     n_steps = int(math.floor(sw.max_displacement / sw.step + 1e-9))
     steps: list[dict] = []
     events: list[dict] = []
-    warnings: list[str] = _mirror_warnings(base)
+    warnings: list[str] = mirror_warnings(base)
 
     written = [-math.inf, None]  # when the snapshot was last written, and the latest result
     stable_lowest: dict[float, float] = {}  # displacement -> lowest eigenvalue of each stable state (r, z)
