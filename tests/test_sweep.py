@@ -14,6 +14,7 @@ from phasefield.analysis import topology
 from phasefield.calibration import lattice_surface_tension
 from phasefield.discrete import DiscreteProblem
 from phasefield.errors import ConfigError
+from phasefield.exact import young_laplace as yl
 from phasefield.io.config import load_scene, scene_to_config
 from phasefield.model import EnergyModel
 from phasefield.scene import GridSettings, Scene, SolverSettings, Sphere
@@ -318,3 +319,26 @@ def test_sweeps_drop_mirrors_that_swap_spheres():
     assert scene_mirrors(forced).axes == (0, 1, 2)
     w = mirror_warnings(forced)
     assert len(w) == 1 and "z = 0" in w[0] and "mirror_swaps" in w[0]
+
+
+def test_a_short_3d_pull_off_follows_the_exact_force():
+    """The default tier's 3-D sweep: a pendular bridge (theta 30, V 0.05) pulled from gap 0.2 to 0.3 on
+    the 3-D grid at 10 cells per meniscus (the octant: the mid-plane mirror is kept with
+    grid.mirror_swaps, no antisymmetric mode exists at 30 degrees before the fold).  Each state is
+    warm-started from the last; its force is within 5% of the exact bridge at its gap (the diffuse error
+    at this resolution was -2.6% and -4.1%; theta 60 instead of 30 changes the exact force by 20-31%, V 0.04
+    instead of 0.05 by 11-13%),
+    and the volume is kept to round-off."""
+    from phasefield import sweep
+    from phasefield.builders import two_spheres
+
+    pull = {"move": [1], "direction": [0, 0, 1], "step": 0.1, "max_displacement": 0.1, "locate_rupture": False}
+    grid = {"cells_per_meniscus": 10, "axisymmetric": False, "mirror_swaps": True}
+    res = sweep(two_spheres(30.0, 0.2, volume=0.05, grid=grid, sweep=pull))
+    assert [s["gaps"]["0-1"] for s in res.steps] == pytest.approx([0.2, 0.3])
+    for s in res.steps:
+        exact = yl.bridge_fixed_volume(0.05, s["gaps"]["0-1"], 30.0).force
+        assert 0.5 * (s["forces"][0][2] - s["forces"][1][2]) == pytest.approx(exact, rel=0.05)
+        assert s["volume"] == pytest.approx(0.05, rel=1e-9)
+        assert [b["spheres"] for b in s["bodies"]] == [[0, 1]]
+    assert res.events == [] and res.rupture_displacement is None
