@@ -326,9 +326,8 @@ def test_a_short_3d_pull_off_follows_the_exact_force():
     the 3-D grid at 10 cells per meniscus (the octant: the mid-plane mirror is kept with
     grid.mirror_swaps, no antisymmetric mode exists at 30 degrees before the fold).  Each state is
     warm-started from the last; its force is within 5% of the exact bridge at its gap (the diffuse error
-    at this resolution was -2.6% and -4.1%; theta 60 instead of 30 changes the exact force by 20-31%, V 0.04
-    instead of 0.05 by 11-13%),
-    and the volume is kept to round-off."""
+    at this resolution is -2.6% and -4.1%; theta 60 instead of 30 changes the exact force by 20-31%,
+    V 0.04 instead of 0.05 by 11-13%), and the volume is kept to round-off."""
     from phasefield import sweep
     from phasefield.builders import two_spheres
 
