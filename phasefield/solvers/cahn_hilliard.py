@@ -44,7 +44,7 @@ from scipy import fft
 
 from . import convergence
 from .constraints import BodyVolumes
-from .lbfgs import RelaxResult, _dot, _Objective
+from .lbfgs import RelaxResult, _dot, _Objective, relax_result
 
 MAX_TIME_STEP = 1e6
 
@@ -145,19 +145,5 @@ def relax_cahn_hilliard(
             if stop:
                 converged, reason = why == "converged", why
                 break
-    forces = problem.forces(phi, lam)
-    return RelaxResult(
-        phi=phi,
-        converged=converged,
-        iterations=it,
-        reason=reason,
-        laplace_pressure=float(lam),
-        energy=parts["bulk"] + parts["gradient"] + parts["wall"],
-        volume=parts["volume"],
-        forces=forces,
-        energy_monotone=bool(np.all(np.diff(objectives) <= 0)),
-        history=monitor.history,
-        objectives=objectives,
-        wall_time_s=time.perf_counter() - t0,
-        evaluations=problem.evaluations - evals0,
-    )
+    monotone = bool(np.all(np.diff(objectives) <= 0))
+    return relax_result(problem, phi, lam, parts, converged, it, reason, monotone, monitor, objectives, t0, evals0)

@@ -315,10 +315,12 @@ def relax_lbfgs(
             if stop:
                 converged, reason = why == "converged", why
                 break
-    return _result(problem, phi, lam, parts, converged, it, reason, monotone, monitor, objectives, t0, evals0)
+    return relax_result(problem, phi, lam, parts, converged, it, reason, monotone, monitor, objectives, t0, evals0)
 
 
-def _result(problem, phi, lam, parts, converged, it, reason, monotone, monitor, objectives, t0, evals0):
+def relax_result(problem, phi, lam, parts, converged, it, reason, monotone, monitor, objectives, t0, evals0):
+    """The :class:`RelaxResult` of a finished relaxation (either solver): the forces at ``phi``, the energy
+    E = bulk + gradient + wall of ``parts``, and the wall time and evaluations since ``t0``, ``evals0``."""
     forces = problem.forces(phi, lam)
     return RelaxResult(
         phi=phi,
@@ -400,6 +402,6 @@ def _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_ste
                 break
     phi, gp, nu, f, lam, parts = now()
     problem.evaluations += int(ring_state[4])
-    return _result(
+    return relax_result(
         problem, phi.copy(), lam, parts, converged, it, reason, bool(ring_state[3]), monitor, objectives, t0, evals0
     )
