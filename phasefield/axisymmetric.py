@@ -41,6 +41,7 @@ from .discrete import DIAGONAL_FLOOR
 from .errors import ConfigError
 from .geometry import CoaxialFrame, coaxial_frame  # noqa: F401  (the frame of every (r, z) run)
 from .model import SQRT2, EnergyModel
+from .relaxation import relax_until_settled
 from .scene import Scene, SolverSettings
 from .solvers import lbfgs
 from .solvers.constraints import offset_to_volume
@@ -97,6 +98,39 @@ class AxisymmetricGrid:
         d.setflags(write=False)  # shared by every caller of this grid
         self._distances = (key, d)
         return d
+
+    def liquid_at_boundary(self, phi, mirrors=NO_MIRRORS, layers=2, threshold=-0.9) -> np.ndarray:
+        """Which box faces (outer radius, lower z, upper z) the liquid reaches: those with an active cell
+        within ``layers`` of them where phi is above ``threshold``.  The axis is no face; the (r, z) grid
+        has no mirror plane (``mirrors`` is accepted for the interface of
+        :meth:`phasefield.grid.Grid.liquid_at_boundary`)."""
+        act = self.active.astype(bool)
+
+        def hit(sl):
+            sub = phi[sl][act[sl]]
+            return bool(sub.size and np.max(sub) > threshold)
+
+        return np.array([hit(np.s_[-layers:, :]), hit(np.s_[:, :layers]), hit(np.s_[:, -layers:])])
+
+    def enlarged(self, canonical, phi, faces, mirrors=NO_MIRRORS) -> tuple[AxisymmetricGrid, np.ndarray]:
+        """A larger box, each face reached (``faces``, as :meth:`liquid_at_boundary` gives them) pushed
+        out by a third of the box's extent, and phi carried onto it by bilinear interpolation
+        (:func:`sample`); returns (grid, phi).  ``canonical`` is the scene in the (r, z) frame."""
+        h = self.spacing
+        out_r, out_lo, out_hi = faces
+        ext_r, ext_z = self.shape[0] * h, self.shape[1] * h
+        new = build_grid(
+            canonical,
+            h,
+            self.interface_width,
+            ext_r * (4 / 3 if out_r else 1.0),
+            self.z0 - (ext_z / 3 if out_lo else 0.0),
+            self.z0 + ext_z + (ext_z / 3 if out_hi else 0.0),
+        )
+        r, z = new.axes()
+        phi_new = sample(self, phi, r[:, None], z[None, :])
+        phi_new[new.active == 0] = -1.0
+        return new, phi_new
 
     def describe(self) -> dict:
         return {
@@ -508,17 +542,6 @@ def neck_radius(canonical, g, phi, i, j) -> float | None:
     return None
 
 
-def boundary_liquid(g, phi, layers=2, threshold=-0.9) -> tuple[bool, bool, bool]:
-    """Whether the liquid reaches the outer radius, the lower or the upper z face of the box."""
-    act = g.active.astype(bool)
-
-    def hit(sl):
-        sub = phi[sl][act[sl]]
-        return bool(sub.size and np.max(sub) > threshold)
-
-    return hit(np.s_[-layers:, :]), hit(np.s_[:, :layers]), hit(np.s_[:, -layers:])
-
-
 def _revolved_box(res):
     """(lo, hi) in scene coordinates of the box that holds the (r, z) box of ``res`` revolved."""
     g, f = res.grid, res.frame
@@ -705,62 +728,30 @@ def relax_coaxial(
         reach = initial_reach(canonical)
         g = build_grid(canonical, h, eps, *initial_box(canonical, h, eps, reach))
         phi = initial_field(canonical, g, reach)
-    growths = 0
     warnings: list[str] = []
-    solve_time, evaluations = 0.0, 0
-    while True:
-        problem = AxisymmetricProblem(canonical, g, model, frame)
-        reached = []
 
-        def check(it, phi_now, info, _g=g):
-            asked = callback(it, phi_now, info) if callback else None
-            if bool(asked) or (stop is not None and bool(stop(_g, phi_now))):
-                return True
-            # liquid at the box boundary: the box grows now rather than after a relaxation that cannot
-            # converge to the free state (a wetting film creeping along the spheres towards the boundary
-            # took 4000 iterations on 89k cells before the box grew)
-            if growths < gridmod.MAX_BOX_GROWTHS and any(boundary_liquid(_g, phi_now)):
-                reached.append(it)
-                return True
-            return False
+    def callback_for(g):
+        if callback is None and stop is None:
+            return None
+        return lambda it, phi_now, info: (
+            bool(callback and callback(it, phi_now, info)) or bool(stop is not None and stop(g, phi_now))
+        )
 
-        res = lbfgs.relax_lbfgs(
-            problem,
-            phi,
-            scene.solver,
-            volume_target=scene.volume,
-            pressure=scene.pressure,
-            callback=check,
-            max_step=max_step,
-        )
-        solve_time += res.wall_time_s
-        evaluations += res.evaluations
-        phi = res.phi
-        if res.reason == "stopped" and not reached:
-            break
-        out_r, out_lo, out_hi = boundary_liquid(g, phi)
-        if not (out_r or out_lo or out_hi):
-            break
-        if growths >= gridmod.MAX_BOX_GROWTHS:
-            warnings.append(
-                f"the liquid still reaches the box boundary after {gridmod.MAX_BOX_GROWTHS} box "
-                "enlargements: results are not those of a free liquid"
-            )
-            break
-        growths += 1
-        ext_r, ext_z = g.shape[0] * h, g.shape[1] * h
-        new = build_grid(
-            canonical,
-            h,
-            eps,
-            ext_r * (4 / 3 if out_r else 1.0),
-            g.z0 - (ext_z / 3 if out_lo else 0.0),
-            g.z0 + ext_z + (ext_z / 3 if out_hi else 0.0),
-        )
-        r, z = new.axes()
-        phi = sample(g, phi, r[:, None], z[None, :])
-        phi[new.active == 0] = -1.0
-        g = new
+    settled = relax_until_settled(
+        canonical,
+        g,
+        phi,
+        lambda grid, regions: AxisymmetricProblem(canonical, grid, model, frame),
+        lbfgs.relax_lbfgs,
+        scene.solver,
+        volume=scene.volume,
+        pressure=scene.pressure,
+        callback_for=callback_for,
+        grow_early=True,
+        warnings=warnings,
+        relax_options={"max_step": max_step},
+    )
+    res, g, phi = settled.result, settled.grid, settled.phi
     if res.reason == "non_finite":
         warnings.append(f"the energy became non-finite at iteration {res.iterations}: stopped at the last finite state")
     # "not converged" and "the energy increased" are said once, by the measured result
@@ -784,10 +775,10 @@ def relax_coaxial(
         phi=phi,
         canonical=canonical,
         model=model,
-        box_enlargements=growths,
+        box_enlargements=settled.box_enlargements,
         warnings=warnings,
         history=res.history,
         wall_time_s=time.perf_counter() - t0,
-        solve_time_s=solve_time,
-        evaluations=evaluations,
+        solve_time_s=settled.solve_time_s,
+        evaluations=settled.evaluations,
     )

@@ -487,7 +487,7 @@ def _num(value: Any) -> str:
     return f"{value:.6g}"
 
 
-def _duration(seconds: Any) -> str:
+def format_duration(seconds: Any) -> str:
     """``12.3 s`` or ``1 h 02 min 05 s``."""
     if not isinstance(seconds, (int, float)) or not math.isfinite(seconds):
         return "n/a"
@@ -549,7 +549,7 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
     lines = [
         f"phasefield {phasefield_version()}: {n} sphere{'s' if n != 1 else ''}, {mode}, method {scene.solver.method}",
         f"status:            {status}",
-        f"wall time:         {_duration(data.get('wall_time_s'))}",
+        f"wall time:         {format_duration(data.get('wall_time_s'))}",
         f"grid:              {_grid_line(data.get('settings'))}",
         f"liquid volume:     {_num(data.get('volume'))}",
         f"Laplace pressure:  {_num(data.get('laplace_pressure'))}   (p_liquid - p_gas)",

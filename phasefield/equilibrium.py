@@ -27,6 +27,7 @@ from .discrete import DiscreteProblem
 from .errors import ConfigError, Interrupted, SnapshotError
 from .io.config import axisymmetric_choice, scene_to_config
 from .model import EnergyModel, gradient_coefficient
+from .relaxation import relax_until_settled
 from .remap import carry
 from .scene import SWEEP_TILT
 from .solvers import lbfgs
@@ -115,23 +116,6 @@ def _progress_printer(factor=1):
     return show
 
 
-def _grow_box(scene, g, phi, faces, h, eps, mirrors):
-    """A larger box (each reached face pushed out by a third of the box
-    extent) with phi carried over by trilinear interpolation."""
-    lo = g.origin.copy()
-    hi = g.origin + np.array(g.shape) * g.spacing
-    ext = hi - lo
-    for ax in range(3):
-        if faces[2 * ax] and ax not in mirrors.axes:
-            lo[ax] -= ext[ax] / 3
-        if faces[2 * ax + 1]:
-            hi[ax] += ext[ax] / 3
-    new = gridmod.build_grid(scene, h, eps, lo, hi)
-    phi_new = measures.sample(g, phi, new.points())
-    phi_new[new.active == 0] = -1.0
-    return new, phi_new
-
-
 def _restart_grid(scene, snapshot, h, eps):
     if snapshot.phi.ndim != 3:
         raise SnapshotError(f"{snapshot.path}: phi is not a 3-D field")
@@ -208,28 +192,47 @@ def relax_scene(
         # imported on use: it imports scipy.fft (40 ms of a start-up that L-BFGS runs do not need)
         from .solvers.cahn_hilliard import relax_cahn_hilliard as relax
     warnings: list[str] = []
-    writers: list = []
+    writers: list = []  # one snapshot writer per grid; the last holds the last checked state
+
+    def callback_for(grid):
+        writer = _SnapshotWriter(scene, grid, snapshot_path, model, h, eps, mirrors) if snapshot_path else None
+        if writer is not None:
+            writers.append(writer)
+        if show is None and writer is None:
+            return None
+
+        def check(it, phi_now, info):
+            if show:
+                show(it, phi_now, info)
+            if writer:
+                writer(it, phi_now, info)
+            return False
+
+        return check
+
     try:
-        res, g, phi, constraint, growths = _relax_to_equilibrium(
+        settled = relax_until_settled(
             scene,
             g,
             phi,
-            model,
-            mirrors,
+            lambda grid, regions: DiscreteProblem(scene, grid, model, mirrors, regions=regions),
             relax,
-            show,
-            snapshot_path,
-            constraint,
-            watch,
-            watch_field,
-            start_iteration,
-            warnings,
-            writers,
+            scene.solver,
+            volume=None if scene.volume is None else scene.volume / mirrors.factor,
+            pressure=scene.pressure,
+            mirrors=mirrors,
+            constraint=constraint,
+            watch=watch,
+            watch_field=watch_field,
+            start_iteration=start_iteration,
+            callback_for=callback_for,
+            warnings=warnings,
         )
     except KeyboardInterrupt:
         # SIGINT/SIGTERM: save the last field the solver checked (a complete, resumable state), atomically
         last = writers[-1].flush_last() if writers else None
         raise Interrupted(snapshot_path if last is not None else None, last) from None
+    res, g, phi, constraint = settled.result, settled.grid, settled.phi, settled.constraint
     if res.reason == "non_finite":
         warnings.append(
             f"the energy became non-finite at iteration {res.iterations}: stopped at the last finite "
@@ -243,7 +246,7 @@ def relax_scene(
         "symmetry": mirrors.describe(),
         "cells_per_width": cells_per_width,
         "kappa_lattice_correction": kappa_scale,
-        "box_enlargements": growths,
+        "box_enlargements": settled.box_enlargements,
         "volume_constraints": 1 if constraint is None else constraint.count,
     }
     return _measured_result(
@@ -260,6 +263,8 @@ def relax_scene(
         warnings=warnings,
         t_start=t_start,
         snapshot_path=snapshot_path,
+        solve_time_s=settled.solve_time_s,
+        evaluations=settled.evaluations,
     )
 
 
@@ -424,6 +429,8 @@ def _measured_result(
     state=None,
     surface=None,
     stability=None,
+    solve_time_s=None,
+    evaluations=None,
 ):
     """Measure an equilibrium ``phi`` on the 3-D grid ``g`` (bodies, bridges, shape, surface, warnings)
     and assemble the :class:`Result`; ``res`` is the relaxation result (for its convergence record and
@@ -433,7 +440,8 @@ def _measured_result(
     neighbouring spheres, when measured elsewhere).  An (r, z) run passes its field seen in 3-D as
     ``g`` (:class:`~phasefield.axisymmetric.RevolvedView`, for the shape measures), its ``state``
     and its ``surface`` measures (a callable).  Writes the final snapshot (of ``state``) when
-    ``snapshot_path`` is given."""
+    ``snapshot_path`` is given.  ``solve_time_s`` and ``evaluations`` are those of every relaxation of
+    the state (by default those of ``res``)."""
     h, eps = g.spacing, g.interface_width
     factor = mirrors.factor if factor is None else factor
     cells_per_width = eps / h
@@ -515,8 +523,8 @@ def _measured_result(
             "energy_change": last.get("energy_change"),
             "force_change": last.get("force_change"),
             "energy_monotone": bool(res.energy_monotone),
-            "evaluations": int(res.evaluations),
-            "solve_time_s": res.wall_time_s,
+            "evaluations": int(res.evaluations if evaluations is None else evaluations),
+            "solve_time_s": res.wall_time_s if solve_time_s is None else solve_time_s,
         },
         warnings=warnings,
         status=0 if (res.converged and not warnings) else 1,
@@ -602,111 +610,6 @@ def _resolution_warnings(scene, bridges, bodies, laplace_pressure, eps, cells_pe
                 "free droplets under mirror symmetry come in mirror-image copies the full scene "
                 "need not have; check with grid.symmetry: false"
             )
-
-
-def _relax_to_equilibrium(
-    scene,
-    g,
-    phi,
-    model,
-    mirrors,
-    relax,
-    show,
-    snapshot_path,
-    constraint,
-    watch,
-    watch_field,
-    iterations_total,
-    warnings,
-    writers,
-):
-    """Relax, and relax again after each event that changes the problem: a rupture seen during the
-    relaxation (each piece then keeps its own volume, :mod:`phasefield.body_volumes`), bodies that
-    coalesced (they now share one volume), liquid reaching the box boundary (the box grows).
-
-    Returns (relaxation result, grid, phi, volume constraint, box enlargements).  Every snapshot
-    writer made is appended to ``writers`` (the last one holds the last checked state).
-    """
-    h, eps = g.spacing, g.interface_width
-    growths = merges = 0
-    while True:
-        problem = DiscreteProblem(
-            scene, g, model, mirrors, regions=constraint.regions if constraint is not None else None
-        )
-        writer = _SnapshotWriter(scene, g, snapshot_path, model, h, eps, mirrors) if snapshot_path else None
-        if writer is not None:
-            writers.append(writer)
-
-        ruptured = [False]
-        last_bridged = [watch_field[1] if watch_field[0] is g else None]
-
-        def callback(it, phi_now, info, _w=writer, _watch=watch):
-            if show:
-                show(it, phi_now, info)
-            if _w:
-                _w(it, phi_now, info)
-            if _watch is not None:
-                if body_volumes.ruptures(_watch, body_volumes.topology_signature(scene, g, phi_now)):
-                    ruptured[0] = True
-                    return True
-                last_bridged[0] = phi_now.copy()
-            return False
-
-        volume_target = None if scene.volume is None else scene.volume / mirrors.factor
-        if constraint is not None:
-            volume_target = constraint
-        res = relax(
-            problem,
-            phi,
-            scene.solver,
-            volume_target=volume_target,
-            pressure=scene.pressure,
-            start_iteration=iterations_total,
-            callback=callback,
-        )
-        iterations_total = res.iterations
-        phi = res.phi
-        if ruptured[0]:
-            # A bridge broke during this relaxation.  With one shared volume constraint the pieces would
-            # exchange liquid until one drains into the other (L-BFGS does it between two checks); each
-            # piece keeps instead the liquid on its side of the neck of the last field that was still
-            # bridged, and the relaxation starts again from there.
-            carried = last_bridged[0] if last_bridged[0] is not None else phi
-            seen = body_volumes.topology_signature(scene, g, phi)
-            split = body_volumes.split_body_volumes(
-                scene, g, carried, watch, seen, constraint, scene.volume / mirrors.factor
-            )
-            if split is not None:
-                # cut each broken bridge at its neck, or the pieces' constraints would hold it together
-                constraint, within = split
-                phi = topology.cut_at_region_boundaries(g, carried, constraint.regions, eps, within=within)
-            else:
-                phi = carried
-            watch = None
-            continue
-        if constraint is not None:
-            merged = body_volumes.merged_body_volumes(scene, g, phi, constraint)
-            if merged is not None and merges < gridmod.MAX_BOX_GROWTHS:
-                # bodies coalesced: they now share one volume; relax again with that constraint
-                merges += 1
-                constraint = merged if merged.count > 1 else None
-                continue
-        faces = measures.boundary_liquid(g, phi)
-        for a in mirrors.axes:
-            faces[2 * a] = False  # the mirror plane is no boundary
-        if not faces.any():
-            return res, g, phi, constraint, growths
-        if growths >= gridmod.MAX_BOX_GROWTHS:
-            warnings.append(
-                "the liquid still reaches the box boundary after "
-                f"{gridmod.MAX_BOX_GROWTHS} box enlargements: results are not those of a free liquid"
-            )
-            return res, g, phi, constraint, growths
-        growths += 1
-        bodies_before = topology.liquid_bodies(scene, g, phi, mirrors) if constraint is not None else None
-        g, phi = _grow_box(scene, g, phi, faces, h, eps, mirrors)
-        if constraint is not None:
-            constraint = body_volumes.carried_body_volumes(scene, g, phi, mirrors, bodies_before, constraint.total)
 
 
 def _surface_measures(scene, g, phi, mirrors, warnings, measure=None):

@@ -18,6 +18,7 @@ import numpy as np
 from . import geometry
 from .errors import ConfigError
 from .model import SQRT2, double_well
+from .symmetry import NO_MIRRORS
 
 
 @dataclass
@@ -61,6 +62,54 @@ class Grid:
         """Signed distances d_s to every sphere, shape (n_spheres, nx, ny, nz)."""
         pts = self.points()
         return np.stack([geometry.sphere_distance(pts, s.center, s.radius) for s in scene.spheres])
+
+    def sample(self, phi, points, mirrors=NO_MIRRORS) -> np.ndarray:
+        """phi at arbitrary ``points`` (shape (..., 3)) of the full scene: trilinear, gas (-1) outside
+        the box; points are folded into the reduced box of ``mirrors`` first."""
+        idx = (mirrors.fold_points(points) - self.origin) / self.spacing - 0.5
+        for a in mirrors.axes:
+            # between a mirror plane and the first cell centre phi is constant under
+            # linear interpolation (the image cell holds the same value)
+            idx[..., a] = np.maximum(idx[..., a], 0.0)
+        from scipy import ndimage  # imported on first use (0.2 s): the (r, z) solver does without it
+
+        return ndimage.map_coordinates(phi, idx.reshape(-1, 3).T, order=1, mode="constant", cval=-1.0).reshape(
+            np.shape(points)[:-1]
+        )
+
+    def liquid_at_boundary(self, phi, mirrors=NO_MIRRORS, layers=2, threshold=-0.9) -> np.ndarray:
+        """Which box faces (-x, +x, -y, +y, -z, +z) the liquid reaches: those with an active cell within
+        ``layers`` of them where phi is above ``threshold`` (the interface's gas-side tail has arrived).
+        A face on a mirror plane of ``mirrors`` is no boundary and never counts."""
+        act = self.active.astype(bool)
+        hits = []
+        for ax in range(3):
+            for side in (0, 1):
+                sl = [slice(None)] * 3
+                sl[ax] = slice(0, layers) if side == 0 else slice(-layers, None)
+                sub = phi[tuple(sl)][act[tuple(sl)]]
+                hits.append(bool(sub.size and np.max(sub) > threshold))
+        hits = np.array(hits)
+        for a in mirrors.axes:
+            hits[2 * a] = False
+        return hits
+
+    def enlarged(self, scene, phi, faces, mirrors=NO_MIRRORS) -> tuple[Grid, np.ndarray]:
+        """A larger box, each face reached (``faces``, as :meth:`liquid_at_boundary` gives them) pushed
+        out by a third of the box's extent (never across a mirror plane), and phi carried onto it by
+        trilinear interpolation; returns (grid, phi)."""
+        lo = self.origin.copy()
+        hi = self.origin + np.array(self.shape) * self.spacing
+        ext = hi - lo
+        for ax in range(3):
+            if faces[2 * ax] and ax not in mirrors.axes:
+                lo[ax] -= ext[ax] / 3
+            if faces[2 * ax + 1]:
+                hi[ax] += ext[ax] / 3
+        new = build_grid(scene, self.spacing, self.interface_width, lo, hi)
+        phi_new = self.sample(phi, new.points())
+        phi_new[new.active == 0] = -1.0
+        return new, phi_new
 
     def describe(self) -> dict:
         return {

@@ -302,10 +302,10 @@ def test_restart_from_non_snapshot(fake_sim, tmp_path, capsys):
 
 
 def test_duration_formatting():
-    assert cli._duration(12.5) == "12.5 s"
-    assert cli._duration(125) == "2 min 05 s"
-    assert cli._duration(3725) == "1 h 02 min 05 s"
-    assert cli._duration(math.nan) == "n/a"
+    assert cli.format_duration(12.5) == "12.5 s"
+    assert cli.format_duration(125) == "2 min 05 s"
+    assert cli.format_duration(3725) == "1 h 02 min 05 s"
+    assert cli.format_duration(math.nan) == "n/a"
 
 
 def test_too_large_a_grid_is_one_line_exit_2(tmp_path, capsys, monkeypatch):

@@ -357,13 +357,10 @@ def test_fixed_volume_branch_is_continuous_from_contact_to_rupture():
 )
 def test_fast_and_robust_fixed_volume_paths_agree(theta, volume, gap):
     """Newton in the arc-length chart vs. the neck-radius walk on the chart sheets."""
-    from phasefield.exact import young_laplace as yl
-
-    th = math.radians(theta)
-    fast = yl._solve_fixed_volume(volume, gap, th)
-    slow = yl._solve_fixed_volume(volume, gap, th, robust=True)
-    assert fast.r0 == pytest.approx(slow.r0, rel=1e-8)
-    assert fast.dp == pytest.approx(slow.dp, rel=1e-8, abs=1e-8)
+    fast = bridge_fixed_volume(volume, gap, theta)
+    slow = bridge_fixed_volume(volume, gap, theta, robust=True)
+    assert fast.neck_radius == pytest.approx(slow.neck_radius, rel=1e-8)
+    assert fast.laplace_pressure == pytest.approx(slow.laplace_pressure, rel=1e-8, abs=1e-8)
 
 
 @pytest.mark.slow

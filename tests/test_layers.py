@@ -11,7 +11,8 @@ The layers, lowest first (docs/architecture.md describes each module):
 5. kernels, the discrete problem
 6. solvers (and the lattice calibration, which relaxes a drop)
 7. analysis of a field
-8. one equilibrium state: the (r, z) relaxation, the carry of a field, the volume of each body,
+8. one equilibrium state: the relax loop of both grids (box growth, splits and merges of bodies), the
+   (r, z) relaxation, the carry of a field, the volume of each body,
    the measured result
 9. studies: sweeps, rupture location, the accuracy layer
 10. the public calls (api), export, rendering, Surface Evolver
@@ -36,7 +37,7 @@ LAYERS = [
     ["kernels", "kernels.*", "discrete"],
     ["solvers", "solvers.*", "calibration"],
     ["analysis", "analysis.*"],
-    ["axisymmetric", "remap", "body_volumes", "equilibrium"],
+    ["axisymmetric", "relaxation", "remap", "body_volumes", "equilibrium"],
     ["studies", "studies.*"],
     ["api", "io.export", "render", "evolver"],
     ["cli", "__main__", ""],

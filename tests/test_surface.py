@@ -191,7 +191,7 @@ def test_clip_cuts_a_plane_exactly_at_a_sphere():
     p, f, nrm = S.clip_outside_spheres(scene, pts, faces, normals)
     clearance = np.linalg.norm(p, axis=1) - 1.0
     assert clearance.min() > -1e-12
-    mesh = S._polydata(p, f, nrm)
+    mesh = S.triangle_mesh(p, f, nrm)
     edges = mesh.extract_feature_edges(
         boundary_edges=True, feature_edges=False, manifold_edges=False, non_manifold_edges=False
     )
@@ -380,7 +380,7 @@ def test_topology_merges_duplicate_points_and_splits_components():
     phi = np.maximum(droplet(grid, (-0.5, 0, 0), 0.4, 1.5 * h), droplet(grid, (0.55, 0, 0), 0.3, 1.5 * h))
     mesh = S.liquid_surface(NO_SPHERES, grid, phi)
     faces = np.asarray(mesh.faces).reshape(-1, 4)[:, 1:]
-    soup = S._polydata(np.asarray(mesh.points)[faces.ravel()], np.arange(faces.size).reshape(-1, 3))
+    soup = S.triangle_mesh(np.asarray(mesh.points)[faces.ravel()], np.arange(faces.size).reshape(-1, 3))
     assert soup.n_points == 3 * mesh.n_cells
     for m in (mesh, soup):
         topo = S.surface_topology(m)

@@ -1,4 +1,4 @@
-r"""Measures of an equilibrium field: wetted areas, neck radii, box contact.
+r"""Measures of an equilibrium field: wetted areas, neck radii.
 
 All are functionals of the diffuse field on the grid, consistent with the
 energy that was minimised:
@@ -31,21 +31,12 @@ def wetted_areas(scene, grid, phi, mirrors=NO_MIRRORS) -> np.ndarray:
 
 
 def sample(grid, phi, points, mirrors=NO_MIRRORS) -> np.ndarray:
-    """phi at arbitrary points of the full scene (trilinear; gas outside the box;
-    points are folded into the reduced box first).  A ``grid`` with a ``sample_points`` method (an
-    (r, z) field seen in 3-D, :class:`phasefield.axisymmetric.RevolvedView`) samples itself."""
+    """phi at arbitrary points of the full scene (:meth:`phasefield.grid.Grid.sample`: trilinear, gas
+    outside the box, points folded into the reduced box first).  A ``grid`` with a ``sample_points``
+    method (an (r, z) field seen in 3-D, :class:`phasefield.axisymmetric.RevolvedView`) samples itself."""
     if hasattr(grid, "sample_points"):
         return grid.sample_points(phi, points)
-    idx = (mirrors.fold_points(points) - grid.origin) / grid.spacing - 0.5
-    for a in mirrors.axes:
-        # between a mirror plane and the first cell centre phi is constant under
-        # linear interpolation (the image cell holds the same value)
-        idx[..., a] = np.maximum(idx[..., a], 0.0)
-    from scipy import ndimage  # imported on first use (0.2 s): the (r, z) solver does without it
-
-    return ndimage.map_coordinates(phi, idx.reshape(-1, 3).T, order=1, mode="constant", cval=-1.0).reshape(
-        np.shape(points)[:-1]
-    )
+    return grid.sample(phi, points, mirrors)
 
 
 def neck_radius(scene, grid, phi, i, j, n_dirs=16, mirrors=NO_MIRRORS) -> float | None:
@@ -77,23 +68,6 @@ def neck_radius(scene, grid, phi, i, j, n_dirs=16, mirrors=NO_MIRRORS) -> float 
         v0, v1 = vals[k - 1], vals[k]
         radii.append(r[k - 1] + (r[k] - r[k - 1]) * v0 / (v0 - v1))
     return float(np.mean(radii))
-
-
-def boundary_liquid(grid, phi, layers=2, threshold=-0.9) -> np.ndarray:
-    """Which box faces (-x, +x, -y, +y, -z, +z) the liquid reaches.
-
-    A face counts when any active cell within ``layers`` of it has phi above
-    ``threshold`` (the interface's gas-side tail has arrived).
-    """
-    act = grid.active.astype(bool)
-    hits = []
-    for ax in range(3):
-        for side in (0, 1):
-            sl = [slice(None)] * 3
-            sl[ax] = slice(0, layers) if side == 0 else slice(-layers, None)
-            sub = phi[tuple(sl)][act[tuple(sl)]]
-            hits.append(bool(sub.size and np.max(sub) > threshold))
-    return np.array(hits)
 
 
 def axial_force(result, axis=(0.0, 0.0, 1.0)) -> float:

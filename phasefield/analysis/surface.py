@@ -133,7 +133,7 @@ def isosurface(field, origin, spacing, level=0.0, pad_value=-1.0) -> pv.PolyData
     made = _isosurface_arrays(field, origin, spacing, level, pad_value)
     if made is None:
         return pv.PolyData()
-    return _polydata(*made)
+    return triangle_mesh(*made)
 
 
 def _sphere_clearance(scene, points) -> np.ndarray:
@@ -243,7 +243,7 @@ def clip_outside_spheres(scene, points, faces, normals=None, tol=None):
     return all_pts[used], tri, (None if all_nrm is None else all_nrm[used])
 
 
-def _polydata(points, faces, normals=None) -> pv.PolyData:
+def triangle_mesh(points, faces, normals=None) -> pv.PolyData:
     """A triangle PolyData (with unit point normals ``"Normals"`` if given)."""
     # imported on use: pyvista and VTK take about a second to import; only rendering and export need them
     import pyvista as pv
@@ -284,7 +284,7 @@ def liquid_surface(scene, grid, phi, mirrors=NO_MIRRORS) -> pv.PolyData:
     round-off).
     An empty PolyData where there is no interface.
     """
-    out = _polydata(*surface_arrays(scene, grid, phi, mirrors))
+    out = triangle_mesh(*surface_arrays(scene, grid, phi, mirrors))
     if out.n_points:
         out.point_data["clearance"] = _sphere_clearance(scene, out.points)
     return out

@@ -1369,12 +1369,15 @@ def _solve_fixed_volume(V, g, th, robust=False):
     return _fixed_volume_arc(V, g, th)
 
 
-def bridge_fixed_volume(volume, gap, contact_angle, radius=1.0, surface_tension=1.0):
+def bridge_fixed_volume(volume, gap, contact_angle, radius=1.0, surface_tension=1.0, *, robust=False):
     """Stable bridge of prescribed liquid volume at a prescribed gap.
 
     Returns the branch continuous with the touching configuration (thicker neck,
     ``dD/dr0 < 0`` along the fixed-volume family).  Raises :class:`NoBridgeError`
-    (a ``ValueError``) beyond the rupture gap.
+    (a ``ValueError``) beyond the rupture gap.  The bridge is found by Newton's method in the
+    arc-length chart from a toroidal guess, with the walk along the family of neck radii as the
+    fallback; ``robust=True`` takes the walk alone (slower; the two agree to 1e-8, which the tests
+    check).
     """
     _check_common(gap, contact_angle, radius, surface_tension)
     if not math.isfinite(volume) or volume <= 0:
@@ -1382,7 +1385,7 @@ def bridge_fixed_volume(volume, gap, contact_angle, radius=1.0, surface_tension=
     V = volume / radius**3
     g = gap / radius
     th = math.radians(contact_angle)
-    shot = _solve_fixed_volume(V, g, th)
+    shot = _solve_fixed_volume(V, g, th, robust=robust)
     return _finish(shot, radius, surface_tension, f"volume={volume:g}, gap={gap:g}")
 
 

@@ -1,0 +1,188 @@
+r"""The relaxation of one state, on either grid: relax, and relax again after each event that changes
+the problem, until nothing does.
+
+One loop serves the 3-D grid (:class:`phasefield.grid.Grid`) and the (r, z) grid
+(:class:`phasefield.axisymmetric.AxisymmetricGrid`); what differs between them is the grid's, through
+the interface both implement: ``liquid_at_boundary(phi, mirrors)`` (the box faces the liquid reaches)
+and ``enlarged(scene, phi, faces, mirrors)`` (a larger box with phi carried onto it), and the discrete
+problem on it, which the caller builds (``problem_for``).  The events:
+
+* **the liquid reaches the box boundary**: the box grows (each face reached pushed out by a third of
+  the box), at most :data:`phasefield.grid.MAX_BOX_GROWTHS` times, then a warning says the result is
+  not that of a free liquid.  With ``grow_early`` the box grows at the first convergence check that
+  sees liquid at the boundary rather than after a relaxation that cannot converge to the free state;
+* **a rupture during the relaxation** (with ``watch``, the bridged pairs and body count of a carried
+  field at fixed volume): each piece then keeps the liquid on its side of the neck of the last field
+  still bridged (:func:`phasefield.body_volumes.split_body_volumes`) and the relaxation starts again;
+* **bodies that coalesced** (with a per-body ``constraint``): they now share one volume.
+
+The volume condition is the caller's: ``volume`` (one total, that of the solved box), or a
+:class:`~phasefield.solvers.constraints.BodyVolumes` ``constraint`` (one volume per body), or a fixed
+``pressure``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import body_volumes
+from . import grid as gridmod
+from .analysis import topology
+from .symmetry import NO_MIRRORS
+
+
+@dataclass
+class Relaxation:
+    """The outcome of :func:`relax_until_settled`: the last relaxation's result (its ``iterations``
+    count those of every relaxation before it too), the final grid and field, the volume constraint in
+    force at the end (None: the scene's one volume or its pressure), how many times the box grew, and the
+    solve time and energy evaluations summed over every relaxation."""
+
+    result: Any  # phasefield.solvers.lbfgs.RelaxResult
+    grid: Any
+    phi: np.ndarray
+    constraint: Any
+    box_enlargements: int
+    solve_time_s: float
+    evaluations: int
+
+
+def relax_until_settled(
+    scene,
+    grid,
+    phi,
+    problem_for: Callable,
+    relax: Callable,
+    solver,
+    *,
+    volume: float | None,
+    pressure: float | None,
+    mirrors=NO_MIRRORS,
+    constraint=None,
+    watch=None,
+    watch_field=(None, None),
+    start_iteration: int = 0,
+    callback_for: Callable | None = None,
+    grow_early: bool = False,
+    warnings: list[str],
+    relax_options: dict | None = None,
+) -> Relaxation:
+    """Relax ``phi`` on ``grid`` until no event changes the problem (module docstring).
+
+    Parameters
+    ----------
+    scene
+        The scene as the grid sees it (the canonical frame on the (r, z) grid).
+    problem_for
+        ``problem_for(grid, regions)``: the discrete problem on ``grid`` (``regions``: the constraint's
+        cell regions, or None).
+    relax
+        The solver: ``relax(problem, phi, solver, volume_target=, pressure=, start_iteration=,
+        callback=, **relax_options)`` (:func:`phasefield.solvers.lbfgs.relax_lbfgs`,
+        :func:`phasefield.solvers.cahn_hilliard.relax_cahn_hilliard`).
+    callback_for
+        ``callback_for(grid)`` gives the callable (or None) to call at every convergence check on that
+        grid with (iteration, phi, info); when it returns True the relaxation stops there and is not
+        resumed (reason "stopped": a sweep that only needs to know that a bridge broke).
+    warnings
+        Appended to (the box that stopped growing).
+
+    Returns
+    -------
+    Relaxation
+    """
+    growths = merges = 0
+    iterations = start_iteration
+    solve_time, evaluations = 0.0, 0
+    options = relax_options or {}
+    while True:
+        problem = problem_for(grid, constraint.regions if constraint is not None else None)
+        user = callback_for(grid) if callback_for is not None else None
+        events = {"stopped": False, "ruptured": False, "reached": False}
+        last_bridged = [watch_field[1] if watch_field[0] is grid else None]
+
+        def check(it, phi_now, info, _g=grid, _user=user, _watch=watch, _growths=growths):
+            if _user is not None and bool(_user(it, phi_now, info)):
+                events["stopped"] = True
+                return True
+            if _watch is not None:
+                if body_volumes.ruptures(_watch, body_volumes.topology_signature(scene, _g, phi_now)):
+                    events["ruptured"] = True
+                    return True
+                last_bridged[0] = phi_now.copy()
+            # liquid at the box boundary: the box grows now rather than after a relaxation that cannot
+            # converge to the free state (a wetting film creeping along the spheres towards the boundary
+            # of an (r, z) box took 4000 iterations on 89k cells before the box grew)
+            if grow_early and _growths < gridmod.MAX_BOX_GROWTHS and _g.liquid_at_boundary(phi_now, mirrors).any():
+                events["reached"] = True
+                return True
+            return False
+
+        res = relax(
+            problem,
+            phi,
+            solver,
+            volume_target=constraint if constraint is not None else volume,
+            pressure=pressure,
+            start_iteration=iterations,
+            callback=check,
+            **options,
+        )
+        iterations = res.iterations
+        solve_time += res.wall_time_s
+        evaluations += res.evaluations
+        phi = res.phi
+        if events["stopped"]:
+            break
+        if events["ruptured"]:
+            # A bridge broke during this relaxation.  With one shared volume constraint the pieces would
+            # exchange liquid until one drains into the other (L-BFGS does it between two checks); each
+            # piece keeps instead the liquid on its side of the neck of the last field that was still
+            # bridged, and the relaxation starts again from there.
+            carried = last_bridged[0] if last_bridged[0] is not None else phi
+            seen = body_volumes.topology_signature(scene, grid, phi)
+            split = body_volumes.split_body_volumes(scene, grid, carried, watch, seen, constraint, volume)
+            if split is not None:
+                # cut each broken bridge at its neck, or the pieces' constraints would hold it together
+                constraint, within = split
+                phi = topology.cut_at_region_boundaries(
+                    grid, carried, constraint.regions, grid.interface_width, within=within
+                )
+            else:
+                phi = carried
+            watch = None
+            continue
+        if constraint is not None:
+            merged = body_volumes.merged_body_volumes(scene, grid, phi, constraint)
+            if merged is not None and merges < gridmod.MAX_BOX_GROWTHS:
+                # bodies coalesced: they now share one volume; relax again with that constraint
+                merges += 1
+                constraint = merged if merged.count > 1 else None
+                continue
+        faces = grid.liquid_at_boundary(phi, mirrors)
+        if not faces.any():
+            break
+        if growths >= gridmod.MAX_BOX_GROWTHS:
+            warnings.append(
+                "the liquid still reaches the box boundary after "
+                f"{gridmod.MAX_BOX_GROWTHS} box enlargements: results are not those of a free liquid"
+            )
+            break
+        growths += 1
+        bodies_before = topology.liquid_bodies(scene, grid, phi, mirrors) if constraint is not None else None
+        grid, phi = grid.enlarged(scene, phi, faces, mirrors)
+        if constraint is not None:
+            constraint = body_volumes.carried_body_volumes(scene, grid, phi, mirrors, bodies_before, constraint.total)
+    return Relaxation(
+        result=res,
+        grid=grid,
+        phi=phi,
+        constraint=constraint,
+        box_enlargements=growths,
+        solve_time_s=solve_time,
+        evaluations=evaluations,
+    )
