@@ -105,7 +105,10 @@ class DiscreteProblem:
         r"""A diagonal of the Hessian of Omega_h at the bulk (phi = +-1):
 
         D_c = h^3 kappa psi_c W''(1)/eps + h kappa eps sum_{faces} psi_f, used to precondition.
+        (Computed once per problem: it depends on the grid and the model only; read-only.)
         """
+        if getattr(self, "_diagonal", None) is not None:
+            return self._diagonal
         g, m = self.grid, self.model
         h = g.spacing
         psi = g.psi
@@ -125,4 +128,124 @@ class DiscreteProblem:
         d = np.where(act, d, 1.0)
         # cells deep in the wall barely couple; do not let them dominate the metric
         floor = DIAGONAL_FLOOR * h**3 * m.kappa * 2.0 / m.interface_width
-        return np.maximum(d, floor)
+        self._diagonal = np.maximum(d, floor)
+        self._diagonal.setflags(write=False)
+        return self._diagonal
+
+
+#: a cell is in the core of the narrow band while |phi| < 1 - BAND_DEPTH: short of the bulk value by more
+#: than round-off of a converged profile (tanh reaches 1 - 1e-3 at 5.4 interface widths from phi = 0)
+BAND_DEPTH = 1e-4
+#: the band is the core dilated by this many cells (the distance an interface may travel before the band
+#: is rebuilt around it)
+BAND_MARGIN = 4
+
+
+def narrow_band(problem: DiscreteProblem, phi, dp=0.0, depth=BAND_DEPTH, margin=BAND_MARGIN) -> np.ndarray:
+    r"""The cells of a narrow band around the interfaces of ``phi`` on ``problem``'s grid: the active cells
+    within ``margin`` cells (6-connected steps) of a core cell.  A core cell is short of the bulk,
+    :math:`|\phi_c| < 1 -` ``depth``, or not at its own equilibrium: its Newton step
+    :math:`|\partial\Omega_h/\partial\phi_c| / D_c` (:meth:`DiscreteProblem.diagonal_scale`, at pressure
+    ``dp``) exceeds ``depth`` (a cell inside a solid's diffuse wall that the liquid is about to wet sits
+    at -1 with its wall term pulling it to +1).  Returns a boolean mask of the grid's shape."""
+    # imported on use: scipy's submodules add 0.1-0.3 s each to start-up
+    from scipy import ndimage
+
+    g = problem.grid
+    act = g.active.astype(bool)
+    grad = np.zeros(g.shape)
+    problem.energy_gradient(phi, dp, grad)
+    core = act & ((np.abs(phi) < 1.0 - depth) | (np.abs(grad) > depth * problem.diagonal_scale()))
+    return ndimage.binary_dilation(core, iterations=margin, mask=act) | core
+
+
+class NarrowBand:
+    r"""A :class:`DiscreteProblem` restricted to the cells of a narrow band: the unknowns are the band's
+    cells (a flat array), every other cell is held at its value of the field the band was made from.
+
+    Far from every interface the field sits at its bulk value and carries no information; holding those
+    cells fixed changes the energy, the volume and the forces by what their departure from a converged
+    profile is worth, second order in it (:data:`BAND_DEPTH`), while the vector work of the solver
+    shrinks to the band.  The energy is that of the whole box, :math:`\Omega_h(\phi)` with :math:`\phi`
+    the band's values scattered into the held field, and its gradient that field's gradient at the band
+    cells; the volume is :math:`V_h = V_{held} + \sum_{c\in band} h^3\psi_c h(\phi_c)`
+    (:func:`phasefield.kernels.cell_volume_gradient`).  ``edge`` are the band cells next to a held
+    cell: when the interface reaches them, the band is rebuilt (:mod:`phasefield.relaxation`).
+    """
+
+    vector_kernels = kernels.PARALLEL
+
+    def __init__(self, problem: DiscreteProblem, phi, band: np.ndarray):
+        if problem.regions is not None:
+            raise ValueError("a narrow band holds one volume: the bodies' regions are not supported")
+        self.inner = problem
+        self.scene, self.mirrors, self.model = problem.scene, problem.mirrors, problem.model
+        self.regions = None
+        g = problem.grid
+        self.band = band
+        self.index = np.flatnonzero(band)
+        self.field = np.array(phi, dtype=float)  # the held values, and the band's scattered into it
+        self._grad = np.zeros(g.shape)
+        self.weight = (g.spacing**3) * g.psi.ravel()[self.index]
+        self.grid = _BandCells(len(self.index))
+        values = self.field.ravel()[self.index]
+        self.held_volume = kernels.volume_gradient(self.field, g.psi, g.active, g.spacing, self._grad) - float(
+            kernels.cell_volume_gradient(values, self.weight, np.empty(len(self.index)))
+        )
+        # band cells with a held neighbour (along one axis)
+        from scipy import ndimage  # imported on use, as above
+
+        held = g.active.astype(bool) & ~band
+        near = ndimage.binary_dilation(held, structure=ndimage.generate_binary_structure(3, 1))
+        self.edge = np.flatnonzero((near & band).ravel()[self.index])
+
+    @property
+    def evaluations(self) -> int:
+        return self.inner.evaluations
+
+    @evaluations.setter
+    def evaluations(self, value):
+        self.inner.evaluations = value
+
+    def values(self, phi) -> np.ndarray:
+        """The band's unknowns of a whole field ``phi``."""
+        return np.ascontiguousarray(np.asarray(phi).ravel()[self.index])
+
+    def expand(self, values) -> np.ndarray:
+        """The whole field: the held values with the band's ``values`` in place (a new array)."""
+        out = self.field.copy()
+        out.ravel()[self.index] = values
+        return out
+
+    def _scatter(self, values):
+        self.field.ravel()[self.index] = values
+        return self.field
+
+    def energy_gradient(self, values, dp, grad):
+        """Omega_h of the whole field and its gradient at the band's cells (into ``grad``)."""
+        omega, parts = self.inner.energy_gradient(self._scatter(values), dp, self._grad)
+        np.take(self._grad.ravel(), self.index, out=grad)
+        return omega, parts
+
+    def volume_gradient(self, values, out):
+        """V_h of the whole field and dV_h/dphi at the band's cells (into ``out``)."""
+        return self.held_volume + kernels.cell_volume_gradient(values, self.weight, out)
+
+    def forces(self, values, dp) -> np.ndarray:
+        """The virtual-work force on every sphere (:meth:`DiscreteProblem.forces`) of the whole field."""
+        return self.inner.forces(self._scatter(values), dp)
+
+    def diagonal_scale(self) -> np.ndarray:
+        return self.inner.diagonal_scale().ravel()[self.index]
+
+    def at_edge(self, values, depth=BAND_DEPTH) -> bool:
+        """Whether the interface has reached the band's edge: a band cell next to a held cell with
+        |phi| < 1 - ``depth``."""
+        return bool(self.edge.size and np.min(np.abs(values[self.edge])) < 1.0 - depth)
+
+
+class _BandCells:
+    """The shape of a narrow band's unknowns, for a solver that sizes its buffers by ``problem.grid``."""
+
+    def __init__(self, n):
+        self.shape = (n,)

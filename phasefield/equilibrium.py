@@ -227,6 +227,7 @@ def relax_scene(
             start_iteration=start_iteration,
             callback_for=callback_for,
             warnings=warnings,
+            narrow_band=scene.solver.narrow_band and method == "lbfgs",
         )
     except KeyboardInterrupt:
         # SIGINT/SIGTERM: save the last field the solver checked (a complete, resumable state), atomically
@@ -247,6 +248,7 @@ def relax_scene(
         "cells_per_width": cells_per_width,
         "kappa_lattice_correction": kappa_scale,
         "box_enlargements": settled.box_enlargements,
+        "band_rebuilds": settled.band_rebuilds,
         "volume_constraints": 1 if constraint is None else constraint.count,
     }
     return _measured_result(

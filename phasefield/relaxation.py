@@ -14,7 +14,10 @@ problem on it, which the caller builds (``problem_for``).  The events:
 * **a rupture during the relaxation** (with ``watch``, the bridged pairs and body count of a carried
   field at fixed volume): each piece then keeps the liquid on its side of the neck of the last field
   still bridged (:func:`phasefield.body_volumes.split_body_volumes`) and the relaxation starts again;
-* **bodies that coalesced** (with a per-body ``constraint``): they now share one volume.
+* **bodies that coalesced** (with a per-body ``constraint``): they now share one volume;
+* **the interface reaches the edge of the narrow band** (with ``narrow_band``): the band is rebuilt
+  around the field as it is and the relaxation goes on from there (:class:`phasefield.discrete.NarrowBand`:
+  the solver's unknowns are the cells near an interface, the others are held at their bulk values).
 
 The volume condition is the caller's: ``volume`` (one total, that of the solved box), or a
 :class:`~phasefield.solvers.constraints.BodyVolumes` ``constraint`` (one volume per body), or a fixed
@@ -29,18 +32,22 @@ from typing import Any
 
 import numpy as np
 
-from . import body_volumes
+from . import body_volumes, discrete
 from . import grid as gridmod
 from .analysis import topology
 from .symmetry import NO_MIRRORS
+
+#: how many times a narrow band is rebuilt in one relaxation before the rest of it runs on the whole box
+MAX_BAND_REBUILDS = 20
 
 
 @dataclass
 class Relaxation:
     """The outcome of :func:`relax_until_settled`: the last relaxation's result (its ``iterations``
     count those of every relaxation before it too), the final grid and field, the volume constraint in
-    force at the end (None: the scene's one volume or its pressure), how many times the box grew, and the
-    solve time and energy evaluations summed over every relaxation."""
+    force at the end (None: the scene's one volume or its pressure), how many times the box grew, the
+    solve time and energy evaluations summed over every relaxation, and how many times the narrow band
+    was rebuilt."""
 
     result: Any  # phasefield.solvers.lbfgs.RelaxResult
     grid: Any
@@ -49,6 +56,7 @@ class Relaxation:
     box_enlargements: int
     solve_time_s: float
     evaluations: int
+    band_rebuilds: int = 0
 
 
 def relax_until_settled(
@@ -70,6 +78,7 @@ def relax_until_settled(
     grow_early: bool = False,
     warnings: list[str],
     relax_options: dict | None = None,
+    narrow_band: bool = False,
 ) -> Relaxation:
     """Relax ``phi`` on ``grid`` until no event changes the problem (module docstring).
 
@@ -90,22 +99,33 @@ def relax_until_settled(
         resumed (reason "stopped": a sweep that only needs to know that a bridge broke).
     warnings
         Appended to (the box that stopped growing).
+    narrow_band
+        Relax the cells of a narrow band only (:class:`phasefield.discrete.NarrowBand`; one volume or a
+        fixed pressure: with one volume per body, the whole box is relaxed).
 
     Returns
     -------
     Relaxation
     """
-    growths = merges = 0
+    growths = merges = rebuilds = 0
     iterations = start_iteration
     solve_time, evaluations = 0.0, 0
     options = relax_options or {}
+    made = (None, None, None)  # (grid, constraint, problem): a band rebuild keeps the problem
     while True:
-        problem = problem_for(grid, constraint.regions if constraint is not None else None)
+        if made[0] is not grid or made[1] is not constraint:
+            made = (grid, constraint, problem_for(grid, constraint.regions if constraint is not None else None))
+        problem = made[2]
+        banded = narrow_band and constraint is None and rebuilds < MAX_BAND_REBUILDS
+        if banded:
+            problem = discrete.NarrowBand(problem, phi, discrete.narrow_band(problem, phi, pressure or 0.0))
         user = callback_for(grid) if callback_for is not None else None
-        events = {"stopped": False, "ruptured": False, "reached": False}
+        events = {"stopped": False, "ruptured": False, "reached": False, "band": False}
         last_bridged = [watch_field[1] if watch_field[0] is grid else None]
 
-        def check(it, phi_now, info, _g=grid, _user=user, _watch=watch, _growths=growths):
+        def check(it, x, info, _g=grid, _user=user, _watch=watch, _growths=growths, _p=problem, _banded=banded):
+            # the solver's unknowns: the whole field, or the band's cells of it
+            phi_now = _p.expand(x) if _banded else x
             if _user is not None and bool(_user(it, phi_now, info)):
                 events["stopped"] = True
                 return True
@@ -120,11 +140,14 @@ def relax_until_settled(
             if grow_early and _growths < gridmod.MAX_BOX_GROWTHS and _g.liquid_at_boundary(phi_now, mirrors).any():
                 events["reached"] = True
                 return True
+            if _banded and _p.at_edge(x):
+                events["band"] = True
+                return True
             return False
 
         res = relax(
             problem,
-            phi,
+            problem.values(phi) if banded else phi,
             solver,
             volume_target=constraint if constraint is not None else volume,
             pressure=pressure,
@@ -135,9 +158,14 @@ def relax_until_settled(
         iterations = res.iterations
         solve_time += res.wall_time_s
         evaluations += res.evaluations
+        if banded:
+            res.phi = problem.expand(res.phi)
         phi = res.phi
         if events["stopped"]:
             break
+        if events["band"]:
+            rebuilds += 1
+            continue
         if events["ruptured"]:
             # A bridge broke during this relaxation.  With one shared volume constraint the pieces would
             # exchange liquid until one drains into the other (L-BFGS does it between two checks); each
@@ -185,4 +213,5 @@ def relax_until_settled(
         box_enlargements=growths,
         solve_time_s=solve_time,
         evaluations=evaluations,
+        band_rebuilds=rebuilds,
     )

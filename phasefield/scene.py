@@ -71,6 +71,7 @@ class SolverSettings:
     check_every: int = 50
     history: int = 4  # L-BFGS memory (benchmarks/lbfgs_memory.py: 4 beats 6 and 10)
     time_step: float | None = None  # Cahn-Hilliard only: initial step (adaptive)
+    narrow_band: bool = True  # L-BFGS on the 3-D grid: relax only the cells near an interface
 
 
 SWEEP_DIRECTIONS = ("radial", "inward")

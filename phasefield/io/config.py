@@ -352,6 +352,7 @@ SOLVER_SPEC: dict[str, Validator] = {
     "check_every": integer(ge=1),
     "history": integer(ge=1),
     "time_step": number(gt=0, optional=True),
+    "narrow_band": boolean(),
 }
 
 

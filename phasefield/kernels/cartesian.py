@@ -26,6 +26,10 @@ import numpy as np
 
 from ._options import _OPTS, _STENCIL_OPTS
 
+#: beyond this many sqrt(2) wall widths from a sphere's surface its indicator's derivatives,
+#: 1 - tanh(u)^2 < 4 exp(-2 |u|), are below 1e-17 of their peak: :func:`sphere_force` skips those cells
+SKIN = 20.0
+
 #: rows (j) per block of the 3-D stencil's threads (:func:`energy_gradient`)
 STENCIL_ROWS = 8
 
@@ -266,6 +270,8 @@ def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius, cos_t
                 if rr == 0.0:
                     continue
                 u = (rr - radius) / (r2 * wall_width)
+                if abs(u) > SKIN:
+                    continue  # S' and S'' are below 1e-17 of their peak here: nothing to add
                 t = np.tanh(u)
                 s1 = -(1.0 - t * t) / (2.0 * r2 * wall_width)
                 s2 = (1.0 - t * t) * t / (2.0 * wall_width * wall_width)

@@ -64,6 +64,11 @@ def volume_gradient(phi, psi, active, h, out):
     return float(np.sum((h**3 * psi * liquid_fraction(phi))[act]))
 
 
+def cell_volume_gradient(phi, weight, out):
+    out[...] = weight * liquid_fraction_prime(phi)
+    return float(np.sum(weight * liquid_fraction(phi)))
+
+
 def psi_derivative_weight(phi, psi, active, h, kappa, eps, dp, out):
     act = active.astype(bool)
     a = h**3 * (kappa / eps * double_well(phi) - dp * liquid_fraction(phi))

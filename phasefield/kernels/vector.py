@@ -81,6 +81,19 @@ def max_abs(a):
     return m
 
 
+@nb.njit(**_OPTS)
+def cell_volume_gradient(phi, weight, out):
+    """V = sum_i w_i h(phi_i) and dV/dphi_i = w_i h'(phi_i) (into ``out``), with h(phi) = (2 + 3 phi -
+    phi^3)/4 the liquid fraction, over a flat list of cells of weights ``weight`` (h^3 psi on the 3-D
+    grid): the volume of the cells of a narrow band (:class:`phasefield.discrete.NarrowBand`)."""
+    vol = 0.0
+    for i in nb.prange(phi.size):
+        p = phi[i]
+        vol += weight[i] * 0.25 * (2.0 + 3.0 * p - p * p * p)
+        out[i] = weight[i] * 0.75 * (1.0 - p * p)
+    return vol
+
+
 def _serial_twin(kernel):
     """``kernel`` compiled without ``parallel`` (its ``prange`` runs as ``range``), under its own name so
     that the two versions keep separate cache entries."""
