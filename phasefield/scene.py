@@ -100,6 +100,9 @@ class SweepSettings:
     ``extrapolate_rupture`` (two spheres on the (r, z) grid) runs the sweep once more at a spacing
     :data:`phasefield.studies.rupture.EXTRAPOLATION_RATIO` times larger and extrapolates the rupture gap to zero
     interface width where the fold governs (:func:`phasefield.studies.rupture.richardson_rupture`).
+    ``stability_test`` (the (r, z) grid, whose every state is tested): a bridge that turns into a saddle
+    ends the sweep's bridge ("bridge unstable"); ``False`` lets only a change of topology end it (the test
+    still runs and is reported, but neither ends the bridge nor guides the bisection).
     """
 
     move: tuple[int, ...]
@@ -111,6 +114,7 @@ class SweepSettings:
     locate_rupture: bool = True
     tilt: float = SWEEP_TILT
     extrapolate_rupture: bool = False
+    stability_test: bool = True
 
     @property
     def tolerance(self) -> float:

@@ -59,6 +59,12 @@ def test_sweep_tilt_defaults_and_round_trips():
     assert scene.sweep.tilt == 0.0 and load_scene(scene_to_config(scene)).sweep == scene.sweep
 
 
+def test_sweep_stability_test_defaults_and_round_trips():
+    assert load_scene(_config()).sweep.stability_test is True
+    scene = load_scene(_config(stability_test=False))
+    assert scene.sweep.stability_test is False and load_scene(scene_to_config(scene)).sweep == scene.sweep
+
+
 def test_displacement_field_tilt_moves_the_mid_gap_liquid():
     """u(x) of the 3-D carry: the mean of the two spheres' displacements midway between them, plus
     tilt times their relative displacement (4 w_a w_b / (w_a + w_b)^2 = 1 there); at a sphere's
@@ -99,6 +105,7 @@ def test_inward_and_vector_directions():
         ({"rupture_tolerance": 0.05}, "sweep.rupture_tolerance", "smaller than sweep.step"),
         ({"stop_at_rupture": "yes"}, "sweep.stop_at_rupture", ""),
         ({"tilt": -0.5}, "sweep.tilt", ">= 0"),
+        ({"stability_test": "no"}, "sweep.stability_test", ""),
         ({"steps": 3}, "sweep", "steps"),
     ],
 )

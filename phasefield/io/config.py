@@ -78,6 +78,7 @@ SWEEP_KEYS = (
     "locate_rupture",
     "tilt",
     "extrapolate_rupture",
+    "stability_test",
 )
 _SWEEP_REQUIRED = ("move", "direction", "step", "max_displacement")
 _TOP_REQUIRED = ("spheres", "liquid")
@@ -500,6 +501,7 @@ def _parse_sweep(value: Any, n_spheres: int) -> SweepSettings | None:
         locate_rupture=boolean()(block.get("locate_rupture", True), "sweep.locate_rupture"),
         tilt=number(ge=0)(block.get("tilt", SWEEP_TILT), "sweep.tilt"),
         extrapolate_rupture=boolean()(block.get("extrapolate_rupture", False), "sweep.extrapolate_rupture"),
+        stability_test=boolean()(block.get("stability_test", True), "sweep.stability_test"),
     )
 
 

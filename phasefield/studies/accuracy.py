@@ -56,7 +56,7 @@ import numpy as np
 from ..axisymmetric import relax_coaxial
 from ..equilibrium import relax_scene
 from ..presets import ORDER, SAFETY, Preset, apply_preset, preset_for, richardson
-from .sweep import bridged_pairs, run_sweep, surface_gaps, two_sweep_rupture
+from .sweep import bridged_pairs, run_sweep, surface_gaps, topology_means_fold, two_sweep_rupture
 
 log = logging.getLogger("phasefield")
 
@@ -281,7 +281,7 @@ def sweep_to_accuracy(scene, *, progress: bool = False, **kwargs):
     rupture = None
     lf, lc = result.rupture_displacement, coarse.rupture_displacement
     if lf is not None and lc is not None:
-        both = two_sweep_rupture(lf, lc, result.events, coarse.events, 2.0)
+        both = two_sweep_rupture(lf, lc, result.events, coarse.events, 2.0, topology_means_fold(fine_scene))
         lam = both["value"]
         rupture = {
             "displacement": lam,

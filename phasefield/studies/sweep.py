@@ -20,7 +20,9 @@ On the (r, z) grid every state is also tested for stability (``Result.stability`
 :mod:`phasefield.solvers.stability`): a bridge that is whole but a saddle, where
 the state before was a minimum, is a rupture too ("bridge unstable"): past the
 onset of the mode that breaks it, the relaxation may sit on the saddle within its
-tolerances before it drifts off, and the change of topology comes late.
+tolerances before it drifts off, and the change of topology comes late.  With
+``sweep.stability_test: false`` the test is still reported but only a change of
+topology ends the bridge.
 
 When a rupture appears between :math:`\lambda_k` and :math:`\lambda_{k+1}`,
 the sweep bisects: each midpoint is relaxed from the last *bridged* state (the
@@ -89,6 +91,12 @@ class SweepResult:
     status: int = 0
     last_state: Any = field(default=None, repr=False, compare=False)
     rupture_extrapolation: dict | None = None
+    #: the displacements (last before, first past) that bracket the located rupture
+    rupture_bracket: list[float] | None = None
+    #: what ended the bridge at the first rupture: "instability" or "topology" (:func:`rupture_cause`)
+    rupture_by: str | None = None
+    #: with ``extrapolate_rupture``: the coarse sweep of the extrapolation
+    companion: Any = field(default=None, repr=False, compare=False)
     #: with an ``accuracy`` target: the preset, the companion sweep, the rupture with its estimate
     #: (:func:`phasefield.studies.accuracy.sweep_to_accuracy`)
     accuracy: dict | None = None
@@ -97,6 +105,8 @@ class SweepResult:
         return {
             "rupture_displacement": self.rupture_displacement,
             "rupture_uncertainty": self.rupture_uncertainty,
+            "rupture_bracket": self.rupture_bracket,
+            "rupture_by": self.rupture_by,
             "rupture_gaps": self.rupture_gaps,
             "rupture_extrapolation": self.rupture_extrapolation,
             "accuracy": self.accuracy,
@@ -182,12 +192,13 @@ def _unstable(result) -> bool:
     return result.stability is not None and result.stability["stable"] is False
 
 
-def _events(a, b) -> list[dict]:
-    """Events between two relaxed results: the changes of topology, and a bridge that is still whole
-    in ``b`` but no longer stable (a saddle where ``a`` was a minimum: the onset of the mode that
-    breaks it, which a relaxation may not leave within its tolerances), a rupture too."""
+def _events(a, b, stability_test=True) -> list[dict]:
+    """Events between two relaxed results: the changes of topology, and (with ``stability_test``) a
+    bridge that is still whole in ``b`` but no longer stable (a saddle where ``a`` was a minimum: the
+    onset of the mode that breaks it, which a relaxation may not leave within its tolerances), a rupture
+    too."""
     events = topology_events(a.clusters, b.clusters, a.bridges, b.bridges)
-    if _unstable(b) and not _unstable(a) and not _is_rupture(events):
+    if stability_test and _unstable(b) and not _unstable(a) and not _is_rupture(events):
         events.append(
             {
                 "type": "rupture",
@@ -229,6 +240,7 @@ def _step_record(index, kind, lam, scene, result) -> dict:
         "solve_time_s": result.convergence.get("solve_time_s"),
         "wall_time_s": result.wall_time_s,
         "lowest_eigenvalue": None if result.stability is None else result.stability["lowest_eigenvalue"],
+        "stable": None if result.stability is None else result.stability["stable"],
         "warnings": list(result.warnings),
         "events": [],
     }
@@ -290,15 +302,19 @@ def run_sweep(
     events: list[dict] = []
     warnings: list[str] = mirror_warnings(base)
 
+    def events_between(a, b):
+        return _events(a, b, sw.stability_test)
+
     written = [-math.inf, None]  # when the snapshot was last written, and the latest result
     stable_lowest: dict[float, float] = {}  # displacement -> lowest eigenvalue of each stable state (r, z)
 
     def solve(lam, state=None, lam_from=0.0):
         sc = base.moved(unit * lam)
         ws = None if state is None else (state, unit * (lam - lam_from))
-        res = relax_scene(sc, warm_start=ws)
+        # the state's scene keeps the sweep settings: the warm start's carry takes its tilt from them
+        res = relax_scene(dataclasses.replace(sc, sweep=sw), warm_start=ws)
         written[1] = res
-        if res.stability is not None and res.stability["stable"] and res.bridges:
+        if sw.stability_test and res.stability is not None and res.stability["stable"] and res.bridges:
             stable_lowest[float(lam)] = float(res.stability["lowest_eigenvalue"])
         if snapshot_path is not None and time.perf_counter() - written[0] >= SNAPSHOT_INTERVAL_S:
             write_result_snapshot(res, snapshot_path)
@@ -328,12 +344,12 @@ def run_sweep(
     sc, res = solve(0.0)
     record("start", 0.0, sc, res, [])
     lam_prev, res_prev = 0.0, res
-    rupture_lam = rupture_unc = None
+    rupture_lam = rupture_unc = bracket = None
     rupture_gaps = None
     for k in range(1, n_steps + 1):
         lam = k * sw.step
         sc, res = solve(lam, res_prev.state, lam_prev)
-        evs = _events(res_prev, res)
+        evs = events_between(res_prev, res)
         if _is_rupture(evs) and rupture_lam is None and sw.locate_rupture:
             lo, hi, res_lo, res_hi, rec_hi = lam_prev, lam, res_prev, None, None
             guided = 0
@@ -344,22 +360,22 @@ def run_sweep(
                 guided += kind == "refinement"
                 sc_m, res_m = solve(mid, res_lo.state, lo)
                 rec_m = record(kind, mid, sc_m, res_m, [])
-                if _is_rupture(_events(res_lo, res_m)):
+                if _is_rupture(events_between(res_lo, res_m)):
                     hi, res_hi, rec_hi = mid, res_m, rec_m
                 else:
                     lo, res_lo = mid, res_m
             if res_hi is not None:
                 # the rupture is recorded once, with the first ruptured state of the final bracket
-                rec_hi["events"] = _events(res_lo, res_hi)
+                rec_hi["events"] = events_between(res_lo, res_hi)
                 events.extend(
                     {**e, "step": rec_hi["step"], "displacement": rec_hi["displacement"]} for e in rec_hi["events"]
                 )
-            rupture_lam, rupture_unc = 0.5 * (lo + hi), 0.5 * (hi - lo)
+            rupture_lam, rupture_unc, bracket = 0.5 * (lo + hi), 0.5 * (hi - lo), [float(lo), float(hi)]
             root = eigenvalue_root(stable_lowest, lo, hi)
             if (
                 root is not None
                 and rec_hi is not None
-                and any(e["what"] == "bridge unstable" for e in _events(res_lo, res_hi))
+                and any(e["what"] == "bridge unstable" for e in events_between(res_lo, res_hi))
             ):
                 # the onset is the zero of the lowest eigenvalue (linear in the displacement there), known
                 # within the bracket
@@ -369,9 +385,10 @@ def run_sweep(
                 # the pieces keep the liquid they took when the bridge broke just past the last
                 # bridged state (within the tolerance of the fold), not that of a break a whole step later
                 sc, res = solve(lam, res_hi.state, hi)
-                evs = _events(res_hi, res)  # the rupture itself is recorded with the bisection state
+                evs = events_between(res_hi, res)  # the rupture itself is recorded with the bisection state
         elif _is_rupture(evs) and rupture_lam is None:
             rupture_lam, rupture_unc = 0.5 * (lam_prev + lam), 0.5 * (lam - lam_prev)
+            bracket = [float(lam_prev), float(lam)]
             rupture_gaps = surface_gaps(base.moved(unit * rupture_lam))
         record("step", lam, sc, res, evs)
         lam_prev, res_prev = lam, res
@@ -380,9 +397,9 @@ def run_sweep(
     if snapshot_path is not None and written[1] is not None:
         write_result_snapshot(written[1], snapshot_path)
     steps.sort(key=lambda r: (r["displacement"], r["step"]))
-    extrapolation = None
+    extrapolation = companion = None
     if sw.extrapolate_rupture:
-        extrapolation = _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress)
+        extrapolation, companion = rupture_extrapolation(scene, rupture_gaps, events, progress=progress)
         warnings.extend(f"coarse sweep of the extrapolation: {w}" for w in extrapolation.pop("warnings"))
     status = 0 if all(s["converged"] for s in steps) and not warnings else 1
     settings = {
@@ -393,6 +410,7 @@ def run_sweep(
         "max_displacement": sw.max_displacement,
         "rupture_tolerance": sw.tolerance,
         "stop_at_rupture": sw.stop_at_rupture,
+        "stability_test": sw.stability_test,
         "mode": scene.mode,
         "grid": res.settings,
     }
@@ -408,6 +426,9 @@ def run_sweep(
         status=status,
         last_state=res_prev.state,
         rupture_extrapolation=extrapolation,
+        rupture_bracket=bracket,
+        rupture_by=rupture_cause(events),
+        companion=companion,
     )
 
 
@@ -421,14 +442,24 @@ def rupture_cause(events) -> str | None:
     return "instability" if any(e["what"] == "bridge unstable" for e in at) else "topology"
 
 
-def two_sweep_rupture(fine: float, coarse: float, fine_events, coarse_events, ratio: float) -> dict:
+def topology_means_fold(scene) -> bool:
+    """Whether a change of topology that ends a sweep of ``scene`` marks the fold: not on the (r, z) grid
+    with ``sweep.stability_test: false``, where a bridge past the onset of an instability may drift off its
+    saddle and break by topology too."""
+    return not (scene.grid.axisymmetric and scene.sweep is not None and not scene.sweep.stability_test)
+
+
+def two_sweep_rupture(
+    fine: float, coarse: float, fine_events, coarse_events, ratio: float, topology_is_fold: bool = True
+) -> dict:
     """A rupture found by two sweeps, at the spacings h and ``ratio`` h, with its estimate
     (:func:`phasefield.studies.rupture.richardson_rupture`): where a change of topology ended both (the
-    fold governs) extrapolated to zero interface width, otherwise the fine value.  ``fine`` and ``coarse``
-    are the gaps or the displacements of the two ruptures (the gap is linear in the displacement)."""
+    fold governs, unless ``topology_is_fold`` is False: :func:`topology_means_fold`) extrapolated to zero
+    interface width, otherwise the fine value.  ``fine`` and ``coarse`` are the gaps or the displacements
+    of the two ruptures (the gap is linear in the displacement)."""
 
     ended = (rupture_cause(fine_events), rupture_cause(coarse_events))
-    fold = ended == ("topology", "topology")
+    fold = topology_is_fold and ended == ("topology", "topology")
     value, estimate, extrapolated = richardson_rupture(fine, coarse, ratio, fold)
     governed = "fold" if fold else ("instability" if ended[0] == "instability" else None)
     return {
@@ -441,13 +472,16 @@ def two_sweep_rupture(fine: float, coarse: float, fine_events, coarse_events, ra
     }
 
 
-def _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress) -> dict:
-    """``sweep.extrapolate_rupture``: the same sweep at a spacing EXTRAPOLATION_RATIO times larger, and
-    the rupture gap of the pair extrapolated to zero interface width where a change of topology ended
-    both (the fold governs; :func:`phasefield.studies.rupture.richardson_rupture`), else the fine gap as
-    found with the two-grid difference as its estimate."""
+def rupture_extrapolation(
+    scene, rupture_gaps, events, *, ratio: float = EXTRAPOLATION_RATIO, progress: bool = False
+) -> tuple[dict, SweepResult]:
+    """``sweep.extrapolate_rupture``: the sweep of ``scene`` (whose own sweep found ``rupture_gaps`` and
+    ``events``) run again at a spacing ``ratio`` times larger, and the rupture gap of the pair 0-1
+    extrapolated to zero interface width where a change of topology ended both (the fold governs;
+    :func:`two_sweep_rupture`), else the fine gap as found with the two-grid difference as its estimate.
+    Returns the ``rupture_extrapolation`` dict of the sweep and the coarse :class:`SweepResult`."""
 
-    ratio = EXTRAPOLATION_RATIO
+    h, eps = resolve_resolution(scene)
     fine = dataclasses.replace(
         scene,
         grid=dataclasses.replace(scene.grid, spacing=h, interface_width=eps),
@@ -470,15 +504,15 @@ def _extrapolated_rupture(scene, rupture_gaps, events, h, eps, progress) -> dict
         "warnings": coarse.warnings,
     }
     if gf is None or gc is None:
-        return {**out, "rupture_gap": gf, "error_estimate": None, "extrapolated": False, "governed_by": None}
-    both = two_sweep_rupture(gf, gc, events, coarse.events, ratio)
+        return {**out, "rupture_gap": gf, "error_estimate": None, "extrapolated": False, "governed_by": None}, coarse
+    both = two_sweep_rupture(gf, gc, events, coarse.events, ratio, topology_means_fold(scene))
     return {
         **out,
         "rupture_gap": both["value"],
         "error_estimate": both["error_estimate"],
         "extrapolated": both["extrapolated"],
         "governed_by": both["governed_by"],
-    }
+    }, coarse
 
 
 def sweep_csv(result: SweepResult) -> str:
