@@ -7,9 +7,9 @@ liquid from one sphere to the other (:func:`phasefield.exact.unequal.antisymmetr
 onset the lowest eigenvalue of the constrained Hessian crosses zero transversally, so the secant through
 the two last stable states predicts it (:func:`eigenvalue_root`, :func:`next_trial`); at the fold the
 diffuse bridge breaks by topology first, at :math:`g_{fold} - g \propto \epsilon^2`, which Richardson's
-extrapolation with order 2 removes (:func:`richardson_rupture`).  Both sweep drivers use these:
-:func:`phasefield.studies.sweep.run_sweep` and the bare (r, z) pull-off
-:func:`phasefield.studies.pull_off.pull_off`.
+extrapolation with order 2 removes (:func:`richardson_rupture`).  The sweep driver,
+:func:`phasefield.studies.sweep.run_sweep`, uses these (and so the (r, z) pull-off over it,
+:func:`phasefield.studies.pull_off.pull_off`).
 """
 
 from __future__ import annotations
