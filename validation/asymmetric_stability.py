@@ -17,9 +17,8 @@ liquid from one sphere to the other.  This script finds, for each (contact angle
     python validation/asymmetric_stability.py           # skips the Evolver column without `evolver`
 
 It prints the table of docs/asymmetric_stability.txt (docs/validation.md, "Where a pulled bridge breaks"),
-and tests/test_exact_axisymmetric.py checks the exact onsets against its Evolver column.  Cost: about a
-minute on 2 cores (the six pull-offs took 1.0-1.5 s each; each Evolver onset is a bisection of about ten
-level-3 solves).  The Evolver models are driven through phasefield.evolver.
+and tests/test_exact_axisymmetric.py checks the exact onsets against its Evolver column.  Cost: six
+pull-offs (their times are printed) and, with Evolver, a bisection of about ten level-3 solves per onset.  The Evolver models are driven through phasefield.evolver.
 """
 
 from __future__ import annotations

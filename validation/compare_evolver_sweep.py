@@ -25,7 +25,8 @@ time (a state under a 2-core load read 0.07-0.09 s on its clock against 0.09-0.1
 phasefield's is its CPU time too (``time.process_time``, all threads; its (r, z) kernels are serial),
 and a noisy machine moves neither much.  "wall s" is the wall time: for Evolver the sum over its
 processes, start-up included; for phasefield that of the call.  phasefield's rows time ``pull_off`` in
-a warm process, with its stability test (the default: the lowest eigenvalue of
+a warm process (the scene's sweep through ``run_sweep``: every state relaxed and fully measured, shape
+measures included), with its stability test (the default: the lowest eigenvalue of
 the constrained Hessian, as Evolver's) and, in the rows marked "topology", without it (only the change
 of topology ends the bridge).  The rows "8+14" are ``extrapolated_rupture``: the pull-offs at 8 and 14
 cells per meniscus, extrapolated with order 2 where the fold governs (their time is that of both).  Each
@@ -34,9 +35,9 @@ time is the best of ``--repeat`` runs (default 3; the CPU and the wall minima ar
     python validation/compare_evolver_sweep.py          # skips the Evolver rows without `evolver`
     python validation/compare_evolver_sweep.py --repeat 5
 
-It prints the table of docs/compare_evolver_sweep.txt (docs/validation.md, "Against Surface Evolver").  Cost: about a
-minute on 2 cores with the default 3 repeats (the rows of that table add up to 19 s of wall time a
-repeat).  Evolver is driven through phasefield.evolver.
+It prints the table of docs/compare_evolver_sweep.txt (docs/validation.md, "Against Surface Evolver"); the
+wall time of a repeat is the sum of the table's rows (docs/notes/measurement-history.md has the figures).
+Evolver is driven through phasefield.evolver.
 """
 
 from __future__ import annotations
