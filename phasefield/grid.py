@@ -59,9 +59,17 @@ class Grid:
         return np.stack(np.meshgrid(*self.axes(), indexing="ij"), axis=-1)
 
     def distances(self, scene) -> np.ndarray:
-        """Signed distances d_s to every sphere, shape (n_spheres, nx, ny, nz)."""
+        """Signed distances d_s to every sphere, shape (n_spheres, nx, ny, nz) (read-only: kept for the next
+        call with the same spheres, as embedding the solids, the wetted areas and the liquid bodies all ask)."""
+        key = tuple((tuple(float(v) for v in s.center), float(s.radius)) for s in scene.spheres)
+        cached = self.__dict__.get("_distances")
+        if cached is not None and cached[0] == key:
+            return cached[1]
         pts = self.points()
-        return np.stack([geometry.sphere_distance(pts, s.center, s.radius) for s in scene.spheres])
+        d = np.stack([geometry.sphere_distance(pts, s.center, s.radius) for s in scene.spheres])
+        d.setflags(write=False)
+        self._distances = (key, d)
+        return d
 
     def sample(self, phi, points, mirrors=NO_MIRRORS) -> np.ndarray:
         """phi at arbitrary ``points`` (shape (..., 3)) of the full scene: trilinear, gas (-1) outside

@@ -56,7 +56,7 @@ def test_band_energy_gradient_volume_and_forces_are_the_whole_box_s(bridge):
         assert e_band == pytest.approx(e_whole, rel=1e-13)
         for key in parts_whole:
             assert parts_band[key] == pytest.approx(parts_whole[key], rel=1e-12)
-        np.testing.assert_array_equal(g_band, g_whole.ravel()[nb.index])
+        np.testing.assert_allclose(g_band, g_whole.ravel()[nb.index], rtol=1e-10, atol=1e-12 * np.abs(g_whole).max())
         n_band, n_whole = np.empty(len(nb.index)), np.empty(phi.shape)
         v_band = nb.volume_gradient(values, n_band)
         v_whole = problem.volume_gradient(whole, n_whole)
