@@ -1,17 +1,20 @@
-"""What one state costs on the 3-D grid, with and without the narrow band, against resolution.
+"""What one state costs on the 3-D grid, with and without the narrow band and the coarse start, against
+resolution.
 
-Two scenes, each relaxed at ``--levels`` cells per meniscus with ``solver.narrow_band`` false (the whole box,
-the baseline) and true, in the same process after a warm-up that compiles every kernel:
+Two scenes, each relaxed at ``--levels`` cells per meniscus in three ways, in the same process after a warm-up
+that compiles every kernel: ``whole`` (``solver.narrow_band: false, coarse_start: false``, the whole box from
+the initial lens: the baseline), ``band`` (the narrow band, from the lens) and ``band+coarse`` (the defaults:
+the narrow band, started from the scene relaxed on a grid twice as coarse where the box is large):
 
 * pendular: two unit spheres on the z axis, contact angle 30 deg, gap 0.1, V 0.05, forced onto the 3-D grid
   (``grid.axisymmetric: false``; an eighth of the box by mirror symmetry);
 * trimer: three unit spheres on an equilateral triangle (``builders.triangle_centers``), contact angle 20 deg,
   gaps 0.05, V 0.3: one funicular body (a quarter of the box).
 
-For each run it prints the L-BFGS iterations, band rebuilds, box cells and unknowns (the band's cells, or the
-active cells), the solve time (the relaxations) and the whole state's wall time (set-up and measures too),
-the force on sphere 0, the Laplace pressure and the energy; then, per scene and level, the band's relative
-differences from the whole box and the ratio of the solve times.  Times depend on the machine and on what else
+For each run it prints the L-BFGS iterations (and those of the coarse start), band rebuilds, box cells, the
+solve time (the relaxations, the coarse one included) and the whole state's wall time (set-up and measures
+too), the force on sphere 0, the Laplace pressure and the energy; then, per scene and level, each variant's
+relative differences from the baseline and the ratios of its times to the baseline's.  Times depend on the machine and on what else
 runs on it: compare the ratios of one run, not times across runs.
 
     python benchmarks/bench_3d.py                      # levels 10 14 22 (about 3 min on 2 cores)
@@ -29,8 +32,14 @@ from phasefield.builders import triangle_centers
 from phasefield.equilibrium import relax_scene
 from phasefield.io.config import load_scene
 
+VARIANTS = {
+    "whole": {"narrow_band": False, "coarse_start": False},
+    "band": {"narrow_band": True, "coarse_start": False},
+    "band+coarse": {"narrow_band": True, "coarse_start": True},
+}
 
-def pendular(level: float, band: bool):
+
+def pendular(level: float, solver: dict):
     z = 1.05
     return load_scene(
         {
@@ -40,12 +49,12 @@ def pendular(level: float, band: bool):
             ],
             "liquid": {"volume": 0.05},
             "grid": {"cells_per_meniscus": level, "axisymmetric": False},
-            "solver": {"narrow_band": band},
+            "solver": solver,
         }
     )
 
 
-def trimer(level: float, band: bool):
+def trimer(level: float, solver: dict):
     return load_scene(
         {
             "spheres": [
@@ -53,7 +62,7 @@ def trimer(level: float, band: bool):
             ],
             "liquid": {"volume": 0.3},
             "grid": {"cells_per_meniscus": level},
-            "solver": {"narrow_band": band},
+            "solver": solver,
         }
     )
 
@@ -61,10 +70,12 @@ def trimer(level: float, band: bool):
 SCENES = {"pendular": pendular, "trimer": trimer}
 
 
-def run(make, level, band) -> dict:
-    r = relax_scene(make(level, band))
+def run(make, level, solver) -> dict:
+    r = relax_scene(make(level, solver))
+    coarse = r.settings.get("coarse_start") or {}
     return {
         "iterations": r.iterations,
+        "coarse": coarse.get("iterations", 0),
         "rebuilds": r.settings.get("band_rebuilds", 0),
         "cells": r.settings["cells"],
         "active": r.settings["active_cells"],
@@ -83,39 +94,46 @@ def main(argv=None) -> int:
     ap.add_argument("--scenes", nargs="+", choices=sorted(SCENES), default=["pendular", "trimer"])
     args = ap.parse_args(argv)
     for make in SCENES.values():  # compile every kernel before timing
-        run(make, 6.0, False), run(make, 6.0, True)
+        for solver in VARIANTS.values():
+            run(make, 6.0, solver)
     print(
-        f"{'scene':9s} {'level':>5s} {'band':5s} {'its':>5s} {'rebuilt':>7s} {'cells':>9s} {'solve s':>8s} "
-        f"{'wall s':>7s} {'|F0|':>11s} {'dp':>11s} {'E':>12s} conv"
+        f"{'scene':9s} {'level':>5s} {'variant':12s} {'its':>5s} {'coarse':>6s} {'rebuilt':>7s} {'cells':>9s} "
+        f"{'solve s':>8s} {'wall s':>7s} {'|F0|':>11s} {'dp':>11s} {'E':>12s} conv"
     )
     summary = []
     for name in args.scenes:
         for level in args.levels:
             rows = {}
-            for band in (False, True):
-                rows[band] = r = run(SCENES[name], level, band)
+            for variant, solver in VARIANTS.items():
+                rows[variant] = r = run(SCENES[name], level, solver)
                 print(
-                    f"{name:9s} {level:5g} {band!s:5s} {r['iterations']:5d} {r['rebuilds']:7d} {r['cells']:9d} "
-                    f"{r['solve']:8.2f} {r['wall']:7.2f} {r['force']:11.7f} {r['pressure']:11.7f} "
+                    f"{name:9s} {level:5g} {variant:12s} {r['iterations']:5d} {r['coarse']:6d} {r['rebuilds']:7d} "
+                    f"{r['cells']:9d} {r['solve']:8.2f} {r['wall']:7.2f} {r['force']:11.7f} {r['pressure']:11.7f} "
                     f"{r['energy']:12.8f} {r['converged']}",
                     flush=True,
                 )
-            a, b = rows[False], rows[True]
-            summary.append(
-                (
-                    name,
-                    level,
-                    a["solve"] / b["solve"],
-                    a["wall"] / b["wall"],
-                    abs(b["force"] / a["force"] - 1),
-                    abs(b["pressure"] / a["pressure"] - 1),
-                    abs(b["energy"] / a["energy"] - 1),
+            a = rows["whole"]
+            for variant in list(VARIANTS)[1:]:
+                b = rows[variant]
+                summary.append(
+                    (
+                        name,
+                        level,
+                        variant,
+                        a["solve"] / b["solve"],
+                        a["wall"] / b["wall"],
+                        abs(b["force"] / a["force"] - 1),
+                        abs(b["pressure"] / a["pressure"] - 1),
+                        abs(b["energy"] / a["energy"] - 1),
+                    )
                 )
-            )
-    print("\nthe band against the whole box (same run): solve-time ratio, wall-time ratio, relative differences")
-    print(f"{'scene':9s} {'level':>5s} {'solve x':>8s} {'wall x':>7s} {'dF/F':>9s} {'ddp/dp':>9s} {'dE/E':>9s}")
-    for name, level, rs, rw, df, dp, de in summary:
-        print(f"{name:9s} {level:5g} {rs:8.2f} {rw:7.2f} {df:9.1e} {dp:9.1e} {de:9.1e}")
+    print("\neach variant against the whole box from the lens (same run): time ratios, relative differences")
+    print(
+        f"{'scene':9s} {'level':>5s} {'variant':12s} {'solve x':>8s} {'wall x':>7s} {'dF/F':>9s} {'ddp/dp':>9s} "
+        f"{'dE/E':>9s}"
+    )
+    for name, level, variant, rs, rw, df, dp, de in summary:
+        print(f"{name:9s} {level:5g} {variant:12s} {rs:8.2f} {rw:7.2f} {df:9.1e} {dp:9.1e} {de:9.1e}")
     return 0
 
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from . import kernels
 from .grid import Grid
-from .model import EnergyModel
+from .model import EnergyModel, liquid_fraction
 from .symmetry import NO_MIRRORS
 
 # smallest diagonal scale, relative to a bulk fluid cell (cells deep in the wall)
@@ -188,10 +188,9 @@ class NarrowBand:
         self._grad = np.zeros(g.shape)
         self.weight = (g.spacing**3) * g.psi.ravel()[self.index]
         self.grid = _BandCells(len(self.index))
-        values = self.field.ravel()[self.index]
-        self.held_volume = kernels.volume_gradient(self.field, g.psi, g.active, g.spacing, self._grad) - float(
-            kernels.cell_volume_gradient(values, self.weight, np.empty(len(self.index)))
-        )
+        # the held cells' volume, summed over them (not as the whole less the band: that loses digits)
+        held = g.active.astype(bool) & ~band
+        self.held_volume = float(np.sum(g.spacing**3 * g.psi[held] * liquid_fraction(self.field[held])))
         # band cells with a held neighbour (along one axis)
         from scipy import ndimage  # imported on use, as above
 

@@ -11,6 +11,7 @@ it (:func:`phasefield.studies.accuracy.simulate_to_accuracy`), which :func:`phas
 from __future__ import annotations
 
 import copy
+import dataclasses
 import logging
 import time
 from dataclasses import dataclass, field, fields
@@ -178,13 +179,15 @@ def relax_scene(
             )
             constraint = body_volumes.carried_body_volumes(scene, g, phi, mirrors, previous)
             watch, watch_field = body_volumes.topology_signature(scene, g, phi), (g, phi.copy())
-    else:
-        reach = gridmod.choose_initial_reach(scene)
-        lo, hi = mirrors.clip_box(*gridmod.initial_box(scene, h, eps, reach))
-        g = gridmod.build_grid(scene, h, eps, lo, hi)
-        phi = gridmod.initial_field(scene, g, reach)
-
     method = scene.solver.method
+    coarse = None
+    if restart is None and warm_start is None:
+        reach = gridmod.choose_initial_reach(scene)
+        g = _initial_grid(scene, h, eps, mirrors, reach)
+        if method == "lbfgs" and scene.solver.coarse_start:
+            coarse = _coarse_start(scene, g, h, eps, mirrors, kappa_scale, reach)
+        phi = coarse.pop("phi") if coarse is not None else gridmod.initial_field(scene, g, reach)
+
     show = _progress_printer(mirrors.factor) if progress else None
     if method == "lbfgs":
         relax = lbfgs.relax_lbfgs
@@ -249,6 +252,7 @@ def relax_scene(
         "kappa_lattice_correction": kappa_scale,
         "box_enlargements": settled.box_enlargements,
         "band_rebuilds": settled.band_rebuilds,
+        "coarse_start": coarse,
         "volume_constraints": 1 if constraint is None else constraint.count,
     }
     return _measured_result(
@@ -265,9 +269,64 @@ def relax_scene(
         warnings=warnings,
         t_start=t_start,
         snapshot_path=snapshot_path,
-        solve_time_s=settled.solve_time_s,
+        solve_time_s=settled.solve_time_s + (coarse["solve_time_s"] if coarse else 0.0),
         evaluations=settled.evaluations,
     )
+
+
+#: a fresh 3-D start first relaxes the scene on a grid this many times coarser ...
+COARSE_START_RATIO = 2.0
+#: ... when its box holds more active cells than this (below it, the coarse solve saves too little)
+COARSE_START_CELLS = 300_000
+
+
+def _initial_grid(scene, h, eps, mirrors, reach):
+    """The grid of spacing ``h`` over the box around the initial lens of ``reach``
+    (:func:`phasefield.grid.initial_box`), clipped to the reduced box of ``mirrors``."""
+    lo, hi = mirrors.clip_box(*gridmod.initial_box(scene, h, eps, reach))
+    return gridmod.build_grid(scene, h, eps, lo, hi)
+
+
+def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, reach) -> dict | None:
+    """The start of a fresh 3-D relaxation on ``g``: the scene relaxed on a grid :data:`COARSE_START_RATIO`
+    times coarser (spacing and interface width both, so the same cells per width and the same lattice
+    correction ``kappa_scale``), itself started the same way when large, sampled onto ``g``.  Most of what a
+    relaxation from the initial lens does is move liquid over many cells (lenses that coalesce into one
+    body), which costs the same number of iterations on the coarse grid at an eighth of the cells.  Returns
+    None where ``g`` holds at most :data:`COARSE_START_CELLS` active cells or the coarse relaxation does not
+    end at a finite state, else {"phi", "spacing", "iterations", "solve_time_s"}."""
+    if g.n_active <= COARSE_START_CELLS:
+        return None
+    hc, epsc = h * COARSE_START_RATIO, eps * COARSE_START_RATIO
+    coarse = dataclasses.replace(scene, grid=dataclasses.replace(scene.grid, spacing=hc, interface_width=epsc))
+    model = EnergyModel.for_scene(coarse, epsc, kappa_scale=kappa_scale)
+    gc = _initial_grid(coarse, hc, epsc, mirrors, reach)
+    deeper = _coarse_start(coarse, gc, hc, epsc, mirrors, kappa_scale, reach)
+    phic = deeper["phi"] if deeper is not None else gridmod.initial_field(coarse, gc, reach)
+    settled = relax_until_settled(
+        coarse,
+        gc,
+        phic,
+        lambda grid, regions: DiscreteProblem(coarse, grid, model, mirrors, regions=regions),
+        lbfgs.relax_lbfgs,
+        coarse.solver,
+        volume=None if scene.volume is None else scene.volume / mirrors.factor,
+        pressure=scene.pressure,
+        mirrors=mirrors,
+        warnings=[],  # the coarse state is only a start: what the fine relaxation ends at is reported
+        narrow_band=scene.solver.narrow_band,
+    )
+    if settled.result.reason == "non_finite":
+        return None
+    # with the mirrors: next to a mirror plane the coarse field is even, not gas, beyond its first cell centre
+    phi = settled.grid.sample(settled.phi, g.points(), mirrors)
+    phi[g.active == 0] = -1.0
+    return {
+        "phi": phi,
+        "spacing": hc,
+        "iterations": int(settled.result.iterations) + (deeper["iterations"] if deeper else 0),
+        "solve_time_s": settled.solve_time_s + (deeper["solve_time_s"] if deeper else 0.0),
+    }
 
 
 def grid_choice(scene) -> dict:

@@ -72,6 +72,7 @@ class SolverSettings:
     history: int = 4  # L-BFGS memory (benchmarks/lbfgs_memory.py: 4 beats 6 and 10)
     time_step: float | None = None  # Cahn-Hilliard only: initial step (adaptive)
     narrow_band: bool = True  # L-BFGS on the 3-D grid: relax only the cells near an interface
+    coarse_start: bool = True  # a fresh 3-D L-BFGS run starts from the scene relaxed on a grid twice as coarse
 
 
 SWEEP_DIRECTIONS = ("radial", "inward")

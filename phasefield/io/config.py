@@ -354,6 +354,7 @@ SOLVER_SPEC: dict[str, Validator] = {
     "history": integer(ge=1),
     "time_step": number(gt=0, optional=True),
     "narrow_band": boolean(),
+    "coarse_start": boolean(),
 }
 
 
