@@ -1,0 +1,409 @@
+"""Surface Evolver model of the equilateral funicular trimer: force, Laplace pressure, areas, energy.
+
+Three equal unit spheres (surface tension 1) with centres on an equilateral triangle in z = 0, their
+surfaces ``gap`` apart, share one liquid body of volume V that wets each with contact angle theta.
+Evolver solves one twelfth of it (validation/evolver/trimer_twelfth.fe: the wedge z >= 0 between the
+mirror x = 0 through sphere 0 and the bisector mirror of spheres 0 and 2; mirrors as constraints,
+the wetted cap of sphere 0 as contact-line integrals; its header gives the derivation).  This script
+writes the wedge's starting mesh (a Coons patch between four guessed corners, ``--ns`` x ``--nt``
+quadrilaterals, each split into four triangles by Evolver), relaxes it, refines it ``--levels``
+times (each level ends with Newton steps) and, in a separate Evolver process for every level,
+measures
+
+* the Laplace pressure (the volume constraint's multiplier),
+* the force on one sphere, towards the centroid (attractive positive), by virtual work: all three
+  spheres moved radially by +-dcs at fixed volume, re-relaxed, F = (1/3) dE/dc -- with two cross-checks,
+  the pull across the bisector mirror planes (tension along the free surface's trace less pressure
+  times the liquid's section) and pressure plus tension on the sphere itself,
+* the liquid-gas area A_lg, the wetted area per sphere A_wet, the energy E = A_lg - cos(theta) 3 A_wet,
+* the whole-process wall time of that Evolver run (start-up, the levels below, the force).
+
+Per case it prints one row per level, a Richardson extrapolation of the last two levels
+(error ~ h^2, i.e. 1/4 per refinement; its error estimate is the difference from the last level,
+and the change of the extrapolation between the last two pairs where there are three levels or more),
+and the time to reach 1% in force: the whole-process time of the cheapest level whose force lies
+within 1% of the extrapolated value.
+
+Checks (``--check``): (a) the same model with a pendular ring's mesh (the bridge of spheres 0 and 2
+alone, at small V) against the exact Young-Laplace bridge of phasefield.exact (pressure, force,
+areas of one bridge); (b) the body's volume and wetted area recomputed from the dumped mesh
+independently of Evolver's constraint integrals (the volume with the field (0, 0, z) over the facets
+and a direct quadrature over the cap; the cap area by quadrature of 1/T over the projected polygon).
+
+    python validation/compare_evolver_trimer.py                       # the main case, levels 0-4
+    python validation/compare_evolver_trimer.py --all --json out.json # the five cases
+    python validation/compare_evolver_trimer.py --case 20,0.05,0.3 --levels 3 --check
+
+Surface Evolver is driven through phasefield.evolver; install it on Debian/Ubuntu with
+``apt-get install -y --no-install-recommends evolver-nox``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+
+import numpy as np
+
+from phasefield import evolver
+
+MODEL = evolver.template("trimer_twelfth.fe")
+MAIN = (20.0, 0.05, 0.3)
+CASES = [MAIN, (20.0, 0.05, 0.2), (0.0, 0.05, 0.3), (40.0, 0.05, 0.3), (20.0, 0.1, 0.3)]
+BEGIN = "// ---- mesh begin"
+END = "// ---- mesh end ----"
+E30 = np.array([math.cos(math.pi / 6), math.sin(math.pi / 6), 0.0])  # the bisector mirror's in-plane direction
+
+
+def centre_distance(gap):
+    """Distance of each sphere's centre from the centroid."""
+    return (2.0 + gap) / math.sqrt(3.0)
+
+
+def _unit(v):
+    return v / np.linalg.norm(v)
+
+
+def funicular_guess(theta, gap, volume):
+    """Corner guesses of the wedge's free surface: (alpha, phi, h, sd).
+
+    alpha: polar angle (from the direction to the centroid) of the contact line's point on x = 0;
+    phi: that of its point on z = 0 (towards sphere 2 and beyond); h: the height of the surface on the
+    z axis; sd: the distance from the z axis of the free surface's outer point on the bisector mirror
+    at z = 0.  Taken from the pendular bridge holding a third of the volume (its half-filling angle
+    beta and neck radius r_n), as a user would guess them; Evolver's volume constraint does the rest.
+    """
+    from phasefield.exact import young_laplace as yl
+
+    b = yl.bridge_fixed_volume(volume / 3.0, gap, theta)
+    beta = math.radians(b.half_filling_angle)
+    return 0.8 * beta, math.pi / 6 + 0.85 * beta, 0.8 * b.neck_radius, 0.5 * centre_distance(gap) + b.neck_radius
+
+
+def funicular_points(theta, gap, volume, ns, nt):
+    """Vertices (ns+1, nt+1, 3) of the Coons patch of the funicular wedge: s from the x = 0 side (0) to
+    the z = 0 side (1), t from the contact line (0) to the bisector mirror (1)."""
+    c = centre_distance(gap)
+    alpha, phi, h, sd = funicular_guess(theta, gap, volume)
+    c0 = np.array([0.0, c, 0.0])
+    db = np.array([0.0, -math.cos(alpha), math.sin(alpha)])
+    dc = np.array([math.sin(phi), -math.cos(phi), 0.0])
+    B, C = c0 + db, c0 + dc
+    A, D = np.array([0.0, 0.0, h]), sd * E30
+
+    def bc(s):
+        return c0 + _unit((1 - s) * db + s * dc)
+
+    def ad(s):
+        return sd * math.sin(0.5 * math.pi * s) * E30 + np.array([0.0, 0.0, h * math.cos(0.5 * math.pi * s)])
+
+    P = np.zeros((ns + 1, nt + 1, 3))
+    for i in range(ns + 1):
+        s = i / ns
+        for j in range(nt + 1):
+            t = j / nt
+            P[i, j] = (
+                (1 - t) * bc(s) + t * ad(s) + (1 - s) * (B + t * (A - B)) + s * (C + t * (D - C))
+                - ((1 - s) * (1 - t) * B + s * (1 - t) * C + (1 - s) * t * A + s * t * D)
+            )
+    return P
+
+
+def pendular_points(theta, gap, volume, ns, nt):
+    """Vertices (ns+1, nt+1, 3) of the wedge's piece of the pendular ring of spheres 0 and 2 (volume
+    ``volume`` / 3 each): s from the outer z = 0 side (0) over the top to the inner one (1), t from the
+    contact line (0) to the bisector mirror (1); a ruled surface between the exact bridge's contact
+    circle and its neck circle."""
+    from phasefield.exact import young_laplace as yl
+
+    c = centre_distance(gap)
+    b = yl.bridge_fixed_volume(volume / 3.0, gap, theta)
+    beta, rn = math.radians(b.half_filling_angle), 0.8 * b.neck_radius
+    c0 = np.array([0.0, c, 0.0])
+    axis = np.array([math.sin(math.pi / 6), -math.cos(math.pi / 6), 0.0])  # sphere 0 towards sphere 2
+    out = np.array([math.cos(math.pi / 6), math.sin(math.pi / 6), 0.0])  # perpendicular, away from the centroid
+    ez = np.array([0.0, 0.0, 1.0])
+    P = np.zeros((ns + 1, nt + 1, 3))
+    for i in range(ns + 1):
+        psi = math.pi * i / ns
+        ring = math.cos(psi) * out + math.sin(psi) * ez
+        cl = c0 + math.cos(beta) * axis + math.sin(beta) * ring
+        nk = 0.5 * c * E30 + rn * ring
+        for j in range(nt + 1):
+            t = j / nt
+            P[i, j] = (1 - t) * cl + t * nk
+    return P
+
+
+def mesh_text(P, side_constraints, liquid_up):
+    """The vertices, edges, faces and bodies sections for the grid of points P (ns+1, nt+1, 3).
+
+    ``side_constraints`` = (constraint of the s = 0 side, of the s = 1 side); t = 0 is the contact line
+    (constraint 4), t = 1 the bisector mirror (constraint 2).  Faces are oriented with their normal
+    away from the liquid: ``liquid_up(P)`` tells whether the quads (i, j) -> (i+1, j) -> (i+1, j+1)
+    -> (i, j+1) must be reversed for that.
+    """
+    ns, nt = P.shape[0] - 1, P.shape[1] - 1
+    s0, s1 = side_constraints
+    vid = {}
+    lines = ["vertices"]
+    for i in range(ns + 1):
+        for j in range(nt + 1):
+            cons = set()
+            if j == 0:
+                cons.add(4)
+            if j == nt:
+                cons.add(2)
+            if i == 0:
+                cons.add(s0)
+            if i == ns:
+                cons.add(s1)
+            vid[i, j] = len(vid) + 1
+            x, y, z = (float(q) for q in P[i, j])
+            extra = (" constraints " + " ".join(map(str, sorted(cons)))) if cons else ""
+            lines.append(f"{vid[i, j]} {x!r} {y!r} {z!r}{extra}")
+    # orientation: the quads (i, j) -> (i+1, j) -> (i+1, j+1) -> (i, j+1), reversed where need be;
+    # every edge is then defined in the direction its facet traverses it -- on the contact line
+    # Evolver integrates the constraint's integrands along an edge's own direction
+    flip = liquid_up(P)
+    lines.append("")
+    lines.append("edges")
+    eid = {}
+
+    def add_edge(a, b, cons, quantities=""):
+        eid[a, b] = len(eid) + 1
+        extra = (" constraints " + " ".join(map(str, sorted(cons)))) if cons else ""
+        first, second = (b, a) if flip else (a, b)
+        lines.append(f"{eid[a, b]} {vid[first]} {vid[second]}{extra}{quantities}")
+
+    for i in range(ns):  # along s
+        for j in range(nt + 1):
+            cons = {4} if j == 0 else ({2} if j == nt else set())
+            add_edge((i, j), (i + 1, j), cons, " quantity capa quantity capp" if j == 0 else "")
+    for i in range(ns + 1):  # along t
+        for j in range(nt):
+            cons = {s0} if i == 0 else ({s1} if i == ns else set())
+            add_edge((i, j), (i, j + 1), cons)
+    lines += ["", "faces"]
+    nf = 0
+    for i in range(ns):
+        for j in range(nt):
+            loop = [eid[(i, j), (i + 1, j)], eid[(i + 1, j), (i + 1, j + 1)], -eid[(i, j + 1), (i + 1, j + 1)],
+                    -eid[(i, j), (i, j + 1)]]
+            if flip:  # the reverse traversal of the reversed edges
+                loop = loop[::-1]
+            nf += 1
+            lines.append(f"{nf} " + " ".join(map(str, loop)))
+    lines += ["", "bodies", "1 " + " ".join(str(k) for k in range(1, nf + 1)) + " volume vol/12", ""]
+    return "\n".join(lines)
+
+
+def check_points(P, gap):
+    """Raises ValueError where a starting vertex lies inside sphere 0 or outside the wedge."""
+    c = centre_distance(gap)
+    r = np.linalg.norm(P - np.array([0.0, c, 0.0]), axis=-1)
+    if (r[:, 1:] < 1.0).any():
+        raise ValueError("a starting vertex lies inside sphere 0")
+    if (P[..., 0] < -1e-12).any() or (P[..., 0] / 2 - math.sqrt(3) * P[..., 1] / 2 > 1e-12).any():
+        raise ValueError("a starting vertex lies outside the wedge")
+
+
+def datafile(theta, gap, volume, ns=4, nt=6, topology="funicular", dcs=2e-4):
+    """The wedge model's datafile for a case: the template's fixed parts with the parameters set and
+    the starting mesh of ``topology`` ("funicular": the body over the central pore, reaching the z axis;
+    "pendular": the ring of spheres 0 and 2 alone)."""
+    text = MODEL.read_text()
+    head, rest = text.split(BEGIN, 1)
+    marker_line, rest = rest.split("\n", 1)
+    _, tail = rest.split(END, 1)
+    head = evolver.set_parameters(head, {"gap": gap, "theta": theta, "vol": volume, "dcs": dcs})
+    if topology == "funicular":
+        P = funicular_points(theta, gap, volume, ns, nt)
+        # the s = 0 side lies on x = 0 (constraint 1), s = 1 on z = 0 (constraint 3); near the z axis
+        # the liquid lies below the surface
+        mesh = mesh_text(P, (1, 3), _funicular_flip)
+    elif topology == "pendular":
+        P = pendular_points(theta, gap, volume, ns, nt)
+        mesh = mesh_text(P, (3, 3), lambda P: _pendular_flip(P, gap))
+    else:
+        raise ValueError(f"unknown topology {topology!r}")
+    check_points(P, gap)
+    return head + BEGIN + marker_line + "\n" + mesh + END + tail
+
+
+def _quad_normal(P, i, j):
+    return np.cross(P[i + 1, j] - P[i, j], P[i, j + 1] - P[i, j])
+
+
+def _funicular_flip(P):
+    """Whether the quads' orientation must be reversed: the quad at the z axis lies on the surface
+    over the central pore, the liquid below it, so its outward normal must point up."""
+    return bool(_quad_normal(P, 0, P.shape[1] - 2)[2] < 0)
+
+
+def _pendular_flip(P, gap):
+    """Whether the quads' orientation must be reversed: the ring's outward normal points away from
+    the axis of spheres 0 and 2."""
+    ns, nt = P.shape[0] - 1, P.shape[1] - 1
+    i, j = ns // 2, nt // 2
+    c0 = np.array([0.0, centre_distance(gap), 0.0])
+    axis = np.array([math.sin(math.pi / 6), -math.cos(math.pi / 6), 0.0])
+    p = P[i, j] - c0
+    return bool(np.dot(_quad_normal(P, i, j), p - np.dot(p, axis) * axis) < 0)
+
+
+def run_level(theta, gap, volume, level, ns=4, nt=6, topology="funicular", dcs=1e-3, timeout=600.0):
+    """One Evolver process: the start, ``level`` refinements, the virtual-work force, the report.
+
+    Returns a dict of the whole-trimer measures (or of one ring, for ``topology="pendular"``, see
+    :func:`pendular_check`) and the process's wall time ``wall``; None where Evolver failed."""
+    cmds = ["lev := 0", "relax0"]
+    for k in range(1, level + 1):
+        cmds += [f"lev := {k}", "level"]
+    cmds += ["vw", "report", "meshdump", "q"]
+    out, wall = evolver.run(datafile(theta, gap, volume, ns, nt, topology, dcs), cmds, timeout=timeout)
+    res, frc = evolver.records(out, "RESULT"), evolver.records(out, "FORCE")
+    if not res or not frc:
+        return None
+    r, f = res[-1], frc[-1]
+    c = centre_distance(gap)
+    xyz = np.array([[float(v) for v in m.groups()] for m in re.finditer(r"^V \d+ (\S+) (\S+) (\S+)$", out, flags=re.M)])
+    valid = bool(len(xyz)) and bool((xyz[:, 1] < c + 1e-9).all() or topology == "pendular")
+    return {
+        "level": level,
+        "facets": int(r["facets"]),
+        "energy": 12 * r["energy"],
+        "pressure": r["pressure"],
+        "force": f["vw"],
+        "force_bisector": f["bisector"],
+        "force_contact_line": f["contact_line"],
+        "liquid_gas_area": 12 * r["area"],
+        "wetted_area": 4 * r["capa"],
+        "volume": 12 * r["volume"],
+        "wall": wall,
+        "valid": valid,
+        "raw": r,
+    }
+
+
+QUANTITIES = ("energy", "pressure", "force", "force_bisector", "force_contact_line", "liquid_gas_area", "wetted_area")
+
+
+def extrapolate(rows):
+    """Richardson extrapolation (error ~ h^2: 1/4 per refinement) of the last two levels: {name: (value,
+    error estimate)}; the estimate is the larger of |extrapolated - last| and, with three levels or
+    more, the change of the extrapolation from the pair before."""
+    out = {}
+    if len(rows) < 2:
+        return out
+    for q in QUANTITIES:
+        a, b = rows[-2][q], rows[-1][q]
+        ex = b + (b - a) / 3.0
+        err = abs(ex - b)
+        if len(rows) >= 3:
+            z = rows[-3][q]
+            err = max(err, abs(ex - (a + (a - z) / 3.0)))
+        out[q] = (ex, err)
+    return out
+
+
+def time_to(rows, ex, target=0.01):
+    """(level, whole-process time) of the cheapest level whose force is within ``target`` of ``ex``."""
+    for r in rows:
+        if abs(r["force"] / ex - 1) <= target:
+            return r["level"], r["wall"]
+    return None
+
+
+def pendular_check(theta=20.0, gap=0.05, volume=0.03, levels=3):
+    """The model's machinery on three separate pendular rings against the exact bridge
+    (phasefield.exact): the wedge then holds a quarter of the ring of spheres 0 and 2."""
+    from phasefield.exact import young_laplace as yl
+
+    ex = yl.bridge_fixed_volume(volume / 3.0, gap, theta)
+    print(f"check (a): pendular rings theta={theta:g} gap={gap:g} V={volume:g} (each ring V/3) against the exact bridge")
+    print(f"  exact: dp {ex.laplace_pressure:.6f}  ring force {ex.force:.6f}  A_lg {ex.liquid_gas_area:.6f}  "
+          f"A_wet/sphere {ex.wetted_area:.6f}")
+    rows = []
+    for lev in range(levels):
+        r = run_level(theta, gap, volume, lev, ns=8, nt=3, topology="pendular")
+        if r is None:
+            print(f"  level {lev}: Evolver failed")
+            break
+        ring = {  # one ring: the wedge is a quarter of it; the trimer force is sqrt(3) times the ring's
+            "pressure": r["pressure"], "force": r["force"] / math.sqrt(3), "force_bisector": r["force_bisector"] / math.sqrt(3),
+            "force_contact_line": r["force_contact_line"] / math.sqrt(3), "liquid_gas_area": r["liquid_gas_area"] / 3,
+            "wetted_area": r["raw"]["capa"] * 2, "energy": r["energy"] / 3,
+        }
+        rows.append(ring)
+        print(f"  level {lev} facets {r['facets']:5d}: dp {ring['pressure']:+.3%} force vw {ring['force']/ex.force-1:+.3%} "
+              f"bisector {ring['force_bisector']/ex.force-1:+.3%} contact line {ring['force_contact_line']/ex.force-1:+.3%} "
+              f"A_lg {ring['liquid_gas_area']/ex.liquid_gas_area-1:+.3%} A_wet {ring['wetted_area']/ex.wetted_area-1:+.3%}"
+              .replace(f"dp {ring['pressure']:+.3%}", f"dp {ring['pressure']/ex.laplace_pressure-1:+.3%}"))
+    return rows
+
+
+def run_case(theta, gap, volume, levels, ns, nt):
+    """The table of one case; returns its rows, extrapolation and time to 1%."""
+    print(f"\ncase theta={theta:g} gap={gap:g} V={volume:g}")
+    print(f"{'level':>5} {'facets':>6} {'E':>11} {'dp':>10} {'F (vw)':>10} {'F bisect':>10} {'F c.line':>10} "
+          f"{'A_lg':>9} {'A_wet':>9} {'wall s':>7}")
+    rows = []
+    for lev in range(levels + 1):
+        r = run_level(theta, gap, volume, lev, ns, nt)
+        if r is None or not r["valid"]:
+            print(f"{lev:5d}  Evolver failed or left the model's range (contact line past the sphere's equator)")
+            break
+        rows.append(r)
+        print(f"{lev:5d} {r['facets']:6d} {r['energy']:11.6f} {r['pressure']:10.5f} {r['force']:10.5f} "
+              f"{r['force_bisector']:10.5f} {r['force_contact_line']:10.5f} {r['liquid_gas_area']:9.5f} "
+              f"{r['wetted_area']:9.5f} {r['wall']:7.3f}")
+    ex = extrapolate(rows)
+    if ex:
+        print("extrap " + "  ".join(f"{q} {v:.6g} +- {e:.2g}" for q, (v, e) in ex.items()))
+        t = time_to(rows, ex["force"][0])
+        if t:
+            print(f"time to 1% in force: level {t[0]}, {t[1]:.3f} s whole process")
+    else:
+        t = None
+    return {"case": {"theta": theta, "gap": gap, "volume": volume},
+            "rows": [{k: v for k, v in r.items() if k != "raw"} for r in rows],
+            "extrapolated": {q: {"value": v, "error": e} for q, (v, e) in ex.items()},
+            "time_to_1pct": {"level": t[0], "wall_s": t[1]} if t else None}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--case", action="append", default=[], help="THETA,GAP,V (repeatable); default the main case 20,0.05,0.3")
+    ap.add_argument("--all", action="store_true", help="the five cases of the benchmark")
+    ap.add_argument("--levels", type=int, default=3, help="refinements (levels 0..LEVELS are run)")
+    ap.add_argument("--ns", type=int, default=4, help="starting quads from x = 0 to z = 0")
+    ap.add_argument("--nt", type=int, default=6, help="starting quads from the contact line to the bisector mirror")
+    ap.add_argument("--check", action="store_true", help="also run check (a), the pendular rings against the exact bridge")
+    ap.add_argument("--json", help="write the results here")
+    ap.add_argument("--write-model", action="store_true", help="rewrite the mesh of validation/evolver/trimer_twelfth.fe for the main case")
+    args = ap.parse_args(argv)
+    if not evolver.available():
+        print("compare_evolver_trimer: Surface Evolver (`evolver`) is not installed; skipping")
+        return 0
+    if args.write_model:
+        text = datafile(*MAIN, ns=args.ns, nt=args.nt)
+        MODEL.write_text(text)
+        return 0
+    cases = CASES if args.all else ([tuple(map(float, c.split(","))) for c in args.case] or [MAIN])
+    report = {"cases": []}
+    if args.check:
+        report["pendular_check"] = pendular_check()
+    for theta, gap, volume in cases:
+        report["cases"].append(run_case(theta, gap, volume, args.levels, args.ns, args.nt))
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(report, fh, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
