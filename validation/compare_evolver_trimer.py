@@ -45,14 +45,19 @@ import json
 import math
 import re
 import sys
+from pathlib import Path
 
 import numpy as np
 
 from phasefield import evolver
 
-MODEL = evolver.template("trimer_twelfth.fe")
+MODEL = Path(__file__).resolve().parent / "evolver" / "trimer_twelfth.fe"
 MAIN = (20.0, 0.05, 0.3)
 CASES = [MAIN, (20.0, 0.05, 0.2), (0.0, 0.05, 0.3), (40.0, 0.05, 0.3), (20.0, 0.1, 0.3)]
+#: the spheres' radial displacement of the virtual-work force's central difference
+DCS = 5e-4
+#: Newton steps end when the wedge's energy changes by less than this (the template's tol)
+TOL = 1e-11
 BEGIN = "// ---- mesh begin"
 END = "// ---- mesh end ----"
 E30 = np.array([math.cos(math.pi / 6), math.sin(math.pi / 6), 0.0])  # the bisector mirror's in-plane direction
@@ -144,7 +149,10 @@ def mesh_text(P, side_constraints, liquid_up):
     ``side_constraints`` = (constraint of the s = 0 side, of the s = 1 side); t = 0 is the contact line
     (constraint 4), t = 1 the bisector mirror (constraint 2).  Faces are oriented with their normal
     away from the liquid: ``liquid_up(P)`` tells whether the quads (i, j) -> (i+1, j) -> (i+1, j+1)
-    -> (i, j+1) must be reversed for that.
+    -> (i, j+1) must be reversed for that.  The one-sided guards: the contact line's vertices and
+    edges carry x >= 0 (6) and z >= 0 (7) (a corner vertex only the guard of the mirror it is not on),
+    every other vertex, edge and face stays outside sphere 0 (5); the vertices that refinement
+    creates inherit them from their edge or face.
     """
     ns, nt = P.shape[0] - 1, P.shape[1] - 1
     s0, s1 = side_constraints
@@ -161,6 +169,10 @@ def mesh_text(P, side_constraints, liquid_up):
                 cons.add(s0)
             if i == ns:
                 cons.add(s1)
+            if 4 in cons:
+                cons |= {6, 7} - {{1: 6, 3: 7}.get(k) for k in cons}
+            else:
+                cons.add(5)
             vid[i, j] = len(vid) + 1
             x, y, z = (float(q) for q in P[i, j])
             extra = (" constraints " + " ".join(map(str, sorted(cons)))) if cons else ""
@@ -181,11 +193,11 @@ def mesh_text(P, side_constraints, liquid_up):
 
     for i in range(ns):  # along s
         for j in range(nt + 1):
-            cons = {4} if j == 0 else ({2} if j == nt else set())
+            cons = {4, 6, 7} if j == 0 else ({2, 5} if j == nt else {5})
             add_edge((i, j), (i + 1, j), cons, " quantity capa quantity capp" if j == 0 else "")
     for i in range(ns + 1):  # along t
         for j in range(nt):
-            cons = {s0} if i == 0 else ({s1} if i == ns else set())
+            cons = {s0, 5} if i == 0 else ({s1, 5} if i == ns else {5})
             add_edge((i, j), (i, j + 1), cons)
     lines += ["", "faces"]
     nf = 0
@@ -196,7 +208,7 @@ def mesh_text(P, side_constraints, liquid_up):
             if flip:  # the reverse traversal of the reversed edges
                 loop = loop[::-1]
             nf += 1
-            lines.append(f"{nf} " + " ".join(map(str, loop)))
+            lines.append(f"{nf} " + " ".join(map(str, loop)) + " constraints 5")
     lines += ["", "bodies", "1 " + " ".join(str(k) for k in range(1, nf + 1)) + " volume vol/12", ""]
     return "\n".join(lines)
 
@@ -211,25 +223,39 @@ def check_points(P, gap):
         raise ValueError("a starting vertex lies outside the wedge")
 
 
-def datafile(theta, gap, volume, ns=4, nt=6, topology="funicular", dcs=2e-4):
+def square_nt(points, ns):
+    """The number of quads from the contact line to the bisector mirror that makes the starting quads
+    about square with ``ns`` of them along the contact line (at least 1): thin quads, once split into
+    triangles, make the gradient steps collapse edges at the contact line's corners."""
+    P = points(ns, 4 * ns)
+    length = lambda a: float(np.linalg.norm(np.diff(a, axis=0), axis=1).sum())  # noqa: E731
+    along = 0.5 * (length(P[:, 0]) + length(P[:, -1]))
+    across = 0.5 * (length(P[0, :]) + length(P[-1, :]))
+    return max(1, round(ns * across / along))
+
+
+def datafile(theta, gap, volume, ns=10, nt=None, topology="funicular", dcs=DCS):
     """The wedge model's datafile for a case: the template's fixed parts with the parameters set and
     the starting mesh of ``topology`` ("funicular": the body over the central pore, reaching the z axis;
-    "pendular": the ring of spheres 0 and 2 alone)."""
+    "pendular": the ring of spheres 0 and 2 alone), ``ns`` x ``nt`` quads (``nt`` None: about square
+    ones, :func:`square_nt`)."""
+    points = {"funicular": funicular_points, "pendular": pendular_points}.get(topology)
+    if points is None:
+        raise ValueError(f"unknown topology {topology!r}")
+    if nt is None:
+        nt = square_nt(lambda a, b: points(theta, gap, volume, a, b), ns)
     text = MODEL.read_text()
     head, rest = text.split(BEGIN, 1)
     marker_line, rest = rest.split("\n", 1)
     _, tail = rest.split(END, 1)
     head = evolver.set_parameters(head, {"gap": gap, "theta": theta, "vol": volume, "dcs": dcs})
+    P = points(theta, gap, volume, ns, nt)
     if topology == "funicular":
-        P = funicular_points(theta, gap, volume, ns, nt)
         # the s = 0 side lies on x = 0 (constraint 1), s = 1 on z = 0 (constraint 3); near the z axis
         # the liquid lies below the surface
         mesh = mesh_text(P, (1, 3), _funicular_flip)
-    elif topology == "pendular":
-        P = pendular_points(theta, gap, volume, ns, nt)
-        mesh = mesh_text(P, (3, 3), lambda P: _pendular_flip(P, gap))
     else:
-        raise ValueError(f"unknown topology {topology!r}")
+        mesh = mesh_text(P, (3, 3), lambda P: _pendular_flip(P, gap))
     check_points(P, gap)
     return head + BEGIN + marker_line + "\n" + mesh + END + tail
 
@@ -255,38 +281,120 @@ def _pendular_flip(P, gap):
     return bool(np.dot(_quad_normal(P, i, j), p - np.dot(p, axis) * axis) < 0)
 
 
-def run_level(theta, gap, volume, level, ns=4, nt=6, topology="funicular", dcs=1e-3, timeout=600.0):
-    """One Evolver process: the start, ``level`` refinements, the virtual-work force, the report.
+def run_level(theta, gap, volume, level, ns=10, nt=None, topology="funicular", dcs=DCS, timeout=900.0):
+    """One Evolver process: the start, ``level`` refinements, the report, the virtual-work force, the mesh.
 
     Returns a dict of the whole-trimer measures (or of one ring, for ``topology="pendular"``, see
-    :func:`pendular_check`) and the process's wall time ``wall``; None where Evolver failed."""
-    cmds = ["lev := 0", "relax0"]
+    :func:`pendular_check`), the Newton convergence of the last level and of the force's two solves,
+    the independent recomputation of :func:`independent_check` and the process's wall time ``wall``;
+    None where Evolver failed."""
+    cmds = ["relax0"]
     for k in range(1, level + 1):
         cmds += [f"lev := {k}", "level"]
-    cmds += ["vw", "report", "meshdump", "q"]
+    cmds += ["report", "vw", "meshdump", "q"]
     out, wall = evolver.run(datafile(theta, gap, volume, ns, nt, topology, dcs), cmds, timeout=timeout)
-    res, frc = evolver.records(out, "RESULT"), evolver.records(out, "FORCE")
-    if not res or not frc:
+    res, frc, vwr = (evolver.records(out, tag) for tag in ("RESULT", "FORCE", "VW"))
+    if not res or not frc or not vwr:
         return None
-    r, f = res[-1], frc[-1]
+    r, f, v = res[-1], frc[-1], vwr[-1]
+    newton = evolver.records(out, "NEWTON")
+    last = [n for n in newton if n["stage"] == 0 and n["level"] == level][-1]
+    force_solves = [n for n in newton if n["stage"] > 0]
+    converged = all(abs(n["de_last"]) <= TOL for n in [last, *force_solves])
     c = centre_distance(gap)
-    xyz = np.array([[float(v) for v in m.groups()] for m in re.finditer(r"^V \d+ (\S+) (\S+) (\S+)$", out, flags=re.M)])
-    valid = bool(len(xyz)) and bool((xyz[:, 1] < c + 1e-9).all() or topology == "pendular")
+    xyz = np.array([[float(q) for q in m.groups()] for m in re.finditer(r"^V \d+ (\S+) (\S+) (\S+)$", out, flags=re.M)])
+    ind = independent_check(out, c)
+    valid = (
+        bool(len(xyz)) and bool((xyz[:, 1] < c + 1e-9).all() or topology == "pendular") and r["hits"] == 0
+        and converged and "not positive definite" not in out
+    )
     return {
         "level": level,
         "facets": int(r["facets"]),
         "energy": 12 * r["energy"],
         "pressure": r["pressure"],
-        "force": f["vw"],
+        "force": v["fvw"],
         "force_bisector": f["bisector"],
         "force_contact_line": f["contact_line"],
+        "force_contact_line_facets": f["contact_line_facets"],
         "liquid_gas_area": 12 * r["area"],
         "wetted_area": 4 * r["capa"],
         "volume": 12 * r["volume"],
+        "axis_height": r["haxis"],
+        "newton": {"steps": int(last["steps"]), "de_prev": 12 * last["de_prev"], "de_last": 12 * last["de_last"],
+                   "force_solves_de_last": [12 * n["de_last"] for n in force_solves]},
+        "check": {"volume": 12 * ind["volume"] / (12 * r["volume"]) - 1, "wetted_area": ind["cap_area"] / r["capa"] - 1,
+                  "liquid_gas_area": ind["area"] / r["area"] - 1, "volume_without_curtains": ind["volume_z"] / r["volume"] - 1},
+        "guards_hit": int(r["hits"]),
+        "converged": converged,
         "wall": wall,
         "valid": valid,
         "raw": r,
     }
+
+
+def _fan_integral(f, a, b, n=10):
+    """The integral of f(u, w) over the triangle (0, a, b) of the (u, w) plane, signed by its orientation
+    (Gauss-Legendre on the collapsed square)."""
+    x, wt = np.polynomial.legendre.leggauss(n)
+    x, wt = 0.5 * (x + 1), 0.5 * wt
+    s, t = np.meshgrid(x, x, indexing="ij")
+    W = np.outer(wt, wt) * (1 - s)
+    t = t * (1 - s)
+    u, w = s * a[0] + t * b[0], s * a[1] + t * b[1]
+    return float((W * f(u, w)).sum() * (a[0] * b[1] - a[1] * b[0]))
+
+
+def independent_check(out, c, n=10):
+    """The wedge's liquid-gas area, wetted area and volume recomputed from the mesh Evolver dumped
+    (``meshdump``), without its constraint integrals.
+
+    In sphere 0's frame (u, v, w) = (x, y - c, z) the wetted cap is the sphere over the polygon D that
+    the contact-line vertices span in the (u, w) plane with the origin (the same cap Evolver's
+    integrals describe); its area is the quadrature of 1/T over D (T = sqrt(1 - u^2 - w^2)).  The
+    facets end at the contact line's chords, inside the sphere: between each chord and the sphere lies
+    a thin vertical (along v) strip, the curtain, which closes the liquid's boundary (the sliver the
+    facets enclose inside the sphere counts negatively, so the curtain's outward normal points into D,
+    and the flux through it is minus that of the strip's side away from D).  The volume is
+    the divergence theorem with the field (0, 0, z) (zero flux through all three mirrors):
+    facets sum(z n_z A), cap -int w^2/T over D, and the curtains' flux by quadrature along the chords.
+    Evolver's volume (SYMMETRIC_CONTENT, the field r/3) leaves the curtains out instead: its closure
+    differs, so the check adds the r/3 flux of the curtains to Evolver's side.  Returns the area, the
+    cap area, the volume with the field (0, 0, z) brought to Evolver's closure (``volume``), and that
+    volume without the curtains (``volume_z``; differs from Evolver's by O(h^2))."""
+    V = {int(m[1]): np.array([float(m[2]), float(m[3]), float(m[4])])
+         for m in re.finditer(r"^V (\d+) (\S+) (\S+) (\S+)$", out, re.M)}
+    F = [tuple(map(int, m.groups())) for m in re.finditer(r"^F (\d+) (\d+) (\d+)$", out, re.M)]
+    C = [tuple(map(int, m.groups())) for m in re.finditer(r"^C (\d+) (\d+)$", out, re.M)]
+    area = vol_z = 0.0
+    for i, j, k in F:
+        a, b, d = V[i], V[j], V[k]
+        nA = 0.5 * np.cross(b - a, d - a)
+        area += float(np.linalg.norm(nA))
+        vol_z += float(nA[2] * (a[2] + b[2] + d[2]) / 3)
+    T = lambda u, w: np.sqrt(1 - u * u - w * w)  # noqa: E731
+    cap = capw = 0.0
+    for i, j in C:
+        a, b = V[i][[0, 2]], V[j][[0, 2]]
+        cap += _fan_integral(lambda u, w: 1 / T(u, w), a, b, n)
+        capw += _fan_integral(lambda u, w: w * w / T(u, w), a, b, n)
+    sgn = 1.0 if cap > 0 else -1.0  # the contact-line edges' orientation around D
+    cap, capw = sgn * cap, sgn * capw
+    x, wt = np.polynomial.legendre.leggauss(n)
+    x, wt = 0.5 * (x + 1), 0.5 * wt
+    cur_z = cur_sym = 0.0
+    for i, j in C:
+        p, q = V[i] - [0, c, 0], V[j] - [0, c, 0]
+        d = q - p
+        L = math.hypot(d[0], d[2])
+        nu, nw = -sgn * d[2] / L, sgn * d[0] / L  # the curtain's outward normal, into D
+        pts = p[None, :] + x[:, None] * d[None, :]
+        gapv = pts[:, 1] + T(pts[:, 0], pts[:, 2])  # from the sphere (v = -T) up to the chord
+        cur_z += float(L * (wt * nw * pts[:, 2] * gapv).sum())
+        # r = (u, v + c, w): r.n = u nu + w nw along the curtain (n has no v part)
+        cur_sym += float(L * (wt * (pts[:, 0] * nu + pts[:, 2] * nw) * gapv).sum()) / 3
+    volume_z = vol_z - capw
+    return {"area": area, "cap_area": cap, "volume": volume_z + cur_z - cur_sym, "volume_z": volume_z}
 
 
 QUANTITIES = ("energy", "pressure", "force", "force_bisector", "force_contact_line", "liquid_gas_area", "wetted_area")
@@ -294,8 +402,9 @@ QUANTITIES = ("energy", "pressure", "force", "force_bisector", "force_contact_li
 
 def extrapolate(rows):
     """Richardson extrapolation (error ~ h^2: 1/4 per refinement) of the last two levels: {name: (value,
-    error estimate)}; the estimate is the larger of |extrapolated - last| and, with three levels or
-    more, the change of the extrapolation from the pair before."""
+    error estimate, observed ratio)}; the estimate is the larger of |extrapolated - last| and, with three
+    levels or more, the change of the extrapolation from the pair before; the ratio is that of the last
+    two level-to-level changes (4 where the error is ~ h^2; None with fewer than three levels)."""
     out = {}
     if len(rows) < 2:
         return out
@@ -303,10 +412,12 @@ def extrapolate(rows):
         a, b = rows[-2][q], rows[-1][q]
         ex = b + (b - a) / 3.0
         err = abs(ex - b)
+        ratio = None
         if len(rows) >= 3:
             z = rows[-3][q]
             err = max(err, abs(ex - (a + (a - z) / 3.0)))
-        out[q] = (ex, err)
+            ratio = (a - z) / (b - a) if b != a else math.inf
+        out[q] = (ex, err, ratio)
     return out
 
 
@@ -318,52 +429,71 @@ def time_to(rows, ex, target=0.01):
     return None
 
 
-def pendular_check(theta=20.0, gap=0.05, volume=0.03, levels=3):
+def pendular_check(theta=20.0, gap=0.05, volume=0.03, levels=3, ns=12):
     """The model's machinery on three separate pendular rings against the exact bridge
-    (phasefield.exact): the wedge then holds a quarter of the ring of spheres 0 and 2."""
+    (phasefield.exact): the wedge then holds a quarter of the ring of spheres 0 and 2.  Prints each
+    level's relative errors and those of the extrapolation; passes where the extrapolated energy,
+    pressure and forces lie within 0.5% of the exact values and the finest level within 1%."""
     from phasefield.exact import young_laplace as yl
 
     ex = yl.bridge_fixed_volume(volume / 3.0, gap, theta)
+    exact = {"energy": ex.surface_energy, "pressure": ex.laplace_pressure, "force": ex.force,
+             "force_bisector": ex.force, "force_contact_line": ex.force, "liquid_gas_area": ex.liquid_gas_area,
+             "wetted_area": ex.wetted_area}
     print(f"check (a): pendular rings theta={theta:g} gap={gap:g} V={volume:g} (each ring V/3) against the exact bridge")
-    print(f"  exact: dp {ex.laplace_pressure:.6f}  ring force {ex.force:.6f}  A_lg {ex.liquid_gas_area:.6f}  "
-          f"A_wet/sphere {ex.wetted_area:.6f}")
+    print("  exact: " + "  ".join(f"{q} {v:.6f}" for q, v in exact.items()))
+    print(f"  {'level':>5} {'facets':>6} " + " ".join(f"{q[:12]:>12}" for q in exact) + f" {'newton dE':>10} {'wall s':>7}")
     rows = []
-    for lev in range(levels):
-        r = run_level(theta, gap, volume, lev, ns=8, nt=3, topology="pendular")
-        if r is None:
-            print(f"  level {lev}: Evolver failed")
+    for lev in range(levels + 1):
+        r = run_level(theta, gap, volume, lev, ns=ns, topology="pendular")
+        if r is None or not r["valid"]:
+            print(f"  level {lev}: Evolver failed or the result is not valid")
             break
+        s3 = math.sqrt(3.0)
         ring = {  # one ring: the wedge is a quarter of it; the trimer force is sqrt(3) times the ring's
-            "pressure": r["pressure"], "force": r["force"] / math.sqrt(3), "force_bisector": r["force_bisector"] / math.sqrt(3),
-            "force_contact_line": r["force_contact_line"] / math.sqrt(3), "liquid_gas_area": r["liquid_gas_area"] / 3,
-            "wetted_area": r["raw"]["capa"] * 2, "energy": r["energy"] / 3,
+            "level": lev, "energy": r["energy"] / 3, "pressure": r["pressure"], "force": r["force"] / s3,
+            "force_bisector": r["force_bisector"] / s3, "force_contact_line": r["force_contact_line"] / s3,
+            "liquid_gas_area": r["liquid_gas_area"] / 3, "wetted_area": r["raw"]["capa"] * 2,
+            "wall": r["wall"], "check": r["check"],
         }
         rows.append(ring)
-        print(f"  level {lev} facets {r['facets']:5d}: dp {ring['pressure']:+.3%} force vw {ring['force']/ex.force-1:+.3%} "
-              f"bisector {ring['force_bisector']/ex.force-1:+.3%} contact line {ring['force_contact_line']/ex.force-1:+.3%} "
-              f"A_lg {ring['liquid_gas_area']/ex.liquid_gas_area-1:+.3%} A_wet {ring['wetted_area']/ex.wetted_area-1:+.3%}"
-              .replace(f"dp {ring['pressure']:+.3%}", f"dp {ring['pressure']/ex.laplace_pressure-1:+.3%}"))
-    return rows
+        print(f"  {lev:5d} {r['facets']:6d} " + " ".join(f"{ring[q] / v - 1:+12.4%}" for q, v in exact.items())
+              + f" {r['newton']['de_last']:10.1e} {r['wall']:7.2f}")
+    exr = extrapolate(rows)
+    if exr:
+        print(f"  {'extr.':>5} {'':6} " + " ".join(f"{exr[q][0] / v - 1:+12.4%}" for q, v in exact.items()))
+    ok = bool(exr) and all(abs(exr[q][0] / v - 1) <= 0.005 for q, v in exact.items()) and all(
+        abs(rows[-1][q] / v - 1) <= 0.01 for q, v in exact.items())
+    print(f"  check (a) {'PASSED' if ok else 'FAILED'} (extrapolation within 0.5%, finest level within 1%)")
+    return {"exact": exact, "rows": rows, "extrapolated": {q: v[0] for q, v in exr.items()}, "passed": ok}
 
 
 def run_case(theta, gap, volume, levels, ns, nt):
     """The table of one case; returns its rows, extrapolation and time to 1%."""
     print(f"\ncase theta={theta:g} gap={gap:g} V={volume:g}")
     print(f"{'level':>5} {'facets':>6} {'E':>11} {'dp':>10} {'F (vw)':>10} {'F bisect':>10} {'F c.line':>10} "
-          f"{'A_lg':>9} {'A_wet':>9} {'wall s':>7}")
+          f"{'A_lg':>9} {'A_wet':>9} {'h_axis':>7} {'Newton':>6} {'last dE':>9} {'chk V':>8} {'wall s':>7}")
     rows = []
     for lev in range(levels + 1):
         r = run_level(theta, gap, volume, lev, ns, nt)
-        if r is None or not r["valid"]:
-            print(f"{lev:5d}  Evolver failed or left the model's range (contact line past the sphere's equator)")
+        if r is None:
+            print(f"{lev:5d}  Evolver failed")
+            break
+        if not r["valid"]:
+            print(f"{lev:5d}  not valid: converged {r['converged']}, guards hit {r['guards_hit']}, "
+                  f"Newton dE {r['newton']['de_last']:.2g} (a contact line past the sphere's equator, or an "
+                  "indefinite Hessian)")
             break
         rows.append(r)
         print(f"{lev:5d} {r['facets']:6d} {r['energy']:11.6f} {r['pressure']:10.5f} {r['force']:10.5f} "
               f"{r['force_bisector']:10.5f} {r['force_contact_line']:10.5f} {r['liquid_gas_area']:9.5f} "
-              f"{r['wetted_area']:9.5f} {r['wall']:7.3f}")
+              f"{r['wetted_area']:9.5f} {r['axis_height']:7.4f} {r['newton']['steps']:6d} "
+              f"{r['newton']['de_last']:9.1e} {r['check']['volume']:8.1e} {r['wall']:7.2f}")
     ex = extrapolate(rows)
     if ex:
-        print("extrap " + "  ".join(f"{q} {v:.6g} +- {e:.2g}" for q, (v, e) in ex.items()))
+        print("extrap " + "  ".join(f"{q} {v:.6g} +- {e:.2g}" for q, (v, e, _) in ex.items()))
+        if len(rows) >= 3:
+            print("ratio of the last two changes (4: ~h^2) " + "  ".join(f"{q} {k:.2f}" for q, (_, _, k) in ex.items()))
         t = time_to(rows, ex["force"][0])
         if t:
             print(f"time to 1% in force: level {t[0]}, {t[1]:.3f} s whole process")
@@ -371,7 +501,7 @@ def run_case(theta, gap, volume, levels, ns, nt):
         t = None
     return {"case": {"theta": theta, "gap": gap, "volume": volume},
             "rows": [{k: v for k, v in r.items() if k != "raw"} for r in rows],
-            "extrapolated": {q: {"value": v, "error": e} for q, (v, e) in ex.items()},
+            "extrapolated": {q: {"value": v, "error": e, "ratio": k} for q, (v, e, k) in ex.items()},
             "time_to_1pct": {"level": t[0], "wall_s": t[1]} if t else None}
 
 
@@ -380,23 +510,24 @@ def main(argv=None):
     ap.add_argument("--case", action="append", default=[], help="THETA,GAP,V (repeatable); default the main case 20,0.05,0.3")
     ap.add_argument("--all", action="store_true", help="the five cases of the benchmark")
     ap.add_argument("--levels", type=int, default=3, help="refinements (levels 0..LEVELS are run)")
-    ap.add_argument("--ns", type=int, default=4, help="starting quads from x = 0 to z = 0")
-    ap.add_argument("--nt", type=int, default=6, help="starting quads from the contact line to the bisector mirror")
+    ap.add_argument("--ns", type=int, default=10, help="starting quads along the contact line")
+    ap.add_argument("--nt", type=int, default=None, help="starting quads from the contact line to the bisector mirror "
+                    "(default: about square quads)")
     ap.add_argument("--check", action="store_true", help="also run check (a), the pendular rings against the exact bridge")
+    ap.add_argument("--check-levels", type=int, default=3, help="refinements of check (a)")
     ap.add_argument("--json", help="write the results here")
     ap.add_argument("--write-model", action="store_true", help="rewrite the mesh of validation/evolver/trimer_twelfth.fe for the main case")
     args = ap.parse_args(argv)
+    if args.write_model:
+        MODEL.write_text(datafile(*MAIN, ns=args.ns, nt=args.nt))
+        return 0
     if not evolver.available():
         print("compare_evolver_trimer: Surface Evolver (`evolver`) is not installed; skipping")
-        return 0
-    if args.write_model:
-        text = datafile(*MAIN, ns=args.ns, nt=args.nt)
-        MODEL.write_text(text)
         return 0
     cases = CASES if args.all else ([tuple(map(float, c.split(","))) for c in args.case] or [MAIN])
     report = {"cases": []}
     if args.check:
-        report["pendular_check"] = pendular_check()
+        report["pendular_check"] = pendular_check(levels=args.check_levels)
     for theta, gap, volume in cases:
         report["cases"].append(run_case(theta, gap, volume, args.levels, args.ns, args.nt))
     if args.json:
