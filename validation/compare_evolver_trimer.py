@@ -4,35 +4,46 @@ Three equal unit spheres (surface tension 1) with centres on an equilateral tria
 surfaces ``gap`` apart, share one liquid body of volume V that wets each with contact angle theta.
 Evolver solves one twelfth of it (validation/evolver/trimer_twelfth.fe: the wedge z >= 0 between the
 mirror x = 0 through sphere 0 and the bisector mirror of spheres 0 and 2; mirrors as constraints,
-the wetted cap of sphere 0 as contact-line integrals; its header gives the derivation).  This script
-writes the wedge's starting mesh (a Coons patch between four guessed corners, ``--ns`` x ``--nt``
-quadrilaterals, each split into four triangles by Evolver), relaxes it, refines it ``--levels``
-times (each level ends with Newton steps) and, in a separate Evolver process for every level,
-measures
+the wetted cap of sphere 0 as contact-line integrals, one-sided guards that keep the vertices outside
+the sphere and the contact line in the wedge; its header gives the derivation).  This script writes
+the wedge's starting mesh (a Coons patch between four guessed corners, ``--ns`` x ``--nt``
+quadrilaterals, by default about square, each split into four triangles by Evolver), and, in a
+separate Evolver process for every level k = 0..``--levels``, relaxes it (gradient steps with vertex
+averaging and equiangulation, then Newton steps to convergence), refines it k times (each level
+refined, averaged, equiangulated and again relaxed by Newton steps until the energy changes by less
+than 1e-11 per wedge), and measures
 
 * the Laplace pressure (the volume constraint's multiplier),
 * the force on one sphere, towards the centroid (attractive positive), by virtual work: all three
-  spheres moved radially by +-dcs at fixed volume, re-relaxed, F = (1/3) dE/dc -- with two cross-checks,
-  the pull across the bisector mirror planes (tension along the free surface's trace less pressure
-  times the liquid's section) and pressure plus tension on the sphere itself,
+  spheres moved radially by +-dcs at fixed volume, each relaxed by Newton steps, F = (1/3) dE/dc by
+  the central difference -- with two cross-checks, the pull across the bisector mirror planes
+  (tension along the free surface's trace less pressure times the liquid's section) and pressure
+  plus tension on the sphere itself (Young's angle at the contact line),
 * the liquid-gas area A_lg, the wetted area per sphere A_wet, the energy E = A_lg - cos(theta) 3 A_wet,
+  the height h_axis of the free surface on the z axis (the centre of the pore; it stays positive
+  for a funicular body),
+* the Newton steps of the last level and the energy change of the last one,
 * the whole-process wall time of that Evolver run (start-up, the levels below, the force).
 
-Per case it prints one row per level, a Richardson extrapolation of the last two levels
-(error ~ h^2, i.e. 1/4 per refinement; its error estimate is the difference from the last level,
-and the change of the extrapolation between the last two pairs where there are three levels or more),
-and the time to reach 1% in force: the whole-process time of the cheapest level whose force lies
-within 1% of the extrapolated value.
+A level counts only where every Newton solve (the level's and the force's two) converged, the Hessian
+stayed positive definite and no vertex lies inside sphere 0 or outside the wedge.  Per case it prints one row per level, a Richardson
+extrapolation of the last two levels (error ~ h^2, i.e. 1/4 per refinement; its error estimate is
+the larger of the difference from the last level and the change of the extrapolation between the
+last two pairs), the ratio of the last two level-to-level changes (4 for an h^2 error), and the time
+to reach 1% in force: the whole-process time of the cheapest level whose force lies within 1% of the
+extrapolated value.
 
-Checks (``--check``): (a) the same model with a pendular ring's mesh (the bridge of spheres 0 and 2
-alone, at small V) against the exact Young-Laplace bridge of phasefield.exact (pressure, force,
-areas of one bridge); (b) the body's volume and wetted area recomputed from the dumped mesh
-independently of Evolver's constraint integrals (the volume with the field (0, 0, z) over the facets
-and a direct quadrature over the cap; the cap area by quadrature of 1/T over the projected polygon).
+Checks: (a, ``--check``) the same model with a pendular ring's mesh (the bridge of spheres 0 and 2
+alone, at small V) against the exact Young-Laplace bridge of phasefield.exact (energy, pressure, the
+three forces, areas of one bridge); it passes where the extrapolation lies within 0.5% and the finest
+level within 1% of every exact value.  (b, every level, column ``chk V``) the body's volume recomputed
+from the dumped mesh without Evolver's constraint integrals, by the divergence theorem with another
+field ((0, 0, z) instead of r/3) and quadratures over the cap and the thin strips between the contact
+line's chords and the sphere; the cap area likewise (in the JSON).
 
-    python validation/compare_evolver_trimer.py                       # the main case, levels 0-4
-    python validation/compare_evolver_trimer.py --all --json out.json # the five cases
-    python validation/compare_evolver_trimer.py --case 20,0.05,0.3 --levels 3 --check
+    python validation/compare_evolver_trimer.py                       # the main case, levels 0-3
+    python validation/compare_evolver_trimer.py --all --levels 4 --check --json out.json
+    python validation/compare_evolver_trimer.py --case 20,0.05,0.3 --levels 2
 
 Surface Evolver is driven through phasefield.evolver; install it on Debian/Ubuntu with
 ``apt-get install -y --no-install-recommends evolver-nox``.
@@ -149,7 +160,8 @@ def mesh_text(P, side_constraints, liquid_up):
     ``side_constraints`` = (constraint of the s = 0 side, of the s = 1 side); t = 0 is the contact line
     (constraint 4), t = 1 the bisector mirror (constraint 2).  Faces are oriented with their normal
     away from the liquid: ``liquid_up(P)`` tells whether the quads (i, j) -> (i+1, j) -> (i+1, j+1)
-    -> (i, j+1) must be reversed for that.  The one-sided guards: the contact line's vertices and
+    -> (i, j+1) must be reversed for that.  The one-sided guards (for the first gradient steps; see the
+    template): the contact line's vertices and
     edges carry x >= 0 (6) and z >= 0 (7) (a corner vertex only the guard of the mirror it is not on),
     every other vertex, edge and face stays outside sphere 0 (5); the vertices that refinement
     creates inherit them from their edge or face.
@@ -305,7 +317,7 @@ def run_level(theta, gap, volume, level, ns=10, nt=None, topology="funicular", d
     xyz = np.array([[float(q) for q in m.groups()] for m in re.finditer(r"^V \d+ (\S+) (\S+) (\S+)$", out, flags=re.M)])
     ind = independent_check(out, c)
     valid = (
-        bool(len(xyz)) and bool((xyz[:, 1] < c + 1e-9).all() or topology == "pendular") and r["hits"] == 0
+        bool(len(xyz)) and bool((xyz[:, 1] < c + 1e-9).all() or topology == "pendular") and r["violations"] == 0
         and converged and "not positive definite" not in out
     )
     return {
@@ -325,7 +337,7 @@ def run_level(theta, gap, volume, level, ns=10, nt=None, topology="funicular", d
                    "force_solves_de_last": [12 * n["de_last"] for n in force_solves]},
         "check": {"volume": 12 * ind["volume"] / (12 * r["volume"]) - 1, "wetted_area": ind["cap_area"] / r["capa"] - 1,
                   "liquid_gas_area": ind["area"] / r["area"] - 1, "volume_without_curtains": ind["volume_z"] / r["volume"] - 1},
-        "guards_hit": int(r["hits"]),
+        "guard_violations": int(r["violations"]),
         "converged": converged,
         "wall": wall,
         "valid": valid,
@@ -480,7 +492,7 @@ def run_case(theta, gap, volume, levels, ns, nt):
             print(f"{lev:5d}  Evolver failed")
             break
         if not r["valid"]:
-            print(f"{lev:5d}  not valid: converged {r['converged']}, guards hit {r['guards_hit']}, "
+            print(f"{lev:5d}  not valid: converged {r['converged']}, guard violations {r['guard_violations']}, "
                   f"Newton dE {r['newton']['de_last']:.2g} (a contact line past the sphere's equator, or an "
                   "indefinite Hessian)")
             break
