@@ -414,9 +414,10 @@ QUANTITIES = ("energy", "pressure", "force", "force_bisector", "force_contact_li
 
 def extrapolate(rows):
     """Richardson extrapolation (error ~ h^2: 1/4 per refinement) of the last two levels: {name: (value,
-    error estimate, observed ratio)}; the estimate is the larger of |extrapolated - last| and, with three
-    levels or more, the change of the extrapolation from the pair before; the ratio is that of the last
-    two level-to-level changes (4 where the error is ~ h^2; None with fewer than three levels)."""
+    error estimate, observed ratio)}; the estimate is the largest of |extrapolated - last| and, with three
+    levels or more, the change of the extrapolation from the pair before and its difference from the
+    geometric extrapolation with the observed ratio (where that ratio exceeds 1); the ratio is that of
+    the last two level-to-level changes (4 where the error is ~ h^2; None with fewer than three levels)."""
     out = {}
     if len(rows) < 2:
         return out
@@ -429,6 +430,8 @@ def extrapolate(rows):
             z = rows[-3][q]
             err = max(err, abs(ex - (a + (a - z) / 3.0)))
             ratio = (a - z) / (b - a) if b != a else math.inf
+            if 1 < ratio < math.inf:
+                err = max(err, abs(ex - (b + (b - a) / (ratio - 1))))
         out[q] = (ex, err, ratio)
     return out
 
@@ -492,9 +495,10 @@ def run_case(theta, gap, volume, levels, ns, nt):
             print(f"{lev:5d}  Evolver failed")
             break
         if not r["valid"]:
-            print(f"{lev:5d}  not valid: converged {r['converged']}, guard violations {r['guard_violations']}, "
-                  f"Newton dE {r['newton']['de_last']:.2g} (a contact line past the sphere's equator, or an "
-                  "indefinite Hessian)")
+            fs = ", ".join(f"{d:.2g}" for d in r["newton"]["force_solves_de_last"])
+            print(f"{lev:5d}  not valid: Newton converged {r['converged']} (last dE {r['newton']['de_last']:.2g}, "
+                  f"force solves {fs}), guard violations {r['guard_violations']} (or a vertex past sphere 0's "
+                  "equator, or an indefinite Hessian)")
             break
         rows.append(r)
         print(f"{lev:5d} {r['facets']:6d} {r['energy']:11.6f} {r['pressure']:10.5f} {r['force']:10.5f} "
