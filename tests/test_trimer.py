@@ -11,12 +11,15 @@ sweeps take a minute or more each (the slow tier); the default tier relaxes one 
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from phasefield import simulate
+from phasefield import evolver, simulate
 from phasefield import sweep as run_sweep
 from phasefield.builders import triangle_centers
 from phasefield.io.config import load_scene, read_config_file
@@ -129,3 +132,35 @@ def test_pendular_rings_coalesce_into_a_trimer():
     assert last["volume"] == pytest.approx(0.24, rel=1e-9)
     # the trimer pulls harder than the rings did (a larger wetted area at a lower pressure)
     assert np.linalg.norm(last["forces"][0]) > np.linalg.norm(first["forces"][0])
+
+
+@pytest.mark.skipif(not evolver.available(), reason="Surface Evolver is not installed (apt-get install evolver-nox)")
+def test_the_funicular_trimer_agrees_with_surface_evolver(tmp_path):
+    """The equilateral funicular trimer (theta 20 deg, gaps 0.05, V 0.3) against the independent Surface Evolver
+    model (validation/compare_evolver_trimer.py: a 1/12 wedge, refined three times and extrapolated): the force on
+    each sphere within 1% and the Laplace pressure within 1.5% at 10 cells per meniscus (measured -0.25% and
+    -0.43%).  Both are sensitive to the physics: theta 20 -> 40 deg moves Evolver's force by 20%, V 0.3 -> 0.2
+    its pressure by 39%."""
+    out = tmp_path / "evolver.json"
+    script = Path(__file__).resolve().parents[1] / "validation" / "compare_evolver_trimer.py"
+    subprocess.run(
+        [sys.executable, str(script), "--case", "20,0.05,0.3", "--levels", "2", "--json", str(out)],
+        check=True,
+        capture_output=True,
+        timeout=600,
+    )
+    ref = json.loads(out.read_text())["cases"][0]["extrapolated"]
+    scene = load_scene(
+        {
+            "spheres": [
+                {"center": [float(v) for v in c], "radius": 1.0, "contact_angle": 20.0} for c in triangle_centers(0.05)
+            ],
+            "liquid": {"volume": 0.3},
+            "grid": {"cells_per_meniscus": 10},
+        }
+    )
+    res = simulate(scene)
+    assert [c["spheres"] for c in res.clusters] == [[0, 1, 2]]
+    for s in res.spheres:
+        assert np.linalg.norm(s["force"]) == pytest.approx(ref["force"]["value"], rel=0.01)
+    assert res.laplace_pressure == pytest.approx(ref["pressure"]["value"], rel=0.015)

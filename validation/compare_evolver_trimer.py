@@ -122,7 +122,10 @@ def funicular_points(theta, gap, volume, ns, nt):
         for j in range(nt + 1):
             t = j / nt
             P[i, j] = (
-                (1 - t) * bc(s) + t * ad(s) + (1 - s) * (B + t * (A - B)) + s * (C + t * (D - C))
+                (1 - t) * bc(s)
+                + t * ad(s)
+                + (1 - s) * (B + t * (A - B))
+                + s * (C + t * (D - C))
                 - ((1 - s) * (1 - t) * B + s * (1 - t) * C + (1 - s) * t * A + s * t * D)
             )
     return P
@@ -215,8 +218,12 @@ def mesh_text(P, side_constraints, liquid_up):
     nf = 0
     for i in range(ns):
         for j in range(nt):
-            loop = [eid[(i, j), (i + 1, j)], eid[(i + 1, j), (i + 1, j + 1)], -eid[(i, j + 1), (i + 1, j + 1)],
-                    -eid[(i, j), (i, j + 1)]]
+            loop = [
+                eid[(i, j), (i + 1, j)],
+                eid[(i + 1, j), (i + 1, j + 1)],
+                -eid[(i, j + 1), (i + 1, j + 1)],
+                -eid[(i, j), (i, j + 1)],
+            ]
             if flip:  # the reverse traversal of the reversed edges
                 loop = loop[::-1]
             nf += 1
@@ -317,8 +324,11 @@ def run_level(theta, gap, volume, level, ns=10, nt=None, topology="funicular", d
     xyz = np.array([[float(q) for q in m.groups()] for m in re.finditer(r"^V \d+ (\S+) (\S+) (\S+)$", out, flags=re.M)])
     ind = independent_check(out, c)
     valid = (
-        bool(len(xyz)) and bool((xyz[:, 1] < c + 1e-9).all() or topology == "pendular") and r["violations"] == 0
-        and converged and "not positive definite" not in out
+        bool(len(xyz))
+        and bool((xyz[:, 1] < c + 1e-9).all() or topology == "pendular")
+        and r["violations"] == 0
+        and converged
+        and "not positive definite" not in out
     )
     return {
         "level": level,
@@ -333,10 +343,18 @@ def run_level(theta, gap, volume, level, ns=10, nt=None, topology="funicular", d
         "wetted_area": 4 * r["capa"],
         "volume": 12 * r["volume"],
         "axis_height": r["haxis"],
-        "newton": {"steps": int(last["steps"]), "de_prev": 12 * last["de_prev"], "de_last": 12 * last["de_last"],
-                   "force_solves_de_last": [12 * n["de_last"] for n in force_solves]},
-        "check": {"volume": 12 * ind["volume"] / (12 * r["volume"]) - 1, "wetted_area": ind["cap_area"] / r["capa"] - 1,
-                  "liquid_gas_area": ind["area"] / r["area"] - 1, "volume_without_curtains": ind["volume_z"] / r["volume"] - 1},
+        "newton": {
+            "steps": int(last["steps"]),
+            "de_prev": 12 * last["de_prev"],
+            "de_last": 12 * last["de_last"],
+            "force_solves_de_last": [12 * n["de_last"] for n in force_solves],
+        },
+        "check": {
+            "volume": 12 * ind["volume"] / (12 * r["volume"]) - 1,
+            "wetted_area": ind["cap_area"] / r["capa"] - 1,
+            "liquid_gas_area": ind["area"] / r["area"] - 1,
+            "volume_without_curtains": ind["volume_z"] / r["volume"] - 1,
+        },
         "guard_violations": int(r["violations"]),
         "converged": converged,
         "wall": wall,
@@ -374,8 +392,10 @@ def independent_check(out, c, n=10):
     differs, so the check adds the r/3 flux of the curtains to Evolver's side.  Returns the area, the
     cap area, the volume with the field (0, 0, z) brought to Evolver's closure (``volume``), and that
     volume without the curtains (``volume_z``; differs from Evolver's by O(h^2))."""
-    V = {int(m[1]): np.array([float(m[2]), float(m[3]), float(m[4])])
-         for m in re.finditer(r"^V (\d+) (\S+) (\S+) (\S+)$", out, re.M)}
+    V = {
+        int(m[1]): np.array([float(m[2]), float(m[3]), float(m[4])])
+        for m in re.finditer(r"^V (\d+) (\S+) (\S+) (\S+)$", out, re.M)
+    }
     F = [tuple(map(int, m.groups())) for m in re.finditer(r"^F (\d+) (\d+) (\d+)$", out, re.M)]
     C = [tuple(map(int, m.groups())) for m in re.finditer(r"^C (\d+) (\d+)$", out, re.M)]
     area = vol_z = 0.0
@@ -452,12 +472,24 @@ def pendular_check(theta=20.0, gap=0.05, volume=0.03, levels=3, ns=12):
     from phasefield.exact import young_laplace as yl
 
     ex = yl.bridge_fixed_volume(volume / 3.0, gap, theta)
-    exact = {"energy": ex.surface_energy, "pressure": ex.laplace_pressure, "force": ex.force,
-             "force_bisector": ex.force, "force_contact_line": ex.force, "liquid_gas_area": ex.liquid_gas_area,
-             "wetted_area": ex.wetted_area}
-    print(f"check (a): pendular rings theta={theta:g} gap={gap:g} V={volume:g} (each ring V/3) against the exact bridge")
+    exact = {
+        "energy": ex.surface_energy,
+        "pressure": ex.laplace_pressure,
+        "force": ex.force,
+        "force_bisector": ex.force,
+        "force_contact_line": ex.force,
+        "liquid_gas_area": ex.liquid_gas_area,
+        "wetted_area": ex.wetted_area,
+    }
+    print(
+        f"check (a): pendular rings theta={theta:g} gap={gap:g} V={volume:g} (each ring V/3) against the exact bridge"
+    )
     print("  exact: " + "  ".join(f"{q} {v:.6f}" for q, v in exact.items()))
-    print(f"  {'level':>5} {'facets':>6} " + " ".join(f"{q[:12]:>12}" for q in exact) + f" {'newton dE':>10} {'wall s':>7}")
+    print(
+        f"  {'level':>5} {'facets':>6} "
+        + " ".join(f"{q[:12]:>12}" for q in exact)
+        + f" {'newton dE':>10} {'wall s':>7}"
+    )
     rows = []
     for lev in range(levels + 1):
         r = run_level(theta, gap, volume, lev, ns=ns, topology="pendular")
@@ -466,19 +498,31 @@ def pendular_check(theta=20.0, gap=0.05, volume=0.03, levels=3, ns=12):
             break
         s3 = math.sqrt(3.0)
         ring = {  # one ring: the wedge is a quarter of it; the trimer force is sqrt(3) times the ring's
-            "level": lev, "energy": r["energy"] / 3, "pressure": r["pressure"], "force": r["force"] / s3,
-            "force_bisector": r["force_bisector"] / s3, "force_contact_line": r["force_contact_line"] / s3,
-            "liquid_gas_area": r["liquid_gas_area"] / 3, "wetted_area": r["raw"]["capa"] * 2,
-            "wall": r["wall"], "check": r["check"],
+            "level": lev,
+            "energy": r["energy"] / 3,
+            "pressure": r["pressure"],
+            "force": r["force"] / s3,
+            "force_bisector": r["force_bisector"] / s3,
+            "force_contact_line": r["force_contact_line"] / s3,
+            "liquid_gas_area": r["liquid_gas_area"] / 3,
+            "wetted_area": r["raw"]["capa"] * 2,
+            "wall": r["wall"],
+            "check": r["check"],
         }
         rows.append(ring)
-        print(f"  {lev:5d} {r['facets']:6d} " + " ".join(f"{ring[q] / v - 1:+12.4%}" for q, v in exact.items())
-              + f" {r['newton']['de_last']:10.1e} {r['wall']:7.2f}")
+        print(
+            f"  {lev:5d} {r['facets']:6d} "
+            + " ".join(f"{ring[q] / v - 1:+12.4%}" for q, v in exact.items())
+            + f" {r['newton']['de_last']:10.1e} {r['wall']:7.2f}"
+        )
     exr = extrapolate(rows)
     if exr:
         print(f"  {'extr.':>5} {'':6} " + " ".join(f"{exr[q][0] / v - 1:+12.4%}" for q, v in exact.items()))
-    ok = bool(exr) and all(abs(exr[q][0] / v - 1) <= 0.005 for q, v in exact.items()) and all(
-        abs(rows[-1][q] / v - 1) <= 0.01 for q, v in exact.items())
+    ok = (
+        bool(exr)
+        and all(abs(exr[q][0] / v - 1) <= 0.005 for q, v in exact.items())
+        and all(abs(rows[-1][q] / v - 1) <= 0.01 for q, v in exact.items())
+    )
     print(f"  check (a) {'PASSED' if ok else 'FAILED'} (extrapolation within 0.5%, finest level within 1%)")
     return {"exact": exact, "rows": rows, "extrapolated": {q: v[0] for q, v in exr.items()}, "passed": ok}
 
@@ -486,8 +530,10 @@ def pendular_check(theta=20.0, gap=0.05, volume=0.03, levels=3, ns=12):
 def run_case(theta, gap, volume, levels, ns, nt):
     """The table of one case; returns its rows, extrapolation and time to 1%."""
     print(f"\ncase theta={theta:g} gap={gap:g} V={volume:g}")
-    print(f"{'level':>5} {'facets':>6} {'E':>11} {'dp':>10} {'F (vw)':>10} {'F bisect':>10} {'F c.line':>10} "
-          f"{'A_lg':>9} {'A_wet':>9} {'h_axis':>7} {'Newton':>6} {'last dE':>9} {'chk V':>8} {'wall s':>7}")
+    print(
+        f"{'level':>5} {'facets':>6} {'E':>11} {'dp':>10} {'F (vw)':>10} {'F bisect':>10} {'F c.line':>10} "
+        f"{'A_lg':>9} {'A_wet':>9} {'h_axis':>7} {'Newton':>6} {'last dE':>9} {'chk V':>8} {'wall s':>7}"
+    )
     rows = []
     for lev in range(levels + 1):
         r = run_level(theta, gap, volume, lev, ns, nt)
@@ -496,15 +542,19 @@ def run_case(theta, gap, volume, levels, ns, nt):
             break
         if not r["valid"]:
             fs = ", ".join(f"{d:.2g}" for d in r["newton"]["force_solves_de_last"])
-            print(f"{lev:5d}  not valid: Newton converged {r['converged']} (last dE {r['newton']['de_last']:.2g}, "
-                  f"force solves {fs}), guard violations {r['guard_violations']} (or a vertex past sphere 0's "
-                  "equator, or an indefinite Hessian)")
+            print(
+                f"{lev:5d}  not valid: Newton converged {r['converged']} (last dE {r['newton']['de_last']:.2g}, "
+                f"force solves {fs}), guard violations {r['guard_violations']} (or a vertex past sphere 0's "
+                "equator, or an indefinite Hessian)"
+            )
             break
         rows.append(r)
-        print(f"{lev:5d} {r['facets']:6d} {r['energy']:11.6f} {r['pressure']:10.5f} {r['force']:10.5f} "
-              f"{r['force_bisector']:10.5f} {r['force_contact_line']:10.5f} {r['liquid_gas_area']:9.5f} "
-              f"{r['wetted_area']:9.5f} {r['axis_height']:7.4f} {r['newton']['steps']:6d} "
-              f"{r['newton']['de_last']:9.1e} {r['check']['volume']:8.1e} {r['wall']:7.2f}")
+        print(
+            f"{lev:5d} {r['facets']:6d} {r['energy']:11.6f} {r['pressure']:10.5f} {r['force']:10.5f} "
+            f"{r['force_bisector']:10.5f} {r['force_contact_line']:10.5f} {r['liquid_gas_area']:9.5f} "
+            f"{r['wetted_area']:9.5f} {r['axis_height']:7.4f} {r['newton']['steps']:6d} "
+            f"{r['newton']['de_last']:9.1e} {r['check']['volume']:8.1e} {r['wall']:7.2f}"
+        )
     ex = extrapolate(rows)
     if ex:
         print("extrap " + "  ".join(f"{q} {v:.6g} +- {e:.2g}" for q, (v, e, _) in ex.items()))
@@ -515,24 +565,38 @@ def run_case(theta, gap, volume, levels, ns, nt):
             print(f"time to 1% in force: level {t[0]}, {t[1]:.3f} s whole process")
     else:
         t = None
-    return {"case": {"theta": theta, "gap": gap, "volume": volume},
-            "rows": [{k: v for k, v in r.items() if k != "raw"} for r in rows],
-            "extrapolated": {q: {"value": v, "error": e, "ratio": k} for q, (v, e, k) in ex.items()},
-            "time_to_1pct": {"level": t[0], "wall_s": t[1]} if t else None}
+    return {
+        "case": {"theta": theta, "gap": gap, "volume": volume},
+        "rows": [{k: v for k, v in r.items() if k != "raw"} for r in rows],
+        "extrapolated": {q: {"value": v, "error": e, "ratio": k} for q, (v, e, k) in ex.items()},
+        "time_to_1pct": {"level": t[0], "wall_s": t[1]} if t else None,
+    }
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--case", action="append", default=[], help="THETA,GAP,V (repeatable); default the main case 20,0.05,0.3")
+    ap.add_argument(
+        "--case", action="append", default=[], help="THETA,GAP,V (repeatable); default the main case 20,0.05,0.3"
+    )
     ap.add_argument("--all", action="store_true", help="the five cases of the benchmark")
     ap.add_argument("--levels", type=int, default=3, help="refinements (levels 0..LEVELS are run)")
     ap.add_argument("--ns", type=int, default=10, help="starting quads along the contact line")
-    ap.add_argument("--nt", type=int, default=None, help="starting quads from the contact line to the bisector mirror "
-                    "(default: about square quads)")
-    ap.add_argument("--check", action="store_true", help="also run check (a), the pendular rings against the exact bridge")
+    ap.add_argument(
+        "--nt",
+        type=int,
+        default=None,
+        help="starting quads from the contact line to the bisector mirror (default: about square quads)",
+    )
+    ap.add_argument(
+        "--check", action="store_true", help="also run check (a), the pendular rings against the exact bridge"
+    )
     ap.add_argument("--check-levels", type=int, default=3, help="refinements of check (a)")
     ap.add_argument("--json", help="write the results here")
-    ap.add_argument("--write-model", action="store_true", help="rewrite the mesh of validation/evolver/trimer_twelfth.fe for the main case")
+    ap.add_argument(
+        "--write-model",
+        action="store_true",
+        help="rewrite the mesh of validation/evolver/trimer_twelfth.fe for the main case",
+    )
     args = ap.parse_args(argv)
     if args.write_model:
         MODEL.write_text(datafile(*MAIN, ns=args.ns, nt=args.nt))
