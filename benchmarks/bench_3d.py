@@ -17,14 +17,26 @@ too), the force on sphere 0, the Laplace pressure and the energy; then, per scen
 relative differences from the baseline and the ratios of its times to the baseline's.  Times depend on the machine and on what else
 runs on it: compare the ratios of one run, not times across runs.
 
-    python benchmarks/bench_3d.py                      # levels 10 14 22 (about 3 min on 2 cores)
+With ``--evolver`` it also times the anchor of the trimer's cost in the same run: Surface Evolver's model of
+the same trimer (validation/compare_evolver_trimer.py, levels 0-2, extrapolated) and the whole process of
+``python -m phasefield run configs/trimer.yaml`` (the defaults: 22 cells per meniscus), and prints both
+whole-process times, phasefield's force and pressure against Evolver's extrapolated ones, and the ratio of
+phasefield's time to Evolver's time to 1% in force (its cheapest level within 1% of the extrapolation).
+
+    python benchmarks/bench_3d.py                      # levels 10 14 22 (about 5 min on 2 cores)
+    python benchmarks/bench_3d.py --levels 10 14 22 32 --evolver
     python benchmarks/bench_3d.py --levels 10 --scenes trimer
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import subprocess
 import sys
+import tempfile
+import time
+from pathlib import Path
 
 import numpy as np
 
@@ -68,6 +80,56 @@ def trimer(level: float, solver: dict):
 
 
 SCENES = {"pendular": pendular, "trimer": trimer}
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def evolver_anchor() -> int:
+    """Surface Evolver and ``phasefield run`` on the trimer of configs/trimer.yaml, each a whole process."""
+    from phasefield import evolver
+
+    if not evolver.available():
+        print("\nSurface Evolver is not installed (apt-get install evolver-nox): no anchor")
+        return 0
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "evolver.json"
+        script = ROOT / "validation" / "compare_evolver_trimer.py"
+        subprocess.run(
+            [sys.executable, str(script), "--case", "20,0.05,0.3", "--levels", "2", "--json", str(out)],
+            check=True,
+            capture_output=True,
+        )
+        case = json.loads(out.read_text())["cases"][0]
+        t0 = time.perf_counter()
+        subprocess.run(
+            [sys.executable, "-m", "phasefield", "run", str(ROOT / "configs" / "trimer.yaml"), "--out", tmp + "/run"],
+            check=True,
+            capture_output=True,
+        )
+        t_pf = time.perf_counter() - t0
+        res = json.loads((Path(tmp) / "run" / "result.json").read_text())
+    ex = case["extrapolated"]
+    f_ev, dp_ev = ex["force"]["value"], ex["pressure"]["value"]
+    f_pf = float(np.mean([np.linalg.norm(s["force"]) for s in res["spheres"]]))
+    dp_pf = res["laplace_pressure"]
+    t1 = case["time_to_1pct"]
+    print(
+        "\nthe trimer (theta 20, gaps 0.05, V 0.3): Surface Evolver against phasefield run at the defaults, each a whole process"
+    )
+    for r in case["rows"]:
+        print(
+            f"  Evolver level {r['level']}: {r['facets']} facets, F {r['force']:.5f}, dp {r['pressure']:.5f}, {r['wall']:.2f} s"
+        )
+    print(
+        f"  Evolver extrapolated: F {f_ev:.5f} +- {ex['force']['error']:.1g}, dp {dp_ev:.5f} +- {ex['pressure']['error']:.1g}"
+    )
+    print(
+        f"  phasefield: F {f_pf:.5f} ({f_pf / f_ev - 1:+.2%}), dp {dp_pf:.5f} ({dp_pf / dp_ev - 1:+.2%}), {t_pf:.2f} s"
+    )
+    if t1:
+        print(
+            f"  Evolver's time to 1% in force: level {t1['level']}, {t1['wall_s']:.2f} s; ratio {t_pf / t1['wall_s']:.1f}x (target 10x)"
+        )
+    return 0
 
 
 def run(make, level, solver) -> dict:
@@ -92,6 +154,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--levels", type=float, nargs="+", default=[10.0, 14.0, 22.0], help="cells per meniscus")
     ap.add_argument("--scenes", nargs="+", choices=sorted(SCENES), default=["pendular", "trimer"])
+    ap.add_argument("--evolver", action="store_true", help="also the Surface Evolver anchor of the trimer's cost")
     args = ap.parse_args(argv)
     for make in SCENES.values():  # compile every kernel before timing
         for solver in VARIANTS.values():
@@ -134,6 +197,8 @@ def main(argv=None) -> int:
     )
     for name, level, variant, rs, rw, df, dp, de in summary:
         print(f"{name:9s} {level:5g} {variant:12s} {rs:8.2f} {rw:7.2f} {df:9.1e} {dp:9.1e} {de:9.1e}")
+    if args.evolver:
+        evolver_anchor()
     return 0
 
 

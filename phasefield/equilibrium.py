@@ -183,9 +183,10 @@ def relax_scene(
     coarse = None
     if restart is None and warm_start is None:
         reach = gridmod.choose_initial_reach(scene)
-        g = _initial_grid(scene, h, eps, mirrors, reach)
+        region = gridmod.liquid_region_sample(scene, reach, n=96)
+        g = _initial_grid(scene, h, eps, mirrors, reach, region)
         if method == "lbfgs" and scene.solver.coarse_start:
-            coarse = _coarse_start(scene, g, h, eps, mirrors, kappa_scale, reach)
+            coarse = _coarse_start(scene, g, h, eps, mirrors, kappa_scale, reach, region)
         phi = coarse.pop("phi") if coarse is not None else gridmod.initial_field(scene, g, reach)
 
     show = _progress_printer(mirrors.factor) if progress else None
@@ -198,8 +199,13 @@ def relax_scene(
     writers: list = []  # one snapshot writer per grid; the last holds the last checked state
 
     def callback_for(grid):
-        writer = _SnapshotWriter(scene, grid, snapshot_path, model, h, eps, mirrors) if snapshot_path else None
-        if writer is not None:
+        writer = None
+        if snapshot_path and writers and writers[-1].g is grid:
+            writer = writers[-1]  # the same grid again (the narrow band rebuilt): the same checkpoints
+        elif snapshot_path:
+            writer = _SnapshotWriter(scene, grid, snapshot_path, model, h, eps, mirrors)
+            if writers:
+                writer.written = writers[-1].written  # checkpoints every 10 s across box growths too
             writers.append(writer)
         if show is None and writer is None:
             return None
@@ -280,14 +286,15 @@ COARSE_START_RATIO = 2.0
 COARSE_START_CELLS = 300_000
 
 
-def _initial_grid(scene, h, eps, mirrors, reach):
+def _initial_grid(scene, h, eps, mirrors, reach, region):
     """The grid of spacing ``h`` over the box around the initial lens of ``reach``
-    (:func:`phasefield.grid.initial_box`), clipped to the reduced box of ``mirrors``."""
-    lo, hi = mirrors.clip_box(*gridmod.initial_box(scene, h, eps, reach))
+    (:func:`phasefield.grid.initial_box`, ``region`` its sample of the lens), clipped to the reduced box of
+    ``mirrors``."""
+    lo, hi = mirrors.clip_box(*gridmod.initial_box(scene, h, eps, reach, region))
     return gridmod.build_grid(scene, h, eps, lo, hi)
 
 
-def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, reach) -> dict | None:
+def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, reach, region) -> dict | None:
     """The start of a fresh 3-D relaxation on ``g``: the scene relaxed on a grid :data:`COARSE_START_RATIO`
     times coarser (spacing and interface width both, so the same cells per width and the same lattice
     correction ``kappa_scale``), itself started the same way when large, sampled onto ``g``.  Most of what a
@@ -300,8 +307,8 @@ def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, reach) -> dict | None:
     hc, epsc = h * COARSE_START_RATIO, eps * COARSE_START_RATIO
     coarse = dataclasses.replace(scene, grid=dataclasses.replace(scene.grid, spacing=hc, interface_width=epsc))
     model = EnergyModel.for_scene(coarse, epsc, kappa_scale=kappa_scale)
-    gc = _initial_grid(coarse, hc, epsc, mirrors, reach)
-    deeper = _coarse_start(coarse, gc, hc, epsc, mirrors, kappa_scale, reach)
+    gc = _initial_grid(coarse, hc, epsc, mirrors, reach, region)
+    deeper = _coarse_start(coarse, gc, hc, epsc, mirrors, kappa_scale, reach, region)
     phic = deeper["phi"] if deeper is not None else gridmod.initial_field(coarse, gc, reach)
     settled = relax_until_settled(
         coarse,

@@ -415,19 +415,20 @@ def grid_of_field(scene, h, eps, origin, phi) -> tuple[Grid, np.ndarray]:
     return grid, field
 
 
-def initial_box(scene, h, eps, reach):
+def initial_box(scene, h, eps, reach, sample=None):
     """Box [lo, hi] around the initial liquid, with room for the wall margin
     inside the solids beneath it and for the liquid to spread.
 
     The box is the bounding box of the initial liquid dilated by
     ``solid_margin`` widths into the solids only (the diffuse wall under the
     wetted caps), padded by ``box_margin`` widths and 15% of the liquid's
-    extent all round.
+    extent all round.  ``sample`` is ``liquid_region_sample(scene, reach, n=96)`` when the caller has it
+    (it depends on the spheres and the reach only: a coarse start asks for the boxes of two spacings).
     """
     # imported on use: scipy's submodules add 0.1-0.3 s each to start-up; only this step needs this one
     from scipy import ndimage
 
-    pts, mask, cell = liquid_region_sample(scene, reach, n=96)
+    pts, mask, cell = sample if sample is not None else liquid_region_sample(scene, reach, n=96)
     if not mask.any():
         raise ConfigError("liquid", "the initial liquid region is empty")
     wall = scene.grid.solid_margin * eps

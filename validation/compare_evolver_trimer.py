@@ -44,6 +44,10 @@ line's chords and the sphere; the cap area likewise (in the JSON).
     python validation/compare_evolver_trimer.py                       # the main case, levels 0-3
     python validation/compare_evolver_trimer.py --all --levels 4 --check --json out.json
     python validation/compare_evolver_trimer.py --case 20,0.05,0.3 --levels 2
+    python validation/compare_evolver_trimer.py --all --levels 4 --phasefield   # docs/validation.md's table
+
+With ``--phasefield`` each case is also solved by phasefield at its default settings and its force, pressure,
+energy and areas are printed against Evolver's extrapolated values.
 
 Surface Evolver is driven through phasefield.evolver; install it on Debian/Ubuntu with
 ``apt-get install -y --no-install-recommends evolver-nox``.
@@ -573,6 +577,49 @@ def run_case(theta, gap, volume, levels, ns, nt):
     }
 
 
+def phasefield_case(theta, gap, volume, accuracy=None):
+    """phasefield's funicular trimer of the same case at the default settings (or ``accuracy``): the force
+    on each sphere (mean magnitude), the Laplace pressure, the energy, the liquid-gas area and the wetted
+    area per sphere (sharp measures), the bodies, the wall time."""
+    from phasefield import simulate
+    from phasefield.builders import triangle_centers
+    from phasefield.io.config import load_scene
+
+    config = {
+        "spheres": [
+            {"center": [float(v) for v in c], "radius": 1.0, "contact_angle": theta} for c in triangle_centers(gap)
+        ],
+        "liquid": {"volume": volume},
+    }
+    if accuracy is not None:
+        config["accuracy"] = accuracy
+    res = simulate(load_scene(config))
+    surface = res.surface or {}
+    return {
+        "force": float(np.mean([np.linalg.norm(s["force"]) for s in res.spheres])),
+        "pressure": float(res.laplace_pressure),
+        "energy": float(res.energy),
+        "liquid_gas_area": surface.get("liquid_gas_area"),
+        "wetted_area": float(np.mean([s["wetted_area"] for s in res.spheres])),
+        "bodies": [c["spheres"] for c in res.clusters],
+        "converged": bool(res.converged),
+        "wall": float(res.wall_time_s),
+    }
+
+
+def compare(case, pf):
+    """Print phasefield's values against Evolver's extrapolated ones (relative differences)."""
+    ex = case["extrapolated"]
+    print(f"phasefield: bodies {pf['bodies']}, converged {pf['converged']}, {pf['wall']:.1f} s")
+    for q in ("force", "pressure", "energy", "liquid_gas_area", "wetted_area"):
+        if pf.get(q) is None or q not in ex:
+            continue
+        ref = ex[q]["value"]
+        print(
+            f"  {q:16s} phasefield {pf[q]:11.5f}  Evolver {ref:11.5f} +- {ex[q]['error']:.1g}  {pf[q] / ref - 1:+.2%}"
+        )
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument(
@@ -592,6 +639,7 @@ def main(argv=None):
     )
     ap.add_argument("--check-levels", type=int, default=3, help="refinements of check (a)")
     ap.add_argument("--json", help="write the results here")
+    ap.add_argument("--phasefield", action="store_true", help="also solve each case with phasefield at the defaults")
     ap.add_argument(
         "--write-model",
         action="store_true",
@@ -609,7 +657,11 @@ def main(argv=None):
     if args.check:
         report["pendular_check"] = pendular_check(levels=args.check_levels)
     for theta, gap, volume in cases:
-        report["cases"].append(run_case(theta, gap, volume, args.levels, args.ns, args.nt))
+        case = run_case(theta, gap, volume, args.levels, args.ns, args.nt)
+        if args.phasefield and case["extrapolated"]:
+            case["phasefield"] = phasefield_case(theta, gap, volume)
+            compare(case, case["phasefield"])
+        report["cases"].append(case)
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(report, fh, indent=1)
