@@ -140,8 +140,8 @@ def test_box_grows_when_the_liquid_reaches_it(monkeypatch):
     normal = simulate(scene)
     original = gridmod.initial_box
 
-    def tight_box(scene_, h, eps, reach):
-        lo, hi = original(scene_, h, eps, reach)
+    def tight_box(scene_, h, eps, reach, sample=None):
+        lo, hi = original(scene_, h, eps, reach, sample)
         mid = 0.5 * (lo + hi)
         shrink = np.array([0.55, 0.55, 1.0])  # cuts through the bridge laterally
         return mid - shrink * (mid - lo), mid + shrink * (hi - mid)
