@@ -200,9 +200,7 @@ def relax_scene(
 
     def callback_for(grid):
         writer = None
-        if snapshot_path and writers and writers[-1].g is grid:
-            writer = writers[-1]  # the same grid again (the narrow band rebuilt): the same checkpoints
-        elif snapshot_path:
+        if snapshot_path:
             writer = _SnapshotWriter(scene, grid, snapshot_path, model, h, eps, mirrors)
             if writers:
                 writer.written = writers[-1].written  # checkpoints every 10 s across box growths too
@@ -220,16 +218,13 @@ def relax_scene(
         return check
 
     try:
-        settled = relax_until_settled(
+        settled = _settle(
             scene,
             g,
             phi,
-            lambda grid, regions: DiscreteProblem(scene, grid, model, mirrors, regions=regions),
+            model,
+            mirrors,
             relax,
-            scene.solver,
-            volume=None if scene.volume is None else scene.volume / mirrors.factor,
-            pressure=scene.pressure,
-            mirrors=mirrors,
             constraint=constraint,
             watch=watch,
             watch_field=watch_field,
@@ -286,6 +281,24 @@ COARSE_START_RATIO = 2.0
 COARSE_START_CELLS = 300_000
 
 
+def _settle(scene, g, phi, model, mirrors, relax, **options):
+    """:func:`phasefield.relaxation.relax_until_settled` of a 3-D ``scene`` on ``g`` (its discrete problem,
+    its solver settings, its volume on the reduced box of ``mirrors``, or its pressure); ``options`` are the
+    loop's others."""
+    return relax_until_settled(
+        scene,
+        g,
+        phi,
+        lambda grid, regions: DiscreteProblem(scene, grid, model, mirrors, regions=regions),
+        relax,
+        scene.solver,
+        volume=None if scene.volume is None else scene.volume / mirrors.factor,
+        pressure=scene.pressure,
+        mirrors=mirrors,
+        **options,
+    )
+
+
 def _initial_grid(scene, h, eps, mirrors, reach, region):
     """The grid of spacing ``h`` over the box around the initial lens of ``reach``
     (:func:`phasefield.grid.initial_box`, ``region`` its sample of the lens), clipped to the reduced box of
@@ -310,16 +323,13 @@ def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, reach, region) -> dict
     gc = _initial_grid(coarse, hc, epsc, mirrors, reach, region)
     deeper = _coarse_start(coarse, gc, hc, epsc, mirrors, kappa_scale, reach, region)
     phic = deeper["phi"] if deeper is not None else gridmod.initial_field(coarse, gc, reach)
-    settled = relax_until_settled(
+    settled = _settle(
         coarse,
         gc,
         phic,
-        lambda grid, regions: DiscreteProblem(coarse, grid, model, mirrors, regions=regions),
+        model,
+        mirrors,
         lbfgs.relax_lbfgs,
-        coarse.solver,
-        volume=None if scene.volume is None else scene.volume / mirrors.factor,
-        pressure=scene.pressure,
-        mirrors=mirrors,
         warnings=[],  # the coarse state is only a start: what the fine relaxation ends at is reported
         narrow_band=scene.solver.narrow_band,
     )

@@ -94,8 +94,8 @@ def relax_until_settled(
         callback=, **relax_options)`` (:func:`phasefield.solvers.lbfgs.relax_lbfgs`,
         :func:`phasefield.solvers.cahn_hilliard.relax_cahn_hilliard`).
     callback_for
-        ``callback_for(grid)`` gives the callable (or None) to call at every convergence check on that
-        grid with (iteration, phi, info); when it returns True the relaxation stops there and is not
+        ``callback_for(grid)`` (asked once per grid) gives the callable (or None) to call at every
+        convergence check on that grid with (iteration, phi, info); when it returns True the relaxation stops there and is not
         resumed (reason "stopped": a sweep that only needs to know that a bridge broke).
     warnings
         Appended to (the box that stopped growing).
@@ -112,20 +112,24 @@ def relax_until_settled(
     solve_time, evaluations = 0.0, 0
     options = relax_options or {}
     made = (None, None, None)  # (grid, constraint, problem): a band rebuild keeps the problem
+    watched = (None, None)  # (grid, callback): one callback per grid, kept across band rebuilds
     while True:
         if made[0] is not grid or made[1] is not constraint:
             made = (grid, constraint, problem_for(grid, constraint.regions if constraint is not None else None))
         problem = made[2]
+        if watched[0] is not grid:
+            watched = (grid, callback_for(grid) if callback_for is not None else None)
         banded = narrow_band and constraint is None and rebuilds < MAX_BAND_REBUILDS
         if banded:
             problem = discrete.NarrowBand(problem, phi, discrete.narrow_band(problem, phi, pressure or 0.0))
-        user = callback_for(grid) if callback_for is not None else None
+        user = watched[1]
         events = {"stopped": False, "ruptured": False, "reached": False, "band": False}
         last_bridged = [watch_field[1] if watch_field[0] is grid else None]
 
         def check(it, x, info, _g=grid, _user=user, _watch=watch, _growths=growths, _p=problem, _banded=banded):
-            # the solver's unknowns: the whole field, or the band's cells of it
-            phi_now = _p.expand(x) if _banded else x
+            # the solver's unknowns: the whole field, or the band's cells of it (expanded only when looked at)
+            wanted = _user is not None or _watch is not None or grow_early
+            phi_now = _p.expand(x) if _banded and wanted else x
             if _user is not None and bool(_user(it, phi_now, info)):
                 events["stopped"] = True
                 return True
