@@ -74,6 +74,14 @@ def wall(cmd, env=ENV):
     return time.perf_counter() - t, out.stdout
 
 
+def _console_script():
+    """The ``phasefield`` console script beside this interpreter (where pip installed it)."""
+    script = Path(sys.executable).with_name("phasefield")
+    if not script.exists():
+        raise SystemExit(f"no console script at {script}: install phasefield (pip install -e .) first")
+    return str(script)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeat", type=int, default=5)
@@ -104,6 +112,16 @@ def main(argv=None):
             )
             cli.append(t)
         cli = cli[1:]
+        # the README's first example, as a user types it (the console script) and through python -m
+        example = Path(__file__).resolve().parents[1] / "configs" / "pendular.yaml"
+        first, first_m = [], []
+        for k in range(args.repeat + 1):
+            out = str(Path(tmp) / f"e{k}")
+            first.append(wall([_console_script(), "run", str(example), "--out", out, "--quiet"])[0])
+            first_m.append(
+                wall([sys.executable, "-m", "phasefield", "run", str(example), "--out", out + "m", "--quiet"])[0]
+            )
+        first, first_m = first[1:], first_m[1:]
     print(f"fresh process, best of {args.repeat} (median):")
     print(
         f"  python -c 'import numba, scipy.linalg'   {min(floor):.2f} s ({statistics.median(floor):.2f} s)"
@@ -115,6 +133,11 @@ def main(argv=None):
     )
     print(f"  import + solve one (r, z) bridge (API)   {min(api):.2f} s ({statistics.median(api):.2f} s)")
     print(f"  phasefield run of the same scene (CLI)   {min(cli):.2f} s ({statistics.median(cli):.2f} s)")
+    print(
+        f"  phasefield run configs/pendular.yaml     {min(first):.2f} s ({statistics.median(first):.2f} s)"
+        "   (the README's first example)"
+    )
+    print(f"  python -m phasefield run (the same)      {min(first_m):.2f} s ({statistics.median(first_m):.2f} s)")
     print("phases inside the API process (median):")
     for key in phases[0]:
         if key != "force":
