@@ -179,12 +179,9 @@ def _lens_sample(canonical, reach, n=160):
     r = (np.arange(int(np.ceil(r_lim / step)) + 1) + 0.5) * step
     z = lo[2] + np.arange(int(np.ceil((hi[2] - lo[2]) / step)) + 1) * step
     R, Z = np.meshgrid(r, z, indexing="ij")
-    pts = np.stack([R, np.zeros_like(R), Z], axis=-1)
-    q = gridmod.initial_level(canonical, pts, reach)
-    outside = np.ones(R.shape, dtype=bool)
-    for s in canonical.spheres:
-        outside &= np.hypot(R, Z - s.center[2]) > s.radius
-    return R, Z, (q < 0) & outside, step
+    d = np.stack([np.hypot(R, Z - s.center[2]) - s.radius for s in canonical.spheres])
+    q = gridmod.initial_level(canonical, d, reach)
+    return R, Z, (q < 0) & (d.min(axis=0) > 0), step
 
 
 def initial_reach(canonical) -> float:
@@ -214,9 +211,7 @@ def initial_box(canonical, h, eps, reach):
 
 def initial_field(canonical, g: AxisymmetricGrid, reach) -> np.ndarray:
     """phi_0 = -tanh(q / (sqrt2 eps)) of the lens level q (:func:`phasefield.grid.initial_field`)."""
-    r, z = g.axes()
-    R, Z = np.meshgrid(r, z, indexing="ij")
-    q = gridmod.initial_level(canonical, np.stack([R, np.zeros_like(R), Z], axis=-1), reach)
+    q = gridmod.initial_level(canonical, g.distances(canonical), reach)
     phi = -np.tanh(q / (SQRT2 * g.interface_width))
     phi[g.active == 0] = -1.0
     return phi

@@ -766,5 +766,6 @@ class _SnapshotWriter:
                 "laplace_pressure": measures_.get("laplace_pressure"),
             },
             measures=measures_,
-            extra_arrays={"psi": self.g.psi, "active": self.g.active},
+            # psi is for viewing (a restart rebuilds it from the scene): single precision halves its cost
+            extra_arrays={"psi": self.g.psi.astype(np.float32), "active": self.g.active},
         )

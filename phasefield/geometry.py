@@ -88,25 +88,28 @@ def sphere_pairs_within(centers, radii, reach):
     return pairs
 
 
-def lens_level(points, centers, radii, pairs, reach):
+def lattice_distance(axes, center, radius):
+    """Signed distance d = |x - c| - R (negative inside) on the lattice of the 1-D coordinate ``axes``
+    (x, y, z), shape (len(x), len(y), len(z)): :func:`sphere_distance` of the lattice's points, summed
+    axis by axis by broadcasting instead of through an (..., 3) array of points."""
+    sq = [(np.asarray(a, float) - float(c)) ** 2 for a, c in zip(axes, center)]
+    return np.sqrt((sq[0][:, None, None] + sq[1][None, :, None]) + sq[2][None, None, :]) - float(radius)
+
+
+def lens_level(distances, pairs, reach):
     r"""Level function of the initial liquid: the union over bridged pairs of
     the prolate ellipsoids with foci at the two centres,
 
-    .. math:: q_{ij}(x) = \tfrac12\big(|x-c_i| + |x-c_j| - R_i - R_j - t\big),
+    .. math:: q_{ij}(x) = \tfrac12\big(|x-c_i| + |x-c_j| - R_i - R_j - t\big)
+              = \tfrac12\,(d_i + d_j - t),
 
-    negative inside.  ``reach`` = t is the surface-to-surface "reach" of the
-    lens; the liquid is the part of it outside the solids.  Returns min_ij q_ij.
+    negative inside, from the signed ``distances`` d_s (n_spheres, ...) to the spheres' surfaces.
+    ``reach`` = t is the surface-to-surface "reach" of the lens; the liquid is the part of it outside
+    the solids.  Returns min_ij q_ij (+inf where no pair is bridged).
     """
-    q = np.full(points.shape[:-1], np.inf)
+    q = np.full(np.shape(distances)[1:], np.inf)
     for i, j in pairs:
-        qi = 0.5 * (
-            np.linalg.norm(points - centers[i], axis=-1)
-            + np.linalg.norm(points - centers[j], axis=-1)
-            - radii[i]
-            - radii[j]
-            - reach
-        )
-        q = np.minimum(q, qi)
+        q = np.minimum(q, 0.5 * (distances[i] + distances[j] - reach))
     return q
 
 

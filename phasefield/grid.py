@@ -65,8 +65,8 @@ class Grid:
         cached = self.__dict__.get("_distances")
         if cached is not None and cached[0] == key:
             return cached[1]
-        pts = self.points()
-        d = np.stack([geometry.sphere_distance(pts, s.center, s.radius) for s in scene.spheres])
+        axes = self.axes()
+        d = np.stack([geometry.lattice_distance(axes, s.center, s.radius) for s in scene.spheres])
         d.setflags(write=False)
         self._distances = (key, d)
         return d
@@ -210,19 +210,20 @@ def discrete_surface_tension(cells_per_width: float, n: int = 400) -> float:
     return float(res.fun)
 
 
-def initial_level(scene, points, reach):
-    """Level function of the initial liquid (negative inside, ~ distance near the meniscus).
+def initial_level(scene, distances, reach):
+    """Level function of the initial liquid (negative inside, ~ distance near the meniscus), from the
+    signed ``distances`` (n_spheres, ...) to the spheres (e.g. :meth:`Grid.distances`).
 
     Liquid is put in the prolate "lens" of every sphere pair closer than
     ``reach`` (:func:`phasefield.geometry.lens_level`); a sphere with no
     partner gets a film of thickness ``reach``.
     """
     pairs = geometry.sphere_pairs_within(scene.centers, scene.radii, reach)
-    q = geometry.lens_level(points, scene.centers, scene.radii, pairs, reach)
+    q = geometry.lens_level(distances, pairs, reach)
     paired = {i for p in pairs for i in p}
-    for s, sph in enumerate(scene.spheres):
+    for s in range(len(scene.spheres)):
         if s not in paired:
-            q = np.minimum(q, geometry.sphere_distance(points, sph.center, sph.radius) - reach)
+            q = np.minimum(q, distances[s] - reach)
     return q
 
 
@@ -257,24 +258,43 @@ def _sample_box(scene, reach):
     return np.min(los, axis=0), np.max(his, axis=0)
 
 
-def liquid_region_sample(scene, reach, n=96):
-    """Sample the box of :func:`_sample_box` with about n^3 points and mark the initial liquid.
+@dataclass(frozen=True)
+class LiquidSample:
+    """The initial liquid of a reach marked on a sample lattice (:func:`liquid_region_sample`).
 
-    Returns (points, liquid mask, sample spacing); the spacing is the same on all axes.
+    ``axes`` are the lattice's 1-D coordinates (x, y, z), ``spacing`` its step (the same on all axes),
+    ``liquid`` the mask of the initial liquid outside the solids and ``nearest`` the signed distance to
+    the nearest sphere, both of shape (len(x), len(y), len(z)).
     """
+
+    axes: tuple
+    spacing: float
+    liquid: np.ndarray
+    nearest: np.ndarray
+
+    def bounds(self, mask) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi): the corners of the bounding box of the lattice points where ``mask`` holds."""
+        lo, hi = [], []
+        for a, ax in enumerate(self.axes):
+            hit = np.flatnonzero(mask.any(axis=tuple(b for b in range(3) if b != a)))
+            lo.append(ax[hit[0]])
+            hi.append(ax[hit[-1]])
+        return np.array(lo), np.array(hi)
+
+
+def liquid_region_sample(scene, reach, n=96) -> LiquidSample:
+    """Sample the box of :func:`_sample_box` with about n^3 points and mark the initial liquid of
+    ``reach`` (:func:`initial_level` below zero, outside every sphere)."""
     lo, hi = _sample_box(scene, reach)
     ext = np.maximum(hi - lo, 1e-12)
     step = float(np.prod(ext) / n**3) ** (1.0 / 3.0)
     # resolve the thinnest dimension, but never more than 2n points along an axis
     step = max(min(step, float(ext.min()) / 16), float(ext.max()) / (2 * n))
     counts = [int(np.ceil(e / step)) + 1 for e in ext]
-    axes = [lo[a] + step * np.arange(counts[a]) for a in range(3)]
-    pts = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
-    q = initial_level(scene, pts, reach)
-    outside = np.ones(pts.shape[:-1], dtype=bool)
-    for sph in scene.spheres:
-        outside &= geometry.sphere_distance(pts, sph.center, sph.radius) > 0
-    return pts, (q < 0) & outside, step
+    axes = tuple(lo[a] + step * np.arange(counts[a]) for a in range(3))
+    d = np.stack([geometry.lattice_distance(axes, s.center, s.radius) for s in scene.spheres])
+    nearest = d.min(axis=0)
+    return LiquidSample(axes, step, (initial_level(scene, d, reach) < 0) & (nearest > 0), nearest)
 
 
 def choose_initial_reach(scene, lens_volume=None) -> float:
@@ -298,8 +318,8 @@ def choose_initial_reach(scene, lens_volume=None) -> float:
         )
 
     def sampled_volume(t):
-        _, mask, step = liquid_region_sample(scene, t, n=64)
-        return mask.sum() * step**3
+        sample = liquid_region_sample(scene, t, n=64)
+        return sample.liquid.sum() * sample.spacing**3
 
     vol = lens_volume or sampled_volume
     lo, hi = min_gap + 1e-6, min_gap + 0.05 * rmin
@@ -428,23 +448,22 @@ def initial_box(scene, h, eps, reach, sample=None):
     # imported on use: scipy's submodules add 0.1-0.3 s each to start-up; only this step needs this one
     from scipy import ndimage
 
-    pts, mask, cell = sample if sample is not None else liquid_region_sample(scene, reach, n=96)
+    sample = sample if sample is not None else liquid_region_sample(scene, reach, n=96)
+    mask, cell, dmin = sample.liquid, sample.spacing, sample.nearest
     if not mask.any():
         raise ConfigError("liquid", "the initial liquid region is empty")
     wall = scene.grid.solid_margin * eps
-    dmin = np.min([geometry.sphere_distance(pts, s.center, s.radius) for s in scene.spheres], axis=0)
     grown = ndimage.binary_dilation(mask, iterations=int(np.ceil(wall / cell)) + 1)
     region = mask | (grown & (dmin < 0) & (dmin > -wall - cell))
-    lo = pts[region].min(axis=0)
-    hi = pts[region].max(axis=0)
-    extent = pts[mask].max(axis=0) - pts[mask].min(axis=0)
+    lo, hi = sample.bounds(region)
+    extent = np.subtract(*sample.bounds(mask)[::-1])
     pad = scene.grid.box_margin * eps + 0.15 * extent.max() + cell + 2 * h
     return lo - pad, hi + pad
 
 
 def initial_field(scene, grid: Grid, reach) -> np.ndarray:
     """phi_0 = -tanh(q / (sqrt2 eps)) of the lens level q; inactive cells are gas."""
-    q = initial_level(scene, grid.points(), reach)
+    q = initial_level(scene, grid.distances(scene), reach)
     phi = -np.tanh(q / (SQRT2 * grid.interface_width))
     phi[grid.active == 0] = -1.0
     return phi

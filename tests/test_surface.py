@@ -314,7 +314,8 @@ def test_bridge_shape_matches_the_exact_meridian(bridges, exact):
         assert len(bulk) > 200
         dist, _ = tree.query(np.column_stack([np.hypot(bulk[:, 0], bulk[:, 1]), bulk[:, 2]]))
         assert dist.max() < 0.3 * st.grid.spacing
-        mid = pts[np.abs(pts[:, 2]) < 0.5 * st.grid.spacing]
+        # the vertices in the cell-centre planes next to the neck's (z = +-h/2, to rounding) and between them
+        mid = pts[np.abs(pts[:, 2]) < 0.501 * st.grid.spacing]
         assert np.hypot(mid[:, 0], mid[:, 1]).mean() == pytest.approx(exact.neck_radius, rel=0.015)
 
 

@@ -101,12 +101,23 @@ def _isosurface_arrays(field, origin, spacing, level=0.0, pad_value=-1.0):
     padded = np.pad(np.asarray(field, dtype=float), 1, mode="constant", constant_values=pad_value)
     if not (padded.max() > level > padded.min()):
         return None
+    # Only the cells the level crosses make triangles, and their normals need central differences one
+    # cell further: the box of those cells, grown by two, gives the same surface as the whole field
+    # (which is mostly bulk) at a fraction of the cost.
+    above = padded > level
+    lo, hi = [], []
+    for a in range(3):
+        crossed = np.flatnonzero(np.diff(above, axis=a).any(axis=tuple(b for b in range(3) if b != a)))
+        lo.append(max(int(crossed[0]) - 2, 0))
+        hi.append(min(int(crossed[-1]) + 4, padded.shape[a]))
+    padded = padded[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
+    corner = np.asarray(origin, float) - 0.5 * h + h * np.array(lo)
     verts, faces, _, _ = measure.marching_cubes(padded, level=level, spacing=(h, h, h), allow_degenerate=False)
     # the padded array's index 0 is the pad layer, one cell below the first cell centre
-    verts = verts + (np.asarray(origin, float) - 0.5 * h)
+    verts = verts + corner
     # -grad(field) at the vertices (central differences, trilinear interpolation)
     grads = np.gradient(padded, h)
-    idx = (verts - (np.asarray(origin, float) - 0.5 * h)) / h
+    idx = (verts - corner) / h
     normals = -np.stack([ndimage.map_coordinates(g, idx.T, order=1, mode="nearest") for g in grads], axis=1)
     norm = np.linalg.norm(normals, axis=1, keepdims=True)
     normals = np.divide(normals, norm, out=np.zeros_like(normals), where=norm > 0)
