@@ -40,6 +40,7 @@ from .analysis import measures
 from .discrete import DIAGONAL_FLOOR
 from .errors import ConfigError
 from .geometry import CoaxialFrame, coaxial_frame  # noqa: F401  (the frame of every (r, z) run)
+from .initial import InitialLiquid
 from .model import SQRT2, EnergyModel
 from .relaxation import relax_until_settled
 from .scene import Scene, SolverSettings
@@ -172,15 +173,16 @@ def build_grid(canonical, h, eps, r_max, z_lo, z_hi, wall_width=None) -> Axisymm
 
 def _lens_sample(canonical, reach, n=160):
     """(r, z, mask of the initial lens outside the solids, sample step) on a 2-D sample of the
-    region :func:`phasefield.grid._sample_box` bounds."""
-    lo, hi = gridmod._sample_box(canonical, reach)
+    region :meth:`phasefield.initial.InitialLiquid.box` bounds."""
+    liquid = InitialLiquid.of_reach(canonical, reach)
+    lo, hi = liquid.box(canonical)
     r_lim = float(max(hi[0], -lo[0]))
     step = max(r_lim, hi[2] - lo[2]) / n
     r = (np.arange(int(np.ceil(r_lim / step)) + 1) + 0.5) * step
     z = lo[2] + np.arange(int(np.ceil((hi[2] - lo[2]) / step)) + 1) * step
     R, Z = np.meshgrid(r, z, indexing="ij")
     d = np.stack([np.hypot(R, Z - s.center[2]) - s.radius for s in canonical.spheres])
-    q = gridmod.initial_level(canonical, d, reach)
+    q = liquid.level(d)
     return R, Z, (q < 0) & (d.min(axis=0) > 0), step
 
 
@@ -211,7 +213,7 @@ def initial_box(canonical, h, eps, reach):
 
 def initial_field(canonical, g: AxisymmetricGrid, reach) -> np.ndarray:
     """phi_0 = -tanh(q / (sqrt2 eps)) of the lens level q (:func:`phasefield.grid.initial_field`)."""
-    q = gridmod.initial_level(canonical, g.distances(canonical), reach)
+    q = InitialLiquid.of_reach(canonical, reach).level(g.distances(canonical))
     phi = -np.tanh(q / (SQRT2 * g.interface_width))
     phi[g.active == 0] = -1.0
     return phi

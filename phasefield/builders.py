@@ -1,5 +1,5 @@
-"""Ready-made scenes for examples, scripts and tests: the two-sphere bridge in any placement, and the
-centres of three spheres on an equilateral triangle.
+"""Ready-made scenes for examples, scripts and tests: the two-sphere bridge in any placement, and three
+equal spheres on an equilateral triangle (and their centres).
 
 These build ordinary validated scenes (:func:`phasefield.io.config.load_scene`),
 so what they return is exactly what the same YAML would give.
@@ -67,3 +67,39 @@ def triangle_centers(gap: float, radius: float = 1.0) -> np.ndarray:
     rc = (2.0 * radius + gap) / np.sqrt(3.0)
     angles = np.pi / 2 + 2 * np.pi * np.arange(3) / 3
     return np.stack([rc * np.cos(angles), rc * np.sin(angles), np.zeros(3)], axis=1)
+
+
+def three_spheres(
+    contact_angle: float,
+    gap: float,
+    *,
+    volume: float | None = None,
+    pressure: float | None = None,
+    initial: str = "auto",
+    ring_volumes: Sequence[float] | None = None,
+    radius: float = 1.0,
+    grid: Mapping[str, Any] | None = None,
+    solver: Mapping[str, Any] | None = None,
+    sweep: Mapping[str, Any] | None = None,
+) -> Scene:
+    """Three equal spheres on an equilateral triangle (:func:`triangle_centers`), their surfaces ``gap``
+    apart, all of ``contact_angle`` (degrees); ``initial`` and ``ring_volumes`` are ``liquid.initial`` and
+    ``liquid.ring_volumes``.  Give exactly one of ``volume`` and ``pressure``."""
+    liquid: dict[str, Any] = {"initial": initial}
+    if volume is not None:
+        liquid["volume"] = volume
+    if pressure is not None:
+        liquid["pressure"] = pressure
+    if ring_volumes is not None:
+        liquid["ring_volumes"] = [float(v) for v in ring_volumes]
+    cfg: dict[str, Any] = {
+        "spheres": [
+            {"center": [float(x) for x in c], "radius": float(radius), "contact_angle": float(contact_angle)}
+            for c in triangle_centers(gap, radius)
+        ],
+        "liquid": liquid,
+    }
+    for key, block in (("grid", grid), ("solver", solver), ("sweep", sweep)):
+        if block:
+            cfg[key] = dict(block)
+    return load_scene(cfg)

@@ -55,6 +55,11 @@ class DiscreteProblem:
         omega = e_b + e_g + e_w - dp * vol
         return omega, {"bulk": e_b, "gradient": e_g, "wall": e_w, "volume": vol}
 
+    def cell_volumes(self, phi) -> np.ndarray:
+        r"""The liquid volume of every cell, :math:`h^3\psi_c h(\phi_c)` (0 on inactive cells): V_h is their sum."""
+        g = self.grid
+        return np.where(g.active.astype(bool), g.spacing**3 * g.psi * liquid_fraction(phi), 0.0)
+
     def volume_gradient(self, phi, out):
         """V_h(phi) and dV_h/dphi into ``out``."""
         g = self.grid
@@ -176,11 +181,8 @@ class NarrowBand:
     vector_kernels = kernels.PARALLEL
 
     def __init__(self, problem: DiscreteProblem, phi, band: np.ndarray):
-        if problem.regions is not None:
-            raise ValueError("a narrow band holds one volume: the bodies' regions are not supported")
         self.inner = problem
         self.scene, self.mirrors, self.model = problem.scene, problem.mirrors, problem.model
-        self.regions = None
         g = problem.grid
         self.band = band
         self.index = np.flatnonzero(band)
@@ -190,7 +192,15 @@ class NarrowBand:
         self.grid = _BandCells(len(self.index))
         # the held cells' volume, summed over them (not as the whole less the band: that loses digits)
         held = g.active.astype(bool) & ~band
-        self.held_volume = float(np.sum(g.spacing**3 * g.psi[held] * liquid_fraction(self.field[held])))
+        held_cells = g.spacing**3 * g.psi[held] * liquid_fraction(self.field[held])
+        self.held_volume = float(np.sum(held_cells))
+        # one volume per body: the band's cells keep their bodies' regions, and each region its held volume
+        self.regions = None if problem.regions is None else problem.regions.ravel()[self.index]
+        self.held_volumes = (
+            None
+            if problem.regions is None
+            else np.bincount(problem.regions[held], weights=held_cells, minlength=int(problem.regions.max()) + 1)
+        )
         # band cells with a held neighbour (along one axis)
         from scipy import ndimage  # imported on use, as above
 
@@ -229,6 +239,16 @@ class NarrowBand:
     def volume_gradient(self, values, out):
         """V_h of the whole field and dV_h/dphi at the band's cells (into ``out``)."""
         return self.held_volume + kernels.cell_volume_gradient(values, self.weight, out)
+
+    def cell_volumes(self, values) -> np.ndarray:
+        r"""The liquid volume :math:`h^3\psi_c h(\phi_c)` of every band cell."""
+        return self.weight * liquid_fraction(values)
+
+    def body_volumes(self, constraint):
+        """The one-volume-per-body ``constraint`` of the whole box (a
+        :class:`~phasefield.solvers.constraints.BodyVolumes` over its cells) as the band's: each body's
+        band cells, and its target less the volume its held cells keep."""
+        return type(constraint)(self.regions, constraint.targets - self.held_volumes[: constraint.count])
 
     def forces(self, values, dp) -> np.ndarray:
         """The virtual-work force on every sphere (:meth:`DiscreteProblem.forces`) of the whole field."""

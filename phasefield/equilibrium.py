@@ -26,6 +26,7 @@ from .analysis import measures, meridian, topology
 from .calibration import lattice_surface_tension
 from .discrete import DiscreteProblem
 from .errors import ConfigError, Interrupted, SnapshotError
+from .initial import morphology_warnings
 from .io.config import axisymmetric_choice, scene_to_config
 from .model import EnergyModel, gradient_coefficient
 from .relaxation import relax_until_settled
@@ -181,13 +182,15 @@ def relax_scene(
             watch, watch_field = body_volumes.topology_signature(scene, g, phi), (g, phi.copy())
     method = scene.solver.method
     coarse = None
+    liquid = None  # the initial liquid of a fresh start (phasefield.initial)
     if restart is None and warm_start is None:
-        reach = gridmod.choose_initial_reach(scene)
-        region = gridmod.liquid_region_sample(scene, reach, n=96)
-        g = _initial_grid(scene, h, eps, mirrors, reach, region)
+        liquid = gridmod.initial_liquid(scene)
+        region = gridmod.liquid_region_sample(scene, liquid, n=96)
+        g = _initial_grid(scene, h, eps, mirrors, liquid, region)
         if method == "lbfgs" and scene.solver.coarse_start:
-            coarse = _coarse_start(scene, g, h, eps, mirrors, kappa_scale, reach, region)
-        phi = coarse.pop("phi") if coarse is not None else gridmod.initial_field(scene, g, reach)
+            coarse = _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region)
+        phi = coarse.pop("phi") if coarse is not None else gridmod.initial_field(scene, g, liquid)
+        constraint = _ring_volumes(scene, g, phi, mirrors, liquid, method)
 
     show = _progress_printer(mirrors.factor) if progress else None
     if method == "lbfgs":
@@ -256,6 +259,8 @@ def relax_scene(
         "coarse_start": coarse,
         "volume_constraints": 1 if constraint is None else constraint.count,
     }
+    if liquid is not None:
+        settings["initial_liquid"] = liquid.describe()
     return _measured_result(
         scene,
         g,
@@ -272,7 +277,18 @@ def relax_scene(
         snapshot_path=snapshot_path,
         solve_time_s=settled.solve_time_s + (coarse["solve_time_s"] if coarse else 0.0),
         evaluations=settled.evaluations,
+        initial=liquid,
     )
+
+
+def _ring_volumes(scene, g, phi, mirrors, liquid, method):
+    """The volume constraint of a fixed-volume ``rings`` start: each ring of ``phi`` keeps the volume the
+    scene gives it (:func:`phasefield.body_volumes.carried_body_volumes`); None for any other start, or
+    where the rings already form one body."""
+    rings = liquid.ring_bodies()
+    if rings is None or scene.volume is None or method != "lbfgs":
+        return None
+    return body_volumes.carried_body_volumes(scene, g, phi, mirrors, rings)
 
 
 #: a fresh 3-D start first relaxes the scene on a grid this many times coarser ...
@@ -299,15 +315,15 @@ def _settle(scene, g, phi, model, mirrors, relax, **options):
     )
 
 
-def _initial_grid(scene, h, eps, mirrors, reach, region):
-    """The grid of spacing ``h`` over the box around the initial lens of ``reach``
-    (:func:`phasefield.grid.initial_box`, ``region`` its sample of the lens), clipped to the reduced box of
+def _initial_grid(scene, h, eps, mirrors, liquid, region):
+    """The grid of spacing ``h`` over the box around the initial ``liquid``
+    (:func:`phasefield.grid.initial_box`, ``region`` its sample), clipped to the reduced box of
     ``mirrors``."""
-    lo, hi = mirrors.clip_box(*gridmod.initial_box(scene, h, eps, reach, region))
+    lo, hi = mirrors.clip_box(*gridmod.initial_box(scene, h, eps, liquid, region))
     return gridmod.build_grid(scene, h, eps, lo, hi)
 
 
-def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, reach, region) -> dict | None:
+def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region) -> dict | None:
     """The start of a fresh 3-D relaxation on ``g``: the scene relaxed on a grid :data:`COARSE_START_RATIO`
     times coarser (spacing and interface width both, so the same cells per width and the same lattice
     correction ``kappa_scale``), itself started the same way when large, sampled onto ``g``.  Most of what a
@@ -320,9 +336,9 @@ def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, reach, region) -> dict
     hc, epsc = h * COARSE_START_RATIO, eps * COARSE_START_RATIO
     coarse = dataclasses.replace(scene, grid=dataclasses.replace(scene.grid, spacing=hc, interface_width=epsc))
     model = EnergyModel.for_scene(coarse, epsc, kappa_scale=kappa_scale)
-    gc = _initial_grid(coarse, hc, epsc, mirrors, reach, region)
-    deeper = _coarse_start(coarse, gc, hc, epsc, mirrors, kappa_scale, reach, region)
-    phic = deeper["phi"] if deeper is not None else gridmod.initial_field(coarse, gc, reach)
+    gc = _initial_grid(coarse, hc, epsc, mirrors, liquid, region)
+    deeper = _coarse_start(coarse, gc, hc, epsc, mirrors, kappa_scale, liquid, region)
+    phic = deeper["phi"] if deeper is not None else gridmod.initial_field(coarse, gc, liquid)
     settled = _settle(
         coarse,
         gc,
@@ -330,6 +346,7 @@ def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, reach, region) -> dict
         model,
         mirrors,
         lbfgs.relax_lbfgs,
+        constraint=_ring_volumes(coarse, gc, phic, mirrors, liquid, "lbfgs"),
         warnings=[],  # the coarse state is only a start: what the fine relaxation ends at is reported
         narrow_band=scene.solver.narrow_band,
     )
@@ -509,6 +526,7 @@ def _measured_result(
     stability=None,
     solve_time_s=None,
     evaluations=None,
+    initial=None,
 ):
     """Measure an equilibrium ``phi`` on the 3-D grid ``g`` (bodies, bridges, shape, surface, warnings)
     and assemble the :class:`Result`; ``res`` is the relaxation result (for its convergence record and
@@ -519,12 +537,15 @@ def _measured_result(
     ``g`` (:class:`~phasefield.axisymmetric.RevolvedView`, for the shape measures), its ``state``
     and its ``surface`` measures (a callable).  Writes the final snapshot (of ``state``) when
     ``snapshot_path`` is given.  ``solve_time_s`` and ``evaluations`` are those of every relaxation of
-    the state (by default those of ``res``)."""
+    the state (by default those of ``res``); ``initial`` is the initial liquid of a fresh start (whether
+    the bodies kept the morphology it asked for is checked)."""
     h, eps = g.spacing, g.interface_width
     factor = mirrors.factor if factor is None else factor
     cells_per_width = eps / h
     if bodies is None:
         bodies = topology.liquid_bodies(scene, g, phi, mirrors)
+    if initial is not None:
+        warnings.extend(morphology_warnings(initial, bodies))
     pressures = res.laplace_pressure
     if np.ndim(pressures) == 0:
         for b in bodies:

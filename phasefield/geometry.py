@@ -96,23 +96,6 @@ def lattice_distance(axes, center, radius):
     return np.sqrt((sq[0][:, None, None] + sq[1][None, :, None]) + sq[2][None, None, :]) - float(radius)
 
 
-def lens_level(distances, pairs, reach):
-    r"""Level function of the initial liquid: the union over bridged pairs of
-    the prolate ellipsoids with foci at the two centres,
-
-    .. math:: q_{ij}(x) = \tfrac12\big(|x-c_i| + |x-c_j| - R_i - R_j - t\big)
-              = \tfrac12\,(d_i + d_j - t),
-
-    negative inside, from the signed ``distances`` d_s (n_spheres, ...) to the spheres' surfaces.
-    ``reach`` = t is the surface-to-surface "reach" of the lens; the liquid is the part of it outside
-    the solids.  Returns min_ij q_ij (+inf where no pair is bridged).
-    """
-    q = np.full(np.shape(distances)[1:], np.inf)
-    for i, j in pairs:
-        q = np.minimum(q, 0.5 * (distances[i] + distances[j] - reach))
-    return q
-
-
 # -- the frame of coaxial spheres -------------------------------------------
 
 

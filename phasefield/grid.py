@@ -16,7 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import geometry
+from . import initial as initial_mod
 from .errors import ConfigError
+from .initial import InitialLiquid
 from .model import SQRT2, double_well
 from .symmetry import NO_MIRRORS
 
@@ -210,57 +212,15 @@ def discrete_surface_tension(cells_per_width: float, n: int = 400) -> float:
     return float(res.fun)
 
 
-def initial_level(scene, distances, reach):
-    """Level function of the initial liquid (negative inside, ~ distance near the meniscus), from the
-    signed ``distances`` (n_spheres, ...) to the spheres (e.g. :meth:`Grid.distances`).
-
-    Liquid is put in the prolate "lens" of every sphere pair closer than
-    ``reach`` (:func:`phasefield.geometry.lens_level`); a sphere with no
-    partner gets a film of thickness ``reach``.
-    """
-    pairs = geometry.sphere_pairs_within(scene.centers, scene.radii, reach)
-    q = geometry.lens_level(distances, pairs, reach)
-    paired = {i for p in pairs for i in p}
-    for s in range(len(scene.spheres)):
-        if s not in paired:
-            q = np.minimum(q, distances[s] - reach)
-    return q
-
-
-def _sample_box(scene, reach):
-    """A box certain to hold the initial liquid of the given reach.
-
-    The lens of a pair lies where both d_i < reach and d_j < reach (each
-    distance is positive in the fluid and their sum is below the reach), i.e.
-    in the intersection of the two spheres inflated by the reach: a solid of
-    revolution about the pair's axis whose axial span and radius are known in
-    closed form.  A sphere with no partner holds a film of thickness reach.
-    """
-    c, r = scene.centers, scene.radii
-    pairs = geometry.sphere_pairs_within(c, r, reach)
-    los, his = [], []
-    for i, j in pairs:
-        dist = float(np.linalg.norm(c[j] - c[i]))
-        u = (c[j] - c[i]) / dist
-        ai, aj = r[i] + reach, r[j] + reach
-        s0, s1 = dist - aj, ai  # axial span, measured from c_i
-        x0 = (dist * dist + ai * ai - aj * aj) / (2 * dist)  # plane of the intersection circle
-        rad = np.sqrt(max(ai * ai - x0 * x0, 0.0)) if s0 <= x0 <= s1 else min(ai, aj)
-        p0, p1 = c[i] + s0 * u, c[i] + s1 * u
-        half = rad * np.sqrt(np.maximum(1.0 - u * u, 0.0))
-        los.append(np.minimum(p0, p1) - half)
-        his.append(np.maximum(p0, p1) + half)
-    paired = {k for p in pairs for k in p}
-    for k in range(len(r)):
-        if k not in paired:
-            los.append(c[k] - r[k] - reach)
-            his.append(c[k] + r[k] + reach)
-    return np.min(los, axis=0), np.max(his, axis=0)
+def as_initial_liquid(scene, liquid) -> InitialLiquid:
+    """``liquid`` as an :class:`~phasefield.initial.InitialLiquid`: a number is the reach of the ``auto``
+    start (:meth:`InitialLiquid.of_reach`)."""
+    return liquid if isinstance(liquid, InitialLiquid) else InitialLiquid.of_reach(scene, liquid)
 
 
 @dataclass(frozen=True)
 class LiquidSample:
-    """The initial liquid of a reach marked on a sample lattice (:func:`liquid_region_sample`).
+    """The initial liquid marked on a sample lattice (:func:`liquid_region_sample`).
 
     ``axes`` are the lattice's 1-D coordinates (x, y, z), ``spacing`` its step (the same on all axes),
     ``liquid`` the mask of the initial liquid outside the solids and ``nearest`` the signed distance to
@@ -282,10 +242,12 @@ class LiquidSample:
         return np.array(lo), np.array(hi)
 
 
-def liquid_region_sample(scene, reach, n=96) -> LiquidSample:
-    """Sample the box of :func:`_sample_box` with about n^3 points and mark the initial liquid of
-    ``reach`` (:func:`initial_level` below zero, outside every sphere)."""
-    lo, hi = _sample_box(scene, reach)
+def liquid_region_sample(scene, liquid, n=96) -> LiquidSample:
+    """Sample the box of the initial ``liquid`` (an :class:`~phasefield.initial.InitialLiquid`, or the
+    reach of the auto start) with about n^3 points and mark the liquid: its level below zero, outside
+    every sphere."""
+    liquid = as_initial_liquid(scene, liquid)
+    lo, hi = liquid.box(scene)
     ext = np.maximum(hi - lo, 1e-12)
     step = float(np.prod(ext) / n**3) ** (1.0 / 3.0)
     # resolve the thinnest dimension, but never more than 2n points along an axis
@@ -294,48 +256,112 @@ def liquid_region_sample(scene, reach, n=96) -> LiquidSample:
     axes = tuple(lo[a] + step * np.arange(counts[a]) for a in range(3))
     d = np.stack([geometry.lattice_distance(axes, s.center, s.radius) for s in scene.spheres])
     nearest = d.min(axis=0)
-    return LiquidSample(axes, step, (initial_level(scene, d, reach) < 0) & (nearest > 0), nearest)
+    return LiquidSample(axes, step, (liquid.level(d) < 0) & (nearest > 0), nearest)
 
 
-def choose_initial_reach(scene, lens_volume=None) -> float:
-    """Reach t of the initial lens: at fixed volume, the one that holds the
-    target volume (bisection on a sample lattice, or on ``lens_volume(t)`` when given); at fixed
-    pressure, the gap plus a curvature length 2 sigma/|dp| (thick branch; the grand potential
-    then adjusts the volume)."""
+def sampled_volume(scene, liquid, n=64) -> float:
+    """The volume of the initial ``liquid`` outside the solids, counted on a sample lattice of about n^3
+    points (:func:`liquid_region_sample`)."""
+    sample = liquid_region_sample(scene, liquid, n=n)
+    return float(sample.liquid.sum() * sample.spacing**3)
+
+
+def _gaps(scene):
+    c, r = scene.centers, scene.radii
+    return {
+        (i, j): float(np.linalg.norm(c[i] - c[j]) - r[i] - r[j]) for i in range(len(r)) for j in range(i + 1, len(r))
+    }
+
+
+def _pressure_reach(scene, gap) -> float:
+    """The reach of a lens at fixed pressure: the gap plus a curvature length 2 sigma/|dp| (thick branch;
+    the grand potential then adjusts the volume), at most half the smallest radius."""
     rmin = float(scene.radii.min())
-    centers, radii = scene.centers, scene.radii
-    gaps = [
-        np.linalg.norm(centers[i] - centers[j]) - radii[i] - radii[j]
-        for i in range(len(radii))
-        for j in range(i + 1, len(radii))
-    ]
-    min_gap = max(min(gaps), 0.0) if gaps else 0.0
-    if scene.volume is None:
-        return (
-            min_gap + min(2.0 * scene.surface_tension / max(abs(scene.pressure), 1e-12), 0.5 * rmin)
-            if scene.pressure < 0
-            else min_gap + 0.5 * rmin
-        )
+    if scene.pressure < 0:
+        return gap + min(2.0 * scene.surface_tension / max(abs(scene.pressure), 1e-12), 0.5 * rmin)
+    return gap + 0.5 * rmin
 
-    def sampled_volume(t):
-        sample = liquid_region_sample(scene, t, n=64)
-        return sample.liquid.sum() * sample.spacing**3
 
-    vol = lens_volume or sampled_volume
+def _reach_by_volume(volume_of, target, min_gap, rmin, what="liquid.volume") -> float:
+    """The reach t > ``min_gap`` at which ``volume_of(t)`` (increasing in t) reaches ``target``: a bracket
+    grown by doubling, then bisection to 1e-3 of the smallest radius ``rmin``."""
     lo, hi = min_gap + 1e-6, min_gap + 0.05 * rmin
-    while vol(hi) < scene.volume:
+    least = volume_of(lo)
+    if least >= target:
+        raise ConfigError(
+            "liquid.initial",
+            f"too little liquid for this start: its smallest initial liquid already holds {least:.4g} "
+            f"({what} {target:.4g}); give more liquid, or liquid.initial: auto",
+        )
+    while volume_of(hi) < target:
         lo, hi = hi, min_gap + 2.0 * (hi - min_gap)
-        if hi - min_gap > 10 * rmin + 10 * scene.volume ** (1 / 3):
-            raise ConfigError("liquid.volume", "cannot place this much liquid between the spheres")
+        if hi - min_gap > 10 * rmin + 10 * target ** (1 / 3):
+            raise ConfigError(what, "cannot place this much liquid between the spheres")
     for _ in range(30):
         mid = 0.5 * (lo + hi)
-        if vol(mid) < scene.volume:
+        if volume_of(mid) < target:
             lo = mid
         else:
             hi = mid
         if hi - lo < 1e-3 * rmin:
             break
     return 0.5 * (lo + hi)
+
+
+def choose_initial_reach(scene, lens_volume=None) -> float:
+    """Reach t of the ``auto`` start (:meth:`~phasefield.initial.InitialLiquid.of_reach`): at fixed volume,
+    the one that holds the target volume (bisection on a sample lattice, or on ``lens_volume(t)`` when
+    given); at fixed pressure, the smallest gap plus a curvature length 2 sigma/|dp| (thick branch; the
+    grand potential then adjusts the volume)."""
+    gaps = list(_gaps(scene).values())
+    min_gap = max(min(gaps), 0.0) if gaps else 0.0
+    if scene.volume is None:
+        return _pressure_reach(scene, min_gap)
+    vol = lens_volume or (lambda t: sampled_volume(scene, t))
+    return _reach_by_volume(vol, scene.volume, min_gap, float(scene.radii.min()))
+
+
+def initial_liquid(scene) -> InitialLiquid:
+    """The initial liquid of a fresh 3-D relaxation in the morphology of ``liquid.initial``
+    (:mod:`phasefield.initial`): its lenses, films and cores, their reaches chosen to hold the scene's
+    volume (by bisection on a sample lattice) or by the fixed-pressure rule."""
+    reach = choose_initial_reach(scene)
+    auto = InitialLiquid.of_reach(scene, reach)
+    morphology = scene.initial_morphology
+    if morphology == "auto":
+        return auto
+    pairs = auto.pairs()
+    if not pairs:
+        raise ConfigError(
+            "liquid.initial",
+            f"{morphology} needs spheres close enough for the liquid to bridge them (no gap is below the "
+            f"initial reach {reach:.3g}); give more liquid, or liquid.initial: auto",
+        )
+    rmin = float(scene.radii.min())
+    gaps = _gaps(scene)
+    if morphology == "funicular":
+        min_gap = max(min(gaps[p] for p in pairs), 0.0)
+
+        def reach_of(make):
+            if scene.volume is None:
+                return make(reach)
+            return make(_reach_by_volume(lambda t: sampled_volume(scene, make(t)), scene.volume, min_gap, rmin))
+
+        return initial_mod.funicular(scene, reach_of, pairs)
+    lenses = []
+    shares = initial_mod.ring_shares(scene, pairs) if scene.volume is not None else None
+    for k, (i, j) in enumerate(pairs):
+        gap = max(gaps[(i, j)], 0.0)
+        if shares is None:
+            t = _pressure_reach(scene, gap)
+        else:
+
+            def ring_volume(t, i=i, j=j):
+                return sampled_volume(scene, InitialLiquid(lenses=((i, j, t),)))
+
+            t = _reach_by_volume(ring_volume, shares[k], gap, rmin, what=f"the volume of ring {i}-{j}")
+        lenses.append((i, j, float(t)))
+    return InitialLiquid(lenses=tuple(lenses), morphology="rings", ring_volumes=shares)
 
 
 #: float64 grid-sized arrays a relaxation holds besides the L-BFGS history (counted in
@@ -435,20 +461,21 @@ def grid_of_field(scene, h, eps, origin, phi) -> tuple[Grid, np.ndarray]:
     return grid, field
 
 
-def initial_box(scene, h, eps, reach, sample=None):
+def initial_box(scene, h, eps, liquid, sample=None):
     """Box [lo, hi] around the initial liquid, with room for the wall margin
     inside the solids beneath it and for the liquid to spread.
 
     The box is the bounding box of the initial liquid dilated by
     ``solid_margin`` widths into the solids only (the diffuse wall under the
     wetted caps), padded by ``box_margin`` widths and 15% of the liquid's
-    extent all round.  ``sample`` is ``liquid_region_sample(scene, reach, n=96)`` when the caller has it
-    (it depends on the spheres and the reach only: a coarse start asks for the boxes of two spacings).
+    extent all round.  ``liquid`` is the :class:`~phasefield.initial.InitialLiquid` (or the reach of the
+    auto start); ``sample`` is ``liquid_region_sample(scene, liquid, n=96)`` when the caller has it (it
+    depends on the spheres and the liquid only: a coarse start asks for the boxes of two spacings).
     """
     # imported on use: scipy's submodules add 0.1-0.3 s each to start-up; only this step needs this one
     from scipy import ndimage
 
-    sample = sample if sample is not None else liquid_region_sample(scene, reach, n=96)
+    sample = sample if sample is not None else liquid_region_sample(scene, liquid, n=96)
     mask, cell, dmin = sample.liquid, sample.spacing, sample.nearest
     if not mask.any():
         raise ConfigError("liquid", "the initial liquid region is empty")
@@ -461,9 +488,10 @@ def initial_box(scene, h, eps, reach, sample=None):
     return lo - pad, hi + pad
 
 
-def initial_field(scene, grid: Grid, reach) -> np.ndarray:
-    """phi_0 = -tanh(q / (sqrt2 eps)) of the lens level q; inactive cells are gas."""
-    q = initial_level(scene, grid.distances(scene), reach)
+def initial_field(scene, grid: Grid, liquid) -> np.ndarray:
+    """phi_0 = -tanh(q / (sqrt2 eps)) of the level q of the initial ``liquid`` (an
+    :class:`~phasefield.initial.InitialLiquid`, or the reach of the auto start); inactive cells are gas."""
+    q = as_initial_liquid(scene, liquid).level(grid.distances(scene))
     phi = -np.tanh(q / (SQRT2 * grid.interface_width))
     phi[grid.active == 0] = -1.0
     return phi

@@ -100,8 +100,8 @@ def relax_until_settled(
     warnings
         Appended to (the box that stopped growing).
     narrow_band
-        Relax the cells of a narrow band only (:class:`phasefield.discrete.NarrowBand`; one volume or a
-        fixed pressure: with one volume per body, the whole box is relaxed).
+        Relax the cells of a narrow band only (:class:`phasefield.discrete.NarrowBand`; with one volume per
+        body, each body's band cells hold its volume less what its held cells keep).
 
     Returns
     -------
@@ -119,7 +119,7 @@ def relax_until_settled(
         problem = made[2]
         if watched[0] is not grid:
             watched = (grid, callback_for(grid) if callback_for is not None else None)
-        banded = narrow_band and constraint is None and rebuilds < MAX_BAND_REBUILDS
+        banded = narrow_band and rebuilds < MAX_BAND_REBUILDS
         if banded:
             problem = discrete.NarrowBand(problem, phi, discrete.narrow_band(problem, phi, pressure or 0.0))
         user = watched[1]
@@ -153,7 +153,7 @@ def relax_until_settled(
             problem,
             problem.values(phi) if banded else phi,
             solver,
-            volume_target=constraint if constraint is not None else volume,
+            volume_target=volume if constraint is None else problem.body_volumes(constraint) if banded else constraint,
             pressure=pressure,
             start_iteration=iterations,
             callback=check,

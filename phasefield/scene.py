@@ -77,6 +77,10 @@ class SolverSettings:
 
 SWEEP_DIRECTIONS = ("radial", "inward")
 
+#: the starts of ``liquid.initial`` (phasefield.initial): a lens on every close pair ("auto"), a body over
+#: every three mutually close spheres ("funicular"), one ring per close pair ("rings")
+INITIAL_MORPHOLOGIES = ("auto", "funicular", "rings")
+
 #: the default tilt of a sweep's carry (``sweep.tilt``; :func:`phasefield.axisymmetric.carry`,
 #: :func:`phasefield.remap.displacement_field`): the liquid midway between two spheres is moved on by
 #: half their relative displacement per step.  Carried symmetrically (tilt 0) a symmetric bridge stays
@@ -157,6 +161,10 @@ class Scene:
     spheres: tuple[Sphere, ...]
     volume: float | None = None
     pressure: float | None = None
+    #: the morphology of the initial liquid (``liquid.initial``: "auto", "funicular" or "rings";
+    #: phasefield.initial), and for "rings" at fixed volume the volume of each ring (one per close pair)
+    initial_morphology: str = "auto"
+    ring_volumes: tuple[float, ...] | None = None
     surface_tension: float = 1.0
     grid: GridSettings = field(default_factory=GridSettings)
     solver: SolverSettings = field(default_factory=SolverSettings)

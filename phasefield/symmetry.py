@@ -144,9 +144,29 @@ def scene_mirrors(scene) -> Mirrors:
     if not scene.grid.symmetry:
         return NO_MIRRORS
     m = detect_mirrors(scene)
-    if scene.grid.mirror_swaps:
+    keep = list(range(len(m.axes)))
+    if not scene.grid.mirror_swaps:
+        keep = [k for k in keep if all(t == s for s, t in enumerate(m.permutations[k]))]
+    rings = getattr(scene, "ring_volumes", None)
+    if rings is not None and getattr(scene, "initial_morphology", "auto") == "rings":
+        # rings of given volumes: a plane that maps one close pair onto another of a different volume
+        # is not a symmetry of the liquid
+        keep = [k for k in keep if _keeps_ring_volumes(scene, m.permutations[k], rings)]
+    if len(keep) == len(m.axes):
         return m
-    keep = [k for k, perm in enumerate(m.permutations) if all(t == s for s, t in enumerate(perm))]
     return Mirrors(
         axes=tuple(m.axes[k] for k in keep), planes=m.planes, permutations=tuple(m.permutations[k] for k in keep)
     )
+
+
+def _keeps_ring_volumes(scene, perm, rings) -> bool:
+    """Whether the sphere permutation ``perm`` maps every close pair of a rings start onto a pair of the
+    same ring volume.  The close pairs are not known before the initial reach is chosen; the pairs are
+    taken in the order of ``liquid.ring_volumes`` among all pairs, so that a permutation that keeps the
+    volumes of all pairs keeps those of the close ones."""
+    n = len(scene.spheres)
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    if len(rings) != len(pairs):
+        return all(t == s for s, t in enumerate(perm))  # which pairs are close is not known here: be safe
+    volume = dict(zip(pairs, rings))
+    return all(abs(volume[tuple(sorted((perm[i], perm[j])))] - v) <= 1e-12 * abs(v) for (i, j), v in volume.items())

@@ -119,7 +119,7 @@ def test_run_writes_results_and_prints_summary(fake_sim, config_file, tmp_path, 
     assert (out_dir / "result.json").exists() and (out_dir / "snapshot.h5").exists()
     data = read_json(out_dir / "result.json")
     assert data["converged"] is True and data["laplace_pressure"] == -3.25
-    assert data["config"]["liquid"] == {"volume": 0.05}  # provenance added by the CLI
+    assert data["config"]["liquid"] == {"volume": 0.05, "initial": "auto"}  # provenance added by the CLI
     assert "phasefield_version" in data
 
     (call,) = fake_sim.calls

@@ -7,7 +7,7 @@ The layers, lowest first (docs/architecture.md describes each module):
 1. geometry: spheres' profiles, the coaxial frame (numpy only)
 2. scene: what the user describes; presets: what an accuracy target means; symmetry: mirror planes
 3. io formats (config, results, snapshot) and the scene builders; the exact Young-Laplace solver
-4. grids and the energy model
+4. grids, the initial liquid and the energy model
 5. kernels, the discrete problem
 6. solvers (and the lattice calibration, which relaxes a drop)
 7. analysis of a field
@@ -33,7 +33,7 @@ LAYERS = [
     ["geometry"],
     ["scene", "presets", "symmetry"],
     ["io", "io.config", "io.results", "io.snapshot", "builders", "exact", "exact.young_laplace", "exact.unequal"],
-    ["grid", "model"],
+    ["grid", "model", "initial"],
     ["kernels", "kernels.*", "discrete"],
     ["solvers", "solvers.*", "calibration"],
     ["analysis", "analysis.*"],

@@ -38,6 +38,7 @@ from ..geometry import coaxial_frame
 from ..presets import MIN_TARGET, NAMES
 from ..scene import _CHECK as _SCENE_CHECK
 from ..scene import (
+    INITIAL_MORPHOLOGIES,
     SWEEP_DIRECTIONS,
     SWEEP_TILT,
     GridSettings,
@@ -85,7 +86,7 @@ _TOP_REQUIRED = ("spheres", "liquid")
 # contact_angle is required although Sphere has a default: the wetting of the
 # spheres decides the answer, so a forgotten angle must not silently mean 0.
 SPHERE_KEYS = ("center", "radius", "contact_angle")
-LIQUID_KEYS = ("volume", "pressure")
+LIQUID_KEYS = ("volume", "pressure", "initial", "ring_volumes")
 
 Validator = Callable[[Any, str], Any]
 
@@ -430,8 +431,10 @@ def _check_overlaps(spheres: Sequence[Sphere]) -> None:
     )
 
 
-def _parse_liquid(value: Any) -> tuple[float | None, float | None]:
-    """``(volume, pressure)``, exactly one of them set."""
+def _parse_liquid(value: Any) -> tuple[float | None, float | None, str, tuple[float, ...] | None]:
+    """``(volume, pressure, initial, ring_volumes)``: exactly one of volume and pressure set; the initial
+    morphology (:mod:`phasefield.initial`), and the volume of each ring of a ``rings`` start at fixed
+    volume (they add up to the volume)."""
     block = _mapping(value, "liquid")
     _check_keys(block, "liquid", LIQUID_KEYS)
     has_volume, has_pressure = "volume" in block, "pressure" in block
@@ -441,9 +444,28 @@ def _parse_liquid(value: Any) -> tuple[float | None, float | None]:
         )
     if not (has_volume or has_pressure):
         raise ConfigError("liquid", "give one of 'volume' (fixed volume) or 'pressure' (fixed Laplace pressure)")
+    initial = choice(INITIAL_MORPHOLOGIES)(block.get("initial", "auto"), "liquid.initial")
+    rings = block.get("ring_volumes")
+    if rings is not None:
+        if initial != "rings" or not has_volume:
+            raise ConfigError(
+                "liquid.ring_volumes",
+                "is the volume of each ring of a fixed-volume rings start: set "
+                "liquid.initial: rings and liquid.volume, or drop it",
+            )
+        if not isinstance(rings, (list, tuple)) or not rings:
+            raise ConfigError(
+                "liquid.ring_volumes", f"expected a list of volumes, one per close pair, got {_describe(rings)}"
+            )
+        rings = tuple(number(gt=0)(v, f"liquid.ring_volumes[{k}]") for k, v in enumerate(rings))
     if has_volume:
-        return number(gt=0)(block["volume"], "liquid.volume"), None
-    return None, number()(block["pressure"], "liquid.pressure")
+        volume = number(gt=0)(block["volume"], "liquid.volume")
+        if rings is not None and abs(sum(rings) - volume) > 1e-9 * volume:
+            raise ConfigError(
+                "liquid.ring_volumes", f"add up to {_fmt(sum(rings))}, not to liquid.volume {_fmt(volume)}"
+            )
+        return volume, None, initial, rings
+    return None, number()(block["pressure"], "liquid.pressure"), initial, None
 
 
 def _parse_sweep(value: Any, n_spheres: int) -> SweepSettings | None:
@@ -529,7 +551,7 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
         raise ConfigError(origin, f"expected a mapping with keys {', '.join(SCENE_KEYS)}, got {_describe(raw)}")
     _check_keys(raw, "", SCENE_KEYS, required=_TOP_REQUIRED)
     spheres = _parse_spheres(raw["spheres"])
-    volume, pressure = _parse_liquid(raw["liquid"])
+    volume, pressure, initial, ring_volumes = _parse_liquid(raw["liquid"])
     surface_tension = number(gt=0)(raw.get("surface_tension", 1.0), "surface_tension")
     grid = _parse_settings(raw.get("grid"), "grid", GRID_SPEC, GridSettings)
     solver = _parse_settings(raw.get("solver"), "solver", SOLVER_SPEC, SolverSettings)
@@ -540,7 +562,7 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
         except ValueError as exc:
             raise ConfigError("sweep.direction", str(exc)) from None
     accuracy = _parse_accuracy(raw.get("accuracy"), raw.get("grid"), sweep)
-    grid = _resolve_axisymmetric(grid, raw.get("grid"), accuracy, spheres, solver, sweep, volume)
+    grid = _resolve_axisymmetric(grid, raw.get("grid"), accuracy, spheres, solver, sweep, volume, initial)
     if sweep is not None and sweep.extrapolate_rupture:
         if not (grid.axisymmetric and len(spheres) == 2):
             raise ConfigError(
@@ -557,6 +579,8 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
         spheres=spheres,
         volume=volume,
         pressure=pressure,
+        initial_morphology=initial,
+        ring_volumes=ring_volumes,
         surface_tension=surface_tension,
         grid=grid,
         solver=solver,
@@ -608,25 +632,34 @@ def axisymmetric_choice(grid_block: Any, accuracy: Any) -> bool | str:
     return AXISYMMETRIC_AUTO
 
 
-def _resolve_axisymmetric(grid: GridSettings, grid_block, accuracy, spheres, solver, sweep, volume) -> GridSettings:
+def _resolve_axisymmetric(
+    grid: GridSettings, grid_block, accuracy, spheres, solver, sweep, volume, initial="auto"
+) -> GridSettings:
     """``grid`` with ``axisymmetric`` a bool, checked: true must pass :func:`_check_axisymmetric`
     (coaxial spheres, L-BFGS, a sweep along the axis that stops at the rupture), and "auto"
     (:func:`axisymmetric_choice`) becomes true where it passes, else false."""
     if axisymmetric_choice(grid_block, accuracy) != AXISYMMETRIC_AUTO:
         if grid.axisymmetric:
-            _check_axisymmetric(spheres, solver, sweep, volume)
+            _check_axisymmetric(spheres, solver, sweep, volume, initial)
         return grid
     try:
-        _check_axisymmetric(spheres, solver, sweep, volume)
+        _check_axisymmetric(spheres, solver, sweep, volume, initial)
     except ConfigError:
         return dataclasses.replace(grid, axisymmetric=False)
     return dataclasses.replace(grid, axisymmetric=True)
 
 
-def _check_axisymmetric(spheres, solver, sweep, volume) -> None:
+def _check_axisymmetric(spheres, solver, sweep, volume, initial="auto") -> None:
     """grid.axisymmetric needs coaxial spheres and the L-BFGS solver; a sweep must keep the spheres on
     their axis, and at fixed volume stop at the rupture (the (r, z) grid holds one volume for all the
-    liquid, not one per piece)."""
+    liquid, not one per piece); its start is the auto lens (with two spheres every start is that lens:
+    one pair, one ring, no pore)."""
+    if initial != "auto" and len(spheres) > 2:
+        raise ConfigError(
+            "liquid.initial",
+            f"the (r, z) grid starts from the auto lens: a {initial} start of {len(spheres)} spheres runs on "
+            "the 3-D grid (set grid.axisymmetric: false or auto)",
+        )
     frame = coaxial_frame(
         SimpleNamespace(
             centers=np.array([s.center for s in spheres], float), radii=np.array([s.radius for s in spheres], float)
@@ -667,7 +700,14 @@ def check_scene(scene: Scene) -> None:
     if scene.config:
         if scene.grid.axisymmetric == AXISYMMETRIC_AUTO:
             grid = _resolve_axisymmetric(
-                scene.grid, None, scene.accuracy, scene.spheres, scene.solver, scene.sweep, scene.volume
+                scene.grid,
+                None,
+                scene.accuracy,
+                scene.spheres,
+                scene.solver,
+                scene.sweep,
+                scene.volume,
+                scene.initial_morphology,
             )
             object.__setattr__(scene, "grid", grid)
         return
@@ -713,11 +753,14 @@ def _plain(value: Any) -> Any:
 
 def scene_to_config(scene: Scene) -> dict[str, Any]:
     """A complete config dict (every setting spelled out) that load_scene() turns back into ``scene``."""
-    liquid: dict[str, float] = {}
+    liquid: dict[str, Any] = {}
     if scene.volume is not None:
         liquid["volume"] = float(scene.volume)
     if scene.pressure is not None:
         liquid["pressure"] = float(scene.pressure)
+    liquid["initial"] = scene.initial_morphology
+    if scene.ring_volumes is not None:
+        liquid["ring_volumes"] = [float(v) for v in scene.ring_volumes]
     return {
         "spheres": [
             {

@@ -38,7 +38,7 @@ import numpy as np
 
 from .. import kernels
 from . import convergence
-from .constraints import BodyVolumes, volume_density
+from .constraints import BodyVolumes
 
 # relative round-off of the energy sums: a decrease smaller than this cannot be verified
 ROUNDOFF = 1e-13
@@ -106,10 +106,10 @@ class _Objective:
 
     def _retract_bodies(self, phi, max_newton):
         """Newton steps along D^{-1} n_b, independently in every region (disjoint supports)."""
-        b, g = self.bodies, self.p.grid
+        b = self.bodies
         for _ in range(max_newton):
             self.p.volume_gradient(phi, self.n)
-            r = b.targets - b.sums(volume_density(phi, g.psi, g.active.astype(bool), g.spacing))
+            r = b.targets - b.sums(self.p.cell_volumes(phi))
             if np.all(np.abs(r) <= 1e-13 * abs(self.v0)):
                 break
             nn = b.sums(self.n * self.n * self.dm2)
