@@ -127,7 +127,67 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--out", "-o", required=True, metavar="DIR", help="output directory (created if needed)")
     export.add_argument("--overwrite", action="store_true", help="replace files already in DIR")
     export.set_defaults(handler=cmd_export)
+
+    study = commands.add_parser(
+        "study",
+        help="run a parameter study (a scene over the product of varied keys) on dask.distributed",
+        description=(
+            "Run every point of a study (a scene and the lists of values of some of its keys) in "
+            "DIR/points/<id>/ on a dask.distributed cluster, and write DIR/study.csv (one row per state), "
+            "DIR/ruptures.csv (one row per sweep) and DIR/failures.csv. Running it again on the same DIR "
+            "skips the finished points."
+        ),
+    )
+    study.add_argument("study", metavar="STUDY", help="study file (YAML): scene and vary")
+    study.add_argument("--out", "-o", required=True, metavar="DIR", help="output directory (created if needed)")
+    study.add_argument(
+        "--scheduler", metavar="ADDRESS", help="an existing dask scheduler (default: a local cluster of this machine)"
+    )
+    study.add_argument(
+        "--workers",
+        type=_positive_int,
+        metavar="N",
+        help="worker processes of the local cluster (default: one per core)",
+    )
+    study.add_argument("--snapshots", action="store_true", help="keep each point's HDF5 snapshot")
+    study.add_argument("--quiet", "-q", action="store_true", help="no progress output and no summary (warnings still)")
+    study.set_defaults(handler=cmd_study)
     return parser
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def cmd_study(args: argparse.Namespace) -> int:
+    """``phasefield study``: check every point, run the unfinished ones, write the tables, summarise."""
+    # imported on use: the study module is only needed by this command
+    study_mod = importlib.import_module("phasefield.study")
+    study = study_mod.load_study(args.study)
+    summary = study_mod.run_study(
+        study,
+        args.out,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        snapshots=args.snapshots,
+        progress=not args.quiet,
+    )
+    if not args.quiet:
+        print(
+            f"phasefield {phasefield_version()}: study of {summary.points} points "
+            f"({', '.join(study.keys)})\n"
+            f"points:            {summary.finished} run now, {summary.skipped} finished before, "
+            f"{len(summary.failed)} failed, {summary.not_converged} not converged\n"
+            f"wall time:         {format_duration(summary.wall_time_s)}\n"
+            f"tables:            {', '.join(summary.tables.values())}"
+        )
+    return EXIT_FAILED if summary.failed or summary.not_converged else EXIT_OK
 
 
 # --------------------------------------------------------------------------

@@ -131,8 +131,15 @@ def test_slight_overlap_tolerated():
 
 @pytest.mark.parametrize("path", sorted(CONFIGS.glob("*.yaml")), ids=lambda p: p.name)
 def test_every_shipped_config_loads(path):
-    scene = load_scene(path)
-    assert scene.spheres and (scene.volume is None) != (scene.pressure is None)
+    """Every scene of configs/ loads; a study (study_*.yaml) loads with every point's scene."""
+    if path.name.startswith("study_"):
+        from phasefield.study import load_study
+
+        scenes = [load_scene(p.config) for p in load_study(path).points]
+    else:
+        scenes = [load_scene(path)]
+    for scene in scenes:
+        assert scene.spheres and (scene.volume is None) != (scene.pressure is None)
 
 
 @pytest.mark.parametrize("name", ["pendular.yaml", "pendular_pressure.yaml"])

@@ -15,7 +15,7 @@ The layers, lowest first (docs/architecture.md describes each module):
    (r, z) relaxation, the carry of a field, the volume of each body,
    the measured result
 9. studies: sweeps, rupture location, the accuracy layer
-10. the public calls (api), export, rendering, Surface Evolver
+10. the public calls (api), export, rendering, Surface Evolver, the parameter study
 11. the command line and the package facade
 """
 
@@ -39,7 +39,7 @@ LAYERS = [
     ["analysis", "analysis.*"],
     ["axisymmetric", "relaxation", "remap", "body_volumes", "equilibrium"],
     ["studies", "studies.*"],
-    ["api", "io.export", "render", "evolver"],
+    ["api", "io.export", "render", "evolver", "study"],
     ["cli", "__main__", ""],
 ]
 
