@@ -59,6 +59,11 @@ class Relaxation:
     band_rebuilds: int = 0
 
 
+#: the narrow band also holds one volume per body (False relaxes those on the whole box: the baseline of
+#: benchmarks/bench_sweeps_3d.py)
+BODIES_ON_BAND = True
+
+
 def relax_until_settled(
     scene,
     grid,
@@ -119,7 +124,7 @@ def relax_until_settled(
         problem = made[2]
         if watched[0] is not grid:
             watched = (grid, callback_for(grid) if callback_for is not None else None)
-        banded = narrow_band and rebuilds < MAX_BAND_REBUILDS
+        banded = narrow_band and rebuilds < MAX_BAND_REBUILDS and (constraint is None or BODIES_ON_BAND)
         if banded:
             problem = discrete.NarrowBand(problem, phi, discrete.narrow_band(problem, phi, pressure or 0.0))
         user = watched[1]

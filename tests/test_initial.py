@@ -207,3 +207,19 @@ def test_rings_of_different_volumes_keep_their_volumes_and_pressures():
         assert measured[pair] == pytest.approx(p, rel=0.015)
     forces = np.array([s["force"] for s in res.spheres])
     assert np.linalg.norm(forces - exact, axis=1).max() < 0.015 * np.linalg.norm(exact[1])
+
+
+@pytest.mark.slow
+def test_rings_at_fixed_pressure_are_exact_bridges_at_that_pressure():
+    """dp = -8 (theta 20, gaps 0.05) from a rings start at 16 cells per meniscus: three rings, each the
+    exact fixed-pressure bridge, its volume within 3% (measured -1.7%; -3.3% at 12 cells) and the force on
+    every sphere the sum of two exact ring forces within 2.5% (measured -1.5%; -2.2% at 12 cells)."""
+    res = simulate(three_spheres(THETA, GAP, pressure=-8.0, initial="rings", grid={"cells_per_meniscus": 16}))
+    assert res.converged, res.warnings
+    assert sorted(b["spheres"] for b in res.clusters) == [[0, 1], [0, 2], [1, 2]]
+    bridge = yl.bridge_fixed_pressure(-8.0, GAP, THETA)
+    for b in res.clusters:
+        assert b["volume"] == pytest.approx(bridge.volume, rel=0.03)
+    exact, _ = _ring_forces([bridge.volume] * 3)
+    forces = np.array([s["force"] for s in res.spheres])
+    assert np.linalg.norm(forces - exact, axis=1).max() < 0.025 * np.linalg.norm(exact[0])
