@@ -284,15 +284,9 @@ def _pressure_reach(scene, gap) -> float:
 
 def _reach_by_volume(volume_of, target, min_gap, rmin, what="liquid.volume") -> float:
     """The reach t > ``min_gap`` at which ``volume_of(t)`` (increasing in t) reaches ``target``: a bracket
-    grown by doubling, then bisection to 1e-3 of the smallest radius ``rmin``."""
+    grown by doubling, then bisection to 1e-3 of the smallest radius ``rmin`` (the smallest reach when even
+    that one holds more)."""
     lo, hi = min_gap + 1e-6, min_gap + 0.05 * rmin
-    least = volume_of(lo)
-    if least >= target:
-        raise ConfigError(
-            "liquid.initial",
-            f"too little liquid for this start: its smallest initial liquid already holds {least:.4g} "
-            f"({what} {target:.4g}); give more liquid, or liquid.initial: auto",
-        )
     while volume_of(hi) < target:
         lo, hi = hi, min_gap + 2.0 * (hi - min_gap)
         if hi - min_gap > 10 * rmin + 10 * target ** (1 / 3):
@@ -345,6 +339,13 @@ def initial_liquid(scene) -> InitialLiquid:
         def reach_of(make):
             if scene.volume is None:
                 return make(reach)
+            least = sampled_volume(scene, make(min_gap + 1e-6))
+            if least >= scene.volume:
+                raise ConfigError(
+                    "liquid.initial",
+                    f"too little liquid for a funicular start: the cores that join its lenses alone hold "
+                    f"{least:.4g} (liquid.volume {scene.volume:.4g}); give more liquid, or liquid.initial: auto",
+                )
             return make(_reach_by_volume(lambda t: sampled_volume(scene, make(t)), scene.volume, min_gap, rmin))
 
         return initial_mod.funicular(scene, reach_of, pairs)

@@ -99,8 +99,17 @@ def test_bad_starts_are_refused_naming_the_key():
     with pytest.raises(ConfigError, match="liquid.ring_volumes.*3 close pairs"):
         gridmod.initial_liquid(scene(volume=0.1, initial="rings", ring_volumes=[0.05, 0.05]))
     # a funicular body cannot be started with less liquid than its cores alone hold
-    with pytest.raises(ConfigError, match="liquid.initial.*too little liquid"):
+    with pytest.raises(ConfigError, match="liquid.initial.*too little liquid for a funicular start"):
         gridmod.initial_liquid(scene(volume=1e-5, initial="funicular"))
+
+
+def test_an_auto_start_whose_films_alone_hold_more_than_the_volume_takes_the_smallest_reach():
+    """Four spheres in a row, gaps 1, 1 and 0.5, V = 1: at the smallest reach (the smallest gap) the films on
+    the lone spheres already hold 20; the auto start takes that reach (the solver then holds V), it is not
+    refused (a hypothesis case of tests/test_config.py)."""
+    spheres = [{"center": [x, 0.0, 0.0], "radius": 1.0, "contact_angle": 0.0} for x in (0.0, 3.0, 6.0, 8.5)]
+    scene = load_scene({"spheres": spheres, "liquid": {"volume": 1.0}, "grid": {"spacing": 0.25}})
+    assert gridmod.choose_initial_reach(scene) == pytest.approx(0.5, abs=1e-3)
 
 
 def test_the_grid_follows_the_start():
