@@ -103,6 +103,10 @@ DEFAULT_SHELLS = 8
 MIN_WIDTH = 1.0  # the band spans at least this many wall widths
 FAR_FRACTION = 0.5  # the band starts no nearer than this fraction of its reach
 MIN_COVERAGE = 0.75  # a shell is used when this fraction of the rays cross the meniscus on it
+#: a cap is measured only when the meniscus fit is trusted on at least this fraction of its rays: the others
+#: are filled in from their neighbours, which on a line far from circular (the cap of a funicular body, about
+#: a third of its rays trusted) gives an apparent angle, a wetted area and a contact-line force that are wrong
+MIN_RAYS_OK = 0.5
 DEFAULT_AZIMUTHS = 32
 RMS_TOLERANCE = 0.05  # rays whose fit misses the crossings by more (in wall widths) are dropped
 
@@ -436,7 +440,7 @@ def _fit_cap(alpha, deltas, curvature, R, w):
 
 def _cap_line(scene, grid, phi, mirrors, s, pole, extent, curvature, band, n_shells, n_azimuth, clearance, sigma):
     """The :class:`ContactLine` of the cap of sphere s about ``pole`` (module docstring), None when
-    no band can be fitted or no ray's fit is trusted.  ``curvature`` = dp / sigma."""
+    no band can be fitted or the fit is trusted on fewer than MIN_RAYS_OK of the rays.  ``curvature`` = dp / sigma."""
     w = grid.wall_width
     c, R = scene.centers[s], scene.radii[s]
     e1, e2 = _frame(pole)
@@ -453,7 +457,7 @@ def _cap_line(scene, grid, phi, mirrors, s, pole, extent, curvature, band, n_she
     idx = np.unique(np.round(np.linspace(first, last, min(n_shells, last - first + 1))).astype(int))
     deltas = dense[idx]
     beta, theta_pl, rms, ok = _fit_cap(alpha[:, idx], deltas, curvature, R, w)
-    if not ok.any():
+    if ok.mean() < MIN_RAYS_OK:
         return None
     beta = _periodic_fill(beta, ok)
     # obliquity of the ray's plane to the contact line
@@ -872,7 +876,7 @@ def consistency_warnings(scene, shape, forces, tolerance_angle=ANGLE_TOLERANCE, 
         if e["contact_lines"] == "unresolved":
             out.append(
                 f"sphere {s}: a contact line could not be fitted (meniscus too short for the fitting band, "
-                f"or far from axisymmetric); its sharp shape measures are not given"
+                f"or far from circular, as the cap of a funicular body); its sharp shape measures are not given"
             )
         elif (
             e["contact_angle_mean"] is not None
