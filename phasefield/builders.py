@@ -42,16 +42,22 @@ def two_spheres(
     r0, r1 = float(radii[0]), float(radii[1])
     c0 = mid - (r0 + gap / 2) * u
     c1 = mid + (r1 + gap / 2) * u
-    liquid = {"volume": volume} if volume is not None else {}
+    spheres = [
+        {"center": [float(x) for x in c0], "radius": r0, "contact_angle": float(angles[0])},
+        {"center": [float(x) for x in c1], "radius": r1, "contact_angle": float(angles[1])},
+    ]
+    return _scene(spheres, {}, volume, pressure, grid, solver, sweep)
+
+
+def _scene(spheres, liquid, volume, pressure, grid, solver, sweep) -> Scene:
+    """The checked scene of ``spheres`` (config mappings), the ``liquid`` keys besides ``volume`` and
+    ``pressure`` (each set when given), and the optional ``grid``, ``solver`` and ``sweep`` blocks."""
+    liquid = dict(liquid)
+    if volume is not None:
+        liquid["volume"] = volume
     if pressure is not None:
         liquid["pressure"] = pressure
-    cfg: dict[str, Any] = {
-        "spheres": [
-            {"center": [float(x) for x in c0], "radius": r0, "contact_angle": float(angles[0])},
-            {"center": [float(x) for x in c1], "radius": r1, "contact_angle": float(angles[1])},
-        ],
-        "liquid": liquid,
-    }
+    cfg: dict[str, Any] = {"spheres": spheres, "liquid": liquid}
     for key, block in (("grid", grid), ("solver", solver), ("sweep", sweep)):
         if block:
             cfg[key] = dict(block)
@@ -86,20 +92,10 @@ def three_spheres(
     apart, all of ``contact_angle`` (degrees); ``initial`` and ``ring_volumes`` are ``liquid.initial`` and
     ``liquid.ring_volumes``.  Give exactly one of ``volume`` and ``pressure``."""
     liquid: dict[str, Any] = {"initial": initial}
-    if volume is not None:
-        liquid["volume"] = volume
-    if pressure is not None:
-        liquid["pressure"] = pressure
     if ring_volumes is not None:
         liquid["ring_volumes"] = [float(v) for v in ring_volumes]
-    cfg: dict[str, Any] = {
-        "spheres": [
-            {"center": [float(x) for x in c], "radius": float(radius), "contact_angle": float(contact_angle)}
-            for c in triangle_centers(gap, radius)
-        ],
-        "liquid": liquid,
-    }
-    for key, block in (("grid", grid), ("solver", solver), ("sweep", sweep)):
-        if block:
-            cfg[key] = dict(block)
-    return load_scene(cfg)
+    spheres = [
+        {"center": [float(x) for x in c], "radius": float(radius), "contact_angle": float(contact_angle)}
+        for c in triangle_centers(gap, radius)
+    ]
+    return _scene(spheres, liquid, volume, pressure, grid, solver, sweep)

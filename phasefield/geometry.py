@@ -77,15 +77,20 @@ def wall_energy_density(distances, cos_thetas, surface_tension, width):
     return w
 
 
+def surface_gaps(centers, radii) -> dict[tuple[int, int], float]:
+    """The surface-to-surface distance |c_i - c_j| - R_i - R_j of every pair (i, j), i < j (negative where
+    the spheres overlap)."""
+    n = len(radii)
+    return {
+        (i, j): float(np.linalg.norm(np.asarray(centers[i]) - np.asarray(centers[j])) - radii[i] - radii[j])
+        for i in range(n)
+        for j in range(i + 1, n)
+    }
+
+
 def sphere_pairs_within(centers, radii, reach):
     """Index pairs (i, j), i < j, whose surface gap is below ``reach``."""
-    pairs = []
-    for i in range(len(radii)):
-        for j in range(i + 1, len(radii)):
-            gap = np.linalg.norm(centers[i] - centers[j]) - radii[i] - radii[j]
-            if gap < reach:
-                pairs.append((i, j))
-    return pairs
+    return [pair for pair, gap in surface_gaps(centers, radii).items() if gap < reach]
 
 
 def lattice_distance(axes, center, radius):

@@ -266,13 +266,6 @@ def sampled_volume(scene, liquid, n=64) -> float:
     return float(sample.liquid.sum() * sample.spacing**3)
 
 
-def _gaps(scene):
-    c, r = scene.centers, scene.radii
-    return {
-        (i, j): float(np.linalg.norm(c[i] - c[j]) - r[i] - r[j]) for i in range(len(r)) for j in range(i + 1, len(r))
-    }
-
-
 def _pressure_reach(scene, gap) -> float:
     """The reach of a lens at fixed pressure: the gap plus a curvature length 2 sigma/|dp| (thick branch;
     the grand potential then adjusts the volume), at most half the smallest radius."""
@@ -307,7 +300,7 @@ def choose_initial_reach(scene, lens_volume=None) -> float:
     the one that holds the target volume (bisection on a sample lattice, or on ``lens_volume(t)`` when
     given); at fixed pressure, the smallest gap plus a curvature length 2 sigma/|dp| (thick branch; the
     grand potential then adjusts the volume)."""
-    gaps = list(_gaps(scene).values())
+    gaps = list(geometry.surface_gaps(scene.centers, scene.radii).values())
     min_gap = max(min(gaps), 0.0) if gaps else 0.0
     if scene.volume is None:
         return _pressure_reach(scene, min_gap)
@@ -332,7 +325,7 @@ def initial_liquid(scene) -> InitialLiquid:
             f"initial reach {reach:.3g}); give more liquid, or liquid.initial: auto",
         )
     rmin = float(scene.radii.min())
-    gaps = _gaps(scene)
+    gaps = geometry.surface_gaps(scene.centers, scene.radii)
     if morphology == "funicular":
         min_gap = max(min(gaps[p] for p in pairs), 0.0)
 

@@ -40,10 +40,10 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import yaml
 
 from .errors import ConfigError
+from .geometry import surface_gaps
 from .io.config import load_scene, read_config_file, scene_to_config
 from .io.results import atomic_target, read_json, write_json_atomic
 from .io.snapshot import phasefield_version
@@ -446,11 +446,10 @@ def _state_rows(p: StudyPoint, kind: str, data: dict) -> list[dict]:
             )
             rows.append(row)
         return rows
-    scene = load_scene(p.config)
-    c, radii = scene.centers, scene.radii
     row = {"point": p.id, **p.values, "kind": "state", "displacement": 0.0}
-    for i, j in itertools.combinations(range(len(radii)), 2):
-        row[f"gap_{i}-{j}"] = float(np.linalg.norm(c[j] - c[i]) - radii[i] - radii[j])
+    scene = load_scene(p.config)
+    # the columns of a sweep's states (studies.sweep.surface_gaps): gap_<i>-<j>
+    row.update({f"gap_{i}-{j}": v for (i, j), v in surface_gaps(scene.centers, scene.radii).items()})
     row.update({f"F{s}_{c}": sph["force"][a] for s, sph in enumerate(data["spheres"]) for a, c in enumerate("xyz")})
     row.update(
         laplace_pressure=data["laplace_pressure"],

@@ -57,6 +57,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import geometry
 from ..equilibrium import relax_scene, write_result_snapshot
 from ..errors import ConfigError, PhasefieldError
 from ..grid import resolve_resolution
@@ -125,11 +126,7 @@ def pair_key(i: int, j: int) -> str:
 
 def surface_gaps(scene) -> dict[str, float]:
     """Surface-to-surface distance |c_i - c_j| - R_i - R_j of every pair of spheres."""
-    c, r = scene.centers, scene.radii
-    return {
-        pair_key(i, j): float(np.linalg.norm(c[j] - c[i]) - r[i] - r[j])
-        for i, j in itertools.combinations(range(len(r)), 2)
-    }
+    return {pair_key(i, j): gap for (i, j), gap in geometry.surface_gaps(scene.centers, scene.radii).items()}
 
 
 def bridged_pairs(bodies: list[dict], bridges: list[dict] | None = None) -> set[tuple[int, int]]:
