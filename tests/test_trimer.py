@@ -164,3 +164,15 @@ def test_the_funicular_trimer_agrees_with_surface_evolver(tmp_path):
     for s in res.spheres:
         assert np.linalg.norm(s["force"]) == pytest.approx(ref["force"]["value"], rel=0.01)
     assert res.laplace_pressure == pytest.approx(ref["pressure"]["value"], rel=0.015)
+
+
+@pytest.mark.slow
+def test_the_caps_of_a_funicular_trimer_are_not_measured_wrong():
+    """configs/trimer.yaml at the defaults: each cap's contact line wets its sphere towards both neighbours, far
+    from circular, and its meniscus fit is trusted on about a third of the rays.  Filled in from those, the line
+    read an apparent angle of 30 deg for the prescribed 20 (and a contact-line force 44% off); now the sharp
+    measures of such a cap are withheld ("unresolved", with a warning) or, where given, within 3 deg."""
+    res = simulate(load_scene(CONFIG.with_name("trimer.yaml")))
+    for s in res.spheres:
+        assert s["contact_lines"] == "unresolved" or abs(s["contact_angle_mean"] - 20.0) <= 3.0, s
+    assert any("far from circular" in w for w in res.warnings)
