@@ -66,9 +66,9 @@ def pool_close_bodies(g, regions, targets, labels, reach):
 
 def topology_signature(scene, g, phi):
     """(number of bodies, pairs of spheres bridged, spheres of each body) of the box ``g`` itself."""
-    _, volumes, wets, _ = topology.body_regions(scene, g, phi)
+    _, wets = topology.body_labels(scene, g, phi)  # the bodies without their regions: the cheap part
     pairs = {(i, j) for w in wets for i in w for j in w if i < j}
-    return len(volumes), frozenset(pairs), [list(w) for w in wets]
+    return len(wets), frozenset(pairs), [list(w) for w in wets]
 
 
 def ruptures(before, after) -> bool:

@@ -38,7 +38,6 @@ class DiscreteProblem:
         self.mirrors = mirrors
         self.grid = grid
         self.model = model
-        self._work = np.zeros(grid.shape)
         self.evaluations = 0
 
     # -- energy ---------------------------------------------------------
@@ -54,6 +53,16 @@ class DiscreteProblem:
         self.evaluations += 1
         omega = e_b + e_g + e_w - dp * vol
         return omega, {"bulk": e_b, "gradient": e_g, "wall": e_w, "volume": vol}
+
+    def runs_energy_gradient(self, phi, runs, dp, grad):
+        """The terms of Omega_h on the cells of the row ``runs`` (each cell's and its upper faces',
+        :func:`phasefield.kernels.runs_energy_gradient`): their parts (E_bulk, E_gradient, E_wall, V),
+        and d Omega_h / d phi at those cells into ``grad``."""
+        g, m = self.grid, self.model
+        self.evaluations += 1
+        return kernels.runs_energy_gradient(
+            phi, g.psi, g.wall, g.active, runs, g.spacing, m.kappa, m.interface_width, float(dp), grad
+        )
 
     def cell_volumes(self, phi) -> np.ndarray:
         r"""The liquid volume of every cell, :math:`h^3\psi_c h(\phi_c)` (0 on inactive cells): V_h is their sum."""
@@ -72,39 +81,53 @@ class DiscreteProblem:
 
         ``dp`` is the Laplace pressure, or an array of one pressure per body
         (region of ``self.regions``): d Omega/d psi is affine in dp, so the
-        weight is w(0) - dp_c (w(0) - w(1)) with dp_c the pressure of the cell's body.
+        force is too (:func:`phasefield.kernels.sphere_force`).
         """
+        if np.ndim(dp) and self.regions is None:
+            raise ValueError("one pressure per body needs the bodies' regions")
+        return self.mirrors.symmetrize_forces(combine_force_parts(self.force_parts(phi, self.active_runs()), dp))
+
+    def active_runs(self) -> np.ndarray:
+        """The row runs of the grid's active cells (:func:`phasefield.kernels.row_runs`), made once."""
+        if getattr(self, "_active_runs", None) is None:
+            self._active_runs = kernels.row_runs(self.grid.active.astype(bool))
+        return self._active_runs
+
+    def force_parts(self, phi, runs) -> np.ndarray:
+        """The force on every sphere of the box (no mirror images) from the cells of ``runs``, as the
+        affine function of the pressures of :func:`phasefield.kernels.sphere_force`: shape
+        (n_spheres, 1 + n_regions, 3) (one region, the whole box, without ``self.regions``)."""
         g, m = self.grid, self.model
-        if np.ndim(dp) == 0:
-            kernels.psi_derivative_weight(
-                phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, float(dp), self._work
-            )
+        if self.regions is None:
+            if getattr(self, "_one_region", None) is None:
+                self._one_region = np.zeros(g.shape, dtype=np.int8)
+            regions, n = self._one_region, 1
         else:
-            if self.regions is None:
-                raise ValueError("one pressure per body needs the bodies' regions")
-            w1 = np.empty(g.shape)
-            kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, 0.0, self._work)
-            kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, 1.0, w1)
-            self._work -= np.asarray(dp, float)[self.regions] * (self._work - w1)
-        out = []
-        for s in self.scene.spheres:
-            out.append(
+            regions, n = self.regions, int(self.regions.max()) + 1
+        if not self.scene.spheres:
+            return np.zeros((0, 1 + n, 3))
+        return np.stack(
+            [
                 kernels.sphere_force(
                     phi,
                     g.psi,
                     g.active,
-                    self._work,
+                    runs,
                     g.origin,
                     g.spacing,
                     np.asarray(s.center, float),
                     float(s.radius),
                     s.cos_theta,
                     m.surface_tension,
+                    m.kappa,
                     m.interface_width,
                     g.wall_width,
+                    regions,
+                    n,
                 )
-            )
-        return self.mirrors.symmetrize_forces(np.array(out).reshape(-1, 3))
+                for s in self.scene.spheres
+            ]
+        )
 
     def diagonal_scale(self) -> np.ndarray:
         r"""A diagonal of the Hessian of Omega_h at the bulk (phi = +-1):
@@ -136,6 +159,17 @@ class DiscreteProblem:
         self._diagonal = np.maximum(d, floor)
         self._diagonal.setflags(write=False)
         return self._diagonal
+
+
+def combine_force_parts(parts, dp) -> np.ndarray:
+    """The forces (n_spheres, 3) of :meth:`DiscreteProblem.force_parts` at the pressure ``dp`` (one for
+    every region, or one per region)."""
+    n = parts.shape[1] - 1
+    dp = np.asarray(dp, float)
+    dp = np.full(n, float(dp)) if dp.ndim == 0 else dp[:n]
+    if dp.size != n:
+        raise ValueError(f"{n} bodies' regions and {dp.size} pressures")
+    return parts[:, 0] + np.einsum("r,srk->sk", dp, parts[:, 1:])
 
 
 #: a cell is in the core of the narrow band while |phi| < 1 - BAND_DEPTH: short of the bulk value by more
@@ -207,6 +241,23 @@ class NarrowBand:
         held = g.active.astype(bool) & ~band
         near = ndimage.binary_dilation(held, structure=ndimage.generate_binary_structure(3, 1))
         self.edge = np.flatnonzero((near & band).ravel()[self.index])
+        # the energy of the band's cells and of their lower neighbours (which own the faces into the
+        # band) only, plus the rest's part, a constant: the stencil's cost shrinks to the band's as the
+        # vector work does
+        self._held_parts = None
+        self._force_runs = self._held_forces = None  # made on first use (forces)
+        if hasattr(problem, "runs_energy_gradient"):
+            owners = band.copy()
+            owners[:-1] |= band[1:]
+            owners[:, :-1] |= band[:, 1:]
+            owners[:, :, :-1] |= band[:, :, 1:]
+            self._runs = kernels.row_runs(owners)
+            _, whole = problem.energy_gradient(self.field, 0.0, self._grad)
+            part = problem.runs_energy_gradient(self.field, self._runs, 0.0, self._grad)
+            problem.evaluations -= 2  # set-up, not the solver's
+            self._held_parts = tuple(
+                whole[key] - part[n] for n, key in enumerate(("bulk", "gradient", "wall", "volume"))
+            )
 
     @property
     def evaluations(self) -> int:
@@ -232,9 +283,15 @@ class NarrowBand:
 
     def energy_gradient(self, values, dp, grad):
         """Omega_h of the whole field and its gradient at the band's cells (into ``grad``)."""
-        omega, parts = self.inner.energy_gradient(self._scatter(values), dp, self._grad)
+        if self._held_parts is None:
+            omega, parts = self.inner.energy_gradient(self._scatter(values), dp, self._grad)
+            np.take(self._grad.ravel(), self.index, out=grad)
+            return omega, parts
+        e_b, e_g, e_w, vol = self.inner.runs_energy_gradient(self._scatter(values), self._runs, dp, self._grad)
         np.take(self._grad.ravel(), self.index, out=grad)
-        return omega, parts
+        held_b, held_g, held_w, held_v = self._held_parts
+        parts = {"bulk": held_b + e_b, "gradient": held_g + e_g, "wall": held_w + e_w, "volume": held_v + vol}
+        return parts["bulk"] + parts["gradient"] + parts["wall"] - dp * parts["volume"], parts
 
     def volume_gradient(self, values, out):
         """V_h of the whole field and dV_h/dphi at the band's cells (into ``out``)."""
@@ -251,8 +308,24 @@ class NarrowBand:
         return type(constraint)(self.regions, constraint.targets - self.held_volumes[: constraint.count])
 
     def forces(self, values, dp) -> np.ndarray:
-        """The virtual-work force on every sphere (:meth:`DiscreteProblem.forces`) of the whole field."""
-        return self.inner.forces(self._scatter(values), dp)
+        """The virtual-work force on every sphere (:meth:`DiscreteProblem.forces`) of the whole field: the
+        part of the cells whose terms depend on the band (the band and its neighbours), evaluated, plus
+        the rest's, a constant affine in the pressures made on first use."""
+        inner = self.inner
+        if not hasattr(inner, "force_parts"):
+            return inner.forces(self._scatter(values), dp)
+        if np.ndim(dp) and inner.regions is None:
+            raise ValueError("one pressure per body needs the bodies' regions")
+        field = self._scatter(values)
+        if self._force_runs is None:
+            from scipy import ndimage  # imported on use, as above
+
+            act = inner.grid.active.astype(bool)
+            near = ndimage.binary_dilation(self.band, structure=ndimage.generate_binary_structure(3, 1)) & act
+            self._force_runs = kernels.row_runs(near)
+            self._held_forces = inner.force_parts(field, kernels.row_runs(act & ~near))
+        parts = self._held_forces + inner.force_parts(field, self._force_runs)
+        return inner.mirrors.symmetrize_forces(combine_force_parts(parts, dp))
 
     def diagonal_scale(self) -> np.ndarray:
         return self.inner.diagonal_scale().ravel()[self.index]

@@ -47,6 +47,30 @@ def test_energy_gradient_matches_reference(small, dp):
     np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-15)
 
 
+@pytest.mark.parametrize("dp", [0.0, -3.0])
+def test_runs_energy_gradient_matches_reference_and_two_tilings_add_up_to_the_whole(small, dp):
+    """The energy of a set of row runs against its numpy twin, its gradient equal to the whole box's on
+    their cells, and the parts of the runs and of their complement adding up to the whole box's energy
+    (every face counted once, from its lower cell)."""
+    _, g, phi, m = small
+    rng = np.random.default_rng(5)
+    mask = rng.random(g.shape) < 0.3
+    whole = np.zeros(g.shape)
+    ew = kernels.energy_gradient(phi, g.psi, g.wall, g.active, g.spacing, m.kappa, m.interface_width, dp, whole)
+    total = np.zeros(4)
+    for part in (mask, ~mask):
+        runs = kernels.row_runs(part)
+        assert int((runs[:, 3] - runs[:, 2]).sum()) == int(part.sum())
+        a, b = np.full(g.shape, np.nan), np.full(g.shape, np.nan)
+        args = (phi, g.psi, g.wall, g.active, runs, g.spacing, m.kappa, m.interface_width, dp)
+        ea, eb = kernels.runs_energy_gradient(*args, a), kernels_reference.runs_energy_gradient(*args, b)
+        np.testing.assert_allclose(ea, eb, rtol=1e-11)
+        np.testing.assert_allclose(a[part], whole[part], rtol=1e-12, atol=1e-15)
+        assert np.isnan(a[~part]).all()  # the other cells are untouched
+        total += ea
+    np.testing.assert_allclose(total, ew, rtol=1e-11)
+
+
 def test_volume_and_psi_weight_match_reference(small):
     _, g, phi, m = small
     a, b = np.zeros(g.shape), np.zeros(g.shape)
@@ -87,25 +111,19 @@ def test_vector_kernels_match_reference(n):
 
 
 def test_force_matches_reference(small):
+    """The force kernel against its numpy twin: on the whole box and on a part of it (row runs), with one
+    pressure and with the pressures of two regions."""
     scene, g, phi, m = small
-    w = np.zeros(g.shape)
-    kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, -2.0, w)
-    for s in scene.spheres:
-        args = (
-            phi,
-            g.psi,
-            g.active,
-            w,
-            g.origin,
-            g.spacing,
-            np.asarray(s.center),
-            s.radius,
-            s.cos_theta,
-            1.0,
-            m.interface_width,
-            m.interface_width,
-        )
-        np.testing.assert_allclose(kernels.sphere_force(*args), kernels_reference.sphere_force(*args), rtol=1e-10)
+    rng = np.random.default_rng(4)
+    for mask in (np.ones(g.shape, bool), rng.random(g.shape) < 0.4):
+        runs = kernels.row_runs(mask)
+        for n_regions in (0, 1, 2):
+            regions = rng.integers(0, max(n_regions, 1), g.shape)
+            for s in scene.spheres:
+                args = (phi, g.psi, g.active, runs, g.origin, g.spacing, np.asarray(s.center), s.radius)
+                args += (s.cos_theta, 1.0, m.kappa, m.interface_width, m.interface_width, regions, n_regions)
+                a, b = kernels.sphere_force(*args), kernels_reference.sphere_force(*args)
+                np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-13 * np.abs(b).max())
 
 
 def test_gradient_is_derivative_of_energy(small):

@@ -44,24 +44,45 @@ def body_labels(scene, grid, phi):
     :func:`body_regions`, for a test that needs only which spheres are bound together.
     """
     act = grid.active.astype(bool)
+    liquid = act & (phi > 0) & (grid.psi > 0.5)
+    labels = np.zeros(phi.shape, dtype=np.int32)
+    box = _padded_box(liquid, 3)
+    if box is None:
+        return labels, []
     # the same rule on the (r, z) plane of an axisymmetric grid, whose connected sets revolve into bodies
     structure = STRUCTURE if phi.ndim == 3 else ndimage.generate_binary_structure(phi.ndim, phi.ndim)
-    core = ndimage.binary_opening(act & (phi > 0) & (grid.psi > 0.5), structure=structure)
+    # on the box of the liquid cells padded by 3: the opening (2 cells) and the joining dilation (1) see
+    # nothing beyond it, so the labels are those of the whole grid at a fraction of the cost
+    core = ndimage.binary_opening(liquid[box], structure=structure)
     joined, n = ndimage.label(ndimage.binary_dilation(core, structure=structure), structure=structure)
-    labels = np.where(core, joined, 0)
+    inner = np.where(core, joined, 0).astype(np.int32)
     if n == 0:
         return labels, []
     # labels of the dilated components that hold no core cell are dropped
-    present = np.unique(labels[labels > 0])
+    present = np.unique(inner[inner > 0])
     if len(present) < n:
-        remap = np.zeros(n + 1, dtype=labels.dtype)
+        remap = np.zeros(n + 1, dtype=inner.dtype)
         remap[present] = np.arange(1, len(present) + 1)
-        labels = remap[labels]
+        inner = remap[inner]
         n = len(present)
+    labels[box] = inner
     reach = 3.0 * grid.interface_width + 2.0 * grid.spacing
     d = grid.distances(scene)
-    wets = [[s for s in range(len(scene.spheres)) if np.any(d[s][labels == b + 1] < reach)] for b in range(n)]
+    wets = [[s for s in range(len(scene.spheres)) if np.any(d[s][box][inner == b + 1] < reach)] for b in range(n)]
     return labels, wets
+
+
+def _padded_box(mask, pad):
+    """The slices of the smallest box holding every True cell of ``mask``, widened by ``pad`` cells on
+    each side (clipped to the array), or None when ``mask`` has no True cell."""
+    box = []
+    for axis in range(mask.ndim):
+        other = tuple(a for a in range(mask.ndim) if a != axis)
+        hit = np.flatnonzero(np.any(mask, axis=other))
+        if hit.size == 0:
+            return None
+        box.append(slice(max(int(hit[0]) - pad, 0), min(int(hit[-1]) + pad + 1, mask.shape[axis])))
+    return tuple(box)
 
 
 def body_regions(scene, grid, phi):

@@ -35,6 +35,8 @@ from .cartesian import (
     STENCIL_ROWS,
     energy_gradient,
     psi_derivative_weight,
+    row_runs,
+    runs_energy_gradient,
     sphere_force,
     volume_gradient,
 )
@@ -74,6 +76,8 @@ __all__ = [
     "max_abs",
     "meridian_crossings",
     "psi_derivative_weight",
+    "row_runs",
+    "runs_energy_gradient",
     "scaled_combination",
     "sphere_force",
     "volume_gradient",

@@ -76,6 +76,101 @@ def _energy_cell(phi, psi, wall, active, i, j, k, h3, cg, cb, dp):
     return e_bulk, e_grad, e_wall, vol, g
 
 
+@nb.njit(inline="always")
+def _energy_cells(phi, psi, wall, active, i, j, k0, k1, h3, cg, cb, dp, grad):
+    """:func:`_energy_cell` on the cells k0 <= k < k1 of row (i, j): their summed parts, and their
+    gradient into ``grad`` (0 at inactive cells)."""
+    e_bulk = 0.0
+    e_grad = 0.0
+    e_wall = 0.0
+    vol = 0.0
+    for k in range(k0, k1):
+        if active[i, j, k]:
+            eb, eg, ew, vv, g = _energy_cell(phi, psi, wall, active, i, j, k, h3, cg, cb, dp)
+            e_bulk += eb
+            e_grad += eg
+            e_wall += ew
+            vol += vv
+            grad[i, j, k] = g
+        else:
+            grad[i, j, k] = 0.0
+    return e_bulk, e_grad, e_wall, vol
+
+
+@nb.njit(inline="always")
+def _energy_row(phi, psi, wall, active, i, j, k0, k1, h3, cg, cb, dp, grad):
+    """(bulk, gradient, wall, volume) of the cells k0 <= k < k1 of row (i, j) (each cell's terms and
+    its upper faces' energy) and d Omega_h / d phi at them into ``grad`` (0 at inactive cells).
+
+    Away from the box boundary (all six neighbours exist) the cells take a branch-free path: the
+    masks enter as factors (a face exists where both its cells are active), so the loop vectorises;
+    the cells at the ends of the row, and every cell of a row on the boundary, test each neighbour
+    (:func:`_energy_cell`).  The flux of a face along the row, f = a_c a_b (psi_c + psi_b)(phi_b -
+    phi_c), is computed once and carried to the next cell as its lower face's."""
+    nx, ny, nz = phi.shape
+    e_bulk = 0.0
+    e_grad = 0.0
+    e_wall = 0.0
+    vol = 0.0
+    interior = 0 < i < nx - 1 and 0 < j < ny - 1
+    lo = max(k0, 1) if interior else k1
+    hi = max(min(k1, nz - 1), lo) if interior else k1
+    f_lower = 0.0
+    if lo < hi:
+        f_lower = (
+            1.0
+            * active[i, j, lo - 1]
+            * active[i, j, lo]
+            * (psi[i, j, lo - 1] + psi[i, j, lo])
+            * (phi[i, j, lo] - phi[i, j, lo - 1])
+        )
+    # an unsigned index: numba wraps a signed one that it cannot prove non-negative (k0 is an argument),
+    # and the test in every access keeps LLVM from vectorising the loop (2.5x slower)
+    one = np.uint64(1)
+    for k in range(np.uint64(lo), np.uint64(hi)):
+        ac = 1.0 * active[i, j, k]
+        p = phi[i, j, k]
+        s = psi[i, j, k]
+        p2 = p * p
+        pc = min(1.0, max(-1.0, p))
+        w = wall[i, j, k]
+        e_bulk += ac * cb * s * 0.25 * (1.0 - p2) * (1.0 - p2)
+        e_wall += ac * h3 * w * 0.25 * (2.0 + 3.0 * pc - pc * pc * pc)
+        vol += ac * h3 * s * 0.25 * (2.0 + 3.0 * p - p2 * p)
+        g = cb * s * (p2 * p - p) + h3 * (w * 0.75 * (1.0 - pc * pc) - dp * s * 0.75 * (1.0 - p2))
+        # upper faces: energy and gradient; sf = 2 psi_face where the face exists, else 0
+        d = phi[i + 1, j, k] - p
+        sf = ac * active[i + 1, j, k] * (s + psi[i + 1, j, k])
+        e_grad += 0.25 * cg * sf * d * d
+        g -= 0.5 * cg * sf * d
+        d = phi[i, j + 1, k] - p
+        sf = ac * active[i, j + 1, k] * (s + psi[i, j + 1, k])
+        e_grad += 0.25 * cg * sf * d * d
+        g -= 0.5 * cg * sf * d
+        # the face along the row: its flux is the lower face's of the next cell
+        d = phi[i, j, k + one] - p
+        f = ac * active[i, j, k + one] * (s + psi[i, j, k + one]) * d
+        e_grad += 0.25 * cg * f * d
+        g -= 0.5 * cg * (f - f_lower)
+        f_lower = f
+        # the other lower faces: gradient only (their energy is the lower cell's)
+        g -= 0.5 * cg * active[i - 1, j, k] * (s + psi[i - 1, j, k]) * (phi[i - 1, j, k] - p)
+        g -= 0.5 * cg * active[i, j - 1, k] * (s + psi[i, j - 1, k]) * (phi[i, j - 1, k] - p)
+        grad[i, j, k] = ac * g
+    # the rest: the cells before and after the branch-free stretch
+    eb, eg, ew, vv = _energy_cells(phi, psi, wall, active, i, j, k0, lo, h3, cg, cb, dp, grad)
+    e_bulk += eb
+    e_grad += eg
+    e_wall += ew
+    vol += vv
+    eb, eg, ew, vv = _energy_cells(phi, psi, wall, active, i, j, hi, k1, h3, cg, cb, dp, grad)
+    e_bulk += eb
+    e_grad += eg
+    e_wall += ew
+    vol += vv
+    return e_bulk, e_grad, e_wall, vol
+
+
 @nb.njit(**_STENCIL_OPTS)
 def energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
     """Omega_h and its gradient d Omega_h / d phi (written into ``grad``).
@@ -84,14 +179,10 @@ def energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
     gradient part, the wall part sum h^3 w_c h(phi_c) and the volume V_h.
     Omega_h = E_bulk + E_gradient + E_wall - dp V_h.
 
-    The cells of a row away from the box boundary (all six neighbours exist) take a branch-free
-    path: the masks enter as factors (a face exists where both its cells are active), so the loop
-    vectorises; the two ends of such a row and the rows on the boundary test each neighbour
-    (:func:`_energy_cell`).  The flux of a face along the row, f = a_c a_b (psi_c + psi_b)(phi_b - phi_c),
-    is computed once and carried to the next cell as its lower face's.  The threads take blocks of
-    STENCIL_ROWS rows (j) through every plane (i), so the three planes a row reads stay in L2 for the
-    block: 20% faster than whole planes per thread on a 512^3 grid (planes of 2 MB), the same on 256^3
-    (benchmarks/bench_kernels.py).
+    Each row is :func:`_energy_row` (branch-free away from the box boundary).  The threads take
+    blocks of STENCIL_ROWS rows (j) through every plane (i), so the three planes a row reads stay in
+    L2 for the block: 20% faster than whole planes per thread on a 512^3 grid (planes of 2 MB), the
+    same on 256^3 (benchmarks/bench_kernels.py).
     """
     nx, ny, nz = phi.shape
     h3 = h * h * h
@@ -107,62 +198,70 @@ def energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
         vol = 0.0
         for i in range(nx):
             for j in range(b * rows, min(ny, (b + 1) * rows)):
-                interior = 0 < i < nx - 1 and 0 < j < ny - 1
-                f_lower = 0.0
-                if interior:
-                    f_lower = (
-                        1.0
-                        * active[i, j, 0]
-                        * active[i, j, 1]
-                        * (psi[i, j, 0] + psi[i, j, 1])
-                        * (phi[i, j, 1] - phi[i, j, 0])
-                    )
-                for k in range(1, nz - 1 if interior else 1):
-                    ac = 1.0 * active[i, j, k]
-                    p = phi[i, j, k]
-                    s = psi[i, j, k]
-                    p2 = p * p
-                    pc = min(1.0, max(-1.0, p))
-                    w = wall[i, j, k]
-                    e_bulk += ac * cb * s * 0.25 * (1.0 - p2) * (1.0 - p2)
-                    e_wall += ac * h3 * w * 0.25 * (2.0 + 3.0 * pc - pc * pc * pc)
-                    vol += ac * h3 * s * 0.25 * (2.0 + 3.0 * p - p2 * p)
-                    g = cb * s * (p2 * p - p) + h3 * (w * 0.75 * (1.0 - pc * pc) - dp * s * 0.75 * (1.0 - p2))
-                    # upper faces: energy and gradient; sf = 2 psi_face where the face exists, else 0
-                    d = phi[i + 1, j, k] - p
-                    sf = ac * active[i + 1, j, k] * (s + psi[i + 1, j, k])
-                    e_grad += 0.25 * cg * sf * d * d
-                    g -= 0.5 * cg * sf * d
-                    d = phi[i, j + 1, k] - p
-                    sf = ac * active[i, j + 1, k] * (s + psi[i, j + 1, k])
-                    e_grad += 0.25 * cg * sf * d * d
-                    g -= 0.5 * cg * sf * d
-                    # the face along the row: its flux is the lower face's of the next cell
-                    d = phi[i, j, k + 1] - p
-                    f = ac * active[i, j, k + 1] * (s + psi[i, j, k + 1]) * d
-                    e_grad += 0.25 * cg * f * d
-                    g -= 0.5 * cg * (f - f_lower)
-                    f_lower = f
-                    # the other lower faces: gradient only (their energy is the lower cell's)
-                    g -= 0.5 * cg * active[i - 1, j, k] * (s + psi[i - 1, j, k]) * (phi[i - 1, j, k] - p)
-                    g -= 0.5 * cg * active[i, j - 1, k] * (s + psi[i, j - 1, k]) * (phi[i, j - 1, k] - p)
-                    grad[i, j, k] = ac * g
-                # the rest: the two ends of an interior row, or every cell of a boundary row
-                for k in range(0, nz, max(nz - 1, 1) if interior else 1):
-                    if active[i, j, k]:
-                        eb, eg, ew, vv, g = _energy_cell(phi, psi, wall, active, i, j, k, h3, cg, cb, dp)
-                        e_bulk += eb
-                        e_grad += eg
-                        e_wall += ew
-                        vol += vv
-                        grad[i, j, k] = g
-                    else:
-                        grad[i, j, k] = 0.0
+                eb, eg, ew, vv = _energy_row(phi, psi, wall, active, i, j, 0, nz, h3, cg, cb, dp, grad)
+                e_bulk += eb
+                e_grad += eg
+                e_wall += ew
+                vol += vv
         parts[b, 0] = e_bulk
         parts[b, 1] = e_grad
         parts[b, 2] = e_wall
         parts[b, 3] = vol
     return parts[:, 0].sum(), parts[:, 1].sum(), parts[:, 2].sum(), parts[:, 3].sum()
+
+
+#: runs per thread's block in :func:`runs_energy_gradient`
+RUN_BLOCK = 64
+
+
+@nb.njit(**_STENCIL_OPTS)
+def runs_energy_gradient(phi, psi, wall, active, runs, h, kappa, eps, dp, grad):
+    """The terms of :func:`energy_gradient` on the cells of ``runs`` only, and its gradient there.
+
+    ``runs`` (shape (n, 4), int64) are stretches of rows, (i, j, k0, k1) for the cells k0 <= k < k1 of
+    row (i, j).  Returns (E_bulk, E_gradient, E_wall, V) of those cells: each cell's terms and the
+    energy of its upper faces (so the parts of two sets of runs that tile the grid add up to the
+    whole), and writes d Omega_h / d phi at their cells into ``grad`` (the same values
+    :func:`energy_gradient` writes there; other cells are untouched).  A narrow band relaxed with the
+    rest of the field held evaluates the band and its lower neighbours this way: every term that
+    depends on a band cell, for the cost of those cells.
+    """
+    h3 = h * h * h
+    cg = h * kappa * eps
+    cb = h3 * kappa / eps
+    n = runs.shape[0]
+    blocks = (n + RUN_BLOCK - 1) // RUN_BLOCK
+    parts = np.zeros((blocks, 4))
+    for b in nb.prange(blocks):
+        e_bulk = 0.0
+        e_grad = 0.0
+        e_wall = 0.0
+        vol = 0.0
+        for r in range(b * RUN_BLOCK, min(n, (b + 1) * RUN_BLOCK)):
+            eb, eg, ew, vv = _energy_row(
+                phi, psi, wall, active, runs[r, 0], runs[r, 1], runs[r, 2], runs[r, 3], h3, cg, cb, dp, grad
+            )
+            e_bulk += eb
+            e_grad += eg
+            e_wall += ew
+            vol += vv
+        parts[b, 0] = e_bulk
+        parts[b, 1] = e_grad
+        parts[b, 2] = e_wall
+        parts[b, 3] = vol
+    return parts[:, 0].sum(), parts[:, 1].sum(), parts[:, 2].sum(), parts[:, 3].sum()
+
+
+def row_runs(mask) -> np.ndarray:
+    """The runs (i, j, k0, k1) of the True cells of a 3-D boolean ``mask``, row by row (int64, shape
+    (n, 4), in the grid's order)."""
+    nx, ny, nz = mask.shape
+    rows = np.zeros((nx * ny, nz + 2), dtype=np.int8)
+    rows[:, 1:-1] = mask.reshape(nx * ny, nz)
+    step = np.diff(rows, axis=1)
+    row, k0 = np.nonzero(step == 1)
+    _, k1 = np.nonzero(step == -1)
+    return np.ascontiguousarray(np.stack([row // ny, row % ny, k0, k1], axis=1), dtype=np.int64)
 
 
 @nb.njit(**_OPTS)
@@ -237,8 +336,13 @@ def psi_derivative_weight(phi, psi, active, h, kappa, eps, dp, out):
 
 
 @nb.njit(**_OPTS)
-def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius, cos_theta, sigma, eps, wall_width):
-    r"""Virtual-work force on one sphere, F_s = -d Omega_h / d c_s at fixed phi.
+def sphere_force(
+    phi, psi, active, runs, origin, h, center, radius, cos_theta, sigma, kappa, eps, wall_width, regions, n_regions
+):
+    r"""Virtual-work force on one sphere, F_s = -d Omega_h / d c_s at fixed phi, summed over the cells of
+    the row ``runs`` (:func:`row_runs`; all rows for the whole box), as an affine function of the
+    pressures: returns ``out`` of shape (1 + n_regions, 3), with F_s = out[0] + sum_r dp_r out[1 + r]
+    (dp_r the Laplace pressure of the cells with ``regions == r``).
 
     With n = (x - c_s)/|x - c_s| and S_s the sphere's indicator (profile width
     ``wall_width``), psi = max(0, 1 - sum_t S_t) and w = -sigma sum_t cos(theta_t) g_t give
@@ -247,22 +351,22 @@ def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius, cos_t
         d w_c   / d c_s = -sigma cos(theta_s) S_s''(d_s) n
 
     so F_s = -sum_c [A_c d psi_c/d c_s + h^3 h(phi_c) d w_c / d c_s], with
-    A_c = d Omega_h / d psi_c from :func:`psi_derivative_weight`.
+    A_c = d Omega_h / d psi_c = A_c(0) - dp_c h^3 h(phi_c) (:func:`psi_derivative_weight`).
     """
     nx, ny, nz = phi.shape
     h3 = h * h * h
+    cb = h3 * kappa / eps
+    cg = 0.25 * h * kappa * eps
     r2 = np.sqrt(2.0)
-    fx = np.zeros(nx)
-    fy = np.zeros(nx)
-    fz = np.zeros(nx)
-    for i in nb.prange(nx):
-        x = origin[0] + (i + 0.5) * h - center[0]
-        ax = 0.0
-        ay = 0.0
-        az = 0.0
-        for j in range(ny):
+    n = runs.shape[0]
+    blocks = (n + RUN_BLOCK - 1) // RUN_BLOCK
+    parts = np.zeros((blocks, 1 + n_regions, 3))
+    for b in nb.prange(blocks):
+        for r in range(b * RUN_BLOCK, min(n, (b + 1) * RUN_BLOCK)):
+            i, j = runs[r, 0], runs[r, 1]
+            x = origin[0] + (i + 0.5) * h - center[0]
             y = origin[1] + (j + 0.5) * h - center[1]
-            for k in range(nz):
+            for k in range(runs[r, 2], runs[r, 3]):
                 if not active[i, j, k]:
                     continue
                 z = origin[2] + (k + 0.5) * h - center[2]
@@ -275,15 +379,23 @@ def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius, cos_t
                 t = np.tanh(u)
                 s1 = -(1.0 - t * t) / (2.0 * r2 * wall_width)
                 s2 = (1.0 - t * t) * t / (2.0 * wall_width * wall_width)
-                p = min(max(phi[i, j, k], -1.0), 1.0)  # the wall's h(clip(phi)), as in energy_gradient
-                hp = 0.25 * (2.0 + 3.0 * p - p * p * p)
+                p = phi[i, j, k]
+                pc = min(max(p, -1.0), 1.0)  # the wall's h(clip(phi)), as in energy_gradient
+                hp = 0.25 * (2.0 + 3.0 * pc - pc * pc * pc)
                 dpsi = s1 if psi[i, j, k] > 0.0 else 0.0
                 dw = -sigma * cos_theta * s2
-                c = -(dpsi_weight[i, j, k] * dpsi + h3 * hp * dw) / rr
-                ax += c * x
-                ay += c * y
-                az += c * z
-        fx[i] = ax
-        fy[i] = ay
-        fz[i] = az
-    return np.array([fx.sum(), fy.sum(), fz.sum()])
+                c = -(_psi_weight_cell(phi, active, i, j, k, h3, cb, cg, 0.0) * dpsi + h3 * hp * dw) / rr
+                parts[b, 0, 0] += c * x
+                parts[b, 0, 1] += c * y
+                parts[b, 0, 2] += c * z
+                if n_regions:
+                    # the pressure's share: d A_c / d dp_c = -h^3 h(phi_c)
+                    cp = h3 * 0.25 * (2.0 + 3.0 * p - p * p * p) * dpsi / rr
+                    q = 1 + regions[i, j, k]
+                    parts[b, q, 0] += cp * x
+                    parts[b, q, 1] += cp * y
+                    parts[b, q, 2] += cp * z
+    out = np.zeros((1 + n_regions, 3))
+    for b in range(blocks):
+        out += parts[b]
+    return out

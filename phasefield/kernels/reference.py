@@ -58,6 +58,29 @@ def energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, grad):
     return e_bulk, e_grad, e_wall, vol
 
 
+def runs_energy_gradient(phi, psi, wall, active, runs, h, kappa, eps, dp, grad):
+    act = active.astype(bool)
+    sel = np.zeros(phi.shape, dtype=bool)
+    for i, j, k0, k1 in runs:
+        sel[i, j, k0:k1] = True
+    h3 = h**3
+    full = np.zeros(phi.shape)
+    energy_gradient(phi, psi, wall, active, h, kappa, eps, dp, full)
+    grad[sel] = full[sel]
+    cells = sel & act
+    e_bulk = float(np.sum((h3 * kappa / eps * psi * double_well(phi))[cells]))
+    e_wall = float(np.sum((h3 * wall * liquid_fraction(np.clip(phi, -1.0, 1.0)))[cells]))
+    vol = float(np.sum((h3 * psi * liquid_fraction(phi))[cells]))
+    e_grad = 0.0
+    for ax, face in enumerate(_faces(act)):
+        lo, hi = _lo_hi(phi, ax)
+        slo, shi = _lo_hi(psi, ax)
+        lower, _ = _lo_hi(sel, ax)  # a face's energy is its lower cell's
+        e = h * kappa * eps * 0.25 * (slo + shi) * (hi - lo) ** 2
+        e_grad += float(np.sum(e[face & lower]))
+    return e_bulk, e_grad, e_wall, vol
+
+
 def volume_gradient(phi, psi, active, h, out):
     act = active.astype(bool)
     out[...] = np.where(act, h**3 * psi * liquid_fraction_prime(phi), 0.0)
@@ -85,7 +108,7 @@ def psi_derivative_weight(phi, psi, active, h, kappa, eps, dp, out):
     out[...] = np.where(act, a, 0.0)
 
 
-def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius, cos_theta, sigma, eps, wall_width):
+def _dense_sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius, cos_theta, sigma, wall_width):
     act = active.astype(bool)
     axes = [origin[a] + (np.arange(n) + 0.5) * h - center[a] for a, n in enumerate(phi.shape)]
     x, y, z = np.meshgrid(*axes, indexing="ij")
@@ -96,6 +119,25 @@ def sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius, cos_t
     hw = liquid_fraction(np.clip(phi, -1.0, 1.0))
     c = np.where(act & (rr > 0), -(dpsi_weight * dpsi + h**3 * hw * dw) / np.where(rr > 0, rr, 1.0), 0.0)
     return np.array([np.sum(c * x), np.sum(c * y), np.sum(c * z)])
+
+
+def sphere_force(
+    phi, psi, active, runs, origin, h, center, radius, cos_theta, sigma, kappa, eps, wall_width, regions, n_regions
+):
+    sel = np.zeros(phi.shape, dtype=bool)
+    for i, j, k0, k1 in runs:
+        sel[i, j, k0:k1] = True
+    a0, a1 = np.zeros(phi.shape), np.zeros(phi.shape)
+    psi_derivative_weight(phi, psi, active, h, kappa, eps, 0.0, a0)
+    psi_derivative_weight(phi, psi, active, h, kappa, eps, 1.0, a1)
+    within = active.astype(bool) & sel
+    out = np.zeros((1 + n_regions, 3))
+    args = (origin, h, center, radius)
+    out[0] = _dense_sphere_force(phi, psi, within, a0, *args, cos_theta, sigma, wall_width)
+    for r in range(n_regions):
+        # the pressure's share: A(1) - A(0), without the wall's term (cos_theta 0)
+        out[1 + r] = _dense_sphere_force(phi, psi, within & (regions == r), a1 - a0, *args, 0.0, sigma, wall_width)
+    return out
 
 
 # -- the axisymmetric (r, z) kernels
