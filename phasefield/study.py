@@ -20,7 +20,8 @@ moves the point of a worker that dies to another worker; nothing of it had been 
 
 Tables (:func:`write_tables`): ``study.csv``, one row per relaxed state (a sweep's every state, or the
 one state of a static point), the varied keys as columns under their dotted names; ``ruptures.csv``, one
-row per sweep, the first rupture and every event with the displacement at which it happened.
+row per sweep, the first rupture, every rupture in order (``rupture<n>_displacement``, its uncertainty, its
+events and the gaps there) and every event with the displacement at which it happened.
 """
 
 from __future__ import annotations
@@ -469,6 +470,15 @@ def _rupture_row(p: StudyPoint, data: dict) -> dict:
     row["rupture_by"] = data.get("rupture_by")
     for k, v in (data.get("rupture_gaps") or {}).items():
         row[f"rupture_gap_{k}"] = v
+    # every rupture in order (the first is the one above), each with its gaps
+    for n, rup in enumerate(data.get("ruptures") or [], start=1):
+        row[f"rupture{n}_displacement"] = rup["displacement"]
+        row[f"rupture{n}_uncertainty"] = rup["uncertainty"]
+        row[f"rupture{n}_events"] = "; ".join(
+            f"{e.get('what', e.get('type'))} {'-'.join(map(str, e.get('spheres', [])))}" for e in rup["events"]
+        )
+        for k, v in rup["gaps"].items():
+            row[f"rupture{n}_gap_{k}"] = v
     row["events"] = "; ".join(
         f"{e.get('what', e.get('type'))}[{','.join(map(str, e.get('spheres', [])))}] at {e.get('displacement')!r}"
         for e in data.get("events", [])

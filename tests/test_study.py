@@ -104,6 +104,10 @@ def test_the_tables_hold_every_state_and_every_sweep(tmp_path):
     (rupture,) = _rows(out / "ruptures.csv")
     assert rupture["point"] == swept.id and 0.1 < float(rupture["rupture_displacement"]) < 0.6
     assert "bridge lost[0,1]" in rupture["events"]
+    # the rupture, listed in order, with its gaps
+    assert float(rupture["rupture1_displacement"]) == float(rupture["rupture_displacement"])
+    assert "bridge lost 0-1" in rupture["rupture1_events"] and "rupture2_displacement" not in rupture
+    assert float(rupture["rupture1_gap_0-1"]) == pytest.approx(float(rupture["rupture_gap_0-1"]))
     assert _rows(out / "failures.csv") == []
     assert (out / "points" / swept.id / "sweep.csv").exists() and not (
         out / "points" / swept.id / "snapshot.h5"

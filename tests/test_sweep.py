@@ -161,6 +161,21 @@ def test_events_trimer_splits_and_rings_coalesce():
     assert not any(e["type"] == "rupture" for e in merge)
 
 
+def test_events_of_bodies_that_wet_the_same_spheres():
+    """Two drops on one sphere (the pieces two rings left there) are not a split when nothing changed; a
+    ring of a chain that breaks splits, and the ring beside it, which shares a sphere with its pieces,
+    does not."""
+    drops = [_body([0]), _body([1]), _body([1])]
+    assert topology_events(drops, drops) == []
+    chain = [_body([0, 1]), _body([1, 2])]
+    ev = topology_events(chain, [_body([0, 1]), _body([1]), _body([2])])
+    assert [(e["what"], e["spheres"]) for e in ev] == [("bridge lost", [1, 2]), ("body split", [1, 2])]
+    assert ev[1]["into"] == [[1], [2]]
+    # a drop that touches the ring beside it again is a merger of the two, not a new body
+    ev = topology_events([_body([0, 1]), _body([1])], [_body([0, 1])])
+    assert [(e["type"], e["what"]) for e in ev] == [("coalescence", "bodies merged")]
+
+
 def test_match_bodies_by_wetted_spheres():
     prev = [_body([0, 1], 0.3), _body([2], 0.1), _body([], 0.02), _body([], 0.05)]
     carried = [_body([2], 0.0999), _body([], 0.049), _body([0, 1], 0.29), _body([], 0.021), _body([3], 0.01)]
@@ -348,3 +363,44 @@ def test_a_short_3d_pull_off_follows_the_exact_force():
         assert s["volume"] == pytest.approx(0.05, rel=1e-9)
         assert [b["spheres"] for b in s["bodies"]] == [[0, 1]]
     assert res.events == [] and res.rupture_displacement is None
+
+
+@pytest.mark.slow
+def test_every_rupture_of_a_chain_is_located_in_order():
+    """Three unit spheres on a line (gaps 0.05, contact angle 40 deg) hold two rings, 0.05 between spheres 0
+    and 1 and 0.01 between 1 and 2 (``liquid.initial: rings``), on the 3-D grid at 10 cells per meniscus;
+    the outer spheres are pulled away from the middle one (each gap grows by the displacement) to 0.5.  The
+    rings are far apart on the middle sphere, so each breaks where a lone ring of its volume does: the small
+    one first.  Both ruptures are located by bisection to the tolerance, in order, each with its bracket
+    (bridged below, broken above), and each gap within 15% of the exact fold of a ring of its volume
+    (:func:`phasefield.exact.young_laplace.rupture_gap`; at this resolution the small ring breaks 12% early,
+    the large one 2%).  Without the bisection of the second rupture its uncertainty would be the step's."""
+    cfg = {
+        "spheres": [{"center": [0.0, 0.0, z], "radius": 1.0, "contact_angle": 40.0} for z in (-2.05, 0.0, 2.05)],
+        "liquid": {"volume": 0.06, "initial": "rings", "ring_volumes": [0.05, 0.01]},
+        "grid": {"cells_per_meniscus": 10},
+        "sweep": {
+            "move": [0, 2],
+            "direction": "radial",
+            "step": 0.1,
+            "max_displacement": 0.5,
+            "stop_at_rupture": False,
+            "rupture_tolerance": 0.025,
+        },
+    }
+    from phasefield.studies.sweep import run_sweep
+
+    res = run_sweep(load_scene(cfg))
+    assert [r["events"][0]["spheres"] for r in res.ruptures] == [[1, 2], [0, 1]]
+    assert res.rupture_displacement == res.ruptures[0]["displacement"]
+    states = {s["displacement"]: s for s in res.steps}
+    for rup, ring, volume in zip(res.ruptures, ("1-2", "0-1"), (0.01, 0.05)):
+        lo, hi = rup["bracket"]
+        assert hi - lo <= 0.025 + 1e-12 and rup["uncertainty"] <= 0.0125 + 1e-12
+        pair = tuple(int(s) for s in ring.split("-"))
+        bridged = lambda state: pair in {tuple(b["spheres"]) for b in state["bridges"] if b["neck_radius"]}  # noqa: E731
+        assert bridged(states[lo]) and not bridged(states[hi])
+        exact = yl.rupture_gap(volume, 40.0).gap
+        assert rup["gaps"][ring] == pytest.approx(exact, rel=0.15)
+    for s in res.steps:
+        assert s["volume"] == pytest.approx(0.06, rel=1e-9)

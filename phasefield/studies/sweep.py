@@ -27,9 +27,13 @@ topology ends the bridge.
 When a rupture appears between :math:`\lambda_k` and :math:`\lambda_{k+1}`,
 the sweep bisects: each midpoint is relaxed from the last *bridged* state (the
 branch that exists up to the fold), until the bracket is narrower than
-``rupture_tolerance``; ``rupture_displacement`` is the bracket's midpoint, its
+``rupture_tolerance``; the rupture's displacement is the bracket's midpoint, its
 half-width the uncertainty, and the step past the rupture is relaxed from the
-first ruptured state of the bracket.  On the (r, z) grid the trials land either side
+first ruptured state of the bracket.  Every rupture is located so, in turn: where
+a step holds several (a funicular body that splits, then a ring that breaks), the
+one found first is bisected, the step is relaxed again from past it, and a rupture
+still left between is bisected from there.  ``ruptures`` lists them in order;
+``rupture_displacement`` is the first.  On the (r, z) grid the trials land either side
 of the zero of the lowest eigenvalue predicted from the last stable states where
 there is one inside the bracket (:func:`phasefield.studies.rupture.next_trial`), and a
 bridge that ended by turning unstable ruptures at that zero.
@@ -62,6 +66,7 @@ from ..equilibrium import relax_scene, write_result_snapshot
 from ..errors import ConfigError, PhasefieldError
 from ..grid import resolve_resolution
 from ..io.results import atomic_target
+from ..solvers.constraints import components
 from ..symmetry import scene_mirrors
 from .rupture import (
     EXTRAPOLATION_RATIO,
@@ -101,6 +106,9 @@ class SweepResult:
     #: with an ``accuracy`` target: the preset, the companion sweep, the rupture with its estimate
     #: (:func:`phasefield.studies.accuracy.sweep_to_accuracy`)
     accuracy: dict | None = None
+    #: every rupture in order: its displacement (located by bisection to ``rupture_tolerance`` with
+    #: ``locate_rupture``, else the step's midpoint), uncertainty, bracket, surface gaps, events and cause
+    ruptures: list[dict] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -110,6 +118,7 @@ class SweepResult:
             "rupture_by": self.rupture_by,
             "rupture_gaps": self.rupture_gaps,
             "rupture_extrapolation": self.rupture_extrapolation,
+            "ruptures": self.ruptures,
             "accuracy": self.accuracy,
             "events": self.events,
             "steps": self.steps,
@@ -164,23 +173,45 @@ def topology_events(
         events.append({"type": "coalescence", "what": "bridge formed", "spheres": [i, j]})
     wet_b = [frozenset(b["spheres"]) for b in before if b["spheres"]]
     wet_a = [frozenset(b["spheres"]) for b in after if b["spheres"]]
-    for old in wet_b:
-        parts = [new for new in wet_a if new <= old]
-        if len(parts) > 1:
-            events.append(
-                {"type": "rupture", "what": "body split", "spheres": sorted(old), "into": [sorted(p) for p in parts]}
-            )
-    for new in wet_a:
-        parts = [old for old in wet_b if old <= new]
-        if len(parts) > 1:
-            events.append(
-                {
-                    "type": "coalescence",
-                    "what": "bodies merged",
-                    "spheres": sorted(new),
-                    "from": [sorted(p) for p in parts],
-                }
-            )
+    # Bodies are known by the spheres they wet, and several may wet the same ones (the two pieces of
+    # a broken ring on one sphere, the drops left on a sphere by two rings): a body is related to the
+    # bodies of the other state whose spheres contain its own or are contained in them, and only a
+    # group of related bodies whose count changed holds a split or a merger.
+    n_b = len(wet_b)
+    related = [(i, n_b + j) for i, old in enumerate(wet_b) for j, new in enumerate(wet_a) if new <= old or old <= new]
+    group = components(n_b + len(wet_a), related)
+    lost = [frozenset(p) for p in pb - pa]
+    formed = [frozenset(p) for p in pa - pb]
+    for g in np.unique(group):
+        olds = [wet_b[i] for i in range(n_b) if group[i] == g]
+        news = [wet_a[j] for j in range(len(wet_a)) if group[n_b + j] == g]
+        if len(news) > len(olds):
+            # the bodies that split: those that lost a bridge, else every one that now holds several
+            broke = [old for old in olds if any(p <= old for p in lost)] or olds
+            for old in broke:
+                parts = [new for new in news if new <= old]
+                if len(parts) > 1:
+                    events.append(
+                        {
+                            "type": "rupture",
+                            "what": "body split",
+                            "spheres": sorted(old),
+                            "into": [sorted(p) for p in parts],
+                        }
+                    )
+        elif len(news) < len(olds):
+            joined = [new for new in news if any(p <= new for p in formed)] or news
+            for new in joined:
+                parts = [old for old in olds if old <= new]
+                if len(parts) > 1:
+                    events.append(
+                        {
+                            "type": "coalescence",
+                            "what": "bodies merged",
+                            "spheres": sorted(new),
+                            "from": [sorted(p) for p in parts],
+                        }
+                    )
     return events
 
 
@@ -338,59 +369,81 @@ def run_sweep(
             on_step(rec)
         return rec
 
+    def bisect(lo, hi, res_lo):
+        """Narrow [lo, hi] (a rupture past the state ``res_lo`` at lo) to the tolerance: (lo, hi, res_lo,
+        res_hi, rec_hi), with res_hi / rec_hi the first ruptured trial of the final bracket (None when
+        every trial was still bridged)."""
+        res_hi = rec_hi = None
+        guided = 0
+        while hi - lo > sw.tolerance:
+            # on the (r, z) grid: trials either side of the zero of the lowest eigenvalue predicted
+            # from the last stable states (the refinement of rupture.next_trial), else the midpoint
+            mid, kind = next_trial(stable_lowest, lo, hi, sw.tolerance, guided)
+            guided += kind == "refinement"
+            sc_m, res_m = solve(mid, res_lo.state, lo)
+            rec_m = record(kind, mid, sc_m, res_m, [])
+            if _is_rupture(events_between(res_lo, res_m)):
+                hi, res_hi, rec_hi = mid, res_m, rec_m
+            else:
+                lo, res_lo = mid, res_m
+        return lo, hi, res_lo, res_hi, rec_hi
+
+    def located(lo, hi, evs, res_lo=None, res_hi=None):
+        """The record of a rupture in [lo, hi] with its events ``evs`` (``ruptures`` of the result)."""
+        lam, unc = 0.5 * (lo + hi), 0.5 * (hi - lo)
+        root = eigenvalue_root(stable_lowest, lo, hi) if res_hi is not None else None
+        if root is not None and any(e["what"] == "bridge unstable" for e in evs):
+            # the onset is the zero of the lowest eigenvalue (linear in the displacement there), known
+            # within the bracket
+            lam, unc = root, max(root - lo, hi - root)
+        out = {
+            "displacement": float(lam),
+            "uncertainty": float(unc),
+            "bracket": [float(lo), float(hi)],
+            "gaps": surface_gaps(base.moved(unit * lam)),
+            "events": [{k: v for k, v in e.items() if k not in ("step", "displacement")} for e in evs],
+            "by": "instability" if any(e["what"] == "bridge unstable" for e in evs) else "topology",
+        }
+        ruptures.append(out)
+        return out
+
+    ruptures: list[dict] = []
     sc, res = solve(0.0)
     record("start", 0.0, sc, res, [])
     lam_prev, res_prev = 0.0, res
-    rupture_lam = rupture_unc = bracket = None
-    rupture_gaps = None
     for k in range(1, n_steps + 1):
         lam = k * sw.step
         sc, res = solve(lam, res_prev.state, lam_prev)
         evs = events_between(res_prev, res)
-        if _is_rupture(evs) and rupture_lam is None and sw.locate_rupture:
-            lo, hi, res_lo, res_hi, rec_hi = lam_prev, lam, res_prev, None, None
-            guided = 0
-            while hi - lo > sw.tolerance:
-                # on the (r, z) grid: trials either side of the zero of the lowest eigenvalue predicted
-                # from the last stable states (the refinement of rupture.next_trial), else the midpoint
-                mid, kind = next_trial(stable_lowest, lo, hi, sw.tolerance, guided)
-                guided += kind == "refinement"
-                sc_m, res_m = solve(mid, res_lo.state, lo)
-                rec_m = record(kind, mid, sc_m, res_m, [])
-                if _is_rupture(events_between(res_lo, res_m)):
-                    hi, res_hi, rec_hi = mid, res_m, rec_m
-                else:
-                    lo, res_lo = mid, res_m
-            if res_hi is not None:
-                # the rupture is recorded once, with the first ruptured state of the final bracket
-                rec_hi["events"] = events_between(res_lo, res_hi)
-                events.extend(
-                    {**e, "step": rec_hi["step"], "displacement": rec_hi["displacement"]} for e in rec_hi["events"]
-                )
-            rupture_lam, rupture_unc, bracket = 0.5 * (lo + hi), 0.5 * (hi - lo), [float(lo), float(hi)]
-            root = eigenvalue_root(stable_lowest, lo, hi)
-            if (
-                root is not None
-                and rec_hi is not None
-                and any(e["what"] == "bridge unstable" for e in events_between(res_lo, res_hi))
-            ):
-                # the onset is the zero of the lowest eigenvalue (linear in the displacement there), known
-                # within the bracket
-                rupture_lam, rupture_unc = root, max(root - lo, hi - root)
-            rupture_gaps = surface_gaps(base.moved(unit * rupture_lam))
-            if res_hi is not None:
-                # the pieces keep the liquid they took when the bridge broke just past the last
-                # bridged state (within the tolerance of the fold), not that of a break a whole step later
-                sc, res = solve(lam, res_hi.state, hi)
-                evs = events_between(res_hi, res)  # the rupture itself is recorded with the bisection state
-        elif _is_rupture(evs) and rupture_lam is None:
-            rupture_lam, rupture_unc = 0.5 * (lam_prev + lam), 0.5 * (lam - lam_prev)
-            bracket = [float(lam_prev), float(lam)]
-            rupture_gaps = surface_gaps(base.moved(unit * rupture_lam))
+        lo, res_lo = lam_prev, res_prev
+        # every rupture of the step, in turn: the first located by bisection, the step relaxed again from
+        # the first state past it, and any rupture left between that state and the step located in turn
+        while _is_rupture(evs) and sw.locate_rupture and lam - lo > sw.tolerance:
+            lo, hi, res_lo, res_hi, rec_hi = bisect(lo, lam, res_lo)
+            if res_hi is None:
+                break  # every trial bridged: the rupture is the step's own, within the tolerance of it
+            # the rupture is recorded once, with the first ruptured state of the final bracket
+            rec_hi["events"] = events_between(res_lo, res_hi)
+            events.extend(
+                {**e, "step": rec_hi["step"], "displacement": rec_hi["displacement"]} for e in rec_hi["events"]
+            )
+            located(lo, hi, rec_hi["events"], res_lo, res_hi)
+            # the pieces keep the liquid they took when the bridge broke just past the last bridged
+            # state (within the tolerance of the fold), not that of a break a whole step later
+            sc, res = solve(lam, res_hi.state, hi)
+            evs = events_between(res_hi, res)
+            lo, res_lo = hi, res_hi
+        if _is_rupture(evs):
+            located(lo, lam, [e for e in evs if e["type"] == "rupture"])
         record("step", lam, sc, res, evs)
         lam_prev, res_prev = lam, res
-        if rupture_lam is not None and sw.stop_at_rupture:
+        if ruptures and sw.stop_at_rupture:
             break
+    first = ruptures[0] if ruptures else None
+    rupture_lam = None if first is None else first["displacement"]
+    rupture_unc = None if first is None else first["uncertainty"]
+    bracket = None if first is None else first["bracket"]
+    rupture_gaps = None if first is None else first["gaps"]
     if snapshot_path is not None and written[1] is not None:
         write_result_snapshot(written[1], snapshot_path)
     steps.sort(key=lambda r: (r["displacement"], r["step"]))
@@ -426,6 +479,7 @@ def run_sweep(
         rupture_bracket=bracket,
         rupture_by=rupture_cause(events),
         companion=companion,
+        ruptures=ruptures,
     )
 
 
