@@ -71,6 +71,23 @@ def topology_signature(scene, g, phi):
     return len(wets), frozenset(pairs), [list(w) for w in wets]
 
 
+def axis_bridged(scene, g, phi, mirrors) -> frozenset:
+    """The pairs (i, j) of spheres with liquid (phi > 0) at the middle of their gap on the line of their
+    centres: the pairs the measures call bridged (a neck radius,
+    :func:`phasefield.analysis.measures.neck_radius`), one sample each."""
+    pairs = [(i, j) for i in range(len(scene.spheres)) for j in range(i + 1, len(scene.spheres))]
+    if not pairs:
+        return frozenset()
+    c, r = scene.centers, scene.radii
+    mids = []
+    for i, j in pairs:
+        axis = (c[j] - c[i]) / np.linalg.norm(c[j] - c[i])
+        gap = np.linalg.norm(c[j] - c[i]) - r[i] - r[j]
+        mids.append(c[i] + axis * (r[i] + 0.5 * gap))
+    values = g.sample(phi, np.array(mids), mirrors)
+    return frozenset(p for p, v in zip(pairs, values) if v > 0)
+
+
 def ruptures(before, after) -> bool:
     """A body split or a bridged pair lost between two signatures."""
     return after[0] > before[0] or bool(before[1] - after[1])

@@ -127,7 +127,13 @@ def _restart_grid(scene, snapshot, h, eps):
 
 
 def relax_scene(
-    scene, *, restart=None, warm_start=None, snapshot_path: str | Path | None = None, progress: bool = False
+    scene,
+    *,
+    restart=None,
+    warm_start=None,
+    snapshot_path: str | Path | None = None,
+    progress: bool = False,
+    stop_on_rupture: bool = False,
 ) -> Result:
     """Relax ``scene`` to equilibrium and measure it.
 
@@ -136,7 +142,10 @@ def relax_scene(
     shape (n_spheres, 3)): the equilibrium of the same spheres before they were
     moved, carried onto ``scene`` (:mod:`phasefield.remap`).
     ``snapshot_path`` gets an HDF5 snapshot at every convergence check and at
-    the end (written atomically).
+    the end (written atomically).  With ``stop_on_rupture`` a warm-started 3-D relaxation stops at the
+    first check that sees a bridge of the carried state break (``settings["stopped_at_rupture"]``; not
+    converged): a sweep that relaxes the state past a rupture again from the bisection's bracket needs
+    no more of it.  The (r, z) grid ignores it.
     """
     t_start = time.perf_counter()
     if scene.accuracy is not None:
@@ -235,6 +244,7 @@ def relax_scene(
             callback_for=callback_for,
             warnings=warnings,
             narrow_band=scene.solver.narrow_band and method == "lbfgs",
+            stop_on_rupture=stop_on_rupture,
         )
     except KeyboardInterrupt:
         # SIGINT/SIGTERM: save the last field the solver checked (a complete, resumable state), atomically
@@ -259,6 +269,8 @@ def relax_scene(
         "coarse_start": coarse,
         "volume_constraints": 1 if constraint is None else constraint.count,
     }
+    if settled.stopped_at_rupture:
+        settings["stopped_at_rupture"] = True
     if liquid is not None:
         settings["initial_liquid"] = liquid.describe()
     return _measured_result(

@@ -57,6 +57,8 @@ class Relaxation:
     solve_time_s: float
     evaluations: int
     band_rebuilds: int = 0
+    #: with ``stop_on_rupture``: the relaxation stopped where it first saw the watched rupture
+    stopped_at_rupture: bool = False
 
 
 #: the narrow band also holds one volume per body (False relaxes those on the whole box: the baseline of
@@ -84,6 +86,7 @@ def relax_until_settled(
     warnings: list[str],
     relax_options: dict | None = None,
     narrow_band: bool = False,
+    stop_on_rupture: bool = False,
 ) -> Relaxation:
     """Relax ``phi`` on ``grid`` until no event changes the problem (module docstring).
 
@@ -104,6 +107,10 @@ def relax_until_settled(
         resumed (reason "stopped": a sweep that only needs to know that a bridge broke).
     warnings
         Appended to (the box that stopped growing).
+    stop_on_rupture
+        Stop at the first check that sees the watched rupture, with the field of that check (a sweep's
+        trial whose state past the rupture is relaxed again from elsewhere), instead of cutting the
+        broken bridge and relaxing on.
     narrow_band
         Relax the cells of a narrow band only (:class:`phasefield.discrete.NarrowBand`; with one volume per
         body, each body's band cells hold its volume less what its held cells keep).
@@ -113,6 +120,7 @@ def relax_until_settled(
     Relaxation
     """
     growths = merges = rebuilds = 0
+    stopped = False
     iterations = start_iteration
     solve_time, evaluations = 0.0, 0
     options = relax_options or {}
@@ -128,10 +136,19 @@ def relax_until_settled(
         if banded:
             problem = discrete.NarrowBand(problem, phi, discrete.narrow_band(problem, phi, pressure or 0.0))
         user = watched[1]
+        # a relaxation that stops at the rupture also stops where a bridge loses its neck without its body
+        # splitting (the 1-2 bridge of a pulled trimer): the measures call that a rupture too
+        necks = (
+            body_volumes.axis_bridged(scene, watch_field[0], watch_field[1], mirrors)
+            if stop_on_rupture and watch is not None and watch_field[0] is grid
+            else None
+        )
         events = {"stopped": False, "ruptured": False, "reached": False, "band": False}
         last_bridged = [watch_field[1] if watch_field[0] is grid else None]
 
-        def check(it, x, info, _g=grid, _user=user, _watch=watch, _growths=growths, _p=problem, _banded=banded):
+        def check(
+            it, x, info, _g=grid, _user=user, _watch=watch, _growths=growths, _p=problem, _banded=banded, _necks=necks
+        ):
             # the solver's unknowns: the whole field, or the band's cells of it (expanded only when looked at)
             wanted = _user is not None or _watch is not None or grow_early
             phi_now = _p.expand(x) if _banded and wanted else x
@@ -139,7 +156,9 @@ def relax_until_settled(
                 events["stopped"] = True
                 return True
             if _watch is not None:
-                if body_volumes.ruptures(_watch, body_volumes.topology_signature(scene, _g, phi_now)):
+                if body_volumes.ruptures(_watch, body_volumes.topology_signature(scene, _g, phi_now)) or (
+                    _necks and _necks - body_volumes.axis_bridged(scene, _g, phi_now, mirrors)
+                ):
                     events["ruptured"] = True
                     return True
                 last_bridged[0] = phi_now.copy()
@@ -175,6 +194,9 @@ def relax_until_settled(
         if events["band"]:
             rebuilds += 1
             continue
+        if events["ruptured"] and stop_on_rupture:
+            stopped = True
+            break
         if events["ruptured"]:
             # A bridge broke during this relaxation.  With one shared volume constraint the pieces would
             # exchange liquid until one drains into the other (L-BFGS does it between two checks); each
@@ -223,4 +245,5 @@ def relax_until_settled(
         solve_time_s=solve_time,
         evaluations=evaluations,
         band_rebuilds=rebuilds,
+        stopped_at_rupture=stopped,
     )

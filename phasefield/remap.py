@@ -24,9 +24,11 @@ from .analysis import measures
 
 
 def displacement_field(
-    scene, points: np.ndarray, displacements: np.ndarray, eps: float, tilt: float = 0.0
+    scene, points: np.ndarray, displacements: np.ndarray, eps: float, tilt: float = 0.0, distances=None
 ) -> np.ndarray:
     r"""u(x) at ``points`` (..., 3) for sphere displacements (n_spheres, 3); see the module docstring.
+    ``distances`` (n_spheres, ...), when given, are the signed distances d_s at the points (a grid's
+    own, :meth:`phasefield.grid.Grid.distances`), which saves computing them again.
 
     ``tilt`` adds :math:`\mathrm{tilt}\sum_{a<b}(\Delta_b - \Delta_a)\,4 w_a w_b / (\sum_s w_s)^2`:
     1 midway between spheres a and b (:math:`w_a = w_b`), 0 at either sphere, so the liquid midway
@@ -38,12 +40,18 @@ def displacement_field(
     den = np.zeros(points.shape[:-1])
     weights = []
     for s, sph in enumerate(scene.spheres):
-        d = np.linalg.norm(points - np.asarray(sph.center), axis=-1) - sph.radius
-        w = 1.0 / (np.maximum(d, 0.0) + eps) ** 2
-        num += w[..., None] * disp[s]
+        d = np.linalg.norm(points - np.asarray(sph.center), axis=-1) - sph.radius if distances is None else distances[s]
+        w = np.maximum(d, 0.0)
+        w += eps
+        np.square(w, out=w)
+        np.reciprocal(w, out=w)
+        for a in range(3):
+            if disp[s, a]:
+                num[..., a] += disp[s, a] * w
         den += w
         weights.append(w)
-    u = num / den[..., None]
+    u = num
+    u /= den[..., None]
     if tilt:
         for a in range(len(weights)):
             for b in range(a + 1, len(weights)):
@@ -91,7 +99,8 @@ def carry(state, scene_new, displacements, h, eps, mirrors_new, tilt=0.0):
     lo, hi = mirrors_new.clip_box(lo, hi)
     g = gridmod.build_grid(scene_new, h, eps, lo, hi)
     pts = g.points()
-    u = displacement_field(scene_new, pts, displacements, eps, tilt)
-    phi = measures.sample(state.grid, state.phi, pts - u, state.mirrors)
+    u = displacement_field(scene_new, pts, displacements, eps, tilt, distances=g.distances(scene_new))
+    np.subtract(pts, u, out=pts)
+    phi = measures.sample(state.grid, state.phi, pts, state.mirrors)
     phi[g.active == 0] = -1.0
     return g, phi

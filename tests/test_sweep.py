@@ -404,3 +404,5 @@ def test_every_rupture_of_a_chain_is_located_in_order():
         assert rup["gaps"][ring] == pytest.approx(exact, rel=0.15)
     for s in res.steps:
         assert s["volume"] == pytest.approx(0.06, rel=1e-9)
+        # the first look past each rupture (stopped there) is relaxed again, never recorded
+        assert s["converged"], s["displacement"]

@@ -134,14 +134,26 @@ def test_pendular_rings_coalesce_into_a_trimer():
     assert np.linalg.norm(last["forces"][0]) > np.linalg.norm(first["forces"][0])
 
 
-@pytest.mark.skipif(not evolver.available(), reason="Surface Evolver is not installed (apt-get install evolver-nox)")
-def test_the_funicular_trimer_agrees_with_surface_evolver(tmp_path):
-    """The equilateral funicular trimer (theta 20 deg, gaps 0.05, V 0.3) against the independent Surface Evolver
-    model (validation/compare_evolver_trimer.py: a 1/12 wedge, refined three times and extrapolated): the force on
-    each sphere within 1% and the Laplace pressure within 1.5% at 10 cells per meniscus (measured -0.25% and
-    -0.43%).  Both are sensitive to the physics: theta 20 -> 40 deg moves Evolver's force by 20%, V 0.3 -> 0.2
-    its pressure by 39%."""
-    out = tmp_path / "evolver.json"
+NO_EVOLVER = "Surface Evolver is not installed (apt-get install evolver-nox)"
+
+
+def _trimer_scene(liquid):
+    return load_scene(
+        {
+            "spheres": [
+                {"center": [float(v) for v in c], "radius": 1.0, "contact_angle": 20.0} for c in triangle_centers(0.05)
+            ],
+            "liquid": liquid,
+            "grid": {"cells_per_meniscus": 10},
+        }
+    )
+
+
+@pytest.fixture(scope="module")
+def evolver_trimer(tmp_path_factory):
+    """Surface Evolver's funicular trimer (theta 20 deg, gaps 0.05, V 0.3; validation/compare_evolver_trimer.py:
+    a 1/12 wedge, refined twice and extrapolated): its extrapolated values."""
+    out = tmp_path_factory.mktemp("evolver") / "evolver.json"
     script = Path(__file__).resolve().parents[1] / "validation" / "compare_evolver_trimer.py"
     subprocess.run(
         [sys.executable, str(script), "--case", "20,0.05,0.3", "--levels", "2", "--json", str(out)],
@@ -149,21 +161,39 @@ def test_the_funicular_trimer_agrees_with_surface_evolver(tmp_path):
         capture_output=True,
         timeout=600,
     )
-    ref = json.loads(out.read_text())["cases"][0]["extrapolated"]
-    scene = load_scene(
-        {
-            "spheres": [
-                {"center": [float(v) for v in c], "radius": 1.0, "contact_angle": 20.0} for c in triangle_centers(0.05)
-            ],
-            "liquid": {"volume": 0.3},
-            "grid": {"cells_per_meniscus": 10},
-        }
-    )
+    return json.loads(out.read_text())["cases"][0]["extrapolated"]
+
+
+@pytest.mark.skipif(not evolver.available(), reason=NO_EVOLVER)
+def test_the_funicular_trimer_agrees_with_surface_evolver(evolver_trimer):
+    """The equilateral funicular trimer (theta 20 deg, gaps 0.05, V 0.3) against the independent Surface Evolver
+    model (validation/compare_evolver_trimer.py: a 1/12 wedge, refined three times and extrapolated): the force on
+    each sphere within 1% and the Laplace pressure within 1.5% at 10 cells per meniscus (measured -0.25% and
+    -0.43%).  Both are sensitive to the physics: theta 20 -> 40 deg moves Evolver's force by 20%, V 0.3 -> 0.2
+    its pressure by 39%."""
+    ref = evolver_trimer
+    scene = _trimer_scene({"volume": 0.3})
     res = simulate(scene)
     assert [c["spheres"] for c in res.clusters] == [[0, 1, 2]]
     for s in res.spheres:
         assert np.linalg.norm(s["force"]) == pytest.approx(ref["force"]["value"], rel=0.01)
     assert res.laplace_pressure == pytest.approx(ref["pressure"]["value"], rel=0.015)
+
+
+@pytest.mark.skipif(not evolver.available(), reason=NO_EVOLVER)
+def test_the_funicular_trimer_at_fixed_pressure_agrees_with_surface_evolver(evolver_trimer):
+    """The same trimer at the fixed Laplace pressure of Evolver's state (its extrapolated pressure, -3.90), from a
+    funicular start at 10 cells per meniscus: the same equilibrium under the other condition, so it holds the
+    volume 0.3 within 2% (the volume moves about 1.2 times as much as the pressure in relative terms here, and
+    the pressure at fixed volume is 0.43% off at this resolution) and the force of Evolver's state within 1%.
+    Both measure the fixed-pressure mode: at the pressure of V = 0.2 (-5.44) the body holds a third less."""
+    ref = evolver_trimer
+    res = simulate(_trimer_scene({"pressure": ref["pressure"]["value"], "initial": "funicular"}))
+    assert res.converged, res.warnings
+    assert [c["spheres"] for c in res.clusters] == [[0, 1, 2]]
+    assert res.volume == pytest.approx(0.3, rel=0.02)
+    for s in res.spheres:
+        assert np.linalg.norm(s["force"]) == pytest.approx(ref["force"]["value"], rel=0.01)
 
 
 @pytest.mark.slow

@@ -45,9 +45,15 @@ line's chords and the sphere; the cap area likewise (in the JSON).
     python validation/compare_evolver_trimer.py --all --levels 4 --check --json out.json
     python validation/compare_evolver_trimer.py --case 20,0.05,0.3 --levels 2
     python validation/compare_evolver_trimer.py --all --levels 4 --phasefield   # docs/validation.md's table
+    python validation/compare_evolver_trimer.py --all --phasefield --fixed-pressure \
+        --from-json docs/compare_evolver_trimer.json                            # and at fixed pressure
 
 With ``--phasefield`` each case is also solved by phasefield at its default settings and its force, pressure,
-energy and areas are printed against Evolver's extrapolated values.
+energy and areas are printed against Evolver's extrapolated values.  With ``--fixed-pressure`` too, each case
+is solved again at the fixed Laplace pressure of Evolver's state (its extrapolated pressure), from a funicular
+start: the same equilibrium, reached under the other condition, so phasefield's force and volume there are
+compared with Evolver's force and the case's volume.  ``--from-json`` takes Evolver's values from an earlier
+run's JSON and solves only phasefield.
 
 Surface Evolver is driven through phasefield.evolver; install it on Debian/Ubuntu with
 ``apt-get install -y --no-install-recommends evolver-nox``.
@@ -577,19 +583,21 @@ def run_case(theta, gap, volume, levels, ns, nt):
     }
 
 
-def phasefield_case(theta, gap, volume, accuracy=None):
+def phasefield_case(theta, gap, volume, accuracy=None, pressure=None):
     """phasefield's funicular trimer of the same case at the default settings (or ``accuracy``): the force
-    on each sphere (mean magnitude), the Laplace pressure, the energy, the liquid-gas area and the wetted
-    area per sphere (sharp measures), the bodies, the wall time."""
+    on each sphere (mean magnitude), the Laplace pressure, the volume, the energy, the liquid-gas area and the
+    wetted area per sphere (sharp measures), the bodies, the wall time.  With ``pressure``, at that fixed
+    Laplace pressure (from a funicular start) instead of the fixed ``volume``."""
     from phasefield import simulate
     from phasefield.builders import triangle_centers
     from phasefield.io.config import load_scene
 
+    liquid = {"volume": volume} if pressure is None else {"pressure": float(pressure), "initial": "funicular"}
     config = {
         "spheres": [
             {"center": [float(v) for v in c], "radius": 1.0, "contact_angle": theta} for c in triangle_centers(gap)
         ],
-        "liquid": {"volume": volume},
+        "liquid": liquid,
     }
     if accuracy is not None:
         config["accuracy"] = accuracy
@@ -598,6 +606,7 @@ def phasefield_case(theta, gap, volume, accuracy=None):
     return {
         "force": float(np.mean([np.linalg.norm(s["force"]) for s in res.spheres])),
         "pressure": float(res.laplace_pressure),
+        "volume": float(res.volume),
         "energy": float(res.energy),
         "liquid_gas_area": surface.get("liquid_gas_area"),
         "wetted_area": float(np.mean([s["wetted_area"] for s in res.spheres])),
@@ -607,11 +616,13 @@ def phasefield_case(theta, gap, volume, accuracy=None):
     }
 
 
-def compare(case, pf):
-    """Print phasefield's values against Evolver's extrapolated ones (relative differences)."""
-    ex = case["extrapolated"]
-    print(f"phasefield: bodies {pf['bodies']}, converged {pf['converged']}, {pf['wall']:.1f} s")
-    for q in ("force", "pressure", "energy", "liquid_gas_area", "wetted_area"):
+def compare(case, pf, what="fixed volume"):
+    """Print phasefield's values against Evolver's extrapolated ones (relative differences).  At fixed
+    pressure (``what``) phasefield's volume is compared with the volume of Evolver's state at that pressure."""
+    ex = dict(case["extrapolated"])
+    ex["volume"] = {"value": case["case"]["volume"], "error": 0.0}
+    print(f"phasefield at {what}: bodies {pf['bodies']}, converged {pf['converged']}, {pf['wall']:.1f} s")
+    for q in ("force", "pressure", "volume", "energy", "liquid_gas_area", "wetted_area"):
         if pf.get(q) is None or q not in ex:
             continue
         ref = ex[q]["value"]
@@ -641,6 +652,17 @@ def main(argv=None):
     ap.add_argument("--json", help="write the results here")
     ap.add_argument("--phasefield", action="store_true", help="also solve each case with phasefield at the defaults")
     ap.add_argument(
+        "--fixed-pressure",
+        action="store_true",
+        help="with --phasefield: also solve each case at the fixed pressure of Evolver's state (its extrapolated "
+        "pressure), and compare the force and the volume",
+    )
+    ap.add_argument(
+        "--from-json",
+        help="Evolver's results of an earlier run (its --json file) instead of running Evolver again: "
+        "only phasefield is solved",
+    )
+    ap.add_argument(
         "--write-model",
         action="store_true",
         help="rewrite the mesh of validation/evolver/trimer_twelfth.fe for the main case",
@@ -649,18 +671,40 @@ def main(argv=None):
     if args.write_model:
         MODEL.write_text(datafile(*MAIN, ns=args.ns, nt=args.nt))
         return 0
-    if not evolver.available():
+    cases = CASES if args.all else ([tuple(map(float, c.split(","))) for c in args.case] or [MAIN])
+    stored = None
+    if args.from_json:
+        stored = {
+            tuple(c["case"][k] for k in ("theta", "gap", "volume")): c
+            for c in json.loads(Path(args.from_json).read_text())["cases"]
+        }
+        missing = [c for c in cases if c not in stored]
+        if missing:
+            print(f"compare_evolver_trimer: --from-json {args.from_json} has no case {missing[0]}", file=sys.stderr)
+            return 2
+    elif not evolver.available():
         print("compare_evolver_trimer: Surface Evolver (`evolver`) is not installed; skipping")
         return 0
-    cases = CASES if args.all else ([tuple(map(float, c.split(","))) for c in args.case] or [MAIN])
     report = {"cases": []}
-    if args.check:
+    if args.check and stored is None:
         report["pendular_check"] = pendular_check(levels=args.check_levels)
     for theta, gap, volume in cases:
-        case = run_case(theta, gap, volume, args.levels, args.ns, args.nt)
+        if stored is not None:
+            case = {
+                k: v
+                for k, v in stored[(theta, gap, volume)].items()
+                if k not in ("phasefield", "phasefield_fixed_pressure")
+            }
+            print(f"\ncase theta={theta:g} gap={gap:g} V={volume:g} (Evolver from {args.from_json})")
+        else:
+            case = run_case(theta, gap, volume, args.levels, args.ns, args.nt)
         if args.phasefield and case["extrapolated"]:
             case["phasefield"] = phasefield_case(theta, gap, volume)
             compare(case, case["phasefield"])
+            if args.fixed_pressure:
+                p = case["extrapolated"]["pressure"]["value"]
+                case["phasefield_fixed_pressure"] = phasefield_case(theta, gap, volume, pressure=p)
+                compare(case, case["phasefield_fixed_pressure"], f"fixed pressure {p:.5f}")
         report["cases"].append(case)
     if args.json:
         with open(args.json, "w") as fh:

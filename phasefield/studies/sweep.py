@@ -238,6 +238,11 @@ def _events(a, b, stability_test=True) -> list[dict]:
     return events
 
 
+def _stopped(result) -> bool:
+    """A relaxation that stopped where it saw a rupture (``relax_scene(stop_on_rupture=True)``)."""
+    return bool(result.settings.get("stopped_at_rupture"))
+
+
 def _is_rupture(events: list[dict]) -> bool:
     return any(e["type"] == "rupture" for e in events)
 
@@ -336,11 +341,13 @@ def run_sweep(
     written = [-math.inf, None]  # when the snapshot was last written, and the latest result
     stable_lowest: dict[float, float] = {}  # displacement -> lowest eigenvalue of each stable state (r, z)
 
-    def solve(lam, state=None, lam_from=0.0):
+    def solve(lam, state=None, lam_from=0.0, stop_on_rupture=False):
         sc = base.moved(unit * lam)
         ws = None if state is None else (state, unit * (lam - lam_from))
         # the state's scene keeps the sweep settings: the warm start's carry takes its tilt from them
-        res = relax_scene(dataclasses.replace(sc, sweep=sw), warm_start=ws)
+        res = relax_scene(dataclasses.replace(sc, sweep=sw), warm_start=ws, stop_on_rupture=stop_on_rupture)
+        if _stopped(res):
+            return sc, res  # a first look past a rupture, relaxed again later: not a state to keep
         written[1] = res
         if sw.stability_test and res.stability is not None and res.stability["stable"] and res.bridges:
             stable_lowest[float(lam)] = float(res.stability["lowest_eigenvalue"])
@@ -413,15 +420,25 @@ def run_sweep(
     lam_prev, res_prev = 0.0, res
     for k in range(1, n_steps + 1):
         lam = k * sw.step
-        sc, res = solve(lam, res_prev.state, lam_prev)
+        # where a rupture will be located, the state at lam is relaxed again from past it: this first
+        # relaxation need only see it (on the 3-D grid it stops there; minutes saved on a trimer)
+        sc, res = solve(lam, res_prev.state, lam_prev, stop_on_rupture=sw.locate_rupture)
         evs = events_between(res_prev, res)
+        if _stopped(res) and not (_is_rupture(evs) and lam - lam_prev > sw.tolerance):
+            # the measured bodies do not show what the check saw, or there is nothing to bisect: relax it
+            sc, res = solve(lam, res_prev.state, lam_prev)
+            evs = events_between(res_prev, res)
         lo, res_lo = lam_prev, res_prev
         # every rupture of the step, in turn: the first located by bisection, the step relaxed again from
         # the first state past it, and any rupture left between that state and the step located in turn
         while _is_rupture(evs) and sw.locate_rupture and lam - lo > sw.tolerance:
             lo, hi, res_lo, res_hi, rec_hi = bisect(lo, lam, res_lo)
             if res_hi is None:
-                break  # every trial bridged: the rupture is the step's own, within the tolerance of it
+                # every trial bridged: the rupture is the step's own, within the tolerance of it
+                if _stopped(res):
+                    sc, res = solve(lam, res_lo.state, lo)
+                    evs = events_between(res_lo, res)
+                break
             # the rupture is recorded once, with the first ruptured state of the final bracket
             rec_hi["events"] = events_between(res_lo, res_hi)
             events.extend(
