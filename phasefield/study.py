@@ -21,7 +21,9 @@ moves the point of a worker that dies to another worker; nothing of it had been 
 Tables (:func:`write_tables`): ``study.csv``, one row per relaxed state (a sweep's every state, or the
 one state of a static point), the varied keys as columns under their dotted names; ``ruptures.csv``, one
 row per sweep, the first rupture, every rupture in order (``rupture<n>_displacement``, its uncertainty, its
-events and the gaps there) and every event with the displacement at which it happened.
+events and the gaps there) and every event with the displacement at which it happened; where the study
+varies ``liquid.initial``, ``branches.csv``, one row per state relaxed from every start, with each branch's
+energy and morphology and the lower one (:func:`branch_rows`).
 """
 
 from __future__ import annotations
@@ -60,6 +62,9 @@ SWEEP_CSV = "sweep.csv"
 SNAPSHOT = "snapshot.h5"
 STUDY_CSV = "study.csv"
 RUPTURES_CSV = "ruptures.csv"
+BRANCHES_CSV = "branches.csv"
+#: the key whose values are the branches a study compares (the morphology each relaxation starts from)
+BRANCH_KEY = "liquid.initial"
 FAILURES_CSV = "failures.csv"
 #: a failed point is run this many more times before it is reported
 RETRIES = 1
@@ -498,9 +503,45 @@ def _csv(rows: list[dict], first: list[str]) -> str:
     return buf.getvalue()
 
 
+def branch_rows(study: Study, states: list[dict]) -> list[dict]:
+    r"""The branches of a study that varies ``liquid.initial``: one row per state (a static point, or a sweep's
+    start or step) relaxed from every start at the same other values and displacement, with each branch's
+    energy, morphology and point, the branch of the lowest energy (``lower``) and the energy difference
+    :math:`E_{funicular} - E_{rings}` where both were run (``energy_difference``, negative where the funicular
+    body is the lower).  ``same_morphology`` is 1 where the branches ended in the same bodies: then they are
+    one state and ``lower`` says nothing.  Empty when the study does not vary ``liquid.initial``."""
+    if BRANCH_KEY not in study.keys:
+        return []
+    others = [k for k in study.keys if k != BRANCH_KEY]
+    groups: dict[tuple, dict] = {}
+    for row in states:
+        if row["kind"] not in ("state", "start", "step") or not row["converged"]:
+            continue
+        key = (*(_cell(row[k]) for k in others), row["displacement"])
+        groups.setdefault(key, {})[str(row[BRANCH_KEY])] = row
+    out = []
+    for rows in groups.values():
+        if len(rows) < 2:
+            continue
+        first = next(iter(rows.values()))
+        line = {k: first[k] for k in others}
+        line["displacement"] = first["displacement"]
+        for branch, row in sorted(rows.items()):
+            line[f"energy_{branch}"] = row["energy"]
+            line[f"morphology_{branch}"] = row["morphology"]
+            line[f"point_{branch}"] = row["point"]
+        line["lower"] = min(rows, key=lambda b: rows[b]["energy"])
+        if "funicular" in rows and "rings" in rows:
+            line["energy_difference"] = rows["funicular"]["energy"] - rows["rings"]["energy"]
+        line["same_morphology"] = int(len({row["morphology"] for row in rows.values()}) == 1)
+        out.append(line)
+    return out
+
+
 def write_tables(study: Study, out: str | os.PathLike, failed=()) -> dict:
-    """study.csv, ruptures.csv and failures.csv of the finished points of ``study`` in ``out`` (each
-    atomically; module docstring); ``failed`` is [(point, error)] of this run.  Returns their paths."""
+    """study.csv, ruptures.csv, failures.csv and (where the study varies ``liquid.initial``) branches.csv of
+    the finished points of ``study`` in ``out`` (each atomically; module docstring); ``failed`` is
+    [(point, error)] of this run.  Returns their paths."""
     out = Path(out)
     states, ruptures = [], []
     for p, kind, data in _point_records(study, out):
@@ -510,7 +551,11 @@ def write_tables(study: Study, out: str | os.PathLike, failed=()) -> dict:
     first = ["point", *study.keys]
     paths = {"study": out / STUDY_CSV, "ruptures": out / RUPTURES_CSV, "failures": out / FAILURES_CSV}
     failures = [{"point": p.id, **p.values, "error": err} for p, err in failed]
-    for name, rows in (("study", states), ("ruptures", ruptures), ("failures", failures)):
+    tables = [("study", states, first), ("ruptures", ruptures, first), ("failures", failures, first)]
+    if BRANCH_KEY in study.keys:
+        paths["branches"] = out / BRANCHES_CSV
+        tables.append(("branches", branch_rows(study, states), [k for k in study.keys if k != BRANCH_KEY]))
+    for name, rows, columns in tables:
         with atomic_target(paths[name]) as tmp:
-            tmp.write_text(_csv(rows, first), encoding="utf-8")
+            tmp.write_text(_csv(rows, columns), encoding="utf-8")
     return {k: str(v) for k, v in paths.items()}

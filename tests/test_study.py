@@ -10,6 +10,7 @@ tables copy from result.json and sweep.json unchanged (checked against a direct 
 from __future__ import annotations
 
 import csv
+import json
 import os
 import signal
 import threading
@@ -20,6 +21,7 @@ import pytest
 import yaml
 
 from phasefield import ConfigError, cli, simulate
+from phasefield.builders import triangle_centers
 from phasefield.io.config import load_scene
 from phasefield.study import load_study, point_id, run_study, set_key
 
@@ -112,6 +114,43 @@ def test_the_tables_hold_every_state_and_every_sweep(tmp_path):
     assert (out / "points" / swept.id / "sweep.csv").exists() and not (
         out / "points" / swept.id / "snapshot.h5"
     ).exists()
+
+
+def test_the_branches_of_a_trimer_are_compared(tmp_path):
+    """The trimer (theta 20, gaps 0.05, 6 cells per meniscus) from a funicular and from a rings start, at V 0.3
+    (both end in one funicular body) and V 0.06 (the funicular start drains into rings): branches.csv has one
+    row per volume with each branch's energy (that of its result.json), its morphology, the lower one and
+    whether the two ended in the same bodies."""
+    study = load_study(
+        {
+            "scene": {
+                "spheres": [
+                    {"center": [float(v) for v in c], "radius": 1.0, "contact_angle": 20.0}
+                    for c in triangle_centers(0.05)
+                ],
+                "liquid": {"volume": 0.3},
+                "grid": {"cells_per_meniscus": 6},
+            },
+            "vary": {"liquid.volume": [0.06, 0.3], "liquid.initial": ["funicular", "rings"]},
+        }
+    )
+    out = tmp_path / "out"
+    run_study(study, out, workers=1, progress=False)
+    rows = {float(r["liquid.volume"]): r for r in _rows(out / "branches.csv")}
+    assert sorted(rows) == [0.06, 0.3]
+    for volume, row in rows.items():
+        energies = {}
+        for branch in ("funicular", "rings"):
+            data = json.loads((out / "points" / row[f"point_{branch}"] / "result.json").read_text())
+            assert float(row[f"energy_{branch}"]) == pytest.approx(data["energy"], rel=1e-12)
+            energies[branch] = data["energy"]
+        assert row["lower"] == min(energies, key=energies.get)
+        assert float(row["energy_difference"]) == pytest.approx(energies["funicular"] - energies["rings"], rel=1e-9)
+        same = row["morphology_rings"] == row["morphology_funicular"]
+        assert row["same_morphology"] == str(int(same))
+    # at this coarse resolution both starts end in one state at each volume: one body, or rings
+    assert rows[0.3]["morphology_funicular"] == "trimer[0,1,2]" and rows[0.3]["same_morphology"] == "1"
+    assert "pendular ring" in rows[0.06]["morphology_funicular"] and rows[0.06]["same_morphology"] == "1"
 
 
 def test_a_failing_point_is_reported_and_the_others_finish(tmp_path, capsys):
