@@ -138,7 +138,7 @@ def test_the_branches_of_a_trimer_are_compared(tmp_path):
     run_study(study, out, workers=1, progress=False)
     rows = {float(r["liquid.volume"]): r for r in _rows(out / "branches.csv")}
     assert sorted(rows) == [0.06, 0.3]
-    for volume, row in rows.items():
+    for row in rows.values():
         energies = {}
         for branch in ("funicular", "rings"):
             data = json.loads((out / "points" / row[f"point_{branch}"] / "result.json").read_text())
