@@ -98,12 +98,13 @@ class DiscreteProblem:
         affine function of the pressures of :func:`phasefield.kernels.sphere_force`: shape
         (n_spheres, 1 + n_regions, 3) (one region, the whole box, without ``self.regions``)."""
         g, m = self.grid, self.model
+        # one integer type for the regions, so the kernel is compiled once
         if self.regions is None:
             if getattr(self, "_one_region", None) is None:
-                self._one_region = np.zeros(g.shape, dtype=np.int8)
+                self._one_region = np.zeros(g.shape, dtype=np.int32)
             regions, n = self._one_region, 1
         else:
-            regions, n = self.regions, int(self.regions.max()) + 1
+            regions, n = self.regions.astype(np.int32, copy=False), int(self.regions.max()) + 1
         if not self.scene.spheres:
             return np.zeros((0, 1 + n, 3))
         return np.stack(

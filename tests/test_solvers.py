@@ -152,6 +152,14 @@ class _PoisonedProblem(DiscreteProblem):
             return float("nan"), {k: float("nan") for k in parts}
         return omega, parts
 
+    def runs_energy_gradient(self, phi, runs, dp, grad):
+        # the narrow band's evaluations (its cells' part of the energy) are poisoned alike
+        parts = super().runs_energy_gradient(phi, runs, dp, grad)
+        if self.evaluations > self.after:
+            grad[...] = np.nan
+            return tuple(float("nan") for _ in parts)
+        return parts
+
 
 @pytest.mark.parametrize("relax", [relax_lbfgs, relax_cahn_hilliard])
 def test_a_non_finite_energy_stops_at_the_last_finite_state(relax):

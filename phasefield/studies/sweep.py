@@ -238,6 +238,13 @@ def _events(a, b, stability_test=True) -> list[dict]:
     return events
 
 
+def _new_ruptures(events: list[dict], ruptures: list[dict]) -> list[dict]:
+    """``events`` less the ruptures that continue one already located: a bridge that is lost after the sweep
+    found it unstable (the saddle drifting off, at a displacement set by round-off past the onset)."""
+    unstable = {frozenset(e["spheres"]) for r in ruptures for e in r["events"] if e.get("what") == "bridge unstable"}
+    return [e for e in events if not (e["type"] == "rupture" and any(set(e["spheres"]) <= u for u in unstable))]
+
+
 def _stopped(result) -> bool:
     """A relaxation that stopped where it saw a rupture (``relax_scene(stop_on_rupture=True)``)."""
     return bool(result.settings.get("stopped_at_rupture"))
@@ -431,7 +438,8 @@ def run_sweep(
         lo, res_lo = lam_prev, res_prev
         # every rupture of the step, in turn: the first located by bisection, the step relaxed again from
         # the first state past it, and any rupture left between that state and the step located in turn
-        while _is_rupture(evs) and sw.locate_rupture and lam - lo > sw.tolerance:
+        # (not a bridge that breaks after it turned unstable: that is the located rupture going on)
+        while _is_rupture(_new_ruptures(evs, ruptures)) and sw.locate_rupture and lam - lo > sw.tolerance:
             lo, hi, res_lo, res_hi, rec_hi = bisect(lo, lam, res_lo)
             if res_hi is None:
                 # every trial bridged: the rupture is the step's own, within the tolerance of it
@@ -450,8 +458,8 @@ def run_sweep(
             sc, res = solve(lam, res_hi.state, hi)
             evs = events_between(res_hi, res)
             lo, res_lo = hi, res_hi
-        if _is_rupture(evs):
-            located(lo, lam, [e for e in evs if e["type"] == "rupture"])
+        if _is_rupture(_new_ruptures(evs, ruptures)):
+            located(lo, lam, [e for e in _new_ruptures(evs, ruptures) if e["type"] == "rupture"])
         record("step", lam, sc, res, evs)
         lam_prev, res_prev = lam, res
         if ruptures and sw.stop_at_rupture:
