@@ -118,7 +118,7 @@ def test_force_matches_reference(small):
     for mask in (np.ones(g.shape, bool), rng.random(g.shape) < 0.4):
         runs = kernels.row_runs(mask)
         for n_regions in (0, 1, 2):
-            regions = rng.integers(0, max(n_regions, 1), g.shape)
+            regions = rng.integers(0, max(n_regions, 1), g.shape).astype(np.int32)
             for s in scene.spheres:
                 args = (phi, g.psi, g.active, runs, g.origin, g.spacing, np.asarray(s.center), s.radius)
                 args += (s.cos_theta, 1.0, m.kappa, m.interface_width, m.interface_width, regions, n_regions)
