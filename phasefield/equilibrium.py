@@ -175,6 +175,9 @@ def relax_scene(
     if restart is not None:
         g, phi = _restart_grid(scene, restart, h, eps)
         start_iteration = int(restart.iteration)
+        # a rings start holds each ring to its own volume, at every iteration: so does its restart
+        if scene.initial_morphology == "rings":
+            constraint = _ring_volumes(scene, g, phi, mirrors, gridmod.initial_liquid(scene), scene.solver.method)
     elif warm_start is not None:
         state, displacements = warm_start
         # a mirror plane that swaps spheres forbids the mode the tilt seeds, and the tilt would break

@@ -232,3 +232,35 @@ def test_rings_at_fixed_pressure_are_exact_bridges_at_that_pressure():
     exact, _ = _ring_forces([bridge.volume] * 3)
     forces = np.array([s["force"] for s in res.spheres])
     assert np.linalg.norm(forces - exact, axis=1).max() < 0.025 * np.linalg.norm(exact[0])
+
+
+def test_a_restarted_rings_run_keeps_each_ring_s_volume(tmp_path):
+    """Rings of 0.03 (0-1) and 0.015 (0-2, 1-2) at 10 cells per meniscus, stopped after 40 iterations with its
+    snapshot, then restarted from it: the restart holds each ring to the volume the scene gives it, as the run
+    it continues did (one shared volume would let the rings trade liquid until their pressures agree: the
+    small rings' pressure is 1.6 times the large one's)."""
+    from phasefield.io.snapshot import read_snapshot
+
+    volumes = [0.03, 0.015, 0.015]
+
+    def scene(iterations):
+        return three_spheres(
+            THETA,
+            GAP,
+            volume=0.06,
+            initial="rings",
+            ring_volumes=volumes,
+            grid={"cells_per_meniscus": 10},
+            solver={"max_iterations": iterations},
+        )
+
+    first = simulate(scene(40), snapshot_path=tmp_path / "s.h5")
+    assert not first.converged
+    res = simulate(scene(5000), restart=read_snapshot(tmp_path / "s.h5"))
+    assert res.converged, res.warnings
+    assert res.settings["volume_constraints"] == 3  # one per ring (the box is the half z >= 0)
+    assert {tuple(b["spheres"]): b["volume"] for b in res.clusters} == {
+        (0, 1): pytest.approx(0.03, rel=2e-3),
+        (0, 2): pytest.approx(0.015, rel=2e-3),
+        (1, 2): pytest.approx(0.015, rel=2e-3),
+    }
