@@ -37,11 +37,11 @@ import numpy as np
 from . import calibration, geometry, kernels
 from . import grid as gridmod
 from .analysis import measures
-from .discrete import DIAGONAL_FLOOR
+from .discrete import DIAGONAL_FLOOR, free_energy
 from .errors import ConfigError
 from .geometry import CoaxialFrame, coaxial_frame  # noqa: F401  (the frame of every (r, z) run)
 from .initial import InitialLiquid
-from .model import SQRT2, EnergyModel
+from .model import SQRT2, EnergyModel, hydrostatic_potential, liquid_fraction, liquid_fraction_prime
 from .relaxation import relax_until_settled
 from .scene import Scene, SolverSettings
 from .solvers import lbfgs
@@ -302,6 +302,15 @@ class AxisymmetricProblem:
         self.regions = None
         self._work = np.zeros(grid.shape)
         self.evaluations = 0
+        self._potential = self._potential_weight = None
+        if model.gravity is not None:
+            # the hydrostatic energy: G_c of every cell, and its weight V_c psi_c G_c on the active cells
+            self._potential = hydrostatic_potential(model.gravity, grid.axes())
+            self._potential_weight = np.where(grid.active.astype(bool), grid.cell_volume * grid.psi, 0.0) * (
+                self._potential
+            )
+            # the compiled loop evaluates the energy without the hydrostatic term: the Python loop runs
+            self.lbfgs_iterations = None
 
     def energy_gradient(self, phi, dp, grad):
         g, m = self.grid, self.model
@@ -309,7 +318,13 @@ class AxisymmetricProblem:
             phi, g.psi, g.wall, g.active, g.spacing, m.kappa, m.interface_width, float(dp), grad
         )
         self.evaluations += 1
-        return e_b + e_g + e_w - dp * vol, {"bulk": e_b, "gradient": e_g, "wall": e_w, "volume": vol}
+        parts = {"bulk": e_b, "gradient": e_g, "wall": e_w, "volume": vol}
+        if self._potential_weight is not None:
+            # E_g = sum_c V_c psi_c G_c h(phi_c): 10^3-10^5 cells, numpy is as fast as a kernel call here
+            w = self._potential_weight
+            parts["potential"] = float(np.sum(w * liquid_fraction(phi)))
+            grad += w * liquid_fraction_prime(phi)
+        return free_energy(parts) - dp * vol, parts
 
     def volume_gradient(self, phi, out):
         g = self.grid
@@ -363,6 +378,9 @@ class AxisymmetricProblem:
         kernels.axisym_psi_derivative_weight(
             phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, float(dp), self._work
         )
+        if self._potential is not None:
+            # d Omega_h / d psi_c gains V_c G_c h(phi_c): the liquid is at the local pressure dp - G_c
+            self._work += np.where(g.active.astype(bool), g.cell_volume * self._potential * liquid_fraction(phi), 0.0)
         return np.array(
             [
                 kernels.axisym_sphere_force(
@@ -409,7 +427,7 @@ class AxisymmetricProblem:
         couples them by :math:`-a_f/2` and adds :math:`a_f/2` to both diagonals; each cell adds
 
         .. math:: V_c\left[\frac{\kappa}{\epsilon}\psi_c (3\phi_c^2 - 1)
-                  - \tfrac32 w_c \phi_c\,[|\phi_c| < 1] + \tfrac32 \Delta p\,\psi_c \phi_c\right],
+                  - \tfrac32 w_c \phi_c\,[|\phi_c| < 1] + \tfrac32 (\Delta p - G_c)\,\psi_c \phi_c\right],
 
         the bulk, wall and volume terms (the wall term h(clip(phi)) is C^1 at |phi| = 1: its curvature is
         taken on the side the cell is on, 0 past the clip)."""
@@ -421,10 +439,12 @@ class AxisymmetricProblem:
         act = g.active.astype(bool)
         psi, p = g.psi, np.asarray(phi, float)
         vc = g.cell_volume
+        # the local pressure: dp less the hydrostatic energy G_c per unit volume, with gravity
+        local = float(dp) - (self._potential if self._potential is not None else 0.0)
         diag = vc * (
             kappa / eps * psi * (3.0 * p * p - 1.0)
             + np.where(np.abs(p) < 1.0, -1.5 * g.wall * p, 0.0)
-            + 1.5 * float(dp) * psi * p
+            + 1.5 * local * psi * p
         )
         index = np.full(g.shape, -1, np.int64)
         index[act] = np.arange(int(act.sum()))

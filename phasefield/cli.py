@@ -615,6 +615,12 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
         f"Laplace pressure:  {_num(data.get('laplace_pressure'))}   (p_liquid - p_gas)",
         f"energy:            {_num(data.get('energy'))}",
     ]
+    gravity = (data.get("settings") or {}).get("gravity")
+    if gravity:
+        ref = ", ".join(_num(c) for c in gravity["reference_point"])
+        lines[5] += f" at the reference point ({ref})"
+        lines[6] += " (with the hydrostatic energy)"
+        lines.insert(5, f"gravity:           Bond number {_num(gravity['bond_number'])}")
     clusters = data.get("clusters") or []
     if len(clusters) > 1:
         lines.append(f"liquid clusters:   {len(clusters)}")

@@ -19,8 +19,19 @@ import numpy as np
 
 from . import kernels
 from .grid import Grid
-from .model import EnergyModel, liquid_fraction
+from .model import EnergyModel, hydrostatic_potential, liquid_fraction
 from .symmetry import NO_MIRRORS
+
+#: the parts of the energy the problems return, in the order of :meth:`DiscreteProblem.runs_energy_gradient`
+#: ("potential", the hydrostatic energy, only with gravity)
+PART_NAMES = ("bulk", "gradient", "wall", "volume", "potential")
+
+
+def free_energy(parts) -> float:
+    """E = E_bulk + E_gradient + E_wall (+ E_potential with gravity): the energy of the parts of a state,
+    without the -dp V of the grand potential."""
+    return parts["bulk"] + parts["gradient"] + parts["wall"] + parts.get("potential", 0.0)
+
 
 # smallest diagonal scale, relative to a bulk fluid cell (cells deep in the wall)
 DIAGONAL_FLOOR = 1e-3
@@ -51,18 +62,41 @@ class DiscreteProblem:
             phi, g.psi, g.wall, g.active, g.spacing, m.kappa, m.interface_width, float(dp), grad
         )
         self.evaluations += 1
-        omega = e_b + e_g + e_w - dp * vol
-        return omega, {"bulk": e_b, "gradient": e_g, "wall": e_w, "volume": vol}
+        parts = {"bulk": e_b, "gradient": e_g, "wall": e_w, "volume": vol}
+        if m.gravity is not None:
+            parts["potential"] = kernels.runs_potential_energy_gradient(
+                phi, self.potential_weight(), self.active_runs(), grad
+            )
+        return free_energy(parts) - dp * vol, parts
 
     def runs_energy_gradient(self, phi, runs, dp, grad):
         """The terms of Omega_h on the cells of the row ``runs`` (each cell's and its upper faces',
-        :func:`phasefield.kernels.runs_energy_gradient`): their parts (E_bulk, E_gradient, E_wall, V),
-        and d Omega_h / d phi at those cells into ``grad``."""
+        :func:`phasefield.kernels.runs_energy_gradient`): their parts (E_bulk, E_gradient, E_wall, V, and
+        E_potential with gravity: :data:`PART_NAMES`), and d Omega_h / d phi at those cells into ``grad``."""
         g, m = self.grid, self.model
         self.evaluations += 1
-        return kernels.runs_energy_gradient(
+        parts = kernels.runs_energy_gradient(
             phi, g.psi, g.wall, g.active, runs, g.spacing, m.kappa, m.interface_width, float(dp), grad
         )
+        if m.gravity is None:
+            return parts
+        return (*parts, kernels.runs_potential_energy_gradient(phi, self.potential_weight(), runs, grad))
+
+    def potential(self) -> np.ndarray:
+        r"""The hydrostatic energy per unit volume of liquid, :math:`G_c = \rho\,\mathbf g\cdot(\mathbf x_{ref}
+        - \mathbf x_c)`, of every cell (:func:`phasefield.model.hydrostatic_potential`; made once, read-only)."""
+        if getattr(self, "_potential", None) is None:
+            self._potential = hydrostatic_potential(self.model.gravity, self.grid.axes())
+            self._potential.setflags(write=False)
+        return self._potential
+
+    def potential_weight(self) -> np.ndarray:
+        """h^3 psi_c G_c on the active cells, 0 elsewhere: the weight of
+        :func:`phasefield.kernels.runs_potential_energy_gradient` (made once)."""
+        if getattr(self, "_potential_weight", None) is None:
+            g = self.grid
+            self._potential_weight = np.where(g.active.astype(bool), g.spacing**3 * g.psi * self.potential(), 0.0)
+        return self._potential_weight
 
     def cell_volumes(self, phi) -> np.ndarray:
         r"""The liquid volume of every cell, :math:`h^3\psi_c h(\phi_c)` (0 on inactive cells): V_h is their sum."""
@@ -107,6 +141,9 @@ class DiscreteProblem:
             regions, n = self.regions.astype(np.int32, copy=False), int(self.regions.max()) + 1
         if not self.scene.spheres:
             return np.zeros((0, 1 + n, 3))
+        with_potential = m.gravity is not None
+        # without gravity the kernel never reads the potential: any 3-D array of the same type will do
+        potential = self.potential() if with_potential else _NO_POTENTIAL
         return np.stack(
             [
                 kernels.sphere_force(
@@ -125,6 +162,8 @@ class DiscreteProblem:
                     g.wall_width,
                     regions,
                     n,
+                    potential,
+                    with_potential,
                 )
                 for s in self.scene.spheres
             ]
@@ -160,6 +199,9 @@ class DiscreteProblem:
         self._diagonal = np.maximum(d, floor)
         self._diagonal.setflags(write=False)
         return self._diagonal
+
+
+_NO_POTENTIAL = np.zeros((1, 1, 1))
 
 
 def combine_force_parts(parts, dp) -> np.ndarray:
@@ -256,9 +298,7 @@ class NarrowBand:
             _, whole = problem.energy_gradient(self.field, 0.0, self._grad)
             part = problem.runs_energy_gradient(self.field, self._runs, 0.0, self._grad)
             problem.evaluations -= 2  # set-up, not the solver's
-            self._held_parts = tuple(
-                whole[key] - part[n] for n, key in enumerate(("bulk", "gradient", "wall", "volume"))
-            )
+            self._held_parts = tuple(whole[key] - value for key, value in zip(PART_NAMES, part))
 
     @property
     def evaluations(self) -> int:
@@ -288,11 +328,10 @@ class NarrowBand:
             omega, parts = self.inner.energy_gradient(self._scatter(values), dp, self._grad)
             np.take(self._grad.ravel(), self.index, out=grad)
             return omega, parts
-        e_b, e_g, e_w, vol = self.inner.runs_energy_gradient(self._scatter(values), self._runs, dp, self._grad)
+        part = self.inner.runs_energy_gradient(self._scatter(values), self._runs, dp, self._grad)
         np.take(self._grad.ravel(), self.index, out=grad)
-        held_b, held_g, held_w, held_v = self._held_parts
-        parts = {"bulk": held_b + e_b, "gradient": held_g + e_g, "wall": held_w + e_w, "volume": held_v + vol}
-        return parts["bulk"] + parts["gradient"] + parts["wall"] - dp * parts["volume"], parts
+        parts = {key: held + value for key, held, value in zip(PART_NAMES, self._held_parts, part)}
+        return free_energy(parts) - dp * parts["volume"], parts
 
     def volume_gradient(self, values, out):
         """V_h of the whole field and dV_h/dphi at the band's cells (into ``out``)."""

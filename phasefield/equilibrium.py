@@ -271,6 +271,7 @@ def relax_scene(
         "band_rebuilds": settled.band_rebuilds,
         "coarse_start": coarse,
         "volume_constraints": 1 if constraint is None else constraint.count,
+        **gravity_settings(scene),
     }
     if settled.stopped_at_rupture:
         settings["stopped_at_rupture"] = True
@@ -378,6 +379,25 @@ def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region) -> dic
     }
 
 
+def gravity_settings(scene) -> dict:
+    """``{"gravity": ...}`` for ``result.settings`` of a scene with gravity (else empty): the acceleration,
+    the density, the Bond number rho |g| R^2 / sigma of the largest sphere, and the reference point at
+    which the Laplace pressure is given and reported (the energy holds the hydrostatic energy relative
+    to it)."""
+    g = scene.gravity
+    if g is None:
+        return {}
+    bond = float(np.linalg.norm(g.vector)) * float(scene.radii.max()) ** 2 / scene.surface_tension
+    return {
+        "gravity": {
+            "acceleration": [float(c) for c in g.acceleration],
+            "density": float(g.density),
+            "bond_number": bond,
+            "reference_point": [float(c) for c in g.reference_point],
+        }
+    }
+
+
 def grid_choice(scene) -> dict:
     """How the grid was chosen, for ``result.settings["axisymmetric"]``: ``requested`` is
     ``grid.axisymmetric`` as the scene gave it (true, false, or "auto": also the default of a scene with
@@ -446,6 +466,7 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
         "kappa_lattice_correction": res.model.kappa / gradient_coefficient(scene.surface_tension),
         "box_enlargements": res.box_enlargements,
         "volume_constraints": 1,
+        **gravity_settings(scene),
     }
     stability, mode = coaxial_stability(res, scene, start=mode)
     if stability["stable"] is False:

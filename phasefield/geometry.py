@@ -119,12 +119,20 @@ class CoaxialFrame:
         return self.origin + z[..., None] * self.axis + r[..., None] * self.normal
 
     def canonical(self, scene):
-        """The same scene with the axis on z and the origin at 0 (spheres at (0, 0, z_s))."""
+        """The same scene with the axis on z and the origin at 0 (spheres at (0, 0, z_s)); gravity, which
+        the (r, z) grid holds only along the axis, becomes its component along z, and its reference point
+        the height of that point's projection on the axis."""
         spheres = tuple(
             dataclasses.replace(s, center=(0.0, 0.0, float((np.asarray(s.center) - self.origin) @ self.axis)))
             for s in scene.spheres
         )
-        return dataclasses.replace(scene, spheres=spheres)
+        gravity = getattr(scene, "gravity", None)
+        if gravity is None:
+            return dataclasses.replace(scene, spheres=spheres)
+        along = float(np.asarray(gravity.acceleration, float) @ self.axis)
+        height = float((np.asarray(gravity.reference_point, float) - self.origin) @ self.axis)
+        gravity = dataclasses.replace(gravity, acceleration=(0.0, 0.0, along), reference_point=(0.0, 0.0, height))
+        return dataclasses.replace(scene, spheres=spheres, gravity=gravity)
 
 
 def coaxial_frame(scene, tol: float = 1e-9) -> CoaxialFrame | None:

@@ -36,9 +36,20 @@ Fixed pressure relaxes the grand potential :math:`\Omega = E - \Delta p\,V`;
 fixed volume minimises E at constant V, and the multiplier is
 :math:`\Delta p = dE/dV = p_{liquid} - p_{gas}`.
 
+Gravity.  With a ``gravity`` block (:class:`~phasefield.scene.Gravity`) the liquid's hydrostatic
+energy joins the model,
+
+.. math::  E_g[\phi] = \int \psi\, G(\mathbf x)\, h(\phi)\, dV,\qquad
+           G(\mathbf x) = \rho\,\mathbf g\cdot(\mathbf x_{ref} - \mathbf x),
+
+the potential energy of the liquid relative to the reference point.  Its variation adds
+:math:`G` to the chemical potential, so that at equilibrium the Laplace pressure
+:math:`\Delta p(\mathbf x) = \Delta p_{ref} - G(\mathbf x)` is hydrostatic and the multiplier (or the given
+pressure) is :math:`\Delta p_{ref}`, its value at the reference point.
+
 Every term is optional and composed per scene (:class:`EnergyModel`): the
 wetting term is skipped when every wall is neutral (90 deg), the pressure term
-is used only in grand-canonical runs.
+is used only in grand-canonical runs, the hydrostatic term only with gravity.
 """
 
 from __future__ import annotations
@@ -80,13 +91,33 @@ def planar_profile(signed_distance, interface_width):
     return -np.tanh(np.asarray(signed_distance) / (SQRT2 * interface_width))
 
 
+def hydrostatic_potential(gravity, axes) -> np.ndarray:
+    r"""G(x) = rho g . (x_ref - x) at the cell centres of a grid given by its ``axes`` (one 1-D array of
+    centres per coordinate, x, y, z; on the (r, z) grid (r, z), with gravity along z), broadcast to the
+    grid's shape: the hydrostatic energy per unit volume of liquid in each cell."""
+    weight = gravity.vector
+    ref = np.asarray(gravity.reference_point, float)
+    if len(axes) == 2:  # (r, z): the canonical frame puts gravity along the axis
+        r, z = axes
+        return np.broadcast_to(weight[2] * (ref[2] - np.asarray(z, float))[None, :], (len(r), len(z))).copy()
+    shape = tuple(len(a) for a in axes)
+    out = np.zeros(shape)
+    for a, centres in enumerate(axes):
+        if weight[a] != 0.0:
+            view = [None, None, None]
+            view[a] = slice(None)
+            out += weight[a] * (ref[a] - np.asarray(centres, float))[tuple(view)]
+    return out
+
+
 @dataclass(frozen=True)
 class EnergyModel:
     """Which energy terms a scene needs, with their coefficients.
 
     ``kappa`` multiplies the double-well and gradient terms; ``wetting`` is
     False when every sphere is neutral; ``pressure`` is the fixed Laplace
-    pressure in grand-canonical runs and None at fixed volume.
+    pressure in grand-canonical runs and None at fixed volume; ``gravity`` the scene's
+    :class:`~phasefield.scene.Gravity` (the hydrostatic term) or None.
     """
 
     surface_tension: float
@@ -94,6 +125,7 @@ class EnergyModel:
     kappa: float
     wetting: bool
     pressure: float | None
+    gravity: object = None
 
     @classmethod
     def for_scene(cls, scene, interface_width: float, kappa_scale: float = 1.0) -> EnergyModel:
@@ -109,4 +141,5 @@ class EnergyModel:
             kappa=gradient_coefficient(scene.surface_tension) * kappa_scale,
             wetting=bool(np.any(np.abs(scene.cos_thetas) > 1e-14)),
             pressure=scene.pressure,
+            gravity=getattr(scene, "gravity", None),
         )

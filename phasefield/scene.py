@@ -75,6 +75,30 @@ class SolverSettings:
     coarse_start: bool = True  # a fresh 3-D L-BFGS run starts from the scene relaxed on a grid twice as coarse
 
 
+@dataclass(frozen=True)
+class Gravity:
+    r"""Uniform gravity acting on the liquid (the gas's density is neglected).
+
+    ``acceleration`` is the vector :math:`\mathbf g` and ``density`` the liquid's :math:`\rho`, in the scene's
+    units (nondimensional: :math:`\rho|\mathbf g|` is the Bond number :math:`\rho g R^2/\sigma` when lengths are
+    in sphere radii and :math:`\sigma = 1`; SI: kg/m^3 and m/s^2 with lengths in metres and
+    :math:`\sigma` in N/m).  The liquid's hydrostatic energy is
+    :math:`\int \rho\,\mathbf g\cdot(\mathbf x_{ref} - \mathbf x)\, h(\phi)\, dV`, so the Laplace pressure
+    varies as :math:`\Delta p(\mathbf x) = \Delta p_{ref} + \rho\,\mathbf g\cdot(\mathbf x - \mathbf x_{ref})`
+    and is given and reported at ``reference_point`` (a fixed point of space: the reservoir's level of a
+    fixed-pressure scene; a parsed scene holds it, by default the centroid of the sphere centres).
+    """
+
+    acceleration: tuple[float, float, float]
+    density: float
+    reference_point: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    @property
+    def vector(self) -> np.ndarray:
+        r""":math:`\rho\,\mathbf g`, the weight of unit volume of liquid."""
+        return self.density * np.asarray(self.acceleration, float)
+
+
 SWEEP_DIRECTIONS = ("radial", "inward")
 
 #: the starts of ``liquid.initial`` (phasefield.initial): a lens on every close pair ("auto"), a body over
@@ -170,6 +194,7 @@ class Scene:
     solver: SolverSettings = field(default_factory=SolverSettings)
     sweep: SweepSettings | None = None
     accuracy: str | float | None = None  # phasefield.studies.accuracy: "fast", "default", "accurate" or a force error
+    gravity: Gravity | None = None  # the hydrostatic energy of the liquid, only when the scene asks for it
     config: dict[str, Any] = field(default_factory=dict)  # the config as given, for snapshots
 
     def __post_init__(self):
@@ -190,6 +215,9 @@ class Scene:
             config["spheres"] = [
                 {"center": list(sp.center), "radius": sp.radius, "contact_angle": sp.contact_angle} for sp in spheres
             ]
+        if self.gravity is not None and "gravity" in config:
+            # the reference point is a point of space: it stays where it was when the spheres move
+            config["gravity"] = dict(config["gravity"], reference_point=list(self.gravity.reference_point))
         return dataclasses.replace(self, spheres=spheres, sweep=None, config=config)
 
     @property

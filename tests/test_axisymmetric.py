@@ -15,7 +15,7 @@ from phasefield.exact import young_laplace as yl
 from phasefield.exact.unequal import bridge_axisymmetric
 from phasefield.kernels import reference as kernels_reference
 from phasefield.model import EnergyModel
-from phasefield.scene import GridSettings, Scene, Sphere
+from phasefield.scene import Gravity, GridSettings, Scene, Sphere
 
 
 @pytest.fixture(scope="module")
@@ -77,8 +77,14 @@ def test_ring_volumes_are_exact():
     assert v == pytest.approx(np.pi * (17 * h) ** 2 * 9 * h, rel=1e-13)
 
 
-def test_gradient_is_derivative_of_energy(small):
+#: gravity along the axis, its reference point off the middle
+AXIAL_GRAVITY = Gravity(acceleration=(0.0, 0.0, -1.0), density=1.5, reference_point=(0.0, 0.0, 0.3))
+
+
+@pytest.mark.parametrize("gravity", [None, AXIAL_GRAVITY], ids=["no_gravity", "gravity"])
+def test_gradient_is_derivative_of_energy(small, gravity):
     _, g, phi, m = small
+    m = dataclasses.replace(m, gravity=gravity)
     problem = ax.AxisymmetricProblem(small[0], g, m)
     grad = np.zeros(g.shape)
     problem.energy_gradient(phi, -1.5, grad)
@@ -93,9 +99,12 @@ def test_gradient_is_derivative_of_energy(small):
         assert grad[idx] == pytest.approx(fd, rel=1e-6, abs=1e-12)
 
 
-def test_force_is_minus_derivative_of_energy_in_sphere_position(small):
-    """F_z,s = -d Omega_h / d z_s at fixed phi: rebuild the walls with sphere s moved by +-dz."""
+@pytest.mark.parametrize("gravity", [None, AXIAL_GRAVITY], ids=["no_gravity", "gravity"])
+def test_force_is_minus_derivative_of_energy_in_sphere_position(small, gravity):
+    """F_z,s = -d Omega_h / d z_s at fixed phi: rebuild the walls with sphere s moved by +-dz (with
+    gravity, the hydrostatic energy at its fixed reference point is part of Omega_h)."""
     canonical, g, phi, m = small
+    m = dataclasses.replace(m, gravity=gravity)
     dp = -1.5
     forces = ax.AxisymmetricProblem(canonical, g, m).axial_forces(phi, dp)
     for s in range(2):

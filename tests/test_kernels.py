@@ -1,6 +1,8 @@
 """The compiled stencils agree with their plain-numpy twins, and the gradient
 and force are the derivatives of the discrete energy (finite differences)."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -9,7 +11,10 @@ from phasefield.discrete import DiscreteProblem
 from phasefield.grid import build_grid
 from phasefield.kernels import reference as kernels_reference
 from phasefield.model import EnergyModel
-from phasefield.scene import GridSettings, Scene, Sphere
+from phasefield.scene import Gravity, GridSettings, Scene, Sphere
+
+#: a tilted gravity (every axis has a component), its reference point off the origin
+GRAVITY = Gravity(acceleration=(0.3, -0.2, -1.0), density=2.0, reference_point=(0.1, 0.0, -0.2))
 
 
 @pytest.fixture(scope="module")
@@ -122,12 +127,37 @@ def test_force_matches_reference(small):
             for s in scene.spheres:
                 args = (phi, g.psi, g.active, runs, g.origin, g.spacing, np.asarray(s.center), s.radius)
                 args += (s.cos_theta, 1.0, m.kappa, m.interface_width, m.interface_width, regions, n_regions)
-                a, b = kernels.sphere_force(*args), kernels_reference.sphere_force(*args)
-                np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-13 * np.abs(b).max())
+                for potential in (None, rng.standard_normal(g.shape)):
+                    more = (np.zeros((1, 1, 1)), False) if potential is None else (potential, True)
+                    a, b = kernels.sphere_force(*args, *more), kernels_reference.sphere_force(*args, *more)
+                    np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-13 * np.abs(b).max())
 
 
-def test_gradient_is_derivative_of_energy(small):
+def test_potential_energy_matches_reference_and_two_tilings_add_up(small):
+    """The hydrostatic term on row runs against its numpy twin; it adds to the gradient (not writes), and
+    the runs of a set and of its complement add up to the whole box's."""
+    _, g, phi, _ = small
+    rng = np.random.default_rng(6)
+    weight = rng.standard_normal(g.shape) * g.active
+    mask = rng.random(g.shape) < 0.3
+    total = 0.0
+    for part in (mask, ~mask):
+        runs = kernels.row_runs(part)
+        a, b = np.ones(g.shape), np.ones(g.shape)
+        ea = kernels.runs_potential_energy_gradient(phi, weight, runs, a)
+        eb = kernels_reference.runs_potential_energy_gradient(phi, weight, runs, b)
+        assert ea == pytest.approx(eb, rel=1e-12)
+        np.testing.assert_allclose(a, b, rtol=1e-12)
+        assert np.all(a[~part] == 1.0)
+        total += ea
+    whole = kernels.runs_potential_energy_gradient(phi, weight, kernels.row_runs(np.ones(g.shape, bool)), a)
+    assert total == pytest.approx(whole, rel=1e-12)
+
+
+@pytest.mark.parametrize("gravity", [None, GRAVITY], ids=["no_gravity", "gravity"])
+def test_gradient_is_derivative_of_energy(small, gravity):
     scene, g, phi, m = small
+    m = dataclasses.replace(m, gravity=gravity)
     prob = DiscreteProblem(scene, g, m)
     grad = np.zeros(g.shape)
     dp = -2.5
@@ -140,9 +170,12 @@ def test_gradient_is_derivative_of_energy(small):
     assert (fp - fm) / (2 * d) == pytest.approx(np.sum(grad * v), rel=1e-7)
 
 
-def test_force_is_minus_derivative_of_energy_wrt_sphere_position(small):
-    """F_s = -dOmega_h/dc_s at fixed phi: rebuild the grid with the sphere shifted."""
+@pytest.mark.parametrize("gravity", [None, GRAVITY], ids=["no_gravity", "gravity"])
+def test_force_is_minus_derivative_of_energy_wrt_sphere_position(small, gravity):
+    """F_s = -dOmega_h/dc_s at fixed phi: rebuild the grid with the sphere shifted (with gravity, the
+    hydrostatic energy at its fixed reference point is part of Omega_h)."""
     scene, g, phi, m = small
+    m = dataclasses.replace(m, gravity=gravity)
     dp = -2.5
     prob = DiscreteProblem(scene, g, m)
     forces = prob.forces(phi, dp)

@@ -767,7 +767,8 @@ def shape_measures(
       liquid, length-weighted; ``contact_fit_rays_ok`` (fraction of rays whose
       fit is trusted) and ``contact_fit_band`` ([first, last] shell, wall widths);
     * ``force_contact_line`` ([fx, fy, fz], :func:`contact_line_forces`) and
-      ``force_sharp`` (the section force, :func:`section_forces`).
+      ``force_sharp`` (the section force, :func:`section_forces`); both assume a uniform pressure in
+      each body, and are None in a scene with gravity.
 
     Measures that do not apply are None.  Mirror images of a sphere are not
     recomputed: scalars are copied, vectors reflected.
@@ -795,7 +796,10 @@ def shape_measures(
             ),
         )
     )
-    f_sec = section_forces(scene, grid, phi, mirrors, laplace_pressure, sigma, bodies=bodies)
+    # both sharp forces take the liquid's pressure as uniform: with gravity (a hydrostatic pressure, and the
+    # weight of the liquid between a section and its sphere) they are not given
+    hydrostatic = getattr(scene, "gravity", None) is not None
+    f_sec = None if hydrostatic else section_forces(scene, grid, phi, mirrors, laplace_pressure, sigma, bodies=bodies)
     per = {}
     for t in todo:
         ls = lines[t]
@@ -826,7 +830,7 @@ def shape_measures(
                 contact_angle_range=rng,
                 contact_fit_rays_ok=frac,
                 contact_fit_band=[min(ln.band[0] for ln in ls), max(ln.band[1] for ln in ls)],
-                force_contact_line=[float(x) for x in fcl],
+                force_contact_line=None if hydrostatic else [float(x) for x in fcl],
             )
         per[t] = entry
     out = []
@@ -835,7 +839,7 @@ def shape_measures(
         e = dict(per[t])
         if e["force_contact_line"] is not None:
             e["force_contact_line"] = [float(x) for x in refl @ np.asarray(e["force_contact_line"])]
-        e["force_sharp"] = [float(x) for x in f_sec[s]]
+        e["force_sharp"] = None if f_sec is None else [float(x) for x in f_sec[s]]
         out.append(e)
     return {
         "spheres": out,
@@ -887,6 +891,8 @@ def consistency_warnings(scene, shape, forces, tolerance_angle=ANGLE_TOLERANCE, 
                 f"sphere {s}: the mean apparent contact angle {e['contact_angle_mean']:.2f} deg differs from "
                 f"the prescribed {th:g} deg by more than {tolerance_angle:g} deg (refine the grid)"
             )
+        if e["force_sharp"] is None:
+            continue  # not given (gravity): nothing to compare
         f_vw = np.asarray(forces[s], float)
         f_sh = np.asarray(e["force_sharp"], float)
         scale = max(float(np.linalg.norm(f_vw)), 0.1 * 2 * np.pi * sigma * float(sph.radius))

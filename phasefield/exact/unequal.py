@@ -65,7 +65,7 @@ class UnequalBridge:
     Per-sphere tuples are (sphere 0 below, sphere 1 above).  ``force`` is the
     attractive axial force on each sphere (negative: repulsive), ``force_spread``
     the largest difference of the first integral along the meridian (a check
-    of the integration).  ``neck_radius`` is the smallest radius of the
+    of the integration; 0 under gravity, where it does not hold).  ``neck_radius`` is the smallest radius of the
     meridian, ``bulge_radius`` the largest (equal to a contact radius when the
     meridian has no interior extremum).
     """
@@ -83,6 +83,13 @@ class UnequalBridge:
     neck_radius: float
     bulge_radius: float
     force_spread: float
+    #: the force on each sphere (sphere 0, sphere 1): both ``force`` without gravity
+    forces: tuple[float, float] = (0.0, 0.0)
+    #: the height of the neck (z of the smallest radius; 0 is the middle of the gap)
+    neck_height: float = 0.0
+    #: rho g_z, and the height at which ``laplace_pressure`` holds (:func:`bridge_axisymmetric`)
+    weight: float = 0.0
+    reference_height: float = 0.0
 
 
 def lens_volume(r0, r1, d):
@@ -102,7 +109,7 @@ def _lens_radius(r0, r1, d):
     return math.sqrt(max(r0 * r0 - x0 * x0, 0.0))
 
 
-def _shoot(beta0, dp, gap, th0, th1, r0=1.0, r1=1.0):
+def _shoot(beta0, dp, gap, th0, th1, r0=1.0, r1=1.0, weight=0.0, z_ref=0.0):
     c0, c1 = -(r0 + gap / 2), r1 + gap / 2
     y0 = [r0 * math.sin(beta0), c0 + r0 * math.cos(beta0), math.pi - beta0 - th0, 0.0]
     if not 0.0 < beta0 < math.pi or math.hypot(y0[0], y0[1] - c1) <= r1:
@@ -111,7 +118,8 @@ def _shoot(beta0, dp, gap, th0, th1, r0=1.0, r1=1.0):
 
     def rhs(s, y):
         r, z, a, _ = y
-        return [math.cos(a), math.sin(a), dp - math.sin(a) / max(r, 1e-12), math.pi * r * r * math.sin(a)]
+        local = dp + weight * (z - z_ref)  # the hydrostatic Laplace pressure at height z
+        return [math.cos(a), math.sin(a), local - math.sin(a) / max(r, 1e-12), math.pi * r * r * math.sin(a)]
 
     def hit(s, y):
         return math.hypot(y[0], y[1] - c1) - r1
@@ -139,9 +147,9 @@ def _shoot(beta0, dp, gap, th0, th1, r0=1.0, r1=1.0):
     return sol, s_end, beta1, a - beta1 - th1, vol - caps + lens_volume(r0, r1, r0 + r1 + gap)
 
 
-def _solve(x0, volume, gap, th0, th1, r0, r1):
+def _solve(x0, volume, gap, th0, th1, r0, r1, weight=0.0, z_ref=0.0):
     def f(x):
-        out = _shoot(x[0], x[1], gap, th0, th1, r0, r1)
+        out = _shoot(x[0], x[1], gap, th0, th1, r0, r1, weight, z_ref)
         if out is None:
             return [1.0, 1.0]
         return [out[3], (out[4] - volume) / volume]
@@ -151,17 +159,34 @@ def _solve(x0, volume, gap, th0, th1, r0, r1):
     return (float(x[0]), float(x[1])) if ok else None
 
 
-def bridge_axisymmetric(volume, gap, theta0, theta1, radius0=1.0, radius1=1.0, steps=8):
-    """The bridge of ``volume`` at surface ``gap`` (>= -5% of the smaller radius) between
+def bridge_axisymmetric(
+    volume, gap, theta0, theta1, radius0=1.0, radius1=1.0, steps=8, *, weight=0.0, reference_height=None
+):
+    r"""The bridge of ``volume`` at surface ``gap`` (>= -5% of the smaller radius) between
     spheres of radii ``radius0`` (lower) and ``radius1`` (upper) with contact angles
     ``theta0`` and ``theta1`` in degrees; surface tension 1.
 
     The solution is followed by continuation from the equal-sphere bridge at
-    (min(mean angle, 60 degrees), unit radii, gap max(gap, 0)) to the asked
+    (min(mean angle, 60 degrees), unit radii, gap max(gap, 0), no gravity) to the asked
     parameters in ``steps`` steps (halved where Newton fails), so the branch found is
     the one connected to the ordinary pendular bridge.  Near 0 degrees the meridian
     meets the sphere tangentially and the shooting event is no longer a sign change,
     hence the bounds [MIN_ANGLE, MAX_ANGLE].
+
+    Gravity along the axis: ``weight`` is :math:`w = \rho g_z`, the component along +z (from sphere 0
+    to sphere 1) of the liquid's weight per unit volume (negative when sphere 1 is above: the Bond
+    number is :math:`|w| R^2/\sigma`).  The Laplace pressure is then hydrostatic,
+    :math:`\Delta p(z) = \Delta p_{ref} + w (z - z_{ref})`, in the meridian's equation, and
+    ``laplace_pressure`` is :math:`\Delta p_{ref}` at ``reference_height`` :math:`z_{ref}` (default: the
+    midpoint of the two centres, :math:`(R_1 - R_0)/2`).  The first integral no longer holds; the force
+    the liquid exerts on each sphere is its contact line's tension plus the pressure on its wetted cap
+    (:math:`n` the sphere's outward normal, attractive positive),
+
+    .. math:: F_0 = 2\pi r_0\sin a_0 - \int_{cap_0}\Delta p\,n_z\,dA,\qquad
+              F_1 = 2\pi r_1\sin a_1 + \int_{cap_1}\Delta p\,n_z\,dA ,
+
+    integrated in closed form over the caps (``forces``), and the liquid's weight is carried by the
+    two: :math:`F_0 - F_1 = w V` (checked by the tests).  ``force`` is then their mean.
     """
     for name, th in (("theta0", theta0), ("theta1", theta1)):
         if not MIN_ANGLE <= th <= MAX_ANGLE:
@@ -170,17 +195,20 @@ def bridge_axisymmetric(volume, gap, theta0, theta1, radius0=1.0, radius1=1.0, s
         raise PhasefieldError("radii and volume must be > 0")
     if gap < -0.05 * min(radius0, radius1):
         raise PhasefieldError(f"gap {gap} overlaps the spheres by more than 5% of the smaller radius")
+    z_ref = 0.5 * (radius1 - radius0) if reference_height is None else float(reference_height)
     start_angle = min(0.5 * (theta0 + theta1), START_ANGLE)
     start_gap = max(gap, 0.0)
     guess = bridge_fixed_volume(volume, start_gap, start_angle)
     x = (math.radians(guess.half_filling_angle), guess.laplace_pressure)
-    start = np.array([start_angle, start_angle, 0.0, 0.0, start_gap])
-    target = np.array([theta0, theta1, math.log(radius0), math.log(radius1), gap])
+    start = np.array([start_angle, start_angle, 0.0, 0.0, start_gap, 0.0])
+    target = np.array([theta0, theta1, math.log(radius0), math.log(radius1), gap, float(weight)])
     t, dt = 0.0, 1.0 / steps
     while t < 1.0:
         dt = min(dt, 1.0 - t)
         p = start + (t + dt) * (target - start)
-        new = _solve(x, volume, p[4], math.radians(p[0]), math.radians(p[1]), math.exp(p[2]), math.exp(p[3]))
+        new = _solve(
+            x, volume, p[4], math.radians(p[0]), math.radians(p[1]), math.exp(p[2]), math.exp(p[3]), p[5], z_ref
+        )
         if new is None:
             dt *= 0.5
             if dt < 1e-3:
@@ -194,30 +222,58 @@ def bridge_axisymmetric(volume, gap, theta0, theta1, radius0=1.0, radius1=1.0, s
         dt *= 1.5
     beta0, dp = x
     th0, th1 = math.radians(theta0), math.radians(theta1)
-    sol, s_end, beta1, _, _ = _shoot(beta0, dp, gap, th0, th1, radius0, radius1)
+    sol, s_end, beta1, _, _ = _shoot(beta0, dp, gap, th0, th1, radius0, radius1, weight, z_ref)
     s = np.linspace(0.0, s_end, 2001)
     r, z, a, _ = sol.sol(s)
-    first = 2 * math.pi * r * np.sin(a) - math.pi * r * r * dp
     betas = (beta0, beta1)
     radii = (radius0, radius1)
     # Overlapping spheres: the liquid presses on each sphere only outside the intersection circle
     # (radius a); the disk inside it is solid-solid contact, through which the first integral passes.
     lens = _lens_radius(radius0, radius1, radius0 + radius1 + gap)
+    if weight == 0.0:
+        first = 2 * math.pi * r * np.sin(a) - math.pi * r * r * dp
+        forces = (float(first[0] + math.pi * lens * lens * dp),) * 2
+        spread = float(np.ptp(first))
+    else:
+        if lens > 0.0:
+            raise PhasefieldError("gravity is solved for spheres that do not overlap (gap >= 0)")
+        forces = _hydrostatic_forces(r, z, a, dp, weight, z_ref, gap, radius0, radius1, betas)
+        spread = 0.0
+    neck = int(np.argmin(r))
     return UnequalBridge(
         gap=gap,
         contact_angles=(theta0, theta1),
         radii=radii,
         volume=volume,
         laplace_pressure=dp,
-        force=float(first[0] + math.pi * lens * lens * dp),
+        force=float(0.5 * (forces[0] + forces[1])),
         half_filling_angles=tuple(math.degrees(b) for b in betas),
         contact_radii=tuple(R * math.sin(b) for R, b in zip(radii, betas)),
         contact_line_lengths=tuple(2 * math.pi * R * math.sin(b) for R, b in zip(radii, betas)),
         wetted_areas=tuple(2 * math.pi * R * R * (1 - math.cos(b)) for R, b in zip(radii, betas)),
-        neck_radius=float(np.min(r)),
+        neck_radius=float(r[neck]),
         bulge_radius=float(np.max(r)),
-        force_spread=float(np.ptp(first)),
+        force_spread=spread,
+        forces=forces,
+        neck_height=float(z[neck]),
+        weight=float(weight),
+        reference_height=z_ref,
     )
+
+
+def _hydrostatic_forces(r, z, a, dp, weight, z_ref, gap, r0, r1, betas):
+    """(F_0, F_1) of :func:`bridge_axisymmetric` under gravity: each sphere's contact-line tension and the
+    hydrostatic pressure on its cap, the caps' integrals in closed form (u = cos of the polar angle)."""
+    c0, c1 = -(r0 + gap / 2), r1 + gap / 2
+    u0, u1 = math.cos(betas[0]), math.cos(betas[1])
+    # cap 0: z = c0 + R0 u, n_z = u;  cap 1: z = c1 - R1 u, n_z = -u;  dA = 2 pi R^2 du
+    a0, b0 = dp + weight * (c0 - z_ref), weight * r0
+    a1, b1 = dp + weight * (c1 - z_ref), weight * r1
+    cap0 = 2 * math.pi * r0 * r0 * (a0 * (1 - u0 * u0) / 2 + b0 * (1 - u0**3) / 3)
+    cap1 = -2 * math.pi * r1 * r1 * (a1 * (1 - u1 * u1) / 2 - b1 * (1 - u1**3) / 3)
+    f0 = 2 * math.pi * r[0] * math.sin(a[0]) - cap0
+    f1 = 2 * math.pi * r[-1] * math.sin(a[-1]) + cap1
+    return (float(f0), float(f1))
 
 
 def bridge_unequal_angles(volume, gap, theta0, theta1):

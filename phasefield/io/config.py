@@ -41,6 +41,7 @@ from ..scene import (
     INITIAL_MORPHOLOGIES,
     SWEEP_DIRECTIONS,
     SWEEP_TILT,
+    Gravity,
     GridSettings,
     Scene,
     SolverSettings,
@@ -68,7 +69,7 @@ MAX_OVERLAP = 0.05
 
 #: The keys of a scene, of its ``sweep`` block, of each sphere and of ``liquid`` (``grid`` and ``solver``
 #: keys are those of :data:`GRID_SPEC` and :data:`SOLVER_SPEC`).
-SCENE_KEYS = ("spheres", "liquid", "surface_tension", "grid", "solver", "sweep", "accuracy")
+SCENE_KEYS = ("spheres", "liquid", "surface_tension", "grid", "solver", "sweep", "accuracy", "gravity")
 SWEEP_KEYS = (
     "move",
     "direction",
@@ -87,6 +88,8 @@ _TOP_REQUIRED = ("spheres", "liquid")
 # spheres decides the answer, so a forgotten angle must not silently mean 0.
 SPHERE_KEYS = ("center", "radius", "contact_angle")
 LIQUID_KEYS = ("volume", "pressure", "initial", "ring_volumes")
+GRAVITY_KEYS = ("acceleration", "density", "reference_point")
+_GRAVITY_REQUIRED = ("acceleration", "density")
 
 Validator = Callable[[Any, str], Any]
 
@@ -468,6 +471,24 @@ def _parse_liquid(value: Any) -> tuple[float | None, float | None, str, tuple[fl
     return None, number()(block["pressure"], "liquid.pressure"), initial, None
 
 
+def _parse_gravity(value: Any, spheres: Sequence[Sphere]) -> Gravity | None:
+    """``gravity``: the acceleration vector (not zero), the liquid's density (> 0) and the reference point
+    of the Laplace pressure (default: the centroid of the sphere centres); None when the key is absent."""
+    if value is None:
+        return None
+    block = _mapping(value, "gravity")
+    _check_keys(block, "gravity", GRAVITY_KEYS, required=_GRAVITY_REQUIRED)
+    acceleration = _parse_center(block["acceleration"], "gravity.acceleration")
+    if not any(acceleration):
+        raise ConfigError("gravity.acceleration", "is zero: give the acceleration vector, or drop gravity")
+    density = number(gt=0)(block["density"], "gravity.density")
+    if block.get("reference_point") is not None:
+        reference = _parse_center(block["reference_point"], "gravity.reference_point")
+    else:
+        reference = tuple(float(c) for c in np.mean([s.center for s in spheres], axis=0))
+    return Gravity(acceleration=acceleration, density=density, reference_point=reference)
+
+
 def _parse_sweep(value: Any, n_spheres: int) -> SweepSettings | None:
     """The ``sweep`` block: which spheres move, along what, how far, in what steps."""
     if value is None:
@@ -562,7 +583,8 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
         except ValueError as exc:
             raise ConfigError("sweep.direction", str(exc)) from None
     accuracy = _parse_accuracy(raw.get("accuracy"), raw.get("grid"), sweep)
-    grid = _resolve_axisymmetric(grid, raw.get("grid"), accuracy, spheres, solver, sweep, volume, initial)
+    gravity = _parse_gravity(raw.get("gravity"), spheres)
+    grid = _resolve_axisymmetric(grid, raw.get("grid"), accuracy, spheres, solver, sweep, volume, initial, gravity)
     if sweep is not None and sweep.extrapolate_rupture:
         if not (grid.axisymmetric and len(spheres) == 2):
             raise ConfigError(
@@ -586,6 +608,7 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
         solver=solver,
         sweep=sweep,
         accuracy=accuracy,
+        gravity=gravity,
         # A copy, so that later edits of the caller's dict cannot change what the scene was built from.
         config=copy.deepcopy(dict(raw)),
     )
@@ -633,27 +656,27 @@ def axisymmetric_choice(grid_block: Any, accuracy: Any) -> bool | str:
 
 
 def _resolve_axisymmetric(
-    grid: GridSettings, grid_block, accuracy, spheres, solver, sweep, volume, initial="auto"
+    grid: GridSettings, grid_block, accuracy, spheres, solver, sweep, volume, initial="auto", gravity=None
 ) -> GridSettings:
     """``grid`` with ``axisymmetric`` a bool, checked: true must pass :func:`_check_axisymmetric`
     (coaxial spheres, L-BFGS, a sweep along the axis that stops at the rupture), and "auto"
     (:func:`axisymmetric_choice`) becomes true where it passes, else false."""
     if axisymmetric_choice(grid_block, accuracy) != AXISYMMETRIC_AUTO:
         if grid.axisymmetric:
-            _check_axisymmetric(spheres, solver, sweep, volume, initial)
+            _check_axisymmetric(spheres, solver, sweep, volume, initial, gravity)
         return grid
     try:
-        _check_axisymmetric(spheres, solver, sweep, volume, initial)
+        _check_axisymmetric(spheres, solver, sweep, volume, initial, gravity)
     except ConfigError:
         return dataclasses.replace(grid, axisymmetric=False)
     return dataclasses.replace(grid, axisymmetric=True)
 
 
-def _check_axisymmetric(spheres, solver, sweep, volume, initial="auto") -> None:
-    """grid.axisymmetric needs coaxial spheres and the L-BFGS solver; a sweep must keep the spheres on
-    their axis, and at fixed volume stop at the rupture (the (r, z) grid holds one volume for all the
-    liquid, not one per piece); its start is the auto lens (with two spheres every start is that lens:
-    one pair, one ring, no pore)."""
+def _check_axisymmetric(spheres, solver, sweep, volume, initial="auto", gravity=None) -> None:
+    """grid.axisymmetric needs coaxial spheres and the L-BFGS solver; gravity, if any, along their axis;
+    a sweep must keep the spheres on their axis, and at fixed volume stop at the rupture (the (r, z) grid
+    holds one volume for all the liquid, not one per piece); its start is the auto lens (with two spheres
+    every start is that lens: one pair, one ring, no pore)."""
     if initial != "auto" and len(spheres) > 2:
         raise ConfigError(
             "liquid.initial",
@@ -669,6 +692,14 @@ def _check_axisymmetric(spheres, solver, sweep, volume, initial="auto") -> None:
         raise ConfigError("grid.axisymmetric", "needs at least two spheres whose centres lie on one line")
     if solver.method != "lbfgs":
         raise ConfigError("grid.axisymmetric", f"runs with solver.method 'lbfgs', not {solver.method!r}")
+    if gravity is not None:
+        g = np.asarray(gravity.acceleration, float)
+        if np.linalg.norm(g - (g @ frame.axis) * frame.axis) > 1e-9 * np.linalg.norm(g):
+            raise ConfigError(
+                "gravity.acceleration",
+                "is not along the spheres' axis, so the liquid has no axis of revolution: the (r, z) grid "
+                "cannot hold it (set grid.axisymmetric: false or auto)",
+            )
     if sweep is None:
         return
     unit = sweep.unit_directions(np.array([s.center for s in spheres]))
@@ -708,6 +739,7 @@ def check_scene(scene: Scene) -> None:
                 scene.sweep,
                 scene.volume,
                 scene.initial_morphology,
+                scene.gravity,
             )
             object.__setattr__(scene, "grid", grid)
         return
@@ -781,6 +813,15 @@ def scene_to_config(scene: Scene) -> dict[str, Any]:
         "solver": {f.name: _plain(getattr(scene.solver, f.name)) for f in dataclasses.fields(scene.solver)},
         **({"sweep": _sweep_config(scene.sweep)} if scene.sweep is not None else {}),
         **({"accuracy": scene.accuracy} if scene.accuracy is not None else {}),
+        **({"gravity": _gravity_config(scene.gravity)} if scene.gravity is not None else {}),
+    }
+
+
+def _gravity_config(gravity: Gravity) -> dict[str, Any]:
+    return {
+        "acceleration": [float(c) for c in gravity.acceleration],
+        "density": float(gravity.density),
+        "reference_point": [float(c) for c in gravity.reference_point],
     }
 
 

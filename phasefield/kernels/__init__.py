@@ -37,6 +37,7 @@ from .cartesian import (
     psi_derivative_weight,
     row_runs,
     runs_energy_gradient,
+    runs_potential_energy_gradient,
     sphere_force,
     volume_gradient,
 )
@@ -78,6 +79,7 @@ __all__ = [
     "psi_derivative_weight",
     "row_runs",
     "runs_energy_gradient",
+    "runs_potential_energy_gradient",
     "scaled_combination",
     "sphere_force",
     "volume_gradient",

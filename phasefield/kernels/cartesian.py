@@ -252,6 +252,31 @@ def runs_energy_gradient(phi, psi, wall, active, runs, h, kappa, eps, dp, grad):
     return parts[:, 0].sum(), parts[:, 1].sum(), parts[:, 2].sum(), parts[:, 3].sum()
 
 
+@nb.njit(**_STENCIL_OPTS)
+def runs_potential_energy_gradient(phi, weight, runs, grad):
+    r"""A potential energy of the liquid on the cells of ``runs``: returns
+    :math:`E = \sum_c w_c\, h(\phi_c)` and adds :math:`w_c h'(\phi_c)` to ``grad`` at those cells.
+
+    ``weight`` is :math:`w_c = h^3\psi_c G_c` (0 on inactive cells), with :math:`G_c` the hydrostatic
+    energy per unit volume of liquid (:func:`phasefield.model.hydrostatic_potential`).  A term of the
+    cells alone (no faces), so tilings of the grid add up to the whole as in :func:`runs_energy_gradient`.
+    """
+    n = runs.shape[0]
+    blocks = (n + RUN_BLOCK - 1) // RUN_BLOCK
+    parts = np.zeros(blocks)
+    for b in nb.prange(blocks):
+        e = 0.0
+        for r in range(b * RUN_BLOCK, min(n, (b + 1) * RUN_BLOCK)):
+            i, j = runs[r, 0], runs[r, 1]
+            for k in range(runs[r, 2], runs[r, 3]):
+                p = phi[i, j, k]
+                w = weight[i, j, k]
+                e += w * 0.25 * (2.0 + 3.0 * p - p * p * p)
+                grad[i, j, k] += w * 0.75 * (1.0 - p * p)
+        parts[b] = e
+    return parts.sum()
+
+
 def row_runs(mask) -> np.ndarray:
     """The runs (i, j, k0, k1) of the True cells of a 3-D boolean ``mask``, row by row (int64, shape
     (n, 4), in the grid's order)."""
@@ -337,7 +362,23 @@ def psi_derivative_weight(phi, psi, active, h, kappa, eps, dp, out):
 
 @nb.njit(**_OPTS)
 def sphere_force(
-    phi, psi, active, runs, origin, h, center, radius, cos_theta, sigma, kappa, eps, wall_width, regions, n_regions
+    phi,
+    psi,
+    active,
+    runs,
+    origin,
+    h,
+    center,
+    radius,
+    cos_theta,
+    sigma,
+    kappa,
+    eps,
+    wall_width,
+    regions,
+    n_regions,
+    potential,
+    with_potential,
 ):
     r"""Virtual-work force on one sphere, F_s = -d Omega_h / d c_s at fixed phi, summed over the cells of
     the row ``runs`` (:func:`row_runs`; all rows for the whole box), as an affine function of the
@@ -351,7 +392,10 @@ def sphere_force(
         d w_c   / d c_s = -sigma cos(theta_s) S_s''(d_s) n
 
     so F_s = -sum_c [A_c d psi_c/d c_s + h^3 h(phi_c) d w_c / d c_s], with
-    A_c = d Omega_h / d psi_c = A_c(0) - dp_c h^3 h(phi_c) (:func:`psi_derivative_weight`).
+    A_c = d Omega_h / d psi_c = A_c(0) - (dp_c - G_c) h^3 h(phi_c) (:func:`psi_derivative_weight`), where
+    ``potential`` holds the hydrostatic energy G_c per unit volume of liquid of every cell when
+    ``with_potential`` (:func:`runs_potential_energy_gradient`; it is then a grid-shaped array, and may be
+    any 3-D array otherwise): the liquid is at the local pressure dp_c - G_c, and its share joins out[0].
     """
     nx, ny, nz = phi.shape
     h3 = h * h * h
@@ -388,13 +432,20 @@ def sphere_force(
                 parts[b, 0, 0] += c * x
                 parts[b, 0, 1] += c * y
                 parts[b, 0, 2] += c * z
-                if n_regions:
+                if n_regions or with_potential:
                     # the pressure's share: d A_c / d dp_c = -h^3 h(phi_c)
                     cp = h3 * 0.25 * (2.0 + 3.0 * p - p * p * p) * dpsi / rr
-                    q = 1 + regions[i, j, k]
-                    parts[b, q, 0] += cp * x
-                    parts[b, q, 1] += cp * y
-                    parts[b, q, 2] += cp * z
+                    if n_regions:
+                        q = 1 + regions[i, j, k]
+                        parts[b, q, 0] += cp * x
+                        parts[b, q, 1] += cp * y
+                        parts[b, q, 2] += cp * z
+                    if with_potential:
+                        # the hydrostatic share: the local pressure is dp_c - G_c
+                        gp = -potential[i, j, k] * cp
+                        parts[b, 0, 0] += gp * x
+                        parts[b, 0, 1] += gp * y
+                        parts[b, 0, 2] += gp * z
     out = np.zeros((1 + n_regions, 3))
     for b in range(blocks):
         out += parts[b]

@@ -122,7 +122,23 @@ def _dense_sphere_force(phi, psi, active, dpsi_weight, origin, h, center, radius
 
 
 def sphere_force(
-    phi, psi, active, runs, origin, h, center, radius, cos_theta, sigma, kappa, eps, wall_width, regions, n_regions
+    phi,
+    psi,
+    active,
+    runs,
+    origin,
+    h,
+    center,
+    radius,
+    cos_theta,
+    sigma,
+    kappa,
+    eps,
+    wall_width,
+    regions,
+    n_regions,
+    potential,
+    with_potential,
 ):
     sel = np.zeros(phi.shape, dtype=bool)
     for i, j, k0, k1 in runs:
@@ -133,11 +149,21 @@ def sphere_force(
     within = active.astype(bool) & sel
     out = np.zeros((1 + n_regions, 3))
     args = (origin, h, center, radius)
-    out[0] = _dense_sphere_force(phi, psi, within, a0, *args, cos_theta, sigma, wall_width)
+    # the liquid at the local pressure dp - G: A = A(0) - (dp - G) h^3 h(phi), and A(1) - A(0) = -h^3 h(phi)
+    base = a0 - potential * (a1 - a0) if with_potential else a0
+    out[0] = _dense_sphere_force(phi, psi, within, base, *args, cos_theta, sigma, wall_width)
     for r in range(n_regions):
         # the pressure's share: A(1) - A(0), without the wall's term (cos_theta 0)
         out[1 + r] = _dense_sphere_force(phi, psi, within & (regions == r), a1 - a0, *args, 0.0, sigma, wall_width)
     return out
+
+
+def runs_potential_energy_gradient(phi, weight, runs, grad):
+    sel = np.zeros(phi.shape, dtype=bool)
+    for i, j, k0, k1 in runs:
+        sel[i, j, k0:k1] = True
+    grad[sel] += weight[sel] * 0.75 * (1.0 - phi[sel] ** 2)
+    return float(np.sum(weight[sel] * liquid_fraction(phi[sel])))
 
 
 # -- the axisymmetric (r, z) kernels

@@ -22,6 +22,8 @@ import time
 
 import numpy as np
 
+from ..discrete import free_energy
+
 
 def _dot(a, b, problem):
     return float(problem.vector_kernels.dot(a.ravel(), b.ravel()))
@@ -62,7 +64,7 @@ def check(
     info = {
         "iteration": iteration,
         "objective": objective,
-        "energy": parts["bulk"] + parts["gradient"] + parts["wall"],
+        "energy": free_energy(parts),
         "volume": parts["volume"],
         "laplace_pressure": float(dp_all[0]) if np.ndim(laplace_pressure) == 0 else dp_all.tolist(),
         "pressure_spread": spread_rel,

@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import kernels
+from ..discrete import free_energy
 from . import convergence
 from .constraints import BodyVolumes
 
@@ -51,7 +52,7 @@ class RelaxResult:
     iterations: int
     reason: str
     laplace_pressure: float
-    energy: float  # E_h (interfacial energy, without the -dp V term)
+    energy: float  # E_h (interfacial energy, and the hydrostatic with gravity; without the -dp V term)
     volume: float
     forces: np.ndarray
     energy_monotone: bool
@@ -328,7 +329,7 @@ def relax_result(problem, phi, lam, parts, converged, it, reason, monotone, moni
         iterations=it,
         reason=reason,
         laplace_pressure=_pressure(lam),
-        energy=parts["bulk"] + parts["gradient"] + parts["wall"],
+        energy=free_energy(parts),
         volume=parts["volume"],
         forces=forces,
         energy_monotone=monotone,
