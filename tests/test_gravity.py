@@ -194,3 +194,20 @@ def test_reference_point_defaults_to_the_centroid_and_stays_when_spheres_move():
     moved = scene.moved(np.array([[0, 0, -0.1], [0, 0, 0.3]]))
     assert moved.gravity.reference_point == (0.0, 0.0, 0.0)
     assert load_scene(moved.config).gravity.reference_point == (0.0, 0.0, 0.0)
+
+
+def test_the_si_example_matches_the_exact_bridge_in_newtons():
+    """configs/pendular_gravity.yaml (water on 0.93 mm beads, Bo 0.116): forces in newtons within 1.2% of
+    the exact bridge's, the upper bead's larger by the liquid's weight rho g V (within 2%)."""
+    from pathlib import Path
+
+    scene = load_scene(Path(__file__).resolve().parents[1] / "configs" / "pendular_gravity.yaml")
+    radius, sigma = 0.93e-3, scene.surface_tension
+    bond = 998.0 * 9.81 * radius**2 / sigma
+    ex = bridge_axisymmetric(scene.volume / radius**3, 0.1, 30.0, 30.0, weight=-bond)
+    result = simulate(scene)
+    f0, f1 = result.spheres[0]["force"][2], -result.spheres[1]["force"][2]
+    assert f0 == pytest.approx(ex.forces[0] * sigma * radius, rel=0.012)
+    assert f1 == pytest.approx(ex.forces[1] * sigma * radius, rel=0.012)
+    assert f1 - f0 == pytest.approx(998.0 * 9.81 * scene.volume, rel=0.02)
+    assert result.laplace_pressure == pytest.approx(ex.laplace_pressure * sigma / radius, rel=0.01)
