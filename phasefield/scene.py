@@ -86,12 +86,13 @@ class Gravity:
     :math:`\int \rho\,\mathbf g\cdot(\mathbf x_{ref} - \mathbf x)\, h(\phi)\, dV`, so the Laplace pressure
     varies as :math:`\Delta p(\mathbf x) = \Delta p_{ref} + \rho\,\mathbf g\cdot(\mathbf x - \mathbf x_{ref})`
     and is given and reported at ``reference_point`` (a fixed point of space: the reservoir's level of a
-    fixed-pressure scene; a parsed scene holds it, by default the centroid of the sphere centres).
+    fixed-pressure scene; by default the centroid of the sphere centres, which a checked Scene holds).
     """
 
     acceleration: tuple[float, float, float]
     density: float
-    reference_point: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    #: None: the centroid of the sphere centres (a checked Scene holds the point)
+    reference_point: tuple[float, float, float] | None = None
 
     @property
     def vector(self) -> np.ndarray:

@@ -211,3 +211,13 @@ def test_the_si_example_matches_the_exact_bridge_in_newtons():
     assert f1 == pytest.approx(ex.forces[1] * sigma * radius, rel=0.012)
     assert f1 - f0 == pytest.approx(998.0 * 9.81 * scene.volume, rel=0.02)
     assert result.laplace_pressure == pytest.approx(ex.laplace_pressure * sigma / radius, rel=0.01)
+
+
+def test_a_scene_built_in_python_resolves_the_reference_point_as_a_file_does():
+    from phasefield.scene import Gravity, Scene, Sphere
+
+    spheres = (Sphere((0, 0, -1.0), 1.0, 30.0), Sphere((0, 0, 1.2), 1.0, 30.0))
+    scene = Scene(spheres=spheres, volume=0.1, gravity=Gravity((0, 0, -1.0), 0.5))
+    assert scene.gravity.reference_point == pytest.approx((0.0, 0.0, 0.1))
+    with pytest.raises(ConfigError, match="gravity.density"):
+        Scene(spheres=spheres, volume=0.1, gravity=Gravity((0, 0, -1.0), 0.0))

@@ -821,7 +821,7 @@ def _gravity_config(gravity: Gravity) -> dict[str, Any]:
     return {
         "acceleration": [float(c) for c in gravity.acceleration],
         "density": float(gravity.density),
-        "reference_point": [float(c) for c in gravity.reference_point],
+        "reference_point": None if gravity.reference_point is None else [float(c) for c in gravity.reference_point],
     }
 
 
