@@ -234,6 +234,7 @@ def test_rings_at_fixed_pressure_are_exact_bridges_at_that_pressure():
     assert np.linalg.norm(forces - exact, axis=1).max() < 0.025 * np.linalg.norm(exact[0])
 
 
+@pytest.mark.slow  # 11-13 s: the default tier's budget
 def test_a_restarted_rings_run_keeps_each_ring_s_volume(tmp_path):
     """Rings of 0.03 (0-1) and 0.015 (0-2, 1-2) at 10 cells per meniscus, stopped after 40 iterations with its
     snapshot, then restarted from it: the restart holds each ring to the volume the scene gives it, as the run

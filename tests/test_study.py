@@ -116,6 +116,7 @@ def test_the_tables_hold_every_state_and_every_sweep(tmp_path):
     ).exists()
 
 
+@pytest.mark.slow  # 11-13 s: the default tier's budget
 def test_the_branches_of_a_trimer_are_compared(tmp_path):
     """The trimer (theta 20, gaps 0.05, 6 cells per meniscus) from a funicular and from a rings start, at V 0.3
     (both end in one funicular body) and V 0.06 (the funicular start drains into rings): branches.csv has one
