@@ -221,3 +221,21 @@ def test_a_scene_built_in_python_resolves_the_reference_point_as_a_file_does():
     assert scene.gravity.reference_point == pytest.approx((0.0, 0.0, 0.1))
     with pytest.raises(ConfigError, match="gravity.density"):
         Scene(spheres=spheres, volume=0.1, gravity=Gravity((0, 0, -1.0), 0.0))
+
+
+@pytest.mark.parametrize("grid", [{}, {"axisymmetric": False, "cells_per_meniscus": 14}], ids=["rz", "3d"])
+def test_sharp_shape_measures_under_gravity(exact, grid):
+    """The sharp measures take the pressure as hydrostatic: the fitted meniscus of each ray has the local
+    curvature, the contact-line force the hydrostatic pressure on the cap, and the section force the weight
+    of the liquid in the sphere's cell.  The apparent angles within 1.6 deg of Young's (a uniform curvature
+    gave 26.4 and 33.6), both sharp forces within 1.2% of the exact ones on the (r, z) grid (2.5% on the
+    coarse 3-D grid), the wetted areas within 2% (5%), and no consistency warning."""
+    result = simulate(load_scene(_vertical(grid=grid)))
+    assert not result.warnings
+    for s, sphere in enumerate(result.spheres):
+        sign = 1.0 if s == 0 else -1.0
+        assert sphere["contact_angle_mean"] == pytest.approx(ANGLE, abs=1.6)
+        assert sign * sphere["force_sharp"][2] == pytest.approx(exact.forces[s], rel=0.025 if grid else 0.012)
+        assert sign * sphere["force_contact_line"][2] == pytest.approx(exact.forces[s], rel=0.025 if grid else 0.012)
+        cap = 2 * np.pi * (1 - np.cos(np.radians(exact.half_filling_angles[s])))
+        assert sphere["wetted_area_sharp"] == pytest.approx(cap, rel=0.05 if grid else 0.02)

@@ -206,10 +206,13 @@ def test_meridian_crossings_match_reference():
     beta = rng.uniform(0.1, 1.4, 40)
     theta = rng.uniform(-0.3, 3.0, 40)
     radii = 1.0 + np.linspace(0.01, 0.2, 9)
-    for curvature, steps in ((-3.0, 400), (0.0, 400), (2.5, 400), (0.0, 60)):
+    slopes = rng.uniform(-2.0, 2.0, (40, 2))  # a hydrostatic curvature, linear in (r, z), per ray
+    for k0, steps, linear in ((-3.0, 400, 0), (0.0, 400, 0), (2.5, 400, 0), (0.0, 60, 0), (1.0, 400, 1)):
+        curvature = np.column_stack([np.full(40, k0), linear * slopes])
         a = kernels.meridian_crossings(beta, theta, curvature, 1.0, radii, 0.002, steps, np.empty((40, 9)))
         b = kernels_reference.meridian_crossings(beta, theta, curvature, 1.0, radii, 0.002, steps, np.empty((40, 9)))
         np.testing.assert_array_equal(np.isnan(a), np.isnan(b))
         np.testing.assert_allclose(a[~np.isnan(a)], b[~np.isnan(b)], rtol=1e-12)
         assert not np.isnan(a).all()
-    assert np.isnan(a).any()  # 60 steps of 0.002 do not reach the outer shells
+        if steps == 60:
+            assert np.isnan(a).any()  # 60 steps of 0.002 do not reach the outer shells

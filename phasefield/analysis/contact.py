@@ -89,6 +89,7 @@ from scipy import ndimage
 from skimage import measure as skmeasure
 
 from .. import kernels
+from ..model import liquid_fraction
 from ..solvers.constraints import components
 from ..symmetry import NO_MIRRORS
 from .measures import sample
@@ -136,9 +137,12 @@ class ContactLine:
     area: float  # of the cap it encloses
     vector_area: np.ndarray  # int_cap n_s dA
     tension: np.ndarray  # oint m dl (times sigma: the tension force)
+    normal_moment: np.ndarray | None = None  # int_cap n_s n_s^T dA (the hydrostatic pressure's share)
     band: tuple = (0.0, 0.0)  # shells used, in wall widths
     n_shells: int = 0
-    laplace_pressure: float = 0.0  # of the liquid body the line bounds (used in the fit and the force)
+    laplace_pressure: float = (
+        0.0  # of the liquid body the line bounds (in the fit and the force; with gravity, at the sphere's centre)
+    )
 
 
 # --------------------------------------------------------------------------- #
@@ -257,16 +261,20 @@ def _meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps):
     (beta, a = beta + theta) and integrated outward crosses each shell radius.
 
     Vectorised over rays (arrays ``beta``, ``theta``); returns (n, K), NaN
-    where a shell is not reached.  ``curvature`` = dp / sigma.  Compiled:
+    where a shell is not reached.  ``curvature`` = dp / sigma, one (kappa_0, kappa_r, kappa_z) per ray
+    (n, 3) in the frame of the kernel (a number: uniform).  Compiled:
     :func:`phasefield.kernels.meridian_crossings` (its numpy twin in
     :mod:`phasefield.kernels.reference`).
     """
     beta = np.ascontiguousarray(beta, dtype=float)
     out = np.empty((beta.size, np.size(radii)))
+    if np.ndim(curvature) == 0:
+        curvature = np.array([[float(curvature), 0.0, 0.0]])
+    curvature = np.ascontiguousarray(np.broadcast_to(curvature, (beta.size, 3)), dtype=float)
     return kernels.meridian_crossings(
         beta,
         np.ascontiguousarray(theta, dtype=float),
-        float(curvature),
+        curvature,
         float(R),
         np.ascontiguousarray(radii, dtype=float),
         float(ds),
@@ -285,8 +293,9 @@ def _fit_meridians(alpha, radii, curvature, R, ds, max_steps, beta0, theta0, ite
     res = np.zeros_like(alpha)
     ok = np.zeros_like(alpha, bool)
     for _ in range(iterations):
+        tiled = curvature if np.ndim(curvature) == 0 else np.concatenate([curvature] * 3)
         m = _meridian_crossings(
-            np.concatenate([b, b + eb, b]), np.concatenate([t, t, t + et]), curvature, R, radii, ds, max_steps
+            np.concatenate([b, b + eb, b]), np.concatenate([t, t, t + et]), tiled, R, radii, ds, max_steps
         )
         m0, mb, mt = m[:n], m[n : 2 * n], m[2 * n :]
         res = (m0 - alpha) * radii
@@ -425,7 +434,8 @@ def _fit_cap(alpha, deltas, curvature, R, w):
     if fit.any():
         ds = max(w / 8, deltas[-1] / 48)
         max_steps = int(40 * deltas[-1] / ds) + 100
-        b, t, r_ = _fit_meridians(alpha[fit], R + deltas, curvature, R, ds, max_steps, beta0[fit], theta0[fit])
+        kappa = curvature if np.ndim(curvature) == 0 else curvature[fit]
+        b, t, r_ = _fit_meridians(alpha[fit], R + deltas, kappa, R, ds, max_steps, beta0[fit], theta0[fit])
         beta[fit], theta_pl[fit], rms[fit] = b, t, r_ / w
     ok = (
         np.isfinite(beta)
@@ -438,14 +448,24 @@ def _fit_cap(alpha, deltas, curvature, R, w):
     return beta, theta_pl, rms, ok
 
 
-def _cap_line(scene, grid, phi, mirrors, s, pole, extent, curvature, band, n_shells, n_azimuth, clearance, sigma):
+def _cap_line(
+    scene, grid, phi, mirrors, s, pole, extent, curvature, band, n_shells, n_azimuth, clearance, sigma, gradient=None
+):
     """The :class:`ContactLine` of the cap of sphere s about ``pole`` (module docstring), None when
-    no band can be fitted or the fit is trusted on fewer than MIN_RAYS_OK of the rays.  ``curvature`` = dp / sigma."""
+    no band can be fitted or the fit is trusted on fewer than MIN_RAYS_OK of the rays.  ``curvature`` = dp / sigma
+    at the sphere's centre, and ``gradient`` (with gravity) its gradient, rho g / sigma: each ray's meniscus then
+    has the hydrostatic curvature of its own plane."""
     w = grid.wall_width
     c, R = scene.centers[s], scene.radii[s]
     e1, e2 = _frame(pole)
     phis = 2 * np.pi * np.arange(n_azimuth) / n_azimuth
     ray = np.cos(phis)[:, None] * e1 + np.sin(phis)[:, None] * e2  # (n_az, 3)
+    centre_pressure = float(curvature * sigma)
+    if gradient is not None:
+        # the kernel's frame: the sphere's centre at the origin, the pole along -z, r along the ray
+        curvature = np.column_stack(
+            [np.full(n_azimuth, curvature), ray @ gradient, np.full(n_azimuth, -float(gradient @ pole))]
+        )
     # dense shells every SHELL_STEP wall widths from MIN_BAND to band[1]
     b_min = min(MIN_BAND, band[0])
     dense = np.arange(b_min, band[1] + 1e-9, SHELL_STEP) * w
@@ -478,6 +498,15 @@ def _cap_line(scene, grid, phi, mirrors, s, pole, extent, curvature, band, n_she
         * dphi
         * (np.sum(0.5 * np.sin(beta) ** 2) * pole + ((0.5 * beta - 0.25 * np.sin(2 * beta))[:, None] * ray).sum(axis=0))
     )
+    # int_cap n n^T dA, n = cos b pole + sin b ray, dA = R^2 sin b db dphi, each ray's cap integrated in b
+    cb = np.cos(beta)
+    pp, rr, pr = (1 - cb**3) / 3, 2.0 / 3.0 - cb + cb**3 / 3, np.sin(beta) ** 3 / 3
+    moment = (
+        np.sum(pp) * np.outer(pole, pole)
+        + np.einsum("k,ki,kj->ij", rr, ray, ray)
+        + np.einsum("k,i,kj->ij", pr, pole, ray)
+        + np.einsum("k,ki,j->ij", pr, ray, pole)
+    ) * (R * R * dphi)
     tangent = np.roll(pts_line, -1, axis=0) - np.roll(pts_line, 1, axis=0)
     e = np.cross(tangent, nrm)
     u_beta = np.cos(beta)[:, None] * ray - np.sin(beta)[:, None] * pole
@@ -501,9 +530,10 @@ def _cap_line(scene, grid, phi, mirrors, s, pole, extent, curvature, band, n_she
         area=area,
         vector_area=vec_area,
         tension=tension,
+        normal_moment=moment,
         band=(float(deltas[0] / w), float(deltas[-1] / w)),
         n_shells=len(deltas),
-        laplace_pressure=float(curvature * sigma),
+        laplace_pressure=centre_pressure,
     )
 
 
@@ -568,6 +598,18 @@ def contact_lines(
     sigma = scene.surface_tension if surface_tension is None else surface_tension
     pressure = _Pressures(scene, laplace_pressure, bodies)
     spheres = range(len(scene.spheres)) if spheres is None else spheres
+    gravity = getattr(scene, "gravity", None)
+    potential = None if gravity is None else _hydrostatic_potential(gravity)
+
+    gradient = None if gravity is None else gravity.vector / sigma
+
+    def curvature(s, pole):
+        """dp / sigma of the cap's body at the sphere's centre (with gravity dp - G(c), G linear)."""
+        dp = pressure.cap(s, pole)
+        if potential is not None:
+            dp -= float(potential(scene.centers[s]))
+        return dp / sigma
+
     out = []
     for s in spheres:
         caps = wet_caps(scene, grid, phi, s, mirrors)
@@ -586,12 +628,13 @@ def contact_lines(
                     s,
                     pole,
                     extent,
-                    pressure.cap(s, pole) / sigma,
+                    curvature(s, pole),
                     band,
                     n_shells,
                     n_azimuth,
                     clearance,
                     sigma,
+                    gradient,
                 )
                 for pole, extent, _ in caps
             ]
@@ -602,13 +645,14 @@ def contact_lines(
 def contact_line_forces(scene, lines, surface_tension=None) -> np.ndarray:
     r"""Contact-line force of each entry of ``lines`` (as returned by :func:`contact_lines`):
 
-    .. math:: F_s = -\Delta p \int_{cap} n_s\,dA + \sigma \oint m\,dl ,
+    .. math:: F_s = -\int_{cap} \Delta p\, n_s\,dA + \sigma \oint m\,dl ,
 
     summed over the sphere's caps, with the Laplace pressure of each line's
-    body; zero for a dry sphere, NaN for a fully wet one or one with an
-    unfitted cap.
+    body (hydrostatic with gravity, :math:`\Delta p(x) = \Delta p_{ref} - G(x)`); zero for a dry sphere,
+    NaN for a fully wet one or one with an unfitted cap.
     """
     sigma = scene.surface_tension if surface_tension is None else surface_tension
+    gravity = getattr(scene, "gravity", None)
     f = np.zeros((len(lines), 3))
     for s, ls in enumerate(lines):
         if isinstance(ls, str) or any(ln is None for ln in ls):
@@ -616,14 +660,19 @@ def contact_line_forces(scene, lines, surface_tension=None) -> np.ndarray:
             continue
         for ln in ls:
             f[s] += -ln.laplace_pressure * ln.vector_area + sigma * ln.tension
+            if gravity is not None:
+                # the line's pressure is that at the sphere's centre c; on the cap x = c + R n, so the
+                # hydrostatic pressure is dp_c + R rho g.n and adds -R (int n n^T dA) rho g
+                f[s] -= scene.radii[ln.sphere] * (ln.normal_moment @ gravity.vector)
     return f
 
 
 # --------------------------------------------------------------------------- #
 # section forces through the Laguerre cells                                    #
 # --------------------------------------------------------------------------- #
-def _face_contribution(scene, grid, phi, mirrors, i, j, dp, sigma, box, resolution):
-    """-dp A n + sigma oint t dl on the face of the power cells of i and j (n from i to j)."""
+def _face_contribution(scene, grid, phi, mirrors, i, j, dp, sigma, box, resolution, potential=None):
+    """-int dp n dA + sigma oint t dl on the face of the power cells of i and j (n from i to j); with
+    ``potential`` (G(x) of gravity, a function of points) the pressure is dp - G(x) across the face."""
     c, r = scene.centers, scene.radii
     dvec = c[j] - c[i]
     dist = float(np.linalg.norm(dvec))
@@ -669,6 +718,8 @@ def _face_contribution(scene, grid, phi, mirrors, i, j, dp, sigma, box, resoluti
     gu, gv = np.gradient(ph, step)
     frac = np.clip(0.5 + ph / np.maximum(np.hypot(gu, gv) * step, 1e-300), 0.0, 1.0)
     area = float(np.sum(frac[face & fluid])) * step * step
+    # with gravity, -int (dp - G) n dA = -dp A n + (int G dA) n
+    lifted = 0.0 if potential is None else float(np.sum((frac * potential(pts))[face & fluid])) * step * step
     # the liquid-gas curves, away from the walls (where only solid-liquid boundaries are)
     away = face & _clear_of(scene, range(len(r)), pts, grid.wall_width)
     tvec = np.zeros(3)
@@ -686,7 +737,44 @@ def _face_contribution(scene, grid, phi, mirrors, i, j, dp, sigma, box, resoluti
         t = n - (nu @ n)[:, None] * nu
         t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-300)
         tvec += (t * dl[:, None]).sum(axis=0)
-    return -dp * area * n + sigma * tvec
+    return (lifted - dp * area) * n + sigma * tvec
+
+
+def _hydrostatic_potential(gravity):
+    """G(x) = rho g.(x_ref - x) of points (..., 3)."""
+    w, ref = gravity.vector, np.asarray(gravity.reference_point, float)
+    return lambda pts: (ref - pts) @ w
+
+
+def cell_liquid_volumes(scene, grid, phi, mirrors=NO_MIRRORS) -> np.ndarray:
+    r"""The liquid volume in each sphere's power (Laguerre) cell of the full scene, shape (n_spheres,):
+    the cells' volumes :math:`\psi h(\phi)\,dV` assigned to the sphere of least power distance
+    :math:`|x - c_s|^2 - R_s^2`, the mirror images of a reduced box included.  On an (r, z) field
+    (``grid`` a :class:`~phasefield.axisymmetric.RevolvedView`) each ring of the (r, z) grid is one cell.
+    (Between spheres of unequal radii :func:`section_forces` cuts mid-gap, not on the radical plane: the
+    liquid between the two planes is then counted in the other sphere's cell.)"""
+    c, r = scene.centers, scene.radii
+    n = len(r)
+    out = np.zeros(n)
+    rz = getattr(grid, "grid", None)
+    if rz is not None and hasattr(grid, "frame"):
+        ra, za = rz.axes()
+        vol = np.where(rz.active.astype(bool), rz.cell_volume * rz.psi * liquid_fraction(phi), 0.0)
+        pts = grid.frame.to_scene(np.broadcast_to(ra[:, None], vol.shape), np.broadcast_to(za[None, :], vol.shape))
+        images = [(np.eye(3), list(range(n)))]
+    else:
+        vol = np.where(grid.active.astype(bool), grid.spacing**3 * grid.psi * liquid_fraction(phi), 0.0)
+        pts = grid.points()
+        images = mirrors.images(n)
+    wet = vol > 0
+    pts, vol = pts[wet], vol[wet]
+    planes = np.asarray(mirrors.planes, float)
+    for refl, _ in images:
+        flip = np.diag(refl) < 0
+        image = np.where(flip, 2.0 * planes - pts, pts)
+        power = np.stack([np.sum((image - c[k]) ** 2, axis=-1) - r[k] ** 2 for k in range(n)])
+        out += np.bincount(np.argmin(power, axis=0), weights=vol, minlength=n)
+    return out
 
 
 def section_forces(
@@ -700,12 +788,19 @@ def section_forces(
     nsph = len(scene.spheres)
     box = full_box(grid, mirrors)
     pressure = _Pressures(scene, laplace_pressure, bodies)
+    gravity = getattr(scene, "gravity", None)
+    potential = None if gravity is None else _hydrostatic_potential(gravity)
     f = np.zeros((nsph, 3))
     for i in range(nsph):
         for j in range(i + 1, nsph):
-            cij = _face_contribution(scene, grid, phi, mirrors, i, j, pressure.face(i, j), sigma, box, resolution)
+            cij = _face_contribution(
+                scene, grid, phi, mirrors, i, j, pressure.face(i, j), sigma, box, resolution, potential
+            )
             f[i] += cij
             f[j] -= cij
+    if gravity is not None:
+        # the liquid of a sphere's cell is held by the sphere and its faces: its weight is the sphere's too
+        f += np.outer(cell_liquid_volumes(scene, grid, phi, mirrors), gravity.vector)
     return f
 
 
@@ -767,8 +862,8 @@ def shape_measures(
       liquid, length-weighted; ``contact_fit_rays_ok`` (fraction of rays whose
       fit is trusted) and ``contact_fit_band`` ([first, last] shell, wall widths);
     * ``force_contact_line`` ([fx, fy, fz], :func:`contact_line_forces`) and
-      ``force_sharp`` (the section force, :func:`section_forces`); both assume a uniform pressure in
-      each body, and are None in a scene with gravity.
+      ``force_sharp`` (the section force, :func:`section_forces`); with gravity both take the pressure
+      as hydrostatic, and the section force adds the weight of the liquid in the sphere's cell.
 
     Measures that do not apply are None.  Mirror images of a sphere are not
     recomputed: scalars are copied, vectors reflected.
@@ -796,10 +891,7 @@ def shape_measures(
             ),
         )
     )
-    # both sharp forces take the liquid's pressure as uniform: with gravity (a hydrostatic pressure, and the
-    # weight of the liquid between a section and its sphere) they are not given
-    hydrostatic = getattr(scene, "gravity", None) is not None
-    f_sec = None if hydrostatic else section_forces(scene, grid, phi, mirrors, laplace_pressure, sigma, bodies=bodies)
+    f_sec = section_forces(scene, grid, phi, mirrors, laplace_pressure, sigma, bodies=bodies)
     per = {}
     for t in todo:
         ls = lines[t]
@@ -830,7 +922,7 @@ def shape_measures(
                 contact_angle_range=rng,
                 contact_fit_rays_ok=frac,
                 contact_fit_band=[min(ln.band[0] for ln in ls), max(ln.band[1] for ln in ls)],
-                force_contact_line=None if hydrostatic else [float(x) for x in fcl],
+                force_contact_line=[float(x) for x in fcl],
             )
         per[t] = entry
     out = []

@@ -283,7 +283,7 @@ def meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps, out):
     (beta, a = beta + theta) and integrated outward crosses each shell radius.
 
     Vectorised over rays (arrays ``beta``, ``theta``); returns (n, K), NaN
-    where a shell is not reached.  ``curvature`` = dp / sigma.
+    where a shell is not reached.  ``curvature`` (n, 3): kappa = dp / sigma = k0 + kr r + kz z per ray.
     """
     n = beta.size
     r = R * np.sin(beta)
@@ -294,15 +294,17 @@ def meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps, out):
     al0 = np.arctan2(r, -z)
     h = -ds  # outward = against the meridian's arc length
 
-    def f(r_, a_):
-        return np.cos(a_), np.sin(a_), curvature - np.sin(a_) / np.maximum(r_, 1e-12)
+    k0, kr, kz = curvature[:, 0], curvature[:, 1], curvature[:, 2]
+
+    def f(r_, z_, a_):
+        return np.cos(a_), np.sin(a_), k0 + kr * r_ + kz * z_ - np.sin(a_) / np.maximum(r_, 1e-12)
 
     alive = np.ones(n, bool)
     for _ in range(max_steps):
-        k1 = f(r, a)
-        k2 = f(r + 0.5 * h * k1[0], a + 0.5 * h * k1[2])
-        k3 = f(r + 0.5 * h * k2[0], a + 0.5 * h * k2[2])
-        k4 = f(r + h * k3[0], a + h * k3[2])
+        k1 = f(r, z, a)
+        k2 = f(r + 0.5 * h * k1[0], z + 0.5 * h * k1[1], a + 0.5 * h * k1[2])
+        k3 = f(r + 0.5 * h * k2[0], z + 0.5 * h * k2[1], a + 0.5 * h * k2[2])
+        k4 = f(r + h * k3[0], z + h * k3[1], a + h * k3[2])
         r = r + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
         z = z + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
         a = a + h / 6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
