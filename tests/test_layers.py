@@ -32,7 +32,7 @@ LAYERS = [
     ["errors", "_version"],
     ["geometry"],
     ["scene", "presets", "symmetry"],
-    ["io", "io.config", "io.results", "io.snapshot", "builders", "exact", "exact.young_laplace", "exact.unequal"],
+    ["io", "io.config", "io.results", "io.snapshot", "builders", "exact", "exact.young_laplace", "exact.unequal", "exact.plate"],
     ["grid", "model", "initial"],
     ["kernels", "kernels.*", "discrete"],
     ["solvers", "solvers.*", "calibration"],

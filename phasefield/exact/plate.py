@@ -1,0 +1,150 @@
+r"""Exact axisymmetric bridge between a sphere and a flat plate.
+
+The sphere (radius R, Young angle :math:`\theta_s`) sits above the plate z = 0 (Young angle
+:math:`\theta_p`) with its centre at :math:`c = R + D`, D the gap; surface tension 1.  The meridian
+:math:`(r(s), z(s))`, liquid on the axis side, tangent :math:`(\cos a, \sin a)`,
+
+.. math:: \frac{dr}{ds} = \cos a,\quad \frac{dz}{ds} = \sin a,\quad \frac{da}{ds} = \Delta p - \frac{\sin a}{r},
+
+starts on the plate at the contact radius :math:`r_0` going up at :math:`a = \pi - \theta_p` (Young's
+condition on a plate: the limit of :mod:`phasefield.exact.unequal`'s sphere of infinite radius) and is
+integrated until it meets the sphere at the filling angle :math:`\beta` (polar angle about c from -z).  The
+two unknowns :math:`(r_0, \Delta p)` solve
+
+.. math:: a_{hit} - \beta - \theta_s = 0,\qquad \int \pi r^2 \sin a\,ds - \frac{\pi h^2 (3R - h)}{3} = V,
+          \quad h = R(1 - \cos\beta).
+
+The force is the first integral :math:`F = 2\pi r\sin a - \pi r^2\Delta p` (attractive positive), the same at
+both contact lines: the plate is pulled up by what pulls the sphere down.  With :math:`\theta_p = 90°` the
+bridge is half of the mirror-symmetric bridge between two spheres at gap 2D holding 2V
+(:func:`phasefield.exact.bridge_fixed_volume`), which the solver starts from; it then follows the plate's
+angle to the one asked by continuation (the tests check the identity and the first integral).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import fsolve
+
+from phasefield.errors import PhasefieldError
+
+from .young_laplace import bridge_fixed_volume
+
+MIN_ANGLE, MAX_ANGLE = 5.0, 175.0
+
+
+@dataclass(frozen=True)
+class PlateBridge:
+    """A sphere-plate bridge (angles in degrees, sigma = 1): ``force`` the attractive axial force (on the
+    sphere towards the plate, on the plate towards the sphere), ``force_spread`` the largest difference of
+    the first integral along the meridian (a check of the integration)."""
+
+    gap: float
+    contact_angles: tuple[float, float]  # (sphere, plate)
+    radius: float
+    volume: float
+    laplace_pressure: float
+    force: float
+    half_filling_angle: float  # on the sphere, about its lowest point
+    contact_radii: tuple[float, float]  # (sphere, plate)
+    wetted_areas: tuple[float, float]  # (sphere, plate)
+    neck_radius: float
+    force_spread: float
+
+
+def _shoot(r0, dp, gap, th_s, th_p, radius):
+    c = radius + gap
+    if not r0 > 0 or math.hypot(r0, c) <= radius:
+        return None
+
+    def rhs(s, y):
+        r, z, a, _ = y
+        return [math.cos(a), math.sin(a), dp - math.sin(a) / max(r, 1e-12), math.pi * r * r * math.sin(a)]
+
+    def hit(s, y):
+        return math.hypot(y[0], y[1] - c) - radius
+
+    hit.terminal, hit.direction = True, -1
+
+    def lost(s, y):  # reached the axis, turned back, or went below the plate or above the sphere
+        return min(y[0] - 1e-3 * radius, y[2] + 0.5 * math.pi, 1.5 * math.pi - y[2], y[1] + 1e-9, c + radius - y[1])
+
+    lost.terminal = True
+    size = 4.0 * radius + 4.0 * r0
+    sol = solve_ivp(
+        rhs,
+        (0.0, 4.0 * size),
+        [r0, 0.0, math.pi - th_p, 0.0],
+        events=(hit, lost),
+        rtol=1e-11,
+        atol=1e-13,
+        dense_output=True,
+        max_step=0.01 * radius,
+    )
+    if not len(sol.t_events[0]):
+        return None
+    s_end = sol.t_events[0][0]
+    r, z, a, vol = sol.y_events[0][0]
+    beta = math.atan2(r, c - z)
+    h = radius * (1 - math.cos(beta))
+    return sol, s_end, beta, a - beta - th_s, vol - math.pi * h * h * (3 * radius - h) / 3
+
+
+def _solve(x0, volume, gap, th_s, th_p, radius):
+    def f(x):
+        out = _shoot(x[0], x[1], gap, th_s, th_p, radius)
+        return [1.0, 1.0] if out is None else [out[3], (out[4] - volume) / volume]
+
+    x, _, ier, _ = fsolve(f, x0, full_output=True, xtol=1e-12)
+    return (float(x[0]), float(x[1])) if ier == 1 and max(abs(v) for v in f(x)) <= 1e-9 else None
+
+
+def bridge_sphere_plate(volume, gap, theta_sphere, theta_plate, radius=1.0, steps=8) -> PlateBridge:
+    """The bridge of ``volume`` between a sphere of ``radius`` at ``gap`` above a plate; contact angles in
+    degrees, surface tension 1 (module docstring).  Raises PhasefieldError where no bridge is found (past
+    its rupture, or angles outside [MIN_ANGLE, MAX_ANGLE])."""
+    for name, th in (("theta_sphere", theta_sphere), ("theta_plate", theta_plate)):
+        if not MIN_ANGLE <= th <= MAX_ANGLE:
+            raise PhasefieldError(f"{name} must lie in [{MIN_ANGLE}, {MAX_ANGLE}] degrees, got {th}")
+    if radius <= 0 or volume <= 0 or gap < 0:
+        raise PhasefieldError("radius and volume must be > 0 and the gap >= 0")
+    # the start: half of the symmetric two-sphere bridge (gap 2D, volume 2V), whose mid-plane is a plate at 90 deg
+    half = bridge_fixed_volume(2 * volume / radius**3, 2 * gap / radius, theta_sphere)
+    x = (half.neck_radius * radius, half.laplace_pressure / radius)
+    ths = math.radians(theta_sphere)
+    t, dt = 0.0, 1.0 / steps
+    while t < 1.0:
+        dt = min(dt, 1.0 - t)
+        angle = 90.0 + (t + dt) * (theta_plate - 90.0)
+        new = _solve(x, volume, gap, ths, math.radians(angle), radius)
+        if new is None:
+            dt *= 0.5
+            if dt < 1e-3:
+                raise PhasefieldError(
+                    f"sphere-plate bridge not found (continuation stalled at plate angle {angle:.4g} deg)"
+                )
+            continue
+        x, t = new, t + dt
+        dt *= 1.5
+    r0, dp = x
+    sol, s_end, beta, _, _ = _shoot(r0, dp, gap, ths, math.radians(theta_plate), radius)
+    s = np.linspace(0.0, s_end, 2001)
+    r, _, a, _ = sol.sol(s)
+    first = 2 * math.pi * r * np.sin(a) - math.pi * r * r * dp
+    return PlateBridge(
+        gap=float(gap),
+        contact_angles=(float(theta_sphere), float(theta_plate)),
+        radius=float(radius),
+        volume=float(volume),
+        laplace_pressure=float(dp),
+        force=float(first[0]),
+        half_filling_angle=math.degrees(beta),
+        contact_radii=(radius * math.sin(beta), r0),
+        wetted_areas=(2 * math.pi * radius * radius * (1 - math.cos(beta)), math.pi * r0 * r0),
+        neck_radius=float(np.min(r)),
+        force_spread=float(np.ptp(first)),
+    )
