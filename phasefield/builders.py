@@ -99,3 +99,47 @@ def three_spheres(
         for c in triangle_centers(gap, radius)
     ]
     return _scene(spheres, liquid, volume, pressure, grid, solver, sweep)
+
+
+def tetrahedron_centers(gap: float, radius: float = 1.0) -> np.ndarray:
+    """Centres, shape (4, 3), of four spheres of ``radius`` on a regular tetrahedron, every two surfaces
+    ``gap`` apart (edge L = 2 radius + gap): (+-L/2, 0, -L/(2 sqrt 2)) and (0, +-L/2, L/(2 sqrt 2)),
+    centroid at the origin, the mirror planes x = 0 and y = 0 on the grid's axes."""
+    edge = 2.0 * radius + gap
+    a, b = 0.5 * edge, edge / (2.0 * np.sqrt(2.0))
+    return np.array([[a, 0.0, -b], [-a, 0.0, -b], [0.0, a, b], [0.0, -a, b]])
+
+
+def pyramid_centers(gap: float, radius: float = 1.0) -> np.ndarray:
+    """Centres, shape (5, 3), of five spheres of ``radius`` on a square pyramid whose eight edges are all
+    2 radius + gap long (every neighbour's surface ``gap`` away; the base's diagonals are not close):
+    the base (+-L/2, +-L/2, 0) (spheres 0-3, in order around it) and the apex (0, 0, L/sqrt 2) (sphere 4);
+    the mirror planes x = 0 and y = 0 on the grid's axes."""
+    edge = 2.0 * radius + gap
+    a = 0.5 * edge
+    base = [[a, a, 0.0], [-a, a, 0.0], [-a, -a, 0.0], [a, -a, 0.0]]
+    return np.array(base + [[0.0, 0.0, edge / np.sqrt(2.0)]])
+
+
+def cluster(
+    centers,
+    contact_angle: float,
+    *,
+    volume: float | None = None,
+    pressure: float | None = None,
+    initial: str = "auto",
+    ring_volumes: Sequence[float] | None = None,
+    radius: float = 1.0,
+    grid: Mapping[str, Any] | None = None,
+    solver: Mapping[str, Any] | None = None,
+) -> Scene:
+    """Equal spheres of ``radius`` and ``contact_angle`` (degrees) at ``centers`` (for example
+    :func:`tetrahedron_centers`, :func:`pyramid_centers`); the other arguments as :func:`three_spheres`."""
+    liquid: dict[str, Any] = {"initial": initial}
+    if ring_volumes is not None:
+        liquid["ring_volumes"] = [float(v) for v in ring_volumes]
+    spheres = [
+        {"center": [float(x) for x in c], "radius": float(radius), "contact_angle": float(contact_angle)}
+        for c in np.asarray(centers, float)
+    ]
+    return _scene(spheres, liquid, volume, pressure, grid, solver, None)
