@@ -322,3 +322,103 @@ def antisymmetric_onset(volume, theta, samples=24):
         if d0 * d1 < 0:
             return float(brentq(lambda g: _symmetric_jacobian_det(volume, g, theta), g0, g1, xtol=1e-7))
     return None
+
+
+@dataclass(frozen=True)
+class PinnedBridge:
+    """An axisymmetric bridge whose contact lines are pinned at given filling angles (degrees): the
+    apparent contact angle each line then makes (through the liquid), the Laplace pressure and the force
+    (the first integral, attractive positive)."""
+
+    gap: float
+    radii: tuple[float, float]
+    volume: float
+    half_filling_angles: tuple[float, float]
+    contact_angles: tuple[float, float]
+    laplace_pressure: float
+    force: float
+    force_spread: float
+
+
+def _shoot_pinned(a0, dp, gap, beta0, r0, r1):
+    """The meridian from the pinned line of sphere 0 (filling angle ``beta0``) leaving at inclination a0:
+    (solution, end, filling angle and inclination where it meets sphere 1, volume), or None."""
+    c0, c1 = -(r0 + gap / 2), r1 + gap / 2
+    y0 = [r0 * math.sin(beta0), c0 + r0 * math.cos(beta0), a0, 0.0]
+
+    def rhs(s, y):
+        r, z, a, _ = y
+        return [math.cos(a), math.sin(a), dp - math.sin(a) / max(r, 1e-12), math.pi * r * r * math.sin(a)]
+
+    def hit(s, y):
+        return math.hypot(y[0], y[1] - c1) - r1
+
+    hit.terminal, hit.direction = True, -1
+
+    def lost(s, y):
+        return min(y[0] - 1e-3 * min(r0, r1), 4.0 * max(r0, r1) - y[0], y[2] + 0.5 * math.pi, 1.5 * math.pi - y[2])
+
+    lost.terminal = True
+    sol = solve_ivp(
+        rhs,
+        (0.0, 16.0 * max(r0, r1)),
+        y0,
+        events=(hit, lost),
+        rtol=1e-11,
+        atol=1e-13,
+        dense_output=True,
+        max_step=0.01 * min(r0, r1),
+    )
+    if not len(sol.t_events[0]):
+        return None
+    r, z, a, vol = sol.y_events[0][0]
+    beta1 = math.atan2(r, c1 - z)
+    caps = sum(
+        math.pi * hh * hh * (3.0 * rr - hh) / 3.0
+        for hh, rr in ((r0 * (1 - math.cos(beta0)), r0), (r1 * (1 - math.cos(beta1)), r1))
+    )
+    return sol, sol.t_events[0][0], beta1, a, vol - caps
+
+
+def bridge_pinned(volume, gap, filling_angles, radius0=1.0, radius1=1.0, guess_angle=30.0) -> PinnedBridge:
+    r"""The bridge of ``volume`` at ``gap`` whose contact lines are pinned at the ``filling_angles``
+    (beta_0, beta_1) in degrees (polar angles about each centre from the other sphere), surface tension 1:
+    the state of a contact line held between its receding and advancing angles.
+
+    The unknowns are the meridian's inclination at the line of sphere 0, :math:`a_0`, and
+    :math:`\Delta p`; the meridian must meet sphere 1 at :math:`\beta_1` and hold ``volume``.  The
+    apparent angles are :math:`\theta_0 = \pi - \beta_0 - a_0` and :math:`\theta_1 = a_{hit} - \beta_1`
+    (Young's condition of :func:`bridge_axisymmetric` read backwards), so pinning a free bridge's lines
+    gives back its Young angle.  Newton starts from the free bridge of ``guess_angle`` at this volume and
+    gap, with its pressure and its inclination at the pinned line.
+    """
+    b0, b1 = (math.radians(float(b)) for b in filling_angles)
+    guess = bridge_axisymmetric(volume, gap, guess_angle, guess_angle, radius0, radius1)
+    x0 = (math.pi - b0 - math.radians(guess_angle), guess.laplace_pressure)
+
+    def f(x):
+        out = _shoot_pinned(x[0], x[1], gap, b0, radius0, radius1)
+        if out is None:
+            return [1.0, 1.0]
+        return [out[2] - b1, (out[4] - volume) / volume]
+
+    x, _, ier, _ = fsolve(f, x0, full_output=True, xtol=1e-12)
+    if ier != 1 or max(abs(v) for v in f(x)) > 1e-9:
+        raise PhasefieldError(
+            f"pinned bridge not found (volume {volume:g}, gap {gap:g}, filling angles {filling_angles})"
+        )
+    a0, dp = float(x[0]), float(x[1])
+    sol, s_end, beta1, a_hit, _ = _shoot_pinned(a0, dp, gap, b0, radius0, radius1)
+    s = np.linspace(0.0, s_end, 2001)
+    r, _, a, _ = sol.sol(s)
+    first = 2 * math.pi * r * np.sin(a) - math.pi * r * r * dp
+    return PinnedBridge(
+        gap=float(gap),
+        radii=(float(radius0), float(radius1)),
+        volume=float(volume),
+        half_filling_angles=(math.degrees(b0), math.degrees(beta1)),
+        contact_angles=(math.degrees(math.pi - b0 - a0), math.degrees(a_hit - beta1)),
+        laplace_pressure=dp,
+        force=float(first[0]),
+        force_spread=float(np.ptp(first)),
+    )
