@@ -134,6 +134,10 @@ class SweepSettings:
     ``stability_test`` (the (r, z) grid, whose every state is tested): a bridge that turns into a saddle
     ends the sweep's bridge ("bridge unstable"); ``False`` lets only a change of topology end it (the test
     still runs and is reported, but neither ends the bridge nor guides the bisection).
+    ``return_to_start`` (``sweep.return``): the sweep then comes back from where the way out ended (its
+    last step, or the step past the first rupture with ``stop_at_rupture``) to the start in the same
+    steps, each state carried from the one before; a bridge that forms again on the way back is a
+    coalescence, located by bisection to the rupture tolerance.
     """
 
     move: tuple[int, ...]
@@ -146,6 +150,9 @@ class SweepSettings:
     tilt: float = SWEEP_TILT
     extrapolate_rupture: bool = False
     stability_test: bool = True
+    #: ``sweep.return``: after the way out, come back along the same path to the start (an approach-retract
+    #: cycle in one run), each coalescence on the way back located by bisection
+    return_to_start: bool = False
 
     @property
     def tolerance(self) -> float:

@@ -658,6 +658,11 @@ def main(argv=None):
         "pressure), and compare the force and the volume",
     )
     ap.add_argument(
+        "--accuracy",
+        help="with --phasefield: solve phasefield's states at this accuracy preset (fast, default, accurate) "
+        "instead of the default settings",
+    )
+    ap.add_argument(
         "--from-json",
         help="Evolver's results of an earlier run (its --json file) instead of running Evolver again: "
         "only phasefield is solved",
@@ -699,11 +704,13 @@ def main(argv=None):
         else:
             case = run_case(theta, gap, volume, args.levels, args.ns, args.nt)
         if args.phasefield and case["extrapolated"]:
-            case["phasefield"] = phasefield_case(theta, gap, volume)
-            compare(case, case["phasefield"])
+            case["phasefield"] = phasefield_case(theta, gap, volume, accuracy=args.accuracy)
+            compare(case, case["phasefield"], "fixed volume" + (f", accuracy {args.accuracy}" if args.accuracy else ""))
             if args.fixed_pressure:
                 p = case["extrapolated"]["pressure"]["value"]
-                case["phasefield_fixed_pressure"] = phasefield_case(theta, gap, volume, pressure=p)
+                case["phasefield_fixed_pressure"] = phasefield_case(
+                    theta, gap, volume, accuracy=args.accuracy, pressure=p
+                )
                 compare(case, case["phasefield_fixed_pressure"], f"fixed pressure {p:.5f}")
         report["cases"].append(case)
     if args.json:

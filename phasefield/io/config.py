@@ -81,6 +81,7 @@ SWEEP_KEYS = (
     "tilt",
     "extrapolate_rupture",
     "stability_test",
+    "return",
 )
 _SWEEP_REQUIRED = ("move", "direction", "step", "max_displacement")
 _TOP_REQUIRED = ("spheres", "liquid")
@@ -547,6 +548,7 @@ def _parse_sweep(value: Any, n_spheres: int) -> SweepSettings | None:
         tilt=number(ge=0)(block.get("tilt", SWEEP_TILT), "sweep.tilt"),
         extrapolate_rupture=boolean()(block.get("extrapolate_rupture", False), "sweep.extrapolate_rupture"),
         stability_test=boolean()(block.get("stability_test", True), "sweep.stability_test"),
+        return_to_start=boolean()(block.get("return", False), "sweep.return"),
     )
 
 
@@ -827,6 +829,7 @@ def _gravity_config(gravity: Gravity) -> dict[str, Any]:
 
 def _sweep_config(sweep: SweepSettings) -> dict[str, Any]:
     out = {f.name: _plain(getattr(sweep, f.name)) for f in dataclasses.fields(sweep)}
+    out["return"] = out.pop("return_to_start")  # the key of the file ("return" is a Python keyword)
     out["move"] = list(sweep.move)
     if not isinstance(sweep.direction, str):
         out["direction"] = [float(c) for c in sweep.direction]

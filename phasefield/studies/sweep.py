@@ -109,6 +109,9 @@ class SweepResult:
     #: every rupture in order: its displacement (located by bisection to ``rupture_tolerance`` with
     #: ``locate_rupture``, else the step's midpoint), uncertainty, bracket, surface gaps, events and cause
     ruptures: list[dict] = field(default_factory=list)
+    #: with ``sweep.return``: every bridge formed on the way back, located by bisection (displacement,
+    #: uncertainty, bracket, surface gaps, events)
+    coalescences: list[dict] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -119,6 +122,7 @@ class SweepResult:
             "rupture_gaps": self.rupture_gaps,
             "rupture_extrapolation": self.rupture_extrapolation,
             "ruptures": self.ruptures,
+            "coalescences": self.coalescences,
             "accuracy": self.accuracy,
             "events": self.events,
             "steps": self.steps,
@@ -258,6 +262,7 @@ def _step_record(index, kind, lam, scene, result) -> dict:
     return {
         "step": index,
         "kind": kind,
+        "leg": "out",
         "displacement": float(lam),
         "gaps": surface_gaps(scene),
         "forces": [s["force"] for s in result.spheres],
@@ -464,6 +469,11 @@ def run_sweep(
         lam_prev, res_prev = lam, res
         if ruptures and sw.stop_at_rupture:
             break
+    coalescences: list[dict] = []
+    if sw.return_to_start:
+        res_prev = _return_leg(
+            sw, base, unit, lam_prev, res_prev, ruptures, solve, record, events_between, coalescences, warnings
+        )
     first = ruptures[0] if ruptures else None
     rupture_lam = None if first is None else first["displacement"]
     rupture_unc = None if first is None else first["uncertainty"]
@@ -471,7 +481,8 @@ def run_sweep(
     rupture_gaps = None if first is None else first["gaps"]
     if snapshot_path is not None and written[1] is not None:
         write_result_snapshot(written[1], snapshot_path)
-    steps.sort(key=lambda r: (r["displacement"], r["step"]))
+    # each leg in the order of its path: out by increasing displacement, back by decreasing
+    steps.sort(key=lambda r: (r["leg"] == "back", (-1 if r["leg"] == "back" else 1) * r["displacement"], r["step"]))
     extrapolation = companion = None
     if sw.extrapolate_rupture:
         extrapolation, companion = rupture_extrapolation(scene, rupture_gaps, events, progress=progress)
@@ -486,6 +497,7 @@ def run_sweep(
         "rupture_tolerance": sw.tolerance,
         "stop_at_rupture": sw.stop_at_rupture,
         "stability_test": sw.stability_test,
+        "return": sw.return_to_start,
         "mode": scene.mode,
         "grid": res.settings,
     }
@@ -505,7 +517,59 @@ def run_sweep(
         rupture_by=rupture_cause(events),
         companion=companion,
         ruptures=ruptures,
+        coalescences=coalescences,
     )
+
+
+def _is_coalescence(events: list[dict]) -> bool:
+    return any(e["type"] == "coalescence" for e in events)
+
+
+def _return_leg(sw, base, unit, lam_end, res_end, ruptures, solve, record, events_between, found, warnings):
+    """The way back of ``sweep.return``: from ``lam_end`` (state ``res_end``) to 0 in steps of ``sw.step``,
+    each state carried from the previous; a coalescence between two steps is located by bisection to the
+    rupture tolerance (``found``: displacement, uncertainty, bracket, gaps, events).  Returns the last
+    state.  On the (r, z) grid at fixed volume a broken bridge's pieces share one volume, so no way back is
+    run from a ruptured state (a warning says so)."""
+    if ruptures and res_end.settings.get("axisymmetric", {}).get("used") and base.volume is not None:
+        warnings.append(
+            "sweep.return: no way back from a ruptured state on the (r, z) grid at fixed volume (its pieces "
+            "would share one volume); run the sweep on the 3-D grid (grid.axisymmetric: false)"
+        )
+        return res_end
+    n_back = int(math.ceil(lam_end / sw.step - 1e-9))
+    lam_prev, res_prev = lam_end, res_end
+    for k in range(1, n_back + 1):
+        lam = max(lam_end - k * sw.step, 0.0)
+        sc, res = solve(lam, res_prev.state, lam_prev)
+        evs = events_between(res_prev, res)
+        hi, res_hi = lam_prev, res_prev  # the last state before the coalescence (larger displacement)
+        lo = lam
+        if _is_coalescence(evs) and sw.locate_rupture:
+            while hi - lo > sw.tolerance:
+                mid = 0.5 * (lo + hi)
+                sc_m, res_m = solve(mid, res_hi.state, hi)
+                rec_m = record("bisection", mid, sc_m, res_m, [])
+                rec_m["leg"] = "back"
+                if _is_coalescence(events_between(res_hi, res_m)):
+                    lo = mid
+                else:
+                    hi, res_hi = mid, res_m
+        if _is_coalescence(evs):
+            mid = 0.5 * (lo + hi)
+            found.append(
+                {
+                    "displacement": float(mid),
+                    "uncertainty": float(0.5 * (hi - lo)),
+                    "bracket": [float(lo), float(hi)],
+                    "gaps": surface_gaps(base.moved(unit * mid)),
+                    "events": [e for e in evs if e["type"] == "coalescence"],
+                }
+            )
+        rec = record("return", lam, sc, res, evs)
+        rec["leg"] = "back"
+        lam_prev, res_prev = lam, res
+    return res_prev
 
 
 def rupture_cause(events) -> str | None:
@@ -592,7 +656,8 @@ def rupture_extrapolation(
 
 
 def sweep_csv(result: SweepResult) -> str:
-    """One row per relaxed state, ordered by displacement: displacement, gaps, forces, pressure, volume, bodies, events."""
+    """One row per relaxed state, in the order of the path (out by increasing displacement, then back with
+    ``sweep.return``): leg, displacement, gaps, forces, pressure, volume, bodies, events."""
     steps = result.steps
     if not steps:
         return ""
@@ -600,7 +665,7 @@ def sweep_csv(result: SweepResult) -> str:
     n = len(steps[0]["forces"])
     estimated = result.accuracy is not None
     header = (
-        ["step", "kind", "displacement"]
+        ["step", "kind", "leg", "displacement"]
         + [f"gap_{k}" for k in gap_keys]
         + [f"F{s}_{c}" for s in range(n) for c in "xyz"]
         + ["laplace_pressure", "volume", "energy", "n_bodies", "bodies", "events", "converged", "iterations"]
@@ -613,7 +678,7 @@ def sweep_csv(result: SweepResult) -> str:
         bodies = " ".join("[" + ",".join(map(str, b["spheres"])) + "]" for b in r["bodies"])
         evs = " ".join(f"{e['type']}[{','.join(map(str, e['spheres']))}]" for e in r["events"])
         w.writerow(
-            [r["step"], r["kind"], repr(r["displacement"])]
+            [r["step"], r["kind"], r["leg"], repr(r["displacement"])]
             + [repr(r["gaps"][k]) for k in gap_keys]
             + [repr(v) for f in r["forces"] for v in f]
             + [
