@@ -538,9 +538,11 @@ def _return_leg(sw, base, unit, lam_end, res_end, ruptures, solve, record, event
         )
         return res_end
     n_back = int(math.ceil(lam_end / sw.step - 1e-9))
+    # the way out's own displacements (k step), so that the two legs meet at the same points
+    whole = abs(lam_end / sw.step - round(lam_end / sw.step)) < 1e-9
     lam_prev, res_prev = lam_end, res_end
     for k in range(1, n_back + 1):
-        lam = max(lam_end - k * sw.step, 0.0)
+        lam = (round(lam_end / sw.step) - k) * sw.step if whole else max(lam_end - k * sw.step, 0.0)
         sc, res = solve(lam, res_prev.state, lam_prev)
         evs = events_between(res_prev, res)
         hi, res_hi = lam_prev, res_prev  # the last state before the coalescence (larger displacement)
@@ -712,14 +714,23 @@ def plot_force_distance(result: SweepResult, path: str | Path) -> Path:
     matplotlib.use("Agg")  # no display: the plot goes to a file
     import matplotlib.pyplot as plt  # after the backend is chosen
 
-    steps = result.steps
-    lam = np.array([r["displacement"] for r in steps])
-    forces = np.array([r["forces"] for r in steps])
     unit = np.array(result.settings["unit_directions"])
     fig, (ax, axp) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
-    for s in result.settings["move"]:
-        ax.plot(lam, -forces[:, s, :] @ unit[s], "o-", ms=3, label=f"sphere {s}: $-F\\cdot\\hat e$")
-    axp.plot(lam, [r["laplace_pressure"] for r in steps], "s-", ms=3, color="C3")
+    # one line per leg (the way back of sweep.return dashed): a loop where the bridge breaks and forms again
+    for leg, style in (("out", "o-"), ("back", "s--")):
+        steps = [r for r in result.steps if r.get("leg", "out") == leg]
+        if not steps:
+            continue
+        lam = np.array([r["displacement"] for r in steps])
+        forces = np.array([r["forces"] for r in steps])
+        for s in result.settings["move"]:
+            label = f"sphere {s}: $-F\\cdot\\hat e$" + (" (back)" if leg == "back" else "")
+            ax.plot(lam, -forces[:, s, :] @ unit[s], style, ms=3, label=label)
+        axp.plot(lam, [r["laplace_pressure"] for r in steps], style, ms=3, color="C3" if leg == "out" else "C4")
+    for c in result.coalescences:
+        for a in (ax, axp):
+            a.axvline(c["displacement"], color="C2", ls=":", lw=1)
+        ax.text(c["displacement"], ax.get_ylim()[1], " coalescence", va="top", ha="right", fontsize=9)
     if result.rupture_displacement is not None:
         for a in (ax, axp):
             a.axvline(result.rupture_displacement, color="k", ls="--", lw=1)
