@@ -91,14 +91,18 @@ def three_spheres(
     """Three equal spheres on an equilateral triangle (:func:`triangle_centers`), their surfaces ``gap``
     apart, all of ``contact_angle`` (degrees); ``initial`` and ``ring_volumes`` are ``liquid.initial`` and
     ``liquid.ring_volumes``.  Give exactly one of ``volume`` and ``pressure``."""
-    liquid: dict[str, Any] = {"initial": initial}
-    if ring_volumes is not None:
-        liquid["ring_volumes"] = [float(v) for v in ring_volumes]
-    spheres = [
-        {"center": [float(x) for x in c], "radius": float(radius), "contact_angle": float(contact_angle)}
-        for c in triangle_centers(gap, radius)
-    ]
-    return _scene(spheres, liquid, volume, pressure, grid, solver, sweep)
+    return cluster(
+        triangle_centers(gap, radius),
+        contact_angle,
+        volume=volume,
+        pressure=pressure,
+        initial=initial,
+        ring_volumes=ring_volumes,
+        radius=radius,
+        grid=grid,
+        solver=solver,
+        sweep=sweep,
+    )
 
 
 def tetrahedron_centers(gap: float, radius: float = 1.0) -> np.ndarray:
@@ -132,9 +136,12 @@ def cluster(
     radius: float = 1.0,
     grid: Mapping[str, Any] | None = None,
     solver: Mapping[str, Any] | None = None,
+    sweep: Mapping[str, Any] | None = None,
 ) -> Scene:
     """Equal spheres of ``radius`` and ``contact_angle`` (degrees) at ``centers`` (for example
-    :func:`tetrahedron_centers`, :func:`pyramid_centers`); the other arguments as :func:`three_spheres`."""
+    :func:`triangle_centers`, :func:`tetrahedron_centers`, :func:`pyramid_centers`), ``initial`` and
+    ``ring_volumes`` as ``liquid.initial`` and ``liquid.ring_volumes``, the optional ``grid``, ``solver`` and
+    ``sweep`` blocks.  Give exactly one of ``volume`` and ``pressure``."""
     liquid: dict[str, Any] = {"initial": initial}
     if ring_volumes is not None:
         liquid["ring_volumes"] = [float(v) for v in ring_volumes]
@@ -142,4 +149,4 @@ def cluster(
         {"center": [float(x) for x in c], "radius": float(radius), "contact_angle": float(contact_angle)}
         for c in np.asarray(centers, float)
     ]
-    return _scene(spheres, liquid, volume, pressure, grid, solver, None)
+    return _scene(spheres, liquid, volume, pressure, grid, solver, sweep)

@@ -27,11 +27,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
 from phasefield.errors import PhasefieldError
 
+from .unequal import meridian_to_sphere
 from .young_laplace import bridge_fixed_volume
 
 MIN_ANGLE, MAX_ANGLE = 5.0, 175.0
@@ -60,36 +60,13 @@ def _shoot(r0, dp, gap, th_s, th_p, radius):
     c = radius + gap
     if not r0 > 0 or math.hypot(r0, c) <= radius:
         return None
-
-    def rhs(s, y):
-        r, z, a, _ = y
-        return [math.cos(a), math.sin(a), dp - math.sin(a) / max(r, 1e-12), math.pi * r * r * math.sin(a)]
-
-    def hit(s, y):
-        return math.hypot(y[0], y[1] - c) - radius
-
-    hit.terminal, hit.direction = True, -1
-
-    def lost(s, y):  # reached the axis, turned back, or went below the plate or above the sphere
-        return min(y[0] - 1e-3 * radius, y[2] + 0.5 * math.pi, 1.5 * math.pi - y[2], y[1] + 1e-9, c + radius - y[1])
-
-    lost.terminal = True
-    size = 4.0 * radius + 4.0 * r0
-    sol = solve_ivp(
-        rhs,
-        (0.0, 4.0 * size),
-        [r0, 0.0, math.pi - th_p, 0.0],
-        events=(hit, lost),
-        rtol=1e-11,
-        atol=1e-13,
-        dense_output=True,
-        max_step=0.01 * radius,
+    # from the plate's contact line, going up at pi - theta_p; lost below the plate
+    out = meridian_to_sphere(
+        [r0, 0.0, math.pi - th_p, 0.0], dp, c, radius, radius, 4.0 * radius + 4.0 * r0, z_floor=-1e-9
     )
-    if not len(sol.t_events[0]):
+    if out is None:
         return None
-    s_end = sol.t_events[0][0]
-    r, z, a, vol = sol.y_events[0][0]
-    beta = math.atan2(r, c - z)
+    sol, s_end, beta, a, vol = out
     h = radius * (1 - math.cos(beta))
     return sol, s_end, beta, a - beta - th_s, vol - math.pi * h * h * (3 * radius - h) / 3
 

@@ -109,12 +109,13 @@ def _lens_radius(r0, r1, d):
     return math.sqrt(max(r0 * r0 - x0 * x0, 0.0))
 
 
-def _shoot(beta0, dp, gap, th0, th1, r0=1.0, r1=1.0, weight=0.0, z_ref=0.0):
-    c0, c1 = -(r0 + gap / 2), r1 + gap / 2
-    y0 = [r0 * math.sin(beta0), c0 + r0 * math.cos(beta0), math.pi - beta0 - th0, 0.0]
-    if not 0.0 < beta0 < math.pi or math.hypot(y0[0], y0[1] - c1) <= r1:
-        return None  # off the sphere, or inside sphere 1 (overlap lens)
-    size = 4.0 * max(r0, r1)
+def meridian_to_sphere(y0, dp, c1, r1, scale, size, weight=0.0, z_ref=0.0, z_floor=-math.inf):
+    r"""Integrate the meridian :math:`y = (r, z, a, \int \pi r^2 \sin a\, ds)` from ``y0`` until it meets the
+    sphere of radius ``r1`` centred on the axis at ``c1``: (solution, arc length there, the filling angle
+    :math:`\beta_1` about c1 from -z, the inclination there, the integral), or None when it reaches the axis,
+    turns back, leaves the box (r beyond ``size``, z above the sphere or below ``z_floor``) first.  The
+    Laplace pressure is ``dp`` + ``weight`` (z - ``z_ref``) (hydrostatic; uniform without weight); steps of at
+    most 0.01 ``scale``.  The one integrator of the shooting solvers (free, pinned, sphere-plate)."""
 
     def rhs(s, y):
         r, z, a, _ = y
@@ -127,24 +128,38 @@ def _shoot(beta0, dp, gap, th0, th1, r0=1.0, r1=1.0, weight=0.0, z_ref=0.0):
     hit.terminal, hit.direction = True, -1
 
     def lost(s, y):  # reached the axis, turned back or left the box: no bridge
-        return min(y[0] - 1e-3 * min(r0, r1), size - y[0], y[2] + 0.5 * math.pi, 1.5 * math.pi - y[2], c1 + r1 - y[1])
+        return min(
+            y[0] - 1e-3 * scale, size - y[0], y[2] + 0.5 * math.pi, 1.5 * math.pi - y[2], c1 + r1 - y[1], y[1] - z_floor
+        )
 
     lost.terminal = True
-
-    step = 0.01 * min(r0, r1)
     sol = solve_ivp(
-        rhs, (0.0, 4.0 * size), y0, events=(hit, lost), rtol=1e-11, atol=1e-13, dense_output=True, max_step=step
+        rhs, (0.0, 4.0 * size), y0, events=(hit, lost), rtol=1e-11, atol=1e-13, dense_output=True, max_step=0.01 * scale
     )
     if not len(sol.t_events[0]):
         return None
-    s_end = sol.t_events[0][0]
     r, z, a, vol = sol.y_events[0][0]
-    beta1 = math.atan2(r, c1 - z)
-    caps = sum(
+    return sol, sol.t_events[0][0], math.atan2(r, c1 - z), a, vol
+
+
+def _caps(r0, beta0, r1, beta1):
+    """The volume of the two spherical caps the wetted filling angles cut off."""
+    return sum(
         math.pi * hh * hh * (3.0 * rr - hh) / 3.0
         for hh, rr in ((r0 * (1 - math.cos(beta0)), r0), (r1 * (1 - math.cos(beta1)), r1))
     )
-    return sol, s_end, beta1, a - beta1 - th1, vol - caps + lens_volume(r0, r1, r0 + r1 + gap)
+
+
+def _shoot(beta0, dp, gap, th0, th1, r0=1.0, r1=1.0, weight=0.0, z_ref=0.0):
+    c0, c1 = -(r0 + gap / 2), r1 + gap / 2
+    y0 = [r0 * math.sin(beta0), c0 + r0 * math.cos(beta0), math.pi - beta0 - th0, 0.0]
+    if not 0.0 < beta0 < math.pi or math.hypot(y0[0], y0[1] - c1) <= r1:
+        return None  # off the sphere, or inside sphere 1 (overlap lens)
+    out = meridian_to_sphere(y0, dp, c1, r1, min(r0, r1), 4.0 * max(r0, r1), weight, z_ref)
+    if out is None:
+        return None
+    sol, s_end, beta1, a, vol = out
+    return sol, s_end, beta1, a - beta1 - th1, vol - _caps(r0, beta0, r1, beta1) + lens_volume(r0, r1, r0 + r1 + gap)
 
 
 def _solve(x0, volume, gap, th0, th1, r0, r1, weight=0.0, z_ref=0.0):
@@ -345,39 +360,11 @@ def _shoot_pinned(a0, dp, gap, beta0, r0, r1):
     (solution, end, filling angle and inclination where it meets sphere 1, volume), or None."""
     c0, c1 = -(r0 + gap / 2), r1 + gap / 2
     y0 = [r0 * math.sin(beta0), c0 + r0 * math.cos(beta0), a0, 0.0]
-
-    def rhs(s, y):
-        r, z, a, _ = y
-        return [math.cos(a), math.sin(a), dp - math.sin(a) / max(r, 1e-12), math.pi * r * r * math.sin(a)]
-
-    def hit(s, y):
-        return math.hypot(y[0], y[1] - c1) - r1
-
-    hit.terminal, hit.direction = True, -1
-
-    def lost(s, y):
-        return min(y[0] - 1e-3 * min(r0, r1), 4.0 * max(r0, r1) - y[0], y[2] + 0.5 * math.pi, 1.5 * math.pi - y[2])
-
-    lost.terminal = True
-    sol = solve_ivp(
-        rhs,
-        (0.0, 16.0 * max(r0, r1)),
-        y0,
-        events=(hit, lost),
-        rtol=1e-11,
-        atol=1e-13,
-        dense_output=True,
-        max_step=0.01 * min(r0, r1),
-    )
-    if not len(sol.t_events[0]):
+    out = meridian_to_sphere(y0, dp, c1, r1, min(r0, r1), 4.0 * max(r0, r1))
+    if out is None:
         return None
-    r, z, a, vol = sol.y_events[0][0]
-    beta1 = math.atan2(r, c1 - z)
-    caps = sum(
-        math.pi * hh * hh * (3.0 * rr - hh) / 3.0
-        for hh, rr in ((r0 * (1 - math.cos(beta0)), r0), (r1 * (1 - math.cos(beta1)), r1))
-    )
-    return sol, sol.t_events[0][0], beta1, a, vol - caps
+    sol, s_end, beta1, a, vol = out
+    return sol, s_end, beta1, a, vol - _caps(r0, beta0, r1, beta1)
 
 
 def bridge_pinned(volume, gap, filling_angles, radius0=1.0, radius1=1.0, guess_angle=30.0) -> PinnedBridge:
