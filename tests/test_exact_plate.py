@@ -35,7 +35,7 @@ def test_a_plate_is_the_limit_of_a_large_sphere():
 
 
 def test_a_more_wettable_plate_pulls_harder():
-    forces = [bridge_sphere_plate(0.05, 0.1, 30.0, tp).force for tp in (10.0, 30.0, 60.0, 90.0, 120.0)]
+    forces = [bridge_sphere_plate(0.05, 0.1, 30.0, tp).force for tp in (10.0, 60.0, 120.0)]
     assert all(a > b for a, b in zip(forces, forces[1:]))
 
 

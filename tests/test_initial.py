@@ -169,6 +169,7 @@ def _ring_pressures(res):
     return {tuple(b["spheres"]): b["laplace_pressure"] for b in res.clusters}
 
 
+@pytest.mark.slow  # 7 s: the default tier's budget (the rings of four and five spheres are in the slow tier too)
 def test_three_equal_rings_are_three_exact_bridges():
     """V = 0.06 in three rings of 0.02 (theta 20, gaps 0.05) at 12 cells per meniscus: three pendular
     rings, each of 0.02, and the force on every sphere the vector sum of two exact ring forces within
