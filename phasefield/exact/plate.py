@@ -31,7 +31,7 @@ from scipy.optimize import fsolve
 
 from phasefield.errors import PhasefieldError
 
-from .unequal import meridian_to_sphere
+from .unequal import first_integral, meridian_to_sphere
 from .young_laplace import bridge_fixed_volume
 
 MIN_ANGLE, MAX_ANGLE = 5.0, 175.0
@@ -109,9 +109,7 @@ def bridge_sphere_plate(volume, gap, theta_sphere, theta_plate, radius=1.0, step
         dt *= 1.5
     r0, dp = x
     sol, s_end, beta, _, _ = _shoot(r0, dp, gap, ths, math.radians(theta_plate), radius)
-    s = np.linspace(0.0, s_end, 2001)
-    r, _, a, _ = sol.sol(s)
-    first = 2 * math.pi * r * np.sin(a) - math.pi * r * r * dp
+    r, _, _, first = first_integral(sol, s_end, dp)
     return PlateBridge(
         gap=float(gap),
         contact_angles=(float(theta_sphere), float(theta_plate)),

@@ -142,6 +142,13 @@ def meridian_to_sphere(y0, dp, c1, r1, scale, size, weight=0.0, z_ref=0.0, z_flo
     return sol, sol.t_events[0][0], math.atan2(r, c1 - z), a, vol
 
 
+def first_integral(sol, s_end, dp, samples=2001):
+    """The meridian of ``sol`` sampled at ``samples`` points up to ``s_end`` as (r, z, a), and the axial
+    force of its first integral there, 2 pi r sin a - pi r^2 dp (constant along it without gravity)."""
+    r, z, a, _ = sol.sol(np.linspace(0.0, s_end, samples))
+    return r, z, a, 2 * math.pi * r * np.sin(a) - math.pi * r * r * dp
+
+
 def _caps(r0, beta0, r1, beta1):
     """The volume of the two spherical caps the wetted filling angles cut off."""
     return sum(
@@ -238,15 +245,13 @@ def bridge_axisymmetric(
     beta0, dp = x
     th0, th1 = math.radians(theta0), math.radians(theta1)
     sol, s_end, beta1, _, _ = _shoot(beta0, dp, gap, th0, th1, radius0, radius1, weight, z_ref)
-    s = np.linspace(0.0, s_end, 2001)
-    r, z, a, _ = sol.sol(s)
+    r, z, a, first = first_integral(sol, s_end, dp)
     betas = (beta0, beta1)
     radii = (radius0, radius1)
     # Overlapping spheres: the liquid presses on each sphere only outside the intersection circle
     # (radius a); the disk inside it is solid-solid contact, through which the first integral passes.
     lens = _lens_radius(radius0, radius1, radius0 + radius1 + gap)
     if weight == 0.0:
-        first = 2 * math.pi * r * np.sin(a) - math.pi * r * r * dp
         forces = (float(first[0] + math.pi * lens * lens * dp),) * 2
         spread = float(np.ptp(first))
     else:
@@ -396,9 +401,7 @@ def bridge_pinned(volume, gap, filling_angles, radius0=1.0, radius1=1.0, guess_a
         )
     a0, dp = float(x[0]), float(x[1])
     sol, s_end, beta1, a_hit, _ = _shoot_pinned(a0, dp, gap, b0, radius0, radius1)
-    s = np.linspace(0.0, s_end, 2001)
-    r, _, a, _ = sol.sol(s)
-    first = 2 * math.pi * r * np.sin(a) - math.pi * r * r * dp
+    _, _, _, first = first_integral(sol, s_end, dp)
     return PinnedBridge(
         gap=float(gap),
         radii=(float(radius0), float(radius1)),
