@@ -44,6 +44,7 @@ def test_unequal_pinning_gives_unequal_angles(free):
     assert pinned.half_filling_angles == pytest.approx((beta0 + 2.0, beta1 - 2.0), rel=1e-9)
 
 
+@pytest.mark.slow  # the default tier's budget
 def test_an_impossible_pinned_bridge_is_an_error():
     with pytest.raises(PhasefieldError, match="no bridge"):
         bridge_pinned(VOLUME, 1.5, (20.0, 20.0))  # past the rupture of any bridge of this volume

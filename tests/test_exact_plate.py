@@ -39,6 +39,7 @@ def test_a_more_wettable_plate_pulls_harder():
     assert all(a > b for a, b in zip(forces, forces[1:]))
 
 
+@pytest.mark.slow  # the default tier's budget
 def test_no_bridge_is_an_error():
     with pytest.raises(PhasefieldError):
         bridge_sphere_plate(0.001, 1.0, 30.0, 30.0)

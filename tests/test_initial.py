@@ -186,6 +186,7 @@ def test_three_equal_rings_are_three_exact_bridges():
         assert p == pytest.approx(pressures[0], rel=0.02)
 
 
+@pytest.mark.slow  # the default tier's budget
 def test_a_funicular_start_with_too_little_liquid_splits_and_says_so():
     """V = 0.06 at theta 20: the funicular body the start makes drains into three rings, which the run
     reports (a warning) and its clusters show."""

@@ -154,6 +154,7 @@ def test_the_branches_of_a_trimer_are_compared(tmp_path):
     assert "pendular ring" in rows[0.06]["morphology_funicular"] and rows[0.06]["same_morphology"] == "1"
 
 
+@pytest.mark.slow  # the default tier's budget
 def test_a_failing_point_is_reported_and_the_others_finish(tmp_path, capsys):
     """A box larger than grid.max_cells is refused only when the point builds its grid: the point is
     retried, listed in failures.csv with its error, and the command exits 1; the other point is done."""
