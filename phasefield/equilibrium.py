@@ -621,14 +621,30 @@ def _measured_result(
         # rays about the cap's pole all see the same meridian of a field of revolution: 8 give what 32 do
         # (to 1e-10 in angle and force; 3.5x faster)
         n_azimuth = AXISYMMETRIC_AZIMUTHS if hasattr(g, "sample_points") else contact.DEFAULT_AZIMUTHS
-        shape = contact.shape_measures(scene, g, phi, mirrors, float(pressures), bodies=bodies, n_azimuth=n_azimuth)
+        shape = contact.shape_measures(
+            scene,
+            g,
+            phi,
+            mirrors,
+            float(pressures),
+            bodies=bodies,
+            n_azimuth=n_azimuth,
+            volume=float(res.volume) * factor,
+        )
         if np.all(np.isfinite(forces)):
             warnings.extend(contact.consistency_warnings(scene, shape, forces))
     except Exception as exc:  # a failed measurement must not lose the relaxation
-        shape = {"spheres": [dict.fromkeys(contact.SHAPE_KEYS) for _ in scene.spheres], "settings": {}}
+        shape = {"spheres": [dict.fromkeys(contact.SHAPE_KEYS) for _ in scene.spheres], "bodies": [], "settings": {}}
         warnings.append(f"the sharp shape measures failed: {type(exc).__name__}: {exc}")
     shape["settings"]["time_s"] = time.perf_counter() - t_shape
+    for b, sharp in zip(bodies, shape.get("bodies") or [{} for _ in bodies]):
+        b.update(sharp)
     surface_info = _surface_measures(scene, g, phi, mirrors, warnings, measure=surface)
+    if surface_info is not None:
+        sharp = [b.get("liquid_gas_area_sharp") for b in bodies]
+        surface_info["liquid_gas_area_sharp"] = (
+            float(sum(sharp)) if sharp and all(a is not None for a in sharp) else None
+        )
     if not res.converged:
         warnings.append(f"not converged after {res.iterations} iterations ({res.reason})")
     if not res.energy_monotone:

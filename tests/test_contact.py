@@ -336,6 +336,94 @@ def test_unequal_exact_reduces_to_the_symmetric_bridge():
         assert u.half_filling_angles[0] == pytest.approx(e.half_filling_angle, rel=1e-8)
         assert u.half_filling_angles[1] == pytest.approx(e.half_filling_angle, rel=1e-8)
         assert u.neck_radius == pytest.approx(e.neck_radius, rel=1e-6)
+        assert u.liquid_gas_area == pytest.approx(e.liquid_gas_area, rel=1e-6)
     u = bridge_unequal_angles(VOLUME, GAP, 20.0, 60.0)
     assert u.force_spread < 1e-8 * u.force
     assert u.half_filling_angles[0] > u.half_filling_angles[1]  # the more wetting sphere holds more
+
+
+# --------------------------------------------------------------------------- #
+# the sharp liquid-gas area from the contact lines                             #
+# --------------------------------------------------------------------------- #
+def _exact_lines(scene, betas, thetas, n=32):
+    """The exact circular lines of a two-sphere bridge (sphere 0 below, pole +z; sphere 1 above, pole -z)."""
+    poles = (np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, -1.0]))
+    return [
+        [contact.line_on_sphere(scene, s, poles[s], np.full(n, math.radians(betas[s])), math.radians(thetas[s]))]
+        for s in range(2)
+    ]
+
+
+@pytest.mark.parametrize("theta0,theta1", [(5.0, 5.0), (30.0, 30.0), (20.0, 60.0), (120.0, 40.0)])
+def test_the_area_identity_gives_the_exact_liquid_gas_area(theta0, theta1):
+    """On the exact lines, pressure and volume of a bridge, the identity of contact.sharp_surfaces is the exact
+    area (to the quadrature and the exact solver's tolerance), for equal and unequal angles; a sign error in
+    any of its terms moves it by 10-200%."""
+    ex = bridge_unequal_angles(VOLUME, GAP, theta0, theta1)
+    scene = scene_of(theta0, theta1)
+    lines = _exact_lines(scene, ex.half_filling_angles, (theta0, theta1))
+    body = {"spheres": [0, 1], "volume": VOLUME, "laplace_pressure": ex.laplace_pressure}
+    out = contact.sharp_surfaces(scene, lines, [np.eye(3)] * 2, [body], ex.laplace_pressure, VOLUME)
+    assert out[0]["liquid_gas_area_sharp"] == pytest.approx(ex.liquid_gas_area, rel=1e-6)
+    # the same with the body implied (no bodies: one of the scene's volume) and the origin moved
+    moved = load_scene(
+        {
+            "spheres": [
+                {
+                    "center": list(np.asarray(sp.center) + [0.3, -2.0, 5.0]),
+                    "radius": 1.0,
+                    "contact_angle": sp.contact_angle,
+                }
+                for sp in scene.spheres
+            ],
+            "liquid": {"volume": VOLUME},
+        }
+    )
+    lines = _exact_lines(moved, ex.half_filling_angles, (theta0, theta1))
+    out = contact.sharp_surfaces(moved, lines, [np.eye(3)] * 2, None, ex.laplace_pressure, VOLUME)
+    assert out[0]["liquid_gas_area_sharp"] == pytest.approx(ex.liquid_gas_area, rel=1e-6)
+
+
+def test_no_sharp_area_where_a_line_is_missing_or_with_gravity():
+    ex = yl.bridge_fixed_volume(VOLUME, GAP, 30.0)
+    scene = scene_of(30.0)
+    lines = _exact_lines(scene, (ex.half_filling_angle,) * 2, (30.0, 30.0))
+    assert contact.sharp_surfaces(scene, [lines[0], [None]], [np.eye(3)] * 2, None, ex.laplace_pressure, VOLUME) == [
+        {"liquid_gas_area_sharp": None}
+    ]
+    assert (
+        contact.sharp_surfaces(scene, [lines[0], "fully wet"], [np.eye(3)] * 2, None, -1.0, VOLUME)[0][
+            "liquid_gas_area_sharp"
+        ]
+        is None
+    )
+
+
+def test_synthetic_meniscus_gives_the_sharp_liquid_gas_area():
+    """The exact meniscus as a field (only interpolation error): the sharp area within 0.3%, where the
+    isosurface of a diffuse wall would not even be defined."""
+    scene, grid, phi, mirrors, ex = synthetic(30.0)
+    shape = contact.shape_measures(scene, grid, phi, mirrors, ex.laplace_pressure, volume=VOLUME)
+    assert shape["bodies"][0]["liquid_gas_area_sharp"] == pytest.approx(ex.liquid_gas_area, rel=3e-3)
+
+
+def test_a_tangent_meniscus_gets_its_wetted_area(relaxed):
+    """At theta = 0 the meniscus meets the wall tangentially: continued at Young's angle its line gives the
+    wetted area within 2% at 14 cells per meniscus (measured -0.97%; the free fit of position and angle gave
+    -11.5%), and the sharp liquid-gas area within 1% (measured +0.03%; the isosurface's is -34%)."""
+    res = relaxed(0.0)
+    ex, length, area = exact_line(0.0)
+    for e in res.spheres:
+        assert e["contact_lines"] == "ok"
+        assert e["wetted_area_sharp"] == pytest.approx(area, rel=0.02)
+    assert res.surface["liquid_gas_area_sharp"] == pytest.approx(ex.liquid_gas_area, rel=0.01)
+    assert res.surface["liquid_gas_area"] < 0.8 * ex.liquid_gas_area  # the diffuse one it replaces
+
+
+@pytest.mark.parametrize("theta", [30.0, 60.0])
+def test_the_sharp_liquid_gas_area_matches_exact(relaxed, theta):
+    """At 14 cells per meniscus (measured -1.29% at 30 deg, -0.68% at 60): within 2%."""
+    res = relaxed(theta)
+    ex, _, _ = exact_line(theta)
+    assert res.clusters[0]["liquid_gas_area_sharp"] == pytest.approx(ex.liquid_gas_area, rel=0.02)
+    assert res.surface["liquid_gas_area_sharp"] == res.clusters[0]["liquid_gas_area_sharp"]

@@ -137,14 +137,14 @@ def test_pendular_rings_coalesce_into_a_trimer():
 NO_EVOLVER = "Surface Evolver is not installed (apt-get install evolver-nox)"
 
 
-def _trimer_scene(liquid):
+def _trimer_scene(liquid, cells_per_meniscus=10):
     return load_scene(
         {
             "spheres": [
                 {"center": [float(v) for v in c], "radius": 1.0, "contact_angle": 20.0} for c in triangle_centers(0.05)
             ],
             "liquid": liquid,
-            "grid": {"cells_per_meniscus": 10},
+            "grid": {"cells_per_meniscus": cells_per_meniscus},
         }
     )
 
@@ -196,13 +196,43 @@ def test_the_funicular_trimer_at_fixed_pressure_agrees_with_surface_evolver(evol
         assert np.linalg.norm(s["force"]) == pytest.approx(ref["force"]["value"], rel=0.01)
 
 
-@pytest.mark.slow
-def test_the_caps_of_a_funicular_trimer_are_not_measured_wrong():
-    """configs/trimer.yaml at the defaults: each cap's contact line wets its sphere towards both neighbours, far
-    from circular, and its meniscus fit is trusted on about a third of the rays.  Filled in from those, the line
-    read an apparent angle of 30 deg for the prescribed 20 (and a contact-line force 44% off); now the sharp
-    measures of such a cap are withheld ("unresolved", with a warning) or, where given, within 3 deg."""
-    res = simulate(load_scene(CONFIG.with_name("trimer.yaml")))
+EVOLVER_JSON = Path(__file__).resolve().parents[1] / "docs" / "compare_evolver_trimer.json"
+
+
+def _evolver_case(theta, gap, volume):
+    """Surface Evolver's extrapolated values of a case of docs/compare_evolver_trimer.json (written by
+    validation/compare_evolver_trimer.py --all --levels 4: an independent model, stored)."""
+    for c in json.loads(EVOLVER_JSON.read_text())["cases"]:
+        if (c["case"]["theta"], c["case"]["gap"], c["case"]["volume"]) == (theta, gap, volume):
+            return {k: v["value"] for k, v in c["extrapolated"].items()}
+    raise KeyError((theta, gap, volume))
+
+
+def test_the_caps_of_a_funicular_trimer_are_measured():
+    """Each cap of a funicular trimer wets its sphere towards both neighbours, a line far from circular.  Continued
+    at Young's angle with a curvature correction per ray, it is resolved on every ray at 14 cells per meniscus,
+    without a warning: the sharp wetted area per sphere within 3% of Surface Evolver's (measured -2.2%; the diffuse
+    one is -7%) and the sharp liquid-gas area within 1.5% (measured -0.4%; the isosurface's is -16%).  The apparent
+    angle is not measured on such a line (the free fit read 30 deg for 20)."""
+    ref = _evolver_case(20.0, 0.05, 0.3)
+    res = simulate(_trimer_scene({"volume": 0.3}, cells_per_meniscus=14))
+    assert not res.warnings, res.warnings
     for s in res.spheres:
-        assert s["contact_lines"] == "unresolved" or abs(s["contact_angle_mean"] - 20.0) <= 3.0, s
-    assert any("far from circular" in w for w in res.warnings)
+        assert s["contact_lines"] == "ok" and s["contact_fit_rays_ok"] == 1.0
+        assert s["contact_angle_mean"] is None
+        assert s["wetted_area_sharp"] == pytest.approx(ref["wetted_area"], rel=0.03)
+    assert res.surface["liquid_gas_area_sharp"] == pytest.approx(ref["liquid_gas_area"], rel=0.015)
+
+
+@pytest.mark.slow
+def test_the_trimer_example_measures_its_caps():
+    """configs/trimer.yaml at the defaults (22 cells per meniscus): status 0, the sharp wetted area within 2.5% of
+    Surface Evolver's (measured -1.55%) and the sharp liquid-gas area within 1% (measured -0.48%), the
+    contact-line force within 1.5% of the virtual-work force (measured -0.7%)."""
+    ref = _evolver_case(20.0, 0.05, 0.3)
+    res = simulate(load_scene(CONFIG.with_name("trimer.yaml")))
+    assert res.status == 0, res.warnings
+    for s in res.spheres:
+        assert s["wetted_area_sharp"] == pytest.approx(ref["wetted_area"], rel=0.025)
+        assert np.linalg.norm(s["force_contact_line"]) == pytest.approx(np.linalg.norm(s["force"]), rel=0.015)
+    assert res.surface["liquid_gas_area_sharp"] == pytest.approx(ref["liquid_gas_area"], rel=0.01)

@@ -583,6 +583,12 @@ def run_case(theta, gap, volume, levels, ns, nt):
     }
 
 
+def _mean(values):
+    """The mean of ``values``, None if any is None."""
+    values = list(values)
+    return None if not values or any(v is None for v in values) else float(np.mean(values))
+
+
 def phasefield_case(theta, gap, volume, accuracy=None, pressure=None):
     """phasefield's funicular trimer of the same case at the default settings (or ``accuracy``): the force
     on each sphere (mean magnitude), the Laplace pressure, the volume, the energy, the liquid-gas area and the
@@ -610,6 +616,8 @@ def phasefield_case(theta, gap, volume, accuracy=None, pressure=None):
         "energy": float(res.energy),
         "liquid_gas_area": surface.get("liquid_gas_area"),
         "wetted_area": float(np.mean([s["wetted_area"] for s in res.spheres])),
+        "liquid_gas_area_sharp": surface.get("liquid_gas_area_sharp"),
+        "wetted_area_sharp": _mean(s.get("wetted_area_sharp") for s in res.spheres),
         "bodies": [c["spheres"] for c in res.clusters],
         "converged": bool(res.converged),
         "wall": float(res.wall_time_s),
@@ -622,12 +630,22 @@ def compare(case, pf, what="fixed volume"):
     ex = dict(case["extrapolated"])
     ex["volume"] = {"value": case["case"]["volume"], "error": 0.0}
     print(f"phasefield at {what}: bodies {pf['bodies']}, converged {pf['converged']}, {pf['wall']:.1f} s")
-    for q in ("force", "pressure", "volume", "energy", "liquid_gas_area", "wetted_area"):
-        if pf.get(q) is None or q not in ex:
+    for q in (
+        "force",
+        "pressure",
+        "volume",
+        "energy",
+        "liquid_gas_area",
+        "liquid_gas_area_sharp",
+        "wetted_area",
+        "wetted_area_sharp",
+    ):
+        key = q.removesuffix("_sharp")  # Evolver's surface is sharp: the same quantity
+        if pf.get(q) is None or key not in ex:
             continue
-        ref = ex[q]["value"]
+        ref = ex[key]["value"]
         print(
-            f"  {q:16s} phasefield {pf[q]:11.5f}  Evolver {ref:11.5f} +- {ex[q]['error']:.1g}  {pf[q] / ref - 1:+.2%}"
+            f"  {q:22s} phasefield {pf[q]:11.5f}  Evolver {ref:11.5f} +- {ex[key]['error']:.1g}  {pf[q] / ref - 1:+.2%}"
         )
 
 

@@ -5,7 +5,8 @@ For each case (contact angle(s), V = 0.05, gap 0.1, unit spheres) and resolution
 and prints, per sphere, the errors of the contact-line length, the sharp and the
 diffuse wetted area (%), of the mean apparent angle (degrees), of the section and
 the contact-line force against the exact force and against the virtual-work
-force (%), the virtual-work force error, the fitting band and the time of the
+force (%), the virtual-work force error, of the sharp liquid-gas area (from the
+contact lines) and of the isosurface's (%), the fitting band and the time of the
 shape measures against the time of the run.
 
     python validation/validate_shape.py --levels 10,14,22 --cases 0,30,60,20/60
@@ -44,13 +45,23 @@ def scene_of(angles, resolution):
 
 
 def exact_of(angles):
-    """(force, [L_0, L_1], [A_0, A_1]) of the exact bridge."""
+    """(force, [L_0, L_1], [A_0, A_1], liquid-gas area) of the exact bridge."""
     if len(angles) == 1 or angles[0] == angles[1]:
         ex = yl.bridge_fixed_volume(VOLUME, GAP, angles[0])
         b = math.radians(ex.half_filling_angle)
-        return ex.force, [2 * math.pi * math.sin(b)] * 2, [2 * math.pi * (1 - math.cos(b))] * 2
+        return (
+            ex.force,
+            [2 * math.pi * math.sin(b)] * 2,
+            [2 * math.pi * (1 - math.cos(b))] * 2,
+            ex.liquid_gas_area,
+        )
     ex = bridge_unequal_angles(VOLUME, GAP, *angles)
-    return ex.force, list(ex.contact_line_lengths), list(ex.wetted_areas)
+    return ex.force, list(ex.contact_line_lengths), list(ex.wetted_areas), ex.liquid_gas_area
+
+
+def _relative(value, exact):
+    """100 (value / exact - 1), NaN where the value is not given."""
+    return math.nan if value is None else 100 * (value / exact - 1)
 
 
 def main(argv=None):
@@ -74,6 +85,8 @@ def main(argv=None):
         "Fcl/ex%",
         "Fcl/vw%",
         "Fvw/ex%",
+        "dAlg_sh%",
+        "dAlg_iso%",
         "band",
         "t_shape",
         "t_run",
@@ -81,7 +94,7 @@ def main(argv=None):
     print(" ".join(f"{h:>9}" for h in head))
     simulate(scene_of((30.0,), 8.0))  # JIT compilation outside the timings
     for angles in cases:
-        force, lengths, areas = exact_of(angles)
+        force, lengths, areas, lg_area = exact_of(angles)
         for level in levels:
             t = time.perf_counter()
             res = simulate(scene_of(angles, level))
@@ -100,13 +113,15 @@ def main(argv=None):
                     100 * (e["contact_line_length"] / lengths[s] - 1),
                     100 * (e["wetted_area_sharp"] / areas[s] - 1),
                     100 * (e["wetted_area"] / areas[s] - 1),
-                    e["contact_angle_mean"] - theta,
-                    e["contact_angle_std"],
+                    math.nan if e["contact_angle_mean"] is None else e["contact_angle_mean"] - theta,
+                    math.nan if e["contact_angle_std"] is None else e["contact_angle_std"],
                     100 * (f_sec / force - 1),
                     100 * (f_sec / f_vw - 1),
                     100 * (f_cl / force - 1),
                     100 * (f_cl / f_vw - 1),
                     100 * (f_vw / force - 1),
+                    _relative(res.surface.get("liquid_gas_area_sharp"), lg_area),
+                    _relative(res.surface.get("liquid_gas_area"), lg_area),
                 ]
                 row += [f"{v:.3f}" for v in vals]
                 row += [

@@ -30,23 +30,31 @@ Contact line of sphere s (:func:`contact_lines`)
   widths), whose residue biases the fit, and lets the band move out, in wall
   widths, as the grid is refined.  Clearance from the other spheres of at
   least :math:`\delta_{lo}` keeps their inner regions out the same way.
-* Continuation: in the plane of the ray, a Young-Laplace meridian about the cap
-  axis, :math:`dr/ds = \cos a,\ dz/ds = \sin a,\ da/ds = \Delta p/\sigma - \sin a/r`
+* The sharp line: in the plane of the ray, a Young-Laplace meridian about the
+  cap axis, :math:`dr/ds = \cos a,\ dz/ds = \sin a,\ da/ds = \Delta p/\sigma + c - \sin a/r`
   (the conventions of :mod:`phasefield.exact.young_laplace`), is started on the
-  sphere at polar angle :math:`\beta` with :math:`a = \beta + \theta_{pl}` and
-  integrated outward (RK4); :math:`(\beta, \theta_{pl})` are fitted
-  (Gauss-Newton, all rays at once) to the crossings :math:`\alpha_k`; rays
-  whose residual exceeds RMS_TOLERANCE wall widths are not trusted.  The fit
-  gives the sharp contact point :math:`\beta(\varphi)` and the angle in the ray's
-  plane; the apparent contact angle is that angle in the plane normal to the
-  contact line, :math:`\tan\theta_{app} = \tan\theta_{pl}/\cos\gamma`,
-  :math:`\tan\gamma = \beta'(\varphi)/\sin\beta`.
+  sphere at polar angle :math:`\beta` with :math:`a = \beta + \theta_{pl}`, where
+  :math:`\tan\theta_{pl} = \tan\theta_Y\cos\gamma` is Young's angle seen in the
+  ray's plane, and integrated outward (RK4); :math:`(\beta, c)` are fitted per
+  ray (Gauss-Newton) to the crossings :math:`\alpha_k`, the obliquity
+  :math:`\tan\gamma = \beta'(\varphi)/\sin\beta` iterated with the line
+  (:func:`_fit_cap_young`).  c corrects the axisymmetric form of the azimuthal
+  curvature, exact for a bridge between two spheres and wrong on a line far
+  from circular (a funicular body's cap).  Rays whose residual exceeds
+  RMS_TOLERANCE wall widths are not trusted.
+* Apparent angle: the free fit of :math:`(\beta, \theta_{pl})` with c = 0
+  (:func:`_fit_cap`); where it is trusted on at least MIN_RAYS_OK of the rays,
+  :math:`\tan\theta_{app} = \tan\theta_{pl}/\cos\gamma` in the plane normal to
+  the line; elsewhere it is not given.
 * Length :math:`L = \oint R\sqrt{\sin^2\beta + \beta'^2}\,d\varphi`, wetted
-  area :math:`A = R^2\oint (1 - \cos\beta)\,d\varphi` (periodic trapezoid rule).
+  area :math:`A = R^2\oint (1 - \cos\beta)\,d\varphi` (periodic trapezoid rule;
+  :func:`line_on_sphere`).  Caps must be star-shaped about their pole.
 
-The axisymmetric form of the mean curvature (:math:`\sin a/r` about the cap
-axis) is exact for a bridge between two spheres and an approximation for
-non-circular contact lines; caps must be star-shaped about their pole.
+Liquid-gas area
+---------------
+:func:`sharp_surfaces`: from the lines, the pressure and the volume of each body,
+by Minkowski's identity for a surface of constant mean curvature with a
+boundary (``docs/shape.md``, "Liquid-gas area").
 
 Forces
 ------
@@ -65,13 +73,10 @@ Forces
   n out of the cell, t = n projected on the interface tangent plane, normalised.
   Each face gives equal and opposite contributions to its two spheres.
 * :func:`contact_line_forces`: pressure on the sharp wetted cap plus tension
-  along the sharp contact line at the apparent angle,
+  along the sharp contact line at Young's angle,
   :math:`F_s = -\Delta p\int_{cap} n_s\,dA + \sigma\oint m\,dl`,
-  :math:`m = -\cos\theta_{app}\,e + \sin\theta_{app}\,n_s` (e: outward normal
-  of the cap in the sphere surface).  For an axisymmetric cap this is the
-  first integral :math:`2\pi\sigma r\sin a - \pi r^2\Delta p` of the fitted
-  meridian, the same at every section of it: it checks the fit, not the
-  contact angle.
+  :math:`m = -\cos\theta_Y\,e + \sin\theta_Y\,n_s` (e: outward normal
+  of the cap in the sphere surface): it checks the line.
 
 With several liquid bodies (``bodies``), each cap and face takes the Laplace
 pressure of its own body (:class:`_Pressures`).
@@ -104,9 +109,10 @@ DEFAULT_SHELLS = 8
 MIN_WIDTH = 1.0  # the band spans at least this many wall widths
 FAR_FRACTION = 0.5  # the band starts no nearer than this fraction of its reach
 MIN_COVERAGE = 0.75  # a shell is used when this fraction of the rays cross the meniscus on it
-#: a cap is measured only when the meniscus fit is trusted on at least this fraction of its rays: the others
-#: are filled in from their neighbours, which on a line far from circular (the cap of a funicular body, about
-#: a third of its rays trusted) gives an apparent angle, a wetted area and a contact-line force that are wrong
+#: a cap is measured only when its line fit is trusted on at least this fraction of its rays (the others are
+#: filled in from their neighbours), and its apparent angle only when the free fit is: on a line far from
+#: circular (the cap of a funicular body) that fit meets about a third of the rays, and filled in it read 30 deg
+#: for a prescribed 20
 MIN_RAYS_OK = 0.5
 DEFAULT_AZIMUTHS = 32
 RMS_TOLERANCE = 0.05  # rays whose fit misses the crossings by more (in wall widths) are dropped
@@ -117,10 +123,10 @@ class ContactLine:
     """One closed contact line on sphere ``sphere`` (arrays over the rays, angles in radians).
 
     ``points`` are the sharp contact points; ``beta`` their polar angle about
-    ``pole``; ``theta`` the apparent angle (normal section), ``theta_plane`` the
-    angle in the ray's plane; ``ok`` marks the rays whose fit is trusted
-    (``beta`` of the others is interpolated; ``theta`` is NaN there);
-    ``rms`` is the fit residual in units of the wall width.
+    ``pole``; ``theta`` the apparent angle (normal section; NaN where it is not
+    measured), ``theta_plane`` the angle in the ray's plane of the line's fit;
+    ``ok`` marks the rays whose line fit is trusted (``beta`` of the others is
+    interpolated); ``rms`` is the fit residual in units of the wall width.
     """
 
     sphere: int
@@ -143,6 +149,11 @@ class ContactLine:
     laplace_pressure: float = (
         0.0  # of the liquid body the line bounds (in the fit and the force; with gravity, at the sphere's centre)
     )
+    #: how ``beta`` was fitted: "young" (the meniscus continued at Young's angle, a curvature correction per
+    #: ray) or "axisymmetric" (beta and the angle fitted, the azimuthal curvature about the pole)
+    model: str = "young"
+    #: the angle along the line that its tension force and the sharp surface identity use (radians)
+    tension_angle: np.ndarray | None = None
 
 
 # --------------------------------------------------------------------------- #
@@ -323,6 +334,47 @@ def _fit_meridians(alpha, radii, curvature, R, ds, max_steps, beta0, theta0, ite
     return b, t, rms
 
 
+def _fit_meridians_young(alpha, radii, curvature, R, ds, max_steps, beta0, theta, extra0, iterations=30):
+    r"""Gauss-Newton fit of (beta, c) per ray to the shell crossings ``alpha`` (n, K), the angle in each
+    ray's plane held at ``theta`` and the meridian's curvature :math:`da/ds = \kappa + c - \sin a / r`
+    (``curvature`` kappa per ray, (n, 3)): c takes up what the axisymmetric form of the azimuthal
+    curvature misses on a line that is not circular.
+
+    Returns beta, c, rms residual (length units)."""
+    b, c = beta0.copy(), extra0.copy()
+    n = b.size
+    eb, ec = 1e-6, 1e-4
+    res = np.zeros_like(alpha)
+    ok = np.zeros_like(alpha, bool)
+    t3 = np.concatenate([theta] * 3)
+    for _ in range(iterations):
+        curv = np.concatenate([curvature] * 3)
+        curv[:, 0] += np.concatenate([c, c, c + ec])
+        m = _meridian_crossings(np.concatenate([b, b + eb, b]), t3, curv, R, radii, ds, max_steps)
+        m0, mb, mc = m[:n], m[n : 2 * n], m[2 * n :]
+        res = (m0 - alpha) * radii
+        jb = (mb - m0) / eb * radii
+        jc = (mc - m0) / ec * radii
+        ok = np.isfinite(res) & np.isfinite(jb) & np.isfinite(jc)
+        res = np.where(ok, res, 0.0)
+        jb = np.where(ok, jb, 0.0)
+        jc = np.where(ok, jc, 0.0)
+        a11, a12, a22 = (jb * jb).sum(1), (jb * jc).sum(1), (jc * jc).sum(1)
+        g1, g2 = (jb * res).sum(1), (jc * res).sum(1)
+        lam = 1e-9 * (a11 + a22) + 1e-30
+        a11, a22 = a11 + lam, a22 + lam
+        det = a11 * a22 - a12 * a12
+        db = np.clip(np.nan_to_num(-(a22 * g1 - a12 * g2) / det), -0.05, 0.05)
+        dc = np.clip(np.nan_to_num(-(a11 * g2 - a12 * g1) / det), -2.0, 2.0)
+        b, c = b + db, c + dc
+        if np.all(np.abs(db) < 1e-9) and np.all(np.abs(dc) < 1e-6):
+            break
+    cnt = ok.sum(1)
+    rms = np.sqrt((res**2).sum(1) / np.maximum(cnt, 1))
+    rms[cnt < 3] = np.inf
+    return b, c, rms
+
+
 # --------------------------------------------------------------------------- #
 # contact lines                                                                #
 # --------------------------------------------------------------------------- #
@@ -416,17 +468,7 @@ def _choose_band(samples, dense, lo, lo_min, clearance, min_width):
 def _fit_cap(alpha, deltas, curvature, R, w):
     """Fit (beta, theta_plane) per ray to the crossings ``alpha`` (n_az, K) on shells R + deltas."""
     n_azimuth = alpha.shape[0]
-    beta0 = np.full(n_azimuth, np.nan)
-    theta0 = np.full(n_azimuth, np.nan)
-    for i in range(n_azimuth):
-        kk = np.nonzero(np.isfinite(alpha[i]))[0]
-        if len(kk) < 3:
-            continue
-        # initial guess: straight line through the two lowest crossings
-        k0, k1 = kk[0], kk[1]
-        slope = (alpha[i, k1] - alpha[i, k0]) * R / (deltas[k1] - deltas[k0])
-        beta0[i] = alpha[i, k0] - slope * deltas[k0] / R
-        theta0[i] = math.atan2(1.0, -slope)
+    beta0, theta0 = _initial_lines(alpha, deltas, R)
     fit = np.isfinite(beta0)
     beta = np.full(n_azimuth, np.nan)
     theta_pl = np.full(n_azimuth, np.nan)
@@ -437,7 +479,29 @@ def _fit_cap(alpha, deltas, curvature, R, w):
         kappa = curvature if np.ndim(curvature) == 0 else curvature[fit]
         b, t, r_ = _fit_meridians(alpha[fit], R + deltas, kappa, R, ds, max_steps, beta0[fit], theta0[fit])
         beta[fit], theta_pl[fit], rms[fit] = b, t, r_ / w
-    ok = (
+    return beta, theta_pl, rms, _trusted(beta, theta_pl, rms)
+
+
+def _initial_lines(alpha, deltas, R):
+    """beta and the angle in each ray's plane of the straight line through the two lowest crossings of each
+    ray with at least three (NaN elsewhere): the start of the fits."""
+    n_azimuth = alpha.shape[0]
+    beta0 = np.full(n_azimuth, np.nan)
+    theta0 = np.full(n_azimuth, np.nan)
+    for i in range(n_azimuth):
+        kk = np.nonzero(np.isfinite(alpha[i]))[0]
+        if len(kk) < 3:
+            continue
+        k0, k1 = kk[0], kk[1]
+        slope = (alpha[i, k1] - alpha[i, k0]) * R / (deltas[k1] - deltas[k0])
+        beta0[i] = alpha[i, k0] - slope * deltas[k0] / R
+        theta0[i] = math.atan2(1.0, -slope)
+    return beta0, theta0
+
+
+def _trusted(beta, theta_pl, rms):
+    """The rays whose fit is trusted: a residual below RMS_TOLERANCE wall widths and a line on the sphere."""
+    return (
         np.isfinite(beta)
         & (rms < RMS_TOLERANCE)
         & (beta > 0)
@@ -445,18 +509,75 @@ def _fit_cap(alpha, deltas, curvature, R, w):
         & (theta_pl > -0.5)
         & (theta_pl < np.pi + 0.5)
     )
-    return beta, theta_pl, rms, ok
+
+
+def _obliquity(beta):
+    r""":math:`\cos\gamma` of each ray's plane to the contact line, :math:`\tan\gamma = \beta'(\varphi)/\sin\beta`
+    (central differences over the periodic azimuth), and :math:`\beta'`."""
+    dphi = 2 * np.pi / beta.size
+    dbeta = (np.roll(beta, -1) - np.roll(beta, 1)) / (2 * dphi)
+    return 1.0 / np.sqrt(1.0 + (dbeta / np.sin(beta)) ** 2), dbeta
+
+
+def _fit_cap_young(alpha, deltas, curvature, R, w, theta_young, outer=8):
+    r"""Fit the contact line of a cap whose line is not circular: per ray (beta, c) of
+    :func:`_fit_meridians_young`, the angle in the ray's plane that of Young's angle in the plane normal to
+    the line, :math:`\tan\theta_{pl} = \tan\theta_Y\cos\gamma` (:func:`_obliquity`), iterated with the line.
+
+    ``curvature`` is dp / sigma per ray (n, 3) or a number.  Returns beta, theta_pl, rms (wall widths), ok."""
+    n_azimuth = alpha.shape[0]
+    if np.ndim(curvature) == 0:
+        curvature = np.column_stack([np.full(n_azimuth, float(curvature)), np.zeros(n_azimuth), np.zeros(n_azimuth)])
+    beta0, _ = _initial_lines(alpha, deltas, R)
+    fit = np.isfinite(beta0)
+    beta = np.full(n_azimuth, np.nan)
+    theta_pl = np.full(n_azimuth, np.nan)
+    rms = np.full(n_azimuth, np.inf)
+    ok = np.zeros(n_azimuth, bool)
+    if fit.sum() < 3:
+        return beta, theta_pl, rms, ok
+    ds = max(w / 8, deltas[-1] / 48)
+    max_steps = int(40 * deltas[-1] / ds) + 100
+    b, c = beta0[fit], np.zeros(fit.sum())
+    t_full = np.full(n_azimuth, float(theta_young))
+    for _ in range(outer):
+        b_old = b
+        b, c, r_ = _fit_meridians_young(alpha[fit], R + deltas, curvature[fit], R, ds, max_steps, b, t_full[fit], c)
+        beta[fit], rms[fit] = b, r_ / w
+        ok = _trusted(beta, t_full, rms)
+        if ok.sum() < 3:
+            break
+        cos_g, _ = _obliquity(_periodic_fill(beta, ok))
+        t_full = np.arctan2(np.sin(theta_young) * cos_g, np.cos(theta_young))
+        if np.max(np.abs(b - b_old)) < 1e-7:
+            break
+    theta_pl = t_full
+    return beta, theta_pl, rms, _trusted(beta, theta_pl, rms)
 
 
 def _cap_line(
-    scene, grid, phi, mirrors, s, pole, extent, curvature, band, n_shells, n_azimuth, clearance, sigma, gradient=None
+    scene,
+    grid,
+    phi,
+    mirrors,
+    s,
+    pole,
+    extent,
+    curvature,
+    band,
+    n_shells,
+    n_azimuth,
+    clearance,
+    sigma,
+    gradient=None,
+    model_choice="young",
 ):
     """The :class:`ContactLine` of the cap of sphere s about ``pole`` (module docstring), None when
     no band can be fitted or the fit is trusted on fewer than MIN_RAYS_OK of the rays.  ``curvature`` = dp / sigma
     at the sphere's centre, and ``gradient`` (with gravity) its gradient, rho g / sigma: each ray's meniscus then
     has the hydrostatic curvature of its own plane."""
     w = grid.wall_width
-    c, R = scene.centers[s], scene.radii[s]
+    R = scene.radii[s]
     e1, e2 = _frame(pole)
     phis = 2 * np.pi * np.arange(n_azimuth) / n_azimuth
     ray = np.cos(phis)[:, None] * e1 + np.sin(phis)[:, None] * e2  # (n_az, 3)
@@ -476,22 +597,69 @@ def _cap_line(
     alpha, first, last = chosen
     idx = np.unique(np.round(np.linspace(first, last, min(n_shells, last - first + 1))).astype(int))
     deltas = dense[idx]
-    beta, theta_pl, rms, ok = _fit_cap(alpha[:, idx], deltas, curvature, R, w)
+    young = math.radians(float(scene.spheres[s].contact_angle))
+    # the apparent angle: the free fit of (beta, theta) with the axisymmetric curvature, trusted where it meets
+    # the crossings (all rays of a two-sphere bridge; a minority on a line far from circular)
+    beta_ax, theta_pl_ax, rms_ax, ok_ax = _fit_cap(alpha[:, idx], deltas, curvature, R, w)
+    angle_measured = ok_ax.mean() >= MIN_RAYS_OK
+    if model_choice == "axisymmetric":
+        beta, theta_pl, rms, ok = beta_ax, theta_pl_ax, rms_ax, ok_ax
+    else:
+        # the sharp line: the meniscus continued at Young's angle, its curvature corrected per ray
+        beta, theta_pl, rms, ok = _fit_cap_young(alpha[:, idx], deltas, curvature, R, w, young)
     if ok.mean() < MIN_RAYS_OK:
         return None
     beta = _periodic_fill(beta, ok)
-    # obliquity of the ray's plane to the contact line
+    cos_g, _ = _obliquity(beta)  # of each ray's plane to the contact line
+    if model_choice == "axisymmetric":
+        theta = np.arctan2(np.sin(theta_pl), np.cos(theta_pl) * cos_g)
+        theta[~ok] = np.nan
+        tension_angle = np.where(
+            ok, theta, np.interp(np.arange(n_azimuth), np.nonzero(ok)[0], theta[ok], period=n_azimuth)
+        )
+    else:
+        theta = np.full(n_azimuth, np.nan)
+        if angle_measured:
+            cos_ax, _ = _obliquity(_periodic_fill(beta_ax, ok_ax))
+            theta = np.where(ok_ax, np.arctan2(np.sin(theta_pl_ax), np.cos(theta_pl_ax) * cos_ax), np.nan)
+        tension_angle = np.full(n_azimuth, young)
+    return line_on_sphere(
+        scene,
+        s,
+        pole,
+        beta,
+        tension_angle,
+        theta=theta,
+        theta_plane=theta_pl,
+        ok=ok,
+        rms=rms,
+        band=(float(deltas[0] / w), float(deltas[-1] / w)),
+        n_shells=len(deltas),
+        laplace_pressure=centre_pressure,
+        model="axisymmetric" if model_choice == "axisymmetric" else "young",
+    )
+
+
+def line_on_sphere(scene, s, pole, beta, tension_angle, **fields) -> ContactLine:
+    r"""The :class:`ContactLine` on sphere s at polar angles ``beta`` about ``pole`` (one per azimuth
+    :math:`\varphi_k = 2\pi k/n` of the frame :func:`_frame` gives ``pole``), its tension at the angles
+    ``tension_angle`` (radians, through the liquid): the points, line elements
+    :math:`R\sqrt{\sin^2\beta + \beta'^2}\,d\varphi`, length, cap area :math:`R^2\oint(1 - \cos\beta)\,d\varphi`,
+    vector area :math:`\int_{cap} n\,dA`, normal moment :math:`\int_{cap} n n^T dA` and tension
+    :math:`\oint m\,dl` (periodic trapezoid rule; each ray's cap integrated exactly in the polar angle).
+    ``fields`` fill the fit's own entries (``theta``, ``ok``, ``rms``, ``band``, ...)."""
+    c, R = scene.centers[s], scene.radii[s]
+    beta = np.asarray(beta, float)
+    n_azimuth = beta.size
+    e1, e2 = _frame(pole)
+    phis = 2 * np.pi * np.arange(n_azimuth) / n_azimuth
+    ray = np.cos(phis)[:, None] * e1 + np.sin(phis)[:, None] * e2
+    tension_angle = np.broadcast_to(np.asarray(tension_angle, float), beta.shape)
     dphi = 2 * np.pi / n_azimuth
-    dbeta = (np.roll(beta, -1) - np.roll(beta, 1)) / (2 * dphi)
-    cos_g = 1.0 / np.sqrt(1.0 + (dbeta / np.sin(beta)) ** 2)
-    theta = np.arctan2(np.sin(theta_pl), np.cos(theta_pl) * cos_g)
-    theta[~ok] = np.nan
-    # geometry of the sharp line
+    _, dbeta = _obliquity(beta)
     nrm = np.cos(beta)[:, None] * pole + np.sin(beta)[:, None] * ray  # sphere normals
     pts_line = c + R * nrm
     dl = R * np.sqrt(np.sin(beta) ** 2 + dbeta**2) * dphi  # |dx/dphi| dphi
-    length = float(dl.sum())
-    area = float(R * R * np.sum(1 - np.cos(beta)) * dphi)
     vec_area = (
         R
         * R
@@ -512,28 +680,27 @@ def _cap_line(
     u_beta = np.cos(beta)[:, None] * ray - np.sin(beta)[:, None] * pole
     e *= np.sign(np.sum(e * u_beta, axis=1))[:, None]
     e /= np.linalg.norm(e, axis=1, keepdims=True)
-    th = np.where(ok, theta, np.interp(np.arange(n_azimuth), np.nonzero(ok)[0], theta[ok], period=n_azimuth))
-    m = -np.cos(th)[:, None] * e + np.sin(th)[:, None] * nrm
-    tension = (m * dl[:, None]).sum(axis=0)
+    m = -np.cos(tension_angle)[:, None] * e + np.sin(tension_angle)[:, None] * nrm
+    defaults = {
+        "theta": np.full(n_azimuth, np.nan),
+        "theta_plane": np.full(n_azimuth, np.nan),
+        "ok": np.ones(n_azimuth, bool),
+        "rms": np.zeros(n_azimuth),
+    }
     return ContactLine(
         sphere=s,
-        pole=pole,
+        pole=np.asarray(pole, float),
         azimuth=phis,
         beta=beta,
-        theta=theta,
-        theta_plane=theta_pl,
-        ok=ok,
-        rms=rms,
         points=pts_line,
         dl=dl,
-        length=length,
-        area=area,
+        length=float(dl.sum()),
+        area=float(R * R * np.sum(1 - np.cos(beta)) * dphi),
         vector_area=vec_area,
-        tension=tension,
+        tension=(m * dl[:, None]).sum(axis=0),
         normal_moment=moment,
-        band=(float(deltas[0] / w), float(deltas[-1] / w)),
-        n_shells=len(deltas),
-        laplace_pressure=centre_pressure,
+        tension_angle=np.array(tension_angle),
+        **{**defaults, **fields},
     )
 
 
@@ -549,18 +716,24 @@ class _Pressures:
     def cap(self, s, pole):
         """Pressure of the body holding the cap of sphere s facing ``pole``: among the
         bodies wetting s, the one with a partner sphere nearest that direction."""
-        cand = [b for b in self.bodies if s in b["spheres"]]
+        k = self.cap_body(s, pole)
+        return self.default if k is None else float(self.bodies[k]["laplace_pressure"])
+
+    def cap_body(self, s, pole):
+        """Index in ``bodies`` of the body holding the cap of sphere s facing ``pole`` (as :meth:`cap`), or
+        None where no body says."""
+        cand = [k for k, b in enumerate(self.bodies) if s in b["spheres"]]
         if not cand:
-            return self.default
+            return None
         c = self.scene.centers
 
-        def alignment(b):
-            others = [t for t in b["spheres"] if t != s]
+        def alignment(k):
+            others = [t for t in self.bodies[k]["spheres"] if t != s]
             if not others:
                 return -2.0
             return max(float(pole @ (c[t] - c[s])) / float(np.linalg.norm(c[t] - c[s])) for t in others)
 
-        return float(max(cand, key=alignment)["laplace_pressure"])
+        return max(cand, key=alignment)
 
     def face(self, i, j):
         """Pressure of the body bridging spheres i and j."""
@@ -584,6 +757,7 @@ def contact_lines(
     n_azimuth=DEFAULT_AZIMUTHS,
     clearance=DEFAULT_CLEARANCE,
     bodies=None,
+    model="young",
 ):
     """The sharp contact lines of each sphere (module docstring).
 
@@ -593,8 +767,12 @@ def contact_lines(
     ``"fully wet"``.  ``band`` (lowest start, farthest shell) and ``clearance``
     are in wall widths.  ``bodies`` (optional, as in ``Result.clusters``: each
     with ``spheres`` and ``laplace_pressure``) gives each liquid body its own
-    pressure; otherwise every line uses ``laplace_pressure``.
+    pressure; otherwise every line uses ``laplace_pressure``.  ``model``: how the line is found,
+    ``"young"`` (the meniscus continued at Young's angle, the default) or ``"axisymmetric"`` (the angle
+    fitted too, about the cap's pole: exact for a two-sphere bridge, the older method).
     """
+    if model not in ("young", "axisymmetric"):
+        raise ValueError(f"model: expected 'young' or 'axisymmetric', not {model!r}")
     sigma = scene.surface_tension if surface_tension is None else surface_tension
     pressure = _Pressures(scene, laplace_pressure, bodies)
     spheres = range(len(scene.spheres)) if spheres is None else spheres
@@ -635,6 +813,7 @@ def contact_lines(
                     clearance,
                     sigma,
                     gradient,
+                    model,
                 )
                 for pole, extent, _ in caps
             ]
@@ -807,15 +986,87 @@ def section_forces(
 # --------------------------------------------------------------------------- #
 # entry point                                                                  #
 # --------------------------------------------------------------------------- #
+def sharp_surfaces(scene, lines, reflections, bodies, laplace_pressure, volume, surface_tension=None) -> list:
+    r"""Sharp liquid-gas area of each liquid body, from its contact lines.
+
+    For a surface :math:`\Sigma` of constant mean curvature :math:`H = \Delta p/2\sigma`, bounded by contact
+    lines on spheres, the surface divergence of the position vector gives (Minkowski's identity with a
+    boundary, the caps closing the liquid's volume V by the divergence theorem, and the tension force of each
+    cap :math:`F_c = -\Delta p\int_{cap} n_s\,dA + \sigma\oint m\,dl`)
+
+    .. math:: A_{lg} = \frac{\Delta p}{2\sigma}\Big(3V + \sum_c R_c A_c\Big)
+              - \sum_c \Big[\frac{(c_c - \bar c)\cdot F_c}{2\sigma} + \frac{R_c}{2}\oint\sin\theta\,dl\Big],
+
+    summed over the body's caps c (sphere centre :math:`c_c`, radius :math:`R_c`, area :math:`A_c`, the angle
+    :math:`\theta` of the line's tension), :math:`\bar c` the centroid of the body's spheres (the result does not
+    depend on it where the forces balance).  It needs only the lines, the pressure and the volume, so it is
+    as accurate as the sharp line (``docs/shape.md``), not first order in the interface width like the
+    isosurface's area.  (The sharp surface energy :math:`\sigma(A_{lg} - \sum_c\cos\theta_Y A_c)` is not
+    given: at small angles its error is about three times the wetted area's, larger on a trimer than the
+    diffuse energy's.)
+
+    ``lines``: per sphere of the full scene, a list of :class:`ContactLine` of its representative (or a
+    string), ``reflections`` the matrix taking each representative's vectors to the sphere's; ``bodies``
+    as in ``Result.clusters`` (each ``volume``, ``spheres``, ``laplace_pressure``), or None for one body of
+    ``volume`` at ``laplace_pressure``.  Returns one dict per body, ``{"liquid_gas_area_sharp": A}``: None
+    where a cap of the body is not resolved, a sphere is fully wet, or with gravity, whose pressure is not
+    uniform.
+    """
+    sigma = scene.surface_tension if surface_tension is None else surface_tension
+    if bodies is None:
+        if volume is None:
+            return []
+        bodies = [{"spheres": list(range(len(scene.spheres))), "volume": volume, "laplace_pressure": laplace_pressure}]
+    out = [{"liquid_gas_area_sharp": None} for _ in bodies]
+    if getattr(scene, "gravity", None) is not None:
+        return out
+    pressure = _Pressures(scene, laplace_pressure, bodies)
+    index = {id(b): k for k, b in enumerate(bodies)}
+    caps = [[] for _ in bodies]
+    broken = set()
+    for s, ls in enumerate(lines):
+        if isinstance(ls, str):  # fully wet
+            broken.update(k for k, b in enumerate(bodies) if s in b["spheres"])
+            continue
+        for ln in ls:
+            if ln is None:
+                broken.update(k for k, b in enumerate(bodies) if s in b["spheres"])
+                continue
+            pole = reflections[s] @ ln.pole
+            k = pressure.cap_body(s, pole)
+            k = 0 if k is None and len(bodies) == 1 else (None if k is None else index[id(pressure.bodies[k])])
+            if k is not None:
+                caps[k].append((s, ln))
+    c, radii = scene.centers, scene.radii
+    for k, b in enumerate(bodies):
+        if k in broken or not caps[k] or b.get("volume") is None:
+            continue
+        dp = pressure.default if b.get("laplace_pressure") is None else float(b["laplace_pressure"])
+        centroid = c[sorted({s for s, _ in caps[k]})].mean(axis=0)
+        area = 1.5 * dp / sigma * float(b["volume"])
+        for s, ln in caps[k]:
+            force = reflections[s] @ (-dp * ln.vector_area + sigma * ln.tension)
+            area += 0.5 * dp / sigma * radii[s] * ln.area
+            area -= float((c[s] - centroid) @ force) / (2 * sigma)
+            area -= 0.5 * radii[s] * float(np.sum(np.sin(ln.tension_angle) * ln.dl))
+        out[k] = {"liquid_gas_area_sharp": float(area)}
+    return out
+
+
 def _line_stats(lines):
     """Length-weighted mean, standard deviation and [min, max] of the apparent angle (degrees)
-    over the trusted rays of ``lines``, and the fraction of trusted rays."""
-    ok = np.concatenate([ln.ok for ln in lines])
-    th = np.degrees(np.concatenate([ln.theta for ln in lines]))[ok]
-    wgt = np.concatenate([ln.dl for ln in lines])[ok]
+    over the rays of ``lines`` where it is measured (Nones where it is nowhere), and the fraction of the rays
+    whose line is trusted."""
+    frac = float(np.concatenate([ln.ok for ln in lines]).mean())
+    th = np.degrees(np.concatenate([ln.theta for ln in lines]))
+    has = np.isfinite(th)
+    if not has.any():
+        return None, None, None, frac
+    th = th[has]
+    wgt = np.concatenate([ln.dl for ln in lines])[has]
     mean = float(np.sum(th * wgt) / np.sum(wgt))
     std = float(np.sqrt(np.sum(wgt * (th - mean) ** 2) / np.sum(wgt)))
-    return mean, std, [float(th.min()), float(th.max())], float(ok.mean())
+    return mean, std, [float(th.min()), float(th.max())], frac
 
 
 SHAPE_KEYS = (
@@ -846,6 +1097,7 @@ def shape_measures(
     n_azimuth=DEFAULT_AZIMUTHS,
     clearance=DEFAULT_CLEARANCE,
     bodies=None,
+    volume=None,
 ) -> dict:
     """Sharp-interface measures of every sphere of the full scene, JSON-able.
 
@@ -892,6 +1144,15 @@ def shape_measures(
         )
     )
     f_sec = section_forces(scene, grid, phi, mirrors, laplace_pressure, sigma, bodies=bodies)
+    surfaces = sharp_surfaces(
+        scene,
+        [lines[rep[s][0]] for s in range(n)],
+        [rep[s][1] for s in range(n)],
+        bodies,
+        laplace_pressure,
+        volume,
+        sigma,
+    )
     per = {}
     for t in todo:
         ls = lines[t]
@@ -935,6 +1196,7 @@ def shape_measures(
         out.append(e)
     return {
         "spheres": out,
+        "bodies": surfaces,
         "settings": {
             "band_wall_widths": [float(band[0]), float(band[1])],
             "clearance_wall_widths": float(clearance),
@@ -971,8 +1233,8 @@ def consistency_warnings(scene, shape, forces, tolerance_angle=ANGLE_TOLERANCE, 
         th = sph.contact_angle
         if e["contact_lines"] == "unresolved":
             out.append(
-                f"sphere {s}: a contact line could not be fitted (meniscus too short for the fitting band, "
-                f"or far from circular, as the cap of a funicular body); its sharp shape measures are not given"
+                f"sphere {s}: a contact line could not be fitted (its meniscus is too short for the fitting band, "
+                f"within about 3 wall widths of the walls: refine the grid); its sharp shape measures are not given"
             )
         elif (
             e["contact_angle_mean"] is not None

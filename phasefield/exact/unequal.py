@@ -87,6 +87,8 @@ class UnequalBridge:
     forces: tuple[float, float] = (0.0, 0.0)
     #: the height of the neck (z of the smallest radius; 0 is the middle of the gap)
     neck_height: float = 0.0
+    #: the area of the liquid-gas surface, 2 pi int r ds along the meridian
+    liquid_gas_area: float = 0.0
     #: rho g_z, and the height at which ``laplace_pressure`` holds (:func:`bridge_axisymmetric`)
     weight: float = 0.0
     reference_height: float = 0.0
@@ -260,6 +262,10 @@ def bridge_axisymmetric(
         forces = _hydrostatic_forces(r, z, a, dp, weight, z_ref, gap, radius0, radius1, betas)
         spread = 0.0
     neck = int(np.argmin(r))
+    # the liquid-gas area, 2 pi int r ds over the meridian (the samples of first_integral, 2001 of them:
+    # the trapezoid rule is good to 1e-7 of it)
+    s_samples = np.linspace(0.0, s_end, r.size)
+    area = float(2 * math.pi * np.sum(0.5 * (r[1:] + r[:-1]) * np.diff(s_samples)))
     return UnequalBridge(
         gap=gap,
         contact_angles=(theta0, theta1),
@@ -276,6 +282,7 @@ def bridge_axisymmetric(
         force_spread=spread,
         forces=forces,
         neck_height=float(z[neck]),
+        liquid_gas_area=area,
         weight=float(weight),
         reference_height=z_ref,
     )
