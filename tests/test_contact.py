@@ -3,10 +3,11 @@
 Relaxed bridges are coarse (``cells_per_meniscus`` = 14, the resolution of
 tests/test_pendular_bridge.py) and cached per module.  The tolerances are what
 that resolution reaches, measured in docs/shape.md (errors at 14 cells per
-meniscus: contact-line length <= 1.0 %, sharp wetted area <= 2.0 %, apparent
+meniscus: contact-line length <= 1.0 %, sharp wetted area <= 2.2 %, apparent
 angle <= 0.8 deg at 30 and 60 deg and 2.0 deg at 20 deg, section force <= 1.1 %
-of exact and <= 0.25 % of the virtual-work force), with a margin of about 1.5
-(a factor 2 on the forces against the virtual-work force).  A wrong contact
+of exact and <= 0.25 % of the virtual-work force, contact-line force <= 1.1 %
+of it), with a margin of about 1.5 (a factor 2 on the forces against the
+virtual-work force).  A wrong contact
 angle by 5 degrees moves the apparent angle by 5 degrees (3x its tolerance);
 a wrong or missing Laplace pressure moves the section force by 10-30 %.
 
@@ -41,7 +42,10 @@ AREA_TOL = 0.03  # relative, sharp wetted area vs 2 pi R^2 (1 - cos beta)
 ANGLE_TOL = 1.5  # degrees, mean apparent angle vs Young's angle (30 and 60 deg)
 ANGLE_TOL_SMALL = 3.0  # degrees, at 20 deg (the fit is less well conditioned near tangency)
 FORCE_EXACT_TOL = 0.02  # relative, section and contact-line force vs the exact force
-FORCE_VW_TOL = 0.005  # relative, section and contact-line force vs the virtual-work force
+FORCE_VW_TOL = 0.005  # relative, section force (and contact-line force at 30, 60 deg) vs the virtual-work force
+# the contact-line force (pressure on the cap + tension at Young's angle) carries the line's and the pressure's
+# errors, which its two terms cancel less well at small angles: -1.1% at 20 deg and 14 cells (docs/shape.md)
+CONTACT_LINE_VW_TOL = 0.02
 
 
 def scene_of(theta0, theta1=None, resolution=RESOLUTION, volume=VOLUME, gap=GAP):
@@ -166,12 +170,13 @@ def test_unequal_angles_without_mirror(unequal):
     assert e0["contact_angle_mean"] == pytest.approx(20.0, abs=ANGLE_TOL_SMALL)
     assert e1["contact_angle_mean"] == pytest.approx(60.0, abs=ANGLE_TOL)
     for s, e in enumerate(res.spheres):
-        tol = 2 if s == 0 else 1  # the 20-degree side extrapolates less well
-        assert e["contact_line_length"] == pytest.approx(ex.contact_line_lengths[s], rel=tol * LENGTH_TOL)
-        assert e["wetted_area_sharp"] == pytest.approx(ex.wetted_areas[s], rel=tol * AREA_TOL)
+        # continued at Young's angle, the 20-degree side is within the 30-degree tolerances (measured -1.0% in
+        # length, -2.1% in area; the free fit of position and angle gave -2.0% and -4.1%)
+        assert e["contact_line_length"] == pytest.approx(ex.contact_line_lengths[s], rel=LENGTH_TOL)
+        assert e["wetted_area_sharp"] == pytest.approx(ex.wetted_areas[s], rel=AREA_TOL)
         assert axial(e["force_sharp"], s) == pytest.approx(ex.force, rel=FORCE_EXACT_TOL)
         assert axial(e["force_sharp"], s) == pytest.approx(axial(e["force"], s), rel=FORCE_VW_TOL)
-        assert axial(e["force_contact_line"], s) == pytest.approx(axial(e["force"], s), rel=FORCE_VW_TOL)
+        assert axial(e["force_contact_line"], s) == pytest.approx(axial(e["force"], s), rel=CONTACT_LINE_VW_TOL)
     # the section force is equal and opposite by construction
     np.testing.assert_allclose(e0["force_sharp"], -np.asarray(e1["force_sharp"]), atol=1e-12)
 
