@@ -27,16 +27,40 @@ class Sphere:
     """A rigid solid sphere.
 
     ``contact_angle`` is Young's angle in degrees, measured through the liquid
-    (0 = complete wetting, 180 = complete drying).
+    (0 = complete wetting, 180 = complete drying).  With contact-angle hysteresis
+    (``receding_angle`` set, below ``contact_angle``) ``contact_angle`` is the
+    advancing angle: along a sweep a contact line stays pinned while its angle lies
+    between the two, advances at the advancing angle and recedes at the receding one
+    (:mod:`phasefield.studies.hysteresis`); a state with no history (the start of a
+    sweep) is the equilibrium at the advancing angle.
     """
 
     center: tuple[float, float, float]
     radius: float
     contact_angle: float = 0.0
+    receding_angle: float | None = None
 
     @property
     def cos_theta(self) -> float:
         return float(np.cos(np.deg2rad(self.contact_angle)))
+
+    @property
+    def hysteresis(self) -> bool:
+        """Whether the sphere's contact line is pinned between a receding and an advancing angle."""
+        return self.receding_angle is not None and self.receding_angle < self.contact_angle
+
+    @property
+    def hysteresis_cos_range(self) -> float:
+        """cos(receding) - cos(advancing) >= 0: the depth of the pinning (0 without hysteresis)."""
+        if not self.hysteresis:
+            return 0.0
+        return float(np.cos(np.deg2rad(self.receding_angle)) - self.cos_theta)
+
+    def angle_config(self):
+        """The ``contact_angle`` entry of a config: the angle, or {advancing, receding} with hysteresis."""
+        if self.receding_angle is None:
+            return float(self.contact_angle)
+        return {"advancing": float(self.contact_angle), "receding": float(self.receding_angle)}
 
 
 @dataclass(frozen=True)
@@ -221,7 +245,7 @@ class Scene:
         config.pop("sweep", None)
         if "spheres" in config:
             config["spheres"] = [
-                {"center": list(sp.center), "radius": sp.radius, "contact_angle": sp.contact_angle} for sp in spheres
+                {"center": list(sp.center), "radius": sp.radius, "contact_angle": sp.angle_config()} for sp in spheres
             ]
         if self.gravity is not None and "gravity" in config:
             # the reference point is a point of space: it stays where it was when the spheres move
@@ -243,3 +267,8 @@ class Scene:
     @property
     def cos_thetas(self) -> np.ndarray:
         return np.array([s.cos_theta for s in self.spheres], dtype=float)
+
+    @property
+    def hysteresis(self) -> bool:
+        """Whether any sphere has contact-angle hysteresis."""
+        return any(s.hysteresis for s in self.spheres)

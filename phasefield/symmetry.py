@@ -110,7 +110,9 @@ def detect_mirrors(scene, tol: float = 1e-9) -> Mirrors:
     bounding box), with the sphere map of each."""
     c = scene.centers
     r = scene.radii
+    # spheres that map onto each other wet alike: the same angle (and receding angle, -1 for none)
     th = np.array([s.contact_angle for s in scene.spheres])
+    th_r = np.array([-1.0 if s.receding_angle is None else s.receding_angle for s in scene.spheres])
     scale = float(np.max(np.abs(c)) + np.max(r))
     axes, planes, perms = [], [0.0, 0.0, 0.0], []
     for a in range(3):
@@ -125,6 +127,7 @@ def detect_mirrors(scene, tol: float = 1e-9) -> Mirrors:
                 if np.all(np.abs(c[t] - img) <= tol * scale)
                 and abs(r[t] - r[s]) <= tol * scale
                 and abs(th[t] - th[s]) <= 1e-9
+                and abs(th_r[t] - th_r[s]) <= 1e-9
             ]
             if not match:
                 break

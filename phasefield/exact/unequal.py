@@ -50,7 +50,7 @@ from scipy.optimize import brentq, fsolve
 
 from phasefield.errors import PhasefieldError
 
-from .young_laplace import bridge_fixed_volume, rupture_gap
+from .young_laplace import NoBridgeError, bridge_fixed_volume, rupture_gap
 
 MIN_ANGLE = 5.0
 MAX_ANGLE = 175.0
@@ -379,7 +379,7 @@ def _shoot_pinned(a0, dp, gap, beta0, r0, r1):
     return sol, s_end, beta1, a, vol - _caps(r0, beta0, r1, beta1)
 
 
-def bridge_pinned(volume, gap, filling_angles, radius0=1.0, radius1=1.0, guess_angle=30.0) -> PinnedBridge:
+def bridge_pinned(volume, gap, filling_angles, radius0=1.0, radius1=1.0, guess_angle=30.0, start=None) -> PinnedBridge:
     r"""The bridge of ``volume`` at ``gap`` whose contact lines are pinned at the ``filling_angles``
     (beta_0, beta_1) in degrees (polar angles about each centre from the other sphere), surface tension 1:
     the state of a contact line held between its receding and advancing angles.
@@ -389,11 +389,17 @@ def bridge_pinned(volume, gap, filling_angles, radius0=1.0, radius1=1.0, guess_a
     apparent angles are :math:`\theta_0 = \pi - \beta_0 - a_0` and :math:`\theta_1 = a_{hit} - \beta_1`
     (Young's condition of :func:`bridge_axisymmetric` read backwards), so pinning a free bridge's lines
     gives back its Young angle.  Newton starts from the free bridge of ``guess_angle`` at this volume and
-    gap, with its pressure and its inclination at the pinned line.
+    gap, with its pressure and its inclination at the pinned line, or from ``start`` (a
+    :class:`PinnedBridge` or a :class:`HysteresisState` at a nearby gap, its angle and pressure: a
+    continuation, which also reaches gaps beyond the free bridge's fold).
     """
     b0, b1 = (math.radians(float(b)) for b in filling_angles)
-    guess = bridge_axisymmetric(volume, gap, guess_angle, guess_angle, radius0, radius1)
-    x0 = (math.pi - b0 - math.radians(guess_angle), guess.laplace_pressure)
+    if start is not None:
+        angle = start.contact_angles[0] if hasattr(start, "contact_angles") else start.contact_angle
+        x0 = (math.pi - b0 - math.radians(angle), start.laplace_pressure)
+    else:
+        guess = bridge_axisymmetric(volume, gap, guess_angle, guess_angle, radius0, radius1)
+        x0 = (math.pi - b0 - math.radians(guess_angle), guess.laplace_pressure)
 
     def f(x):
         out = _shoot_pinned(x[0], x[1], gap, b0, radius0, radius1)
@@ -419,3 +425,81 @@ def bridge_pinned(volume, gap, filling_angles, radius0=1.0, radius1=1.0, guess_a
         force=float(first[0]),
         force_spread=float(np.ptp(first)),
     )
+
+
+@dataclass(frozen=True)
+class HysteresisState:
+    """One state of the quasi-static path of :func:`hysteresis_path`: how its lines sit (``"advancing"``,
+    ``"pinned"`` or ``"receding"``), the angle they make (degrees), their filling angle (degrees), the
+    Laplace pressure and the force (attractive positive), at ``gap``."""
+
+    gap: float
+    contact_lines: str
+    contact_angle: float
+    half_filling_angle: float
+    laplace_pressure: float
+    force: float
+
+
+def _path_step(volume, last, gap, advancing, receding, radius):
+    """The state of the hysteresis path at ``gap`` after the state ``last`` (:func:`hysteresis_path`)."""
+    beta = last.half_filling_angle
+    try:
+        # continued from the last state: its angle and pressure start Newton (past the free fold too)
+        pin = bridge_pinned(volume, gap, (beta, beta), radius, radius, guess_angle=last.contact_angle, start=last)
+    except PhasefieldError as exc:
+        raise NoBridgeError(f"no pinned bridge at gap {gap:g} (filling angle {beta:.4g} deg): {exc}") from None
+    angle = pin.contact_angles[0]
+    if receding <= angle <= advancing:
+        return HysteresisState(float(gap), "pinned", angle, beta, pin.laplace_pressure, pin.force)
+    bound, kind = (receding, "receding") if angle < receding else (advancing, "advancing")
+    free = bridge_axisymmetric(volume, gap, bound, bound, radius, radius)
+    return HysteresisState(float(gap), kind, bound, free.half_filling_angles[0], free.laplace_pressure, free.force)
+
+
+def hysteresis_path(volume, gaps, advancing, receding, radius=1.0) -> list[HysteresisState]:
+    r"""The exact quasi-static path of a bridge of ``volume`` between two equal spheres whose contact lines
+    pin between the ``receding`` and the ``advancing`` angle (degrees), through ``gaps`` in order.
+
+    The first state is the free bridge at the advancing angle (liquid come to rest on a dry sphere).  Each
+    next one keeps the filling angle :math:`\beta` of the one before (:func:`bridge_pinned`) if the angle the
+    pinned line then makes lies in [receding, advancing]; below the receding angle the line recedes, above
+    the advancing one it advances: the state is the free bridge at that bound (:func:`bridge_axisymmetric`),
+    whose :math:`\beta` the next state pins.  Both spheres alike, by symmetry.  Raises :class:`NoBridgeError`
+    where the state a gap asks for does not exist (beyond its rupture)."""
+    a0 = bridge_axisymmetric(volume, gaps[0], advancing, advancing, radius, radius)
+    out = [
+        HysteresisState(
+            float(gaps[0]), "advancing", advancing, a0.half_filling_angles[0], a0.laplace_pressure, a0.force
+        )
+    ]
+    for gap in gaps[1:]:
+        out.append(_path_step(volume, out[-1], gap, advancing, receding, radius))
+    return out
+
+
+def hysteresis_rupture(volume, gap, advancing, receding, step=0.002, tol=1e-5, radius=1.0) -> float:
+    """The largest gap the quasi-static path of :func:`hysteresis_path` reaches from ``gap`` when the spheres
+    are pulled apart: the path followed in steps of ``step``, the last interval bisected to ``tol`` from its
+    last state (where its lines are pinned: the fold of the pinned bridge, which can lie beyond the fold of
+    the free bridge at the angle the line makes).  Only the fold is sought: the stability of the path's
+    states to modes that move a line is not examined (a pinned line does not move)."""
+    last = hysteresis_path(volume, [gap], advancing, receding, radius)[0]
+    g = float(gap)
+    while True:
+        try:
+            nxt = _path_step(volume, last, g + step, advancing, receding, radius)
+        except PhasefieldError:
+            break
+        last, g = nxt, g + step
+        if g > 4.0 * radius:
+            raise PhasefieldError("the hysteresis path did not end within 4 radii")
+    lo, hi = g, g + step
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        try:
+            _path_step(volume, last, mid, advancing, receding, radius)
+            lo = mid
+        except PhasefieldError:
+            hi = mid
+    return 0.5 * (lo + hi)

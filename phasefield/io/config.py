@@ -384,8 +384,25 @@ def _parse_sphere(value: Any, field: str) -> Sphere:
     _check_keys(block, field, SPHERE_KEYS, required=SPHERE_KEYS)
     center = _parse_center(block["center"], f"{field}.center")
     radius = number(gt=0)(block["radius"], f"{field}.radius")
-    angle = number(ge=0, le=180, unit="degrees")(block["contact_angle"], f"{field}.contact_angle")
-    return Sphere(center=center, radius=radius, contact_angle=angle)
+    angle, receding = _parse_contact_angle(block["contact_angle"], f"{field}.contact_angle")
+    return Sphere(center=center, radius=radius, contact_angle=angle, receding_angle=receding)
+
+
+def _parse_contact_angle(value: Any, field: str) -> tuple[float, float | None]:
+    """A sphere's ``contact_angle``: a number (degrees), or ``{advancing: a, receding: r}`` with r <= a
+    (contact-angle hysteresis).  Returns (angle or advancing angle, receding angle or None)."""
+    angle = number(ge=0, le=180, unit="degrees")
+    if not isinstance(value, Mapping):
+        return angle(value, field), None
+    _check_keys(value, field, ("advancing", "receding"), required=("advancing", "receding"))
+    advancing = angle(value["advancing"], f"{field}.advancing")
+    receding = angle(value["receding"], f"{field}.receding")
+    if receding > advancing:
+        raise ConfigError(
+            f"{field}.receding",
+            f"the receding angle {_fmt(receding)} is larger than the advancing angle {_fmt(advancing)}",
+        )
+    return advancing, receding
 
 
 def _parse_spheres(value: Any) -> tuple[Sphere, ...]:
@@ -584,6 +601,7 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
             sweep.unit_directions(np.array([s.center for s in spheres]))
         except ValueError as exc:
             raise ConfigError("sweep.direction", str(exc)) from None
+    _check_hysteresis(spheres, sweep)
     accuracy = _parse_accuracy(raw.get("accuracy"), raw.get("grid"), sweep)
     gravity = _parse_gravity(raw.get("gravity"), spheres)
     grid = _resolve_axisymmetric(grid, raw.get("grid"), accuracy, spheres, solver, sweep, volume, initial, gravity)
@@ -617,6 +635,27 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
 
 
 _RESOLUTION_KEYS = ("spacing", "interface_width", "cells_per_meniscus", "cells_per_width")
+
+
+def _check_hysteresis(spheres, sweep) -> None:
+    """Contact-angle hysteresis acts along a path (a sweep), and is solved for lines of one angle each: the
+    axisymmetric lines of two spheres (:mod:`phasefield.studies.hysteresis`)."""
+    for i, sp in enumerate(spheres):
+        if not sp.hysteresis:
+            continue
+        field = f"spheres[{i}].contact_angle"
+        if sweep is None:
+            raise ConfigError(
+                field,
+                "contact-angle hysteresis pins a contact line where an earlier state left it: it needs a sweep "
+                "(a static state has no history; give one angle)",
+            )
+        if len(spheres) != 2:
+            raise ConfigError(
+                field,
+                f"contact-angle hysteresis is solved for two spheres (one axisymmetric contact line each), not "
+                f"{len(spheres)}: the pinned angle of a line that is not circular varies along it",
+            )
 
 
 def _parse_accuracy(value: Any, grid_block: Any, sweep) -> str | float | None:
@@ -800,7 +839,7 @@ def scene_to_config(scene: Scene) -> dict[str, Any]:
             {
                 "center": [float(c) for c in s.center],
                 "radius": float(s.radius),
-                "contact_angle": float(s.contact_angle),
+                "contact_angle": s.angle_config(),
             }
             for s in scene.spheres
         ],

@@ -68,6 +68,7 @@ from ..grid import resolve_resolution
 from ..io.results import atomic_target
 from ..solvers.constraints import components
 from ..symmetry import scene_mirrors
+from . import hysteresis
 from .rupture import (
     EXTRAPOLATION_RATIO,
     coarser_scene,
@@ -288,7 +289,64 @@ def _step_record(index, kind, lam, scene, result) -> dict:
         "stable": None if result.stability is None else result.stability["stable"],
         "warnings": list(result.warnings),
         "events": [],
+        # with contact-angle hysteresis: each line pinned, advancing or receding, at which wall angle
+        **({"hysteresis": result.settings["hysteresis"]} if "hysteresis" in result.settings else {}),
     }
+
+
+def _hysteresis_solve(scene, sw, warm_start, previous, stop_on_rupture):
+    """The state of a sweep step of a scene with contact-angle hysteresis (:mod:`.hysteresis`): the start at
+    the advancing angles, every later state with its lines pinned to those of ``previous`` (the result the
+    warm start comes from), or advancing, or receding.  ``Result.settings["hysteresis"]`` records how."""
+
+    def relax(plain, start):
+        ws = warm_start if start is None else (start.state, np.zeros((len(plain.spheres), 3)))
+        return relax_scene(dataclasses.replace(plain, sweep=sw), warm_start=ws, stop_on_rupture=stop_on_rupture)
+
+    angles = [sp.contact_angle for sp in scene.spheres]
+    if warm_start is None or previous is None:
+        res = relax(hysteresis.wall_scene(scene, angles), None)
+        lines = ["advancing" if sp.hysteresis else None for sp in scene.spheres]
+        res.settings["hysteresis"] = {"contact_lines": lines, "wall_angles": angles, "relaxations": 1}
+        return res
+    try:
+        res, record = hysteresis.pinned_state(relax, scene, previous, stop=_stopped)
+    except hysteresis.HysteresisError as exc:
+        # the state before has no line to pin to (past a rupture, a drop too small to fit): its wall angles
+        res = relax(hysteresis.wall_scene(scene, hysteresis.wall_angles(previous)), None)
+        record = {
+            "contact_lines": None,
+            "wall_angles": [float(a) for a in hysteresis.wall_angles(previous)],
+            "relaxations": 1,
+            "not_followed": str(exc),
+        }
+    if record.get("not_followed") and res.bridges:
+        # a bridge whose lines cannot be followed: say so (past a rupture there is nothing to pin)
+        res.warnings.append(f"contact-angle hysteresis not followed here ({record['not_followed']})")
+        res.status = 1
+    res.settings["hysteresis"] = record
+    return res
+
+
+def _pinned_rupture_warning(steps, rupture) -> list[str]:
+    """A bridge whose lines are pinned when it breaks: each state is the free bridge at the angle its lines
+    make (:mod:`.hysteresis`), which breaks where that free bridge turns unstable or folds, while a pinned
+    line holds a bridge further, to the fold of the pinned bridge (docs/validation.md, "Contact-angle
+    hysteresis"): the rupture distance is then a lower bound."""
+    lo = rupture["bracket"][0] if rupture.get("bracket") else None
+    before = [r for r in steps if r["leg"] == "out" and lo is not None and r["displacement"] <= lo + 1e-12]
+    if not before:
+        return []
+    last = max(before, key=lambda r: r["displacement"])
+    lines = (last.get("hysteresis") or {}).get("contact_lines") or []
+    if "pinned" not in lines:
+        return []
+    return [
+        f"contact-angle hysteresis: the bridge broke with its contact lines pinned (displacement "
+        f"{rupture['displacement']:.6g}); phasefield follows each state as the free bridge at the lines' angle, "
+        "which breaks where that bridge turns unstable, while a pinned line can hold it further: this rupture "
+        "distance is a lower bound"
+    ]
 
 
 def mirror_warnings(scene) -> list[str]:
@@ -353,13 +411,21 @@ def run_sweep(
     written = [-math.inf, None]  # when the snapshot was last written, and the latest result
     stable_lowest: dict[float, float] = {}  # displacement -> lowest eigenvalue of each stable state (r, z)
 
+    results_of: dict[int, Any] = {}  # the recent results by their state (hysteresis pins to the previous one)
+
     def solve(lam, state=None, lam_from=0.0, stop_on_rupture=False):
         sc = base.moved(unit * lam)
         ws = None if state is None else (state, unit * (lam - lam_from))
-        # the state's scene keeps the sweep settings: the warm start's carry takes its tilt from them
-        res = relax_scene(dataclasses.replace(sc, sweep=sw), warm_start=ws, stop_on_rupture=stop_on_rupture)
+        if sc.hysteresis:
+            res = _hysteresis_solve(sc, sw, ws, results_of.get(id(state)), stop_on_rupture)
+        else:
+            # the state's scene keeps the sweep settings: the warm start's carry takes its tilt from them
+            res = relax_scene(dataclasses.replace(sc, sweep=sw), warm_start=ws, stop_on_rupture=stop_on_rupture)
         if _stopped(res):
             return sc, res  # a first look past a rupture, relaxed again later: not a state to keep
+        results_of[id(res.state)] = res
+        while len(results_of) > 16:
+            results_of.pop(next(iter(results_of)))
         written[1] = res
         if sw.stability_test and res.stability is not None and res.stability["stable"] and res.bridges:
             stable_lowest[float(lam)] = float(res.stability["lowest_eigenvalue"])
@@ -379,6 +445,9 @@ def run_sweep(
         if progress:
             f = np.linalg.norm(np.asarray(rec["forces"]), axis=1)
             ev = "; ".join(f"{e['type']} {e['spheres']}" for e in evs)
+            lines = (rec.get("hysteresis") or {}).get("contact_lines")
+            if lines:
+                ev = " ".join(x for x in [f"lines={','.join(str(x) for x in lines)}", ev] if x)
             log.info(
                 f"{kind:10s} {rec['step']:4d}  displacement={lam:.6g}  dp={res.laplace_pressure:.6g}  "
                 f"|F|={' '.join(f'{x:.5g}' for x in f)}  bodies={len(res.clusters)}  "
@@ -475,6 +544,8 @@ def run_sweep(
             sw, base, unit, lam_prev, res_prev, ruptures, solve, record, events_between, coalescences, warnings
         )
     first = ruptures[0] if ruptures else None
+    if first is not None and scene.hysteresis:
+        warnings.extend(_pinned_rupture_warning(steps, first))
     rupture_lam = None if first is None else first["displacement"]
     rupture_unc = None if first is None else first["uncertainty"]
     bracket = None if first is None else first["bracket"]
@@ -659,19 +730,23 @@ def rupture_extrapolation(
 
 def sweep_csv(result: SweepResult) -> str:
     """One row per relaxed state, in the order of the path (out by increasing displacement, then back with
-    ``sweep.return``): leg, displacement, gaps, forces, pressure, volume, bodies, events."""
+    ``sweep.return``): leg, displacement, gaps, forces, pressure, volume, bodies, events; with contact-angle
+    hysteresis how each line sat (``line<i>``: pinned, advancing or receding) and the angle it made
+    (``wall_angle<i>``, degrees)."""
     steps = result.steps
     if not steps:
         return ""
     gap_keys = list(steps[0]["gaps"])
     n = len(steps[0]["forces"])
     estimated = result.accuracy is not None
+    pinning = any("hysteresis" in r for r in steps)
     header = (
         ["step", "kind", "leg", "displacement"]
         + [f"gap_{k}" for k in gap_keys]
         + [f"F{s}_{c}" for s in range(n) for c in "xyz"]
         + ["laplace_pressure", "volume", "energy", "n_bodies", "bodies", "events", "converged", "iterations"]
         + ([f"F{s}_error_estimate" for s in range(n)] + ["laplace_pressure_error_estimate"] if estimated else [])
+        + ([f"line{s}" for s in range(n)] + [f"wall_angle{s}" for s in range(n)] if pinning else [])
     )
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
@@ -694,8 +769,17 @@ def sweep_csv(result: SweepResult) -> str:
                 r["iterations"],
             ]
             + (_estimate_cells(r.get("error_estimate"), n) if estimated else [])
+            + (_pinning_cells(r.get("hysteresis"), n) if pinning else [])
         )
     return buf.getvalue()
+
+
+def _pinning_cells(record: dict | None, n: int) -> list[str]:
+    """How each sphere's line sat (pinned, advancing, receding; empty without hysteresis) and its wall angle."""
+    if not record:
+        return [""] * (2 * n)
+    lines = record.get("contact_lines") or [None] * n
+    return ["" if x is None else x for x in lines] + [repr(a) for a in record["wall_angles"]]
 
 
 def _estimate_cells(est: dict | None, n: int) -> list[str]:
@@ -717,10 +801,14 @@ def plot_force_distance(result: SweepResult, path: str | Path) -> Path:
     unit = np.array(result.settings["unit_directions"])
     fig, (ax, axp) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     # one line per leg (the way back of sweep.return dashed): a loop where the bridge breaks and forms again
+    out = [r for r in result.steps if r.get("leg", "out") == "out"]
     for leg, style in (("out", "o-"), ("back", "s--")):
         steps = [r for r in result.steps if r.get("leg", "out") == leg]
         if not steps:
             continue
+        if leg == "back" and out:
+            # the way back starts where the way out turned: the loop closes there
+            steps = [max(out, key=lambda r: r["displacement"]), *steps]
         lam = np.array([r["displacement"] for r in steps])
         forces = np.array([r["forces"] for r in steps])
         for s in result.settings["move"]:

@@ -1,0 +1,156 @@
+"""Contact-angle hysteresis along a sweep (phasefield.studies.hysteresis) against the exact quasi-static path.
+
+Two unit spheres, V = 0.05, gap 0.1, advancing 50 deg and receding 30 deg: pulled apart, the lines first stay
+pinned (the angle falls from 50 deg), then recede at 30 deg; brought back, they pin again (the angle rises) and
+then advance at 50 deg, a force loop.  The exact path is phasefield.exact.unequal.hysteresis_path (pinned bridges
+shot at the previous filling angle, free bridges at the bounds), independent of the phase field.  Tolerances:
+the force within 1.5% (measured within 1.0% on the (r, z) grid at the default resolution,
+docs/validate_hysteresis.txt), a pinned line's angle within 0.5 deg (measured 0.4 deg); a wrong pinning (a line
+that moves at Young's angle, or stays put) changes the force by 5-20% at these states.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from phasefield import load_scene
+from phasefield import sweep as run_sweep
+from phasefield.errors import ConfigError
+from phasefield.exact.unequal import (
+    bridge_axisymmetric,
+    bridge_pinned,
+    hysteresis_path,
+    hysteresis_rupture,
+)
+from phasefield.io.config import scene_to_config
+from phasefield.symmetry import detect_mirrors
+
+ADVANCING, RECEDING, VOLUME, GAP = 50.0, 30.0, 0.05, 0.1
+ANGLES = {"advancing": ADVANCING, "receding": RECEDING}
+
+
+def config(angle=None, sweep=None, grid=None, n=2):
+    angle = ANGLES if angle is None else angle
+    c = 1.0 + GAP / 2
+    centers = ([0, 0, -c], [0, 0, c], [2.2, 0, 0])[:n]
+    return {
+        "spheres": [{"center": list(x), "radius": 1.0, "contact_angle": angle} for x in centers],
+        "liquid": {"volume": VOLUME},
+        "grid": grid or {"axisymmetric": True},
+        **(
+            {}
+            if sweep is False
+            else {"sweep": {"move": [1], "direction": [0, 0, 1], **(sweep or {"step": 0.01, "max_displacement": 0.05})}}
+        ),
+    }
+
+
+def loop(step, maximum, grid=None):
+    sweep = {"step": step, "max_displacement": maximum, "locate_rupture": False, "return": True}
+    return run_sweep(load_scene(config(sweep=sweep, grid=grid)))
+
+
+def test_a_pull_off_and_return_follows_the_exact_path():
+    res = loop(0.02, 0.06)
+    gaps = [GAP + r["displacement"] for r in res.steps]
+    exact = hysteresis_path(VOLUME, gaps, ADVANCING, RECEDING)
+    kinds = [r["hysteresis"]["contact_lines"] for r in res.steps]
+    assert [k[0] for k in kinds] == [e.contact_lines for e in exact]
+    assert all(k[0] == k[1] for k in kinds)  # both lines alike, by symmetry
+    # the loop holds every kind: a start at the advancing angle, pinned, receding, pinned, advancing
+    assert {"pinned", "receding", "advancing"} <= {e.contact_lines for e in exact}
+    for r, e in zip(res.steps, exact):
+        assert r["forces"][0][2] == pytest.approx(e.force, rel=0.015), (r["leg"], e)
+        if e.contact_lines == "pinned":
+            assert r["hysteresis"]["wall_angles"][0] == pytest.approx(e.contact_angle, abs=0.5)
+        else:
+            assert r["hysteresis"]["wall_angles"][0] == e.contact_angle
+    # a loop: at the same gap the force out and back differ by far more than the error
+    out = {round(r["displacement"], 9): r["forces"][0][2] for r in res.steps if r["leg"] == "out"}
+    back = {round(r["displacement"], 9): r["forces"][0][2] for r in res.steps if r["leg"] == "back"}
+    assert out[0.02] > 1.1 * back[0.02]
+    assert res.status == 0, res.warnings
+
+
+def test_the_exact_path_pins_recedes_and_advances():
+    """The exact path itself: its start is the free bridge at the advancing angle; a pinned state keeps the
+    filling angle and is the pinned bridge there; a receding state is the free bridge at the receding angle; with
+    no hysteresis range every state is the free bridge."""
+    gaps = [0.1, 0.11, 0.14, 0.12]
+    path = hysteresis_path(VOLUME, gaps, ADVANCING, RECEDING)
+    assert [s.contact_lines for s in path] == ["advancing", "pinned", "receding", "pinned"]
+    free = bridge_axisymmetric(VOLUME, 0.1, ADVANCING, ADVANCING)
+    assert path[0].force == pytest.approx(free.force, rel=1e-9)
+    assert path[1].half_filling_angle == path[0].half_filling_angle
+    pin = bridge_pinned(VOLUME, 0.11, (path[0].half_filling_angle,) * 2)
+    assert path[1].force == pytest.approx(pin.force, rel=1e-8)
+    assert RECEDING < path[1].contact_angle < ADVANCING
+    rec = bridge_axisymmetric(VOLUME, 0.14, RECEDING, RECEDING)
+    assert path[2].force == pytest.approx(rec.force, rel=1e-9)
+    assert path[3].half_filling_angle == path[2].half_filling_angle
+    same = hysteresis_path(VOLUME, gaps[:2], 40.0, 40.0)
+    for s, g in zip(same, gaps[:2]):
+        assert s.force == pytest.approx(bridge_axisymmetric(VOLUME, g, 40.0, 40.0).force, rel=1e-7)
+
+
+def test_hysteresis_needs_a_sweep_and_two_spheres():
+    with pytest.raises(ConfigError, match=r"spheres\[0\]\.contact_angle.*needs a sweep"):
+        load_scene(config(sweep=False))
+    with pytest.raises(ConfigError, match=r"spheres\[0\]\.contact_angle.*two spheres"):
+        load_scene(config(n=3, grid={"axisymmetric": False}))
+    with pytest.raises(ConfigError, match=r"spheres\[0\]\.contact_angle\.receding.*larger than the advancing"):
+        load_scene(config(angle={"advancing": 30.0, "receding": 50.0}))
+    with pytest.raises(ConfigError, match=r"spheres\[0\]\.contact_angle"):
+        load_scene(config(angle={"advancing": 50.0}))
+    with pytest.raises(ConfigError, match=r"spheres\[0\]\.contact_angle\.advancing"):
+        load_scene(config(angle={"advancing": 190.0, "receding": 30.0}))
+    # equal angles are no hysteresis: a static scene is fine
+    assert not load_scene(config(angle={"advancing": 40.0, "receding": 40.0}, sweep=False)).hysteresis
+
+
+def test_the_angles_survive_the_config_and_break_mirrors():
+    scene = load_scene(config())
+    again = load_scene(scene_to_config(scene))
+    assert again.spheres == scene.spheres
+    assert scene_to_config(scene)["spheres"][0]["contact_angle"] == ANGLES
+    # spheres of the same advancing angle but different receding angles are not mirror images
+    other = dataclasses.replace(scene.spheres[1], receding_angle=20.0)
+    assert 2 in detect_mirrors(scene).axes
+    assert 2 not in detect_mirrors(dataclasses.replace(scene, spheres=(scene.spheres[0], other))).axes
+
+
+@pytest.mark.slow
+def test_pinned_states_on_the_3d_grid():
+    """The same path on the 3-D grid (14 cells per meniscus): pinned and receding states within 2% in force
+    (measured -0.5% pinned, -1.2% receding, the grid's own error at 30 deg)."""
+    res = run_sweep(
+        load_scene(
+            config(
+                sweep={"step": 0.01, "max_displacement": 0.03, "locate_rupture": False},
+                grid={"axisymmetric": False, "cells_per_meniscus": 14},
+            )
+        )
+    )
+    gaps = [GAP + r["displacement"] for r in res.steps]
+    exact = hysteresis_path(VOLUME, gaps, ADVANCING, RECEDING)
+    assert [r["hysteresis"]["contact_lines"][0] for r in res.steps] == [e.contact_lines for e in exact]
+    for r, e in zip(res.steps, exact):
+        assert r["forces"][0][2] == pytest.approx(e.force, rel=0.02)
+
+
+@pytest.mark.slow
+def test_a_pinned_bridge_breaks_no_later_than_the_exact_path_and_says_so():
+    """Pulled to rupture, the lines recede, then pin again (the free bridge at 30 deg would advance them) and
+    break pinned.  Each state is the free bridge at its lines' angle, which turns unstable before the pinned
+    bridge folds: the rupture (measured 0.4931) lies past the receding angle's own (the exact fold 0.4776)
+    and short of the exact path's end (0.5294), with a warning that it is a lower bound."""
+    sweep = {"step": 0.05, "max_displacement": 1.0, "rupture_tolerance": 2e-3}
+    res = run_sweep(load_scene(config(sweep=sweep)))
+    got = GAP + res.rupture_displacement
+    end = hysteresis_rupture(VOLUME, GAP, ADVANCING, RECEDING, step=0.01, tol=1e-3)
+    assert 0.4776 < got < end
+    assert any("lower bound" in w for w in res.warnings)
+    assert np.isclose(end, 0.5294, atol=2e-3)
