@@ -1,14 +1,17 @@
-"""What an optional effect costs: scenes without gravity on this checkout against a baseline checkout (an
-earlier commit, before the effect existed), and the same scenes with gravity, timed in the same run.
+"""What an optional effect costs: scenes without it on this checkout against a baseline checkout (an earlier
+commit, before the effect existed), and the same scenes with it, timed in the same run.  ``--effect gravity``
+(the default: Bo 0.5) or ``--effect hysteresis`` (advancing 50, receding 30 degrees against one angle of 40: the
+sweep case only, an approach-retract cycle of 17 states, since hysteresis acts along a sweep).
 
 Each case runs in fresh processes, alternately on the two checkouts (``PYTHONPATH``), ``--repeat`` rounds;
 each process relaxes its scene once to load the cached kernels and then ``--solves`` times, and reports its
-best ``simulate`` wall time (set-up, relaxation, measures; no start-up, no snapshot).  The table gives the
-best over the rounds and the ratio new / baseline: 1.00 means a scene that does not ask for gravity runs as
-fast as before.  Make the baseline with ``git worktree add /tmp/base <commit>`` and run the script twice (the
+best ``simulate`` (or ``sweep``) wall time (set-up, relaxation, measures; no start-up, no snapshot).  The
+table gives the best over the rounds and the ratio new / baseline: 1.00 means a scene that does not ask for the
+effect runs as fast as before.  Make the baseline with ``git worktree add /tmp/base <commit>`` and run the script twice (the
 first run may compile the kernels of each checkout into numba's cache).
 
     python benchmarks/bench_effects.py --baseline /tmp/base       # docs/performance.md, "Optional effects"
+    python benchmarks/bench_effects.py --baseline /tmp/base --effect hysteresis
 
 Cost on 2 cores: about 3 minutes at the defaults.
 """
@@ -28,22 +31,31 @@ CASES = {
     "pendular (r, z)": {"axis": "z", "grid": {}},
     "pendular 3-D": {"axis": "z", "grid": {"axisymmetric": False}},
     "trimer 3-D, 14 cells": {"trimer": True, "grid": {"cells_per_meniscus": 14}},
+    "pull-off and return (r, z)": {"axis": "z", "grid": {}, "sweep": True},
 }
+#: the cases of each effect
+EFFECT_CASES = {"gravity": list(CASES)[:3], "hysteresis": ["pull-off and return (r, z)"]}
 
 CHILD = r"""
 import json, sys, time
-from phasefield import load_scene, simulate
+from phasefield import load_scene, simulate, sweep
 cfg = json.loads(sys.argv[1]); solves = int(sys.argv[2])
 scene = load_scene(cfg)
-simulate(scene)
+run = sweep if "sweep" in cfg else simulate
+run(scene)
 best = float("inf")
 for _ in range(solves):
-    t = time.perf_counter(); res = simulate(scene); best = min(best, time.perf_counter() - t)
-json.dump({"time": best, "force": res.spheres[0]["force"], "iterations": res.iterations}, sys.stdout)
+    t = time.perf_counter(); res = run(scene); best = min(best, time.perf_counter() - t)
+if "sweep" in cfg:
+    its = sum(r.get("hysteresis", {}).get("iterations", r["iterations"]) for r in res.steps)
+    json.dump({"time": best, "force": res.steps[-1]["forces"][0], "iterations": its}, sys.stdout)
+else:
+    json.dump({"time": best, "force": res.spheres[0]["force"], "iterations": res.iterations}, sys.stdout)
 """
 
 
-def config(case, gravity):
+def config(case, effect, on):
+    """The case's scene, with ``effect`` ("gravity" or "hysteresis") when ``on``."""
     spec = CASES[case]
     if spec.get("trimer"):
         spheres = [
@@ -60,7 +72,18 @@ def config(case, gravity):
         ]
         cfg = {"spheres": spheres, "liquid": {"volume": 0.05}, "grid": dict(spec["grid"])}
         g = [0, 0, -1.0]  # along the axis: the mirror z = 0 is lost
-    if gravity:
+    if spec.get("sweep"):
+        cfg["sweep"] = {
+            "move": [1],
+            "direction": [0, 0, 1],
+            "step": 0.01,
+            "max_displacement": 0.08,
+            "locate_rupture": False,
+            "return": True,
+        }
+        for sp in spheres:
+            sp["contact_angle"] = {"advancing": 50, "receding": 30} if effect == "hysteresis" and on else 40
+    if effect == "gravity" and on:
         cfg["gravity"] = {"acceleration": g, "density": 0.5}
     return cfg
 
@@ -83,24 +106,26 @@ def main(argv=None):
     ap.add_argument("--baseline", type=Path, required=True, help="a checkout of an earlier commit")
     ap.add_argument("--repeat", type=int, default=3, help="rounds of processes per case and checkout")
     ap.add_argument("--solves", type=int, default=3, help="timed solves per process (after one warm-up)")
-    ap.add_argument("--cases", nargs="*", default=list(CASES), choices=list(CASES))
+    ap.add_argument("--effect", choices=list(EFFECT_CASES), default="gravity")
+    ap.add_argument("--cases", nargs="*", default=None, choices=list(CASES), help="default: the effect's cases")
     args = ap.parse_args(argv)
+    with_it = f"with {args.effect} s"
     print(
-        f"{'case':<22} {'baseline s':>10} {'new s':>8} {'ratio':>6}  {'with gravity s':>14} {'ratio':>6}  "
-        f"{'its base/new/grav':>17}"
+        f"{'case':<26} {'baseline s':>10} {'new s':>8} {'ratio':>6}  {with_it:>17} {'ratio':>6}  "
+        f"{'its base/new/with':>17}"
     )
-    for case in args.cases:
-        best = {"base": float("inf"), "new": float("inf"), "gravity": float("inf")}
+    for case in args.cases or EFFECT_CASES[args.effect]:
+        best = {"base": float("inf"), "new": float("inf"), "with": float("inf")}
         its = {}
         for _ in range(args.repeat):
-            for key, path, gravity in (("base", args.baseline, False), ("new", ROOT, False), ("gravity", ROOT, True)):
-                out = run(path, config(case, gravity), args.solves)
+            for key, path, on in (("base", args.baseline, False), ("new", ROOT, False), ("with", ROOT, True)):
+                out = run(path, config(case, args.effect, on), args.solves)
                 best[key] = min(best[key], out["time"])
                 its[key] = out["iterations"]
         print(
-            f"{case:<22} {best['base']:10.3f} {best['new']:8.3f} {best['new'] / best['base']:6.2f}  "
-            f"{best['gravity']:14.3f} {best['gravity'] / best['new']:6.2f}  "
-            f"{its['base']:>5}/{its['new']}/{its['gravity']}",
+            f"{case:<26} {best['base']:10.3f} {best['new']:8.3f} {best['new'] / best['base']:6.2f}  "
+            f"{best['with']:17.3f} {best['with'] / best['new']:6.2f}  "
+            f"{its['base']:>5}/{its['new']}/{its['with']}",
             flush=True,
         )
 
