@@ -621,6 +621,14 @@ def phasefield_case(theta, gap, volume, accuracy=None, pressure=None):
         "bodies": [c["spheres"] for c in res.clusters],
         "converged": bool(res.converged),
         "wall": float(res.wall_time_s),
+        # with an accuracy target: the relative error estimates of the force (the largest sphere's) and pressure
+        "estimate": None
+        if res.accuracy is None
+        else {
+            "force": float(max(res.accuracy["error_estimate"]["force_relative"])),
+            "pressure": float(res.accuracy["error_estimate"]["laplace_pressure_relative"]),
+            **({"volume": float(res.accuracy["error_estimate"]["volume"])} if pressure is not None else {}),
+        },
     }
 
 
@@ -644,9 +652,16 @@ def compare(case, pf, what="fixed volume"):
         if pf.get(q) is None or key not in ex:
             continue
         ref = ex[key]["value"]
-        print(
+        line = (
             f"  {q:22s} phasefield {pf[q]:11.5f}  Evolver {ref:11.5f} +- {ex[key]['error']:.1g}  {pf[q] / ref - 1:+.2%}"
         )
+        est = (pf.get("estimate") or {}).get(q)
+        if est is not None:
+            # the estimate is relative (force, pressure) or absolute (volume); Evolver's own error widens it
+            bound = (est if q != "volume" else est / abs(pf[q])) + ex[key]["error"] / abs(ref)
+            line += f"  estimate {est if q != 'volume' else est / abs(pf[q]):.2%}: "
+            line += "brackets it" if abs(pf[q] / ref - 1) <= bound else "does NOT bracket it"
+        print(line)
 
 
 def main(argv=None):
