@@ -411,21 +411,17 @@ def run_sweep(
     written = [-math.inf, None]  # when the snapshot was last written, and the latest result
     stable_lowest: dict[float, float] = {}  # displacement -> lowest eigenvalue of each stable state (r, z)
 
-    results_of: dict[int, Any] = {}  # the recent results by their state (hysteresis pins to the previous one)
-
-    def solve(lam, state=None, lam_from=0.0, stop_on_rupture=False):
+    def solve(lam, previous=None, lam_from=0.0, stop_on_rupture=False):
+        """The state at ``lam``, relaxed from the result ``previous`` at ``lam_from`` (None: afresh)."""
         sc = base.moved(unit * lam)
-        ws = None if state is None else (state, unit * (lam - lam_from))
+        ws = None if previous is None else (previous.state, unit * (lam - lam_from))
         if sc.hysteresis:
-            res = _hysteresis_solve(sc, sw, ws, results_of.get(id(state)), stop_on_rupture)
+            res = _hysteresis_solve(sc, sw, ws, previous, stop_on_rupture)
         else:
             # the state's scene keeps the sweep settings: the warm start's carry takes its tilt from them
             res = relax_scene(dataclasses.replace(sc, sweep=sw), warm_start=ws, stop_on_rupture=stop_on_rupture)
         if _stopped(res):
             return sc, res  # a first look past a rupture, relaxed again later: not a state to keep
-        results_of[id(res.state)] = res
-        while len(results_of) > 16:
-            results_of.pop(next(iter(results_of)))
         written[1] = res
         if sw.stability_test and res.stability is not None and res.stability["stable"] and res.bridges:
             stable_lowest[float(lam)] = float(res.stability["lowest_eigenvalue"])
@@ -468,7 +464,7 @@ def run_sweep(
             # from the last stable states (the refinement of rupture.next_trial), else the midpoint
             mid, kind = next_trial(stable_lowest, lo, hi, sw.tolerance, guided)
             guided += kind == "refinement"
-            sc_m, res_m = solve(mid, res_lo.state, lo)
+            sc_m, res_m = solve(mid, res_lo, lo)
             rec_m = record(kind, mid, sc_m, res_m, [])
             if _is_rupture(events_between(res_lo, res_m)):
                 hi, res_hi, rec_hi = mid, res_m, rec_m
@@ -503,11 +499,11 @@ def run_sweep(
         lam = k * sw.step
         # where a rupture will be located, the state at lam is relaxed again from past it: this first
         # relaxation need only see it (on the 3-D grid it stops there; minutes saved on a trimer)
-        sc, res = solve(lam, res_prev.state, lam_prev, stop_on_rupture=sw.locate_rupture)
+        sc, res = solve(lam, res_prev, lam_prev, stop_on_rupture=sw.locate_rupture)
         evs = events_between(res_prev, res)
         if _stopped(res) and not (_is_rupture(evs) and lam - lam_prev > sw.tolerance):
             # the measured bodies do not show what the check saw, or there is nothing to bisect: relax it
-            sc, res = solve(lam, res_prev.state, lam_prev)
+            sc, res = solve(lam, res_prev, lam_prev)
             evs = events_between(res_prev, res)
         lo, res_lo = lam_prev, res_prev
         # every rupture of the step, in turn: the first located by bisection, the step relaxed again from
@@ -518,7 +514,7 @@ def run_sweep(
             if res_hi is None:
                 # every trial bridged: the rupture is the step's own, within the tolerance of it
                 if _stopped(res):
-                    sc, res = solve(lam, res_lo.state, lo)
+                    sc, res = solve(lam, res_lo, lo)
                     evs = events_between(res_lo, res)
                 break
             # the rupture is recorded once, with the first ruptured state of the final bracket
@@ -529,7 +525,7 @@ def run_sweep(
             located(lo, hi, rec_hi["events"], res_lo, res_hi)
             # the pieces keep the liquid they took when the bridge broke just past the last bridged
             # state (within the tolerance of the fold), not that of a break a whole step later
-            sc, res = solve(lam, res_hi.state, hi)
+            sc, res = solve(lam, res_hi, hi)
             evs = events_between(res_hi, res)
             lo, res_lo = hi, res_hi
         if _is_rupture(_new_ruptures(evs, ruptures)):
@@ -614,14 +610,14 @@ def _return_leg(sw, base, unit, lam_end, res_end, ruptures, solve, record, event
     lam_prev, res_prev = lam_end, res_end
     for k in range(1, n_back + 1):
         lam = (round(lam_end / sw.step) - k) * sw.step if whole else max(lam_end - k * sw.step, 0.0)
-        sc, res = solve(lam, res_prev.state, lam_prev)
+        sc, res = solve(lam, res_prev, lam_prev)
         evs = events_between(res_prev, res)
         hi, res_hi = lam_prev, res_prev  # the last state before the coalescence (larger displacement)
         lo = lam
         if _is_coalescence(evs) and sw.locate_rupture:
             while hi - lo > sw.tolerance:
                 mid = 0.5 * (lo + hi)
-                sc_m, res_m = solve(mid, res_hi.state, hi)
+                sc_m, res_m = solve(mid, res_hi, hi)
                 rec_m = record("bisection", mid, sc_m, res_m, [])
                 rec_m["leg"] = "back"
                 if _is_coalescence(events_between(res_hi, res_m)):
