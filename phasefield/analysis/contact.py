@@ -520,9 +520,11 @@ def _obliquity(beta):
 
 
 def _fit_cap_young(alpha, deltas, curvature, R, w, theta_young, outer=8):
-    r"""Fit the contact line of a cap whose line is not circular: per ray (beta, c) of
-    :func:`_fit_meridians_young`, the angle in the ray's plane that of Young's angle in the plane normal to
-    the line, :math:`\tan\theta_{pl} = \tan\theta_Y\cos\gamma` (:func:`_obliquity`), iterated with the line.
+    r"""Fit the sharp contact line of a cap: per ray (beta, c) of :func:`_fit_meridians_young`, the angle in
+    the ray's plane that of Young's angle in the plane normal to the line,
+    :math:`\tan\theta_{pl} = \tan\theta_Y\cos\gamma` (:func:`_obliquity`), iterated with the line (for a
+    circular line gamma = 0 and c fits to the noise; on a line far from circular c takes up what the
+    axisymmetric form of the azimuthal curvature misses).
 
     ``curvature`` is dp / sigma per ray (n, 3) or a number.  Returns beta, theta_pl, rms (wall widths), ok."""
     n_azimuth = alpha.shape[0]

@@ -121,6 +121,16 @@ def error_estimates(
     return d_force, d_dp, estimates
 
 
+def volume_estimate(convergence: float, volume: float, bias: tuple[float, float]) -> float:
+    r"""The error estimate of the volume held at a fixed pressure: the two solves' ``convergence`` term plus the
+    pressure's lattice bias (``bias[1]``, relative) seen through the volume at unit elasticity,
+    :math:`|d\ln V/d\ln\Delta p| = 1`: the 3-D lattice that biases the pressure at fixed volume biases the volume
+    at fixed pressure (on the funicular trimers at ``accurate``, docs/validation.md: pressure +0.29% to +0.49%
+    at fixed volume, volume +0.33% to +0.38% at fixed pressure, which the convergence term alone, 0.02-0.19%,
+    did not bracket)."""
+    return float(convergence + bias[1] * abs(volume))
+
+
 def simulate_to_accuracy(scene, **kwargs):
     """Run ``scene`` at the settings of its ``accuracy`` and at half its resolution; returns the
     fine :class:`~phasefield.equilibrium.Result` with ``result.accuracy`` filled in (and, for a preset
@@ -141,10 +151,14 @@ def simulate_to_accuracy(scene, **kwargs):
     )
     fixed_pressure = scene.volume is None
     d_vol = float(richardson(result.volume, c_vol)) if fixed_pressure else 0.0
+    reported_volume = result.volume + (d_vol if extrapolate else 0.0)
     info = {
         **_settings_info(scene, preset, fine_scene, coarse_scene, fs, bias),
         "extrapolated": extrapolate,
-        "error_estimate": {**estimates, **({"volume": fs * abs(d_vol)} if fixed_pressure else {})},
+        "error_estimate": {
+            **estimates,
+            **({"volume": volume_estimate(fs * abs(d_vol), reported_volume, bias)} if fixed_pressure else {}),
+        },
         "companion": {"forces": c_forces.tolist(), "laplace_pressure": float(c_dp), "volume": float(c_vol)},
     }
     if extrapolate:
@@ -273,7 +287,8 @@ def sweep_to_accuracy(scene, *, progress: bool = False, **kwargs):
             force_scale=None if rec["bridges"] else f_sweep,
         )
         if scene.volume is None:  # at fixed pressure the volume is an output too
-            rec["error_estimate"]["volume"] = SAFETY * abs(float(richardson(rec["volume"], c["volume"])))
+            d = SAFETY * abs(float(richardson(rec["volume"], c["volume"])))
+            rec["error_estimate"]["volume"] = volume_estimate(d, rec["volume"], bias)
         estimated += 1
         here = max(rec["error_estimate"]["force_relative"], default=0.0)
         if rec["bridges"] and here > worst:  # the target is a bridge's force
