@@ -294,85 +294,68 @@ def _meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps):
     )
 
 
-def _fit_meridians(alpha, radii, curvature, R, ds, max_steps, beta0, theta0, iterations=20):
-    """Gauss-Newton fit of (beta, theta) per ray to the shell crossings ``alpha`` (n, K; NaN = none).
-
-    Returns beta, theta, rms residual (length units)."""
-    b, t = beta0.copy(), theta0.copy()
+def _fit_rays(crossings, alpha, radii, beta0, p0, step, clip, tol, iterations):
+    """Gauss-Newton fit of (beta, p) per ray to the shell crossings ``alpha`` (n, K; NaN = none), where
+    ``crossings(beta, p)`` gives the model's polar angle on each shell (n', K) for stacked rays; the Jacobian
+    by forward differences of ``step`` (in beta, in p), each update clipped to ``clip``, stopped when it is
+    below ``tol``.  Returns beta, p, rms residual (length units; inf with fewer than 3 crossings)."""
+    b, p = beta0.copy(), p0.copy()
     n = b.size
-    eb, et = 1e-6, 1e-6
     res = np.zeros_like(alpha)
     ok = np.zeros_like(alpha, bool)
     for _ in range(iterations):
-        tiled = curvature if np.ndim(curvature) == 0 else np.concatenate([curvature] * 3)
-        m = _meridian_crossings(
-            np.concatenate([b, b + eb, b]), np.concatenate([t, t, t + et]), tiled, R, radii, ds, max_steps
-        )
-        m0, mb, mt = m[:n], m[n : 2 * n], m[2 * n :]
+        m = crossings(np.concatenate([b, b + step[0], b]), np.concatenate([p, p, p + step[1]]))
+        m0, mb, mp = m[:n], m[n : 2 * n], m[2 * n :]
         res = (m0 - alpha) * radii
-        jb = (mb - m0) / eb * radii
-        jt = (mt - m0) / et * radii
-        ok = np.isfinite(res) & np.isfinite(jb) & np.isfinite(jt)
+        jb = (mb - m0) / step[0] * radii
+        jp = (mp - m0) / step[1] * radii
+        ok = np.isfinite(res) & np.isfinite(jb) & np.isfinite(jp)
         res = np.where(ok, res, 0.0)
         jb = np.where(ok, jb, 0.0)
-        jt = np.where(ok, jt, 0.0)
-        a11, a12, a22 = (jb * jb).sum(1), (jb * jt).sum(1), (jt * jt).sum(1)
-        g1, g2 = (jb * res).sum(1), (jt * res).sum(1)
+        jp = np.where(ok, jp, 0.0)
+        a11, a12, a22 = (jb * jb).sum(1), (jb * jp).sum(1), (jp * jp).sum(1)
+        g1, g2 = (jb * res).sum(1), (jp * res).sum(1)
         lam = 1e-9 * (a11 + a22) + 1e-30
         a11, a22 = a11 + lam, a22 + lam
         det = a11 * a22 - a12 * a12
-        db = -(a22 * g1 - a12 * g2) / det
-        dt = -(a11 * g2 - a12 * g1) / det
-        db = np.clip(np.nan_to_num(db), -0.05, 0.05)
-        dt = np.clip(np.nan_to_num(dt), -0.2, 0.2)
-        b, t = b + db, t + dt
-        if np.all(np.abs(db) < 1e-9) and np.all(np.abs(dt) < 1e-8):
+        db = np.clip(np.nan_to_num(-(a22 * g1 - a12 * g2) / det), -clip[0], clip[0])
+        dp = np.clip(np.nan_to_num(-(a11 * g2 - a12 * g1) / det), -clip[1], clip[1])
+        b, p = b + db, p + dp
+        if np.all(np.abs(db) < tol[0]) and np.all(np.abs(dp) < tol[1]):
             break
     cnt = ok.sum(1)
     rms = np.sqrt((res**2).sum(1) / np.maximum(cnt, 1))
     rms[cnt < 3] = np.inf
-    return b, t, rms
+    return b, p, rms
+
+
+def _fit_meridians(alpha, radii, curvature, R, ds, max_steps, beta0, theta0, iterations=20):
+    """Fit of (beta, theta) per ray to the shell crossings ``alpha`` (:func:`_fit_rays`), the curvature
+    ``curvature`` (a number, or one per ray (n, 3)).  Returns beta, theta, rms residual (length units)."""
+    tiled = curvature if np.ndim(curvature) == 0 else np.concatenate([curvature] * 3)
+
+    def crossings(b, t):
+        return _meridian_crossings(b, t, tiled, R, radii, ds, max_steps)
+
+    return _fit_rays(crossings, alpha, radii, beta0, theta0, (1e-6, 1e-6), (0.05, 0.2), (1e-9, 1e-8), iterations)
 
 
 def _fit_meridians_young(alpha, radii, curvature, R, ds, max_steps, beta0, theta, extra0, iterations=30):
-    r"""Gauss-Newton fit of (beta, c) per ray to the shell crossings ``alpha`` (n, K), the angle in each
+    r"""Fit of (beta, c) per ray to the shell crossings ``alpha`` (n, K) (:func:`_fit_rays`), the angle in each
     ray's plane held at ``theta`` and the meridian's curvature :math:`da/ds = \kappa + c - \sin a / r`
     (``curvature`` kappa per ray, (n, 3)): c takes up what the axisymmetric form of the azimuthal
     curvature misses on a line that is not circular.
 
     Returns beta, c, rms residual (length units)."""
-    b, c = beta0.copy(), extra0.copy()
-    n = b.size
-    eb, ec = 1e-6, 1e-4
-    res = np.zeros_like(alpha)
-    ok = np.zeros_like(alpha, bool)
     t3 = np.concatenate([theta] * 3)
-    for _ in range(iterations):
-        curv = np.concatenate([curvature] * 3)
-        curv[:, 0] += np.concatenate([c, c, c + ec])
-        m = _meridian_crossings(np.concatenate([b, b + eb, b]), t3, curv, R, radii, ds, max_steps)
-        m0, mb, mc = m[:n], m[n : 2 * n], m[2 * n :]
-        res = (m0 - alpha) * radii
-        jb = (mb - m0) / eb * radii
-        jc = (mc - m0) / ec * radii
-        ok = np.isfinite(res) & np.isfinite(jb) & np.isfinite(jc)
-        res = np.where(ok, res, 0.0)
-        jb = np.where(ok, jb, 0.0)
-        jc = np.where(ok, jc, 0.0)
-        a11, a12, a22 = (jb * jb).sum(1), (jb * jc).sum(1), (jc * jc).sum(1)
-        g1, g2 = (jb * res).sum(1), (jc * res).sum(1)
-        lam = 1e-9 * (a11 + a22) + 1e-30
-        a11, a22 = a11 + lam, a22 + lam
-        det = a11 * a22 - a12 * a12
-        db = np.clip(np.nan_to_num(-(a22 * g1 - a12 * g2) / det), -0.05, 0.05)
-        dc = np.clip(np.nan_to_num(-(a11 * g2 - a12 * g1) / det), -2.0, 2.0)
-        b, c = b + db, c + dc
-        if np.all(np.abs(db) < 1e-9) and np.all(np.abs(dc) < 1e-6):
-            break
-    cnt = ok.sum(1)
-    rms = np.sqrt((res**2).sum(1) / np.maximum(cnt, 1))
-    rms[cnt < 3] = np.inf
-    return b, c, rms
+    curv = np.concatenate([curvature] * 3)
+
+    def crossings(b, c):
+        shifted = curv.copy()
+        shifted[:, 0] += c
+        return _meridian_crossings(b, t3, shifted, R, radii, ds, max_steps)
+
+    return _fit_rays(crossings, alpha, radii, beta0, extra0, (1e-6, 1e-4), (0.05, 2.0), (1e-9, 1e-6), iterations)
 
 
 # --------------------------------------------------------------------------- #
