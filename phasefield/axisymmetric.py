@@ -165,7 +165,7 @@ def build_grid(canonical, h, eps, r_max, z_lo, z_hi, wall_width=None) -> Axisymm
     )
     d = g.distances(canonical)
     g.psi = geometry.fluid_indicator(d, wall_width)
-    g.wall = geometry.wall_energy_density(d, canonical.cos_thetas, canonical.surface_tension, wall_width)
+    g.wall = geometry.wall_energy_density(d, canonical.solid_cos_thetas, canonical.surface_tension, wall_width)
     g.wall[g.psi <= 0.0] = 0.0  # as in 3-D: nothing bounds phi where psi is clipped
     g.active = (d.min(axis=0) > -canonical.grid.solid_margin * eps).astype(np.uint8)
     return g

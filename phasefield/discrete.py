@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import kernels
+from .geometry import solid_indicator_prime, solid_indicator_second
 from .grid import Grid
 from .model import EnergyModel, hydrostatic_potential, liquid_fraction
 from .symmetry import NO_MIRRORS
@@ -169,6 +170,35 @@ class DiscreteProblem:
             ]
         )
 
+    def wall_forces(self, phi, dp) -> np.ndarray:
+        r"""The virtual-work force on every wall of the full scene, shape (n_walls, 3), from the whole field
+        ``phi`` (at the pressure ``dp``, or one per body as in :meth:`forces`).
+
+        Moving wall w by :math:`\delta` changes its distance :math:`d_w = \mathbf n\cdot(\mathbf x -
+        \mathbf p)` by :math:`-\mathbf n\cdot\delta`, so with :math:`S_w` its indicator
+
+        .. math:: \mathbf F_w = -\partial\Omega_h/\partial\mathbf p_w
+                  = -\mathbf n \sum_c \big[A_c S_w'(d_w) + h^3 h(\bar\phi_c)\,(-\sigma\cos\theta_w)
+                  S_w''(d_w)\big],
+
+        the sphere's formula (:func:`phasefield.kernels.sphere_force`) with a constant normal; :math:`A_c =
+        \partial\Omega_h/\partial\psi_c` at the cell's pressure (less the hydrostatic energy with gravity).
+        It is evaluated once, on the final field, in numpy.  Every mirror in use maps a wall onto itself
+        (:func:`phasefield.symmetry.scene_mirrors`), so the full force is :math:`\sum_T R_T \mathbf F^D_w`.
+        """
+        walls = getattr(self.scene, "walls", ())
+        if not walls:
+            return np.zeros((0, 3))
+        g, m = self.grid, self.model
+        a0, a1 = np.zeros(g.shape), np.zeros(g.shape)
+        kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, 0.0, a0)
+        kernels.psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, 1.0, a1)
+        local = _cell_pressures(dp, self.regions, g.shape)
+        if m.gravity is not None:
+            local = local - self.potential()
+        weight = a0 + local * (a1 - a0)  # A_c at the local pressure: A(1) - A(0) = -h^3 h(phi)
+        return _wall_forces(self.scene, g, phi, weight, g.spacing**3, m.surface_tension, self.mirrors)
+
     def diagonal_scale(self) -> np.ndarray:
         r"""A diagonal of the Hessian of Omega_h at the bulk (phi = +-1):
 
@@ -202,6 +232,32 @@ class DiscreteProblem:
 
 
 _NO_POTENTIAL = np.zeros((1, 1, 1))
+
+
+def _cell_pressures(dp, regions, shape):
+    """The Laplace pressure of every cell: ``dp``, or ``dp[regions]`` with one pressure per body."""
+    if np.ndim(dp) == 0:
+        return float(dp)
+    if regions is None:
+        raise ValueError("one pressure per body needs the bodies' regions")
+    return np.asarray(dp, float)[regions]
+
+
+def _wall_forces(scene, grid, phi, weight, cell_volume, surface_tension, mirrors=NO_MIRRORS) -> np.ndarray:
+    """The wall forces of :meth:`DiscreteProblem.wall_forces` from ``weight`` = A_c on ``grid`` (3-D, or the
+    (r, z) grid with ``cell_volume`` its ring volumes, whose forces are axial: walls normal to the axis)."""
+    act = grid.active.astype(bool)
+    hp = liquid_fraction(np.clip(phi, -1.0, 1.0))
+    d = grid.distances(scene)[len(scene.spheres) :]
+    out = np.zeros((len(scene.walls), 3))
+    for k, w in enumerate(scene.walls):
+        dpsi = np.where(grid.psi > 0.0, solid_indicator_prime(d[k], grid.wall_width), 0.0)
+        dw = -surface_tension * w.cos_theta * solid_indicator_second(d[k], grid.wall_width)
+        magnitude = -float(np.sum(np.where(act, weight * dpsi + cell_volume * hp * dw, 0.0)))
+        out[k] = magnitude * np.asarray(w.normal, float)
+    if not mirrors.axes:
+        return out
+    return np.array([sum(r @ f for r, _ in mirrors.images(len(scene.spheres))) for f in out])
 
 
 def combine_force_parts(parts, dp) -> np.ndarray:

@@ -59,6 +59,8 @@ class Result:
     surface: dict | None = None
     accuracy: dict | None = None  # the accuracy target, its settings and error estimate (phasefield.studies.accuracy)
     stability: dict | None = None  # (r, z) runs: the lowest eigenvalue of the constrained Hessian (a saddle?)
+    #: one entry per wall of the scene: the force on it and its wetted area, as ``spheres`` has them
+    walls: list[dict] = field(default_factory=list)
     state: EquilibriumState | None = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
@@ -277,6 +279,12 @@ def relax_scene(
         settings["stopped_at_rupture"] = True
     if liquid is not None:
         settings["initial_liquid"] = liquid.describe()
+    walls = None
+    if scene.walls:
+        problem = DiscreteProblem(scene, g, model, mirrors, regions=None if constraint is None else constraint.regions)
+        walls = _wall_entries(
+            problem.wall_forces(phi, res.laplace_pressure), measures.wall_wetted_areas(scene, g, phi, mirrors)
+        )
     return _measured_result(
         scene,
         g,
@@ -286,6 +294,7 @@ def relax_scene(
         res,
         forces=res.forces,
         areas=measures.wetted_areas(scene, g, phi, mirrors),
+        walls=walls,
         constraint=constraint,
         settings=settings,
         warnings=warnings,
@@ -295,6 +304,11 @@ def relax_scene(
         evaluations=settled.evaluations,
         initial=liquid,
     )
+
+
+def _wall_entries(forces, areas) -> list[dict]:
+    """``Result.walls``: the force on every wall and its wetted area."""
+    return [{"force": [float(v) for v in f], "wetted_area": float(a)} for f, a in zip(forces, areas)]
 
 
 def _ring_volumes(scene, g, phi, mirrors, liquid, method):
@@ -563,6 +577,7 @@ def _measured_result(
     solve_time_s=None,
     evaluations=None,
     initial=None,
+    walls=None,
 ):
     """Measure an equilibrium ``phi`` on the 3-D grid ``g`` (bodies, bridges, shape, surface, warnings)
     and assemble the :class:`Result`; ``res`` is the relaxation result (for its convergence record and
@@ -574,7 +589,7 @@ def _measured_result(
     and its ``surface`` measures (a callable).  Writes the final snapshot (of ``state``) when
     ``snapshot_path`` is given.  ``solve_time_s`` and ``evaluations`` are those of every relaxation of
     the state (by default those of ``res``); ``initial`` is the initial liquid of a fresh start (whether
-    the bodies kept the morphology it asked for is checked)."""
+    the bodies kept the morphology it asked for is checked); ``walls`` the entries of ``Result.walls``."""
     h, eps = g.spacing, g.interface_width
     factor = mirrors.factor if factor is None else factor
     cells_per_width = eps / h
@@ -683,6 +698,7 @@ def _measured_result(
         if state is not None
         else EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors, model=model, bodies=bodies),
         stability=stability,
+        walls=walls or [],
     )
     if snapshot_path:
         write_result_snapshot(result, snapshot_path)

@@ -93,6 +93,40 @@ def sphere_pairs_within(centers, radii, reach):
     return [pair for pair, gap in surface_gaps(centers, radii).items() if gap < reach]
 
 
+def solid_gaps(scene) -> dict[tuple[int, int], float]:
+    r"""The gap of every pair of solids (i, j), i < j, that liquid can bridge: the sphere pairs of
+    :func:`surface_gaps` and every sphere i with every wall k (solid n + k, n spheres),
+    :math:`\mathbf n_k\cdot(\mathbf c_i - \mathbf p_k) - R_i`.  Two walls are not a pair: their gap is
+    not a length of the scene (parallel walls' separation is bridged through the spheres between them)."""
+    gaps = surface_gaps(scene.centers, scene.radii)
+    n = len(scene.spheres)
+    for k, w in enumerate(getattr(scene, "walls", ())):
+        for i, s in enumerate(scene.spheres):
+            gaps[(i, n + k)] = float(w.distance(s.center)) - float(s.radius)
+    return gaps
+
+
+def solid_pairs_within(scene, reach):
+    """The solid pairs (i, j) of :func:`solid_gaps` whose gap is below ``reach``."""
+    return [pair for pair, gap in solid_gaps(scene).items() if gap < reach]
+
+
+def plane_lattice_distance(axes, point, normal):
+    """Signed distance d = n . (x - p) (negative inside the solid) to a wall on the lattice of the 1-D
+    coordinate ``axes`` (x, y, z), shape (len(x), len(y), len(z))."""
+    terms = [float(n) * (np.asarray(a, float) - float(p)) for a, p, n in zip(axes, point, normal)]
+    return (terms[0][:, None, None] + terms[1][None, :, None]) + terms[2][None, None, :]
+
+
+def solid_distances(axes, scene) -> np.ndarray:
+    """The signed distances to every solid of ``scene`` on the lattice of ``axes``: the spheres'
+    (:func:`lattice_distance`), then the walls' (:func:`plane_lattice_distance`), shape
+    (n_solids, len(x), len(y), len(z))."""
+    rows = [lattice_distance(axes, s.center, s.radius) for s in scene.spheres]
+    rows += [plane_lattice_distance(axes, w.point, w.normal) for w in getattr(scene, "walls", ())]
+    return np.stack(rows)
+
+
 def lattice_distance(axes, center, radius):
     """Signed distance d = |x - c| - R (negative inside) on the lattice of the 1-D coordinate ``axes``
     (x, y, z), shape (len(x), len(y), len(z)): :func:`sphere_distance` of the lattice's points, summed
@@ -126,6 +160,17 @@ class CoaxialFrame:
             dataclasses.replace(s, center=(0.0, 0.0, float((np.asarray(s.center) - self.origin) @ self.axis)))
             for s in scene.spheres
         )
+        # a wall normal to the axis: its plane's height, and its normal +z or -z
+        walls = tuple(
+            dataclasses.replace(
+                w,
+                point=(0.0, 0.0, float((np.asarray(w.point) - self.origin) @ self.axis)),
+                normal=(0.0, 0.0, float(np.sign(np.asarray(w.normal) @ self.axis))),
+            )
+            for w in getattr(scene, "walls", ())
+        )
+        if walls:
+            scene = dataclasses.replace(scene, walls=walls)
         gravity = getattr(scene, "gravity", None)
         if gravity is None:
             return dataclasses.replace(scene, spheres=spheres)
@@ -136,9 +181,24 @@ class CoaxialFrame:
 
 
 def coaxial_frame(scene, tol: float = 1e-9) -> CoaxialFrame | None:
-    """The common axis of the sphere centres, or None when they do not lie on one line
-    (or there are fewer than two spheres)."""
+    """The common axis of the sphere centres and every wall's normal, or None when there is none: the
+    centres do not lie on one line, a wall is not normal to it, or there are fewer than two spheres and
+    no wall (one sphere and walls: the axis is the first wall's normal through the sphere's centre)."""
     c = scene.centers
+    walls = getattr(scene, "walls", ())
+    if walls:
+        normals = np.array([w.normal for w in walls], float)
+        u = normals[0]
+        if np.max(np.linalg.norm(np.cross(normals, u), axis=1)) > tol:
+            return None
+        rel = c - c[0]
+        off = rel - np.outer(rel @ u, u)
+        if np.max(np.linalg.norm(off, axis=1)) > tol * max(float(np.max(np.abs(rel))), float(scene.radii.max())):
+            return None
+        a = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        n = np.cross(u, a)
+        n /= np.linalg.norm(n)
+        return CoaxialFrame(origin=np.array(c[int(np.argmin(rel @ u))], float), axis=u, normal=n)
     if len(c) < 2:
         return None
     far = int(np.argmax(np.linalg.norm(c - c[0], axis=1)))

@@ -61,14 +61,15 @@ class Grid:
         return np.stack(np.meshgrid(*self.axes(), indexing="ij"), axis=-1)
 
     def distances(self, scene) -> np.ndarray:
-        """Signed distances d_s to every sphere, shape (n_spheres, nx, ny, nz) (read-only: kept for the next
-        call with the same spheres, as embedding the solids, the wetted areas and the liquid bodies all ask)."""
+        """Signed distances d_s to every solid, shape (n_solids, nx, ny, nz): the spheres, then the walls
+        (:func:`phasefield.geometry.solid_distances`; read-only: kept for the next call with the same
+        solids, as embedding the solids, the wetted areas and the liquid bodies all ask)."""
         key = tuple((tuple(float(v) for v in s.center), float(s.radius)) for s in scene.spheres)
+        key += tuple((tuple(w.point), tuple(w.normal)) for w in getattr(scene, "walls", ()))
         cached = self.__dict__.get("_distances")
         if cached is not None and cached[0] == key:
             return cached[1]
-        axes = self.axes()
-        d = np.stack([geometry.lattice_distance(axes, s.center, s.radius) for s in scene.spheres])
+        d = geometry.solid_distances(self.axes(), scene)
         d.setflags(write=False)
         self._distances = (key, d)
         return d
@@ -254,7 +255,7 @@ def liquid_region_sample(scene, liquid, n=96) -> LiquidSample:
     step = max(min(step, float(ext.min()) / 16), float(ext.max()) / (2 * n))
     counts = [int(np.ceil(e / step)) + 1 for e in ext]
     axes = tuple(lo[a] + step * np.arange(counts[a]) for a in range(3))
-    d = np.stack([geometry.lattice_distance(axes, s.center, s.radius) for s in scene.spheres])
+    d = geometry.solid_distances(axes, scene)
     nearest = d.min(axis=0)
     return LiquidSample(axes, step, (liquid.level(d) < 0) & (nearest > 0), nearest)
 
@@ -300,7 +301,7 @@ def choose_initial_reach(scene, lens_volume=None) -> float:
     the one that holds the target volume (bisection on a sample lattice, or on ``lens_volume(t)`` when
     given); at fixed pressure, the smallest gap plus a curvature length 2 sigma/|dp| (thick branch; the
     grand potential then adjusts the volume)."""
-    gaps = list(geometry.surface_gaps(scene.centers, scene.radii).values())
+    gaps = list(geometry.solid_gaps(scene).values())
     min_gap = max(min(gaps), 0.0) if gaps else 0.0
     if scene.volume is None:
         return _pressure_reach(scene, min_gap)
@@ -325,7 +326,7 @@ def initial_liquid(scene) -> InitialLiquid:
             f"initial reach {reach:.3g}); give more liquid, or liquid.initial: auto",
         )
     rmin = float(scene.radii.min())
-    gaps = geometry.surface_gaps(scene.centers, scene.radii)
+    gaps = geometry.solid_gaps(scene)
     if morphology == "funicular":
         min_gap = max(min(gaps[p] for p in pairs), 0.0)
 
@@ -399,7 +400,7 @@ def check_grid_size(scene, shape) -> None:
             "grid.spacing",
             f"the box needs {n_cells:,} cells (> grid.max_cells = {scene.grid.max_cells:,}); use a larger spacing",
         )
-    need = memory_estimate(n_cells, len(scene.spheres), scene.solver.history)
+    need = memory_estimate(n_cells, scene.n_solids, scene.solver.history)
     have = available_memory()
     if have is not None and need > have:
         raise ConfigError(
@@ -433,7 +434,7 @@ def build_grid(scene, h, eps, lo, hi, wall_width=None) -> Grid:
     )
     d = grid.distances(scene)
     grid.psi = geometry.fluid_indicator(d, wall_width)
-    grid.wall = geometry.wall_energy_density(d, scene.cos_thetas, scene.surface_tension, wall_width)
+    grid.wall = geometry.wall_energy_density(d, scene.solid_cos_thetas, scene.surface_tension, wall_width)
     # Where psi is clipped to 0 (only inside interpenetrating walls: the contact point of touching
     # spheres) nothing bounds phi in the wall term -sigma cos(theta) g h(phi), h ~ -phi^3/4: drop it.
     grid.wall[grid.psi <= 0.0] = 0.0

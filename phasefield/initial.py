@@ -16,7 +16,8 @@ in much of the parameter space both are local minima.  The start is therefore th
     shares, or ``liquid.ring_volumes``); at fixed volume each ring then keeps its own volume.
 
 The level function of the liquid (negative inside, about a distance near the meniscus) is built from
-the signed distances :math:`d_s = |x - c_s| - R_s` to the spheres' surfaces:
+the signed distances :math:`d_s = |x - c_s| - R_s` to the spheres' surfaces (and
+:math:`d_w = \mathbf n\cdot(\mathbf x - \mathbf p)` to a wall's, a solid like a sphere):
 
 .. math:: q = \min\Big(\min_{\text{lenses } ij} \tfrac12 (d_i + d_j - t_{ij}),\
           \min_{\text{films } s} (d_s - t_s),\ \min_{\text{cores } G} (\max_{s \in G} d_s - t_G)\Big).
@@ -55,9 +56,10 @@ class InitialLiquid:
 
     @classmethod
     def of_reach(cls, scene, reach) -> InitialLiquid:
-        """The ``auto`` start of ``reach`` t: a lens of reach t between every pair whose gap is below t,
-        a film of thickness t on every other sphere."""
-        pairs = geometry.sphere_pairs_within(scene.centers, scene.radii, reach)
+        """The ``auto`` start of ``reach`` t: a lens of reach t between every pair of solids whose gap is
+        below t (two spheres, or a sphere and a wall: :func:`phasefield.geometry.solid_gaps`), a film of
+        thickness t on every other sphere."""
+        pairs = geometry.solid_pairs_within(scene, reach)
         paired = {s for p in pairs for s in p}
         return cls(
             lenses=tuple((i, j, float(reach)) for i, j in pairs),
@@ -82,11 +84,18 @@ class InitialLiquid:
         A lens of pair ij lies where d_i < t and d_j < t (each distance is positive in the fluid and
         their sum is below t), i.e. in the intersection of the two spheres inflated by t: a solid of
         revolution about the pair's axis whose axial span and radius are known in closed form; a core
-        in the same intersection for any two of its spheres; a film within R_s + t of its centre.
+        in the same intersection for any two of its spheres; a film, or a lens between a sphere and a
+        wall, within R_s + t of the sphere's centre.
         """
         c, r = scene.centers, scene.radii
+        n = len(r)
         los, his = [], []
         for i, j, t in list(self.lenses) + [(g[0], g[1], t) for g, t in self.cores]:
+            if j >= n:
+                # a sphere and a wall: within t of the sphere (the lens of a wall lies in the inflated ball)
+                los.append(c[i] - r[i] - t)
+                his.append(c[i] + r[i] + t)
+                continue
             dist = float(np.linalg.norm(c[j] - c[i]))
             u = (c[j] - c[i]) / dist
             ai, aj = r[i] + t, r[j] + t
@@ -161,7 +170,8 @@ def funicular(scene, reach_of, pairs) -> InitialLiquid:
     """The ``funicular`` start: lenses of a common reach t on ``pairs`` and a core on every close triple,
     of reach max(t, :data:`CORE_THROAT_FACTOR` x its throat); ``reach_of(make)`` picks t for the
     liquid ``make(t)`` (a bisection on its volume, or the fixed-pressure rule)."""
-    triples = close_triples(pairs)
+    # pores between three spheres (a wall has no centre to make a pore's throat of)
+    triples = [g for g in close_triples(pairs) if max(g) < len(scene.spheres)]
     throats = [throat(scene, g) for g in triples]
 
     def make(t):

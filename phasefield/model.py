@@ -139,7 +139,7 @@ class EnergyModel:
             surface_tension=scene.surface_tension,
             interface_width=interface_width,
             kappa=gradient_coefficient(scene.surface_tension) * kappa_scale,
-            wetting=bool(np.any(np.abs(scene.cos_thetas) > 1e-14)),
+            wetting=bool(np.any(np.abs(scene.solid_cos_thetas) > 1e-14)),
             pressure=scene.pressure,
             gravity=getattr(scene, "gravity", None),
         )

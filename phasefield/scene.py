@@ -64,6 +64,37 @@ class Sphere:
 
 
 @dataclass(frozen=True)
+class Wall:
+    r"""A rigid flat wall: the solid half-space :math:`\mathbf n\cdot(\mathbf x - \mathbf p) < 0`.
+
+    ``point`` is a point of its surface, ``normal`` the unit normal pointing out of the solid into the
+    fluid, and ``contact_angle`` Young's angle in degrees, measured through the liquid.  Its signed
+    distance :math:`d_w(\mathbf x) = \mathbf n\cdot(\mathbf x - \mathbf p)` embeds it on a grid as a
+    sphere's does (:mod:`phasefield.geometry`).  A wall does not move: the force on it is what holds it.
+    """
+
+    point: tuple[float, float, float]
+    normal: tuple[float, float, float]
+    contact_angle: float = 0.0
+
+    @property
+    def cos_theta(self) -> float:
+        return float(np.cos(np.deg2rad(self.contact_angle)))
+
+    def distance(self, x) -> np.ndarray:
+        r""":math:`d_w = \mathbf n\cdot(\mathbf x - \mathbf p)` of points ``x`` (..., 3)."""
+        return (np.asarray(x, float) - np.asarray(self.point, float)) @ np.asarray(self.normal, float)
+
+    def config(self) -> dict:
+        """The ``walls`` entry of a config."""
+        return {
+            "point": [float(c) for c in self.point],
+            "normal": [float(c) for c in self.normal],
+            "contact_angle": float(self.contact_angle),
+        }
+
+
+@dataclass(frozen=True)
 class GridSettings:
     """Discretisation.  ``None`` means "choose from the scene" (see
     :func:`phasefield.grid.resolve_grid_settings`)."""
@@ -227,6 +258,9 @@ class Scene:
     sweep: SweepSettings | None = None
     accuracy: str | float | None = None  # phasefield.studies.accuracy: "fast", "default", "accurate" or a force error
     gravity: Gravity | None = None  # the hydrostatic energy of the liquid, only when the scene asks for it
+    #: flat walls (``walls``); on a grid they are solids after the spheres: solid s >= len(spheres) is
+    #: wall s - len(spheres)
+    walls: tuple[Wall, ...] = ()
     config: dict[str, Any] = field(default_factory=dict)  # the config as given, for snapshots
 
     def __post_init__(self):
@@ -267,6 +301,21 @@ class Scene:
     @property
     def cos_thetas(self) -> np.ndarray:
         return np.array([s.cos_theta for s in self.spheres], dtype=float)
+
+    @property
+    def solid_cos_thetas(self) -> np.ndarray:
+        """cos(theta) of every solid: the spheres', then the walls'."""
+        return np.array([s.cos_theta for s in self.spheres] + [w.cos_theta for w in self.walls], dtype=float)
+
+    @property
+    def n_solids(self) -> int:
+        """Spheres and walls: the rows of a grid's signed distances (:meth:`phasefield.grid.Grid.distances`)."""
+        return len(self.spheres) + len(self.walls)
+
+    def solid_name(self, s: int) -> str:
+        """'sphere i' or 'wall k' for solid index ``s`` (spheres first)."""
+        n = len(self.spheres)
+        return f"sphere {s}" if s < n else f"wall {s - n}"
 
     @property
     def hysteresis(self) -> bool:

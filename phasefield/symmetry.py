@@ -143,14 +143,18 @@ def scene_mirrors(scene) -> Mirrors:
     """The mirrors a run of ``scene`` uses: none with ``grid.symmetry: false``; with
     ``grid.mirror_swaps: false``, only those that map every sphere onto itself (a plane that swaps
     two spheres forbids liquid moving from one to the other, the mode through which a pulled
-    symmetric bridge can break before its fold; sweeps drop such planes by default); with gravity, only
-    the planes that contain its direction."""
+    symmetric bridge can break before its fold; sweeps drop such planes by default); with walls, only the
+    planes that contain every wall's normal; with gravity, only the planes that contain its direction."""
     if not scene.grid.symmetry:
         return NO_MIRRORS
     m = detect_mirrors(scene)
     keep = list(range(len(m.axes)))
     if not scene.grid.mirror_swaps:
         keep = [k for k in keep if all(t == s for s, t in enumerate(m.permutations[k]))]
+    # a plane maps a wall onto itself only when the wall's normal lies in it (a wall on the plane itself
+    # would be mapped onto its other side)
+    for wall in getattr(scene, "walls", ()):
+        keep = [k for k in keep if abs(wall.normal[m.axes[k]]) <= 1e-12]
     gravity = getattr(scene, "gravity", None)
     if gravity is not None:
         # a plane is a symmetry of the hydrostatic energy only when g lies in it (g . normal = 0)

@@ -192,16 +192,27 @@ def _gradient(grid, phi, points, mirrors):
 
 
 def _neighbours(scene, s, reach):
+    """The other solids (spheres, then walls: solid n + k is wall k) within ``reach`` of sphere s."""
     c, r = scene.centers, scene.radii
     d = np.linalg.norm(c - c[s], axis=1) - r - r[s]
-    return [j for j in range(len(r)) if j != s and d[j] < reach]
+    near = [j for j in range(len(r)) if j != s and d[j] < reach]
+    walls = getattr(scene, "walls", ())
+    return near + [len(r) + k for k, w in enumerate(walls) if float(w.distance(c[s])) - r[s] < reach]
+
+
+def _solid_distance(scene, j, points):
+    """The signed distance of ``points`` to solid j (a sphere, or wall j - n)."""
+    n = len(scene.spheres)
+    if j >= n:
+        return scene.walls[j - n].distance(points)
+    return np.linalg.norm(points - scene.centers[j], axis=-1) - scene.radii[j]
 
 
 def _clear_of(scene, others, points, delta):
-    """True where ``points`` are more than ``delta`` outside every sphere in ``others``."""
+    """True where ``points`` are more than ``delta`` outside every solid in ``others``."""
     ok = np.ones(np.shape(points)[:-1], bool)
     for j in others:
-        ok &= np.linalg.norm(points - scene.centers[j], axis=-1) - scene.radii[j] > delta
+        ok &= _solid_distance(scene, j, points) > delta
     return ok
 
 
@@ -385,7 +396,7 @@ class _ShellSamples:
         self.ph = sample(grid, phi, pts, mirrors)
         self.dist = np.full(self.ph.shape, np.inf)
         for j in _neighbours(scene, s, 2 * R + deltas[-1]):
-            self.dist = np.minimum(self.dist, np.linalg.norm(pts - scene.centers[j], axis=-1) - scene.radii[j])
+            self.dist = np.minimum(self.dist, _solid_distance(scene, j, pts))
 
     def crossings(self, clearance):
         """alpha (n_az, K): the polar angle at which phi first changes from liquid to gas
@@ -721,9 +732,11 @@ class _Pressures:
         return max(cand, key=alignment)
 
     def face(self, i, j):
-        """Pressure of the body bridging spheres i and j."""
+        """Pressure of the body bridging spheres i and j (or sphere i and wall j - n, n spheres)."""
+        n = len(self.scene.spheres)
         for b in self.bodies:
-            if i in b["spheres"] and j in b["spheres"]:
+            held = b["spheres"] + [n + k for k in b.get("walls", ())]
+            if i in held and j in held:
                 return float(b["laplace_pressure"])
         return self.default
 
@@ -834,9 +847,20 @@ def contact_line_forces(scene, lines, surface_tension=None) -> np.ndarray:
 # --------------------------------------------------------------------------- #
 # section forces through the Laguerre cells                                    #
 # --------------------------------------------------------------------------- #
+def _wall_cuts(scene):
+    """For every wall k, (k, h_k): the plane d_k = h_k that closes the spheres' cells on the wall's side, at half
+    the smallest sphere-wall gap (so that it cuts no sphere and lies midway where a sphere is nearest)."""
+    walls = getattr(scene, "walls", ())
+    return [
+        (k, 0.5 * max(min(float(w.distance(sp.center)) - float(sp.radius) for sp in scene.spheres), 0.0))
+        for k, w in enumerate(walls)
+    ]
+
+
 def _face_contribution(scene, grid, phi, mirrors, i, j, dp, sigma, box, resolution, potential=None):
     """-int dp n dA + sigma oint t dl on the face of the power cells of i and j (n from i to j); with
-    ``potential`` (G(x) of gravity, a function of points) the pressure is dp - G(x) across the face."""
+    ``potential`` (G(x) of gravity, a function of points) the pressure is dp - G(x) across the face.  With
+    walls the face stops at each wall's cut (:func:`_wall_cuts`)."""
     c, r = scene.centers, scene.radii
     dvec = c[j] - c[i]
     dist = float(np.linalg.norm(dvec))
@@ -848,24 +872,60 @@ def _face_contribution(scene, grid, phi, mirrors, i, j, dp, sigma, box, resoluti
         # of the larger sphere's surface (1:10, gap 0.05: 0.004 from it), where the meniscus is hidden
         # by the diffuse wall; the section theorem holds on any plane, so cut the bridge mid-gap.
         t0 = 0.5 * (dist + r[i] - r[j])
-    o = c[i] + t0 * n
+    others = [k for k in range(len(r)) if k not in (i, j)]
+    cuts = _wall_cuts(scene)
+
+    def face(pts):
+        pw_i = np.sum((pts - c[i]) ** 2, axis=-1) - r[i] ** 2
+        inside = np.ones(pts.shape[:2], bool)
+        for k in others:
+            inside &= pw_i <= np.sum((pts - c[k]) ** 2, axis=-1) - r[k] ** 2
+        for k, cut in cuts:
+            inside &= scene.walls[k].distance(pts) >= cut
+        return inside, pw_i >= 0
+
+    return _section(scene, grid, phi, mirrors, c[i] + t0 * n, n, face, dp, sigma, box, resolution, potential)
+
+
+def _wall_face_contribution(scene, grid, phi, mirrors, i, k, dp, sigma, box, resolution, potential=None):
+    """The face of sphere i's cell on wall k's cut (:func:`_wall_cuts`), as :func:`_face_contribution` (n from
+    the sphere into the wall): the part of the cut plane where sphere i has the least power."""
+    c, r = scene.centers, scene.radii
+    wall = scene.walls[k]
+    cuts = dict(_wall_cuts(scene))
+    normal = np.asarray(wall.normal, float)
+    o = c[i] - (float(wall.distance(c[i])) - cuts[k]) * normal
+    others = [t for t in range(len(r)) if t != i]
+
+    def face(pts):
+        pw_i = np.sum((pts - c[i]) ** 2, axis=-1) - r[i] ** 2
+        inside = np.ones(pts.shape[:2], bool)
+        for t in others:
+            inside &= pw_i <= np.sum((pts - c[t]) ** 2, axis=-1) - r[t] ** 2
+        for q, cut in cuts.items():
+            if q != k:
+                inside &= scene.walls[q].distance(pts) >= cut
+        return inside, pw_i >= 0
+
+    return _section(scene, grid, phi, mirrors, o, -normal, face, dp, sigma, box, resolution, potential)
+
+
+def _section(scene, grid, phi, mirrors, o, n, face_of, dp, sigma, box, resolution, potential=None):
+    """-int (dp - G) n dA + sigma oint t dl over the part of the plane through ``o`` normal to ``n`` where
+    ``face_of(points)`` says (it returns (on the face, in the fluid)): the pressure's push on the face and the
+    pull of the liquid-gas curves crossing it."""
     e1, e2 = _frame(n)
     lo, hi = box
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]) - o
     if np.all(corners @ n > 0) or np.all(corners @ n < 0):
         return np.zeros(3)
     h = grid.spacing
-    others = [k for k in range(len(r)) if k not in (i, j)]
 
     def plane(u0, u1, v0, v1, step):
         u = np.arange(u0 + 0.5 * step, u1, step)
         v = np.arange(v0 + 0.5 * step, v1, step)
         pts = o + u[:, None, None] * e1 + v[None, :, None] * e2
-        pw_i = np.sum((pts - c[i]) ** 2, axis=-1) - r[i] ** 2
-        face = np.ones(pts.shape[:2], bool)
-        for k in others:
-            face &= pw_i <= np.sum((pts - c[k]) ** 2, axis=-1) - r[k] ** 2
-        return u, v, pts, face, pw_i >= 0
+        return (u, v, pts, *face_of(pts))
 
     uu, vv = corners @ e1, corners @ e2
     step = 2 * h
@@ -884,8 +944,9 @@ def _face_contribution(scene, grid, phi, mirrors, i, j, dp, sigma, box, resoluti
     area = float(np.sum(frac[face & fluid])) * step * step
     # with gravity, -int (dp - G) n dA = -dp A n + (int G dA) n
     lifted = 0.0 if potential is None else float(np.sum((frac * potential(pts))[face & fluid])) * step * step
-    # the liquid-gas curves, away from the walls (where only solid-liquid boundaries are)
-    away = face & _clear_of(scene, range(len(r)), pts, grid.wall_width)
+    # the liquid-gas curves, away from the solids (where only solid-liquid boundaries are)
+    n_solids = len(scene.spheres) + len(getattr(scene, "walls", ()))
+    away = face & _clear_of(scene, range(n_solids), pts, grid.wall_width)
     tvec = np.zeros(3)
     for cnt in skmeasure.find_contours(ph, 0.0, mask=away):
         p = (
@@ -962,6 +1023,10 @@ def section_forces(
             )
             f[i] += cij
             f[j] -= cij
+        for k in range(len(getattr(scene, "walls", ()))):
+            f[i] += _wall_face_contribution(
+                scene, grid, phi, mirrors, i, k, pressure.face(i, nsph + k), sigma, box, resolution, potential
+            )
     if gravity is not None:
         # the liquid of a sphere's cell is held by the sphere and its faces: its weight is the sphere's too
         f += np.outer(cell_liquid_volumes(scene, grid, phi, mirrors), gravity.vector)
@@ -994,8 +1059,8 @@ def sharp_surfaces(scene, lines, reflections, bodies, laplace_pressure, volume, 
     string), ``reflections`` the matrix taking each representative's vectors to the sphere's; ``bodies``
     as in ``Result.clusters`` (each ``volume``, ``spheres``, ``laplace_pressure``), or None for one body of
     ``volume`` at ``laplace_pressure``.  Returns one dict per body, ``{"liquid_gas_area_sharp": A}``: None
-    where a cap of the body is not resolved, a sphere is fully wet, or with gravity, whose pressure is not
-    uniform.
+    where a cap of the body is not resolved, a sphere is fully wet, the body wets a wall (no line is measured
+    on a wall), or with gravity, whose pressure is not uniform.
     """
     sigma = scene.surface_tension if surface_tension is None else surface_tension
     if bodies is None:
@@ -1024,8 +1089,8 @@ def sharp_surfaces(scene, lines, reflections, bodies, laplace_pressure, volume, 
                 caps[k].append((s, ln))
     c, radii = scene.centers, scene.radii
     for k, b in enumerate(bodies):
-        if k in broken or not caps[k] or b.get("volume") is None:
-            continue
+        if k in broken or not caps[k] or b.get("volume") is None or b.get("walls"):
+            continue  # (on a wall: its flat wetted patch has no measured contact line to close the surface)
         dp = pressure.default if b.get("laplace_pressure") is None else float(b["laplace_pressure"])
         centroid = c[sorted({s for s, _ in caps[k]})].mean(axis=0)
         area = 1.5 * dp / sigma * float(b["volume"])

@@ -3,7 +3,7 @@ r"""Measures of an equilibrium field: wetted areas, neck radii.
 All are functionals of the diffuse field on the grid, consistent with the
 energy that was minimised:
 
-* wetted area of sphere s: :math:`A_{wet,s} = \sum_c h^3 g_s(x_c)\,h(\phi_c)`
+* wetted area of sphere (or wall) s: :math:`A_{wet,s} = \sum_c h^3 g_s(x_c)\,h(\phi_c)`
   (its wall density times the liquid fraction), so that the wall energy is
   exactly :math:`-\sigma\sum_s\cos\theta_s A_{wet,s}`;
 * neck radius of a two-sphere bridge: where :math:`\phi = 0` on rays from the
@@ -25,9 +25,20 @@ def wetted_areas(scene, grid, phi, mirrors=NO_MIRRORS) -> np.ndarray:
     act = grid.active.astype(bool)
     hp = np.where(act, liquid_fraction(phi), 0.0)
     hp = hp * grid.cell_volume  # h^3, or the ring volumes of an axisymmetric grid
-    d = grid.distances(scene)
+    d = grid.distances(scene)[: len(scene.spheres)]
     reduced = np.array([float(np.sum(-geometry.solid_indicator_prime(ds, grid.wall_width) * hp)) for ds in d])
     return mirrors.symmetrize_scalars(reduced)
+
+
+def wall_wetted_areas(scene, grid, phi, mirrors=NO_MIRRORS) -> np.ndarray:
+    """A_wet,w of every wall of the full scene, as :func:`wetted_areas` (a mirror in use maps a wall onto
+    itself: the full area is the mirrors' factor times the reduced box's)."""
+    act = grid.active.astype(bool)
+    hp = np.where(act, liquid_fraction(phi), 0.0) * grid.cell_volume
+    d = grid.distances(scene)[len(scene.spheres) :]
+    return np.array(
+        [mirrors.factor * float(np.sum(-geometry.solid_indicator_prime(dw, grid.wall_width) * hp)) for dw in d]
+    )
 
 
 def sample(grid, phi, points, mirrors=NO_MIRRORS) -> np.ndarray:

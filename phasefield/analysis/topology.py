@@ -29,7 +29,7 @@ MORPHOLOGIES = {0: "free droplet", 1: "isolated drop", 2: "pendular ring", 3: "t
 
 
 def morphology(n_spheres: int) -> str:
-    """The name of a liquid body by the number of spheres it binds:
+    """The name of a liquid body by the number of solids (spheres and walls) it binds:
     free droplet (0), isolated drop (1), pendular ring (2), trimer (3), cluster (4 or more)."""
     return MORPHOLOGIES.get(n_spheres, "cluster")
 
@@ -39,8 +39,9 @@ def body_labels(scene, grid, phi):
 
     ``core`` labels the body cells (0 = none, b + 1 = body b): the liquid cells (phi > 0, psi > 1/2)
     after a morphological opening, grouped by the components of their dilation, so that two cores
-    one cell apart are one body; ``wets[b]`` is the sorted list of spheres body b wets (a core cell
-    within 3 interface widths + 2 cells of the sphere's surface).  The cheap part of
+    one cell apart are one body; ``wets[b]`` is the sorted list of solids body b wets (a core cell
+    within 3 interface widths + 2 cells of the solid's surface; solid indices as the grid's distances
+    have them: the spheres, then the walls).  The cheap part of
     :func:`body_regions`, for a test that needs only which spheres are bound together.
     """
     act = grid.active.astype(bool)
@@ -68,7 +69,7 @@ def body_labels(scene, grid, phi):
     labels[box] = inner
     reach = 3.0 * grid.interface_width + 2.0 * grid.spacing
     d = grid.distances(scene)
-    wets = [[s for s in range(len(scene.spheres)) if np.any(d[s][box][inner == b + 1] < reach)] for b in range(n)]
+    wets = [[s for s in range(len(d)) if np.any(d[s][box][inner == b + 1] < reach)] for b in range(n)]
     return labels, wets
 
 
@@ -109,7 +110,9 @@ def body_regions(scene, grid, phi):
 
 
 def liquid_bodies(scene, grid, phi, mirrors=NO_MIRRORS) -> list[dict]:
-    """[{"volume": V_b, "spheres": [indices], "morphology": name}, ...] of the full scene, largest body first.
+    """[{"volume": V_b, "spheres": [indices], "morphology": name}, ...] of the full scene, largest body first
+    (and ``walls``, the walls it wets, in a scene with walls; the morphology counts the solids it binds:
+    a body between a sphere and a wall is a pendular ring).
 
     On a reduced (mirror) box, a body that touches a mirror plane is joined to
     its image across it; every other image is a body of its own.  A body
@@ -121,23 +124,26 @@ def liquid_bodies(scene, grid, phi, mirrors=NO_MIRRORS) -> list[dict]:
     if regions is None:
         return []
     bodies = []
-    images = mirrors.images(len(scene.spheres), with_axes=True)
+    n = len(scene.spheres)
+    images = mirrors.images(n, with_axes=True)
     for b in range(len(volumes)):
         cells = labels == b + 1
         touched = frozenset(a for a in mirrors.axes if np.any(np.take(cells, 0, axis=a)))
         full = {}
         for _, perm, axes in images:
             key = axes - touched  # images differing by touched planes are one body
-            full.setdefault(key, set()).update(perm[s] for s in wets[b])
-        for spheres in full.values():
-            bodies.append(
-                {
-                    "volume": float(volumes[b]) * 2 ** len(touched),
-                    "spheres": sorted(spheres),
-                    "morphology": morphology(len(spheres)),
-                    "region": b,
-                }
-            )
+            # a mirror in use maps every wall onto itself (phasefield.symmetry)
+            full.setdefault(key, set()).update(perm[s] if s < n else s for s in wets[b])
+        for solids in full.values():
+            body = {
+                "volume": float(volumes[b]) * 2 ** len(touched),
+                "spheres": sorted(s for s in solids if s < n),
+                "morphology": morphology(len(solids)),
+                "region": b,
+            }
+            if getattr(scene, "walls", ()):
+                body["walls"] = sorted(s - n for s in solids if s >= n)
+            bodies.append(body)
     bodies.sort(key=lambda x: -x["volume"])
     return bodies
 

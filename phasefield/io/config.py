@@ -47,6 +47,7 @@ from ..scene import (
     SolverSettings,
     Sphere,
     SweepSettings,
+    Wall,
 )
 
 __all__ = [
@@ -69,7 +70,7 @@ MAX_OVERLAP = 0.05
 
 #: The keys of a scene, of its ``sweep`` block, of each sphere and of ``liquid`` (``grid`` and ``solver``
 #: keys are those of :data:`GRID_SPEC` and :data:`SOLVER_SPEC`).
-SCENE_KEYS = ("spheres", "liquid", "surface_tension", "grid", "solver", "sweep", "accuracy", "gravity")
+SCENE_KEYS = ("spheres", "walls", "liquid", "surface_tension", "grid", "solver", "sweep", "accuracy", "gravity")
 SWEEP_KEYS = (
     "move",
     "direction",
@@ -89,6 +90,8 @@ _TOP_REQUIRED = ("spheres", "liquid")
 # spheres decides the answer, so a forgotten angle must not silently mean 0.
 SPHERE_KEYS = ("center", "radius", "contact_angle")
 LIQUID_KEYS = ("volume", "pressure", "initial", "ring_volumes")
+# as for a sphere, a wall's angle is required
+WALL_KEYS = ("point", "normal", "contact_angle")
 GRAVITY_KEYS = ("acceleration", "density", "reference_point")
 _GRAVITY_REQUIRED = ("acceleration", "density")
 
@@ -452,6 +455,39 @@ def _check_overlaps(spheres: Sequence[Sphere]) -> None:
     )
 
 
+def _parse_walls(value: Any, spheres: Sequence[Sphere]) -> tuple[Wall, ...]:
+    """``walls``: a list of flat walls, each a point of its surface, its normal (not zero; made a unit
+    vector, pointing into the fluid) and its contact angle; every sphere on the fluid side of every wall,
+    overlapping it by at most :data:`MAX_OVERLAP` of its radius."""
+    if value is None:
+        return ()
+    if isinstance(value, Mapping) or not isinstance(value, (list, tuple)):
+        raise ConfigError("walls", f"expected a list of walls, got {_describe(value)}")
+    walls = []
+    for k, entry in enumerate(value):
+        field = f"walls[{k}]"
+        block = _mapping(entry, field)
+        _check_keys(block, field, WALL_KEYS, required=WALL_KEYS)
+        point = _parse_center(block["point"], f"{field}.point")
+        normal = np.array(_parse_center(block["normal"], f"{field}.normal"))
+        length = float(np.linalg.norm(normal))
+        if length == 0.0:
+            raise ConfigError(f"{field}.normal", "is zero: give the wall's normal, pointing into the fluid")
+        normal = tuple(float(c) for c in normal / length)
+        angle = number(ge=0, le=180, unit="degrees")(block["contact_angle"], f"{field}.contact_angle")
+        wall = Wall(point=point, normal=normal, contact_angle=angle)
+        for i, sp in enumerate(spheres):
+            gap = float(wall.distance(sp.center)) - sp.radius
+            if gap < -MAX_OVERLAP * sp.radius - 1e-9 * sp.radius:
+                raise ConfigError(
+                    field,
+                    f"spheres[{i}] reaches {_fmt(-gap)} into the wall, more than {MAX_OVERLAP:.0%} of its radius "
+                    f"(the wall's normal points into the fluid, towards the spheres)",
+                )
+        walls.append(wall)
+    return tuple(walls)
+
+
 def _parse_liquid(value: Any) -> tuple[float | None, float | None, str, tuple[float, ...] | None]:
     """``(volume, pressure, initial, ring_volumes)``: exactly one of volume and pressure set; the initial
     morphology (:mod:`phasefield.initial`), and the volume of each ring of a ``rings`` start at fixed
@@ -591,6 +627,7 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
         raise ConfigError(origin, f"expected a mapping with keys {', '.join(SCENE_KEYS)}, got {_describe(raw)}")
     _check_keys(raw, "", SCENE_KEYS, required=_TOP_REQUIRED)
     spheres = _parse_spheres(raw["spheres"])
+    walls = _parse_walls(raw.get("walls"), spheres)
     volume, pressure, initial, ring_volumes = _parse_liquid(raw["liquid"])
     surface_tension = number(gt=0)(raw.get("surface_tension", 1.0), "surface_tension")
     grid = _parse_settings(raw.get("grid"), "grid", GRID_SPEC, GridSettings)
@@ -601,10 +638,12 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
             sweep.unit_directions(np.array([s.center for s in spheres]))
         except ValueError as exc:
             raise ConfigError("sweep.direction", str(exc)) from None
-    _check_hysteresis(spheres, sweep)
+    _check_hysteresis(spheres, sweep, walls)
     accuracy = _parse_accuracy(raw.get("accuracy"), raw.get("grid"), sweep)
     gravity = _parse_gravity(raw.get("gravity"), spheres)
-    grid = _resolve_axisymmetric(grid, raw.get("grid"), accuracy, spheres, solver, sweep, volume, initial, gravity)
+    grid = _resolve_axisymmetric(
+        grid, raw.get("grid"), accuracy, spheres, solver, sweep, volume, initial, gravity, walls
+    )
     if sweep is not None and sweep.extrapolate_rupture:
         if not (grid.axisymmetric and len(spheres) == 2):
             raise ConfigError(
@@ -629,6 +668,7 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
         sweep=sweep,
         accuracy=accuracy,
         gravity=gravity,
+        walls=walls,
         # A copy, so that later edits of the caller's dict cannot change what the scene was built from.
         config=copy.deepcopy(dict(raw)),
     )
@@ -637,9 +677,9 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
 _RESOLUTION_KEYS = ("spacing", "interface_width", "cells_per_meniscus", "cells_per_width")
 
 
-def _check_hysteresis(spheres, sweep) -> None:
+def _check_hysteresis(spheres, sweep, walls=()) -> None:
     """Contact-angle hysteresis acts along a path (a sweep), and is solved for lines of one angle each: the
-    axisymmetric lines of two spheres (:mod:`phasefield.studies.hysteresis`)."""
+    axisymmetric lines of two spheres, without walls (:mod:`phasefield.studies.hysteresis`)."""
     for i, sp in enumerate(spheres):
         if not sp.hysteresis:
             continue
@@ -649,6 +689,12 @@ def _check_hysteresis(spheres, sweep) -> None:
                 field,
                 "contact-angle hysteresis pins a contact line where an earlier state left it: it needs a sweep "
                 "(a static state has no history; give one angle)",
+            )
+        if walls:
+            raise ConfigError(
+                field,
+                "contact-angle hysteresis is solved for two spheres without walls (the line on a wall is not "
+                "pinned): drop the walls, or give one angle",
             )
         if len(spheres) != 2:
             raise ConfigError(
@@ -697,24 +743,25 @@ def axisymmetric_choice(grid_block: Any, accuracy: Any) -> bool | str:
 
 
 def _resolve_axisymmetric(
-    grid: GridSettings, grid_block, accuracy, spheres, solver, sweep, volume, initial="auto", gravity=None
+    grid: GridSettings, grid_block, accuracy, spheres, solver, sweep, volume, initial="auto", gravity=None, walls=()
 ) -> GridSettings:
     """``grid`` with ``axisymmetric`` a bool, checked: true must pass :func:`_check_axisymmetric`
     (coaxial spheres, L-BFGS, a sweep along the axis that stops at the rupture), and "auto"
     (:func:`axisymmetric_choice`) becomes true where it passes, else false."""
     if axisymmetric_choice(grid_block, accuracy) != AXISYMMETRIC_AUTO:
         if grid.axisymmetric:
-            _check_axisymmetric(spheres, solver, sweep, volume, initial, gravity)
+            _check_axisymmetric(spheres, solver, sweep, volume, initial, gravity, walls)
         return grid
     try:
-        _check_axisymmetric(spheres, solver, sweep, volume, initial, gravity)
+        _check_axisymmetric(spheres, solver, sweep, volume, initial, gravity, walls)
     except ConfigError:
         return dataclasses.replace(grid, axisymmetric=False)
     return dataclasses.replace(grid, axisymmetric=True)
 
 
-def _check_axisymmetric(spheres, solver, sweep, volume, initial="auto", gravity=None) -> None:
-    """grid.axisymmetric needs coaxial spheres and the L-BFGS solver; gravity, if any, along their axis;
+def _check_axisymmetric(spheres, solver, sweep, volume, initial="auto", gravity=None, walls=()) -> None:
+    """grid.axisymmetric needs coaxial spheres (or one sphere and walls) and the L-BFGS solver; walls, if
+    any, normal to the axis; gravity, if any, along it;
     a sweep must keep the spheres on their axis, and at fixed volume stop at the rupture (the (r, z) grid
     holds one volume for all the liquid, not one per piece); its start is the auto lens (with two spheres
     every start is that lens: one pair, one ring, no pore)."""
@@ -726,10 +773,17 @@ def _check_axisymmetric(spheres, solver, sweep, volume, initial="auto", gravity=
         )
     frame = coaxial_frame(
         SimpleNamespace(
-            centers=np.array([s.center for s in spheres], float), radii=np.array([s.radius for s in spheres], float)
+            centers=np.array([s.center for s in spheres], float),
+            radii=np.array([s.radius for s in spheres], float),
+            walls=walls,
         )
     )
     if frame is None:
+        if walls:
+            raise ConfigError(
+                "grid.axisymmetric",
+                "needs the sphere centres on one line normal to every wall (the walls' normals along it)",
+            )
         raise ConfigError("grid.axisymmetric", "needs at least two spheres whose centres lie on one line")
     if solver.method != "lbfgs":
         raise ConfigError("grid.axisymmetric", f"runs with solver.method 'lbfgs', not {solver.method!r}")
@@ -781,6 +835,7 @@ def check_scene(scene: Scene) -> None:
                 scene.volume,
                 scene.initial_morphology,
                 scene.gravity,
+                scene.walls,
             )
             object.__setattr__(scene, "grid", grid)
         return
@@ -855,6 +910,7 @@ def scene_to_config(scene: Scene) -> dict[str, Any]:
         **({"sweep": _sweep_config(scene.sweep)} if scene.sweep is not None else {}),
         **({"accuracy": scene.accuracy} if scene.accuracy is not None else {}),
         **({"gravity": _gravity_config(scene.gravity)} if scene.gravity is not None else {}),
+        **({"walls": [w.config() for w in scene.walls]} if scene.walls else {}),
     }
 
 
