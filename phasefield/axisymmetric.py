@@ -37,7 +37,7 @@ import numpy as np
 from . import calibration, geometry, kernels
 from . import grid as gridmod
 from .analysis import measures
-from .discrete import DIAGONAL_FLOOR, free_energy
+from .discrete import DIAGONAL_FLOOR, wall_forces_from_weight, free_energy
 from .errors import ConfigError
 from .geometry import CoaxialFrame, coaxial_frame  # noqa: F401  (the frame of every (r, z) run)
 from .initial import InitialLiquid
@@ -89,15 +89,19 @@ class AxisymmetricGrid:
         return (np.arange(self.shape[0]) + 0.5) * h, self.z0 + (np.arange(self.shape[1]) + 0.5) * h
 
     def distances(self, scene) -> np.ndarray:
-        """Signed distances to every sphere of the canonical ``scene``, shape (n_spheres, nr, nz)."""
+        """Signed distances to every solid of the canonical ``scene``, shape (n_solids, nr, nz): the spheres,
+        then the walls (normal to the axis: d = n_z (z - z_w))."""
         key = tuple((float(s.center[2]), float(s.radius)) for s in scene.spheres)
+        planes = tuple((float(w.point[2]), float(w.normal[2])) for w in getattr(scene, "walls", ()))
         cached = self.__dict__.get("_distances")
-        if cached is not None and cached[0] == key:
+        if cached is not None and cached[0] == (key, planes):
             return cached[1]
         r, z = self.axes()
-        d = np.stack([np.hypot(r[:, None], z[None, :] - c) - a for c, a in key])
+        rows = [np.hypot(r[:, None], z[None, :] - c) - a for c, a in key]
+        rows += [np.broadcast_to(nz * (z[None, :] - zw), (len(r), len(z))) for zw, nz in planes]
+        d = np.stack(rows)
         d.setflags(write=False)  # shared by every caller of this grid
-        self._distances = (key, d)
+        self._distances = ((key, planes), d)
         return d
 
     def liquid_at_boundary(self, phi, mirrors=NO_MIRRORS, layers=2, threshold=-0.9) -> np.ndarray:
@@ -181,7 +185,9 @@ def _lens_sample(canonical, reach, n=160):
     r = (np.arange(int(np.ceil(r_lim / step)) + 1) + 0.5) * step
     z = lo[2] + np.arange(int(np.ceil((hi[2] - lo[2]) / step)) + 1) * step
     R, Z = np.meshgrid(r, z, indexing="ij")
-    d = np.stack([np.hypot(R, Z - s.center[2]) - s.radius for s in canonical.spheres])
+    rows = [np.hypot(R, Z - s.center[2]) - s.radius for s in canonical.spheres]
+    rows += [w.normal[2] * (Z - w.point[2]) for w in getattr(canonical, "walls", ())]
+    d = np.stack(rows)
     q = liquid.level(d)
     return R, Z, (q < 0) & (d.min(axis=0) > 0), step
 
@@ -208,7 +214,14 @@ def initial_box(canonical, h, eps, reach):
     wall = canonical.grid.solid_margin * eps
     extent = max(float(R[mask].max()), float(Z[mask].max() - Z[mask].min()))
     pad = canonical.grid.box_margin * eps + 0.15 * extent + step + 2 * h
-    return (float(R[mask].max()) + wall + pad, float(Z[mask].min()) - wall - pad, float(Z[mask].max()) + wall + pad)
+    z_lo, z_hi = float(Z[mask].min()) - wall - pad, float(Z[mask].max()) + wall + pad
+    # nothing lies deeper in a wall than its diffuse layer: the box stops there
+    for w in getattr(canonical, "walls", ()):
+        if w.normal[2] > 0:
+            z_lo = max(z_lo, w.point[2] - wall - 2 * h)
+        else:
+            z_hi = min(z_hi, w.point[2] + wall + 2 * h)
+    return (float(R[mask].max()) + wall + pad, z_lo, z_hi)
 
 
 def initial_field(canonical, g: AxisymmetricGrid, reach) -> np.ndarray:
@@ -399,6 +412,20 @@ class AxisymmetricProblem:
                 for s in self.scene.spheres
             ]
         )
+
+    def wall_forces(self, phi, dp) -> np.ndarray:
+        """The force on every wall (normal to the axis), (n_walls, 3) along the axis of ``frame``: the
+        virtual work of :meth:`phasefield.discrete.DiscreteProblem.wall_forces` on the rings."""
+        if not getattr(self.scene, "walls", ()):
+            return np.zeros((0, 3))
+        g, m = self.grid, self.model
+        weight = np.zeros(g.shape)
+        kernels.axisym_psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, float(dp), weight)
+        if self._potential is not None:
+            weight += np.where(g.active.astype(bool), g.cell_volume * self._potential * liquid_fraction(phi), 0.0)
+        axial = wall_forces_from_weight(self.scene, g, phi, weight, g.cell_volume, m.surface_tension)[:, 2]
+        axis = self.frame.axis if self.frame is not None else np.array([0.0, 0.0, 1.0])
+        return np.outer(axial, axis).reshape(-1, 3)
 
     def forces(self, phi, dp) -> np.ndarray:
         """Force vectors (n_spheres, 3): the axial force along the axis of ``frame``."""
@@ -637,6 +664,8 @@ class AxisymmetricResult:
     axial_forces: np.ndarray  # (n_spheres,), along frame.axis
     neck_radii: dict  # {(i, j): radius or None} for neighbouring spheres along the axis
     wetted_areas: np.ndarray
+    wall_forces: np.ndarray  # (n_walls, 3), in scene coordinates
+    wall_wetted_areas: np.ndarray  # (n_walls,)
     energy_monotone: bool
     frame: CoaxialFrame
     grid: AxisymmetricGrid
@@ -704,7 +733,7 @@ def relax_coaxial(
     t0 = time.perf_counter()
     frame = coaxial_frame(scene)
     if frame is None:
-        raise ConfigError("grid.axisymmetric", "the sphere centres do not lie on one line")
+        raise ConfigError("grid.axisymmetric", "the sphere centres do not lie on one line normal to every wall")
     canonical = frame.canonical(scene)
     h, eps = gridmod.resolve_resolution(scene)
     if spacing is not None or interface_width is not None:
@@ -786,6 +815,8 @@ def relax_coaxial(
         axial_forces=axial,
         neck_radii=necks,
         wetted_areas=measures.wetted_areas(canonical, g, phi),
+        wall_forces=AxisymmetricProblem(canonical, g, model, frame).wall_forces(phi, res.laplace_pressure),
+        wall_wetted_areas=measures.wall_wetted_areas(canonical, g, phi),
         energy_monotone=bool(res.energy_monotone),
         frame=frame,
         grid=g,

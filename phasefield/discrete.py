@@ -197,7 +197,7 @@ class DiscreteProblem:
         if m.gravity is not None:
             local = local - self.potential()
         weight = a0 + local * (a1 - a0)  # A_c at the local pressure: A(1) - A(0) = -h^3 h(phi)
-        return _wall_forces(self.scene, g, phi, weight, g.spacing**3, m.surface_tension, self.mirrors)
+        return wall_forces_from_weight(self.scene, g, phi, weight, g.spacing**3, m.surface_tension, self.mirrors)
 
     def diagonal_scale(self) -> np.ndarray:
         r"""A diagonal of the Hessian of Omega_h at the bulk (phi = +-1):
@@ -243,7 +243,7 @@ def _cell_pressures(dp, regions, shape):
     return np.asarray(dp, float)[regions]
 
 
-def _wall_forces(scene, grid, phi, weight, cell_volume, surface_tension, mirrors=NO_MIRRORS) -> np.ndarray:
+def wall_forces_from_weight(scene, grid, phi, weight, cell_volume, surface_tension, mirrors=NO_MIRRORS) -> np.ndarray:
     """The wall forces of :meth:`DiscreteProblem.wall_forces` from ``weight`` = A_c on ``grid`` (3-D, or the
     (r, z) grid with ``cell_volume`` its ring volumes, whose forces are axial: walls normal to the axis)."""
     act = grid.active.astype(bool)

@@ -509,6 +509,7 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
         res,
         forces=res.forces,
         areas=res.wetted_areas,
+        walls=_wall_entries(res.wall_forces, res.wall_wetted_areas),
         constraint=None,
         settings=settings,
         warnings=list(res.warnings),

@@ -480,7 +480,17 @@ def initial_box(scene, h, eps, liquid, sample=None):
     lo, hi = sample.bounds(region)
     extent = np.subtract(*sample.bounds(mask)[::-1])
     pad = scene.grid.box_margin * eps + 0.15 * extent.max() + cell + 2 * h
-    return lo - pad, hi + pad
+    lo, hi = lo - pad, hi + pad
+    # nothing lies deeper in a wall than its diffuse layer: the box stops there (walls normal to an axis)
+    for w in getattr(scene, "walls", ()):
+        a = int(np.argmax(np.abs(w.normal)))
+        if abs(w.normal[a]) < 1.0 - 1e-12:
+            continue
+        if w.normal[a] > 0:
+            lo[a] = max(lo[a], w.point[a] - wall - 2 * h)
+        else:
+            hi[a] = min(hi[a], w.point[a] + wall + 2 * h)
+    return lo, hi
 
 
 def initial_field(scene, grid: Grid, liquid) -> np.ndarray:
