@@ -563,6 +563,11 @@ def neck_radius(canonical, g, phi, i, j) -> float | None:
         [(canonical.spheres[i].center[2], canonical.radii[i]), (canonical.spheres[j].center[2], canonical.radii[j])]
     )
     zm = zi + ri + 0.5 * ((zj - zi) - ri - rj)
+    return _contour_radius_at(g, phi, zm)
+
+
+def _contour_radius_at(g, phi, zm) -> float | None:
+    """The radius of the phi = 0 contour at height ``zm`` (None without liquid on the axis there)."""
     # phi along r at z = zm, linear in z between two columns (gas outside the box): bilinear sampling
     # (:func:`sample`) is linear in r between cell centres and flat inside the first, so the first zero of
     # this piecewise-linear profile is the contour's radius
@@ -584,6 +589,22 @@ def neck_radius(canonical, g, phi, i, j) -> float | None:
     if tail <= 0:
         return float((nr - 0.5) * h + 0.25 * h * col[-1] / (col[-1] - tail))
     return None
+
+
+def wall_neighbours(canonical, k) -> list[int]:
+    """The sphere nearest wall k along the axis (the one a bridge to the wall can reach without crossing
+    another sphere), as a list."""
+    w = canonical.walls[k]
+    gaps = [w.normal[2] * (s.center[2] - w.point[2]) - s.radius for s in canonical.spheres]
+    return [int(np.argmin(gaps))] if gaps else []
+
+
+def wall_neck_radius(canonical, g, phi, i, k) -> float | None:
+    """Radius of the phi = 0 contour in the plane midway between sphere i's surface and wall k (as
+    :func:`neck_radius`)."""
+    w, s = canonical.walls[k], canonical.spheres[i]
+    surface = s.center[2] - w.normal[2] * s.radius  # the sphere's point nearest the wall
+    return _contour_radius_at(g, phi, 0.5 * (surface + w.point[2]))
 
 
 def _revolved_box(res):
@@ -804,6 +825,9 @@ def relax_coaxial(
     # (phasefield.equilibrium), from res.converged and res.energy_monotone
     axial = np.asarray(res.forces) @ frame.axis
     necks = {p: neck_radius(canonical, g, phi, *p) for p in neighbour_pairs(canonical)}
+    for k, w in enumerate(getattr(canonical, "walls", ())):
+        for i in wall_neighbours(canonical, k):
+            necks[(i, -(k + 1))] = wall_neck_radius(canonical, g, phi, i, k)
     return AxisymmetricResult(
         converged=bool(res.converged),
         reason=res.reason,

@@ -435,7 +435,9 @@ def format_sweep_summary(data: dict[str, Any], out: Path | None = None) -> str:
     lines = [f"sweep:             {len(steps)} relaxed states in {data.get('wall_time_s', 0.0):.1f} s"]
     for e in data.get("events") or []:
         lines.append(
-            f"  {e['type']:<12s} {e['what']:<14s} spheres {e['spheres']} at displacement "
+            f"  {e['type']:<12s} {e['what']:<14s} spheres {e['spheres']}"
+            + (f" walls {e['walls']}" if e.get("walls") else "")
+            + " at displacement "
             f"{e['displacement']:.6g} (step {e['step']})"
         )
     rup = data.get("rupture_displacement")
@@ -558,9 +560,9 @@ def format_duration(seconds: Any) -> str:
     return f"{hours} h {minutes:02d} min {secs:02d} s" if hours else f"{minutes} min {secs:02d} s"
 
 
-def _force_table(spheres: list[dict[str, Any]]) -> list[str]:
-    """One line per sphere: force components and magnitude."""
-    lines = [f"  {'sphere':>6} {'Fx':>12} {'Fy':>12} {'Fz':>12} {'|F|':>12}"]
+def _force_table(spheres: list[dict[str, Any]], what: str = "sphere") -> list[str]:
+    """One line per sphere (or wall): force components and magnitude."""
+    lines = [f"  {what:>6} {'Fx':>12} {'Fy':>12} {'Fz':>12} {'|F|':>12}"]
     for index, sphere in enumerate(spheres):
         force = sphere.get("force") or []
         if len(force) == 3 and all(isinstance(c, (int, float)) for c in force):
@@ -570,6 +572,12 @@ def _force_table(spheres: list[dict[str, Any]]) -> list[str]:
             cells = [f"{'n/a':>12}"] * 4
         lines.append(f"  {index:>6} " + " ".join(cells))
     return lines
+
+
+def _walls_phrase(scene) -> str:
+    """', 1 wall' (or none) for the summary's first line."""
+    k = len(getattr(scene, "walls", ()))
+    return f", {k} wall{'s' if k != 1 else ''}" if k else ""
 
 
 def _grid_line(settings: Any) -> str:
@@ -607,7 +615,8 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
         else f"NOT converged after {iterations} iterations"
     )
     lines = [
-        f"phasefield {phasefield_version()}: {n} sphere{'s' if n != 1 else ''}, {mode}, method {scene.solver.method}",
+        f"phasefield {phasefield_version()}: {n} sphere{'s' if n != 1 else ''}{_walls_phrase(scene)}, {mode}, "
+        f"method {scene.solver.method}",
         f"status:            {status}",
         f"wall time:         {format_duration(data.get('wall_time_s'))}",
         f"grid:              {_grid_line(data.get('settings'))}",
@@ -625,11 +634,18 @@ def format_summary(data: dict[str, Any], scene: Scene, out: Path | None = None) 
     if len(clusters) > 1:
         lines.append(f"liquid clusters:   {len(clusters)}")
         for k, cluster in enumerate(clusters):
-            lines.append(f"  cluster {k}: volume {_num(cluster.get('volume'))}, spheres {cluster.get('spheres', [])}")
+            on_walls = f", walls {cluster['walls']}" if cluster.get("walls") else ""
+            lines.append(
+                f"  cluster {k}: volume {_num(cluster.get('volume'))}, spheres {cluster.get('spheres', [])}{on_walls}"
+            )
     spheres = data.get("spheres") or []
     if spheres:
         lines.append("forces on the spheres:")
         lines.extend(_force_table(spheres))
+    walls = data.get("walls") or []
+    if walls:
+        lines.append("forces on the walls:")
+        lines.extend(_force_table(walls, "wall"))
     stab = data.get("stability")
     if isinstance(stab, dict) and stab.get("skipped"):
         lines.append(f"stability:         not tested ({stab['skipped']})")

@@ -620,6 +620,14 @@ def _measured_result(
                 else:
                     r = measures.neck_radius(scene, g, phi, i, j, mirrors=mirrors)
                 bridges.append({"spheres": [i, j], "neck_radius": r})
+        for i in ss:
+            for k in b.get("walls", ()):
+                # a sphere and a wall: the neck in the plane midway between them, parallel to the wall
+                if necks is not None:
+                    r = necks.get((i, -(k + 1)))
+                else:
+                    r = measures.wall_neck_radius(scene, g, phi, i, k, mirrors=mirrors)
+                bridges.append({"spheres": [i], "walls": [k], "neck_radius": r})
     if not bodies and (scene.volume or 0.0) > 0:
         suggest = gridmod.meniscus_length(scene) / RESOLVING_CELLS_PER_MENISCUS
         warnings.append(
@@ -773,7 +781,7 @@ def _resolution_warnings(scene, bridges, bodies, laplace_pressure, eps, cells_pe
                 "equilibrium may be unstable to the liquid escaping sideways, which the symmetry "
                 "forbids; check with grid.symmetry: false"
             )
-        if any(not b["spheres"] for b in bodies):
+        if any(not b["spheres"] and not b.get("walls") for b in bodies):
             warnings.append(
                 "free droplets under mirror symmetry come in mirror-image copies the full scene "
                 "need not have; check with grid.symmetry: false"

@@ -94,6 +94,28 @@ class Wall:
         }
 
 
+def solid_ids(entry) -> list[int]:
+    """The solids an entry of a result (a body of ``Result.clusters``, a bridge, an event) names, as sorted
+    ids: sphere i is i, wall k is -(k + 1), so that one set holds both without knowing how many spheres
+    there are."""
+    return sorted(list(entry["spheres"]) + [-(k + 1) for k in entry.get("walls", ())])
+
+
+def solids_entry(ids) -> dict:
+    """``{"spheres": [...]}`` (and ``"walls": [...]`` where a wall is among them) of the ids of
+    :func:`solid_ids`."""
+    out = {"spheres": sorted(s for s in ids if s >= 0)}
+    walls = sorted(-s - 1 for s in ids if s < 0)
+    if walls:
+        out["walls"] = walls
+    return out
+
+
+def solids_label(ids) -> str:
+    """'0,1' for spheres 0 and 1, 'w0' for wall 0: the ids of :func:`solid_ids` as the CSV tables write them."""
+    return ",".join(str(s) if s >= 0 else f"w{-s - 1}" for s in sorted(ids, key=lambda s: (s < 0, abs(s))))
+
+
 @dataclass(frozen=True)
 class GridSettings:
     """Discretisation.  ``None`` means "choose from the scene" (see

@@ -58,9 +58,25 @@ def neck_radius(scene, grid, phi, i, j, n_dirs=16, mirrors=NO_MIRRORS) -> float 
     axis = (cj - ci) / dist
     gap = dist - ri - rj
     mid = ci + axis * (ri + 0.5 * gap)
+    return _contour_radius(grid, phi, mid, axis, n_dirs, mirrors)
+
+
+def wall_neck_radius(scene, grid, phi, i, k, n_dirs=16, mirrors=NO_MIRRORS) -> float | None:
+    """Radius of the phi = 0 contour about the normal through sphere i's centre, in the plane parallel to
+    wall k midway between the sphere's surface and the wall (None if no liquid on that normal)."""
+    wall = scene.walls[k]
+    normal = np.asarray(wall.normal, float)
+    c = scene.centers[i]
+    gap = float(wall.distance(c)) - scene.radii[i]
+    mid = c - normal * (scene.radii[i] + 0.5 * gap)
+    return _contour_radius(grid, phi, mid, normal, n_dirs, mirrors)
+
+
+def _contour_radius(grid, phi, mid, axis, n_dirs, mirrors) -> float | None:
+    """The mean radius of the phi = 0 contour about ``mid`` in the plane normal to ``axis`` (None when
+    phi <= 0 at ``mid``, or a ray meets no gas)."""
     if sample(grid, phi, mid[None, :], mirrors)[0] <= 0:
         return None
-    # an orthonormal pair spanning the mid-plane
     a = np.array([1.0, 0, 0]) if abs(axis[0]) < 0.9 else np.array([0, 1.0, 0])
     e1 = np.cross(axis, a)
     e1 /= np.linalg.norm(e1)

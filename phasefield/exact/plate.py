@@ -123,3 +123,54 @@ def bridge_sphere_plate(volume, gap, theta_sphere, theta_plate, radius=1.0, step
         neck_radius=float(np.min(r)),
         force_spread=float(np.ptp(first)),
     )
+
+
+def _residual(y, volume, th_s, th_p, radius):
+    """The two conditions of a bridge (the angle at the sphere, the volume) at y = (r0, gap, dp / 10)."""
+    out = _shoot(y[0], 10.0 * y[2], y[1], th_s, th_p, radius)
+    return None if out is None else np.array([out[3], (out[4] - volume) / volume])
+
+
+def _corrected(y_pred, t, volume, th_s, th_p, radius):
+    """The bridge nearest the prediction ``y_pred`` on the hyperplane normal to the tangent ``t`` (the
+    corrector of pseudo-arclength continuation), or None."""
+
+    def f(y):
+        r = _residual(y, volume, th_s, th_p, radius)
+        return [1.0, 1.0, 1.0] if r is None else [r[0], r[1], float((y - y_pred) @ t)]
+
+    y, _, ier, _ = fsolve(f, y_pred, full_output=True, xtol=1e-13)
+    return y if ier == 1 and max(abs(v) for v in f(y)) <= 1e-10 else None
+
+
+def plate_rupture(volume, theta_sphere, theta_plate, radius=1.0, start_gap=0.02, tol=1e-7) -> float:
+    r"""The rupture gap of a sphere-plate bridge of fixed ``volume`` pulled off the plate: the fold of the
+    family (the largest gap at which a bridge exists), where the bridge at fixed volume loses its stability
+    (no mirror symmetry leaves an earlier mode, as between two equal spheres).
+
+    Neither the gap, the contact radius :math:`r_0` nor the pressure is monotonic along the family, so it
+    is followed by pseudo-arclength continuation in :math:`y = (r_0, D, \Delta p/10)` from the bridge at
+    ``start_gap`` (:func:`bridge_sphere_plate`); where the gap starts to fall the continuation goes back to
+    the last point before its maximum with a step ten times smaller, until the step is below ``tol``."""
+    ths, thp = math.radians(theta_sphere), math.radians(theta_plate)
+    b = bridge_sphere_plate(volume, start_gap, theta_sphere, theta_plate, radius)
+    y = np.array([b.contact_radii[1], float(start_gap), 0.1 * b.laplace_pressure])
+    # the first tangent: along growing gap (a finite-difference step of the family)
+    nxt = bridge_sphere_plate(volume, start_gap + 1e-4, theta_sphere, theta_plate, radius)
+    t = np.array([nxt.contact_radii[1], start_gap + 1e-4, 0.1 * nxt.laplace_pressure]) - y
+    t /= np.linalg.norm(t)
+    ds = 0.01 * radius
+    while ds > tol:
+        z = _corrected(y + ds * t, t, volume, ths, thp, radius)
+        if z is None or np.linalg.norm(z - y) > 2.0 * ds:
+            ds *= 0.5
+            continue
+        t_new = (z - y) / np.linalg.norm(z - y)
+        if z[1] < y[1]:
+            ds *= 0.1  # past the maximum of the gap: back to y, finer
+            continue
+        y, t = z, t_new
+        ds = min(1.5 * ds, 0.05 * radius)
+    return float(y[1])
+
+

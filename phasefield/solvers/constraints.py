@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..scene import solid_ids
+
 
 @dataclass
 class BodyVolumes:
@@ -63,18 +65,18 @@ def volume_density(phi, psi, active, h) -> np.ndarray:
 def match_bodies(previous: list[dict], carried: list[dict]) -> list[float | None]:
     """Target volume of each carried body: the volume of the previous body it continues.
 
-    Bodies are matched by the set of spheres they wet (several with the same
+    Bodies are matched by the set of solids (spheres and walls) they wet (several with the same
     set: in order of volume).  ``previous`` and ``carried`` are lists of
     ``{"spheres": [...], "volume": V}``; a carried body with no counterpart
     gets None.
     """
     by_key: dict[tuple, list[int]] = {}
     for k, b in enumerate(previous):
-        by_key.setdefault(tuple(b["spheres"]), []).append(k)
+        by_key.setdefault(tuple(solid_ids(b)), []).append(k)
     out: list[float | None] = [None] * len(carried)
     groups: dict[tuple, list[int]] = {}
     for k, b in enumerate(carried):
-        groups.setdefault(tuple(b["spheres"]), []).append(k)
+        groups.setdefault(tuple(solid_ids(b)), []).append(k)
     for key, ks in groups.items():
         prev = sorted(by_key.get(key, []), key=lambda k: -previous[k]["volume"])
         ks = sorted(ks, key=lambda k: -carried[k]["volume"])

@@ -66,6 +66,7 @@ from ..equilibrium import relax_scene, write_result_snapshot
 from ..errors import ConfigError, PhasefieldError
 from ..grid import resolve_resolution
 from ..io.results import atomic_target
+from ..scene import solid_ids, solids_entry, solids_label
 from ..solvers.constraints import components
 from ..symmetry import scene_mirrors
 from . import hysteresis
@@ -139,12 +140,17 @@ def pair_key(i: int, j: int) -> str:
 
 
 def surface_gaps(scene) -> dict[str, float]:
-    """Surface-to-surface distance |c_i - c_j| - R_i - R_j of every pair of spheres."""
-    return {pair_key(i, j): gap for (i, j), gap in geometry.surface_gaps(scene.centers, scene.radii).items()}
+    """Surface-to-surface distance |c_i - c_j| - R_i - R_j of every pair of spheres (key "i-j"), and the gap
+    n.(c_i - p) - R_i of every sphere and wall (key "i-wk")."""
+    n = len(scene.spheres)
+    return {
+        (pair_key(i, j) if j < n else f"{i}-w{j - n}"): gap for (i, j), gap in geometry.solid_gaps(scene).items()
+    }
 
 
 def bridged_pairs(bodies: list[dict], bridges: list[dict] | None = None) -> set[tuple[int, int]]:
-    """Pairs of spheres joined by liquid.
+    """Pairs of solids joined by liquid (as the ids of :func:`phasefield.scene.solid_ids`: a wall is
+    negative).
 
     With ``bridges`` (``Result.bridges``): the pairs with liquid across the
     middle of their gap (a measured neck), i.e. a bridge of their own; two
@@ -155,10 +161,10 @@ def bridged_pairs(bodies: list[dict], bridges: list[dict] | None = None) -> set[
     if bridges is not None:
         for br in bridges:
             if br.get("neck_radius") is not None:
-                out.add(tuple(sorted(br["spheres"])))
+                out.add(tuple(solid_ids(br)))
         return out
     for b in bodies:
-        out.update(itertools.combinations(sorted(b["spheres"]), 2))
+        out.update(itertools.combinations(solid_ids(b), 2))
     return out
 
 
@@ -172,12 +178,12 @@ def topology_events(
     with the bridge lists, bridges are those of :func:`bridged_pairs`."""
     events = []
     pb, pa = bridged_pairs(before, before_bridges), bridged_pairs(after, after_bridges)
-    for i, j in sorted(pb - pa):
-        events.append({"type": "rupture", "what": "bridge lost", "spheres": [i, j]})
-    for i, j in sorted(pa - pb):
-        events.append({"type": "coalescence", "what": "bridge formed", "spheres": [i, j]})
-    wet_b = [frozenset(b["spheres"]) for b in before if b["spheres"]]
-    wet_a = [frozenset(b["spheres"]) for b in after if b["spheres"]]
+    for pair in sorted(pb - pa):
+        events.append({"type": "rupture", "what": "bridge lost", **solids_entry(pair)})
+    for pair in sorted(pa - pb):
+        events.append({"type": "coalescence", "what": "bridge formed", **solids_entry(pair)})
+    wet_b = [frozenset(solid_ids(b)) for b in before if solid_ids(b)]
+    wet_a = [frozenset(solid_ids(b)) for b in after if solid_ids(b)]
     # Bodies are known by the spheres they wet, and several may wet the same ones (the two pieces of
     # a broken ring on one sphere, the drops left on a sphere by two rings): a body is related to the
     # bodies of the other state whose spheres contain its own or are contained in them, and only a
@@ -197,12 +203,7 @@ def topology_events(
                 parts = [new for new in news if new <= old]
                 if len(parts) > 1:
                     events.append(
-                        {
-                            "type": "rupture",
-                            "what": "body split",
-                            "spheres": sorted(old),
-                            "into": [sorted(p) for p in parts],
-                        }
+                        {"type": "rupture", "what": "body split", **solids_entry(old), **_pieces("into", parts)}
                     )
         elif len(news) < len(olds):
             joined = [new for new in news if any(p <= new for p in formed)] or news
@@ -210,14 +211,19 @@ def topology_events(
                 parts = [old for old in olds if old <= new]
                 if len(parts) > 1:
                     events.append(
-                        {
-                            "type": "coalescence",
-                            "what": "bodies merged",
-                            "spheres": sorted(new),
-                            "from": [sorted(p) for p in parts],
-                        }
+                        {"type": "coalescence", "what": "bodies merged", **solids_entry(new), **_pieces("from", parts)}
                     )
     return events
+
+
+def _pieces(key, parts) -> dict:
+    """The pieces of a split or a merger: ``key`` lists the spheres of each; with walls among them,
+    ``key + "_walls"`` the walls of each."""
+    entries = [solids_entry(p) for p in parts]
+    out = {key: [e["spheres"] for e in entries]}
+    if any("walls" in e for e in entries):
+        out[key + "_walls"] = [e.get("walls", []) for e in entries]
+    return out
 
 
 def _unstable(result) -> bool:
@@ -236,7 +242,7 @@ def _events(a, b, stability_test=True) -> list[dict]:
             {
                 "type": "rupture",
                 "what": "bridge unstable",
-                "spheres": sorted({s for br in b.bridges for s in br["spheres"]}),
+                **solids_entry({s for br in b.bridges for s in solid_ids(br)}),
                 "lowest_eigenvalue": b.stability["lowest_eigenvalue"],
             }
         )
@@ -246,8 +252,8 @@ def _events(a, b, stability_test=True) -> list[dict]:
 def _new_ruptures(events: list[dict], ruptures: list[dict]) -> list[dict]:
     """``events`` less the ruptures that continue one already located: a bridge that is lost after the sweep
     found it unstable (the saddle drifting off, at a displacement set by round-off past the onset)."""
-    unstable = {frozenset(e["spheres"]) for r in ruptures for e in r["events"] if e.get("what") == "bridge unstable"}
-    return [e for e in events if not (e["type"] == "rupture" and any(set(e["spheres"]) <= u for u in unstable))]
+    unstable = {frozenset(solid_ids(e)) for r in ruptures for e in r["events"] if e.get("what") == "bridge unstable"}
+    return [e for e in events if not (e["type"] == "rupture" and any(set(solid_ids(e)) <= u for u in unstable))]
 
 
 def _stopped(result) -> bool:
@@ -267,12 +273,13 @@ def _step_record(index, kind, lam, scene, result) -> dict:
         "displacement": float(lam),
         "gaps": surface_gaps(scene),
         "forces": [s["force"] for s in result.spheres],
+        **({"wall_forces": [w["force"] for w in result.walls]} if result.walls else {}),
         "laplace_pressure": result.laplace_pressure,
         "volume": result.volume,
         "energy": result.energy,
         "bodies": [
             {
-                "spheres": b["spheres"],
+                **solids_entry(solid_ids(b)),
                 "volume": b["volume"],
                 "morphology": b.get("morphology"),
                 "laplace_pressure": b.get("laplace_pressure"),
@@ -734,12 +741,14 @@ def sweep_csv(result: SweepResult) -> str:
         return ""
     gap_keys = list(steps[0]["gaps"])
     n = len(steps[0]["forces"])
+    n_walls = len(steps[0].get("wall_forces", ()))
     estimated = result.accuracy is not None
     pinning = any("hysteresis" in r for r in steps)
     header = (
         ["step", "kind", "leg", "displacement"]
         + [f"gap_{k}" for k in gap_keys]
         + [f"F{s}_{c}" for s in range(n) for c in "xyz"]
+        + [f"W{k}_{c}" for k in range(n_walls) for c in "xyz"]
         + ["laplace_pressure", "volume", "energy", "n_bodies", "bodies", "events", "converged", "iterations"]
         + ([f"F{s}_error_estimate" for s in range(n)] + ["laplace_pressure_error_estimate"] if estimated else [])
         + ([f"line{s}" for s in range(n)] + [f"wall_angle{s}" for s in range(n)] if pinning else [])
@@ -748,12 +757,13 @@ def sweep_csv(result: SweepResult) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)
     for r in steps:
-        bodies = " ".join("[" + ",".join(map(str, b["spheres"])) + "]" for b in r["bodies"])
-        evs = " ".join(f"{e['type']}[{','.join(map(str, e['spheres']))}]" for e in r["events"])
+        bodies = " ".join("[" + solids_label(solid_ids(b)) + "]" for b in r["bodies"])
+        evs = " ".join(f"{e['type']}[{solids_label(solid_ids(e))}]" for e in r["events"])
         w.writerow(
             [r["step"], r["kind"], r["leg"], repr(r["displacement"])]
             + [repr(r["gaps"][k]) for k in gap_keys]
             + [repr(v) for f in r["forces"] for v in f]
+            + [repr(v) for f in r.get("wall_forces", ()) for v in f]
             + [
                 repr(r["laplace_pressure"]),
                 repr(r["volume"]),
