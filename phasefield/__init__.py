@@ -19,7 +19,7 @@ import importlib
 from ._version import __version__
 from .errors import ConfigError, OutputExistsError, PhasefieldError, SnapshotError
 from .io.config import load_scene
-from .scene import GridSettings, Scene, SolverSettings, Sphere, SweepSettings
+from .scene import GridSettings, Scene, SolverSettings, Sphere, SweepSettings, Wall
 
 # The solver pulls in numba and its compiled kernels (about a second); ``import phasefield`` stays light
 # and the names below load them on first use (PEP 562).
@@ -52,6 +52,7 @@ __all__ = [
     "Sphere",
     "SweepResult",
     "SweepSettings",
+    "Wall",
     "__version__",
     "load_scene",
     "simulate",
