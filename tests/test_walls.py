@@ -12,6 +12,8 @@ agrees with the pair's to 0.03% at the same spacing, where each differs from the
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -95,7 +97,10 @@ def test_a_wall_keeps_only_the_mirrors_that_contain_its_normal():
 
 @pytest.fixture(scope="module")
 def plate_rz():
-    return run(load_scene(config()))
+    """configs/sphere_plate.yaml: this scene, on the (r, z) grid that grid.axisymmetric: auto picks."""
+    scene = load_scene(Path(__file__).resolve().parents[1] / "configs" / "sphere_plate.yaml")
+    assert scene.walls == load_scene(config()).walls and scene.grid.axisymmetric is True
+    return run(scene)
 
 
 def test_a_sphere_plate_bridge_matches_the_exact_one(plate_rz):
