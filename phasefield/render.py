@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis.surface import liquid_gas_area, liquid_surface, sphere_meshes
+from .analysis.surface import liquid_gas_area, liquid_surface, sphere_meshes, wall_meshes
 from .errors import OutputExistsError, PhasefieldError
 from .io.export import grid_from_snapshot, scene_of_snapshot
 from .io.results import atomic_target
@@ -55,6 +55,7 @@ __all__ = [
 ]
 
 SPHERE_COLOR = "#a9a9a9"
+WALL_COLOR = "#c8c0b0"
 LIQUID_COLOR = "#2a7fd4"
 CONTACT_LINE_COLOR = "#0b1f3a"
 BACKGROUND = ("#ffffff", "#dfe6ee")  # bottom, top
@@ -179,7 +180,15 @@ def _default_title(scene, area):
     angles = sorted({float(s.contact_angle) for s in scene.spheres})
     th = ", ".join(f"{a:g}" for a in angles)
     liquid = f"V = {scene.volume:.4g}" if scene.volume is not None else f"dp = {scene.pressure:.4g}"
-    return f"{n} sphere{'s' if n != 1 else ''}, contact angle {th}\u00b0, {liquid}\nliquid\u2013gas area {area:.4g}"
+    walls = getattr(scene, "walls", ())
+    on = ""
+    if walls:
+        wall_angles = ", ".join(f"{a:g}" for a in sorted({float(w.contact_angle) for w in walls}))
+        on = f" on {len(walls)} wall{'s' if len(walls) != 1 else ''} ({wall_angles}\u00b0)"
+    return (
+        f"{n} sphere{'s' if n != 1 else ''}{on}, contact angle {th}\u00b0, {liquid}\n"
+        f"liquid\u2013gas area {area:.4g}"
+    )
 
 
 def build_plotter(
@@ -206,6 +215,8 @@ def build_plotter(
     p.set_background(BACKGROUND[0], top=BACKGROUND[1])
     for sph in sphere_meshes(scene):
         p.add_mesh(sph, color=SPHERE_COLOR, smooth_shading=True, specular=0.25, specular_power=20)
+    for wall in wall_meshes(scene):
+        p.add_mesh(wall, color=WALL_COLOR, specular=0.1)
     if mesh.n_points:
         p.add_mesh(
             mesh,

@@ -148,20 +148,23 @@ def isosurface(field, origin, spacing, level=0.0, pad_value=-1.0) -> pv.PolyData
 
 
 def _sphere_clearance(scene, points) -> np.ndarray:
-    """min_s (|x - c_s| - R_s): positive in the fluid, negative inside any sphere."""
+    """min_s (|x - c_s| - R_s), and of n.(x - p) over the walls: positive in the fluid, negative inside any
+    solid."""
     pts = np.asarray(points, dtype=float)
-    if not scene.spheres:
+    walls = getattr(scene, "walls", ())
+    if not scene.spheres and not walls:
         return np.full(len(pts), np.inf)
     d = [np.linalg.norm(pts - np.asarray(s.center, float), axis=1) - s.radius for s in scene.spheres]
+    d += [w.distance(pts) for w in walls]
     return np.min(d, axis=0)
 
 
 def _segment_exit(scene, a, b) -> np.ndarray:
-    r"""For segments a -> b with a in the fluid, the first t in [0, 1] where a + t (b - a) meets a sphere.
+    r"""For segments a -> b with a in the fluid, the first t in [0, 1] where a + t (b - a) meets a solid.
 
     Exact: the smaller root of :math:`|a - c_s + t(b - a)|^2 = R_s^2`, minimised
-    over the spheres (1 where no sphere is met, which a segment ending inside a
-    sphere does not allow but round-off might).
+    over the spheres, and :math:`t = -d_w(a)/\mathbf n\cdot(b - a)` for a wall (1 where no solid is met,
+    which a segment ending inside a solid does not allow but round-off might).
     """
     u = b - a
     uu = np.einsum("ij,ij->i", u, u)
@@ -176,6 +179,12 @@ def _segment_exit(scene, a, b) -> np.ndarray:
         # the smaller root, in the cancellation-free form c / (-b + sqrt(disc))
         denom = -bq[ok] + np.sqrt(disc[ok])
         root[ok] = np.divide(cq[ok], denom, out=np.zeros_like(denom), where=denom > 0)
+        t = np.minimum(t, np.where(root <= 1.0, root, np.inf))
+    for wall in getattr(scene, "walls", ()):
+        # a plane: d(a) + t n.u = 0, met where the segment goes towards it
+        n = np.asarray(wall.normal, float)
+        da, nu = np.maximum(wall.distance(a), 0.0), u @ n
+        root = np.divide(da, -nu, out=np.full(len(a), np.inf), where=nu < 0)
         t = np.minimum(t, np.where(root <= 1.0, root, np.inf))
     return np.clip(t, 0.0, 1.0)
 
@@ -351,6 +360,23 @@ def sphere_meshes(scene, resolution: int = 96) -> list[pv.PolyData]:
         )
         for s in scene.spheres
     ]
+
+
+def wall_meshes(scene, size: float | None = None) -> list[pv.PolyData]:
+    """A square patch of each wall, centred under the spheres' centroid, of side ``size`` (default three times
+    the extent of the spheres), its normal the wall's."""
+    # imported on use, as above
+    import pyvista as pv
+
+    c, r = scene.centers, scene.radii
+    if size is None:
+        size = 3.0 * float(np.ptp(np.vstack([c - r[:, None], c + r[:, None]]), axis=0).max())
+    out = []
+    for w in getattr(scene, "walls", ()):
+        n = np.asarray(w.normal, float)
+        centre = c.mean(axis=0) - w.distance(c.mean(axis=0)) * n
+        out.append(pv.Plane(center=tuple(centre), direction=tuple(n), i_size=size, j_size=size))
+    return out
 
 
 # --------------------------------------------------------------------------
