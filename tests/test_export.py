@@ -115,7 +115,9 @@ def test_export_command(snapshot_3d, tmp_path, capsys):
     path, _ = snapshot_3d
     assert cli.main(["export", str(path), "--out", str(tmp_path / "vtk")]) == 0
     printed = capsys.readouterr().out.split()
-    assert sorted(printed) == sorted(str(tmp_path / "vtk" / n) for n in export.EXPORT_NAMES)
+    # walls.vtp only for a scene with walls
+    names = [n for n in export.EXPORT_NAMES if n != export.WALLS_NAME]
+    assert sorted(printed) == sorted(str(tmp_path / "vtk" / n) for n in names)
     assert cli.main(["export", str(path), "--out", str(tmp_path / "vtk")]) == 2  # exists: one line, exit 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--overwrite" in err[0]

@@ -178,3 +178,20 @@ def test_the_fold_off_a_plate_at_90_degrees_is_half_the_pair_s():
     assert plate_rupture(VOLUME, THETA_SPHERE, 90.0) == pytest.approx(
         young_laplace.rupture_gap(2 * VOLUME, THETA_SPHERE).gap / 2, rel=1e-5
     )
+
+
+# -- the 3-D state's outputs ------------------------------------------------------------------------------
+
+
+def test_the_3d_snapshot_exports_the_wall_and_a_surface_clipped_at_it(tmp_path):
+    from phasefield.analysis.surface import liquid_surface
+    from phasefield.io.export import WALLS_NAME, export_snapshot
+
+    scene = load_scene(config(grid={"axisymmetric": False, "cells_per_meniscus": 10}))
+    res = run(scene, snapshot_path=tmp_path / "snapshot.h5")
+    mesh = liquid_surface(scene, res.state.grid, res.state.phi, res.state.mirrors)
+    heights = np.asarray(mesh.points)[:, 2]
+    # the surface ends on the plate (its contact line there), never below it
+    assert heights.min() >= -1e-9 and heights.min() < 1e-6
+    written = export_snapshot(tmp_path / "snapshot.h5", tmp_path / "vtk")
+    assert written[WALLS_NAME].exists()

@@ -11,7 +11,8 @@ liquid-gas surface.
   array is written in Fortran order.
 * ``surface.vtp``: the liquid-gas surface (phi = 0 outside the spheres,
   :func:`phasefield.analysis.surface.liquid_surface`), with point normals out of the liquid.
-* ``spheres.vtp``: the spheres as triangulated surfaces (cell data ``sphere``: the index).
+* ``spheres.vtp``: the spheres as triangulated surfaces (cell data ``sphere``: the index);
+* ``walls.vtp``: in a scene with walls, a square patch of each (cell data ``wall``: the index).
 
 Each file is written atomically.
 """
@@ -23,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import grid as gridmod
-from ..analysis.surface import full_field, liquid_surface, sphere_meshes
+from ..analysis.surface import full_field, liquid_surface, sphere_meshes, wall_meshes
 from ..errors import ConfigError, OutputExistsError, PhasefieldError, SnapshotError
 from ..model import liquid_fraction
 from ..symmetry import scene_mirrors
@@ -34,7 +35,8 @@ from .snapshot import Snapshot, read_snapshot
 FIELD_NAME = "field.vti"
 SURFACE_NAME = "surface.vtp"
 SPHERES_NAME = "spheres.vtp"
-EXPORT_NAMES = (FIELD_NAME, SURFACE_NAME, SPHERES_NAME)
+WALLS_NAME = "walls.vtp"
+EXPORT_NAMES = (FIELD_NAME, SURFACE_NAME, SPHERES_NAME, WALLS_NAME)
 
 
 def grid_from_snapshot(scene, snapshot: Snapshot):
@@ -120,12 +122,20 @@ def export_snapshot(snapshot, out_dir, *, overwrite: bool = False) -> dict[str, 
         mesh.cell_data["sphere"] = np.full(mesh.n_cells, k)
         meshes.append(mesh)
     spheres = meshes[0].append_polydata(*meshes[1:]) if meshes else pv.PolyData()
-    written = {}
-    for name, mesh in (
+    patches = []
+    for k, mesh in enumerate(wall_meshes(scene)):
+        mesh = mesh.triangulate()
+        mesh.cell_data["wall"] = np.full(mesh.n_cells, k)
+        patches.append(mesh)
+    files = [
         (FIELD_NAME, field_image(scene, g, phi, mirrors)),
         (SURFACE_NAME, liquid_surface(scene, g, phi, mirrors)),
         (SPHERES_NAME, spheres),
-    ):
+    ]
+    if patches:
+        files.append((WALLS_NAME, patches[0].append_polydata(*patches[1:])))
+    written = {}
+    for name, mesh in files:
         try:
             _save(mesh, out / name)
         except OSError as exc:
