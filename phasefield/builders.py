@@ -1,5 +1,6 @@
-"""Ready-made scenes for examples, scripts and tests: the two-sphere bridge in any placement, and three
-equal spheres on an equilateral triangle (and their centres).
+"""Ready-made scenes for examples, scripts and tests: the two-sphere bridge in any placement, three equal
+spheres on an equilateral triangle, clusters (a tetrahedron, a pyramid, a sphere resting on two on a wall) and
+their centres.
 
 These build ordinary validated scenes (:func:`phasefield.io.config.load_scene`),
 so what they return is exactly what the same YAML would give.
@@ -49,15 +50,18 @@ def two_spheres(
     return _scene(spheres, {}, volume, pressure, grid, solver, sweep)
 
 
-def _scene(spheres, liquid, volume, pressure, grid, solver, sweep) -> Scene:
+def _scene(spheres, liquid, volume, pressure, grid, solver, sweep, walls=None) -> Scene:
     """The checked scene of ``spheres`` (config mappings), the ``liquid`` keys besides ``volume`` and
-    ``pressure`` (each set when given), and the optional ``grid``, ``solver`` and ``sweep`` blocks."""
+    ``pressure`` (each set when given), and the optional ``grid``, ``solver`` and ``sweep`` blocks and
+    ``walls``."""
     liquid = dict(liquid)
     if volume is not None:
         liquid["volume"] = volume
     if pressure is not None:
         liquid["pressure"] = pressure
     cfg: dict[str, Any] = {"spheres": spheres, "liquid": liquid}
+    if walls:
+        cfg["walls"] = [dict(w) for w in walls]
     for key, block in (("grid", grid), ("solver", solver), ("sweep", sweep)):
         if block:
             cfg[key] = dict(block)
@@ -125,6 +129,16 @@ def pyramid_centers(gap: float, radius: float = 1.0) -> np.ndarray:
     return np.array(base + [[0.0, 0.0, edge / np.sqrt(2.0)]])
 
 
+def on_wall_centers(gap: float, wall_gap: float, radius: float = 1.0) -> np.ndarray:
+    """Centres, shape (3, 3), of a sphere resting on two spheres that rest on the floor z = 0: spheres 0 and 1
+    at (+-L/2, 0, radius + wall_gap), sphere 2 above them at (0, 0, radius + wall_gap + L sqrt(3)/2), every two
+    surfaces ``gap`` apart (L = 2 radius + gap) and the lower two ``wall_gap`` above the floor; the mirror
+    planes x = 0 and y = 0 on the grid's axes."""
+    edge = 2.0 * radius + gap
+    z0 = radius + wall_gap
+    return np.array([[0.5 * edge, 0.0, z0], [-0.5 * edge, 0.0, z0], [0.0, 0.0, z0 + edge * np.sqrt(3.0) / 2.0]])
+
+
 def cluster(
     centers,
     contact_angle: float,
@@ -137,11 +151,13 @@ def cluster(
     grid: Mapping[str, Any] | None = None,
     solver: Mapping[str, Any] | None = None,
     sweep: Mapping[str, Any] | None = None,
+    walls: Sequence[Mapping[str, Any]] | None = None,
 ) -> Scene:
     """Equal spheres of ``radius`` and ``contact_angle`` (degrees) at ``centers`` (for example
-    :func:`triangle_centers`, :func:`tetrahedron_centers`, :func:`pyramid_centers`), ``initial`` and
-    ``ring_volumes`` as ``liquid.initial`` and ``liquid.ring_volumes``, the optional ``grid``, ``solver`` and
-    ``sweep`` blocks.  Give exactly one of ``volume`` and ``pressure``."""
+    :func:`triangle_centers`, :func:`tetrahedron_centers`, :func:`pyramid_centers`, :func:`on_wall_centers`),
+    ``initial`` and ``ring_volumes`` as ``liquid.initial`` and ``liquid.ring_volumes``, the optional ``grid``,
+    ``solver`` and ``sweep`` blocks and ``walls`` (entries of the ``walls`` list).  Give exactly one of
+    ``volume`` and ``pressure``."""
     liquid: dict[str, Any] = {"initial": initial}
     if ring_volumes is not None:
         liquid["ring_volumes"] = [float(v) for v in ring_volumes]
@@ -149,4 +165,4 @@ def cluster(
         {"center": [float(x) for x in c], "radius": float(radius), "contact_angle": float(contact_angle)}
         for c in np.asarray(centers, float)
     ]
-    return _scene(spheres, liquid, volume, pressure, grid, solver, sweep)
+    return _scene(spheres, liquid, volume, pressure, grid, solver, sweep, walls)

@@ -278,7 +278,7 @@ def relax_scene(
     if settled.stopped_at_rupture:
         settings["stopped_at_rupture"] = True
     if liquid is not None:
-        settings["initial_liquid"] = liquid.describe()
+        settings["initial_liquid"] = liquid.describe(len(scene.spheres))
     walls = None
     if scene.walls:
         problem = DiscreteProblem(scene, g, model, mirrors, regions=None if constraint is None else constraint.regions)
@@ -315,7 +315,7 @@ def _ring_volumes(scene, g, phi, mirrors, liquid, method):
     """The volume constraint of a fixed-volume ``rings`` start: each ring of ``phi`` keeps the volume the
     scene gives it (:func:`phasefield.body_volumes.carried_body_volumes`); None for any other start, or
     where the rings already form one body."""
-    rings = liquid.ring_bodies()
+    rings = liquid.ring_bodies(len(scene.spheres))
     if rings is None or scene.volume is None or method != "lbfgs":
         return None
     return body_volumes.carried_body_volumes(scene, g, phi, mirrors, rings)

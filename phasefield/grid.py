@@ -135,9 +135,10 @@ class Grid:
 
 
 def close_pairs(scene) -> int:
-    """Number of sphere pairs whose gap is within R_min / 2 of the smallest gap (at least 1)."""
-    c, r = scene.centers, scene.radii
-    gaps = [float(np.linalg.norm(c[i] - c[j]) - r[i] - r[j]) for i in range(len(r)) for j in range(i + 1, len(r))]
+    """Number of solid pairs (two spheres, or a sphere and a wall) whose gap is within R_min / 2 of the
+    smallest gap (at least 1)."""
+    r = scene.radii
+    gaps = list(geometry.solid_gaps(scene).values())
     if not gaps:
         return 1
     g0 = max(min(gaps), 0.0)

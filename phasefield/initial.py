@@ -115,11 +115,12 @@ class InitialLiquid:
         """The pairs the lenses bridge."""
         return [(i, j) for i, j, _ in self.lenses]
 
-    def describe(self) -> dict:
-        """For ``result.settings["initial_liquid"]``."""
+    def describe(self, n_spheres: int | None = None) -> dict:
+        """For ``result.settings["initial_liquid"]`` (``n_spheres``: the scene's, where a lens may end on a wall,
+        solid ``n_spheres + k``)."""
         out = {
             "morphology": self.morphology,
-            "lenses": [{"spheres": [i, j], "reach": t} for i, j, t in self.lenses],
+            "lenses": [{**_pair_entry(i, j, n_spheres), "reach": t} for i, j, t in self.lenses],
             "cores": [{"spheres": list(g), "reach": t} for g, t in self.cores],
         }
         if self.films:
@@ -128,12 +129,22 @@ class InitialLiquid:
             out["ring_volumes"] = list(self.ring_volumes)
         return out
 
-    def ring_bodies(self) -> list[dict] | None:
+    def ring_bodies(self, n_spheres: int | None = None) -> list[dict] | None:
         """The rings of a ``rings`` start as bodies ``{"spheres": [i, j], "volume": V}`` (the volume each
-        keeps at fixed volume); None for another start."""
+        keeps at fixed volume; a ring on a wall ``{"spheres": [i], "walls": [k]}``, given ``n_spheres``);
+        None for another start."""
         if self.ring_volumes is None:
             return None
-        return [{"spheres": [i, j], "volume": v} for (i, j, _), v in zip(self.lenses, self.ring_volumes)]
+        return [
+            {**_pair_entry(i, j, n_spheres), "volume": v} for (i, j, _), v in zip(self.lenses, self.ring_volumes)
+        ]
+
+
+def _pair_entry(i, j, n_spheres) -> dict:
+    """``{"spheres": [i, j]}`` of a lens, or ``{"spheres": [i], "walls": [k]}`` when solid j is wall k."""
+    if n_spheres is not None and j >= n_spheres:
+        return {"spheres": [i], "walls": [j - n_spheres]}
+    return {"spheres": [i, j]}
 
 
 def close_triples(pairs) -> list[tuple[int, int, int]]:
@@ -221,4 +232,7 @@ def morphology_warnings(liquid: InitialLiquid, bodies) -> list[str]:
 def _describe(bodies) -> str:
     if not bodies:
         return "no body"
-    return ", ".join(f"a {b['morphology']} on spheres {b['spheres']}" for b in bodies)
+    return ", ".join(
+        f"a {b['morphology']} on spheres {b['spheres']}" + (f" and walls {b['walls']}" if b.get("walls") else "")
+        for b in bodies
+    )

@@ -238,6 +238,9 @@ def build_plotter(
     centers = scene.centers
     extent = float(np.ptp(np.vstack([centers - scene.radii[:, None], centers + scene.radii[:, None]]), axis=0).max())
     axis = centers[1] - centers[0] if len(centers) == 2 else None
+    walls = getattr(scene, "walls", ())
+    if walls:
+        axis = np.asarray(walls[0].normal, float)  # a wall lies flat, seen from the side
     focal, direction, up, pts = _view(
         mesh.points if mesh.n_points else [], centers.mean(axis=0), extent, elevation, axis=axis
     )

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from phasefield import simulate
-from phasefield.builders import cluster, pyramid_centers, tetrahedron_centers
+from phasefield.builders import cluster, on_wall_centers, pyramid_centers, tetrahedron_centers
 from phasefield.exact import young_laplace as yl
+from phasefield.exact.plate import bridge_sphere_plate
 from phasefield.geometry import surface_gaps
 
 THETA, GAP = 20.0, 0.05
@@ -56,3 +57,33 @@ def test_cluster_builders_put_every_neighbour_at_the_gap():
         close = [g for g in gaps.values() if g < 0.5]
         assert len(close) == n_close and close == pytest.approx([0.1] * n_close, abs=1e-12)
         assert np.allclose(centers.mean(axis=0)[:2], 0.0)
+
+
+@pytest.mark.slow  # 18 s: 2.3 million active cells
+def test_rings_of_spheres_resting_on_a_wall_are_exact_bridges():
+    """A sphere resting on two spheres on a floor (gaps 0.05 between spheres, 0.1 to the floor, theta 20 on all
+    solids), 0.02 of water per ring started as rings, at 12 cells per meniscus: three sphere-sphere rings and
+    two sphere-floor rings, each holding its 0.02.  Every ring is an exact bridge (two spheres, or a sphere and a
+    plate: phasefield.exact.plate), so the force on every sphere is the vector sum of its rings' exact forces
+    and the floor's is the sum of the two plate bridges' (measured: 1.2% and 1.7%); each ring's pressure is its
+    exact bridge's (measured 1.3% and 2.0%)."""
+    wall_gap = 0.1
+    centers = on_wall_centers(GAP, wall_gap)
+    floor = [{"point": [0, 0, 0], "normal": [0, 0, 1], "contact_angle": THETA}]
+    res = simulate(
+        cluster(centers, THETA, volume=0.1, initial="rings", grid={"cells_per_meniscus": 12}, walls=floor)
+    )
+    assert res.converged
+    rings = sorted((tuple(b["spheres"]), tuple(b["walls"])) for b in res.clusters)
+    assert rings == [((0,), (0,)), ((0, 1), ()), ((0, 2), ()), ((1,), (0,)), ((1, 2), ())]
+    assert [b["volume"] for b in res.clusters] == pytest.approx([0.02] * 5, rel=1e-3)
+    exact, pressure = _exact_ring_forces(centers, [(0, 1), (0, 2), (1, 2)], 0.02)
+    plate = bridge_sphere_plate(0.02, wall_gap, THETA, THETA)
+    exact[:2, 2] -= plate.force  # the floor pulls the lower two down
+    forces = np.array([s["force"] for s in res.spheres])
+    assert np.linalg.norm(forces - exact, axis=1).max() < 0.025 * np.linalg.norm(exact, axis=1).max()
+    assert res.walls[0]["force"][2] == pytest.approx(2 * plate.force, rel=0.025)
+    for b in res.clusters:
+        want = plate.laplace_pressure if b["walls"] else pressure
+        assert b["laplace_pressure"] == pytest.approx(want, rel=0.03)
+
