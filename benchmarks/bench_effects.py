@@ -1,7 +1,9 @@
 """What an optional effect costs: scenes without it on this checkout against a baseline checkout (an earlier
 commit, before the effect existed), and the same scenes with it, timed in the same run.  ``--effect gravity``
-(the default: Bo 0.5) or ``--effect hysteresis`` (advancing 50, receding 30 degrees against one angle of 40: the
-sweep case only, an approach-retract cycle of 17 states, since hysteresis acts along a sweep).
+(the default: Bo 0.5), ``--effect hysteresis`` (advancing 50, receding 30 degrees against one angle of 40: the
+sweep case only, an approach-retract cycle of 17 states, since hysteresis acts along a sweep) or ``--effect walls``
+(the pair's upper sphere above a wall at 90 degrees on the pair's mirror plane holding half the liquid: the same
+bridge, its lower half replaced by the wall).
 
 Each case runs in fresh processes, alternately on the two checkouts (``PYTHONPATH``), ``--repeat`` rounds;
 each process relaxes its scene once to load the cached kernels and then ``--solves`` times, and reports its
@@ -12,6 +14,7 @@ first run may compile the kernels of each checkout into numba's cache).
 
     python benchmarks/bench_effects.py --baseline /tmp/base       # docs/performance.md, "Optional effects"
     python benchmarks/bench_effects.py --baseline /tmp/base --effect hysteresis
+    python benchmarks/bench_effects.py --baseline /tmp/base --effect walls
 
 Cost on 2 cores: about 3 minutes at the defaults.
 """
@@ -34,7 +37,11 @@ CASES = {
     "pull-off and return (r, z)": {"axis": "z", "grid": {}, "sweep": True},
 }
 #: the cases of each effect
-EFFECT_CASES = {"gravity": list(CASES)[:3], "hysteresis": ["pull-off and return (r, z)"]}
+EFFECT_CASES = {
+    "gravity": list(CASES)[:3],
+    "hysteresis": ["pull-off and return (r, z)"],
+    "walls": ["pendular (r, z)", "pendular 3-D", "pull-off and return (r, z)"],
+}
 
 CHILD = r"""
 import json, sys, time
@@ -55,7 +62,7 @@ else:
 
 
 def config(case, effect, on):
-    """The case's scene, with ``effect`` ("gravity" or "hysteresis") when ``on``."""
+    """The case's scene, with ``effect`` ("gravity", "hysteresis" or "walls") when ``on``."""
     spec = CASES[case]
     if spec.get("trimer"):
         spheres = [
@@ -85,6 +92,13 @@ def config(case, effect, on):
             sp["contact_angle"] = {"advancing": 50, "receding": 30} if effect == "hysteresis" and on else 40
     if effect == "gravity" and on:
         cfg["gravity"] = {"acceleration": g, "density": 0.5}
+    if effect == "walls" and on:
+        # the upper sphere alone above the pair's mirror plane, a wall at 90 degrees, with half the liquid
+        cfg["spheres"] = cfg["spheres"][1:]
+        cfg["walls"] = [{"point": [0, 0, 0], "normal": [0, 0, 1], "contact_angle": 90}]
+        cfg["liquid"] = {"volume": 0.5 * cfg["liquid"]["volume"]}
+        if "sweep" in cfg:
+            cfg["sweep"]["move"] = [0]
     return cfg
 
 

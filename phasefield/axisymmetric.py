@@ -37,7 +37,7 @@ import numpy as np
 from . import calibration, geometry, kernels
 from . import grid as gridmod
 from .analysis import measures
-from .discrete import DIAGONAL_FLOOR, wall_forces_from_weight, free_energy
+from .discrete import DIAGONAL_FLOOR, free_energy, wall_forces_from_weight
 from .errors import ConfigError
 from .geometry import CoaxialFrame, coaxial_frame  # noqa: F401  (the frame of every (r, z) run)
 from .initial import InitialLiquid
@@ -420,7 +420,9 @@ class AxisymmetricProblem:
             return np.zeros((0, 3))
         g, m = self.grid, self.model
         weight = np.zeros(g.shape)
-        kernels.axisym_psi_derivative_weight(phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, float(dp), weight)
+        kernels.axisym_psi_derivative_weight(
+            phi, g.psi, g.active, g.spacing, m.kappa, m.interface_width, float(dp), weight
+        )
         if self._potential is not None:
             weight += np.where(g.active.astype(bool), g.cell_volume * self._potential * liquid_fraction(phi), 0.0)
         axial = wall_forces_from_weight(self.scene, g, phi, weight, g.cell_volume, m.surface_tension)[:, 2]
@@ -825,7 +827,7 @@ def relax_coaxial(
     # (phasefield.equilibrium), from res.converged and res.energy_monotone
     axial = np.asarray(res.forces) @ frame.axis
     necks = {p: neck_radius(canonical, g, phi, *p) for p in neighbour_pairs(canonical)}
-    for k, w in enumerate(getattr(canonical, "walls", ())):
+    for k in range(len(getattr(canonical, "walls", ()))):
         for i in wall_neighbours(canonical, k):
             necks[(i, -(k + 1))] = wall_neck_radius(canonical, g, phi, i, k)
     return AxisymmetricResult(

@@ -135,9 +135,7 @@ class InitialLiquid:
         None for another start."""
         if self.ring_volumes is None:
             return None
-        return [
-            {**_pair_entry(i, j, n_spheres), "volume": v} for (i, j, _), v in zip(self.lenses, self.ring_volumes)
-        ]
+        return [{**_pair_entry(i, j, n_spheres), "volume": v} for (i, j, _), v in zip(self.lenses, self.ring_volumes)]
 
 
 def _pair_entry(i, j, n_spheres) -> dict:

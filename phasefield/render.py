@@ -185,10 +185,7 @@ def _default_title(scene, area):
     if walls:
         wall_angles = ", ".join(f"{a:g}" for a in sorted({float(w.contact_angle) for w in walls}))
         on = f" on {len(walls)} wall{'s' if len(walls) != 1 else ''} ({wall_angles}\u00b0)"
-    return (
-        f"{n} sphere{'s' if n != 1 else ''}{on}, contact angle {th}\u00b0, {liquid}\n"
-        f"liquid\u2013gas area {area:.4g}"
-    )
+    return f"{n} sphere{'s' if n != 1 else ''}{on}, contact angle {th}\u00b0, {liquid}\nliquid\u2013gas area {area:.4g}"
 
 
 def build_plotter(

@@ -70,9 +70,7 @@ def test_rings_of_spheres_resting_on_a_wall_are_exact_bridges():
     wall_gap = 0.1
     centers = on_wall_centers(GAP, wall_gap)
     floor = [{"point": [0, 0, 0], "normal": [0, 0, 1], "contact_angle": THETA}]
-    res = simulate(
-        cluster(centers, THETA, volume=0.1, initial="rings", grid={"cells_per_meniscus": 12}, walls=floor)
-    )
+    res = simulate(cluster(centers, THETA, volume=0.1, initial="rings", grid={"cells_per_meniscus": 12}, walls=floor))
     assert res.converged
     rings = sorted((tuple(b["spheres"]), tuple(b["walls"])) for b in res.clusters)
     assert rings == [((0,), (0,)), ((0, 1), ()), ((0, 2), ()), ((1,), (0,)), ((1, 2), ())]
@@ -86,4 +84,3 @@ def test_rings_of_spheres_resting_on_a_wall_are_exact_bridges():
     for b in res.clusters:
         want = plate.laplace_pressure if b["walls"] else pressure
         assert b["laplace_pressure"] == pytest.approx(want, rel=0.03)
-

@@ -84,7 +84,9 @@ def main(argv=None):
         print(HEADER)
         for cells in (14, 22, 32, 48):
             bridge_row(
-                f"(r, z) {cells} cells", config(th_s, th_w, volume, gap, {"axisymmetric": True, "cells_per_meniscus": cells}), exact
+                f"(r, z) {cells} cells",
+                config(th_s, th_w, volume, gap, {"axisymmetric": True, "cells_per_meniscus": cells}),
+                exact,
             )
     print("\n## 2. the 3-D grid")
     th_s, th_w, volume, gap = CASES[0]
@@ -92,7 +94,11 @@ def main(argv=None):
     print(f"\ntheta sphere {th_s:g}, theta wall {th_w:g}, V {volume:g}, gap {gap:g}")
     print(HEADER)
     for cells in (14, 22):
-        bridge_row(f"3-D {cells} cells", config(th_s, th_w, volume, gap, {"axisymmetric": False, "cells_per_meniscus": cells}), exact)
+        bridge_row(
+            f"3-D {cells} cells",
+            config(th_s, th_w, volume, gap, {"axisymmetric": False, "cells_per_meniscus": cells}),
+            exact,
+        )
     tilted = (0.0, 0.5, float(np.sqrt(0.75)))
     bridge_row(
         "3-D 14, tilted 30 deg",
@@ -101,7 +107,9 @@ def main(argv=None):
         normal=tilted,
     )
     print("\n## 3. a wall at 90 degrees on the mirror plane of a pair, at the same spacing")
-    print(f"{'spacing':>8s} {'F wall-sphere':>13s} {'F pair':>9s} {'diff':>8s} {'dp wall':>9s} {'dp pair':>9s} {'diff':>8s} {'exact F err':>11s}")
+    print(
+        f"{'spacing':>8s} {'F wall-sphere':>13s} {'F pair':>9s} {'diff':>8s} {'dp wall':>9s} {'dp pair':>9s} {'diff':>8s} {'exact F err':>11s}"
+    )
     exact = bridge_sphere_plate(0.025, 0.05, 30.0, 90.0)
     for h in (0.0072, 0.0033):
         w = run(load_scene(config(30.0, 90.0, 0.025, 0.05, {"axisymmetric": True, "spacing": h})))
@@ -125,7 +133,9 @@ def main(argv=None):
     if args.no_rupture:
         return 0
     print("\n## 4. the rupture of a pull-off from the plate ((r, z), default resolution, steps of 0.04, bisection)")
-    print(f"{'theta s':>7s} {'theta w':>7s} {'V':>6s} {'exact fold':>10s} {'phasefield':>10s} {'err':>8s} {'event':>16s} {'s':>6s}")
+    print(
+        f"{'theta s':>7s} {'theta w':>7s} {'V':>6s} {'exact fold':>10s} {'phasefield':>10s} {'err':>8s} {'event':>16s} {'s':>6s}"
+    )
     for th_s, th_w, volume in ((30.0, 40.0, 0.025), (10.0, 60.0, 0.05)):
         fold = plate_rupture(volume, th_s, th_w)
         sweep = {"move": [0], "direction": [0, 0, 1], "step": 0.04, "max_displacement": 1.0}
@@ -134,7 +144,9 @@ def main(argv=None):
         wall = time.perf_counter() - t
         gap = 0.05 + res.rupture_displacement
         what = res.ruptures[0]["events"][0]["what"] if res.ruptures else "-"
-        print(f"{th_s:7g} {th_w:7g} {volume:6g} {fold:10.5f} {gap:10.5f} {pct(gap, fold):+7.2f}% {what:>16s} {wall:6.1f}")
+        print(
+            f"{th_s:7g} {th_w:7g} {volume:6g} {fold:10.5f} {gap:10.5f} {pct(gap, fold):+7.2f}% {what:>16s} {wall:6.1f}"
+        )
     return 0
 
 

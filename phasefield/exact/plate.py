@@ -172,5 +172,3 @@ def plate_rupture(volume, theta_sphere, theta_plate, radius=1.0, start_gap=0.02,
         y, t = z, t_new
         ds = min(1.5 * ds, 0.05 * radius)
     return float(y[1])
-
-
