@@ -106,6 +106,13 @@ def solid_gaps(scene) -> dict[tuple[int, int], float]:
     return gaps
 
 
+def labelled_gaps(scene) -> dict[str, float]:
+    """:func:`solid_gaps` keyed as the tables write them: "i-j" for spheres i < j, "i-wk" for sphere i and
+    wall k."""
+    n = len(scene.spheres)
+    return {(f"{i}-{j}" if j < n else f"{i}-w{j - n}"): gap for (i, j), gap in solid_gaps(scene).items()}
+
+
 def solid_pairs_within(scene, reach):
     """The solid pairs (i, j) of :func:`solid_gaps` whose gap is below ``reach``."""
     return [pair for pair, gap in solid_gaps(scene).items() if gap < reach]

@@ -98,7 +98,7 @@ def solid_ids(entry) -> list[int]:
     """The solids an entry of a result (a body of ``Result.clusters``, a bridge, an event) names, as sorted
     ids: sphere i is i, wall k is -(k + 1), so that one set holds both without knowing how many spheres
     there are."""
-    return sorted(list(entry["spheres"]) + [-(k + 1) for k in entry.get("walls", ())])
+    return sorted(list(entry.get("spheres", ())) + [-(k + 1) for k in entry.get("walls", ())])
 
 
 def solids_entry(ids) -> dict:

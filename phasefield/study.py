@@ -46,10 +46,11 @@ from typing import Any
 import yaml
 
 from .errors import ConfigError
-from .geometry import surface_gaps
+from .geometry import labelled_gaps
 from .io.config import load_scene, read_config_file, scene_to_config
 from .io.results import atomic_target, read_json, write_json_atomic
 from .io.snapshot import phasefield_version
+from .scene import solid_ids, solids_label
 
 log = logging.getLogger("phasefield")
 
@@ -432,7 +433,7 @@ def _cell(value) -> str:
 
 
 def _morphology(bodies) -> str:
-    return " ".join(f"{b.get('morphology', '')}[{','.join(map(str, b['spheres']))}]" for b in bodies)
+    return " ".join(f"{b.get('morphology', '')}[{solids_label(solid_ids(b))}]" for b in bodies)
 
 
 def _state_rows(p: StudyPoint, kind: str, data: dict) -> list[dict]:
@@ -442,21 +443,23 @@ def _state_rows(p: StudyPoint, kind: str, data: dict) -> list[dict]:
             row = {"point": p.id, **p.values, "kind": r["kind"], "displacement": r["displacement"]}
             row.update({f"gap_{k}": v for k, v in r["gaps"].items()})
             row.update({f"F{s}_{c}": f[a] for s, f in enumerate(r["forces"]) for a, c in enumerate("xyz")})
+            row.update({f"W{k}_{c}": f[a] for k, f in enumerate(r.get("wall_forces", ())) for a, c in enumerate("xyz")})
             row.update(
                 laplace_pressure=r["laplace_pressure"],
                 volume=r["volume"],
                 energy=r["energy"],
                 morphology=_morphology(r["bodies"]),
-                events=" ".join(f"{e.get('what', e['type'])}[{','.join(map(str, e['spheres']))}]" for e in r["events"]),
+                events=" ".join(f"{e.get('what', e['type'])}[{solids_label(solid_ids(e))}]" for e in r["events"]),
                 converged=int(bool(r["converged"])),
             )
             rows.append(row)
         return rows
     row = {"point": p.id, **p.values, "kind": "state", "displacement": 0.0}
     scene = load_scene(p.config)
-    # the columns of a sweep's states (studies.sweep.surface_gaps): gap_<i>-<j>
-    row.update({f"gap_{i}-{j}": v for (i, j), v in surface_gaps(scene.centers, scene.radii).items()})
+    # the columns of a sweep's states (studies.sweep.surface_gaps): gap_<i>-<j>, gap_<i>-w<k>
+    row.update({f"gap_{k}": v for k, v in labelled_gaps(scene).items()})
     row.update({f"F{s}_{c}": sph["force"][a] for s, sph in enumerate(data["spheres"]) for a, c in enumerate("xyz")})
+    row.update({f"W{k}_{c}": w["force"][a] for k, w in enumerate(data.get("walls", ())) for a, c in enumerate("xyz")})
     row.update(
         laplace_pressure=data["laplace_pressure"],
         volume=data["volume"],
@@ -480,12 +483,12 @@ def _rupture_row(p: StudyPoint, data: dict) -> dict:
         row[f"rupture{n}_displacement"] = rup["displacement"]
         row[f"rupture{n}_uncertainty"] = rup["uncertainty"]
         row[f"rupture{n}_events"] = "; ".join(
-            f"{e.get('what', e.get('type'))} {'-'.join(map(str, e.get('spheres', [])))}" for e in rup["events"]
+            f"{e.get('what', e.get('type'))} {solids_label(solid_ids(e)).replace(',', '-')}" for e in rup["events"]
         )
         for k, v in rup["gaps"].items():
             row[f"rupture{n}_gap_{k}"] = v
     row["events"] = "; ".join(
-        f"{e.get('what', e.get('type'))}[{','.join(map(str, e.get('spheres', [])))}] at {e.get('displacement')!r}"
+        f"{e.get('what', e.get('type'))}[{solids_label(solid_ids(e))}] at {e.get('displacement')!r}"
         for e in data.get("events", [])
     )
     return row

@@ -142,8 +142,7 @@ def pair_key(i: int, j: int) -> str:
 def surface_gaps(scene) -> dict[str, float]:
     """Surface-to-surface distance |c_i - c_j| - R_i - R_j of every pair of spheres (key "i-j"), and the gap
     n.(c_i - p) - R_i of every sphere and wall (key "i-wk")."""
-    n = len(scene.spheres)
-    return {(pair_key(i, j) if j < n else f"{i}-w{j - n}"): gap for (i, j), gap in geometry.solid_gaps(scene).items()}
+    return geometry.labelled_gaps(scene)
 
 
 def bridged_pairs(bodies: list[dict], bridges: list[dict] | None = None) -> set[tuple[int, int]]:
