@@ -3,7 +3,7 @@
 # A unit sphere (contact angle 30 deg) 0.05 above the plate z = 0 (contact angle 40 deg) holds V = 0.025.
 # The wall is the solid half-space below its point, on the side opposite its normal; the normal points
 # into the fluid.  A sphere above a wall normal to the line through its centre is a coaxial scene: it runs
-# on the (r, z) grid in about a second (force -0.49%, pressure -0.17% from the exact bridge of
+# on the (r, z) grid in about a second (force -0.71%, pressure -0.49% from the exact bridge of
 # phasefield.exact.plate; docs/validation.md, "Flat walls").  result.json gives the force on the wall,
 # walls[0].force, beside the sphere's: the two balance.
 #

@@ -134,15 +134,20 @@ class Grid:
         }
 
 
-def close_pairs(scene) -> int:
-    """Number of solid pairs (two spheres, or a sphere and a wall) whose gap is within R_min / 2 of the
-    smallest gap (at least 1)."""
+def close_pairs(scene) -> float:
+    """The number of rings the liquid is shared among: the solid pairs whose gap is within R_min / 2 of the
+    smallest gap, two spheres counting 1 and a sphere and a wall 1/2 (1 where there is no pair).
+
+    A ring between a sphere and a wall is half of the ring between the sphere and its mirror image through
+    the wall, which holds twice its volume and has the same meniscus: counted as half a pair, it gets the
+    resolution of that ring."""
     r = scene.radii
-    gaps = list(geometry.solid_gaps(scene).values())
+    gaps = geometry.solid_gaps(scene)
     if not gaps:
-        return 1
-    g0 = max(min(gaps), 0.0)
-    return max(1, sum(1 for g in gaps if g <= g0 + 0.5 * float(r.min())))
+        return 1.0
+    n = len(scene.spheres)
+    g0 = max(min(gaps.values()), 0.0)
+    return float(sum(1.0 if j < n else 0.5 for (_, j), g in gaps.items() if g <= g0 + 0.5 * float(r.min())))
 
 
 def meniscus_length(scene) -> float:

@@ -59,14 +59,14 @@ def test_cluster_builders_put_every_neighbour_at_the_gap():
         assert np.allclose(centers.mean(axis=0)[:2], 0.0)
 
 
-@pytest.mark.slow  # 18 s: 2.3 million active cells
+@pytest.mark.slow  # 13 s: 1.7 million active cells
 def test_rings_of_spheres_resting_on_a_wall_are_exact_bridges():
     """A sphere resting on two spheres on a floor (gaps 0.05 between spheres, 0.1 to the floor, theta 20 on all
     solids), 0.02 of water per ring started as rings, at 12 cells per meniscus: three sphere-sphere rings and
     two sphere-floor rings, each holding its 0.02.  Every ring is an exact bridge (two spheres, or a sphere and a
     plate: phasefield.exact.plate), so the force on every sphere is the vector sum of its rings' exact forces
-    and the floor's is the sum of the two plate bridges' (measured: 1.2% and 1.7%); each ring's pressure is its
-    exact bridge's (measured 1.3% and 2.0%)."""
+    and the floor's is the sum of the two plate bridges' (measured: 1.3% and 1.9%); each ring's pressure is its
+    exact bridge's (measured 1.3% and 2.4%)."""
     wall_gap = 0.1
     centers = on_wall_centers(GAP, wall_gap)
     floor = [{"point": [0, 0, 0], "normal": [0, 0, 1], "contact_angle": THETA}]
