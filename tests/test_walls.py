@@ -197,3 +197,13 @@ def test_the_3d_snapshot_exports_the_wall_and_a_surface_clipped_at_it(tmp_path):
     assert heights.min() >= -1e-9 and heights.min() < 1e-6
     written = export_snapshot(tmp_path / "snapshot.h5", tmp_path / "vtk")
     assert written[WALLS_NAME].exists()
+
+
+def test_under_gravity_the_sphere_and_the_plate_carry_the_liquid_s_weight():
+    """A sphere above a plate under gravity along the axis (Bo 1): the forces on the two solids add up to the
+    liquid's weight (measured within 0.2% of it, 4e-5 of the force)."""
+    cfg = config(gravity={"acceleration": [0, 0, -1.0], "density": 1.0}, grid={"axisymmetric": True})
+    res = run(load_scene(cfg))
+    total = np.add(res.spheres[0]["force"], res.walls[0]["force"])
+    assert total[2] == pytest.approx(-res.volume, rel=0.01)
+    assert np.linalg.norm(total[:2]) < 1e-12
