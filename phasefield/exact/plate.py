@@ -19,6 +19,10 @@ both contact lines: the plate is pulled up by what pulls the sphere down.  With 
 bridge is half of the mirror-symmetric bridge between two spheres at gap 2D holding 2V
 (:func:`phasefield.exact.bridge_fixed_volume`), which the solver starts from; it then follows the plate's
 angle to the one asked by continuation (the tests check the identity and the first integral).
+
+Pulled off the plate at fixed volume the bridge ends at the fold of its family, the largest gap at which it
+exists (:func:`plate_rupture`, by pseudo-arclength continuation in :math:`(r_0, D, \Delta p)`); at
+:math:`\theta_p = 90°` that is half the pair's rupture gap.
 """
 
 from __future__ import annotations
