@@ -278,10 +278,20 @@ def carry(res, canonical, tilt: float = 0.0) -> CarriedField:
     if np.any(np.argsort(old) != order):
         raise ValueError("the spheres changed their order along the axis")
     d = new - old
-    knots = np.maximum.accumulate(np.ravel([[new[s] - radii[s], new[s] + radii[s]] for s in order]))
-    shifts = np.repeat(d[order], 2)
-    z_lo = g.z0 + d[order[0]]
-    nz = int(np.ceil((g.z0 + g.shape[1] * h + d[order[-1]] - z_lo) / h - 1e-9))
+    spans = np.maximum.accumulate(np.ravel([[new[s] - radii[s], new[s] + radii[s]] for s in order]))
+    knots, shifts = spans, np.repeat(d[order], 2)
+    # a wall does not move: the liquid on it stays (a knot of no shift at its plane), and the box's end
+    # beyond it stays where it was
+    walls = getattr(canonical, "walls", ())
+    below = [w.point[2] for w in walls if w.normal[2] > 0]
+    above = [w.point[2] for w in walls if w.normal[2] < 0]
+    if below:
+        knots, shifts = np.concatenate([[max(below)], knots]), np.concatenate([[0.0], shifts])
+    if above:
+        knots, shifts = np.concatenate([knots, [min(above)]]), np.concatenate([shifts, [0.0]])
+    z_lo = g.z0 + (0.0 if below else d[order[0]])
+    z_hi = g.z0 + g.shape[1] * h + (0.0 if above else d[order[-1]])
+    nz = int(np.ceil((z_hi - z_lo) / h - 1e-9))
     moved = dataclasses.replace(g, z0=float(z_lo), shape=(g.shape[0], max(nz, 1)), psi=None, wall=None, active=None)
     r, z = moved.axes()
     shift = np.interp(z, knots, shifts)
@@ -289,7 +299,7 @@ def carry(res, canonical, tilt: float = 0.0) -> CarriedField:
         # the liquid of each gap (sphere a below, b above) moved on by a bump of height tilt * (d_b - d_a):
         # the asymmetry of a real pull, which seeds the mode a symmetric carry keeps out
         for k, (a, b) in enumerate(zip(order[:-1], order[1:])):
-            lo, hi = knots[2 * k + 1], knots[2 * k + 2]
+            lo, hi = spans[2 * k + 1], spans[2 * k + 2]
             if hi > lo:
                 t = np.clip((z - lo) / (hi - lo), 0.0, 1.0)
                 shift += tilt * (d[b] - d[a]) * np.sin(np.pi * t)

@@ -73,14 +73,24 @@ def topology_signature(scene, g, phi):
 
 def axis_bridged(scene, g, phi, mirrors) -> frozenset:
     """The pairs (i, j) of spheres with liquid (phi > 0) at the middle of their gap on the line of their
-    centres: the pairs the measures call bridged (a neck radius,
-    :func:`phasefield.analysis.measures.neck_radius`), one sample each."""
-    pairs = [(i, j) for i in range(len(scene.spheres)) for j in range(i + 1, len(scene.spheres))]
+    centres, and of a sphere i and wall k (j = n + k) on the wall's normal through the centre: the pairs the
+    measures call bridged (a neck radius, :func:`phasefield.analysis.measures.neck_radius`,
+    :func:`~phasefield.analysis.measures.wall_neck_radius`), one sample each."""
+    n = len(scene.spheres)
+    walls = getattr(scene, "walls", ())
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    # a sphere and wall k (solid n + k): the middle of the gap on the wall's normal through the centre
+    pairs += [(i, n + k) for k in range(len(walls)) for i in range(n)]
     if not pairs:
         return frozenset()
     c, r = scene.centers, scene.radii
     mids = []
     for i, j in pairs:
+        if j >= n:
+            normal = np.asarray(walls[j - n].normal, float)
+            gap = float(walls[j - n].distance(c[i])) - r[i]
+            mids.append(c[i] - normal * (r[i] + 0.5 * gap))
+            continue
         axis = (c[j] - c[i]) / np.linalg.norm(c[j] - c[i])
         gap = np.linalg.norm(c[j] - c[i]) - r[i] - r[j]
         mids.append(c[i] + axis * (r[i] + 0.5 * gap))

@@ -360,7 +360,8 @@ def initial_liquid(scene) -> InitialLiquid:
             def ring_volume(t, i=i, j=j):
                 return sampled_volume(scene, InitialLiquid(lenses=((i, j, t),)))
 
-            t = _reach_by_volume(ring_volume, shares[k], gap, rmin, what=f"the volume of ring {i}-{j}")
+            label = initial_mod.pair_label(scene, i, j)
+            t = _reach_by_volume(ring_volume, shares[k], gap, rmin, what=f"the volume of ring {label}")
         lenses.append((i, j, float(t)))
     return InitialLiquid(lenses=tuple(lenses), morphology="rings", ring_volumes=shares)
 

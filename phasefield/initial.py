@@ -193,6 +193,12 @@ def funicular(scene, reach_of, pairs) -> InitialLiquid:
     return reach_of(make)
 
 
+def pair_label(scene, i, j) -> str:
+    """'i-j' for two spheres, 'i-wk' for sphere i and wall k (solid j = n + k)."""
+    n = len(scene.spheres)
+    return f"{i}-{j}" if j < n else f"{i}-w{j - n}"
+
+
 def ring_shares(scene, pairs) -> tuple[float, ...]:
     """The volume of each ring of a ``rings`` start: ``liquid.ring_volumes`` (one per close pair, in the
     order of ``pairs``), else the volume shared equally."""
@@ -203,7 +209,7 @@ def ring_shares(scene, pairs) -> tuple[float, ...]:
         raise ConfigError(
             "liquid.ring_volumes",
             f"gives {len(given)} volumes for {len(pairs)} close pairs "
-            f"({', '.join(f'{i}-{j}' for i, j in pairs)}): give one per pair, in that order",
+            f"({', '.join(pair_label(scene, i, j) for i, j in pairs)}): give one per pair, in that order",
         )
     return tuple(float(v) for v in given)
 
@@ -221,7 +227,7 @@ def morphology_warnings(liquid: InitialLiquid, bodies) -> list[str]:
                     f"liquid relaxed into {_describe(bodies)}"
                 )
     elif liquid.morphology == "rings":
-        merged = [b for b in bodies if len(b["spheres"]) > 2]
+        merged = [b for b in bodies if len(b["spheres"]) + len(b.get("walls", ())) > 2]
         if merged:
             out.append(f"liquid.initial is rings, but rings merged: the liquid relaxed into {_describe(bodies)}")
     return out

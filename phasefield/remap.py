@@ -7,7 +7,7 @@ carried along the smooth displacement field
 .. math::  u(x) = \frac{\sum_s w_s(x)\,\Delta_s}{\sum_s w_s(x)},\qquad
            w_s(x) = \frac{1}{(\max(d_s(x), 0) + \epsilon)^2},
 
-(:math:`d_s` the signed distance to sphere s of the *new* scene), i.e.
+(:math:`d_s` the signed distance to solid s of the *new* scene; a wall's :math:`\Delta` is 0), i.e.
 :math:`\phi_{new}(x) = \phi_{old}(x - u(x))`.  Inside and next to a sphere
 :math:`u \approx \Delta_s`; midway between two spheres it is their mean.  The
 volume is not exactly that of the old field; the fixed-volume solver projects
@@ -26,21 +26,30 @@ from .analysis import measures
 def displacement_field(
     scene, points: np.ndarray, displacements: np.ndarray, eps: float, tilt: float = 0.0, distances=None
 ) -> np.ndarray:
-    r"""u(x) at ``points`` (..., 3) for sphere displacements (n_spheres, 3); see the module docstring.
-    ``distances`` (n_spheres, ...), when given, are the signed distances d_s at the points (a grid's
-    own, :meth:`phasefield.grid.Grid.distances`), which saves computing them again.
+    r"""u(x) at ``points`` (..., 3) for sphere displacements (n_spheres, 3); see the module docstring.  A
+    wall is a solid of displacement 0.  ``distances`` (n_solids, ...), when given, are the signed distances
+    d_s at the points (a grid's own, :meth:`phasefield.grid.Grid.distances`), which saves computing them
+    again.
 
     ``tilt`` adds :math:`\mathrm{tilt}\sum_{a<b}(\Delta_b - \Delta_a)\,4 w_a w_b / (\sum_s w_s)^2`:
     1 midway between spheres a and b (:math:`w_a = w_b`), 0 at either sphere, so the liquid midway
     between two spheres that move apart is moved on by tilt times their relative displacement, the
     perturbation that lets a sweep leave a symmetric saddle (:data:`phasefield.scene.SWEEP_TILT`).
     """
-    disp = np.asarray(displacements, float)
+    walls = getattr(scene, "walls", ())
+    # a wall does not move: the liquid on it stays, and a bridge to it is stretched
+    disp = np.vstack([np.asarray(displacements, float).reshape(-1, 3), np.zeros((len(walls), 3))])
     num = np.zeros(points.shape)
     den = np.zeros(points.shape[:-1])
     weights = []
-    for s, sph in enumerate(scene.spheres):
-        d = np.linalg.norm(points - np.asarray(sph.center), axis=-1) - sph.radius if distances is None else distances[s]
+    n = len(scene.spheres)
+    for s in range(n + len(walls)):
+        if distances is not None:
+            d = distances[s]
+        elif s < n:
+            d = np.linalg.norm(points - np.asarray(scene.spheres[s].center), axis=-1) - scene.spheres[s].radius
+        else:
+            d = walls[s - n].distance(points)
         w = np.maximum(d, 0.0)
         w += eps
         np.square(w, out=w)

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import geometry
+
 
 @dataclass(frozen=True)
 class Mirrors:
@@ -177,8 +179,13 @@ def _keeps_ring_volumes(scene, perm, rings) -> bool:
     taken in the order of ``liquid.ring_volumes`` among all pairs, so that a permutation that keeps the
     volumes of all pairs keeps those of the close ones."""
     n = len(scene.spheres)
-    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    # every solid pair, in the order of the rings (two spheres, then each sphere with each wall); a mirror
+    # in use maps a wall onto itself
+    pairs = list(geometry.solid_gaps(scene)) if getattr(scene, "walls", ()) else None
+    if pairs is None:
+        pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    full = list(perm) + list(range(n, n + len(getattr(scene, "walls", ()))))
     if len(rings) != len(pairs):
         return all(t == s for s, t in enumerate(perm))  # which pairs are close is not known here: be safe
     volume = dict(zip(pairs, rings))
-    return all(abs(volume[tuple(sorted((perm[i], perm[j])))] - v) <= 1e-12 * abs(v) for (i, j), v in volume.items())
+    return all(abs(volume[tuple(sorted((full[i], full[j])))] - v) <= 1e-12 * abs(v) for (i, j), v in volume.items())

@@ -722,12 +722,18 @@ class _Pressures:
         if not cand:
             return None
         c = self.scene.centers
+        walls = getattr(self.scene, "walls", ())
 
         def alignment(k):
             others = [t for t in self.bodies[k]["spheres"] if t != s]
-            if not others:
+            # a wall partner lies along its normal, reversed, from the sphere
+            towards = [-np.asarray(walls[w].normal, float) for w in self.bodies[k].get("walls", ())]
+            if not others and not towards:
                 return -2.0
-            return max(float(pole @ (c[t] - c[s])) / float(np.linalg.norm(c[t] - c[s])) for t in others)
+            return max(
+                [float(pole @ (c[t] - c[s])) / float(np.linalg.norm(c[t] - c[s])) for t in others]
+                + [float(pole @ u) for u in towards]
+            )
 
         return max(cand, key=alignment)
 
@@ -977,7 +983,8 @@ def cell_liquid_volumes(scene, grid, phi, mirrors=NO_MIRRORS) -> np.ndarray:
     :math:`|x - c_s|^2 - R_s^2`, the mirror images of a reduced box included.  On an (r, z) field
     (``grid`` a :class:`~phasefield.axisymmetric.RevolvedView`) each ring of the (r, z) grid is one cell.
     (Between spheres of unequal radii :func:`section_forces` cuts mid-gap, not on the radical plane: the
-    liquid between the two planes is then counted in the other sphere's cell.)"""
+    liquid between the two planes is then counted in the other sphere's cell.  The liquid beyond a wall's cut,
+    :func:`_wall_cuts`, is in no sphere's cell.)"""
     c, r = scene.centers, scene.radii
     n = len(r)
     out = np.zeros(n)
@@ -994,11 +1001,16 @@ def cell_liquid_volumes(scene, grid, phi, mirrors=NO_MIRRORS) -> np.ndarray:
     wet = vol > 0
     pts, vol = pts[wet], vol[wet]
     planes = np.asarray(mirrors.planes, float)
+    cuts = _wall_cuts(scene)
     for refl, _ in images:
         flip = np.diag(refl) < 0
         image = np.where(flip, 2.0 * planes - pts, pts)
         power = np.stack([np.sum((image - c[k]) ** 2, axis=-1) - r[k] ** 2 for k in range(n)])
-        out += np.bincount(np.argmin(power, axis=0), weights=vol, minlength=n)
+        # the liquid beyond a wall's cut lies outside every sphere's cell (section_forces): it is the wall's
+        held = np.ones(len(vol), bool)
+        for k, cut in cuts:
+            held &= scene.walls[k].distance(image) >= cut
+        out += np.bincount(np.argmin(power, axis=0)[held], weights=vol[held], minlength=n)
     return out
 
 

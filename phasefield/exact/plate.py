@@ -164,6 +164,7 @@ def plate_rupture(volume, theta_sphere, theta_plate, radius=1.0, start_gap=0.02,
     t = np.array([nxt.contact_radii[1], start_gap + 1e-4, 0.1 * nxt.laplace_pressure]) - y
     t /= np.linalg.norm(t)
     ds = 0.01 * radius
+    bracketed = False
     while ds > tol:
         z = _corrected(y + ds * t, t, volume, ths, thp, radius)
         if z is None or np.linalg.norm(z - y) > 2.0 * ds:
@@ -171,8 +172,11 @@ def plate_rupture(volume, theta_sphere, theta_plate, radius=1.0, start_gap=0.02,
             continue
         t_new = (z - y) / np.linalg.norm(z - y)
         if z[1] < y[1]:
+            bracketed = True
             ds *= 0.1  # past the maximum of the gap: back to y, finer
             continue
         y, t = z, t_new
         ds = min(1.5 * ds, 0.05 * radius)
+    if not bracketed:
+        raise PhasefieldError(f"the sphere-plate family could not be followed to its fold (stalled at gap {y[1]:.6g})")
     return float(y[1])

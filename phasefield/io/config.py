@@ -765,10 +765,12 @@ def _check_axisymmetric(spheres, solver, sweep, volume, initial="auto", gravity=
     a sweep must keep the spheres on their axis, and at fixed volume stop at the rupture (the (r, z) grid
     holds one volume for all the liquid, not one per piece); its start is the auto lens (with two spheres
     every start is that lens: one pair, one ring, no pore)."""
-    if initial != "auto" and len(spheres) > 2:
+    pairs = len(spheres) * (len(spheres) - 1) // 2 + len(spheres) * len(walls)
+    if initial != "auto" and pairs > 1:
+        solids = f"{len(spheres)} spheres" + (f" and {len(walls)} wall(s)" if walls else "")
         raise ConfigError(
             "liquid.initial",
-            f"the (r, z) grid starts from the auto lens: a {initial} start of {len(spheres)} spheres runs on "
+            f"the (r, z) grid starts from the auto lens: a {initial} start of {solids} runs on "
             "the 3-D grid (set grid.axisymmetric: false or auto)",
         )
     frame = coaxial_frame(

@@ -62,12 +62,18 @@ log = logging.getLogger("phasefield")
 
 
 def _coarse_measures(scene):
-    """(forces (n, 3), Laplace pressure, volume) of ``scene`` without the shape analysis."""
+    """(forces (n, 3), Laplace pressure, volume) of ``scene`` without the shape analysis: the forces on the
+    spheres, then on the walls."""
     if scene.grid.axisymmetric:
         r = relax_coaxial(scene)
-        return np.asarray(r.forces), r.laplace_pressure, r.volume
+        return np.vstack([np.asarray(r.forces), np.asarray(r.wall_forces).reshape(-1, 3)]), r.laplace_pressure, r.volume
     r = relax_scene(scene)
-    return np.array([s["force"] for s in r.spheres]), r.laplace_pressure, r.volume
+    return _solid_forces(r), r.laplace_pressure, r.volume
+
+
+def _solid_forces(result) -> np.ndarray:
+    """The forces (n_spheres + n_walls, 3) of a result: the spheres', then the walls'."""
+    return np.array([s["force"] for s in result.spheres] + [w["force"] for w in result.walls]).reshape(-1, 3)
 
 
 def lattice_bias(preset: Preset, axisymmetric: bool) -> tuple[float, float]:
@@ -141,7 +147,7 @@ def simulate_to_accuracy(scene, **kwargs):
     coarse_scene = apply_preset(scene, preset, 0.5)
     c_forces, c_dp, c_vol = _coarse_measures(coarse_scene)
     result = relax_scene(fine_scene, **kwargs)
-    forces = np.array([s["force"] for s in result.spheres])
+    forces = _solid_forces(result)  # the walls' too: their estimates and corrections are those of any force
     # the error bound of what is reported: the correction itself, or the convergence index of the fine value
     extrapolate = preset.extrapolates(scene.grid.axisymmetric)
     fs = 1.0 if extrapolate else SAFETY
@@ -149,6 +155,20 @@ def simulate_to_accuracy(scene, **kwargs):
     d_force, d_dp, estimates = error_estimates(
         forces, c_forces, result.laplace_pressure, c_dp, scene, safety=fs, bias=bias, extrapolate=extrapolate
     )
+    n = len(result.spheres)
+    if result.walls:
+        # the walls' estimates apart: "force" is per sphere (the target is the spheres'), "wall_force" per wall,
+        # both relative to the largest force on a sphere
+        scale = max(
+            float(np.max(np.linalg.norm(forces[:n], axis=1))), 1e-3 * scene.surface_tension * float(scene.radii.min())
+        )
+        est = estimates["force"]
+        estimates.update(
+            force=est[:n],
+            force_relative=[e / scale for e in est[:n]],
+            wall_force=est[n:],
+            wall_force_relative=[e / scale for e in est[n:]],
+        )
     fixed_pressure = scene.volume is None
     d_vol = float(richardson(result.volume, c_vol)) if fixed_pressure else 0.0
     reported_volume = result.volume + (d_vol if extrapolate else 0.0)
@@ -167,7 +187,7 @@ def simulate_to_accuracy(scene, **kwargs):
             "laplace_pressure": float(result.laplace_pressure),
             "volume": float(result.volume),
         }
-        for s, d in zip(result.spheres, d_force):
+        for s, d in zip(result.spheres + result.walls, d_force):
             s["force"] = [float(v) for v in np.asarray(s["force"]) + d]
         result.laplace_pressure = float(result.laplace_pressure + d_dp)
         for b in result.clusters:
