@@ -207,3 +207,51 @@ def test_under_gravity_the_sphere_and_the_plate_carry_the_liquid_s_weight():
     total = np.add(res.spheres[0]["force"], res.walls[0]["force"])
     assert total[2] == pytest.approx(-res.volume, rel=0.01)
     assert np.linalg.norm(total[:2]) < 1e-12
+
+
+# -- what the review found ------------------------------------------------------------------------------------
+
+
+def test_rings_of_coaxial_spheres_on_a_floor_are_refused_on_the_r_z_grid():
+    """The (r, z) grid starts from the auto lens: two rings (sphere-sphere, sphere-floor) of given volumes
+    would share one volume there, so that start is refused on it and runs on the 3-D grid under auto."""
+    cfg = {
+        "spheres": [
+            {"center": [0, 0, 1.1], "radius": 1.0, "contact_angle": 30},
+            {"center": [0, 0, 3.15], "radius": 1.0, "contact_angle": 30},
+        ],
+        "walls": [{"point": [0, 0, 0], "normal": [0, 0, 1], "contact_angle": 40}],
+        "liquid": {"volume": 0.05, "initial": "rings", "ring_volumes": [0.01, 0.04]},
+        "grid": {"axisymmetric": True},
+    }
+    with pytest.raises(ConfigError, match="auto lens") as info:
+        load_scene(cfg)
+    assert info.value.field == "liquid.initial"
+    cfg["grid"] = {"axisymmetric": "auto"}
+    assert load_scene(cfg).grid.axisymmetric is False
+
+
+def test_a_warm_start_keeps_the_liquid_on_the_wall():
+    """Carried onto a sphere lifted by 0.02, the field on the plate stays where it was (3-D: no displacement at
+    the wall; (r, z): the box's lower end and the field below the plate's contact line unchanged)."""
+    from phasefield.axisymmetric import carry, coaxial_frame
+    from phasefield.remap import displacement_field
+
+    scene = load_scene(config())
+    lifted = scene.moved(np.array([[0.0, 0.0, 0.02]]))
+    on_wall = np.array([[0.3, 0.0, 0.0], [0.0, 0.2, 0.0]])
+    assert np.abs(displacement_field(lifted, on_wall, [[0.0, 0.0, 0.02]], 0.01)).max() < 1e-3
+    res = run(scene).state.coaxial
+    moved = carry(res, coaxial_frame(lifted).canonical(lifted))
+    assert moved.grid.z0 == res.grid.z0
+    # just above the plate (in the canonical frame, z from the sphere's centre), inside the bridge's foot
+    k = int(np.searchsorted(res.grid.axes()[1], res.canonical.walls[0].point[2] + 0.005))
+    assert np.allclose(moved.phi[:, k], res.phi[:, k], atol=0.05)
+
+
+def test_an_accuracy_target_estimates_the_wall_s_force():
+    res = run(load_scene({**config(), "accuracy": "default", "grid": {}}))
+    est = res.accuracy["error_estimate"]
+    assert len(est["force"]) == 1 and len(est["wall_force"]) == 1
+    assert est["wall_force"][0] == pytest.approx(est["force"][0], rel=0.05)
+    assert len(res.accuracy["companion"]["forces"]) == 2  # the sphere's, then the wall's
