@@ -597,7 +597,7 @@ def _measured_result(
     if bodies is None:
         bodies = topology.liquid_bodies(scene, g, phi, mirrors)
     if initial is not None:
-        warnings.extend(morphology_warnings(initial, bodies))
+        warnings.extend(morphology_warnings(initial, bodies, len(scene.spheres)))
     pressures = res.laplace_pressure
     if np.ndim(pressures) == 0:
         for b in bodies:

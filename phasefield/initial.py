@@ -121,7 +121,7 @@ class InitialLiquid:
         out = {
             "morphology": self.morphology,
             "lenses": [{**_pair_entry(i, j, n_spheres), "reach": t} for i, j, t in self.lenses],
-            "cores": [{"spheres": list(g), "reach": t} for g, t in self.cores],
+            "cores": [{**_group_entry(g, n_spheres), "reach": t} for g, t in self.cores],
         }
         if self.films:
             out["films"] = [{"sphere": s, "thickness": t} for s, t in self.films]
@@ -136,6 +136,15 @@ class InitialLiquid:
         if self.ring_volumes is None:
             return None
         return [{**_pair_entry(i, j, n_spheres), "volume": v} for (i, j, _), v in zip(self.lenses, self.ring_volumes)]
+
+
+def _group_entry(group, n_spheres) -> dict:
+    """``{"spheres": [...]}`` of a core's solids, and ``"walls"`` where one is a wall (solid n + k)."""
+    if n_spheres is None:
+        return {"spheres": list(group)}
+    out = {"spheres": [s for s in group if s < n_spheres]}
+    walls = [s - n_spheres for s in group if s >= n_spheres]
+    return {**out, "walls": walls} if walls else out
 
 
 def _pair_entry(i, j, n_spheres) -> dict:
@@ -179,7 +188,9 @@ def funicular(scene, reach_of, pairs) -> InitialLiquid:
     """The ``funicular`` start: lenses of a common reach t on ``pairs`` and a core on every close triple,
     of reach max(t, :data:`CORE_THROAT_FACTOR` x its throat); ``reach_of(make)`` picks t for the
     liquid ``make(t)`` (a bisection on its volume, or the fixed-pressure rule)."""
-    # pores between three spheres (a wall has no centre to make a pore's throat of)
+    # pores between three spheres.  (A pore of two spheres and a wall was tried: on
+    # configs/spheres_on_wall.yaml its body drained into the two floor rings, the state the spheres' pore alone
+    # reaches, and the start then warned that it did not hold.)
     triples = [g for g in close_triples(pairs) if max(g) < len(scene.spheres)]
     throats = [throat(scene, g) for g in triples]
 
@@ -214,16 +225,20 @@ def ring_shares(scene, pairs) -> tuple[float, ...]:
     return tuple(float(v) for v in given)
 
 
-def morphology_warnings(liquid: InitialLiquid, bodies) -> list[str]:
+def morphology_warnings(liquid: InitialLiquid, bodies, n_spheres: int | None = None) -> list[str]:
     """What the relaxed ``bodies`` (:func:`phasefield.analysis.topology.liquid_bodies`) say about the start
-    the scene asked for: a funicular triple no longer held by one body, or rings that merged."""
+    the scene asked for: a funicular triple no longer held by one body, or rings that merged (``n_spheres``:
+    the scene's, where a core's solids may include a wall, solid ``n_spheres + k``)."""
     out = []
-    held = [set(b["spheres"]) for b in bodies]
+    n = 10**9 if n_spheres is None else n_spheres
+    held = [set(b["spheres"]) | {n + k for k in b.get("walls", ())} for b in bodies]
     if liquid.morphology == "funicular":
         for group, _ in liquid.cores:
             if not any(set(group) <= h for h in held):
+                entry = _group_entry(group, n_spheres)
+                over = f"spheres {entry['spheres']}" + (f" and walls {entry['walls']}" if "walls" in entry else "")
                 out.append(
-                    f"liquid.initial is funicular, but the body over spheres {list(group)} did not hold: the "
+                    f"liquid.initial is funicular, but the body over {over} did not hold: the "
                     f"liquid relaxed into {_describe(bodies)}"
                 )
     elif liquid.morphology == "rings":

@@ -1296,7 +1296,7 @@ def consistency_warnings(scene, shape, forces, tolerance_angle=ANGLE_TOLERANCE, 
         if e["contact_lines"] == "unresolved":
             out.append(
                 f"sphere {s}: a contact line could not be fitted (its meniscus is too short for the fitting band, "
-                f"within about 3 wall widths of the walls: refine the grid); its sharp shape measures are not given"
+                f"within about 3 wall widths of the solid surfaces: refine the grid); its sharp shape measures are not given"
             )
         elif (
             e["contact_angle_mean"] is not None
