@@ -68,16 +68,21 @@ def test_a_bad_wall_is_refused_naming_its_field(wall, field, match):
     assert info.value.field == field
 
 
+def refused_on_the_r_z_grid(cfg, field, match):
+    """``cfg`` (with ``grid.axisymmetric: true``) is refused naming ``field``, and runs on the 3-D grid under
+    ``auto``."""
+    with pytest.raises(ConfigError, match=match) as info:
+        load_scene(cfg)
+    assert info.value.field == field
+    assert load_scene({**cfg, "grid": {"axisymmetric": "auto"}}).grid.axisymmetric is False
+
+
 def test_the_r_z_grid_needs_a_wall_normal_to_the_axis():
     assert coaxial_frame(load_scene(config(grid={"axisymmetric": False}))) is not None
     # the sphere on the wall's normal, and a second sphere off it
     cfg = config(normal=(0, 0.6, 0.8))
     cfg["spheres"].append({"center": [0, 0, 4], "radius": 1.0, "contact_angle": 30})
-    with pytest.raises(ConfigError, match="normal to every wall") as info:
-        load_scene(cfg)
-    assert info.value.field == "grid.axisymmetric"
-    cfg["grid"] = {"axisymmetric": "auto"}
-    assert load_scene(cfg).grid.axisymmetric is False
+    refused_on_the_r_z_grid(cfg, "grid.axisymmetric", "normal to every wall")
 
 
 def test_hysteresis_with_walls_is_refused():
@@ -224,11 +229,7 @@ def test_rings_of_coaxial_spheres_on_a_floor_are_refused_on_the_r_z_grid():
         "liquid": {"volume": 0.05, "initial": "rings", "ring_volumes": [0.01, 0.04]},
         "grid": {"axisymmetric": True},
     }
-    with pytest.raises(ConfigError, match="auto lens") as info:
-        load_scene(cfg)
-    assert info.value.field == "liquid.initial"
-    cfg["grid"] = {"axisymmetric": "auto"}
-    assert load_scene(cfg).grid.axisymmetric is False
+    refused_on_the_r_z_grid(cfg, "liquid.initial", "auto lens")
 
 
 def test_a_warm_start_keeps_the_liquid_on_the_wall():
