@@ -256,3 +256,12 @@ def test_an_accuracy_target_estimates_the_wall_s_force():
     assert len(est["force"]) == 1 and len(est["wall_force"]) == 1
     assert est["wall_force"][0] == pytest.approx(est["force"][0], rel=0.05)
     assert len(res.accuracy["companion"]["forces"]) == 2  # the sphere's, then the wall's
+
+
+def test_a_sphere_touching_the_plate():
+    """Gap 0: the force within 1% of the exact bridge (measured -0.37%); no section between the sphere and the
+    plate can be cut clear of their diffuse walls, so the section force is not given (and no warning)."""
+    res = run(load_scene(config(gap=0.0)))
+    exact = bridge_sphere_plate(VOLUME, 0.0, THETA_SPHERE, THETA_WALL)
+    assert -res.spheres[0]["force"][2] == pytest.approx(exact.force, rel=0.01)
+    assert res.spheres[0]["force_sharp"] is None and res.status == 0

@@ -1176,8 +1176,9 @@ def shape_measures(
       liquid, length-weighted; ``contact_fit_rays_ok`` (fraction of rays whose
       fit is trusted) and ``contact_fit_band`` ([first, last] shell, wall widths);
     * ``force_contact_line`` ([fx, fy, fz], :func:`contact_line_forces`) and
-      ``force_sharp`` (the section force, :func:`section_forces`); with gravity both take the pressure
-      as hydrostatic, and the section force adds the weight of the liquid in the sphere's cell.
+      ``force_sharp`` (the section force, :func:`section_forces`; None where a wall's cut, :func:`_wall_cuts`,
+      lies within a wall width of the wall); with gravity both take the pressure as hydrostatic, and the
+      section force adds the weight of the liquid in the sphere's cell.
 
     Measures that do not apply are None.  Mirror images of a sphere are not
     recomputed: scalars are copied, vectors reflected.
@@ -1205,7 +1206,11 @@ def shape_measures(
             ),
         )
     )
-    f_sec = section_forces(scene, grid, phi, mirrors, laplace_pressure, sigma, bodies=bodies)
+    f_sec = None
+    # a wall's cut within a wall width of it lies in the diffuse walls, where the meniscus is not seen (a
+    # sphere touching the wall): no section is measured there
+    if all(cut >= grid.wall_width for _, cut in _wall_cuts(scene)):
+        f_sec = section_forces(scene, grid, phi, mirrors, laplace_pressure, sigma, bodies=bodies)
     surfaces = sharp_surfaces(
         scene,
         [lines[rep[s][0]] for s in range(n)],
