@@ -10,10 +10,13 @@
    pair at gap 2D holding 2V, at the same spacing (the field's own agreement, apart from both's error).
 4. The rupture of a pull-off from the plate ((r, z), default resolution, located by bisection) against the
    exact fold (:func:`phasefield.exact.plate.plate_rupture`).
+5. Hard cases ((r, z), default): sphere angles 0, 30, 60, wall angles 0, 20, 90, 120 (a repulsive plate), and
+   (V, gap) = (0.01, 0: touching), (0.05, 0.1), (0.2, 0.05): convergence, status, the force against the exact
+   bridge where it has one (angles in [5, 175] degrees) and the momentum balance.
 
     python validation/validate_walls.py > docs/validate_walls.txt
 
-Cost on 2 cores: about 2 minutes (the exact folds take half of it).
+Cost on 2 cores: about 2 minutes (the exact folds take half of it).  ``--no-rupture`` leaves out part 4.
 """
 
 from __future__ import annotations
@@ -130,8 +133,13 @@ def main(argv=None):
             f"{h:8.4f} {fw:13.6f} {fp:9.6f} {pct(fw, fp):+7.3f}% {w.laplace_pressure:9.5f} {p.laplace_pressure:9.5f} "
             f"{pct(w.laplace_pressure, p.laplace_pressure):+7.3f}% {pct(fw, exact.force):+10.2f}%"
         )
-    if args.no_rupture:
-        return 0
+    if not args.no_rupture:
+        ruptures()
+    hard_cases()
+    return 0
+
+
+def ruptures():
     print("\n## 4. the rupture of a pull-off from the plate ((r, z), default resolution, steps of 0.04, bisection)")
     print(
         f"{'theta s':>7s} {'theta w':>7s} {'V':>6s} {'exact fold':>10s} {'phasefield':>10s} {'err':>8s} {'event':>16s} {'s':>6s}"
@@ -148,6 +156,30 @@ def main(argv=None):
             f"{th_s:7g} {th_w:7g} {volume:6g} {fold:10.5f} {gap:10.5f} {pct(gap, fold):+7.2f}% {what:>16s} {wall:6.1f}"
         )
     return 0
+
+
+def hard_cases():
+    print("\n## 5. hard cases ((r, z), default resolution)")
+    print(
+        f"{'theta s':>7s} {'theta w':>7s} {'V':>5s} {'gap':>4s} {'F':>9s} {'err':>8s} {'balance':>8s} {'status':>6s} {'s':>5s}"
+    )
+    for th_s in (0.0, 30.0, 60.0):
+        for th_w in (0.0, 20.0, 90.0, 120.0):
+            for volume, gap in ((0.01, 0.0), (0.05, 0.1), (0.2, 0.05)):
+                t = time.perf_counter()
+                res = run(load_scene(config(th_s, th_w, volume, gap, {"axisymmetric": True})))
+                wall = time.perf_counter() - t
+                f = -res.spheres[0]["force"][2]
+                exact = None
+                if 5.0 <= min(th_s, th_w) and max(th_s, th_w) <= 175.0:
+                    exact = bridge_sphere_plate(volume, gap, th_s, th_w).force
+                err = "-" if exact is None else f"{pct(f, exact):+7.2f}%"
+                balance = np.linalg.norm(np.add(res.spheres[0]["force"], res.walls[0]["force"])) / abs(f)
+                print(
+                    f"{th_s:7g} {th_w:7g} {volume:5g} {gap:4g} {f:9.4f} {err:>8s} {balance:8.1e} "
+                    f"{res.status:>6d} {wall:5.2f}",
+                    flush=True,
+                )
 
 
 if __name__ == "__main__":
