@@ -239,8 +239,8 @@ def sweep_to_accuracy(scene, *, progress: bool = False, **kwargs):
     ``accuracy`` filled in.  ``kwargs`` go to the fine sweep.
 
     * Each state of the fine sweep at a displacement the companion also relaxed (the start and the
-      regular steps) with the same bridged pairs gets ``error_estimate`` (force per sphere, Laplace
-      pressure and, at fixed pressure, volume): the convergence index :math:`F_s|\delta|` of its values,
+      regular steps) with the same bridged pairs gets ``error_estimate`` (force per sphere, and per wall
+      as ``wall_force``, Laplace pressure and, at fixed pressure, volume): the convergence index :math:`F_s|\delta|` of its values,
       plus the lattice bias on the 3-D grid.  The states are not extrapolated, not even with ``accurate``: the trials that locate the
       rupture have no companion state, and one curve would mix extrapolated and raw points.  The other
       states get ``error_estimate`` None.
@@ -306,6 +306,22 @@ def sweep_to_accuracy(scene, *, progress: bool = False, **kwargs):
             extrapolate=False,
             force_scale=None if rec["bridges"] else f_sweep,
         )
+        if rec.get("wall_forces") and c.get("wall_forces"):
+            # the walls' forces as the spheres': relative to the largest force on a sphere (or of the sweep)
+            _, _, walls = error_estimates(
+                rec["wall_forces"],
+                c["wall_forces"],
+                rec["laplace_pressure"],
+                c["laplace_pressure"],
+                scene,
+                safety=SAFETY,
+                bias=bias,
+                extrapolate=False,
+            )
+            est = rec["error_estimate"]
+            scale = est["force"][0] / est["force_relative"][0] if est["force_relative"][0] else f_sweep
+            est["wall_force"] = walls["force"]
+            est["wall_force_relative"] = [e / scale for e in walls["force"]]
         if scene.volume is None:  # at fixed pressure the volume is an output too
             d = SAFETY * abs(float(richardson(rec["volume"], c["volume"])))
             rec["error_estimate"]["volume"] = volume_estimate(d, rec["volume"], bias)
