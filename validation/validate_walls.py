@@ -155,7 +155,19 @@ def ruptures():
         print(
             f"{th_s:7g} {th_w:7g} {volume:6g} {fold:10.5f} {gap:10.5f} {pct(gap, fold):+7.2f}% {what:>16s} {wall:6.1f}"
         )
-    return 0
+        if th_w == 40.0:
+            # the same sweep to the default accuracy target: a companion at half the resolution, the rupture
+            # extrapolated where the fold governs, with its estimate
+            cfg = {**config(th_s, th_w, volume, 0.05, {}, sweep={**sweep, "step": 0.1}), "accuracy": "default"}
+            t = time.perf_counter()
+            res = run_sweep(load_scene(cfg))
+            wall = time.perf_counter() - t
+            rup = res.accuracy["rupture"]
+            gap = 0.05 + rup["displacement"]
+            print(
+                f"{'':7s} {'':7s} {'':6s} {'':10s} {gap:10.5f} {pct(gap, fold):+7.2f}%  accuracy: default, "
+                f"extrapolated {rup['extrapolated']}, estimate {rup['error_estimate']:.2g} ({wall:.1f} s)"
+            )
 
 
 def hard_cases():
