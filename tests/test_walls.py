@@ -168,14 +168,21 @@ def test_a_pull_off_from_a_plate_reports_the_wall_and_its_rupture():
     assert lost and lost[0]["spheres"] == [0] and lost[0]["walls"] == [0]
 
 
-@pytest.mark.slow  # 15 s: the exact fold by continuation (6 s) and a located (r, z) pull-off
+@pytest.mark.slow  # 15 s: the exact fold by continuation (6 s) and two located (r, z) pull-offs
 def test_the_rupture_off_a_plate_is_at_the_fold():
     """The (r, z) pull-off at default locates the rupture within 2.5% of the exact fold (measured -1.45%, as
-    between two spheres: -1.1% at 30 degrees)."""
+    between two spheres: -1.1% at 30 degrees); to the default accuracy target, within its estimate."""
     sweep = {"move": [0], "direction": [0, 0, 1], "step": 0.04, "max_displacement": 0.5}
     res = run_sweep(load_scene(config(sweep=sweep)))
     exact = plate_rupture(VOLUME, THETA_SPHERE, THETA_WALL)
     assert GAP + res.rupture_displacement == pytest.approx(exact, rel=0.025)
+    # to the default accuracy target the fold's rupture is extrapolated (measured +0.52%, estimate 0.0069),
+    # and every estimated state has the wall's force estimate too
+    res = run_sweep(load_scene({**config(sweep={**sweep, "step": 0.1}, grid={}), "accuracy": "default"}))
+    rupture = res.accuracy["rupture"]
+    assert rupture["extrapolated"] and abs(GAP + rupture["displacement"] - exact) < rupture["error_estimate"]
+    assert "W0_error_estimate" in sweep_csv(res).splitlines()[0]
+    assert all(len(r["error_estimate"]["wall_force"]) == 1 for r in res.steps if r["error_estimate"])
 
 
 @pytest.mark.slow  # 9 s of continuation

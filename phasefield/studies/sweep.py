@@ -748,6 +748,7 @@ def sweep_csv(result: SweepResult) -> str:
         + [f"W{k}_{c}" for k in range(n_walls) for c in "xyz"]
         + ["laplace_pressure", "volume", "energy", "n_bodies", "bodies", "events", "converged", "iterations"]
         + ([f"F{s}_error_estimate" for s in range(n)] + ["laplace_pressure_error_estimate"] if estimated else [])
+        + ([f"W{k}_error_estimate" for k in range(n_walls)] if estimated else [])
         + ([f"line{s}" for s in range(n)] + [f"wall_angle{s}" for s in range(n)] if pinning else [])
     )
     buf = io.StringIO()
@@ -772,6 +773,7 @@ def sweep_csv(result: SweepResult) -> str:
                 r["iterations"],
             ]
             + (_estimate_cells(r.get("error_estimate"), n) if estimated else [])
+            + (_wall_estimate_cells(r.get("error_estimate"), n_walls) if estimated else [])
             + (_pinning_cells(r.get("hysteresis"), n) if pinning else [])
         )
     return buf.getvalue()
@@ -783,6 +785,13 @@ def _pinning_cells(record: dict | None, n: int) -> list[str]:
         return [""] * (2 * n)
     lines = record.get("contact_lines") or [None] * n
     return ["" if x is None else x for x in lines] + [repr(a) for a in record["wall_angles"]]
+
+
+def _wall_estimate_cells(est: dict | None, n_walls: int) -> list[str]:
+    """The CSV cells of a state's estimate of the force on each wall; empty without one."""
+    if est is None or "wall_force" not in est:
+        return [""] * n_walls
+    return [repr(v) for v in est["wall_force"]]
 
 
 def _estimate_cells(est: dict | None, n: int) -> list[str]:
