@@ -95,12 +95,16 @@ def error_estimates(
     bias: tuple[float, float],
     extrapolate: bool,
     force_scale: float | None = None,
+    n_spheres: int | None = None,
 ) -> tuple[np.ndarray, float, dict]:
     r"""The Richardson corrections of the forces (n, 3) and the Laplace pressure from their values at L
     and L/2, and the ``error_estimate`` dict of the values reported (extrapolated or not):
     ``safety`` :math:`|\delta|` + ``bias`` :math:`|Q|`, absolute and relative (the force relative to the
     largest force of the scene or ``force_scale`` (a sweep's largest), the pressure to itself or to
     sigma / R_min, whichever is larger).
+
+    With ``n_spheres`` the rows of ``forces`` beyond it are the walls': their estimates are ``wall_force`` and
+    ``wall_force_relative``, and the scale of every relative force is the largest force on a sphere.
 
     Returns (delta forces, delta pressure, estimates)."""
     forces = np.asarray(forces, float)
@@ -112,18 +116,22 @@ def error_estimates(
         safety * float(np.linalg.norm(d)) + bias[0] * float(np.linalg.norm(f)) for d, f in zip(d_force, reported)
     ]
     est_dp = safety * abs(d_dp) + bias[1] * abs(dp_reported)
+    n = len(forces) if n_spheres is None else n_spheres
     # a sphere without liquid has no force: scale by the largest force of the scene
     f_scale = max(
-        float(np.max(np.linalg.norm(forces, axis=1), initial=0.0)),
+        float(np.max(np.linalg.norm(forces[:n], axis=1), initial=0.0)),
         force_scale or 0.0,
         1e-3 * scene.surface_tension * float(scene.radii.min()),
     )
     estimates = {
-        "force": est_force,
-        "force_relative": [e / f_scale for e in est_force],
+        "force": est_force[:n],
+        "force_relative": [e / f_scale for e in est_force[:n]],
         "laplace_pressure": est_dp,
         "laplace_pressure_relative": est_dp / max(abs(dp), scene.surface_tension / float(scene.radii.min())),
     }
+    if len(est_force) > n:
+        estimates["wall_force"] = est_force[n:]
+        estimates["wall_force_relative"] = [e / f_scale for e in est_force[n:]]
     return d_force, d_dp, estimates
 
 
@@ -152,23 +160,18 @@ def simulate_to_accuracy(scene, **kwargs):
     extrapolate = preset.extrapolates(scene.grid.axisymmetric)
     fs = 1.0 if extrapolate else SAFETY
     bias = lattice_bias(preset, scene.grid.axisymmetric)
+    # the walls' estimates apart: "force" is per sphere (the target is the spheres'), "wall_force" per wall
     d_force, d_dp, estimates = error_estimates(
-        forces, c_forces, result.laplace_pressure, c_dp, scene, safety=fs, bias=bias, extrapolate=extrapolate
+        forces,
+        c_forces,
+        result.laplace_pressure,
+        c_dp,
+        scene,
+        safety=fs,
+        bias=bias,
+        extrapolate=extrapolate,
+        n_spheres=len(result.spheres),
     )
-    n = len(result.spheres)
-    if result.walls:
-        # the walls' estimates apart: "force" is per sphere (the target is the spheres'), "wall_force" per wall,
-        # both relative to the largest force on a sphere
-        scale = max(
-            float(np.max(np.linalg.norm(forces[:n], axis=1))), 1e-3 * scene.surface_tension * float(scene.radii.min())
-        )
-        est = estimates["force"]
-        estimates.update(
-            force=est[:n],
-            force_relative=[e / scale for e in est[:n]],
-            wall_force=est[n:],
-            wall_force_relative=[e / scale for e in est[n:]],
-        )
     fixed_pressure = scene.volume is None
     d_vol = float(richardson(result.volume, c_vol)) if fixed_pressure else 0.0
     reported_volume = result.volume + (d_vol if extrapolate else 0.0)
@@ -295,9 +298,10 @@ def sweep_to_accuracy(scene, *, progress: bool = False, **kwargs):
         rec["error_estimate"] = None
         if c is None or bridged_pairs(c["bodies"], c["bridges"]) != bridged_pairs(rec["bodies"], rec["bridges"]):
             continue
+        # the walls' forces as the spheres' (wall_force, relative to the largest force on a sphere)
         _, _, rec["error_estimate"] = error_estimates(
-            rec["forces"],
-            c["forces"],
+            list(rec["forces"]) + list(rec.get("wall_forces", ())),
+            list(c["forces"]) + list(c.get("wall_forces", ())),
             rec["laplace_pressure"],
             c["laplace_pressure"],
             scene,
@@ -305,23 +309,8 @@ def sweep_to_accuracy(scene, *, progress: bool = False, **kwargs):
             bias=bias,
             extrapolate=False,
             force_scale=None if rec["bridges"] else f_sweep,
+            n_spheres=len(rec["forces"]),
         )
-        if rec.get("wall_forces") and c.get("wall_forces"):
-            # the walls' forces as the spheres': relative to the largest force on a sphere (or of the sweep)
-            _, _, walls = error_estimates(
-                rec["wall_forces"],
-                c["wall_forces"],
-                rec["laplace_pressure"],
-                c["laplace_pressure"],
-                scene,
-                safety=SAFETY,
-                bias=bias,
-                extrapolate=False,
-            )
-            est = rec["error_estimate"]
-            scale = est["force"][0] / est["force_relative"][0] if est["force_relative"][0] else f_sweep
-            est["wall_force"] = walls["force"]
-            est["wall_force_relative"] = [e / scale for e in walls["force"]]
         if scene.volume is None:  # at fixed pressure the volume is an output too
             d = SAFETY * abs(float(richardson(rec["volume"], c["volume"])))
             rec["error_estimate"]["volume"] = volume_estimate(d, rec["volume"], bias)
