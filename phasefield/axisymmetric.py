@@ -45,7 +45,7 @@ from .model import SQRT2, EnergyModel, hydrostatic_potential, liquid_fraction, l
 from .relaxation import relax_until_settled
 from .scene import Scene, SolverSettings
 from .solvers import lbfgs
-from .solvers.constraints import offset_to_volume
+from .solvers.constraints import offset_to_volume, wetted_area_values
 from .solvers.stability import lowest_eigenvalue_sparse
 from .symmetry import NO_MIRRORS
 
@@ -169,8 +169,7 @@ def build_grid(canonical, h, eps, r_max, z_lo, z_hi, wall_width=None) -> Axisymm
     )
     d = g.distances(canonical)
     g.psi = geometry.fluid_indicator(d, wall_width)
-    g.wall = geometry.wall_energy_density(d, canonical.solid_cos_thetas, canonical.surface_tension, wall_width)
-    g.wall[g.psi <= 0.0] = 0.0  # as in 3-D: nothing bounds phi where psi is clipped
+    gridmod.wet(g, canonical)  # as in 3-D: nothing bounds phi where psi is clipped
     g.active = (d.min(axis=0) > -canonical.grid.solid_margin * eps).astype(np.uint8)
     return g
 
@@ -711,6 +710,9 @@ class AxisymmetricResult:
     wall_time_s: float = 0.0
     solve_time_s: float = 0.0
     evaluations: int = 0
+    pinned: object = None  # WettedAreas of the pinned lines, or None
+    area_multipliers: list | None = None  # their multipliers mu_s
+    apparent_cos_thetas: list | None = None  # cos theta_s + mu_s / sigma (unclipped)
 
 
 #: the stability test is skipped on grids of more active cells: its sparse factorisation grows as about
@@ -729,11 +731,17 @@ def stability(res, *, constrained, start=None):
         return None
     problem = AxisymmetricProblem(res.canonical, g, res.model, res.frame)
     act = g.active.astype(bool)
-    normal = None
+    normals = []
     if constrained:
         grad_v = np.zeros(g.shape)
         problem.volume_gradient(res.phi, grad_v)
-        normal = grad_v[act]
+        normals.append(grad_v[act])
+    if res.pinned is not None:
+        # a pinned line does not move: the state is tested on the tangent space of its wetted area too
+        grads = np.zeros((res.pinned.count, *g.shape))
+        wetted_area_values(res.pinned.weights(g, res.canonical), res.phi, out=grads)
+        normals += [a[act] for a in grads]
+    normal = np.stack(normals, axis=1) if normals else None
     return lowest_eigenvalue_sparse(
         problem.hessian(res.phi, res.laplace_pressure),
         problem.diagonal_scale()[act],
@@ -751,7 +759,7 @@ def neighbour_pairs(canonical):
 
 
 def relax_coaxial(
-    scene, *, spacing=None, interface_width=None, initial=None, callback=None, max_step=0.2, stop=None
+    scene, *, spacing=None, interface_width=None, initial=None, callback=None, max_step=0.2, stop=None, pinned=None
 ) -> AxisymmetricResult:
     """Relax a coaxial ``scene`` on the (r, z) grid (module docstring) and measure it.
 
@@ -762,6 +770,10 @@ def relax_coaxial(
     the relaxation is :func:`phasefield.solvers.lbfgs.relax_lbfgs`, whose largest change of phi per
     step is ``max_step``.  ``stop(grid, phi)`` (if given) is asked at every convergence check whether
     to end the relaxation there (reason "stopped": a sweep that only needs to know that a bridge broke).
+    ``pinned`` (a :class:`~phasefield.solvers.constraints.WettedAreas`) holds the wetted areas of some
+    spheres too (pinned contact lines): the result is then the free equilibrium of the scene at the
+    lines' apparent angles (``canonical`` and ``grid.wall`` at those angles), with ``pinned`` and the
+    multipliers kept (``pinned``, ``area_multipliers``, ``apparent_cos_thetas``) for its stability test.
     """
     t0 = time.perf_counter()
     frame = coaxial_frame(scene)
@@ -828,9 +840,17 @@ def relax_coaxial(
         callback_for=callback_for,
         grow_early=True,
         warnings=warnings,
-        relax_options={"max_step": max_step},
+        relax_options={"max_step": max_step, **({"pinned": pinned} if pinned is not None else {})},
     )
     res, g, phi = settled.result, settled.grid, settled.phi
+    apparent = None
+    if pinned is not None:
+        # the pinned state is the free equilibrium at the lines' apparent angles: measured as that
+        apparent = pinned.apparent_cos_thetas(canonical, res.area_multipliers)
+        res.energy -= float(np.dot(res.area_multipliers, pinned.targets))  # E_wall at the apparent angles
+        canonical = pinned.apparent_scene(canonical, res.area_multipliers)
+        gridmod.wet(g, canonical)
+        model = EnergyModel.for_scene(canonical, eps, kappa_scale=kappa_scale)
     if res.reason == "non_finite":
         warnings.append(f"the energy became non-finite at iteration {res.iterations}: stopped at the last finite state")
     # "not converged" and "the energy increased" are said once, by the measured result
@@ -865,4 +885,7 @@ def relax_coaxial(
         wall_time_s=time.perf_counter() - t0,
         solve_time_s=settled.solve_time_s,
         evaluations=settled.evaluations,
+        pinned=pinned,
+        area_multipliers=None if pinned is None else list(res.area_multipliers),
+        apparent_cos_thetas=None if apparent is None else [float(c) for c in apparent],
     )

@@ -25,7 +25,7 @@ from . import grid as gridmod
 from .analysis import measures, meridian, topology
 from .calibration import lattice_surface_tension
 from .discrete import DiscreteProblem
-from .errors import ConfigError, Interrupted, SnapshotError
+from .errors import ConfigError, Interrupted, PhasefieldError, SnapshotError
 from .initial import morphology_warnings
 from .io.config import axisymmetric_choice, scene_to_config
 from .model import EnergyModel, gradient_coefficient
@@ -33,6 +33,7 @@ from .relaxation import relax_until_settled
 from .remap import carry
 from .scene import SWEEP_TILT
 from .solvers import lbfgs
+from .solvers.constraints import WettedAreas
 from .symmetry import scene_mirrors
 
 log = logging.getLogger("phasefield")
@@ -136,6 +137,7 @@ def relax_scene(
     snapshot_path: str | Path | None = None,
     progress: bool = False,
     stop_on_rupture: bool = False,
+    pinned: dict | None = None,
 ) -> Result:
     """Relax ``scene`` to equilibrium and measure it.
 
@@ -147,7 +149,12 @@ def relax_scene(
     the end (written atomically).  With ``stop_on_rupture`` a warm-started 3-D relaxation stops at the
     first check that sees a bridge of the carried state break (``settings["stopped_at_rupture"]``; not
     converged): a sweep that relaxes the state past a rupture again from the bisection's bracket needs
-    no more of it.  The (r, z) grid ignores it.
+    no more of it.  The (r, z) grid ignores it.  ``pinned`` = {sphere: wetted area} holds the diffuse
+    wetted area (:func:`phasefield.solvers.constraints.wetted_area_weight`, of the full scene) of those
+    spheres as well: their contact lines pinned.  The result is then the free equilibrium at the lines'
+    apparent angles (:meth:`~phasefield.solvers.constraints.WettedAreas.apparent_scene`: ``state.scene``
+    holds them, and ``settings["pinned_lines"]`` the multipliers), and the (r, z) stability test keeps the
+    areas fixed too.
     """
     t_start = time.perf_counter()
     if scene.accuracy is not None:
@@ -164,12 +171,19 @@ def relax_scene(
                 "rerun it without --restart, or set grid.axisymmetric: false to continue it on the "
                 "3-D grid",
             )
-        return _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start)
+        areas = None if not pinned else WettedAreas(tuple(pinned), [pinned[s] for s in pinned])
+        return _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start, areas)
     h, eps = gridmod.resolve_resolution(scene)
     cells_per_width = eps / h
     kappa_scale = 1.0 / lattice_surface_tension(cells_per_width)
     model = EnergyModel.for_scene(scene, eps, kappa_scale=kappa_scale)
     mirrors = scene_mirrors(scene)
+    areas = None
+    if pinned:
+        if any(perm[s] != s for perm in mirrors.permutations for s in pinned):
+            raise PhasefieldError("a pinned sphere must be its own mirror image (no mirror plane may swap it)")
+        # every mirror plane in use passes through each sphere it keeps: the reduced box holds 1/factor
+        areas = WettedAreas(tuple(pinned), [pinned[s] / mirrors.factor for s in pinned])
     start_iteration = 0
     constraint = None  # BodyVolumes: one fixed volume per liquid body (warm-started sweeps)
     watch = None  # bridged pairs and body count to watch for a rupture during the relaxation
@@ -248,14 +262,25 @@ def relax_scene(
             start_iteration=start_iteration,
             callback_for=callback_for,
             warnings=warnings,
-            narrow_band=scene.solver.narrow_band and method == "lbfgs",
+            # the band's problem has no wetted areas to hold
+            narrow_band=scene.solver.narrow_band and method == "lbfgs" and areas is None,
             stop_on_rupture=stop_on_rupture,
+            relax_options=None if areas is None else {"pinned": areas},
         )
     except KeyboardInterrupt:
         # SIGINT/SIGTERM: save the last field the solver checked (a complete, resumable state), atomically
         last = writers[-1].flush_last() if writers else None
         raise Interrupted(snapshot_path if last is not None else None, last) from None
     res, g, phi, constraint = settled.result, settled.grid, settled.phi, settled.constraint
+    pinned_lines = None
+    if areas is not None:
+        # the pinned state is the free equilibrium at the lines' apparent angles: measured as that
+        cos = areas.apparent_cos_thetas(scene, res.area_multipliers)
+        pinned_lines = _pinned_lines(areas, cos, res.area_multipliers, mirrors.factor)
+        res.energy -= float(np.dot(res.area_multipliers, areas.targets))  # E_wall at the apparent angles
+        scene = areas.apparent_scene(scene, res.area_multipliers)
+        gridmod.wet(g, scene)
+        model = EnergyModel.for_scene(scene, eps, kappa_scale=kappa_scale)
     if res.reason == "non_finite":
         warnings.append(
             f"the energy became non-finite at iteration {res.iterations}: stopped at the last finite "
@@ -277,6 +302,8 @@ def relax_scene(
     }
     if settled.stopped_at_rupture:
         settings["stopped_at_rupture"] = True
+    if pinned_lines is not None:
+        settings["pinned_lines"] = pinned_lines
     if liquid is not None:
         settings["initial_liquid"] = liquid.describe(len(scene.spheres))
     walls = None
@@ -304,6 +331,19 @@ def relax_scene(
         evaluations=settled.evaluations,
         initial=liquid,
     )
+
+
+def _pinned_lines(areas, cos, multipliers, factor=1) -> dict:
+    """``settings["pinned_lines"]``: the spheres whose wetted areas were held, the areas (full scene), their
+    multipliers and the apparent angles (``apparent_cos_thetas`` unclipped: outside [-1, 1] no angle holds
+    the line)."""
+    return {
+        "spheres": list(areas.solids),
+        "wetted_areas": [float(a * factor) for a in areas.targets],
+        "area_multipliers": [float(m) for m in multipliers],
+        "apparent_cos_thetas": [float(c) for c in cos],
+        "apparent_angles": [float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))) for c in cos],
+    }
 
 
 def _wall_entries(forces, areas) -> list[dict]:
@@ -430,7 +470,7 @@ def _sweep_tilt(scene) -> float:
     return scene.sweep.tilt if scene.sweep is not None else SWEEP_TILT
 
 
-def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=None):
+def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=None, pinned=None):
     """The (r, z) relaxation (:mod:`phasefield.axisymmetric`), measured like a 3-D one: force,
     pressure, volume, energy, wetted areas, neck radii and liquid bodies come from the (r, z) field, and so
     do the shape measures (the field seen in 3-D, :class:`~phasefield.axisymmetric.RevolvedView`) and the
@@ -438,7 +478,8 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
     scene's 3-D grid (and mirrors) is made only for the snapshot and on demand (``result.state.grid``,
     ``.phi``).  ``warm_start`` = (state, displacements) of an earlier
     (r, z) run of the same spheres moved along their axis: its field carried onto them
-    (:func:`phasefield.axisymmetric.carry`)."""
+    (:func:`phasefield.axisymmetric.carry`).  ``pinned``: the wetted areas held
+    (:func:`relax_scene`)."""
     initial, max_step, mode = None, 0.2, None
     if warm_start is not None:
         state = warm_start[0]
@@ -450,8 +491,10 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
         # small steps from a carried field: a stretched bridge near its end must not be jumped past it
         max_step = 0.05
     res = axisymmetric.relax_coaxial(
-        scene, callback=_progress_printer() if progress else None, initial=initial, max_step=max_step
+        scene, callback=_progress_printer() if progress else None, initial=initial, max_step=max_step, pinned=pinned
     )
+    if pinned is not None:
+        scene = pinned.apparent_scene(scene, res.area_multipliers)
     bodies = topology.liquid_bodies(res.canonical, res.grid, res.phi)
     if scene.volume is not None and len(bodies) > 1:
         res.warnings.append(
@@ -482,6 +525,8 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
         "volume_constraints": 1,
         **gravity_settings(scene),
     }
+    if pinned is not None:
+        settings["pinned_lines"] = _pinned_lines(pinned, res.apparent_cos_thetas, res.area_multipliers)
     stability, mode = coaxial_stability(res, scene, start=mode)
     if stability["stable"] is False:
         res.warnings.append(
@@ -548,7 +593,8 @@ def coaxial_stability(res, scene, start=None):
             "converged": st.converged,
             "lanczos_steps": st.steps,
             "method": "shift-invert Lanczos on the sparse Hessian",
-            "constraint": "volume" if constrained else "none (fixed pressure)",
+            "constraint": ("volume" if constrained else "none (fixed pressure)")
+            + ("" if res.pinned is None else f" and the wetted areas of spheres {list(res.pinned.solids)}"),
         },
         st.mode,
     )

@@ -422,6 +422,17 @@ def check_grid_size(scene, shape) -> None:
 MAX_BOX_GROWTHS = 4
 
 
+def wet(grid, scene):
+    """Set ``grid.wall`` (a 3-D or an (r, z) grid whose ``psi`` is set) to the wall energy density of the
+    solids' contact angles in ``scene`` (:func:`phasefield.geometry.wall_energy_density`)."""
+    d = grid.distances(scene)
+    wall = geometry.wall_energy_density(d, scene.solid_cos_thetas, scene.surface_tension, grid.wall_width)
+    # Where psi is clipped to 0 (only inside interpenetrating walls: the contact point of touching
+    # spheres) nothing bounds phi in the wall term -sigma cos(theta) g h(phi), h ~ -phi^3/4: drop it.
+    wall[grid.psi <= 0.0] = 0.0
+    grid.wall = wall
+
+
 def build_grid(scene, h, eps, lo, hi, wall_width=None) -> Grid:
     """Cells of spacing h over [lo, hi] with the spheres embedded (walls of
     width ``wall_width``, by default the scene's ``grid.wall_width`` times eps)."""
@@ -441,10 +452,7 @@ def build_grid(scene, h, eps, lo, hi, wall_width=None) -> Grid:
     )
     d = grid.distances(scene)
     grid.psi = geometry.fluid_indicator(d, wall_width)
-    grid.wall = geometry.wall_energy_density(d, scene.solid_cos_thetas, scene.surface_tension, wall_width)
-    # Where psi is clipped to 0 (only inside interpenetrating walls: the contact point of touching
-    # spheres) nothing bounds phi in the wall term -sigma cos(theta) g h(phi), h ~ -phi^3/4: drop it.
-    grid.wall[grid.psi <= 0.0] = 0.0
+    wet(grid, scene)
     grid.active = (d.min(axis=0) > -scene.grid.solid_margin * eps).astype(np.uint8)
     return grid
 

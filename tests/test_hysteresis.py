@@ -142,15 +142,60 @@ def test_pinned_states_on_the_3d_grid():
 
 
 @pytest.mark.slow
-def test_a_pinned_bridge_breaks_no_later_than_the_exact_path_and_says_so():
+def test_a_pinned_bridge_breaks_at_the_end_of_the_exact_path():
     """Pulled to rupture, the lines recede, then pin again (the free bridge at 30 deg would advance them) and
-    break pinned.  Each state is the free bridge at its lines' angle, which turns unstable before the pinned
-    bridge folds: the rupture (measured 0.4931) lies past the receding angle's own (the exact fold 0.4776)
-    and short of the exact path's end (0.5294), with a warning that it is a lower bound."""
+    break pinned, at the fold of the pinned bridge: past the fold of the free bridge at the receding angle
+    (0.4776) and at the end of the exact path (0.5294) to the grid's error (measured 0.5242, -1.0%; the free
+    bridges' rupture errors are -1.1% at 30 deg).  Before the lines were held by a constraint each state was
+    the free bridge at their angle, which broke at 0.4931."""
     sweep = {"step": 0.05, "max_displacement": 1.0, "rupture_tolerance": 2e-3}
     res = run_sweep(load_scene(config(sweep=sweep)))
     got = GAP + res.rupture_displacement
     end = hysteresis_rupture(VOLUME, GAP, ADVANCING, RECEDING, step=0.01, tol=1e-3)
-    assert 0.4776 < got < end
-    assert any("lower bound" in w for w in res.warnings)
     assert np.isclose(end, 0.5294, atol=2e-3)
+    assert got == pytest.approx(end, rel=0.02)
+    assert got > 0.5  # beyond the free bridge's rupture at any angle the lines make on the way
+    last = [r for r in res.steps if r["displacement"] <= res.rupture_displacement - res.rupture_uncertainty]
+    assert last[-1]["hysteresis"]["contact_lines"] == ["pinned", "pinned"]
+
+
+def _free_and_pinned(theta, other, grid):
+    """A free bridge at ``theta`` and the same spheres relaxed at wall angle ``other`` with each line held at
+    the free bridge's diffuse wetted area."""
+    from phasefield.equilibrium import relax_scene
+    from phasefield.studies.hysteresis import diffuse_wetted_areas
+
+    free = relax_scene(load_scene(config(angle=theta, sweep=False, grid=grid)))
+    areas = diffuse_wetted_areas(free, [0, 1])
+    pinned = relax_scene(load_scene(config(angle=other, sweep=False, grid=grid)), pinned={0: areas[0], 1: areas[1]})
+    return free, pinned
+
+
+@pytest.mark.parametrize("other", [30.0, 90.0])
+def test_a_line_held_where_the_free_bridge_has_it_gives_back_its_angle(other):
+    """The multiplier of a held wetted area shifts the wall's cosine: a bridge relaxed at another wall angle
+    with its lines held at the free bridge's areas is that free bridge (the same stationarity condition):
+    its apparent angle, force, pressure and energy are the free bridge's to the solver's tolerance, whatever
+    the wall angle it is relaxed at (90 deg: no wetting energy at all).  A sign error in the multiplier, or a
+    force that missed its term, fails here."""
+    free, pinned = _free_and_pinned(40.0, other, {"axisymmetric": True, "cells_per_meniscus": 14})
+    lines = pinned.settings["pinned_lines"]
+    assert lines["apparent_angles"] == pytest.approx([40.0, 40.0], abs=2e-3)
+    assert [sp.contact_angle for sp in pinned.state.scene.spheres] == pytest.approx([40.0, 40.0], abs=2e-3)
+    for s in (0, 1):
+        assert pinned.spheres[s]["force"][2] == pytest.approx(free.spheres[s]["force"][2], rel=1e-5)
+    assert pinned.laplace_pressure == pytest.approx(free.laplace_pressure, rel=1e-5)
+    assert pinned.energy == pytest.approx(free.energy, rel=1e-5)
+    assert pinned.stability["stable"] and "wetted areas" in pinned.stability["constraint"]
+    # holding a line can only stiffen the state: the constrained space is smaller
+    assert pinned.stability["lowest_eigenvalue"] >= free.stability["lowest_eigenvalue"] * (1 - 1e-6)
+
+
+@pytest.mark.slow
+def test_a_held_line_on_the_3d_grid_gives_back_its_angle():
+    """The same on the 3-D grid (its reduced box holds a quarter of each line)."""
+    free, pinned = _free_and_pinned(
+        40.0, 30.0, {"axisymmetric": False, "cells_per_meniscus": 10, "mirror_swaps": False}
+    )
+    assert pinned.settings["pinned_lines"]["apparent_angles"] == pytest.approx([40.0, 40.0], abs=5e-3)
+    assert pinned.spheres[0]["force"][2] == pytest.approx(free.spheres[0]["force"][2], rel=1e-4)

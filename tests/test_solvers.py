@@ -216,3 +216,26 @@ def test_shift_invert_finds_the_lowest_eigenvalue_far_below_zero(constrained):
     assert st.lowest == pytest.approx(1e-3 if constrained else -5.0, rel=1e-8)
     assert permutation_sign([1, 2, 0]) == 1 and permutation_sign([1, 0, 2]) == -1
     assert permutation_sign(np.arange(7)) == 1 and permutation_sign([3, 0, 1, 2]) == -1
+
+
+def test_shift_invert_on_the_tangent_space_of_several_constraints():
+    """With k constraint normals (a volume and pinned wetted areas) the lowest eigenvalue is that of the
+    Hessian restricted to their orthogonal complement, here computed densely: two normals that are not
+    orthogonal and not eigenvectors, and a spectrum with two negative eigenvalues, one far below zero."""
+    import scipy.sparse as sparse
+    from scipy.linalg import eigh, null_space
+    from scipy.stats import ortho_group
+
+    from phasefield.solvers.stability import lowest_eigenvalue_sparse
+
+    spectrum = np.array([-5.0, -0.2, 1e-3, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
+    n = len(spectrum)
+    q = ortho_group.rvs(n, random_state=3)
+    m = q @ np.diag(spectrum) @ q.T
+    rng = np.random.default_rng(4)
+    for normals in (q[:, :2] + 0.3 * rng.standard_normal((n, 2)), q[:, [0, 5]] + 0.05 * rng.standard_normal((n, 2))):
+        basis = null_space(normals.T)
+        expected = eigh(basis.T @ m @ basis, eigvals_only=True)[0]
+        st = lowest_eigenvalue_sparse(sparse.csc_matrix(m), np.ones(n), normals)
+        assert st.lowest == pytest.approx(expected, rel=1e-7)
+        assert st.converged and st.stable == (expected > 0)

@@ -30,6 +30,7 @@ import numpy as np
 
 from phasefield import load_scene
 from phasefield import sweep as run_sweep
+from phasefield.errors import PhasefieldError
 from phasefield.exact.unequal import antisymmetric_onset, hysteresis_path, hysteresis_rupture
 from phasefield.exact.young_laplace import rupture_gap
 
@@ -125,8 +126,32 @@ def ruptures(args, grid):
             f"  {label:30s} phasefield {got:.4f}  exact {exact:.4f} ({what})  {100 * (got / exact - 1):+.2f}%  ({wall:.1f} s)"
         )
         for w in res.warnings:
-            if "lower bound" in w:
+            if "hysteresis" in w:
                 print(f"    warning: {w}")
+        if isinstance(angle, dict):
+            _pinned_states(args, res)
+
+
+def _pinned_states(args, res):
+    """The pull-off's states before its rupture against the exact path through the same gaps: the pinned
+    states past the free bridge's fold at the angle they make are the test of holding the line."""
+    states = [r for r in res.steps if r["leg"] == "out" and r["bridges"]]
+    gaps = [args.gap + r["displacement"] for r in states]
+    try:
+        exact = hysteresis_path(args.volume, gaps, args.advancing, args.receding)
+    except PhasefieldError as exc:
+        print(f"    (the exact path ends before the last state: {exc})")
+        return
+    print(
+        f"    {'gap':>8s} {'exact':>10s} {'phasefield':>10s} {'th_ex':>7s} {'th_pf':>7s} {'F_ex':>8s} {'F_pf':>8s} {'dF%':>7s}"
+    )
+    for r, e, g in zip(states, exact, gaps):
+        lines = r["hysteresis"]["contact_lines"] or ["-"]
+        f = r["forces"][0][2]
+        print(
+            f"    {g:8.4f} {e.contact_lines:>10s} {lines[0]:>10s} {e.contact_angle:7.2f} "
+            f"{r['hysteresis']['wall_angles'][0]:7.2f} {e.force:8.4f} {f:8.4f} {100 * (f / e.force - 1):+7.2f}"
+        )
 
 
 def _free_rupture(volume, angle):

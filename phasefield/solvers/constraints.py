@@ -19,10 +19,13 @@ the Laplace pressure of body b) splits into independent per-region sums.
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..geometry import solid_indicator_prime
 from ..scene import solid_ids
 
 
@@ -133,3 +136,129 @@ def offset_to_volume(volume, phi: np.ndarray, v0: float, active: np.ndarray, max
     c = brentq(excess, lo, hi, xtol=1e-14, rtol=1e-14)
     phi[on] = np.tanh(u + c)
     return c
+
+
+def wetted_area_weight(grid, scene, solid: int) -> np.ndarray:
+    r"""The weight :math:`V_c\,g_s(\mathbf x_c)` of every cell in the diffuse wetted area of ``solid``,
+
+    .. math:: A_s(\phi) = \sum_c V_c\,g_s\,h(\bar\phi_c),\qquad g_s = -S_s'(d_s),\quad
+              \bar\phi = \operatorname{clip}(\phi, -1, 1),
+
+    the functional the wall energy multiplies: :math:`E_{wall} = -\sigma\sum_s \cos\theta_s A_s`
+    (:func:`phasefield.geometry.wall_energy_density`, zero on inactive cells and where
+    :math:`\psi \le 0`, as there).  :math:`V_c` is :math:`h^3`, or the ring volume of an (r, z) cell."""
+    d = grid.distances(scene)[solid]
+    on = grid.active.astype(bool) & (grid.psi > 0.0)
+    return np.where(on, -solid_indicator_prime(d, grid.wall_width) * grid.cell_volume, 0.0)
+
+
+@dataclass
+class WettedAreas:
+    r"""Pinned contact lines: the diffuse wetted area :math:`A_s(\phi)` of every sphere in ``solids`` held at
+    ``targets`` (:func:`wetted_area_weight`; in the reduced box of the grid's mirrors).
+
+    A contact line held by hysteresis does not move; on an axisymmetric line that is one number, the area
+    it encloses.  The multiplier :math:`\mu_s` of :math:`A_s = A_{s,0}` enters the stationarity condition
+    :math:`\nabla E_h - \Delta p\,\nabla V_h - \sum_s \mu_s \nabla A_s = 0` exactly where a change of the
+    wall's angle would, so the pinned state is the free equilibrium at the apparent angle
+
+    .. math:: \cos\theta_s^* = \cos\theta_s + \mu_s/\sigma
+
+    (:meth:`apparent_cos_thetas`), with the stability of a state whose lines cannot move."""
+
+    solids: tuple
+    targets: np.ndarray
+
+    def __post_init__(self):
+        self.solids = tuple(int(s) for s in self.solids)
+        self.targets = np.asarray(self.targets, dtype=float)
+        if len(self.solids) != len(self.targets):
+            raise ValueError("one target area per pinned solid")
+
+    @property
+    def count(self) -> int:
+        return len(self.solids)
+
+    def weights(self, grid, scene) -> np.ndarray:
+        """The stacked weights (count, *grid.shape) of :func:`wetted_area_weight`."""
+        return np.stack([wetted_area_weight(grid, scene, s) for s in self.solids])
+
+    def apparent_scene(self, scene, multipliers):
+        r"""``scene`` with every pinned sphere's wall at its apparent angle (degrees, clipped to [0, 180]; no
+        hysteresis): the scene whose free equilibrium the pinned state is."""
+        spheres = list(scene.spheres)
+        for s, c in zip(self.solids, self.apparent_cos_thetas(scene, multipliers)):
+            if s < len(spheres):
+                angle = float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
+                spheres[s] = dataclasses.replace(spheres[s], contact_angle=angle, receding_angle=None)
+        return dataclasses.replace(scene, spheres=tuple(spheres))
+
+    def apparent_cos_thetas(self, scene, multipliers) -> np.ndarray:
+        r""":math:`\cos\theta_s + \mu_s/\sigma` of every pinned solid."""
+        cos = scene.solid_cos_thetas
+        return np.array([cos[s] + m / scene.surface_tension for s, m in zip(self.solids, multipliers)])
+
+
+def wetted_area_values(weights, phi, out=None):
+    r""":math:`A_s(\phi)` of every stacked weight, and (into ``out``, shape of ``weights``) the gradients
+    :math:`V_c g_s h'(\bar\phi_c)` (0 past the clip)."""
+    pc = np.clip(phi, -1.0, 1.0)
+    k = len(weights)
+    values = weights.reshape(k, -1) @ (0.25 * (2.0 + 3.0 * pc - pc**3)).ravel()
+    if out is not None:
+        np.multiply(weights, 0.75 * (1.0 - pc * pc), out=out)
+    return values
+
+
+class PinnedProblem:
+    r"""A discrete problem (:class:`~phasefield.discrete.DiscreteProblem` or
+    :class:`~phasefield.axisymmetric.AxisymmetricProblem`) relaxed with pinned lines (:class:`WettedAreas`):
+    its multipliers are the Laplace pressure(s), ``n_pressures`` of them, then the :math:`\mu_s`.
+
+    Everything but :meth:`forces` is the problem's own.  The force on a pinned sphere is the virtual work of
+    the Lagrangian :math:`E_h - \Delta p V_h - \sum_s \mu_s A_s`: the free force at the apparent angle
+    (:meth:`WettedAreas.apparent_cos_thetas`).  The force is affine in each sphere's own
+    :math:`\cos\theta_s` (only its wall term, :math:`-\sigma\cos\theta_s S_s''`, holds it), so it is the
+    force with the pinned spheres at 90 degrees plus :math:`\cos\theta_s^*` times the difference the
+    wall makes (the force at 0 degrees less that at 90)."""
+
+    #: the compiled (r, z) loop holds one volume constraint only
+    lbfgs_iterations = None
+
+    def __init__(self, problem, areas: WettedAreas, n_pressures: int, bodies: bool):
+        self.problem, self.areas, self.n_pressures, self.bodies = problem, areas, int(n_pressures), bool(bodies)
+        scene = problem.scene
+        spheres = [s for s in areas.solids if s < len(scene.spheres)]
+        self._pinned_spheres = spheres
+
+        def at(angle):
+            sp = list(scene.spheres)
+            for s in spheres:
+                sp[s] = dataclasses.replace(sp[s], contact_angle=angle, receding_angle=None)
+            view = copy.copy(problem)
+            view.scene = dataclasses.replace(scene, spheres=tuple(sp))
+            return view
+
+        self._dry, self._wet = at(90.0), at(0.0)
+
+    def __getattr__(self, name):
+        return getattr(self.problem, name)
+
+    def split(self, multipliers):
+        """(pressure(s), area multipliers) of the solver's multiplier vector."""
+        lam = np.atleast_1d(np.asarray(multipliers, float))
+        p = lam[: self.n_pressures]
+        return (p if self.bodies else float(p[0])), lam[self.n_pressures :]
+
+    def forces(self, phi, multipliers) -> np.ndarray:
+        dp, mu = self.split(multipliers)
+        f = np.array(self.problem.forces(phi, dp))
+        if not self._pinned_spheres:
+            return f
+        dry = self._dry.forces(phi, dp)
+        wall = self._wet.forces(phi, dp) - dry
+        cos = self.areas.apparent_cos_thetas(self.problem.scene, mu)
+        for s, c in zip(self.areas.solids, cos):
+            if s in self._pinned_spheres:
+                f[s] = dry[s] + c * wall[s]
+        return f

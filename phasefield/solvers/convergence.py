@@ -52,11 +52,23 @@ def check(
     sigma = scene.surface_tension
     forces = problem.forces(phi, laplace_pressure)
     spread = np.sqrt(_dot(grad_u, grad_u, problem) / max(_dot(normal_u, normal_u, problem), 1e-300))
+    mu_change = 0.0
+    if hasattr(problem, "split"):
+        # pinned lines (phasefield.solvers.constraints.PinnedProblem): the pressures, then the areas'
+        # multipliers, whose change (relative to sigma: a change of the apparent angle's cosine) is held
+        # to force_tol like the pressure's
+        (laplace_pressure, mu), (previous_pressure, mu_before) = (
+            problem.split(laplace_pressure),
+            problem.split(previous_pressure),
+        )
+        mu_change = float(np.max(np.abs(mu - mu_before), initial=0.0)) / sigma
+        extra = {**extra, "area_multipliers": [float(x) for x in mu]}
     # one pressure, or one per liquid body (one volume constraint per body)
     dp_all = np.atleast_1d(np.asarray(laplace_pressure, float))
     p_scale = max(float(np.max(np.abs(dp_all))), sigma / rmin)
     spread_rel = spread / p_scale
     dp_rel = float(np.max(np.abs(dp_all - np.asarray(previous_pressure, float)))) / p_scale
+    dp_rel = max(dp_rel, mu_change)
     e_scale = max(abs(objective), sigma * rmin**2 * 1e-3)
     de_rel = abs(previous_objective - objective) / e_scale / settings.check_every
     f_scale = max(float(np.max(np.linalg.norm(forces, axis=1), initial=0.0)), sigma * rmin * 1e-3)

@@ -39,7 +39,7 @@ import numpy as np
 from .. import kernels
 from ..discrete import free_energy
 from . import convergence
-from .constraints import BodyVolumes
+from .constraints import BodyVolumes, PinnedProblem, wetted_area_values
 
 # relative round-off of the energy sums: a decrease smaller than this cannot be verified
 ROUNDOFF = 1e-13
@@ -60,6 +60,7 @@ class RelaxResult:
     objectives: list = field(default_factory=list)  # the objective after every accepted step
     wall_time_s: float = 0.0
     evaluations: int = 0
+    area_multipliers: list | None = None  # pinned lines: mu_s of every pinned wetted area (in its order)
 
 
 def _dot(a, b, vk=kernels.PARALLEL):
@@ -155,6 +156,110 @@ class _Objective:
         np.multiply(self.n, self.dm, out=out)
         return out
 
+    #: whether the search direction is projected on the constraints' tangent space
+    @property
+    def constrained(self) -> bool:
+        return self.v0 is not None
+
+    def normal_buffer(self) -> np.ndarray:
+        """A buffer for the u-normal(s) of :meth:`evaluate`."""
+        return np.zeros(self.p.grid.shape)
+
+    def monitor_normal(self, phi, nu):
+        """The u-normal of the volume constraint that the convergence check divides by."""
+        return nu if self.v0 is not None else self.normal_u(phi, nu)
+
+
+def _solve_small(gram, rhs):
+    """x with gram x = rhs for a small Gram matrix; least squares where a constraint's normal vanishes (a
+    pinned sphere without a line near it)."""
+    return np.linalg.lstsq(gram, rhs, rcond=1e-12)[0]
+
+
+class _PinnedObjective(_Objective):
+    r""":class:`_Objective` with pinned wetted areas (:class:`~phasefield.solvers.constraints.WettedAreas`)
+    besides the volume(s): K constraints :math:`c_i(\phi) = 0` whose normals :math:`n_i` overlap (an area's
+    lies inside the volume's), so every operation solves the K x K Gram system
+    :math:`G_{ij} = \langle n_i, D^{-1} n_j\rangle`:
+
+    * multipliers :math:`G\lambda = (\langle g, D^{-1} n_i\rangle)_i`, projected gradient
+      :math:`g - \sum_i \lambda_i n_i`;
+    * retraction: Newton steps :math:`\phi \leftarrow \phi + D^{-1}\sum_i c_i n_i`, :math:`G c = r`
+      (the residuals), to 1e-13 of each target;
+    * the search direction projected on :math:`\{d : \langle d, \nu_i\rangle = 0\}` in u-space.
+
+    At fixed pressure the areas are the only constraints; the multiplier vector is then
+    :math:`(\Delta p, \mu_1, \dots)`, else :math:`(\Delta p_1, \dots, \mu_1, \dots)`."""
+
+    def __init__(self, problem, volume_target, pressure, areas):
+        super().__init__(problem, volume_target, pressure)
+        self.areas = areas
+        self.weights = areas.weights(problem.grid, problem.scene)
+        self.kv = 0 if self.v0 is None else (self.bodies.count if self.bodies is not None else 1)
+        self.k = self.kv + areas.count
+        self.normals = np.zeros((self.k, *problem.grid.shape))
+        self._scaled = np.zeros_like(self.normals)
+        self.masks = None
+        if self.bodies is not None:
+            self.masks = [self.bodies.regions == b for b in range(self.bodies.count)]
+        volumes = [] if self.v0 is None else (list(self.bodies.targets) if self.bodies is not None else [self.v0])
+        self.scales = np.maximum(np.abs(np.concatenate([volumes, areas.targets])), 1e-300)
+
+    @property
+    def constrained(self) -> bool:
+        return True
+
+    def normal_buffer(self) -> np.ndarray:
+        return np.zeros((self.k, *self.p.grid.shape))
+
+    def monitor_normal(self, phi, nu):
+        if self.kv:
+            return nu[: self.kv].sum(axis=0)
+        out = np.zeros(self.p.grid.shape)
+        return self.normal_u(phi, out)
+
+    def _fill(self, phi):
+        """The normals at ``phi`` (into self.normals, and D^{-1} times them) and the residuals."""
+        r = np.empty(self.k)
+        if self.kv:
+            vol = self.p.volume_gradient(phi, self.n)
+            if self.bodies is None:
+                self.normals[0] = self.n
+                r[0] = self.v0 - vol
+            else:
+                for b, mask in enumerate(self.masks):
+                    np.multiply(self.n, mask, out=self.normals[b])
+                r[: self.kv] = self.bodies.targets - self.bodies.sums(self.p.cell_volumes(phi))
+        r[self.kv :] = self.areas.targets - wetted_area_values(self.weights, phi, out=self.normals[self.kv :])
+        np.multiply(self.normals, self.dm2, out=self._scaled)
+        flat_s, flat_n = self._scaled.reshape(self.k, -1), self.normals.reshape(self.k, -1)
+        return r, flat_s @ flat_n.T
+
+    def retract(self, phi, max_newton=8):
+        for _ in range(max_newton):
+            r, gram = self._fill(phi)
+            if np.all(np.abs(r) <= 1e-13 * self.scales):
+                break
+            c = _solve_small(gram, r)
+            if not np.all(np.isfinite(c)):
+                break
+            phi += np.tensordot(c, self._scaled, axes=1)
+
+    def project(self, d, nu):
+        flat = nu.reshape(self.k, -1)
+        c = _solve_small(flat @ flat.T, flat @ d.ravel())
+        d -= np.tensordot(c, nu, axes=1)
+
+    def evaluate(self, phi, gp_out, nu_out):
+        omega, parts = self.p.energy_gradient(phi, self.dp, self.g)
+        _, gram = self._fill(phi)
+        lam = _solve_small(gram, self._scaled.reshape(self.k, -1) @ self.g.ravel())
+        np.multiply(self.g - np.tensordot(lam, self.normals, axes=1), self.dm, out=gp_out)
+        np.multiply(self.normals, self.dm, out=nu_out)
+        if self.v0 is None:
+            lam = np.concatenate([[self.dp], lam])
+        return omega, lam, parts
+
 
 def _pressure(lam):
     """The multiplier as reported: a float, or a list of the bodies' Laplace pressures."""
@@ -164,7 +269,7 @@ def _pressure(lam):
 def _check(monitor, obj, phi, it, f, parts, lam, gp, nu):
     """A convergence check of the state (phi, its objective f, parts, multiplier lam, u-gradient gp and,
     at fixed volume, u-normal nu); returns the monitor's (stop?, reason)."""
-    normal = nu if obj.v0 is not None else obj.normal_u(phi, nu)
+    normal = obj.monitor_normal(phi, nu)
     return monitor.check(phi, iteration=it, objective=f, parts=parts, laplace_pressure=lam, grad_u=gp, normal_u=normal)
 
 
@@ -205,17 +310,34 @@ def _two_loop(q, S, Y, rho, vk=kernels.PARALLEL):
 
 
 def relax_lbfgs(
-    problem, phi, settings, *, volume_target=None, pressure=None, start_iteration=0, callback=None, max_step=0.2
+    problem,
+    phi,
+    settings,
+    *,
+    volume_target=None,
+    pressure=None,
+    start_iteration=0,
+    callback=None,
+    max_step=0.2,
+    pinned=None,
 ) -> RelaxResult:
     """Relax ``phi`` to a minimum; see the module docstring.
 
     ``settings`` is a :class:`~phasefield.scene.SolverSettings`.  ``callback``
     (if given) is called at every check with (iteration, phi, info dict); it
-    may return True to stop the relaxation (reason "stopped").
+    may return True to stop the relaxation (reason "stopped").  ``pinned`` (a
+    :class:`~phasefield.solvers.constraints.WettedAreas`) holds the wetted areas of some spheres as well
+    (:class:`_PinnedObjective`): the result's ``area_multipliers`` are their mu_s, and its
+    forces those of the pinned lines (:class:`~phasefield.solvers.constraints.PinnedProblem`).
     """
     t0 = time.perf_counter()
     evals0 = problem.evaluations
-    obj = _Objective(problem, volume_target, pressure)
+    if pinned is not None and pinned.count:
+        obj = _PinnedObjective(problem, volume_target, pressure, pinned)
+        problem = PinnedProblem(problem, pinned, max(obj.kv, 1), obj.bodies is not None)
+        obj.p = problem
+    else:
+        obj = _Objective(problem, volume_target, pressure)
     if getattr(problem, "lbfgs_iterations", None) is not None and obj.bodies is None:
         return _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_step, t0, evals0)
     vk = obj.vk
@@ -223,11 +345,11 @@ def relax_lbfgs(
     phi = np.array(phi, dtype=float, copy=True)
     trial = np.empty(shape)
     gp, gp_t = np.empty(shape), np.empty(shape)
-    nu, nu_t = np.zeros(shape), np.zeros(shape)
+    nu, nu_t = obj.normal_buffer(), obj.normal_buffer()
     d = np.empty(shape)
     step = np.empty(shape)
     spare = []  # recycled history buffers
-    fixed_volume = volume_target is not None
+    fixed_volume = obj.constrained
 
     obj.retract(phi)
     f, lam, parts = obj.evaluate(phi, gp, nu)
@@ -323,6 +445,10 @@ def relax_result(problem, phi, lam, parts, converged, it, reason, monotone, moni
     """The :class:`RelaxResult` of a finished relaxation (either solver): the forces at ``phi``, the energy
     E = bulk + gradient + wall of ``parts``, and the wall time and evaluations since ``t0``, ``evals0``."""
     forces = problem.forces(phi, lam)
+    mu = None
+    if isinstance(problem, PinnedProblem):
+        lam, mu = problem.split(lam)
+        mu = [float(x) for x in mu]
     return RelaxResult(
         phi=phi,
         converged=converged,
@@ -337,6 +463,7 @@ def relax_result(problem, phi, lam, parts, converged, it, reason, monotone, moni
         objectives=objectives,
         wall_time_s=time.perf_counter() - t0,
         evaluations=problem.evaluations - evals0,
+        area_multipliers=mu,
     )
 
 

@@ -232,7 +232,10 @@ def lowest_eigenvalue_sparse(
 
     .. math:: (-1)^{\#\{\lambda < 0\}} = \operatorname{sign}\det M \cdot \operatorname{sign}(\hat n^T M^{-1}\hat n)
 
-    (:math:`\operatorname{sign}\det M` alone without the constraint), read off the LU factors.  There the
+    (:math:`\operatorname{sign}\det M` alone without the constraint), read off the LU factors.  Several
+    constraints (a volume and pinned wetted areas: ``normal`` of shape (n, k)) take an orthonormal basis N
+    of their normals in place of :math:`\hat n`, :math:`(N^T b)^{-1}` in place of :math:`1/\hat n^T b`,
+    and :math:`\operatorname{sign}\det(N^T M^{-1} N)` in the parity (Haynsworth's inertia additivity).  There the
     iteration is repeated about a shift ten times further down until it finds one.  ``hessian`` is the
     CSC matrix over the active cells, ``scale`` D over them; ``shape`` and ``active`` (the grid's) give
     ``mode`` its grid shape, and a grid-shaped ``start`` (a nearby state's mode, cut or padded to this
@@ -256,15 +259,15 @@ def _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, sta
     n = m_op.shape[0]
     n_hat = None
     if normal is not None:
-        n_hat = dm * np.asarray(normal, float)
-        n_hat /= np.linalg.norm(n_hat)
+        # one normal, or several as the columns of an (n, k) array: an orthonormal basis of their span
+        n_hat, _ = np.linalg.qr(dm[:, None] * np.asarray(normal, float).reshape(n, -1))
     top = float(np.max(np.abs(m_op.diagonal())))
     shift = -SHIFT * top
     v0 = _fitted(start, shape, active) if shape is not None and active is not None else None
     if v0 is None:
         v0 = np.random.default_rng(0).standard_normal(n)
     if n_hat is not None:
-        v0 = v0 - (v0 @ n_hat) * n_hat
+        v0 = v0 - n_hat @ (n_hat.T @ v0)
     solves = [0]
     consistent = False
     for _ in range(12):
@@ -273,16 +276,16 @@ def _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, sta
         b = s_nb = None
         if n_hat is not None:
             b = lu.solve(n_hat)
-            s_nb = float(n_hat @ b)
-            parity *= int(np.sign(s_nb))
+            s_nb = n_hat.T @ b  # the Schur complement N^T M^-1 N (k x k)
+            parity *= int(np.sign(np.linalg.det(s_nb)))
 
         def inverse(x, lu=lu, b=b, s_nb=s_nb):
             x = np.asarray(x, float).ravel()
             solves[0] += 1
             if n_hat is None:
                 return lu.solve(x)
-            a = lu.solve(x - (n_hat @ x) * n_hat)
-            return a - (n_hat @ a) / s_nb * b
+            a = lu.solve(x - n_hat @ (n_hat.T @ x))
+            return a - b @ np.linalg.solve(s_nb, n_hat.T @ a)
 
         op = LinearOperator((n, n), matvec=inverse, dtype=float)
         kk = min(k, n - 2)
@@ -310,9 +313,9 @@ def _lowest_eigenvalue_sparse(hessian, scale, normal, k, tol, shape, active, sta
 
 
 def _tangent_apply(m_op, n_hat, y):
-    """P M P y."""
+    """P M P y (``n_hat``: an orthonormal basis of the normals, as columns)."""
     if n_hat is None:
         return m_op @ y
-    y = y - (n_hat @ y) * n_hat
+    y = y - n_hat @ (n_hat.T @ y)
     w = m_op @ y
-    return w - (n_hat @ w) * n_hat
+    return w - n_hat @ (n_hat.T @ w)

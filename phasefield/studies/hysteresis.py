@@ -3,27 +3,30 @@ r"""Contact-angle hysteresis along a sweep: each state's contact lines pinned, a
 A sphere with an advancing angle :math:`\theta_a` and a receding angle :math:`\theta_r < \theta_a`
 (:class:`~phasefield.scene.Sphere`) holds its contact line where the previous state of the sweep left it
 while the angle the liquid makes there lies in :math:`[\theta_r, \theta_a]`; a line pushed beyond moves,
-advancing at :math:`\theta_a` or receding at :math:`\theta_r`.  A pinned line's angle is whatever the
-equilibrium needs, and a sharp equilibrium whose line sits at the filling angle :math:`\beta_0` with the
-angle :math:`\theta^*` there is the free equilibrium at Young's angle :math:`\theta^*`.  So each state of a
-sweep is the equilibrium at one wall angle per sphere, :math:`\theta_s`, chosen from the filling angle
-:math:`\beta_s(\theta)` of its line (the polar angle of its sharp contact line about the sphere's centre,
-from the sharp wetted area :math:`A = 2\pi R^2(1 - \cos\beta)`; a wall that wets more spreads the liquid,
-so :math:`\beta_s` falls as :math:`\theta_s` rises):
+advancing at :math:`\theta_a` or receding at :math:`\theta_r`.
 
-* **pinned**: :math:`\beta_s(\theta^*) = \beta_{s,prev}` with :math:`\theta^*_s \in [\theta_r, \theta_a]`;
-* **receding**: even at :math:`\theta_r` the line retreats, :math:`\beta_s(\theta_r) < \beta_{s,prev}`:
-  :math:`\theta_s = \theta_r`;
-* **advancing**: even at :math:`\theta_a` the line spreads, :math:`\beta_s(\theta_a) > \beta_{s,prev}`:
-  :math:`\theta_s = \theta_a`.
+A pinned line is a constraint: the diffuse wetted area of its sphere,
+:math:`A_s(\phi) = \sum_c V_c\,g_s\,h(\bar\phi_c)` (:func:`phasefield.solvers.constraints.wetted_area_weight`),
+stays that of the previous state while the liquid relaxes at its volume.  On an axisymmetric line that one
+number is where the line sits.  Its multiplier :math:`\mu_s` gives the angle the liquid makes there,
+:math:`\cos\theta_s^* = \cos\theta_s + \mu_s/\sigma`
+(:class:`~phasefield.solvers.constraints.WettedAreas`), and the state is tested for stability with the
+line held, so a pinned bridge holds to the fold of the pinned family, beyond the fold or the instability
+of the free bridge at :math:`\theta^*`.  Each state of a sweep, :func:`pinned_state`:
 
-:func:`pinned_state` solves this by Newton's method on the filling angles, each sphere's slope
-:math:`d\beta_s/d\theta_s` by a finite difference (a line's own wall angle moves it most; the other's
-effect enters the next step), every relaxation warm-started from the last.  The start of a sweep has no
-previous state: it is the equilibrium at the advancing angle, as liquid spreading onto a dry sphere comes
-to rest.  The lines must be axisymmetric (two spheres; :func:`phasefield.io.config.parse_scene` says so):
-the pinned angle of a line that is not circular varies along it, which one wall angle per sphere cannot
-hold.  Without hysteresis no part of this runs.
+* relax with every line pinned at the previous state's area;
+* a line whose :math:`\theta^*` lies below :math:`\theta_r` recedes: it is released and relaxed free at
+  :math:`\theta_r`; above :math:`\theta_a` it advances, free at :math:`\theta_a`; the others stay pinned;
+* a released line that then wets more than it did (receding) or less (advancing) could not have moved
+  that way: it is pinned again.  Repeated until no line changes (one or two relaxations).
+
+The start of a sweep has no previous state: it is the equilibrium at the advancing angle, as liquid
+spreading onto a dry sphere comes to rest.  A step in which the bridge breaks ends with the drops holding
+the lines where the bridge had them; past a rupture the lines are not followed (the drops relax free at
+the last angles, clipped to the bounds: on the (r, z) grid, whose separate drops share one volume
+constraint, a pinned drop could be drained by the other).  The lines must be axisymmetric (two spheres;
+:func:`phasefield.io.config.parse_scene` says so): one area does not hold a line that is not circular,
+which could slide round the sphere at a constant area.  Without hysteresis no part of this runs.
 """
 
 from __future__ import annotations
@@ -33,17 +36,24 @@ import math
 
 import numpy as np
 
-#: the filling angles are matched to this (radians; 1e-4 is 0.006 degrees, well below the sharp line's
-#: error against the exact bridge and above the noise of its fit)
-BETA_TOLERANCE = 1e-4
-#: relaxations per state at most (the first at the previous state's angles)
+from ..solvers.constraints import wetted_area_values, wetted_area_weight
+
+#: relaxations per state at most (each moves a held area, or releases or re-pins a line)
 MAX_RELAXATIONS = 8
-#: the finite-difference step of d beta / d theta (degrees)
-ANGLE_STEP = 0.5
+#: a pinned line is in place when its filling angle is that of the state before to this (radians; 3e-4 is
+#: 0.017 degrees, well below the sharp line's error against the exact bridge, and above the noise of its
+#: fit on the 3-D grid, about 2e-4 at 14 cells per meniscus)
+BETA_TOLERANCE = 3e-4
+#: a sphere whose previous wetted area is below this fraction of its surface has no line to pin: liquid
+#: reaching it spreads at the advancing angle
+DRY_FRACTION = 1e-4
 
 
-class HysteresisError(ValueError):
-    """A state whose contact lines cannot be followed (no single sharp line on a sphere with hysteresis)."""
+def _area_tolerance(scene, sphere, area) -> float:
+    r"""BETA_TOLERANCE as an area: :math:`dA/d\beta = 2\pi R^2 \sin\beta` at the line enclosing ``area``."""
+    radius = scene.spheres[sphere].radius
+    cos_beta = max(-1.0, min(1.0, 1.0 - area / (2.0 * math.pi * radius * radius)))
+    return BETA_TOLERANCE * 2.0 * math.pi * radius * radius * max(math.sqrt(1.0 - cos_beta * cos_beta), 1e-3)
 
 
 def wall_scene(scene, angles):
@@ -56,109 +66,146 @@ def wall_scene(scene, angles):
 
 
 def wall_angles(result) -> np.ndarray:
-    """The wall angle of every sphere in the relaxation of ``result`` (degrees)."""
+    """The wall angle of every sphere in the relaxation of ``result`` (degrees): a pinned line's apparent
+    angle."""
     return np.array([sp.contact_angle for sp in result.state.scene.spheres], float)
 
 
-def filling_angles(result, spheres) -> np.ndarray:
-    r"""The filling angle :math:`\beta = \arccos(1 - A/2\pi R^2)` of the one sharp contact line on each of
-    ``spheres`` (radians), from ``wetted_area_sharp``; raises :class:`HysteresisError` where a sphere has no
-    single measured line."""
-    out = []
-    for s in spheres:
-        e = result.spheres[s]
-        if e.get("contact_lines") != "ok" or e.get("n_contact_lines") != 1 or e.get("wetted_area_sharp") is None:
-            raise HysteresisError(
-                f"sphere {s}: contact-angle hysteresis follows one sharp contact line per sphere, and this state "
-                f"has {e.get('contact_lines')!r} with {e.get('n_contact_lines')} line(s)"
-            )
-        radius = float(result.state.scene.spheres[s].radius)
-        out.append(math.acos(max(-1.0, min(1.0, 1.0 - e["wetted_area_sharp"] / (2 * math.pi * radius * radius)))))
-    return np.array(out)
+def diffuse_wetted_areas(result, spheres) -> np.ndarray:
+    r"""The diffuse wetted area :math:`A_s(\phi)` of each of ``spheres`` in the state of ``result``, of the full
+    scene (the functional a pinned line holds, :func:`phasefield.solvers.constraints.wetted_area_weight`)."""
+    state = result.state
+    if state.coaxial is not None:
+        grid, phi, scene, factor = state.coaxial.grid, state.coaxial.phi, state.coaxial.canonical, 1
+    else:
+        grid, phi, scene, factor = state.grid, state.phi, state.scene, state.mirrors.factor
+    if not len(spheres):
+        return np.zeros(0)
+    weights = np.stack([wetted_area_weight(grid, scene, int(s)) for s in spheres])
+    return factor * wetted_area_values(weights, phi)
+
+
+def sharp_wetted_area(result, sphere) -> float | None:
+    """The area inside the one sharp contact line of ``sphere`` in ``result`` (``wetted_area_sharp``), or None
+    where it has no single measured line."""
+    e = result.spheres[sphere]
+    if e.get("contact_lines") != "ok" or e.get("n_contact_lines") != 1:
+        return None
+    return e.get("wetted_area_sharp")
+
+
+def _apparent_angles(result, spheres) -> dict:
+    """{sphere: apparent angle (degrees; 0 or 180 where cos theta* lies beyond 1 or -1)} of the pinned lines
+    of ``result``."""
+    lines = result.settings.get("pinned_lines") or {"spheres": [], "apparent_cos_thetas": []}
+    cos = dict(zip(lines["spheres"], lines["apparent_cos_thetas"]))
+    return {s: math.degrees(math.acos(max(-1.0, min(1.0, cos[s])))) for s in spheres if s in cos}
 
 
 def pinned_state(relax, scene, previous, stop=None):
     """The state of ``scene`` (its spheres moved from those of ``previous``, the state before) with every
     contact line pinned, advancing or receding (module docstring).
 
-    ``relax(wall_scene, start)`` relaxes a scene of plain wall angles, warm-started from ``start`` (None: from
-    ``previous``, carried onto the new geometry; else a result of the same geometry) and returns its
-    :class:`~phasefield.equilibrium.Result`.  Returns (result, record) with record = {"contact_lines": one of
-    "pinned", "advancing", "receding" per sphere (None without hysteresis, or where the lines could not be
-    followed: a state past a rupture), "wall_angles": degrees, "relaxations": n, "converged": whether the
-    filling angles were matched or every unmatched line sits at a bound}.  ``stop(result)`` true (a
-    relaxation that stopped at a rupture) returns that result at once.  A trial whose line is lost (a Newton
-    step too long, near the fold) is retried halfway back, twice at most."""
-    hyst = np.array([s for s, sp in enumerate(scene.spheres) if sp.hysteresis])
+    ``relax(wall_scene, start, pinned)`` relaxes a scene of plain wall angles with the wetted areas
+    ``pinned`` = {sphere: area} held, warm-started from ``start`` (None: from ``previous``, carried onto the
+    new geometry; else a result of the same geometry), and returns its
+    :class:`~phasefield.equilibrium.Result`.  Returns (result, record) with record = {"contact_lines": one
+    of "pinned", "advancing", "receding" per sphere (None without hysteresis), "wall_angles": degrees (a
+    pinned line's apparent angle), "relaxations": n, "iterations", "converged": whether every line ended
+    consistent and in place}.  ``stop(result)`` true (a relaxation that stopped at a rupture) returns that
+    result at once."""
+    n_spheres = len(scene.spheres)
+    hyst = [s for s, sp in enumerate(scene.spheres) if sp.hysteresis]
     lo = np.array([sp.receding_angle if sp.hysteresis else sp.contact_angle for sp in scene.spheres], float)
     hi = np.array([sp.contact_angle for sp in scene.spheres], float)
-    target = filling_angles(previous, hyst)
+    held = dict(zip(hyst, diffuse_wetted_areas(previous, hyst)))  # the constraints' values
+    line = {s: sharp_wetted_area(previous, s) for s in hyst}  # where each line was
     angles = np.clip(wall_angles(previous), lo, hi)
-    res = relax(wall_scene(scene, angles), None)
-    n = 1
-    record = {"contact_lines": None, "wall_angles": [float(a) for a in angles], "relaxations": n}
-    if stop is not None and stop(res):
-        return res, record
-    try:
-        beta = filling_angles(res, hyst)
-    except HysteresisError as exc:
-        return res, {**record, "converged": False, "not_followed": str(exc)}
-
-    iterations = [res.iterations]
-
-    def attempt(new):
-        """Relax at the wall angles ``new`` from the current state, halving the change where the line is lost:
-        (angles, result, beta) or None."""
-        nonlocal n
-        for _ in range(3):
-            trial = relax(wall_scene(scene, new), res)
-            n += 1
-            iterations.append(trial.iterations)
-            try:
-                return new, trial, filling_angles(trial, hyst)
-            except HysteresisError:
-                new = 0.5 * (new + angles)
-        return None
-
-    slope = None
-    while np.max(np.abs(beta - target)) > BETA_TOLERANCE and n < MAX_RELAXATIONS:
-        at_bound = ((angles[hyst] <= lo[hyst]) & (beta < target)) | ((angles[hyst] >= hi[hyst]) & (beta > target))
-        if np.all(at_bound | (np.abs(beta - target) <= BETA_TOLERANCE)):
-            break  # each unmatched line already sits at its bound and moves on: it recedes or advances
-        new = angles.copy()
-        if slope is None:
-            # d beta_s / d theta_s by a step of each angle (all at once: each line answers its own wall most),
-            # away from the bound the angle sits at
-            new[hyst] += np.where(angles[hyst] + ANGLE_STEP <= hi[hyst], ANGLE_STEP, -ANGLE_STEP)
-        else:
-            new[hyst] = np.clip(angles[hyst] - (beta - target) / slope, lo[hyst], hi[hyst])
-            if np.allclose(new, angles, atol=1e-9, rtol=0.0):
-                break  # every unmatched line sits at its bound: it advances or recedes
-        got = attempt(new)
-        if got is None:
+    states: list = [None] * n_spheres
+    for s in hyst:
+        radius = scene.spheres[s].radius
+        dry = held[s] < DRY_FRACTION * 4.0 * math.pi * radius**2
+        states[s] = "advancing" if dry else "pinned"
+        if dry:
+            angles[s] = hi[s]
+    res, start = None, None
+    tried: dict = {}  # the last (held area, sharp area) of each pinned line
+    # d(sharp area)/d(held area) of each line, from the state before when it measured one
+    before = (previous.settings.get("hysteresis") or {}).get("line_slopes") or {}
+    slopes = {int(k): float(v) for k, v in before.items()}
+    iterations, n, converged = 0, 0, False
+    while n < MAX_RELAXATIONS:
+        pinned = {s: float(held[s]) for s in hyst if states[s] == "pinned"}
+        res = relax(wall_scene(scene, angles), start, pinned)
+        n += 1
+        iterations += int(res.iterations)
+        if stop is not None and stop(res):
+            return res, {"contact_lines": None, "wall_angles": [float(a) for a in angles], "relaxations": n}
+        if previous.bridges and not res.bridges:
+            # the bridge broke in this step: the drops it leaves hold the lines where the bridge had them
+            # (this state); past it there is no bridge to follow (the sweep relaxes them free)
+            return res, {
+                "contact_lines": None,
+                "wall_angles": [float(a) for a in wall_angles(res)],
+                "relaxations": n,
+                "iterations": iterations,
+                "not_followed": "the bridge broke in this step",
+            }
+        start = res
+        # first the lines in place: the diffuse area a line holds shifts with the angle it makes (by about
+        # a third of the interface width times cot theta along the line), so each held area is moved by
+        # the sharp area it misses, until the sharp line sits where it was
+        # the sharp area answers a held one by a slope above 1 (the shift grows as the angle falls): a
+        # secant from the second step on
+        changed = False
+        for s in pinned:
+            now = sharp_wetted_area(res, s)
+            if line[s] is None or now is None:
+                continue
+            last = tried.get(s)
+            tried[s] = (held[s], now)
+            if last is not None and abs(held[s] - last[0]) > 0:
+                secant = (now - last[1]) / (held[s] - last[0])
+                if 0.5 < secant < 4.0:  # else noise or a lost line: keep the slope
+                    slopes[s] = secant
+            if abs(line[s] - now) > _area_tolerance(scene, s, now):
+                held[s] += (line[s] - now) / slopes.get(s, 1.0)
+                changed = True
+        if changed:
+            continue
+        for s, angle in _apparent_angles(res, pinned).items():
+            if angle < lo[s]:
+                states[s], angles[s], changed = "receding", lo[s], True
+            elif angle > hi[s]:
+                states[s], angles[s], changed = "advancing", hi[s], True
+            else:
+                angles[s] = angle
+        moving = [s for s in hyst if states[s] in ("receding", "advancing") and s not in pinned]
+        if moving and not changed:
+            # a released line must have moved the way it was released: a receding one wets less than it
+            # did, an advancing one more; else it stays where it was
+            for s in moving:
+                now, was = sharp_wetted_area(res, s), line[s]
+                if now is None or was is None:
+                    now, was = diffuse_wetted_areas(res, [s])[0], diffuse_wetted_areas(previous, [s])[0]
+                back = now > was if states[s] == "receding" else now < was
+                if back and held[s] >= DRY_FRACTION * 4.0 * math.pi * scene.spheres[s].radius ** 2:
+                    states[s], changed = "pinned", True
+        if not changed:
+            converged = True
             break
-        new, res_n, beta_n = got
-        moved = np.abs(new[hyst] - angles[hyst]) > 1e-9
-        secant = (beta_n - beta) / np.where(moved, new[hyst] - angles[hyst], 1.0)
-        # beta falls as the wall wets less: a secant of the other sign is noise, keep the slope there
-        slope = np.where(moved & (secant < 0), secant, -1e-6 if slope is None else slope)
-        angles, res, beta = new, res_n, beta_n
-    states = [None] * len(scene.spheres)
-    converged = True
-    for k, s in enumerate(hyst):
-        if abs(beta[k] - target[k]) <= BETA_TOLERANCE:
-            states[s] = "pinned"
-        elif angles[s] <= lo[s] and beta[k] < target[k]:
-            states[s] = "receding"
-        elif angles[s] >= hi[s] and beta[k] > target[k]:
-            states[s] = "advancing"
-        else:
-            states[s], converged = "pinned", False
     if not converged:
         res.warnings.append(
-            f"contact-angle hysteresis: the pinned lines were matched to {np.max(np.abs(beta - target)):.2g} rad "
-            f"after {n} relaxations (tolerance {BETA_TOLERANCE:g})"
+            f"contact-angle hysteresis: the lines did not settle as pinned, advancing or receding after {n} "
+            "relaxations (the last is reported)"
         )
         res.status = 1
-    record = {"contact_lines": states, "wall_angles": [float(a) for a in angles], "relaxations": n}
-    return res, {**record, "iterations": int(sum(iterations)), "converged": converged}
+    record = {
+        "contact_lines": states,
+        "wall_angles": [float(a) for a in wall_angles(res)],
+        "relaxations": n,
+        "iterations": iterations,
+        "converged": converged,
+        "line_slopes": {str(k): float(v) for k, v in slopes.items()},
+    }
+    return res, record

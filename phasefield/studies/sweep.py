@@ -303,9 +303,11 @@ def _hysteresis_solve(scene, sw, warm_start, previous, stop_on_rupture):
     the advancing angles, every later state with its lines pinned to those of ``previous`` (the result the
     warm start comes from), or advancing, or receding.  ``Result.settings["hysteresis"]`` records how."""
 
-    def relax(plain, start):
+    def relax(plain, start, pinned=None):
         ws = warm_start if start is None else (start.state, np.zeros((len(plain.spheres), 3)))
-        return relax_scene(dataclasses.replace(plain, sweep=sw), warm_start=ws, stop_on_rupture=stop_on_rupture)
+        return relax_scene(
+            dataclasses.replace(plain, sweep=sw), warm_start=ws, stop_on_rupture=stop_on_rupture, pinned=pinned
+        )
 
     angles = [sp.contact_angle for sp in scene.spheres]
     if warm_start is None or previous is None:
@@ -313,44 +315,21 @@ def _hysteresis_solve(scene, sw, warm_start, previous, stop_on_rupture):
         lines = ["advancing" if sp.hysteresis else None for sp in scene.spheres]
         res.settings["hysteresis"] = {"contact_lines": lines, "wall_angles": angles, "relaxations": 1}
         return res
-    try:
-        res, record = hysteresis.pinned_state(relax, scene, previous, stop=_stopped)
-    except hysteresis.HysteresisError as exc:
-        # the state before has no line to pin to (past a rupture, a drop too small to fit): its wall angles
-        res = relax(hysteresis.wall_scene(scene, hysteresis.wall_angles(previous)), None)
-        record = {
+    if not previous.bridges:
+        # past a rupture: no bridge whose lines to follow (hysteresis module docstring)
+        lo = [sp.receding_angle if sp.hysteresis else sp.contact_angle for sp in scene.spheres]
+        angles = np.clip(hysteresis.wall_angles(previous), lo, angles)
+        res = relax(hysteresis.wall_scene(scene, angles), None)
+        res.settings["hysteresis"] = {
             "contact_lines": None,
-            "wall_angles": [float(a) for a in hysteresis.wall_angles(previous)],
+            "wall_angles": [float(a) for a in angles],
             "relaxations": 1,
-            "not_followed": str(exc),
+            "not_followed": "no bridge: past a rupture",
         }
-    if record.get("not_followed") and res.bridges:
-        # a bridge whose lines cannot be followed: say so (past a rupture there is nothing to pin)
-        res.warnings.append(f"contact-angle hysteresis not followed here ({record['not_followed']})")
-        res.status = 1
+        return res
+    res, record = hysteresis.pinned_state(relax, scene, previous, stop=_stopped)
     res.settings["hysteresis"] = record
     return res
-
-
-def _pinned_rupture_warning(steps, rupture) -> list[str]:
-    """A bridge whose lines are pinned when it breaks: each state is the free bridge at the angle its lines
-    make (:mod:`.hysteresis`), which breaks where that free bridge turns unstable or folds, while a pinned
-    line holds a bridge further, to the fold of the pinned bridge (docs/validation.md, "Contact-angle
-    hysteresis"): the rupture distance is then a lower bound."""
-    lo = rupture["bracket"][0] if rupture.get("bracket") else None
-    before = [r for r in steps if r["leg"] == "out" and lo is not None and r["displacement"] <= lo + 1e-12]
-    if not before:
-        return []
-    last = max(before, key=lambda r: r["displacement"])
-    lines = (last.get("hysteresis") or {}).get("contact_lines") or []
-    if "pinned" not in lines:
-        return []
-    return [
-        f"contact-angle hysteresis: the bridge broke with its contact lines pinned (displacement "
-        f"{rupture['displacement']:.6g}); phasefield follows each state as the free bridge at the lines' angle, "
-        "which breaks where that bridge turns unstable, while a pinned line can hold it further: this rupture "
-        "distance is a lower bound"
-    ]
 
 
 def mirror_warnings(scene) -> list[str]:
@@ -544,8 +523,6 @@ def run_sweep(
             sw, base, unit, lam_prev, res_prev, ruptures, solve, record, events_between, coalescences, warnings
         )
     first = ruptures[0] if ruptures else None
-    if first is not None and scene.hysteresis:
-        warnings.extend(_pinned_rupture_warning(steps, first))
     rupture_lam = None if first is None else first["displacement"]
     rupture_unc = None if first is None else first["uncertainty"]
     bracket = None if first is None else first["bracket"]
