@@ -20,6 +20,7 @@ from phasefield import load_scene
 from phasefield import sweep as run_sweep
 from phasefield.errors import ConfigError
 from phasefield.exact.unequal import (
+    antisymmetric_onset,
     bridge_axisymmetric,
     bridge_pinned,
     hysteresis_path,
@@ -145,18 +146,21 @@ def test_pinned_states_on_the_3d_grid():
 def test_a_pinned_bridge_breaks_at_the_end_of_the_exact_path():
     """Pulled to rupture, the lines recede, then pin again (the free bridge at 30 deg would advance them) and
     break pinned, at the fold of the pinned bridge: past the fold of the free bridge at the receding angle
-    (0.4776) and at the end of the exact path (0.5294) to the grid's error (measured 0.5242, -1.0%; the free
-    bridges' rupture errors are -1.1% at 30 deg).  Before the lines were held by a constraint each state was
-    the free bridge at their angle, which broke at 0.4931."""
+    (0.4776) and past the instability of the free bridge at the angle the lines make, at the end of the exact
+    path (0.5294) to the grid's error (measured 0.5246, -0.9%; the free bridges' rupture errors are -1.1% at
+    30 deg).  Each state taken as the free bridge at its lines' angle broke at 0.4931."""
     sweep = {"step": 0.05, "max_displacement": 1.0, "rupture_tolerance": 2e-3}
     res = run_sweep(load_scene(config(sweep=sweep)))
     got = GAP + res.rupture_displacement
     end = hysteresis_rupture(VOLUME, GAP, ADVANCING, RECEDING, step=0.01, tol=1e-3)
     assert np.isclose(end, 0.5294, atol=2e-3)
     assert got == pytest.approx(end, rel=0.02)
-    assert got > 0.5  # beyond the free bridge's rupture at any angle the lines make on the way
-    last = [r for r in res.steps if r["displacement"] <= res.rupture_displacement - res.rupture_uncertainty]
-    assert last[-1]["hysteresis"]["contact_lines"] == ["pinned", "pinned"]
+    held = [r for r in res.steps if r["leg"] == "out" and r["bridges"]]
+    last = max(held, key=lambda r: r["displacement"])
+    assert last["hysteresis"]["contact_lines"] == ["pinned", "pinned"]
+    # the free bridge at the angle the lines then make (41.9 deg) loses stability at 0.516: held lines
+    # carry the bridge past it
+    assert got > antisymmetric_onset(VOLUME, last["hysteresis"]["wall_angles"][0]) + 0.005
 
 
 def _free_and_pinned(theta, other, grid):

@@ -441,6 +441,10 @@ class HysteresisState:
     force: float
 
 
+#: the gap step of the pinned family's continuation where one step of the path is too long for Newton
+PINNED_SUBSTEP = 0.005
+
+
 def _path_step(volume, last, gap, advancing, receding, radius):
     """The state of the hysteresis path at ``gap`` after the state ``last`` (:func:`hysteresis_path`)."""
     beta = last.half_filling_angle
@@ -448,7 +452,15 @@ def _path_step(volume, last, gap, advancing, receding, radius):
         # continued from the last state: its angle and pressure start Newton (past the free fold too)
         pin = bridge_pinned(volume, gap, (beta, beta), radius, radius, guess_angle=last.contact_angle, start=last)
     except PhasefieldError as exc:
-        raise NoBridgeError(f"no pinned bridge at gap {gap:g} (filling angle {beta:.4g} deg): {exc}") from None
+        # a long step: the pinned family continued in gap steps of PINNED_SUBSTEP (at this filling angle),
+        # each Newton started from the one before; where that fails too there is no pinned bridge
+        pin, g = last, float(last.gap)
+        try:
+            while abs(gap - g) > 1e-15:
+                g = g + max(-PINNED_SUBSTEP, min(PINNED_SUBSTEP, gap - g))
+                pin = bridge_pinned(volume, g, (beta, beta), radius, radius, start=pin)
+        except PhasefieldError:
+            raise NoBridgeError(f"no pinned bridge at gap {gap:g} (filling angle {beta:.4g} deg): {exc}") from None
     angle = pin.contact_angles[0]
     if receding <= angle <= advancing:
         return HysteresisState(float(gap), "pinned", angle, beta, pin.laplace_pressure, pin.force)

@@ -94,6 +94,22 @@ def cell_volume_gradient(phi, weight, out):
     return vol
 
 
+@nb.njit(**_OPTS)
+def clipped_fraction_gradients(phi, weights, values, out):
+    r"""For every row k of ``weights`` (shape (K, n)): ``values[k]`` = sum_i w_ki h(clip(phi_i)) and
+    ``out[k, i]`` = w_ki h'(clip(phi_i)), h the liquid fraction, clip to [-1, 1] as in the wall term: the
+    diffuse wetted areas of pinned lines and their gradients
+    (:func:`phasefield.solvers.constraints.wetted_area_values`), over flat arrays."""
+    for k in range(weights.shape[0]):
+        s = 0.0
+        for i in nb.prange(phi.size):
+            p = min(1.0, max(-1.0, phi[i]))
+            w = weights[k, i]
+            s += w * 0.25 * (2.0 + 3.0 * p - p * p * p)
+            out[k, i] = w * 0.75 * (1.0 - p * p)
+        values[k] = s
+
+
 def _serial_twin(kernel):
     """``kernel`` compiled without ``parallel`` (its ``prange`` runs as ``range``), under its own name so
     that the two versions keep separate cache entries."""
@@ -113,6 +129,7 @@ _VECTOR_KERNELS = (
     "axpy_weighted",
     "weighted_dots",
     "max_abs",
+    "clipped_fraction_gradients",
 )
 
 #: the solvers' vector kernels, threaded (3-D grids) ...

@@ -199,11 +199,16 @@ class WettedAreas:
         return np.array([cos[s] + m / scene.surface_tension for s, m in zip(self.solids, multipliers)])
 
 
-def wetted_area_values(weights, phi, out=None):
+def wetted_area_values(weights, phi, out=None, vk=None):
     r""":math:`A_s(\phi)` of every stacked weight, and (into ``out``, shape of ``weights``) the gradients
-    :math:`V_c g_s h'(\bar\phi_c)` (0 past the clip)."""
-    pc = np.clip(phi, -1.0, 1.0)
+    :math:`V_c g_s h'(\bar\phi_c)` (0 past the clip); ``vk`` the vector kernels to use (the solver's:
+    threaded on 3-D grids, serial on (r, z) grids; None: numpy)."""
     k = len(weights)
+    if vk is not None and out is not None:
+        values = np.zeros(k)
+        vk.clipped_fraction_gradients(phi.ravel(), weights.reshape(k, -1), values, out.reshape(k, -1))
+        return values
+    pc = np.clip(phi, -1.0, 1.0)
     values = weights.reshape(k, -1) @ (0.25 * (2.0 + 3.0 * pc - pc**3)).ravel()
     if out is not None:
         np.multiply(weights, 0.75 * (1.0 - pc * pc), out=out)

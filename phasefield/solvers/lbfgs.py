@@ -171,8 +171,13 @@ class _Objective:
 
 
 def _solve_small(gram, rhs):
-    """x with gram x = rhs for a small Gram matrix; least squares where a constraint's normal vanishes (a
-    pinned sphere without a line near it)."""
+    """x with gram x = rhs for a small Gram matrix; least squares where it is singular to rounding (a
+    constraint's normal vanishes: a pinned sphere without a line near it)."""
+    d = np.sqrt(np.abs(np.diag(gram)))
+    if np.all(d > 0):
+        scaled = gram / np.outer(d, d)  # unit diagonal: its determinant (at most 1) measures the normals' angles
+        if np.linalg.det(scaled) > 1e-12:
+            return np.linalg.solve(scaled, rhs / d) / d
     return np.linalg.lstsq(gram, rhs, rcond=1e-12)[0]
 
 
@@ -230,7 +235,9 @@ class _PinnedObjective(_Objective):
                 for b, mask in enumerate(self.masks):
                     np.multiply(self.n, mask, out=self.normals[b])
                 r[: self.kv] = self.bodies.targets - self.bodies.sums(self.p.cell_volumes(phi))
-        r[self.kv :] = self.areas.targets - wetted_area_values(self.weights, phi, out=self.normals[self.kv :])
+        r[self.kv :] = self.areas.targets - wetted_area_values(
+            self.weights, phi, out=self.normals[self.kv :], vk=self.vk
+        )
         np.multiply(self.normals, self.dm2, out=self._scaled)
         flat_s, flat_n = self._scaled.reshape(self.k, -1), self.normals.reshape(self.k, -1)
         return r, flat_s @ flat_n.T

@@ -14,11 +14,15 @@ number is where the line sits.  Its multiplier :math:`\mu_s` gives the angle the
 line held, so a pinned bridge holds to the fold of the pinned family, beyond the fold or the instability
 of the free bridge at :math:`\theta^*`.  Each state of a sweep, :func:`pinned_state`:
 
-* relax with every line pinned at the previous state's area;
-* a line whose :math:`\theta^*` lies below :math:`\theta_r` recedes: it is released and relaxed free at
-  :math:`\theta_r`; above :math:`\theta_a` it advances, free at :math:`\theta_a`; the others stay pinned;
+* relax with every line pinned; the diffuse area a line holds shifts with the angle it makes (by about a
+  third of the interface width times :math:`\cot\theta` along the line), so the held area is moved by
+  secant steps until the line's sharp area (``wetted_area_sharp``) is the previous state's;
+* then a line whose :math:`\theta^*` lies below :math:`\theta_r` recedes: it is released and relaxed free
+  at :math:`\theta_r`; above :math:`\theta_a` it advances, free at :math:`\theta_a`; the others stay
+  pinned;
 * a released line that then wets more than it did (receding) or less (advancing) could not have moved
-  that way: it is pinned again.  Repeated until no line changes (one or two relaxations).
+  that way: it is pinned again, and stays pinned (its angle lies at the bound to the accuracy of the
+  line).  Every relaxation starts from the last: 2-5 per state.
 
 The start of a sweep has no previous state: it is the equilibrium at the advancing angle, as liquid
 spreading onto a dry sphere comes to rest.  A step in which the bridge breaks ends with the drops holding
@@ -40,20 +44,24 @@ from ..solvers.constraints import wetted_area_values, wetted_area_weight
 
 #: relaxations per state at most (each moves a held area, or releases or re-pins a line)
 MAX_RELAXATIONS = 8
-#: a pinned line is in place when its filling angle is that of the state before to this (radians; 3e-4 is
-#: 0.017 degrees, well below the sharp line's error against the exact bridge, and above the noise of its
-#: fit on the 3-D grid, about 2e-4 at 14 cells per meniscus)
-BETA_TOLERANCE = 3e-4
+#: a pinned line is in place when its filling angle is that of the state before to this (radians): 1e-4
+#: (0.006 degrees) on the (r, z) grid, whose sharp line is smooth; 3e-4 on the 3-D grid, above the noise of
+#: its fit there (about 2e-4 at 14 cells per meniscus).  The angle a pinned line makes moves about 16 times
+#: as much as its filling angle (V 0.05, gaps 0.12-0.15: exact.unequal.bridge_pinned), 0.1 and 0.3 degrees
+BETA_TOLERANCE = 1e-4
+BETA_TOLERANCE_3D = 3e-4
 #: a sphere whose previous wetted area is below this fraction of its surface has no line to pin: liquid
 #: reaching it spreads at the advancing angle
 DRY_FRACTION = 1e-4
 
 
-def _area_tolerance(scene, sphere, area) -> float:
-    r"""BETA_TOLERANCE as an area: :math:`dA/d\beta = 2\pi R^2 \sin\beta` at the line enclosing ``area``."""
-    radius = scene.spheres[sphere].radius
+def _area_tolerance(result, sphere, area) -> float:
+    r"""The filling angle's tolerance (BETA_TOLERANCE, or BETA_TOLERANCE_3D for a 3-D ``result``) as an area:
+    :math:`dA/d\beta = 2\pi R^2 \sin\beta` at the line enclosing ``area``."""
+    radius = result.state.scene.spheres[sphere].radius
     cos_beta = max(-1.0, min(1.0, 1.0 - area / (2.0 * math.pi * radius * radius)))
-    return BETA_TOLERANCE * 2.0 * math.pi * radius * radius * max(math.sqrt(1.0 - cos_beta * cos_beta), 1e-3)
+    tol = BETA_TOLERANCE if result.state.coaxial is not None else BETA_TOLERANCE_3D
+    return tol * 2.0 * math.pi * radius * radius * max(math.sqrt(1.0 - cos_beta * cos_beta), 1e-3)
 
 
 def wall_scene(scene, angles):
@@ -122,14 +130,18 @@ def pinned_state(relax, scene, previous, stop=None):
     line = {s: sharp_wetted_area(previous, s) for s in hyst}  # where each line was
     angles = np.clip(wall_angles(previous), lo, hi)
     states: list = [None] * n_spheres
+    # a line that was moving most likely goes on moving: tried first free at its bound (one relaxation where
+    # it does; the check of the released lines below pins it where it does not)
+    before = (previous.settings.get("hysteresis") or {}).get("contact_lines") or [None] * n_spheres
     for s in hyst:
         radius = scene.spheres[s].radius
         dry = held[s] < DRY_FRACTION * 4.0 * math.pi * radius**2
-        states[s] = "advancing" if dry else "pinned"
-        if dry:
-            angles[s] = hi[s]
+        states[s] = "advancing" if dry else before[s] if before[s] in ("receding", "advancing") else "pinned"
+        if states[s] != "pinned":
+            angles[s] = lo[s] if states[s] == "receding" else hi[s]
     res, start = None, None
     tried: dict = {}  # the last (held area, sharp area) of each pinned line
+    repinned: dict = {}  # lines released and pinned again: which way they had been released
     # d(sharp area)/d(held area) of each line, from the state before when it measured one
     before = (previous.settings.get("hysteresis") or {}).get("line_slopes") or {}
     slopes = {int(k): float(v) for k, v in before.items()}
@@ -168,18 +180,19 @@ def pinned_state(relax, scene, previous, stop=None):
                 secant = (now - last[1]) / (held[s] - last[0])
                 if 0.5 < secant < 4.0:  # else noise or a lost line: keep the slope
                     slopes[s] = secant
-            if abs(line[s] - now) > _area_tolerance(scene, s, now):
+            if abs(line[s] - now) > _area_tolerance(res, s, now):
                 held[s] += (line[s] - now) / slopes.get(s, 1.0)
                 changed = True
         if changed:
             continue
         for s, angle in _apparent_angles(res, pinned).items():
-            if angle < lo[s]:
-                states[s], angles[s], changed = "receding", lo[s], True
-            elif angle > hi[s]:
-                states[s], angles[s], changed = "advancing", hi[s], True
-            else:
+            move = "receding" if angle < lo[s] else "advancing" if angle > hi[s] else None
+            if move is None or repinned.get(s) == move:
+                # in its range, or released that way and found not to move: then the line sits at that bound
+                # to the accuracy of the line (released again it would flip back and forth); it stays pinned
                 angles[s] = angle
+            else:
+                states[s], angles[s], changed = move, lo[s] if move == "receding" else hi[s], True
         moving = [s for s in hyst if states[s] in ("receding", "advancing") and s not in pinned]
         if moving and not changed:
             # a released line must have moved the way it was released: a receding one wets less than it
@@ -190,6 +203,7 @@ def pinned_state(relax, scene, previous, stop=None):
                     now, was = diffuse_wetted_areas(res, [s])[0], diffuse_wetted_areas(previous, [s])[0]
                 back = now > was if states[s] == "receding" else now < was
                 if back and held[s] >= DRY_FRACTION * 4.0 * math.pi * scene.spheres[s].radius ** 2:
+                    repinned[s] = states[s]
                     states[s], changed = "pinned", True
         if not changed:
             converged = True
