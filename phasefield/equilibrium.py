@@ -277,6 +277,7 @@ def relax_scene(
         # the pinned state is the free equilibrium at the lines' apparent angles: measured as that
         cos = areas.apparent_cos_thetas(scene, res.area_multipliers)
         pinned_lines = _pinned_lines(areas, cos, res.area_multipliers, mirrors.factor)
+        warnings.extend(_beyond_any_angle(areas, cos))
         res.energy -= float(np.dot(res.area_multipliers, areas.targets))  # E_wall at the apparent angles
         scene = areas.apparent_scene(scene, res.area_multipliers)
         gridmod.wet(g, scene)
@@ -331,6 +332,18 @@ def relax_scene(
         evaluations=settled.evaluations,
         initial=liquid,
     )
+
+
+def _beyond_any_angle(areas, cos) -> list[str]:
+    """A warning for each held line whose apparent cosine lies outside [-1, 1]: no contact angle holds it
+    there, and the state's scene (its angle clipped to 0 or 180 degrees) is not the one its forces and energy
+    are of (the line moves: a sweep releases it)."""
+    return [
+        f"sphere {s}: the held contact line's apparent cos(theta) is {c:.4g}, beyond [-1, 1]: no contact angle "
+        "holds it there (its angle is reported clipped)"
+        for s, c in zip(areas.solids, cos)
+        if abs(c) > 1.0
+    ]
 
 
 def _pinned_lines(areas, cos, multipliers, factor=1) -> dict:
@@ -495,6 +508,7 @@ def _simulate_axisymmetric(scene, snapshot_path, progress, t_start, warm_start=N
     )
     if pinned is not None:
         scene = pinned.apparent_scene(scene, res.area_multipliers)
+        res.warnings.extend(_beyond_any_angle(pinned, res.apparent_cos_thetas))
     bodies = topology.liquid_bodies(res.canonical, res.grid, res.phi)
     if scene.volume is not None and len(bodies) > 1:
         res.warnings.append(

@@ -203,3 +203,31 @@ def test_a_held_line_on_the_3d_grid_gives_back_its_angle():
     )
     assert pinned.settings["pinned_lines"]["apparent_angles"] == pytest.approx([40.0, 40.0], abs=5e-3)
     assert pinned.spheres[0]["force"][2] == pytest.approx(free.spheres[0]["force"][2], rel=1e-4)
+
+
+def test_hysteresis_needs_the_lbfgs_solver_and_no_swapping_mirror():
+    """The lines are held by constraints of the L-BFGS, each on its own sphere: the Cahn-Hilliard solver is
+    refused with the field named, and a sweep uses no mirror plane that swaps the spheres even where
+    ``grid.mirror_swaps`` asks for them."""
+    from phasefield.studies.sweep import sweep_grid
+
+    with pytest.raises(ConfigError, match=r"solver\.method"):
+        load_scene({**config(), "solver": {"method": "cahn-hilliard"}})
+    scene = load_scene(config(grid={"axisymmetric": False, "mirror_swaps": True}))
+    assert not sweep_grid(scene, 0.01, 0.03).mirror_swaps
+
+
+@pytest.mark.slow
+def test_a_step_past_the_free_fold_at_the_receding_angle_holds_the_line():
+    """A receding line is tried first free at the receding angle; a step that takes the free bridge at that
+    angle past its fold (0.4776) must not end the bridge where the pinned bridge goes on (steps of 0.13: the
+    exact path is receding at 0.36 and pinned at 0.49 at 35.3 deg, with a force of 0.571; measured at the
+    default resolution 35.5 deg and -2.7%, 0.035 from phasefield's fold at 0.525)."""
+    sweep = {"step": 0.13, "max_displacement": 0.39, "locate_rupture": False}
+    res = run_sweep(load_scene(config(sweep=sweep)))
+    gaps = [GAP + r["displacement"] for r in res.steps]
+    exact = hysteresis_path(VOLUME, gaps, ADVANCING, RECEDING)
+    assert [r["hysteresis"]["contact_lines"][0] for r in res.steps] == [e.contact_lines for e in exact]
+    assert res.steps[-1]["bridges"] and not res.ruptures
+    assert res.steps[-1]["forces"][0][2] == pytest.approx(exact[-1].force, rel=0.04)
+    assert res.steps[-1]["hysteresis"]["wall_angles"][0] == pytest.approx(exact[-1].contact_angle, abs=1.0)

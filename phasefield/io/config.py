@@ -638,7 +638,7 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
             sweep.unit_directions(np.array([s.center for s in spheres]))
         except ValueError as exc:
             raise ConfigError("sweep.direction", str(exc)) from None
-    _check_hysteresis(spheres, sweep, walls)
+    _check_hysteresis(spheres, sweep, walls, solver)
     accuracy = _parse_accuracy(raw.get("accuracy"), raw.get("grid"), sweep)
     gravity = _parse_gravity(raw.get("gravity"), spheres)
     grid = _resolve_axisymmetric(
@@ -677,13 +677,22 @@ def parse_scene(raw: Any, origin: str = "config") -> Scene:
 _RESOLUTION_KEYS = ("spacing", "interface_width", "cells_per_meniscus", "cells_per_width")
 
 
-def _check_hysteresis(spheres, sweep, walls=()) -> None:
+def _check_hysteresis(spheres, sweep, walls=(), solver=None) -> None:
     """Contact-angle hysteresis acts along a path (a sweep), and is solved for lines of one angle each: the
-    axisymmetric lines of two spheres, without walls (:mod:`phasefield.studies.hysteresis`)."""
+    axisymmetric lines of two spheres, without walls (:mod:`phasefield.studies.hysteresis`), each held by a
+    constraint of the L-BFGS on its own sphere (a sweep with hysteresis uses no mirror plane that swaps the
+    spheres: :func:`phasefield.studies.sweep.sweep_grid`)."""
     for i, sp in enumerate(spheres):
         if not sp.hysteresis:
             continue
         field = f"spheres[{i}].contact_angle"
+        if solver is not None and solver.method != "lbfgs":
+            raise ConfigError(
+                "solver.method",
+                "contact-angle hysteresis holds its pinned lines by constraints of the L-BFGS solver: use "
+                "solver.method: lbfgs",
+            )
+
         if sweep is None:
             raise ConfigError(
                 field,

@@ -14,21 +14,25 @@ number is where the line sits.  Its multiplier :math:`\mu_s` gives the angle the
 line held, so a pinned bridge holds to the fold of the pinned family, beyond the fold or the instability
 of the free bridge at :math:`\theta^*`.  Each state of a sweep, :func:`pinned_state`:
 
-* relax with every line pinned; the diffuse area a line holds shifts with the angle it makes (by about a
-  third of the interface width times :math:`\cot\theta` along the line), so the held area is moved by
-  secant steps until the line's sharp area (``wetted_area_sharp``) is the previous state's;
+* relax with every line pinned (a line that was receding or advancing is tried first free at its bound);
+  a line whose :math:`\cos\theta^*` lies beyond [-1, 1] moves at once;
+* the diffuse area a line holds shifts with the angle it makes (by about a third of the interface width
+  times :math:`\cot\theta` along the line), so the held area is moved by secant steps (MAX_CORRECTIONS at
+  most) until the line's sharp area (``wetted_area_sharp``) is the previous state's;
 * then a line whose :math:`\theta^*` lies below :math:`\theta_r` recedes: it is released and relaxed free
   at :math:`\theta_r`; above :math:`\theta_a` it advances, free at :math:`\theta_a`; the others stay
   pinned;
-* a released line that then wets more than it did (receding) or less (advancing) could not have moved
-  that way: it is pinned again, and stays pinned (its angle lies at the bound to the accuracy of the
-  line).  Every relaxation starts from the last: 2-5 per state.
+* a released line that then has not moved the way it was released (by more than the line's accuracy) is
+  pinned again, and stays pinned: its angle lies at the bound to that accuracy.  Every relaxation starts
+  from the last: 1-5 per state.
 
 The start of a sweep has no previous state: it is the equilibrium at the advancing angle, as liquid
-spreading onto a dry sphere comes to rest.  A step in which the bridge breaks ends with the drops holding
-the lines where the bridge had them; past a rupture the lines are not followed (the drops relax free at
-the last angles, clipped to the bounds: on the (r, z) grid, whose separate drops share one volume
-constraint, a pinned drop could be drained by the other).  The lines must be axisymmetric (two spheres;
+spreading onto a dry sphere comes to rest.  A relaxation in which the bridge breaks with a line tried free
+at its bound is repeated with the line held (the pinned bridge can hold past the free bridge's fold); a
+break with the lines as decided ends the step, and past a rupture the lines are not followed (the drops
+relax free at the last angles, clipped to the bounds: on the (r, z) grid, whose separate drops share one
+volume constraint, a pinned drop could be drained by the other).  A receding or advancing line is tested
+for stability free, though it can move only one way: a conservative test.  The lines must be axisymmetric (two spheres;
 :func:`phasefield.io.config.parse_scene` says so): one area does not hold a line that is not circular,
 which could slide round the sphere at a constant area.  Without hysteresis no part of this runs.
 """
@@ -43,7 +47,10 @@ import numpy as np
 from ..solvers.constraints import wetted_area_values, wetted_area_weight
 
 #: relaxations per state at most (each moves a held area, or releases or re-pins a line)
-MAX_RELAXATIONS = 8
+MAX_RELAXATIONS = 10
+#: moves of a line's held area per state at most (on the 3-D grid the sharp line's noise can keep a secant
+#: going); then its angle is judged where the line is
+MAX_CORRECTIONS = 4
 #: a pinned line is in place when its filling angle is that of the state before to this (radians): 1e-4
 #: (0.006 degrees) on the (r, z) grid, whose sharp line is smooth; 3e-4 on the 3-D grid, above the noise of
 #: its fit there (about 2e-4 at 14 cells per meniscus).  The angle a pinned line makes moves about 16 times
@@ -102,6 +109,17 @@ def sharp_wetted_area(result, sphere) -> float | None:
     return e.get("wetted_area_sharp")
 
 
+def _dry(scene, sphere, area) -> bool:
+    """Whether ``area`` (diffuse) on ``sphere`` is too small to hold a line (DRY_FRACTION of its surface)."""
+    return area < DRY_FRACTION * 4.0 * math.pi * scene.spheres[sphere].radius ** 2
+
+
+def _apparent_cosines(result) -> dict:
+    """{sphere: cos theta* (unclipped)} of the pinned lines of ``result``."""
+    lines = result.settings.get("pinned_lines") or {"spheres": [], "apparent_cos_thetas": []}
+    return dict(zip(lines["spheres"], lines["apparent_cos_thetas"]))
+
+
 def _apparent_angles(result, spheres) -> dict:
     """{sphere: apparent angle (degrees; 0 or 180 where cos theta* lies beyond 1 or -1)} of the pinned lines
     of ``result``."""
@@ -134,54 +152,76 @@ def pinned_state(relax, scene, previous, stop=None):
     # it does; the check of the released lines below pins it where it does not)
     before = (previous.settings.get("hysteresis") or {}).get("contact_lines") or [None] * n_spheres
     for s in hyst:
-        radius = scene.spheres[s].radius
-        dry = held[s] < DRY_FRACTION * 4.0 * math.pi * radius**2
+        dry = _dry(scene, s, held[s])
         states[s] = "advancing" if dry else before[s] if before[s] in ("receding", "advancing") else "pinned"
         if states[s] != "pinned":
             angles[s] = lo[s] if states[s] == "receding" else hi[s]
+    guessed = {s for s in hyst if states[s] != "pinned" and not _dry(scene, s, held[s])}
     res, start = None, None
     tried: dict = {}  # the last (held area, sharp area) of each pinned line
+    corrections: dict = {}  # how often each line's held area was moved in this state
     repinned: dict = {}  # lines released and pinned again: which way they had been released
+    unmeasured: set = set()  # pinned lines without a sharp measure: held by their diffuse area alone
     # d(sharp area)/d(held area) of each line, from the state before when it measured one
     before = (previous.settings.get("hysteresis") or {}).get("line_slopes") or {}
     slopes = {int(k): float(v) for k, v in before.items()}
-    iterations, n, converged = 0, 0, False
+    iterations, n, converged, relaxed_as = 0, 0, False, list(states)
     while n < MAX_RELAXATIONS:
         pinned = {s: float(held[s]) for s in hyst if states[s] == "pinned"}
+        relaxed_as = list(states)
         res = relax(wall_scene(scene, angles), start, pinned)
         n += 1
         iterations += int(res.iterations)
-        if stop is not None and stop(res):
-            return res, {"contact_lines": None, "wall_angles": [float(a) for a in angles], "relaxations": n}
-        if previous.bridges and not res.bridges:
-            # the bridge broke in this step: the drops it leaves hold the lines where the bridge had them
-            # (this state); past it there is no bridge to follow (the sweep relaxes them free)
+        stopped = stop is not None and stop(res)
+        if stopped or (previous.bridges and not res.bridges):
+            if any(states[s] != "pinned" for s in guessed):
+                # a line guessed to move on broke the bridge: held where it was, the bridge may hold (a
+                # receding line past the fold of the free bridge at the receding angle, whose pinned bridge
+                # goes on): that decides
+                for s in guessed:
+                    states[s], angles[s] = "pinned", float(np.clip(wall_angles(previous)[s], lo[s], hi[s]))
+                guessed.clear()
+                continue
+            # the bridge broke with the lines as decided: the state that ends this step; past it there is no
+            # bridge to follow (the sweep relaxes the drops free)
             return res, {
                 "contact_lines": None,
-                "wall_angles": [float(a) for a in wall_angles(res)],
+                "wall_angles": [float(a) for a in (angles if stopped else wall_angles(res))],
                 "relaxations": n,
                 "iterations": iterations,
+                "converged": False,
                 "not_followed": "the bridge broke in this step",
             }
         start = res
-        # first the lines in place: the diffuse area a line holds shifts with the angle it makes (by about
-        # a third of the interface width times cot theta along the line), so each held area is moved by
-        # the sharp area it misses, until the sharp line sits where it was
-        # the sharp area answers a held one by a slope above 1 (the shift grows as the angle falls): a
-        # secant from the second step on
+        guessed.clear()  # a relaxation that held: the moving lines are checked below
+        cos = _apparent_cosines(res)
         changed = False
+        for s in pinned:
+            move = "receding" if cos[s] > 1.0 else "advancing" if cos[s] < -1.0 else None
+            if move is not None and repinned.get(s) != move:
+                # no angle holds the line where it is held: it moves, wherever exactly it sits
+                states[s], angles[s], changed = move, lo[s] if move == "receding" else hi[s], True
+        if changed:
+            continue
+        # the lines in place: the diffuse area a line holds shifts with the angle it makes (by about a third
+        # of the interface width times cot theta along the line), so each held area is moved by the sharp
+        # area it misses, until the sharp line sits where it was; the sharp area answers a held one by a
+        # slope above 1 (the shift grows as the angle falls): a secant from the second step on
         for s in pinned:
             now = sharp_wetted_area(res, s)
             if line[s] is None or now is None:
+                unmeasured.add(s)
                 continue
+            unmeasured.discard(s)
             last = tried.get(s)
             tried[s] = (held[s], now)
             if last is not None and abs(held[s] - last[0]) > 0:
                 secant = (now - last[1]) / (held[s] - last[0])
                 if 0.5 < secant < 4.0:  # else noise or a lost line: keep the slope
                     slopes[s] = secant
-            if abs(line[s] - now) > _area_tolerance(res, s, now):
+            if abs(line[s] - now) > _area_tolerance(res, s, now) and corrections.get(s, 0) < MAX_CORRECTIONS:
                 held[s] += (line[s] - now) / slopes.get(s, 1.0)
+                corrections[s] = corrections.get(s, 0) + 1
                 changed = True
         if changed:
             continue
@@ -195,31 +235,54 @@ def pinned_state(relax, scene, previous, stop=None):
                 states[s], angles[s], changed = move, lo[s] if move == "receding" else hi[s], True
         moving = [s for s in hyst if states[s] in ("receding", "advancing") and s not in pinned]
         if moving and not changed:
-            # a released line must have moved the way it was released: a receding one wets less than it
-            # did, an advancing one more; else it stays where it was
+            # a released line must have moved the way it was released, by more than the line's accuracy: a
+            # receding one wets less than it did, an advancing one more; else it stays where it was
             for s in moving:
+                if _dry(scene, s, held[s]):
+                    continue
                 now, was = sharp_wetted_area(res, s), line[s]
                 if now is None or was is None:
                     now, was = diffuse_wetted_areas(res, [s])[0], diffuse_wetted_areas(previous, [s])[0]
-                back = now > was if states[s] == "receding" else now < was
-                if back and held[s] >= DRY_FRACTION * 4.0 * math.pi * scene.spheres[s].radius ** 2:
+                tol = _area_tolerance(res, s, now)
+                moved = was - now > tol if states[s] == "receding" else now - was > tol
+                if not moved:
                     repinned[s] = states[s]
                     states[s], changed = "pinned", True
         if not changed:
             converged = True
             break
+    misplaced = [
+        s
+        for s in hyst
+        if relaxed_as[s] == "pinned"
+        and s not in unmeasured
+        and tried.get(s) is not None
+        and line[s] is not None
+        and abs(line[s] - tried[s][1]) > _area_tolerance(res, s, tried[s][1])
+    ]
     if not converged:
         res.warnings.append(
             f"contact-angle hysteresis: the lines did not settle as pinned, advancing or receding after {n} "
             "relaxations (the last is reported)"
         )
+    if misplaced:
+        res.warnings.append(
+            f"contact-angle hysteresis: the pinned line of sphere(s) {misplaced} was not brought back in place "
+            f"after {MAX_CORRECTIONS} corrections of its held area"
+        )
+    if unmeasured & {s for s in hyst if relaxed_as[s] == "pinned"}:
+        res.warnings.append(
+            f"contact-angle hysteresis: sphere(s) {sorted(unmeasured)} have no measured sharp line: held by the "
+            "diffuse wetted area alone, which shifts with the angle (a few degrees on a coarse grid)"
+        )
+    if not converged or misplaced:
         res.status = 1
     record = {
-        "contact_lines": states,
+        "contact_lines": relaxed_as,
         "wall_angles": [float(a) for a in wall_angles(res)],
         "relaxations": n,
         "iterations": iterations,
-        "converged": converged,
+        "converged": bool(converged and not misplaced),
         "line_slopes": {str(k): float(v) for k, v in slopes.items()},
     }
     return res, record

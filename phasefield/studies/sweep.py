@@ -353,9 +353,12 @@ def mirror_warnings(scene) -> list[str]:
 
 def sweep_grid(scene, h, eps):
     """The grid settings of every state of a sweep: the starting scene's spacing and width, and no
-    mirror plane that swaps spheres unless the config asks for them (``grid.mirror_swaps``)."""
+    mirror plane that swaps spheres unless the config asks for them (``grid.mirror_swaps``; never with
+    contact-angle hysteresis, whose lines are held sphere by sphere)."""
     asked = (scene.config.get("grid") or {}).get("mirror_swaps") if isinstance(scene.config, dict) else None
-    return dataclasses.replace(scene.grid, spacing=h, interface_width=eps, mirror_swaps=bool(asked))
+    # with hysteresis each sphere's own line is held (studies.hysteresis): never a plane that swaps them
+    swaps = bool(asked) and not scene.hysteresis
+    return dataclasses.replace(scene.grid, spacing=h, interface_width=eps, mirror_swaps=swaps)
 
 
 def run_sweep(
