@@ -76,6 +76,7 @@ def test_a_pull_off_and_return_follows_the_exact_path():
     assert res.status == 0, res.warnings
 
 
+@pytest.mark.slow
 def test_the_exact_path_pins_recedes_and_advances():
     """The exact path itself: its start is the free bridge at the advancing angle; a pinned state keeps the
     filling angle and is the pinned bridge there; a receding state is the free bridge at the receding angle; with
@@ -95,6 +96,11 @@ def test_the_exact_path_pins_recedes_and_advances():
     same = hysteresis_path(VOLUME, gaps[:2], 40.0, 40.0)
     for s, g in zip(same, gaps[:2]):
         assert s.force == pytest.approx(bridge_axisymmetric(VOLUME, g, 40.0, 40.0).force, rel=1e-7)
+    # a step past the pinned family's fold is the quasi-static path through it: the line recedes on the way,
+    # and a receding state is the free bridge at the receding angle whatever the steps
+    long = hysteresis_path(VOLUME, [0.1, 0.35], ADVANCING, RECEDING)
+    assert [s.contact_lines for s in long] == ["advancing", "receding"]
+    assert long[-1].force == pytest.approx(bridge_axisymmetric(VOLUME, 0.35, RECEDING, RECEDING).force, rel=1e-9)
 
 
 def test_hysteresis_needs_a_sweep_and_two_spheres():

@@ -166,6 +166,7 @@ def test_a_failing_point_is_reported_and_the_others_finish(tmp_path, capsys):
     assert [r["grid.max_cells"] for r in _rows(tmp_path / "out" / "study.csv")] == ["1000000"]
 
 
+@pytest.mark.slow
 def test_a_study_survives_a_killed_worker_and_resumes(tmp_path):
     """Eight points on a LocalCluster of two worker processes; one worker is killed (SIGKILL) as soon as
     the first point is written.  The nanny restarts it, the scheduler gives its point to a worker, and

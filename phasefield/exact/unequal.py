@@ -441,26 +441,36 @@ class HysteresisState:
     force: float
 
 
-#: the gap step of the pinned family's continuation where one step of the path is too long for Newton
+#: the gap step of the path through a step too long for one Newton solve of the pinned bridge
 PINNED_SUBSTEP = 0.005
 
 
 def _path_step(volume, last, gap, advancing, receding, radius):
-    """The state of the hysteresis path at ``gap`` after the state ``last`` (:func:`hysteresis_path`)."""
+    """The state of the hysteresis path at ``gap`` after the state ``last`` (:func:`hysteresis_path`).  A step
+    whose pinned bridge Newton cannot reach from ``last`` (a long step, or one past the pinned family's fold)
+    is taken as the quasi-static path through it, in steps of PINNED_SUBSTEP: the line may recede or advance
+    on the way; where a sub-step has no bridge the path ends (:class:`NoBridgeError`)."""
+    try:
+        return _path_state(volume, last, gap, advancing, receding, radius)
+    except NoBridgeError:
+        if abs(gap - last.gap) <= PINNED_SUBSTEP * (1 + 1e-9):
+            raise
+    state, g = last, float(last.gap)
+    while abs(gap - g) > 1e-15:
+        g = g + max(-PINNED_SUBSTEP, min(PINNED_SUBSTEP, gap - g))
+        state = _path_state(volume, state, g, advancing, receding, radius)
+    return state
+
+
+def _path_state(volume, last, gap, advancing, receding, radius):
+    """One step of the path: the pinned bridge at ``last``'s filling angle, or the free bridge at the bound its
+    angle passes."""
     beta = last.half_filling_angle
     try:
         # continued from the last state: its angle and pressure start Newton (past the free fold too)
         pin = bridge_pinned(volume, gap, (beta, beta), radius, radius, guess_angle=last.contact_angle, start=last)
     except PhasefieldError as exc:
-        # a long step: the pinned family continued in gap steps of PINNED_SUBSTEP (at this filling angle),
-        # each Newton started from the one before; where that fails too there is no pinned bridge
-        pin, g = last, float(last.gap)
-        try:
-            while abs(gap - g) > 1e-15:
-                g = g + max(-PINNED_SUBSTEP, min(PINNED_SUBSTEP, gap - g))
-                pin = bridge_pinned(volume, g, (beta, beta), radius, radius, start=pin)
-        except PhasefieldError:
-            raise NoBridgeError(f"no pinned bridge at gap {gap:g} (filling angle {beta:.4g} deg): {exc}") from None
+        raise NoBridgeError(f"no pinned bridge at gap {gap:g} (filling angle {beta:.4g} deg): {exc}") from None
     angle = pin.contact_angles[0]
     if receding <= angle <= advancing:
         return HysteresisState(float(gap), "pinned", angle, beta, pin.laplace_pressure, pin.force)
@@ -477,8 +487,10 @@ def hysteresis_path(volume, gaps, advancing, receding, radius=1.0) -> list[Hyste
     next one keeps the filling angle :math:`\beta` of the one before (:func:`bridge_pinned`) if the angle the
     pinned line then makes lies in [receding, advancing]; below the receding angle the line recedes, above
     the advancing one it advances: the state is the free bridge at that bound (:func:`bridge_axisymmetric`),
-    whose :math:`\beta` the next state pins.  Both spheres alike, by symmetry.  Raises :class:`NoBridgeError`
-    where the state a gap asks for does not exist (beyond its rupture)."""
+    whose :math:`\beta` the next state pins.  Both spheres alike, by symmetry.  A step too long for the pinned
+    bridge's Newton solve is followed through in steps of PINNED_SUBSTEP (the quasi-static path: a line can
+    recede on the way).  Raises :class:`NoBridgeError` where the state a gap asks for does not exist (beyond
+    its rupture)."""
     a0 = bridge_axisymmetric(volume, gaps[0], advancing, advancing, radius, radius)
     out = [
         HysteresisState(

@@ -498,8 +498,10 @@ def run_sweep(
         while _is_rupture(_new_ruptures(evs, ruptures)) and sw.locate_rupture and lam - lo > sw.tolerance:
             lo, hi, res_lo, res_hi, rec_hi = bisect(lo, lam, res_lo)
             if res_hi is None:
-                # every trial bridged: the rupture is the step's own, within the tolerance of it
-                if _stopped(res):
+                # every trial bridged: the rupture is the step's own, within the tolerance of it.  With
+                # hysteresis a state depends on the path: the step relaxed from the last trial (not from the
+                # state a whole step before) may hold (a line that receded on the way)
+                if _stopped(res) or base.hysteresis:
                     sc, res = solve(lam, res_lo, lo)
                     evs = events_between(res_lo, res)
                 break
