@@ -180,6 +180,7 @@ def test_the_funicular_trimer_agrees_with_surface_evolver(evolver_trimer):
     assert res.laplace_pressure == pytest.approx(ref["pressure"]["value"], rel=0.015)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not evolver.available(), reason=NO_EVOLVER)
 def test_the_funicular_trimer_at_fixed_pressure_agrees_with_surface_evolver(evolver_trimer):
     """The same trimer at the fixed Laplace pressure of Evolver's state (its extrapolated pressure, -3.90), from a
@@ -208,6 +209,7 @@ def _evolver_case(theta, gap, volume):
     raise KeyError((theta, gap, volume))
 
 
+@pytest.mark.slow
 def test_the_caps_of_a_funicular_trimer_are_measured():
     """Each cap of a funicular trimer wets its sphere towards both neighbours, a line far from circular.  Continued
     at Young's angle with a curvature correction per ray, it is resolved on every ray at 14 cells per meniscus,
