@@ -216,3 +216,22 @@ def test_meridian_crossings_match_reference():
         assert not np.isnan(a).all()
         if steps == 60:
             assert np.isnan(a).any()  # 60 steps of 0.002 do not reach the outer shells
+
+
+def test_the_wetted_area_kernel_is_its_numpy_twin():
+    """The held wetted areas and their gradients (clip of phi to [-1, 1] as in the wall term), threaded and
+    serial, against the numpy form of ``wetted_area_values``; past the clip the gradient is zero."""
+    from phasefield import kernels
+    from phasefield.solvers.constraints import wetted_area_values
+
+    rng = np.random.default_rng(7)
+    phi = rng.uniform(-1.3, 1.3, (9, 8, 7))
+    weights = rng.uniform(0.0, 2.0, (2, 9, 8, 7))
+    want_grad = np.empty_like(weights)
+    want = wetted_area_values(weights, phi, out=want_grad)
+    for vk in (kernels.PARALLEL, kernels.SERIAL):
+        grad = np.empty_like(weights)
+        got = wetted_area_values(weights, phi, out=grad, vk=vk)
+        np.testing.assert_allclose(got, want, rtol=1e-12)
+        np.testing.assert_allclose(grad, want_grad, rtol=1e-12, atol=1e-15)
+    assert np.all(want_grad[:, np.abs(phi) >= 1.0] == 0.0)
