@@ -88,6 +88,7 @@ def _trimer(band):
     )
 
 
+@pytest.mark.slow
 def test_a_trimer_relaxed_in_the_band_is_the_whole_box_s():
     """The funicular trimer (theta 20, gaps 0.05, V 0.3) relaxed on its narrow band and on the whole box: the
     same forces to 1e-5, Laplace pressure to 1e-5 and energy to 1e-6 (relative).  A band that held a cell

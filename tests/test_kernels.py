@@ -218,9 +218,11 @@ def test_meridian_crossings_match_reference():
             assert np.isnan(a).any()  # 60 steps of 0.002 do not reach the outer shells
 
 
-def test_the_wetted_area_kernel_is_its_numpy_twin():
-    """The held wetted areas and their gradients (clip of phi to [-1, 1] as in the wall term), threaded and
-    serial, against the numpy form of ``wetted_area_values``; past the clip the gradient is zero."""
+@pytest.mark.parametrize("threads", ["SERIAL", pytest.param("PARALLEL", marks=pytest.mark.slow)])
+def test_the_wetted_area_kernel_is_its_numpy_twin(threads):
+    """The held wetted areas and their gradients (clip of phi to [-1, 1] as in the wall term), serial (the
+    (r, z) grid's) and threaded, against the numpy form of ``wetted_area_values``; past the clip the gradient
+    is zero."""
     from phasefield import kernels
     from phasefield.solvers.constraints import wetted_area_values
 
@@ -229,7 +231,7 @@ def test_the_wetted_area_kernel_is_its_numpy_twin():
     weights = rng.uniform(0.0, 2.0, (2, 9, 8, 7))
     want_grad = np.empty_like(weights)
     want = wetted_area_values(weights, phi, out=want_grad)
-    for vk in (kernels.PARALLEL, kernels.SERIAL):
+    for vk in (getattr(kernels, threads),):
         grad = np.empty_like(weights)
         got = wetted_area_values(weights, phi, out=grad, vk=vk)
         np.testing.assert_allclose(got, want, rtol=1e-12)
