@@ -44,7 +44,7 @@ import math
 
 import numpy as np
 
-from ..solvers.constraints import wetted_area_values, wetted_area_weight
+from ..solvers.constraints import WettedAreas, wetted_area_values
 
 #: relaxations per state at most (each moves a held area, or releases or re-pins a line)
 MAX_RELAXATIONS = 10
@@ -96,7 +96,7 @@ def diffuse_wetted_areas(result, spheres) -> np.ndarray:
         grid, phi, scene, factor = state.grid, state.phi, state.scene, state.mirrors.factor
     if not len(spheres):
         return np.zeros(0)
-    weights = np.stack([wetted_area_weight(grid, scene, int(s)) for s in spheres])
+    weights = WettedAreas(tuple(spheres), np.zeros(len(spheres))).weights(grid, scene)
     return factor * wetted_area_values(weights, phi)
 
 
@@ -123,8 +123,7 @@ def _apparent_cosines(result) -> dict:
 def _apparent_angles(result, spheres) -> dict:
     """{sphere: apparent angle (degrees; 0 or 180 where cos theta* lies beyond 1 or -1)} of the pinned lines
     of ``result``."""
-    lines = result.settings.get("pinned_lines") or {"spheres": [], "apparent_cos_thetas": []}
-    cos = dict(zip(lines["spheres"], lines["apparent_cos_thetas"]))
+    cos = _apparent_cosines(result)
     return {s: math.degrees(math.acos(max(-1.0, min(1.0, cos[s])))) for s in spheres if s in cos}
 
 
