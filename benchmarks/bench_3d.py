@@ -45,9 +45,11 @@ from phasefield.equilibrium import relax_scene
 from phasefield.io.config import load_scene
 
 VARIANTS = {
-    "whole": {"narrow_band": False, "coarse_start": False},
-    "band": {"narrow_band": True, "coarse_start": False},
-    "band+coarse": {"narrow_band": True, "coarse_start": True},
+    "whole": {"narrow_band": False, "coarse_start": False, "preconditioner": "diagonal"},
+    "band": {"narrow_band": True, "coarse_start": False, "preconditioner": "diagonal"},
+    "band+coarse": {"narrow_band": True, "coarse_start": True, "preconditioner": "diagonal"},
+    "whole+hessian": {"narrow_band": False, "coarse_start": False, "preconditioner": "bulk_hessian"},
+    "default": {"narrow_band": True, "coarse_start": True, "preconditioner": "bulk_hessian"},
 }
 
 
@@ -154,10 +156,12 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--levels", type=float, nargs="+", default=[10.0, 14.0, 22.0], help="cells per meniscus")
     ap.add_argument("--scenes", nargs="+", choices=sorted(SCENES), default=["pendular", "trimer"])
+    ap.add_argument("--variants", nargs="+", choices=list(VARIANTS), default=list(VARIANTS))
     ap.add_argument("--evolver", action="store_true", help="also the Surface Evolver anchor of the trimer's cost")
     args = ap.parse_args(argv)
+    variants = {k: VARIANTS[k] for k in VARIANTS if k in args.variants or k == "whole"}
     for make in SCENES.values():  # compile every kernel before timing
-        for solver in VARIANTS.values():
+        for solver in variants.values():
             run(make, 6.0, solver)
     print(
         f"{'scene':9s} {'level':>5s} {'variant':12s} {'its':>5s} {'coarse':>6s} {'rebuilt':>7s} {'cells':>9s} "
@@ -167,7 +171,7 @@ def main(argv=None) -> int:
     for name in args.scenes:
         for level in args.levels:
             rows = {}
-            for variant, solver in VARIANTS.items():
+            for variant, solver in variants.items():
                 rows[variant] = r = run(SCENES[name], level, solver)
                 print(
                     f"{name:9s} {level:5g} {variant:12s} {r['iterations']:5d} {r['coarse']:6d} {r['rebuilds']:7d} "
@@ -176,7 +180,7 @@ def main(argv=None) -> int:
                     flush=True,
                 )
             a = rows["whole"]
-            for variant in list(VARIANTS)[1:]:
+            for variant in list(variants)[1:]:
                 b = rows[variant]
                 summary.append(
                     (

@@ -870,8 +870,9 @@ def _surface_measures(scene, g, phi, mirrors, warnings, measure=None):
 
 
 class _SnapshotWriter:
-    """Checkpoints of a relaxation: at most every 10 s of wall time, always the final state, and on
-    request (an interrupt) the last field the solver checked.  Every file is written atomically."""
+    """Checkpoints of a relaxation: every 10 s of wall time from the start (a run shorter than that writes
+    only its final state), always the final state, and on request (an interrupt) the last field the
+    solver checked.  Every file is written atomically."""
 
     def __init__(self, scene, g, path, model, h, eps, mirrors):
         self.scene, self.g, self.path, self.model, self.h, self.eps, self.mirrors = (
@@ -884,7 +885,7 @@ class _SnapshotWriter:
             mirrors,
         )
         self.config = scene_to_config(scene)
-        self.written = -1e300
+        self.written = time.perf_counter()
         self.last = None  # (iteration, phi copy, info) of the last check
 
     def __call__(self, it, phi, info, result=None):

@@ -150,6 +150,9 @@ class SolverSettings:
     time_step: float | None = None  # Cahn-Hilliard only: initial step (adaptive)
     narrow_band: bool = True  # L-BFGS on the 3-D grid: relax only the cells near an interface
     coarse_start: bool = True  # a fresh 3-D L-BFGS run starts from the scene relaxed on a grid twice as coarse
+    #: L-BFGS on the 3-D grid: the initial inverse Hessian, "bulk_hessian" (the screened Laplacian of the bulk,
+    #: phasefield.solvers.preconditioner) or "diagonal" (its diagonal only; the (r, z) grid always uses this)
+    preconditioner: str = "bulk_hessian"
 
 
 @dataclass(frozen=True)

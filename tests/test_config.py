@@ -326,6 +326,11 @@ def test_solver_method_did_you_mean():
     assert "did you mean 'cahn-hilliard'?" in err.reason
 
 
+def test_solver_preconditioner_is_one_of_the_known():
+    err = error_of(mutate(("solver",), {"preconditioner": "multigrid"}))
+    assert err.field == "solver.preconditioner" and "bulk_hessian" in err.reason and "diagonal" in err.reason
+
+
 def test_overlapping_spheres_named():
     raw = base()
     raw["spheres"].append({"center": [5, 0, 0], "radius": 1, "contact_angle": 0})

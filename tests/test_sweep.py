@@ -198,8 +198,10 @@ def test_morphology_names():
 
 def _two_droplets(h=0.04, radii=(0.3, 0.45)):
     """Two free droplets 10 interface widths apart in a box (the scene's only sphere is far away,
-    outside the box).  Free drops may translate at no cost; closer together the attraction of
-    their tails would let the solver slide them into each other."""
+    outside the box), each 10 widths from the box's faces.  Free drops may translate at no cost;
+    closer together the attraction of their tails would let the solver slide them into each other,
+    and closer to a face (a no-flux face is a mirror plane) into a half drop at the face, a state of
+    lower energy (at 5 widths the bulk-Hessian preconditioner found it)."""
     scene = Scene(
         spheres=(Sphere((0.0, 0.0, -6.0), 1.0, 90.0),),
         volume=1.0,
@@ -207,7 +209,7 @@ def _two_droplets(h=0.04, radii=(0.3, 0.45)):
         solver=SolverSettings(max_iterations=3000, check_every=25),
     )
     h, eps = gridmod.resolve_resolution(scene)
-    g = gridmod.build_grid(scene, h, eps, np.array([-1.5, -0.72, -0.72]), np.array([1.65, 0.72, 0.72]))
+    g = gridmod.build_grid(scene, h, eps, np.array([-1.8, -1.05, -1.05]), np.array([1.95, 1.05, 1.05]))
     pts = g.points()
     centers = [np.array([-0.9, 0.0, 0.0]), np.array([0.9, 0.0, 0.0])]
     phi = np.full(g.shape, -1.0)
@@ -234,7 +236,7 @@ def test_each_body_keeps_its_volume_and_gets_its_own_pressure():
     radii = (3 * volumes / (4 * np.pi)) ** (1 / 3)
     order = np.argsort(radii)
     assert pressures[order[0]] > pressures[order[1]]
-    np.testing.assert_allclose(pressures, 2.0 / radii, rtol=0.06)
+    np.testing.assert_allclose(pressures, 2.0 / radii, rtol=0.02)
 
 
 def test_per_body_forces_equal_single_pressure_forces_when_pressures_agree():

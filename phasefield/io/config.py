@@ -63,6 +63,9 @@ __all__ = [
 #: Solver methods accepted in ``solver.method``.
 SOLVER_METHODS: tuple[str, ...] = ("lbfgs", "cahn-hilliard")
 
+#: Initial inverse Hessians of L-BFGS accepted in ``solver.preconditioner``.
+PRECONDITIONERS: tuple[str, ...] = ("bulk_hessian", "diagonal")
+
 #: Largest allowed interpenetration of two spheres, as a fraction of the smaller
 #: radius.  A little overlap is tolerated because users often place touching
 #: spheres with rounded coordinates; more is almost surely a typo.
@@ -363,6 +366,7 @@ SOLVER_SPEC: dict[str, Validator] = {
     "time_step": number(gt=0, optional=True),
     "narrow_band": boolean(),
     "coarse_start": boolean(),
+    "preconditioner": choice(PRECONDITIONERS),
 }
 
 

@@ -4,6 +4,7 @@ r"""The numba-compiled kernels, one module per grid or task, each beside its num
 * :mod:`.axisymmetric`: the same on the (r, z) grid;
 * :mod:`.vector`: the vector algebra of the L-BFGS iteration (threaded and serial);
 * :mod:`.lbfgs_rz`: the (r, z) L-BFGS iteration fused into one compiled loop;
+* :mod:`.chebyshev`: the bulk-Hessian preconditioner of the 3-D L-BFGS iteration;
 * :mod:`.crossings`: the sharp meniscus of the shape measures;
 * :mod:`.reference`: plain-numpy twins of the stencils (same signatures, same results to rounding),
   used by the tests only.

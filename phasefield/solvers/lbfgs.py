@@ -7,6 +7,9 @@ Fixed volume: minimise :math:`E_h` on the constraint manifold
   (:meth:`~phasefield.discrete.DiscreteProblem.diagonal_scale`), i.e. the
   iteration runs on :math:`u = D^{1/2}\phi`, which equalises cells deep in the
   diffuse wall (tiny :math:`\psi`) and cells in the fluid;
+* on the 3-D grid the initial inverse Hessian of the L-BFGS recursion is, by default, the inverse of the
+  whole bulk Hessian in these variables, the screened Laplacian :math:`D^{-1/2} P D^{-1/2}`
+  (:mod:`~phasefield.solvers.preconditioner`, ``solver.preconditioner``), applied by Chebyshev steps;
 * the gradient is projected on the tangent space,
   :math:`g_\perp = g - \lambda n` with :math:`n = \nabla V_h` and
   :math:`\lambda = \langle g, n\rangle / \langle n, n\rangle` (in the metric);
@@ -40,6 +43,7 @@ from .. import kernels
 from ..discrete import free_energy
 from . import convergence
 from .constraints import BodyVolumes, PinnedProblem, wetted_area_values
+from .preconditioner import bulk_hessian_for
 
 # relative round-off of the energy sums: a decrease smaller than this cannot be verified
 ROUNDOFF = 1e-13
@@ -291,11 +295,17 @@ def _flat_converged(monitor, settings) -> bool:
     )
 
 
-def _two_loop(q, S, Y, rho, vk=kernels.PARALLEL):
-    """q <- H q by the L-BFGS two-loop recursion, with fused in-place passes."""
+def _two_loop(q, S, Y, rho, vk=kernels.PARALLEL, precond=None):
+    r"""q <- H q by the L-BFGS two-loop recursion, with fused in-place passes.  The initial inverse Hessian
+    is :math:`\gamma I`, :math:`\gamma = s^T y / y^T y` of the newest pair, or the preconditioner
+    ``precond`` (:class:`~phasefield.solvers.preconditioner.BulkHessian`, unscaled: it is the bulk's
+    Hessian itself, and a scalar fitted to the newest pair, which mostly moves the interface, where the
+    Hessian is softer, lengthens the bulk's steps past their minimum)."""
     qf = q.ravel()
     m = len(S)
     if not m:
+        if precond is not None:
+            precond.apply(q)
         return q
     alpha = [0.0] * m
     a = rho[-1] * _dot(S[-1], q, vk)
@@ -305,8 +315,10 @@ def _two_loop(q, S, Y, rho, vk=kernels.PARALLEL):
             a = rho[i - 1] * vk.axpy_dot(qf, -alpha[i], Y[i].ravel(), S[i - 1].ravel())
         else:
             vk.axpy(qf, -alpha[i], Y[i].ravel())
-    gamma = _dot(S[-1], Y[-1], vk) / _dot(Y[-1], Y[-1], vk)
-    qf *= gamma
+    if precond is None:
+        qf *= _dot(S[-1], Y[-1], vk) / _dot(Y[-1], Y[-1], vk)
+    else:
+        precond.apply(q)
     b = rho[0] * _dot(Y[0], q, vk)
     for i in range(m):
         if i + 1 < m:
@@ -339,6 +351,7 @@ def relax_lbfgs(
     """
     t0 = time.perf_counter()
     evals0 = problem.evaluations
+    precond = bulk_hessian_for(problem, settings)  # of the problem the constraints act on
     if pinned is not None and pinned.count:
         obj = _PinnedObjective(problem, volume_target, pressure, pinned)
         problem = PinnedProblem(problem, pinned, max(obj.kv, 1), obj.bodies is not None)
@@ -372,7 +385,7 @@ def relax_lbfgs(
     fresh = True
     while it < end:
         np.copyto(d, gp)
-        _two_loop(d, S, Y, rho, vk)
+        _two_loop(d, S, Y, rho, vk, precond)
         np.negative(d, out=d)
         if fixed_volume:
             obj.project(d, nu)

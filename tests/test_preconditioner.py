@@ -1,0 +1,132 @@
+"""The bulk-Hessian preconditioner of the 3-D L-BFGS iteration: its operator is the Hessian of the discrete
+energy at the bulk, its Chebyshev inverse is the polynomial of the textbook iteration and is symmetric
+positive definite, and the solver reaches the same state with it as without."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from phasefield.discrete import DiscreteProblem, NarrowBand
+from phasefield.equilibrium import relax_scene
+from phasefield.grid import build_grid
+from phasefield.io.config import load_scene
+from phasefield.model import EnergyModel
+from phasefield.scene import GridSettings, Scene, Sphere
+from phasefield.solvers import preconditioner as pc
+
+
+@pytest.fixture(scope="module")
+def problem():
+    """Two spheres and a box of about 2 000 cells about their neck (a dense operator is cheap)."""
+    scene = Scene(
+        spheres=(Sphere((0.013, -0.021, -1.04), 1.0, 30.0), Sphere((0.0, 0.017, 1.06), 0.9, 70.0)),
+        volume=0.05,
+        grid=GridSettings(spacing=0.1),
+    )
+    eps = 0.15
+    g = build_grid(scene, 0.1, eps, np.array([-0.5, -0.45, -0.9]), np.array([0.45, 0.5, 0.95]))
+    return DiscreteProblem(scene, g, EnergyModel.for_scene(scene, eps))
+
+
+def _dense(problem):
+    """I - B as a dense matrix, from the neighbour table."""
+    neighbours, couplings = pc.neighbour_table(problem)
+    n = neighbours.shape[1]
+    b = np.zeros((n, n))
+    np.add.at(b, (np.tile(np.arange(n), 6), neighbours.ravel()), couplings.ravel())
+    return np.eye(n) - b
+
+
+def test_the_operator_is_the_hessian_of_the_energy_in_the_liquid_bulk(problem):
+    """D^(1/2) (I - B) D^(1/2) v against central differences of the gradient at phi = 1 with the wall term
+    and the pressure off (the bulk and gradient energies only), on every cell whose diagonal is not floored."""
+    g = problem.grid
+    bare = DiscreteProblem(problem.scene, dataclasses.replace(g, wall=np.zeros_like(g.wall)), problem.model)
+    act = g.active.astype(bool)
+    one = np.where(act, 1.0, -1.0)
+    rng = np.random.default_rng(3)
+    v = rng.standard_normal(g.shape) * act
+    delta = 1e-5
+    gp, gm = np.zeros(g.shape), np.zeros(g.shape)
+    bare.energy_gradient(one + delta * v, 0.0, gp)
+    bare.energy_gradient(one - delta * v, 0.0, gm)
+    hv = ((gp - gm) / (2 * delta)).ravel()
+    d = problem.diagonal_scale().ravel()
+    p_tilde = _dense(problem)
+    pv = np.sqrt(d) * (p_tilde @ (np.sqrt(d) * v.ravel()))
+    # the metric's floor lifts the diagonal of cells deep in the solids' diffuse walls
+    h, m = g.spacing, problem.model
+    floor = 1e-3 * h**3 * m.kappa * 2.0 / m.interface_width
+    exact = act.ravel() & (d > 1.01 * floor)
+    assert exact.sum() > 0.5 * act.sum()
+    scale = np.max(np.abs(hv[exact]))
+    assert np.max(np.abs(pv[exact] - hv[exact])) < 1e-7 * scale
+
+
+def test_the_chebyshev_inverse_is_the_textbook_iteration_and_positive_definite(problem):
+    """The compiled Chebyshev steps against the same iteration in dense numpy (Saad, Alg. 12.1), and the
+    operator they apply is symmetric with a positive spectrum."""
+    g = problem.grid
+    cells = g.active.astype(bool) & (np.abs(g.points()[..., 2]) < 0.5)  # a band with held cells above and below
+    band = NarrowBand(problem, _field(problem), cells)
+    p_tilde = _dense(band)
+    n = len(p_tilde)
+    assert 0 < n < problem.grid.active.sum()  # a band, with held neighbours
+    rho = pc.bulk_coupling_bound(band)
+    q = np.random.default_rng(5).standard_normal((n, 8))
+    for degree in (1, 2, 4):
+        op = pc.BulkHessian(band, degree)
+        applied = np.column_stack([op.apply(v.copy()) for v in q.T])
+        # the textbook iteration from x = 0 on [1 - rho, 1 + rho]
+        sigma, rho0 = 1.0 / rho, rho
+        x, r, dvec = np.zeros_like(q), q.copy(), q.copy()
+        for _ in range(degree):
+            x += dvec
+            r -= p_tilde @ dvec
+            rho1 = 1.0 / (2 * sigma - rho0)
+            dvec = rho1 * rho0 * dvec + 2 * rho1 / rho * r
+            rho0 = rho1
+        assert np.max(np.abs(applied - x)) < 1e-12 * np.max(np.abs(x))
+    op = pc.BulkHessian(band, 3)
+    full = np.column_stack([op.apply(e.copy()) for e in np.eye(n)])
+    assert np.max(np.abs(full - full.T)) < 1e-12
+    assert np.linalg.eigvalsh(0.5 * (full + full.T)).min() > 0.0
+    # and it inverts the operator on the bulk's spectrum better than the identity does
+    assert np.linalg.norm(np.eye(n) - full @ p_tilde) < np.linalg.norm(np.eye(n) - p_tilde)
+
+
+def _field(problem):
+    g = problem.grid
+    phi = np.tanh((0.3 - np.linalg.norm(g.points()[..., :2], axis=-1)) / 0.1)
+    phi[g.active == 0] = -1.0
+    return phi
+
+
+def _pendular(preconditioner):
+    return load_scene(
+        {
+            "spheres": [
+                {"center": [0, 0, -1.05], "radius": 1.0, "contact_angle": 30.0},
+                {"center": [0, 0, 1.05], "radius": 1.0, "contact_angle": 30.0},
+            ],
+            "liquid": {"volume": 0.05},
+            "grid": {"cells_per_meniscus": 8, "axisymmetric": False},
+            "solver": {"preconditioner": preconditioner, "check_every": 10},
+        }
+    )
+
+
+def test_the_preconditioned_solver_reaches_the_diagonal_ones_state_in_fewer_iterations():
+    """A pendular bridge on the 3-D grid relaxed both ways: the same force, Laplace pressure (to 1e-4, the
+    solver's convergence tolerance is 1e-3 per check) and energy, the volume held to 1e-9, and the
+    preconditioned run needs fewer iterations (checked every 10)."""
+    diagonal, bulk = relax_scene(_pendular("diagonal")), relax_scene(_pendular("bulk_hessian"))
+    assert diagonal.converged and bulk.converged
+    f_d = np.array([s["force"] for s in diagonal.spheres])
+    f_b = np.array([s["force"] for s in bulk.spheres])
+    np.testing.assert_allclose(f_b, f_d, atol=1e-4 * np.abs(f_d).max())
+    assert bulk.laplace_pressure == pytest.approx(diagonal.laplace_pressure, rel=1e-4)
+    assert bulk.energy == pytest.approx(diagonal.energy, rel=1e-6)
+    assert bulk.volume == pytest.approx(0.05, rel=1e-9)
+    assert bulk.iterations < diagonal.iterations
