@@ -1,10 +1,12 @@
-"""What one state costs on the 3-D grid, with and without the narrow band and the coarse start, against
-resolution.
+"""What one state costs on the 3-D grid, with and without the narrow band, the coarse start and the bulk-Hessian
+preconditioner, against resolution.
 
-Two scenes, each relaxed at ``--levels`` cells per meniscus in three ways, in the same process after a warm-up
-that compiles every kernel: ``whole`` (``solver.narrow_band: false, coarse_start: false``, the whole box from
-the initial lens: the baseline), ``band`` (the narrow band, from the lens) and ``band+coarse`` (the defaults:
-the narrow band, started from the scene relaxed on a grid twice as coarse where the box is large):
+Two scenes, each relaxed at ``--levels`` cells per meniscus in up to five ways (``--variants``), in the same
+process after a warm-up that compiles every kernel: ``whole`` (``solver.narrow_band: false, coarse_start:
+false, preconditioner: diagonal``, the whole box from the initial lens: the baseline, always run), ``band``
+(the narrow band, from the lens), ``band+coarse`` (the narrow band, started from the scene relaxed on a grid
+twice as coarse where the box is large; the defaults before the preconditioner), ``whole+hessian`` (the whole
+box with the preconditioner) and ``default`` (band, coarse start and preconditioner: the defaults):
 
 * pendular: two unit spheres on the z axis, contact angle 30 deg, gap 0.1, V 0.05, forced onto the 3-D grid
   (``grid.axisymmetric: false``; an eighth of the box by mirror symmetry);
@@ -26,6 +28,7 @@ phasefield's time to Evolver's time to 1% in force (its cheapest level within 1%
     python benchmarks/bench_3d.py                      # levels 10 14 22 (about 5 min on 2 cores)
     python benchmarks/bench_3d.py --levels 10 14 22 32 --evolver
     python benchmarks/bench_3d.py --levels 10 --scenes trimer
+    python benchmarks/bench_3d.py --levels 10 14 22 32 --variants band+coarse default --evolver
 """
 
 from __future__ import annotations
