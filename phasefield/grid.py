@@ -371,11 +371,17 @@ def initial_liquid(scene) -> InitialLiquid:
 #: buffers, five of the objective (gradients and metric), the force work array and the snapshot's copy.
 ARRAYS_PER_CELL = 18
 
+#: the same of the bulk-Hessian preconditioner (solvers.preconditioner) on the whole box: its neighbour
+#: table (six int32 and six float32 per cell), three work arrays, and the padded index arrays of its build
+PRECONDITIONER_ARRAYS_PER_CELL = 12
 
-def memory_estimate(n_cells: int, n_spheres: int, history: int) -> int:
+
+def memory_estimate(n_cells: int, n_spheres: int, history: int, preconditioner: bool = False) -> int:
     """Bytes a relaxation on ``n_cells`` needs, at its peak: (ARRAYS_PER_CELL + 2 history) float64
-    arrays, plus the signed distances to every sphere while the grid is built."""
-    return int(n_cells) * 8 * (ARRAYS_PER_CELL + 2 * int(history) + int(n_spheres))
+    arrays, the preconditioner's (``preconditioner``: a whole-box relaxation with it) and the signed
+    distances to every sphere while the grid is built."""
+    extra = PRECONDITIONER_ARRAYS_PER_CELL if preconditioner else 0
+    return int(n_cells) * 8 * (ARRAYS_PER_CELL + extra + 2 * int(history) + int(n_spheres))
 
 
 def available_memory() -> int | None:
@@ -407,7 +413,7 @@ def check_grid_size(scene, shape) -> None:
             "grid.spacing",
             f"the box needs {n_cells:,} cells (> grid.max_cells = {scene.grid.max_cells:,}); use a larger spacing",
         )
-    need = memory_estimate(n_cells, scene.n_solids, scene.solver.history)
+    need = memory_estimate(n_cells, scene.n_solids, scene.solver.history, scene.solver.preconditioner == "bulk_hessian")
     have = available_memory()
     if have is not None and need > have:
         raise ConfigError(

@@ -618,6 +618,8 @@ def test_a_grid_larger_than_the_memory_is_refused_before_allocating(monkeypatch)
     assert "GiB of memory" in info.value.reason and "available" in info.value.reason
     need = gridmod.memory_estimate(10**6, 2, 10)
     assert need == 10**6 * 8 * (gridmod.ARRAYS_PER_CELL + 20 + 2)
+    with_table = gridmod.memory_estimate(10**6, 2, 10, preconditioner=True)
+    assert with_table == need + 10**6 * 8 * gridmod.PRECONDITIONER_ARRAYS_PER_CELL
 
 
 def test_available_memory_is_read():

@@ -418,11 +418,21 @@ def _merge_points(pts, faces, tol=None):
     return pts[used], faces.reshape(-1, 3)
 
 
+def _unique_pairs(pairs):
+    """``np.unique(pairs, axis=0, return_inverse=True, return_counts=True)`` for pairs of non-negative
+    integers, by one integer key per pair (the same lexicographic order; a sort of structured rows is
+    several times slower)."""
+    pairs = np.asarray(pairs, np.int64)
+    base = int(pairs.max(initial=0)) + 1
+    keys, inverse, counts = np.unique(pairs[:, 0] * base + pairs[:, 1], return_inverse=True, return_counts=True)
+    return np.column_stack([keys // base, keys % base]), inverse.ravel(), counts
+
+
 def _edges(faces):
     """(unique undirected edges (e, 2), number of triangles on each, edge index of each triangle side)."""
     sides = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    edges, inverse, counts = np.unique(np.sort(sides, axis=1), axis=0, return_inverse=True, return_counts=True)
-    return edges, counts, inverse.ravel()
+    edges, inverse, counts = _unique_pairs(np.sort(sides, axis=1))
+    return edges, counts, inverse
 
 
 def _count_loops(edges, n_points) -> int:
@@ -494,9 +504,9 @@ def mesh_topology(points, faces) -> list[dict]:
     edge_label = vertex_label[edges[:, 0]]
     # orientation: no directed side (u, v) may occur in two triangles
     sides = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    _, side_inverse, side_counts = np.unique(sides, axis=0, return_inverse=True, return_counts=True)
+    _, side_inverse, side_counts = _unique_pairs(sides)
     directed_dup = np.zeros(len(edges), bool)
-    directed_dup[side_edge[side_counts[side_inverse.ravel()] > 1]] = True
+    directed_dup[side_edge[side_counts[side_inverse] > 1]] = True
     t = pts[faces]
     areas = 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
     out = []

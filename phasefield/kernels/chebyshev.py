@@ -30,8 +30,8 @@ def _coupled(d, neighbours, couplings, i):
 def chebyshev_inverse(q, neighbours, couplings, rho, degree, r, d, d_next):
     r"""q <- p(P) q in place, ``degree`` steps of the Chebyshev iteration for P x = q from x = 0 on the
     interval :math:`[1-\rho, 1+\rho]` (Saad, Iterative Methods, Alg. 12.1): p is the polynomial of
-    degree ``degree`` - 1 whose residual :math:`1 - \lambda p(\lambda) = T_k(1-\lambda)/T_k(1/\rho)` is
-    smallest on the interval.  Since the interval is centred on 1, :math:`\lambda p(\lambda) > 0` for
+    degree ``degree`` - 1 whose residual :math:`1 - \lambda p(\lambda) = T_k((1-\lambda)/\rho)/T_k(1/\rho)`
+    (k = ``degree``) is smallest on the interval.  Since the interval is centred on 1, :math:`\lambda p(\lambda) > 0` for
     every :math:`\lambda \in (0, 2)`, where the spectrum of a diagonally dominant P scaled by its
     diagonal lies: the operator is symmetric positive definite whatever :math:`\rho`.
     ``r``, ``d``, ``d_next``: work arrays of size n."""

@@ -394,6 +394,10 @@ def relax_lbfgs(
             spare.extend(S + Y)
             S, Y, rho = [], [], []
             np.negative(gp, out=d)
+            if precond is not None:
+                precond.apply(d)
+                if fixed_volume:
+                    obj.project(d, nu)
             slope = _dot(gp, d, vk)
         np.multiply(d, obj.dm, out=step)
         biggest = vk.max_abs(step.ravel())

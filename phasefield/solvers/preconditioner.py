@@ -8,9 +8,9 @@ At :math:`\phi = \pm 1` the Hessian of :math:`\Omega_h` is the screened, :math:`
 whose diagonal is the metric :math:`D` of the solver
 (:meth:`~phasefield.discrete.DiscreteProblem.diagonal_scale`).  In the solver's variables
 :math:`u = D^{1/2}\phi` it reads :math:`\tilde P = D^{-1/2} P D^{-1/2} = I - B`, with the off-diagonal
-couplings :math:`B_{cc'} = h\kappa\varepsilon\psi_f/\sqrt{D_c D_{c'}}`; faces to held or inactive cells
-stay in the diagonal (a Dirichlet condition), faces at the box boundary and at mirror planes are absent
-(the natural, symmetric condition).
+couplings :math:`B_{cc'} = h\kappa\varepsilon\psi_f/\sqrt{D_c D_{c'}}`.  Faces to held cells (a narrow
+band's edge) stay in the diagonal, a Dirichlet condition; faces to inactive cells, at the box boundary and at
+mirror planes are absent from the energy and from D alike (the natural, no-flux condition).
 
 L-BFGS takes :math:`\tilde P^{-1}` as its initial inverse Hessian.  It equalises the bulk's modes, whose
 spread (the condition number of :math:`\tilde P`, :math:`(1+\rho)/(1-\rho)` = 14.5 at
@@ -58,7 +58,9 @@ def neighbour_table(problem):
     coupled = pos[cell] >= 0  # the unknown is an active cell (an inactive one is a row of the identity)
     coeff = g.spacing * m.kappa * m.interface_width
     neighbours = np.empty((6, n), dtype=np.int32)
-    couplings = np.empty((6, n))
+    # single precision: a preconditioner needs no more, the table is the kernel's memory traffic, and a
+    # value rounded the same way on both sides of a face keeps the operator symmetric
+    couplings = np.empty((6, n), dtype=np.float32)
     for a in range(3):
         for k, sign in enumerate((-1, 1)):
             other = cell + sign * strides[a]
@@ -107,7 +109,7 @@ def bulk_hessian_for(problem, settings):
     """The :class:`BulkHessian` of ``problem`` when ``settings.preconditioner`` asks for it and the problem
     is on the 3-D grid (a :class:`~phasefield.discrete.DiscreteProblem` or its
     :class:`~phasefield.discrete.NarrowBand`), else None (the solver's diagonal metric alone)."""
-    if getattr(settings, "preconditioner", "diagonal") != "bulk_hessian":
+    if getattr(settings, "preconditioner", "bulk_hessian") != "bulk_hessian":
         return None
     if not isinstance(getattr(problem, "inner", problem), DiscreteProblem):
         return None
