@@ -31,14 +31,17 @@ def _scene(scene) -> Scene:
     raise TypeError(f"expected a Scene, a config mapping or a YAML path, not {type(scene).__name__}")
 
 
-def simulate(scene, *, restart=None, warm_start=None, snapshot_path=None, progress: bool = False) -> Result:
+def simulate(
+    scene, *, restart=None, warm_start=None, snapshot_path=None, progress: bool = False, checkpoint_every=None
+) -> Result:
     """Relax ``scene`` to equilibrium and measure it; returns a :class:`~phasefield.equilibrium.Result`
     (forces on every sphere, Laplace pressure, volume, energy, wetted areas, liquid bodies, shape).
 
     ``restart`` is a :class:`~phasefield.io.snapshot.Snapshot` to continue from; ``warm_start`` a pair
     (:class:`~phasefield.equilibrium.EquilibriumState`, displacements of shape (n_spheres, 3)): the
     equilibrium of the same spheres before they moved, carried onto ``scene``; ``snapshot_path`` gets an
-    HDF5 snapshot at every convergence check and at the end.  With an accuracy target the run starts
+    HDF5 snapshot at the end, and checkpoints every ``checkpoint_every`` seconds of a 3-D relaxation
+    (default 10; 0: at every convergence check).  With an accuracy target the run starts
     afresh (no restart, no warm start) and ``result.accuracy`` holds the error estimates.  ``scene`` may
     also be a config mapping or a YAML path, read by :func:`~phasefield.io.config.load_scene`.
     """
@@ -47,10 +50,19 @@ def simulate(scene, *, restart=None, warm_start=None, snapshot_path=None, progre
         if restart is not None or warm_start is not None:
             raise ConfigError("accuracy", "a run with an accuracy target starts afresh: rerun it without --restart")
         started = time.perf_counter()
-        result = simulate_to_accuracy(scene, snapshot_path=snapshot_path, progress=progress)
+        result = simulate_to_accuracy(
+            scene, snapshot_path=snapshot_path, progress=progress, checkpoint_every=checkpoint_every
+        )
         result.wall_time_s = time.perf_counter() - started  # both solves, not the fine one alone
         return result
-    return relax_scene(scene, restart=restart, warm_start=warm_start, snapshot_path=snapshot_path, progress=progress)
+    return relax_scene(
+        scene,
+        restart=restart,
+        warm_start=warm_start,
+        snapshot_path=snapshot_path,
+        progress=progress,
+        checkpoint_every=checkpoint_every,
+    )
 
 
 def sweep(scene, *, progress: bool = False, on_step=None, snapshot_path=None) -> SweepResult:

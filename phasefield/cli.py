@@ -88,6 +88,14 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--quiet", "-q", action="store_true", help="no progress output and no summary (warnings still)")
     run.add_argument("--strict", action="store_true", help="exit 1 on any warning, not only when not converged")
     run.add_argument(
+        "--checkpoint-every",
+        type=_seconds,
+        default=None,
+        metavar="SECONDS",
+        help="write DIR/snapshot.h5 at a convergence check this long after the last one (3-D runs; default 10, 0: "
+        "every check); the final state is always written",
+    )
+    run.add_argument(
         "--render",
         action="store_true",
         help=f"also write DIR/{RENDER_NAME}, a picture of the spheres, the liquid and the contact lines",
@@ -240,6 +248,17 @@ def _simulator() -> Callable[..., Any]:
     return importlib.import_module("phasefield.api").simulate
 
 
+def _seconds(text: str) -> float:
+    """A number of seconds >= 0 (argparse type: a bad value exits 2 naming the option)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not (value >= 0.0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"expected a number of seconds >= 0, got {text!r}")
+    return value
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     """``phasefield run``: load, check the output dir, simulate, write result.json, summarise."""
     snapshot = read_snapshot(args.restart) if args.restart else None
@@ -260,7 +279,13 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     simulate = _simulator()
     started = time.perf_counter()
-    result = simulate(scene, restart=snapshot, snapshot_path=out / SNAPSHOT_NAME, progress=not args.quiet)
+    result = simulate(
+        scene,
+        restart=snapshot,
+        snapshot_path=out / SNAPSHOT_NAME,
+        progress=not args.quiet,
+        checkpoint_every=getattr(args, "checkpoint_every", None),
+    )
     elapsed = time.perf_counter() - started
 
     data = dict(result.to_dict())

@@ -138,6 +138,7 @@ def relax_scene(
     progress: bool = False,
     stop_on_rupture: bool = False,
     pinned: dict | None = None,
+    checkpoint_every: float | None = None,
 ) -> Result:
     """Relax ``scene`` to equilibrium and measure it.
 
@@ -145,8 +146,9 @@ def relax_scene(
     from; ``warm_start`` a pair (:class:`EquilibriumState`, displacements of
     shape (n_spheres, 3)): the equilibrium of the same spheres before they were
     moved, carried onto ``scene`` (:mod:`phasefield.remap`).
-    ``snapshot_path`` gets an HDF5 snapshot at every convergence check and at
-    the end (written atomically).  With ``stop_on_rupture`` a warm-started 3-D relaxation stops at the
+    ``snapshot_path`` gets an HDF5 snapshot at the end and, on the 3-D grid, a checkpoint at the first
+    convergence check ``checkpoint_every`` seconds (default :data:`CHECKPOINT_INTERVAL_S`; 0: every check)
+    after the last one or the start (written atomically).  With ``stop_on_rupture`` a warm-started 3-D relaxation stops at the
     first check that sees a bridge of the carried state break (``settings["stopped_at_rupture"]``; not
     converged): a sweep that relaxes the state past a rupture again from the bisection's bracket needs
     no more of it.  The (r, z) grid ignores it.  ``pinned`` = {sphere: wetted area} holds the diffuse
@@ -232,9 +234,10 @@ def relax_scene(
     def callback_for(grid):
         writer = None
         if snapshot_path:
-            writer = _SnapshotWriter(scene, grid, snapshot_path, model, h, eps, mirrors)
+            interval = CHECKPOINT_INTERVAL_S if checkpoint_every is None else float(checkpoint_every)
+            writer = _SnapshotWriter(scene, grid, snapshot_path, model, h, eps, mirrors, interval)
             if writers:
-                writer.written = writers[-1].written  # checkpoints every 10 s across box growths too
+                writer.written = writers[-1].written  # the same interval across box growths too
             writers.append(writer)
         if show is None and writer is None:
             return None
@@ -869,12 +872,17 @@ def _surface_measures(scene, g, phi, mirrors, warnings, measure=None):
         return None
 
 
-class _SnapshotWriter:
-    """Checkpoints of a relaxation: every 10 s of wall time from the start (a run shorter than that writes
-    only its final state), always the final state, and on request (an interrupt) the last field the
-    solver checked.  Every file is written atomically."""
+#: seconds of wall time between two checkpoint snapshots of a 3-D relaxation (``phasefield run
+#: --checkpoint-every``); the first comes that long after the start, so a shorter run writes its final state only
+CHECKPOINT_INTERVAL_S = 10.0
 
-    def __init__(self, scene, g, path, model, h, eps, mirrors):
+
+class _SnapshotWriter:
+    """Checkpoints of a relaxation: at the first check ``interval`` seconds of wall time after the start or
+    the last checkpoint, always the final state, and on request (an interrupt) the last field the solver
+    checked.  Every file is written atomically."""
+
+    def __init__(self, scene, g, path, model, h, eps, mirrors, interval=CHECKPOINT_INTERVAL_S):
         self.scene, self.g, self.path, self.model, self.h, self.eps, self.mirrors = (
             scene,
             g,
@@ -886,6 +894,7 @@ class _SnapshotWriter:
         )
         self.config = scene_to_config(scene)
         self.written = time.perf_counter()
+        self.interval = float(interval)
         self.last = None  # (iteration, phi copy, info) of the last check
 
     def __call__(self, it, phi, info, result=None):
@@ -893,7 +902,7 @@ class _SnapshotWriter:
             # the solver reuses its buffers: keep a copy for flush_last
             self.last = (int(it), np.array(phi, copy=True), dict(info))
         now = time.perf_counter()
-        if result is None and now - self.written < 10.0:
+        if result is None and now - self.written < self.interval:
             return
         self.written = now
         self._write(it, phi, result.to_dict() if result is not None else dict(info))

@@ -63,8 +63,16 @@ def fake_sim(monkeypatch):
     """
     fake = types.SimpleNamespace(calls=[], options={"converged": True})
 
-    def simulate(scene, *, restart=None, snapshot_path=None, progress=False):
-        fake.calls.append({"scene": scene, "restart": restart, "snapshot_path": snapshot_path, "progress": progress})
+    def simulate(scene, *, restart=None, snapshot_path=None, progress=False, checkpoint_every=None):
+        fake.calls.append(
+            {
+                "scene": scene,
+                "restart": restart,
+                "snapshot_path": snapshot_path,
+                "progress": progress,
+                "checkpoint_every": checkpoint_every,
+            }
+        )
         if snapshot_path is not None:
             write_snapshot(
                 snapshot_path,
@@ -179,6 +187,20 @@ def test_bad_config_one_line_exit_2(fake_sim, tmp_path, capsys):
     assert "spheres[0].radius" in line
     assert fake_sim.calls == []
     assert not (tmp_path / "out").exists()
+
+
+def test_checkpoint_interval_is_passed_on_and_a_negative_one_refused(fake_sim, tmp_path, capsys):
+    path = tmp_path / "ok.yaml"
+    path.write_text(CONFIG_TEXT)
+    code, _, _ = run_cli(capsys, "run", path, "--out", tmp_path / "out", "--checkpoint-every", "2.5")
+    assert code == 0 and fake_sim.calls[-1]["checkpoint_every"] == 2.5
+    code, _, _ = run_cli(capsys, "run", path, "--out", tmp_path / "out2")
+    assert code == 0 and fake_sim.calls[-1]["checkpoint_every"] is None  # the simulator's default
+    # argparse's own refusal (as for a missing --out): the usage, then one error line naming the option
+    code, _, err = run_cli(capsys, "run", path, "--out", tmp_path / "out3", "--checkpoint-every", "-1")
+    assert code == 2
+    assert "argument --checkpoint-every: expected a number of seconds >= 0" in err.strip().splitlines()[-1]
+    assert not (tmp_path / "out3").exists()
 
 
 def test_typo_in_config_suggests(fake_sim, tmp_path, capsys):

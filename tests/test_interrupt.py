@@ -1,7 +1,8 @@
 """A run killed mid-way (SIGTERM from a scheduler, Ctrl-C) leaves a readable, resumable snapshot.
 
-The run is a real ``phasefield run`` in a child process whose tolerances are zero, so it would
-relax for ever; it is signalled once its first checkpoint exists.
+The run is a real ``phasefield run`` in a child process whose tolerances are zero, so it relaxes until its
+energy is flat to round-off (seconds); it checkpoints at every check (``--checkpoint-every 0``) and is
+signalled once its first checkpoint exists.
 """
 
 from __future__ import annotations
@@ -28,8 +29,10 @@ SCENE = {
     "liquid": {"volume": 0.04},
 }
 # the 3-D grid, fine enough to be still relaxing seconds after the first checkpoint (an (r, z) run of the
-# coaxial pair would be over in a fraction of a second)
-GRID = {"cells_per_meniscus": 40, "axisymmetric": False}
+# coaxial pair would be over in a fraction of a second; at 40 cells per meniscus the preconditioned solver
+# reaches the round-off of the energy in about 140 iterations, a few seconds; at 64 it runs about 18 s on one
+# thread)
+GRID = {"cells_per_meniscus": 64, "axisymmetric": False}
 
 
 def _start(tmp_path, name):
@@ -43,7 +46,18 @@ def _start(tmp_path, name):
     out = tmp_path / name
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     proc = subprocess.Popen(
-        [sys.executable, "-m", "phasefield.cli", "run", str(cfg), "--out", str(out), "--quiet"],
+        [
+            sys.executable,
+            "-m",
+            "phasefield.cli",
+            "run",
+            str(cfg),
+            "--out",
+            str(out),
+            "--quiet",
+            "--checkpoint-every",
+            "0",
+        ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
