@@ -1,5 +1,6 @@
 """What a sweep costs on the 3-D grid, with one volume per liquid body relaxed on the narrow band (the
-default) and on the whole box (the baseline), in the same process after a warm-up that compiles every kernel.
+default) and on the whole box (the baseline), or with the bulk-Hessian preconditioner (the default) and the
+diagonal metric (``--ways band diagonal``), in the same process after a warm-up that compiles every kernel.
 
 Two sweeps at the default resolution (22 cells per meniscus), each run both ways:
 
@@ -16,11 +17,13 @@ Printed per sweep and way: the states relaxed, the wall time, the rupture displa
 
     python benchmarks/bench_sweeps_3d.py                  # both sweeps (about 10 min on 2 cores)
     python benchmarks/bench_sweeps_3d.py --sweeps pull-off --cells 14
+    python benchmarks/bench_sweeps_3d.py --ways diagonal band   # the preconditioner against the diagonal
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 
@@ -66,8 +69,13 @@ def trimer(cells):
 SWEEPS = {"pull-off": pull_off, "trimer": trimer}
 
 
-def timed(scene, bodies_on_band):
+#: the ways a sweep is run: (bodies held on the band, solver.preconditioner); the first given is the baseline
+WAYS = {"whole box": (False, "bulk_hessian"), "band": (True, "bulk_hessian"), "diagonal": (True, "diagonal")}
+
+
+def timed(scene, bodies_on_band, preconditioner):
     relaxation.BODIES_ON_BAND = bodies_on_band
+    scene = dataclasses.replace(scene, solver=dataclasses.replace(scene.solver, preconditioner=preconditioner))
     try:
         t = time.perf_counter()
         result = run_sweep(scene)
@@ -80,6 +88,14 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sweeps", nargs="+", choices=list(SWEEPS), default=list(SWEEPS))
     ap.add_argument("--cells", type=float, default=22.0, help="cells per meniscus (default 22, the default)")
+    ap.add_argument(
+        "--ways",
+        nargs=2,
+        choices=list(WAYS),
+        default=["whole box", "band"],
+        help="the baseline and the way compared with it (whole box: bodies on the whole box; band: the defaults; "
+        "diagonal: the defaults with solver.preconditioner: diagonal)",
+    )
     args = ap.parse_args(argv)
     # warm-up: compile or load every kernel the sweeps use
     run_sweep(pull_off(6.0))
@@ -89,18 +105,18 @@ def main(argv=None):
     for name in args.sweeps:
         scene = SWEEPS[name](args.cells)
         runs = {}
-        for way, on_band in (("whole box", False), ("band", True)):
-            res, wall = timed(scene, on_band)
+        for way in args.ways:
+            res, wall = timed(scene, *WAYS[way])
             last = res.steps[-1]
             runs[way] = (res, wall)
             print(
                 f"{name:9s} {way:11s} {len(res.steps):6d} {wall:8.1f} {res.rupture_displacement!s:>10.8s} "
                 f"{np.linalg.norm(last['forces'][0]):12.7f} {last['laplace_pressure']:12.7f}"
             )
-        (a, ta), (b, tb) = runs["whole box"], runs["band"]
+        (a, ta), (b, tb) = runs[args.ways[0]], runs[args.ways[1]]
         fa, fb = np.linalg.norm(a.steps[-1]["forces"][0]), np.linalg.norm(b.steps[-1]["forces"][0])
         print(
-            f"{name:9s} band / whole box: time {tb / ta:.2f}; rupture differs by "
+            f"{name:9s} {args.ways[1]} / {args.ways[0]}: time {tb / ta:.2f}; rupture differs by "
             f"{abs((b.rupture_displacement or 0) - (a.rupture_displacement or 0)):.2g} "
             f"(tolerance {scene.sweep.rupture_tolerance:.2g}); last force by {abs(fb / fa - 1):.1e} relative"
         )

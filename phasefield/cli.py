@@ -22,6 +22,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from . import interrupts
 from .errors import (
     ConfigError,
     Interrupted,
@@ -738,17 +739,30 @@ def main(argv: Sequence[str] | None = None) -> int:
         if exc.code is None:
             return EXIT_OK
         return exc.code if isinstance(exc.code, int) else EXIT_USER_ERROR
-    received = []
+    interrupts.clear()
 
     def terminate(signum, frame):
-        # SIGTERM (a batch scheduler, kill) unwinds like Ctrl-C: the simulator saves its last state
-        received.append(signum)
+        # SIGTERM (a batch scheduler, kill) unwinds like Ctrl-C: the simulator saves its last state.  The
+        # signal is recorded too: an exception raised here is lost if it lands in a weakref callback, and
+        # the next convergence check raises it again (phasefield.interrupts)
+        interrupts.record(signum)
         raise KeyboardInterrupt
 
-    try:
-        previous = signal.signal(signal.SIGTERM, terminate)
-    except ValueError:  # not the main thread: leave signals alone
-        previous = None
+    default_unraisable = sys.unraisablehook
+
+    def unraisable(info):
+        # the interrupt a weakref callback swallowed: recorded, raised again at the next check, not a crash
+        if isinstance(info.exc_value, KeyboardInterrupt) and interrupts.received():
+            return
+        default_unraisable(info)
+
+    sys.unraisablehook = unraisable
+    previous = {}
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        try:
+            previous[sig] = signal.signal(sig, terminate)
+        except ValueError:  # not the main thread: leave signals alone
+            break
     handler = _log_handler(quiet=getattr(args, "quiet", False))
     try:
         return args.handler(args)
@@ -756,7 +770,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"phasefield: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_USER_ERROR
     except KeyboardInterrupt as exc:
-        name = "SIGTERM" if received else "SIGINT"
+        received = interrupts.received()
+        terminated = bool(received) and received[0] == signal.SIGTERM
+        name = "SIGTERM" if terminated else "SIGINT"
         message = f"phasefield: interrupted by {name}"
         sweep_json = Path(args.out) / SWEEP_JSON if getattr(args, "out", None) else None
         if sweep_json is not None and sweep_json.exists():
@@ -767,11 +783,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"phasefield run --restart {exc.snapshot} --out {Path(exc.snapshot).parent} --overwrite"
             )
         print(message, file=sys.stderr)
-        return EXIT_TERMINATED if received else EXIT_INTERRUPTED
+        return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
     finally:
         log.removeHandler(handler)
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for sig, before in previous.items():
+            signal.signal(sig, before)
+        sys.unraisablehook = default_unraisable
+        interrupts.clear()
 
 
 if __name__ == "__main__":  # python -m phasefield.cli (python -m phasefield: phasefield/__main__.py)

@@ -100,3 +100,20 @@ def test_killed_run_leaves_a_resumable_snapshot(tmp_path, sig, code):
     data = json.loads((out / "result.json").read_text())
     assert data["converged"] is True and data["iterations"] > snap.iteration
     assert data["volume"] == pytest.approx(0.04, rel=1e-8)
+
+
+def test_a_recorded_signal_stops_a_relaxation_at_its_next_check():
+    """A signal whose KeyboardInterrupt was lost (raised inside a weakref callback) is raised again at the
+    next convergence check; with none recorded the same relaxation runs to its end."""
+    from phasefield import interrupts
+    from phasefield.equilibrium import relax_scene
+    from phasefield.io.config import load_scene
+
+    scene = load_scene({**SCENE, "grid": {"cells_per_meniscus": 10}})
+    interrupts.record(signal.SIGTERM)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            relax_scene(scene)
+    finally:
+        interrupts.clear()
+    assert relax_scene(scene).converged

@@ -3,7 +3,7 @@ its own layer or below, and no two modules import each other through any chain.
 
 The layers, lowest first (docs/architecture.md describes each module):
 
-0. errors, version
+0. errors, version, the record of interrupting signals
 1. geometry: spheres' profiles, the coaxial frame (numpy only)
 2. scene: what the user describes; presets: what an accuracy target means; symmetry: mirror planes
 3. io formats (config, results, snapshot) and the scene builders; the exact Young-Laplace solver
@@ -29,7 +29,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "phasefield"
 
 LAYERS = [
-    ["errors", "_version"],
+    ["errors", "_version", "interrupts"],
     ["geometry"],
     ["scene", "presets", "symmetry"],
     [

@@ -22,6 +22,7 @@ import time
 
 import numpy as np
 
+from .. import interrupts
 from ..discrete import free_energy
 
 
@@ -111,7 +112,9 @@ class Monitor:
         return (iteration - self.start) % self.settings.check_every == 0
 
     def check(self, phi, *, iteration, objective, parts, laplace_pressure, grad_u, normal_u, **extra):
-        """Measure; returns (stop?, reason).  Reason is "converged", "stopped" or None."""
+        """Measure; returns (stop?, reason).  Reason is "converged", "stopped" or None.  A signal recorded
+        by the command line raises ``KeyboardInterrupt`` here (:func:`phasefield.interrupts.raise_if_received`)."""
+        interrupts.raise_if_received()
         info, forces, ok = check(
             self.problem,
             self.settings,
