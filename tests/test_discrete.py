@@ -3,6 +3,7 @@ the whole box, and relaxed states that do not depend on it."""
 
 import numpy as np
 import pytest
+from _states import assert_same_state
 
 from phasefield import kernels
 from phasefield.builders import triangle_centers
@@ -96,10 +97,4 @@ def test_a_trimer_relaxed_in_the_band_is_the_whole_box_s():
     the tolerances are far below the discretisation error (about 1% in force here) and above the
     convergence tolerance of either run."""
     whole, banded = relax_scene(_trimer(False)), relax_scene(_trimer(True))
-    assert banded.converged and whole.converged
-    f_whole = np.array([s["force"] for s in whole.spheres])
-    f_band = np.array([s["force"] for s in banded.spheres])
-    np.testing.assert_allclose(f_band, f_whole, atol=1e-5 * np.abs(f_whole).max())
-    assert banded.laplace_pressure == pytest.approx(whole.laplace_pressure, rel=1e-5)
-    assert banded.energy == pytest.approx(whole.energy, rel=1e-6)
-    assert banded.volume == pytest.approx(0.3, rel=1e-9)
+    assert_same_state(whole, banded, force=1e-5, pressure=1e-5, energy=1e-6, volume=0.3)

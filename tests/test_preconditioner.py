@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from _states import assert_same_state
 
 from phasefield.discrete import DiscreteProblem, NarrowBand
 from phasefield.equilibrium import relax_scene
@@ -136,11 +137,5 @@ def test_the_preconditioned_solver_reaches_the_diagonal_ones_state_in_fewer_iter
     solver's convergence tolerance is 1e-3 per check) and energy, the volume held to 1e-9, and the
     preconditioned run needs fewer iterations (checked every 10)."""
     diagonal, bulk = relax_scene(_pendular("diagonal")), relax_scene(_pendular("bulk_hessian"))
-    assert diagonal.converged and bulk.converged
-    f_d = np.array([s["force"] for s in diagonal.spheres])
-    f_b = np.array([s["force"] for s in bulk.spheres])
-    np.testing.assert_allclose(f_b, f_d, atol=1e-4 * np.abs(f_d).max())
-    assert bulk.laplace_pressure == pytest.approx(diagonal.laplace_pressure, rel=1e-4)
-    assert bulk.energy == pytest.approx(diagonal.energy, rel=1e-6)
-    assert bulk.volume == pytest.approx(0.05, rel=1e-9)
+    assert_same_state(diagonal, bulk, force=1e-4, pressure=1e-4, energy=1e-6, volume=0.05)
     assert bulk.iterations < diagonal.iterations
