@@ -298,9 +298,9 @@ def _flat_converged(monitor, settings) -> bool:
 def _two_loop(q, S, Y, rho, vk=kernels.PARALLEL, precond=None):
     r"""q <- H q by the L-BFGS two-loop recursion, with fused in-place passes.  The initial inverse Hessian
     is :math:`\gamma I`, :math:`\gamma = s^T y / y^T y` of the newest pair, or the preconditioner
-    ``precond`` (:class:`~phasefield.solvers.preconditioner.BulkHessian`, unscaled: it is the bulk's
-    Hessian itself, and a scalar fitted to the newest pair, which mostly moves the interface, where the
-    Hessian is softer, lengthens the bulk's steps past their minimum)."""
+    ``precond`` (:class:`~phasefield.solvers.preconditioner.BulkHessian`), unscaled: it is already the
+    inverse of the bulk's Hessian, and a scalar fitted to the newest pair (which mostly moves the
+    interface, where the Hessian is softer) would lengthen the bulk's steps past their minimum."""
     qf = q.ravel()
     m = len(S)
     if not m:
