@@ -271,9 +271,12 @@ def combine_force_parts(parts, dp) -> np.ndarray:
     return parts[:, 0] + np.einsum("r,srk->sk", dp, parts[:, 1:])
 
 
-#: a cell is in the core of the narrow band while |phi| < 1 - BAND_DEPTH: short of the bulk value by more
-#: than round-off of a converged profile (tanh reaches 1 - 1e-3 at 5.4 interface widths from phi = 0)
-BAND_DEPTH = 1e-4
+#: a cell is in the core of the narrow band while |phi| < 1 - BAND_DEPTH (tanh reaches 1 - 1e-3 at 5.4
+#: interface widths from phi = 0).  Holding the cells beyond it at +-1 moves the energy by about
+#: BAND_DEPTH^2 / 2 relative, the force and pressure by less (1e-3: 5e-7 in energy and 1e-7 in force on the
+#: trimer and the pendular bridge at 22 cells per meniscus, against 5e-9 at 1e-4, for a band a quarter
+#: smaller; 3e-3: 5e-6 in energy; docs/notes/measurement-history.md)
+BAND_DEPTH = 1e-3
 #: the band is the core dilated by this many cells (the distance an interface may travel before the band
 #: is rebuilt around it)
 BAND_MARGIN = 4
@@ -375,7 +378,7 @@ class NarrowBand:
         return out
 
     def _scatter(self, values):
-        self.field.ravel()[self.index] = values
+        kernels.scatter(self.field.ravel(), self.index, values)
         return self.field
 
     def energy_gradient(self, values, dp, grad):
@@ -385,7 +388,7 @@ class NarrowBand:
             np.take(self._grad.ravel(), self.index, out=grad)
             return omega, parts
         part = self.inner.runs_energy_gradient(self._scatter(values), self._runs, dp, self._grad)
-        np.take(self._grad.ravel(), self.index, out=grad)
+        kernels.gather(self._grad.ravel(), self.index, grad)
         parts = {key: held + value for key, held, value in zip(PART_NAMES, self._held_parts, part)}
         return free_energy(parts) - dp * parts["volume"], parts
 

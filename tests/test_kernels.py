@@ -115,6 +115,22 @@ def test_vector_kernels_match_reference(n):
     assert kernels.max_abs(a) == np.abs(a).max()
 
 
+@pytest.mark.parametrize("n", [1, 1000, 100_003])
+def test_gather_and_scatter_are_numpy_indexing(n):
+    """The narrow band's threaded gather and scatter are numpy's fancy indexing, both ways."""
+    rng = np.random.default_rng(n)
+    source = rng.standard_normal(3 * n)
+    index = np.sort(rng.choice(3 * n, size=n, replace=False))
+    out = np.empty(n)
+    kernels.gather(source, index, out)
+    np.testing.assert_array_equal(out, source[index])
+    target, values = source.copy(), rng.standard_normal(n)
+    kernels.scatter(target, index, values)
+    expected = source.copy()
+    expected[index] = values
+    np.testing.assert_array_equal(target, expected)
+
+
 def test_force_matches_reference(small):
     """The force kernel against its numpy twin: on the whole box and on a part of it (row runs), with one
     pressure and with the pressures of two regions."""

@@ -239,3 +239,38 @@ def test_shift_invert_on_the_tangent_space_of_several_constraints():
         st = lowest_eigenvalue_sparse(sparse.csc_matrix(m), np.ones(n), normals)
         assert st.lowest == pytest.approx(expected, rel=1e-7)
         assert st.converged and st.stable == (expected > 0)
+
+
+def _steady_problem():
+    """A stand-in for a discrete problem whose forces never change (so only the energy decides)."""
+    import types
+
+    from phasefield import kernels
+
+    scene = types.SimpleNamespace(radii=np.ones(1), spheres=[None], surface_tension=1.0)
+    return types.SimpleNamespace(scene=scene, vector_kernels=kernels.SERIAL, forces=lambda phi, dp: np.ones((1, 3)))
+
+
+@pytest.mark.parametrize("creep", [0.0, 1e-8])
+def test_the_energy_change_is_the_current_rate_of_descent(creep):
+    """A relaxation that drops fast and then settles is converged once its last iterations no longer
+    descend, although the average since the last check still holds the drop; one that creeps at 1e-8
+    per iteration (relative) is not, however long it has crept."""
+    from phasefield.solvers import convergence
+
+    settings = SolverSettings(check_every=50, energy_tol=1e-9)
+    problem, phi, g = _steady_problem(), np.zeros(4), np.zeros(4)
+    objectives = [-1.0, -1.5] + [-1.5 - creep * k for k in range(1, 50)]
+    kwargs = dict(
+        iteration=50, objective=objectives[-1], parts={"bulk": 0.0, "gradient": 0.0, "wall": 0.0, "volume": 1.0}
+    )
+    kwargs.update(laplace_pressure=0.0, grad_u=g, normal_u=np.ones(4))
+    monitor = convergence.Monitor(problem, settings, phi, -1.0, 0.0, 0, None, 0.0, objectives)
+    stop, why = monitor.check(phi, **kwargs)
+    rate = monitor.history[-1]["energy_change"]
+    np.testing.assert_allclose(rate, creep / abs(objectives[-1]), rtol=1e-6, atol=1e-15)
+    assert (why == "converged") == (creep == 0.0)
+    # without the solver's list of objectives the change is averaged since the last check: the drop counts
+    blind = convergence.Monitor(problem, settings, phi, -1.0, 0.0, 0, None, 0.0)
+    assert blind.check(phi, **kwargs) == (False, None)
+    np.testing.assert_allclose(blind.history[-1]["energy_change"], (0.5 + 49 * creep) / abs(objectives[-1]) / 50)

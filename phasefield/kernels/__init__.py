@@ -52,9 +52,11 @@ from .vector import (
     axpy_weighted,
     cell_volume_gradient,
     dot,
+    gather,
     lincomb,
     max_abs,
     scaled_combination,
+    scatter,
     weighted_dots,
 )
 
@@ -73,6 +75,7 @@ __all__ = [
     "axpy_weighted",
     "cell_volume_gradient",
     "dot",
+    "gather",
     "energy_gradient",
     "lincomb",
     "max_abs",
@@ -82,6 +85,7 @@ __all__ = [
     "runs_energy_gradient",
     "runs_potential_energy_gradient",
     "scaled_combination",
+    "scatter",
     "sphere_force",
     "volume_gradient",
     "weighted_dots",

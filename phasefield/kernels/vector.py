@@ -110,6 +110,20 @@ def clipped_fraction_gradients(phi, weights, values, out):
         values[k] = s
 
 
+@nb.njit(**_OPTS)
+def gather(source, index, out):
+    """out <- source[index] for flat arrays (numpy's take runs on one core)."""
+    for i in nb.prange(index.size):
+        out[i] = source[index[i]]
+
+
+@nb.njit(**_OPTS)
+def scatter(target, index, values):
+    """target[index] <- values for flat arrays and distinct indices."""
+    for i in nb.prange(index.size):
+        target[index[i]] = values[i]
+
+
 def _serial_twin(kernel):
     """``kernel`` compiled without ``parallel`` (its ``prange`` runs as ``range``), under its own name so
     that the two versions keep separate cache entries."""

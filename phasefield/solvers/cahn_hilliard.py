@@ -93,7 +93,7 @@ def relax_cahn_hilliard(
     f, lam, parts = obj.evaluate(phi, gp, nu)
     dt = settings.time_step if settings.time_step else 1.0
     objectives = [f]
-    monitor = convergence.Monitor(problem, settings, phi, f, lam, start_iteration, callback, t0)
+    monitor = convergence.Monitor(problem, settings, phi, f, lam, start_iteration, callback, t0, objectives)
     converged, reason = False, "max_iterations"
     it = start_iteration
     end = start_iteration + settings.max_iterations

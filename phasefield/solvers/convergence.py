@@ -6,8 +6,10 @@ Convergence is measured, not assumed.  At every check the solver reports
   the Laplace pressure, |g_perp| / |n| in the preconditioning metric (g_perp
   the constrained gradient, n the volume gradient), relative to
   max(|dp|, sigma/R_min);
-* ``energy_change``: the relative change of the objective per iteration since
-  the last check;
+* ``energy_change``: the relative change of the objective per iteration over
+  the last :data:`ENERGY_WINDOW` iterations (fewer if the last check is
+  nearer): the current rate of descent, where the average since the last
+  check would still carry the fast start of a converging relaxation;
 * ``force_change``: the largest change of a sphere's force since the last
   check, relative to the largest force (or sigma R_min when all vanish), and
   ``pressure_change``, the change of the Laplace pressure (relative to
@@ -24,6 +26,9 @@ import numpy as np
 
 from .. import interrupts
 from ..discrete import free_energy
+
+#: the iterations over which ``energy_change`` is measured (at most those since the last check)
+ENERGY_WINDOW = 10
 
 
 def _dot(a, b, problem):
@@ -45,9 +50,13 @@ def check(
     previous_forces,
     previous_pressure,
     t0,
+    recent_objective=None,
+    recent_span=0,
     **extra,
 ):
-    """(info dict, converged?) at a convergence check; see the module docstring."""
+    """(info dict, converged?) at a convergence check; see the module docstring.  The energy change is
+    measured from ``recent_objective``, the objective ``recent_span`` iterations before, when given, else
+    from ``previous_objective`` over ``settings.check_every`` iterations."""
     scene = problem.scene
     rmin = float(scene.radii.min()) if len(scene.spheres) else 1.0
     sigma = scene.surface_tension
@@ -71,7 +80,9 @@ def check(
     dp_rel = float(np.max(np.abs(dp_all - np.asarray(previous_pressure, float)))) / p_scale
     dp_rel = max(dp_rel, mu_change)
     e_scale = max(abs(objective), sigma * rmin**2 * 1e-3)
-    de_rel = abs(previous_objective - objective) / e_scale / settings.check_every
+    if recent_objective is None:
+        recent_objective, recent_span = previous_objective, settings.check_every
+    de_rel = abs(recent_objective - objective) / e_scale / max(recent_span, 1)
     f_scale = max(float(np.max(np.linalg.norm(forces, axis=1), initial=0.0)), sigma * rmin * 1e-3)
     df_rel = float(np.max(np.linalg.norm(forces - previous_forces, axis=1), initial=0.0)) / f_scale
     info = {
@@ -99,14 +110,21 @@ def check(
 
 class Monitor:
     """Runs :func:`check` every ``settings.check_every`` iterations and keeps
-    the history; shared by the relaxation schemes."""
+    the history; shared by the relaxation schemes.  ``objectives`` is the
+    solver's list of the objective after every accepted step (its first entry
+    that of ``phi``), which it extends as it goes: the energy change is read
+    from its last :data:`ENERGY_WINDOW` entries."""
 
-    def __init__(self, problem, settings, phi, objective, laplace_pressure, start_iteration, callback, t0):
+    def __init__(
+        self, problem, settings, phi, objective, laplace_pressure, start_iteration, callback, t0, objectives=None
+    ):
         self.problem, self.settings = problem, settings
         self.start, self.callback, self.t0 = start_iteration, callback, t0
         self.objective, self.pressure = objective, laplace_pressure
         self.forces = problem.forces(phi, laplace_pressure)
         self.history = []
+        self.objectives = objectives
+        self.last_step = 0  # the number of accepted steps at the last check
 
     def due(self, iteration) -> bool:
         return (iteration - self.start) % self.settings.check_every == 0
@@ -115,6 +133,11 @@ class Monitor:
         """Measure; returns (stop?, reason).  Reason is "converged", "stopped" or None.  A signal recorded
         by the command line raises ``KeyboardInterrupt`` here (:func:`phasefield.interrupts.raise_if_received`)."""
         interrupts.raise_if_received()
+        window = {}
+        if self.objectives is not None and len(self.objectives) > self.last_step + 1:
+            span = min(ENERGY_WINDOW, len(self.objectives) - 1 - self.last_step)
+            window = {"recent_objective": self.objectives[-1 - span], "recent_span": span}
+            self.last_step = len(self.objectives) - 1
         info, forces, ok = check(
             self.problem,
             self.settings,
@@ -129,6 +152,7 @@ class Monitor:
             previous_forces=self.forces,
             previous_pressure=self.pressure,
             t0=self.t0,
+            **window,
             **extra,
         )
         self.history.append(info)

@@ -378,7 +378,7 @@ def relax_lbfgs(
     S, Y, rho = [], [], []
     objectives = [f]
     monotone = True
-    monitor = convergence.Monitor(problem, settings, phi, f, lam, start_iteration, callback, t0)
+    monitor = convergence.Monitor(problem, settings, phi, f, lam, start_iteration, callback, t0, objectives)
     converged, reason = False, "max_iterations"
     it = start_iteration
     end = start_iteration + settings.max_iterations
@@ -509,7 +509,7 @@ def _relax_fused(problem, obj, phi, settings, start_iteration, callback, max_ste
         raise FloatingPointError("the initial field gives a non-finite energy")
     state[:] = f, lam, parts["bulk"], parts["gradient"], parts["wall"], parts["volume"]
     objectives = [f]
-    monitor = convergence.Monitor(problem, settings, phis[0], f, lam, start_iteration, callback, t0)
+    monitor = convergence.Monitor(problem, settings, phis[0], f, lam, start_iteration, callback, t0, objectives)
     converged, reason = False, "max_iterations"
     it = start_iteration
     end = start_iteration + settings.max_iterations
