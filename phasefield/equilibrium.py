@@ -439,7 +439,7 @@ def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region) -> dic
     if settled.result.reason == "non_finite":
         return None
     # with the mirrors: next to a mirror plane the coarse field is even, not gas, beyond its first cell centre
-    phi = settled.grid.sample(settled.phi, g.points(), mirrors)
+    phi = settled.grid.sample_onto(settled.phi, g, mirrors)
     phi[g.active == 0] = -1.0
     return {
         "phi": phi,

@@ -61,19 +61,29 @@ def sphere_distance(points, center, radius):
     return np.linalg.norm(points - np.asarray(center), axis=-1) - radius
 
 
-def fluid_indicator(distances, width):
-    r"""psi = max(0, 1 - sum_s S_s(d_s)) for ``distances`` of shape (n_spheres, ...)."""
+def profile_tanh(distances, width):
+    r"""tanh(d / (sqrt2 eps)) of every solid's signed ``distances`` (n_solids, ...): what
+    :func:`fluid_indicator` and :func:`wall_energy_density` are made of, computed once for both."""
+    return np.tanh(np.asarray(distances) / (SQRT2 * width))
+
+
+def fluid_indicator(distances, width, tanh=None):
+    r"""psi = max(0, 1 - sum_s S_s(d_s)) for ``distances`` of shape (n_spheres, ...); ``tanh`` is their
+    :func:`profile_tanh` when the caller has it."""
+    t = profile_tanh(distances, width) if tanh is None else tanh
     psi = np.ones(distances.shape[1:])
-    for d in distances:
-        psi -= solid_indicator(d, width)
+    for ts in t:
+        psi -= 0.5 * (1.0 - ts)  # S_s (solid_indicator)
     return np.maximum(psi, 0.0)
 
 
-def wall_energy_density(distances, cos_thetas, surface_tension, width):
-    r"""w(x) = -sigma sum_s cos(theta_s) g_s(x), the coefficient of h(phi) in the wall energy."""
+def wall_energy_density(distances, cos_thetas, surface_tension, width, tanh=None):
+    r"""w(x) = -sigma sum_s cos(theta_s) g_s(x), the coefficient of h(phi) in the wall energy, with
+    g_s = -S_s'(d_s); ``tanh`` is the distances' :func:`profile_tanh` when the caller has it."""
+    t = profile_tanh(distances, width) if tanh is None else tanh
     w = np.zeros(distances.shape[1:])
-    for d, c in zip(distances, cos_thetas):
-        w -= surface_tension * c * (-solid_indicator_prime(d, width))
+    for ts, c in zip(t, cos_thetas):
+        w -= surface_tension * c * ((1.0 - ts * ts) / (2.0 * SQRT2 * width))  # -S_s' (solid_indicator_prime)
     return w
 
 

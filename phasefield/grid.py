@@ -88,6 +88,30 @@ class Grid:
             np.shape(points)[:-1]
         )
 
+    def sample_onto(self, phi, other, mirrors=NO_MIRRORS) -> np.ndarray:
+        """:meth:`sample` at the cell centres of the 3-D grid ``other`` (axes parallel to this grid's), the
+        same values at a fraction of the cost: trilinear interpolation on a lattice is separable, three
+        passes of two-point sums, one axis at a time, instead of eight weights per point."""
+        out = np.asarray(phi, float)
+        inside = []
+        for a, x in enumerate(other.axes()):
+            if a in mirrors.axes:
+                x = mirrors.planes[a] + np.abs(x - mirrors.planes[a])
+            idx = (x - self.origin[a]) / self.spacing - 0.5
+            if a in mirrors.axes:
+                idx = np.maximum(idx, 0.0)  # as in sample: the image cell holds the same value
+            n = self.shape[a]
+            # map_coordinates' 'constant' mode: gas beyond the first and last cell centres, no blending
+            inside.append((idx >= 0.0) & (idx <= n - 1))
+            i0 = np.clip(np.floor(idx).astype(np.intp), 0, max(n - 2, 0))
+            f = np.clip(idx - i0, 0.0, 1.0)[(slice(None),) + (None,) * (2 - a)]
+            low = np.take(out, i0, axis=a)
+            high = np.take(out, np.minimum(i0 + 1, n - 1), axis=a)
+            out = low + f * (high - low) if n > 1 else low
+        out = np.ascontiguousarray(out)
+        out[~(inside[0][:, None, None] & inside[1][None, :, None] & inside[2][None, None, :])] = -1.0
+        return out
+
     def liquid_at_boundary(self, phi, mirrors=NO_MIRRORS, layers=2, threshold=-0.9) -> np.ndarray:
         """Which box faces (-x, +x, -y, +y, -z, +z) the liquid reaches: those with an active cell within
         ``layers`` of them where phi is above ``threshold`` (the interface's gas-side tail has arrived).
@@ -118,7 +142,7 @@ class Grid:
             if faces[2 * ax + 1]:
                 hi[ax] += ext[ax] / 3
         new = build_grid(scene, self.spacing, self.interface_width, lo, hi)
-        phi_new = self.sample(phi, new.points())
+        phi_new = self.sample_onto(phi, new)
         phi_new[new.active == 0] = -1.0
         return new, phi_new
 
@@ -428,11 +452,12 @@ def check_grid_size(scene, shape) -> None:
 MAX_BOX_GROWTHS = 4
 
 
-def wet(grid, scene):
+def wet(grid, scene, tanh=None):
     """Set ``grid.wall`` (a 3-D or an (r, z) grid whose ``psi`` is set) to the wall energy density of the
-    solids' contact angles in ``scene`` (:func:`phasefield.geometry.wall_energy_density`)."""
+    solids' contact angles in ``scene`` (:func:`phasefield.geometry.wall_energy_density`; ``tanh``: the
+    distances' :func:`~phasefield.geometry.profile_tanh` when the caller has it)."""
     d = grid.distances(scene)
-    wall = geometry.wall_energy_density(d, scene.solid_cos_thetas, scene.surface_tension, grid.wall_width)
+    wall = geometry.wall_energy_density(d, scene.solid_cos_thetas, scene.surface_tension, grid.wall_width, tanh)
     # Where psi is clipped to 0 (only inside interpenetrating walls: the contact point of touching
     # spheres) nothing bounds phi in the wall term -sigma cos(theta) g h(phi), h ~ -phi^3/4: drop it.
     wall[grid.psi <= 0.0] = 0.0
@@ -457,8 +482,9 @@ def build_grid(scene, h, eps, lo, hi, wall_width=None) -> Grid:
         wall_width=wall_width,
     )
     d = grid.distances(scene)
-    grid.psi = geometry.fluid_indicator(d, wall_width)
-    wet(grid, scene)
+    t = geometry.profile_tanh(d, wall_width)
+    grid.psi = geometry.fluid_indicator(d, wall_width, t)
+    wet(grid, scene, t)
     grid.active = (d.min(axis=0) > -scene.grid.solid_margin * eps).astype(np.uint8)
     return grid
 

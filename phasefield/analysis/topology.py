@@ -101,8 +101,11 @@ def body_regions(scene, grid, phi):
     n = len(wets)
     if n == 0:
         return None, np.zeros(0), [], labels
-    _, nearest = ndimage.distance_transform_edt(labels == 0, return_indices=True)
-    regions = labels[tuple(nearest)] - 1
+    if n == 1:
+        regions = np.zeros(labels.shape, dtype=labels.dtype)  # one body: every cell is nearest to it
+    else:
+        _, nearest = ndimage.distance_transform_edt(labels == 0, return_indices=True)
+        regions = labels[tuple(nearest)] - 1
     act = grid.active.astype(bool)
     dv = np.where(act, grid.cell_volume * grid.psi * liquid_fraction(phi), 0.0)
     volumes = np.bincount(regions.ravel(), weights=dv.ravel(), minlength=n)
