@@ -23,12 +23,14 @@ With ``--evolver`` it also times the anchor of the trimer's cost in the same run
 the same trimer (validation/compare_evolver_trimer.py, levels 0-2, extrapolated) and the whole process of
 ``python -m phasefield run configs/trimer.yaml`` (the defaults: 22 cells per meniscus), and prints both
 whole-process times, phasefield's force and pressure against Evolver's extrapolated ones, and the ratio of
-phasefield's time to Evolver's time to 1% in force (its cheapest level within 1% of the extrapolation).
+phasefield's time to Evolver's time to 1% in force (its cheapest level within 1% of the extrapolation);
+``--rounds N`` repeats both N times, interleaved, and gives the best and the median of each.
 
     python benchmarks/bench_3d.py                      # levels 10 14 22 (about 5 min on 2 cores)
     python benchmarks/bench_3d.py --levels 10 14 22 32 --evolver
     python benchmarks/bench_3d.py --levels 10 --scenes trimer
     python benchmarks/bench_3d.py --levels 10 14 22 32 --variants band+coarse default --evolver
+    python benchmarks/bench_3d.py --levels 10 --scenes trimer --variants default --evolver --rounds 5
 """
 
 from __future__ import annotations
@@ -88,35 +90,49 @@ SCENES = {"pendular": pendular, "trimer": trimer}
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def evolver_anchor() -> int:
-    """Surface Evolver and ``phasefield run`` on the trimer of configs/trimer.yaml, each a whole process."""
+def evolver_anchor(rounds: int = 1) -> int:
+    """Surface Evolver and ``phasefield run`` on the trimer of configs/trimer.yaml, each a whole process,
+    ``rounds`` times interleaved (one after the other in each round): the best and the median of each."""
     from phasefield import evolver
 
     if not evolver.available():
         print("\nSurface Evolver is not installed (apt-get install evolver-nox): no anchor")
         return 0
+    t_pf, t_ev = [], []
     with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "evolver.json"
-        script = ROOT / "validation" / "compare_evolver_trimer.py"
-        subprocess.run(
-            [sys.executable, str(script), "--case", "20,0.05,0.3", "--levels", "2", "--json", str(out)],
-            check=True,
-            capture_output=True,
-        )
-        case = json.loads(out.read_text())["cases"][0]
-        t0 = time.perf_counter()
-        subprocess.run(
-            [sys.executable, "-m", "phasefield", "run", str(ROOT / "configs" / "trimer.yaml"), "--out", tmp + "/run"],
-            check=True,
-            capture_output=True,
-        )
-        t_pf = time.perf_counter() - t0
+        for _ in range(rounds):
+            out = Path(tmp) / "evolver.json"
+            script = ROOT / "validation" / "compare_evolver_trimer.py"
+            subprocess.run(
+                [sys.executable, str(script), "--case", "20,0.05,0.3", "--levels", "2", "--json", str(out)],
+                check=True,
+                capture_output=True,
+            )
+            case = json.loads(out.read_text())["cases"][0]
+            t0 = time.perf_counter()
+            subprocess.run(
+                [
+                    sys.executable,
+                    "-m",
+                    "phasefield",
+                    "run",
+                    str(ROOT / "configs" / "trimer.yaml"),
+                    "--out",
+                    tmp + "/run",
+                ]
+                + ["--overwrite"],
+                check=True,
+                capture_output=True,
+            )
+            t_pf.append(time.perf_counter() - t0)
+            t1 = case["time_to_1pct"]
+            if t1:
+                t_ev.append(t1["wall_s"])
         res = json.loads((Path(tmp) / "run" / "result.json").read_text())
     ex = case["extrapolated"]
     f_ev, dp_ev = ex["force"]["value"], ex["pressure"]["value"]
     f_pf = float(np.mean([np.linalg.norm(s["force"]) for s in res["spheres"]]))
     dp_pf = res["laplace_pressure"]
-    t1 = case["time_to_1pct"]
     print(
         "\nthe trimer (theta 20, gaps 0.05, V 0.3): Surface Evolver against phasefield run at the defaults, each a whole process"
     )
@@ -128,11 +144,14 @@ def evolver_anchor() -> int:
         f"  Evolver extrapolated: F {f_ev:.5f} +- {ex['force']['error']:.1g}, dp {dp_ev:.5f} +- {ex['pressure']['error']:.1g}"
     )
     print(
-        f"  phasefield: F {f_pf:.5f} ({f_pf / f_ev - 1:+.2%}), dp {dp_pf:.5f} ({dp_pf / dp_ev - 1:+.2%}), {t_pf:.2f} s"
+        f"  phasefield: F {f_pf:.5f} ({f_pf / f_ev - 1:+.2%}), dp {dp_pf:.5f} ({dp_pf / dp_ev - 1:+.2%}), "
+        f"best {min(t_pf):.2f} s, median {np.median(t_pf):.2f} s of {rounds}"
     )
-    if t1:
+    if t_ev:
         print(
-            f"  Evolver's time to 1% in force: level {t1['level']}, {t1['wall_s']:.2f} s; ratio {t_pf / t1['wall_s']:.1f}x (target 10x)"
+            f"  Evolver's time to 1% in force: level {t1['level']}, best {min(t_ev):.2f} s, median {np.median(t_ev):.2f} s; "
+            f"ratio {min(t_pf) / min(t_ev):.1f}x best to best, {np.median(t_pf) / np.median(t_ev):.1f}x median to median "
+            "(target 10x)"
         )
     return 0
 
@@ -161,6 +180,7 @@ def main(argv=None) -> int:
     ap.add_argument("--scenes", nargs="+", choices=sorted(SCENES), default=["pendular", "trimer"])
     ap.add_argument("--variants", nargs="+", choices=list(VARIANTS), default=list(VARIANTS))
     ap.add_argument("--evolver", action="store_true", help="also the Surface Evolver anchor of the trimer's cost")
+    ap.add_argument("--rounds", type=int, default=1, help="interleaved rounds of the anchor (default 1)")
     args = ap.parse_args(argv)
     variants = {k: VARIANTS[k] for k in VARIANTS if k in args.variants or k == "whole"}
     for make in SCENES.values():  # compile every kernel before timing
@@ -205,7 +225,7 @@ def main(argv=None) -> int:
     for name, level, variant, rs, rw, df, dp, de in summary:
         print(f"{name:9s} {level:5g} {variant:12s} {rs:8.2f} {rw:7.2f} {df:9.1e} {dp:9.1e} {de:9.1e}")
     if args.evolver:
-        evolver_anchor()
+        evolver_anchor(args.rounds)
     return 0
 
 
