@@ -182,6 +182,8 @@ def main(argv=None) -> int:
     ap.add_argument("--evolver", action="store_true", help="also the Surface Evolver anchor of the trimer's cost")
     ap.add_argument("--rounds", type=int, default=1, help="interleaved rounds of the anchor (default 1)")
     args = ap.parse_args(argv)
+    if args.rounds < 1:
+        ap.error("--rounds must be at least 1")
     variants = {k: VARIANTS[k] for k in VARIANTS if k in args.variants or k == "whole"}
     for make in SCENES.values():  # compile every kernel before timing
         for solver in variants.values():

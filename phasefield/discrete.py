@@ -272,10 +272,11 @@ def combine_force_parts(parts, dp) -> np.ndarray:
 
 
 #: a cell is in the core of the narrow band while |phi| < 1 - BAND_DEPTH (tanh reaches 1 - 1e-3 at 5.4
-#: interface widths from phi = 0).  Holding the cells beyond it at +-1 moves the energy by about
-#: BAND_DEPTH^2 / 2 relative, the force and pressure by less (1e-3: 5e-7 in energy and 1e-7 in force on the
-#: trimer and the pendular bridge at 22 cells per meniscus, against 5e-9 at 1e-4, for a band a quarter
-#: smaller; 3e-3: 5e-6 in energy; docs/notes/measurement-history.md)
+#: interface widths from phi = 0) or its Newton step exceeds BAND_DEPTH (:func:`narrow_band`).  Holding the
+#: cells beyond it at their values moves the energy by about BAND_DEPTH^2 / 2 relative, the force and
+#: pressure by less (1e-3: 5e-7 in energy and 1e-7 in force on the trimer and the pendular bridge at 22 cells
+#: per meniscus, 1.3e-7 in energy on the trimer at 8, against 5e-9 at 1e-4, for a band a quarter smaller;
+#: 3e-3: 5e-6 in energy; docs/notes/measurement-history.md)
 BAND_DEPTH = 1e-3
 #: the band is the core dilated by this many cells (the distance an interface may travel before the band
 #: is rebuilt around it)
@@ -289,15 +290,12 @@ def narrow_band(problem: DiscreteProblem, phi, dp=0.0, depth=BAND_DEPTH, margin=
     :math:`|\partial\Omega_h/\partial\phi_c| / D_c` (:meth:`DiscreteProblem.diagonal_scale`, at pressure
     ``dp``) exceeds ``depth`` (a cell inside a solid's diffuse wall that the liquid is about to wet sits
     at -1 with its wall term pulling it to +1).  Returns a boolean mask of the grid's shape."""
-    # imported on use: scipy's submodules add 0.1-0.3 s each to start-up
-    from scipy import ndimage
-
     g = problem.grid
     act = g.active.astype(bool)
     grad = np.zeros(g.shape)
     problem.energy_gradient(phi, dp, grad)
     core = act & ((np.abs(phi) < 1.0 - depth) | (np.abs(grad) > depth * problem.diagonal_scale()))
-    return ndimage.binary_dilation(core, iterations=margin, mask=act) | core
+    return kernels.dilate(core, margin, act)
 
 
 class NarrowBand:
@@ -316,13 +314,13 @@ class NarrowBand:
 
     vector_kernels = kernels.PARALLEL
 
-    def __init__(self, problem: DiscreteProblem, phi, band: np.ndarray):
+    def __init__(self, problem: DiscreteProblem, phi, band: np.ndarray, previous=None):
         self.inner = problem
         self.scene, self.mirrors, self.model = problem.scene, problem.mirrors, problem.model
         g = problem.grid
         self.band = band
         self.index = np.flatnonzero(band)
-        self.field = np.array(phi, dtype=float)  # the held values, and the band's scattered into it
+        self.field = np.array(phi, dtype=float, order="C")  # the held values, and the band's scattered into it
         self._grad = np.zeros(g.shape)
         self.weight = (g.spacing**3) * g.psi.ravel()[self.index]
         self.grid = _BandCells(len(self.index))
@@ -338,16 +336,15 @@ class NarrowBand:
             else np.bincount(problem.regions[held], weights=held_cells, minlength=int(problem.regions.max()) + 1)
         )
         # band cells with a held neighbour (along one axis)
-        from scipy import ndimage  # imported on use, as above
-
-        held = g.active.astype(bool) & ~band
-        near = ndimage.binary_dilation(held, structure=ndimage.generate_binary_structure(3, 1))
+        near = kernels.dilate(held)
         self.edge = np.flatnonzero((near & band).ravel()[self.index])
         # the energy of the band's cells and of their lower neighbours (which own the faces into the
         # band) only, plus the rest's part, a constant: the stencil's cost shrinks to the band's as the
         # vector work does
         self._held_parts = None
-        self._force_runs = self._held_forces = None  # made on first use (forces)
+        self._force_runs = self._held_forces = self._near = None  # made on first use (forces)
+        if previous is not None and previous.inner is problem and previous._held_forces is not None:
+            self._held_forces_from(previous)
         if hasattr(problem, "runs_energy_gradient"):
             owners = band.copy()
             owners[:-1] |= band[1:]
@@ -378,6 +375,8 @@ class NarrowBand:
         return out
 
     def _scatter(self, values):
+        if values.size != self.index.size:  # the kernel does not check its bounds
+            raise ValueError(f"{values.size} values for a band of {self.index.size} cells")
         kernels.scatter(self.field.ravel(), self.index, values)
         return self.field
 
@@ -415,16 +414,30 @@ class NarrowBand:
             return inner.forces(self._scatter(values), dp)
         if np.ndim(dp) and inner.regions is None:
             raise ValueError("one pressure per body needs the bodies' regions")
-        field = self._scatter(values)
         if self._force_runs is None:
-            from scipy import ndimage  # imported on use, as above
-
-            act = inner.grid.active.astype(bool)
-            near = ndimage.binary_dilation(self.band, structure=ndimage.generate_binary_structure(3, 1)) & act
-            self._force_runs = kernels.row_runs(near)
-            self._held_forces = inner.force_parts(field, kernels.row_runs(act & ~near))
+            self._near = kernels.dilate(self.band) & inner.grid.active.astype(bool)
+            self._force_runs = kernels.row_runs(self._near)
+            self._held_forces = inner.force_parts(
+                self.field, kernels.row_runs(inner.grid.active.astype(bool) & ~self._near)
+            )
+        field = self._scatter(values)
         parts = self._held_forces + inner.force_parts(field, self._force_runs)
         return inner.mirrors.symmetrize_forces(combine_force_parts(parts, dp))
+
+    def _held_forces_from(self, previous):
+        r"""The held cells' constant part of the forces from that of ``previous``, the band this one replaces
+        on the same problem, at the field this band was made from: a cell whose force term is held in both
+        (not next to either band) has the same term, since neither it nor its neighbours have moved, so
+        only the cells that join the evaluated set (subtracted) and those that leave it (added) are
+        evaluated, not the whole box."""
+        inner = self.inner
+        self._near = kernels.dilate(self.band) & inner.grid.active.astype(bool)
+        self._force_runs = kernels.row_runs(self._near)
+        joined = kernels.row_runs(self._near & ~previous._near)
+        left = kernels.row_runs(previous._near & ~self._near)
+        self._held_forces = (
+            previous._held_forces - inner.force_parts(self.field, joined) + inner.force_parts(self.field, left)
+        )
 
     def diagonal_scale(self) -> np.ndarray:
         return self.inner.diagonal_scale().ravel()[self.index]

@@ -91,7 +91,9 @@ class Grid:
     def sample_onto(self, phi, other, mirrors=NO_MIRRORS) -> np.ndarray:
         """:meth:`sample` at the cell centres of the 3-D grid ``other`` (axes parallel to this grid's), the
         same values at a fraction of the cost: trilinear interpolation on a lattice is separable, three
-        passes of two-point sums, one axis at a time, instead of eight weights per point."""
+        passes of two-point sums, one axis at a time, instead of eight weights per point.  A centre of
+        ``other`` within a rounding error of this grid's first or last centre is that centre
+        (:data:`CENTRE_TOLERANCE`), where :meth:`sample` may call it gas."""
         out = np.asarray(phi, float)
         inside = []
         for a, x in enumerate(other.axes()):
@@ -101,6 +103,7 @@ class Grid:
             if a in mirrors.axes:
                 idx = np.maximum(idx, 0.0)  # as in sample: the image cell holds the same value
             n = self.shape[a]
+            idx = _onto_centres(idx, n - 1)
             # map_coordinates' 'constant' mode: gas beyond the first and last cell centres, no blending
             inside.append((idx >= 0.0) & (idx <= n - 1))
             i0 = np.clip(np.floor(idx).astype(np.intp), 0, max(n - 2, 0))
@@ -450,6 +453,18 @@ def check_grid_size(scene, shape) -> None:
 #: How many times a relaxation may enlarge its box when the liquid reaches the boundary (both grids)
 #: before it reports that the result is not that of a free liquid.
 MAX_BOX_GROWTHS = 4
+
+
+#: a lattice index this close to the first or last cell centre is that centre: the point (x - origin) / h -
+#: 1/2 of a cell centre of another lattice lands a rounding error beyond it, which would make it gas
+CENTRE_TOLERANCE = 1e-9
+
+
+def _onto_centres(idx, last):
+    """``idx`` with the values within :data:`CENTRE_TOLERANCE` of [0, last] (per axis, broadcast) moved
+    onto that interval."""
+    clipped = np.clip(idx, 0.0, last)
+    return np.where(np.abs(idx - clipped) <= CENTRE_TOLERANCE, clipped, idx)
 
 
 def wet(grid, scene, tanh=None):

@@ -126,6 +126,7 @@ def relax_until_settled(
     options = relax_options or {}
     made = (None, None, None)  # (grid, constraint, problem): a band rebuild keeps the problem
     watched = (None, None)  # (grid, callback): one callback per grid, kept across band rebuilds
+    previous_band = None  # the band a rebuild replaces: its held cells' forces carry over
     while True:
         if made[0] is not grid or made[1] is not constraint:
             made = (grid, constraint, problem_for(grid, constraint.regions if constraint is not None else None))
@@ -134,7 +135,9 @@ def relax_until_settled(
             watched = (grid, callback_for(grid) if callback_for is not None else None)
         banded = narrow_band and rebuilds < MAX_BAND_REBUILDS and (constraint is None or BODIES_ON_BAND)
         if banded:
-            problem = discrete.NarrowBand(problem, phi, discrete.narrow_band(problem, phi, pressure or 0.0))
+            band = discrete.narrow_band(problem, phi, pressure or 0.0)
+            problem = discrete.NarrowBand(problem, phi, band, previous=previous_band)
+            previous_band = problem
         user = watched[1]
         # a relaxation that stops at the rupture also stops where a bridge loses its neck without its body
         # splitting (the 1-2 bridge of a pulled trimer): the measures call that a rupture too

@@ -20,6 +20,7 @@ import numpy as np
 from scipy import ndimage
 
 from . import grid as gridmod
+from . import kernels
 from .analysis import measures
 
 
@@ -39,35 +40,16 @@ def displacement_field(
     walls = getattr(scene, "walls", ())
     # a wall does not move: the liquid on it stays, and a bridge to it is stretched
     disp = np.vstack([np.asarray(displacements, float).reshape(-1, 3), np.zeros((len(walls), 3))])
-    num = np.zeros(points.shape)
-    den = np.zeros(points.shape[:-1])
-    weights = []
-    n = len(scene.spheres)
-    for s in range(n + len(walls)):
-        if distances is not None:
-            d = distances[s]
-        elif s < n:
-            d = np.linalg.norm(points - np.asarray(scene.spheres[s].center), axis=-1) - scene.spheres[s].radius
-        else:
-            d = walls[s - n].distance(points)
-        w = np.maximum(d, 0.0)
-        w += eps
-        np.square(w, out=w)
-        np.reciprocal(w, out=w)
-        for a in range(3):
-            if disp[s, a]:
-                num[..., a] += disp[s, a] * w
-        den += w
-        weights.append(w)
-    u = num
-    u /= den[..., None]
-    if tilt:
-        for a in range(len(weights)):
-            for b in range(a + 1, len(weights)):
-                rel = disp[b] - disp[a]
-                if np.any(rel):
-                    u += tilt * (4.0 * weights[a] * weights[b] / den**2)[..., None] * rel
-    return u
+    shape = np.shape(points)[:-1]
+    if distances is None:
+        n = len(scene.spheres)
+        distances = [np.linalg.norm(points - np.asarray(s.center), axis=-1) - s.radius for s in scene.spheres] + [
+            walls[k].distance(points) for k in range(len(disp) - n)
+        ]
+    d = np.ascontiguousarray(np.reshape(distances, (len(disp), -1)), dtype=float)
+    u = np.empty((d.shape[1], 3))
+    kernels.displacement_field(d, disp, float(eps), float(tilt), u)
+    return u.reshape(shape + (3,))
 
 
 def needed_box(scene_old, grid, phi, mirrors, displacements, h, eps):
@@ -82,12 +64,20 @@ def needed_box(scene_old, grid, phi, mirrors, displacements, h, eps):
         raise ValueError("no liquid left to carry")
     dmin = grid.distances(scene_old).min(axis=0)
     depth = scene_old.grid.solid_margin * eps
-    near = ndimage.distance_transform_edt(~liquid) * grid.spacing <= depth + grid.spacing
+    # the cells within depth + h of the liquid, by the distance transform of the liquid's bounding box
+    # grown by that reach (no cell beyond it is that near; the transform of the whole box cost 0.4 s)
+    reach = int(np.ceil(depth / grid.spacing)) + 2
+    idx_l = np.argwhere(liquid)
+    crop = tuple(
+        slice(max(int(a) - reach, 0), min(int(b) + reach + 1, n))
+        for a, b, n in zip(idx_l.min(axis=0), idx_l.max(axis=0), liquid.shape)
+    )
+    near = np.zeros_like(liquid)
+    near[crop] = ndimage.distance_transform_edt(~liquid[crop]) * grid.spacing <= depth + grid.spacing
     region = liquid | (near & (dmin < 0) & (dmin > -depth - grid.spacing))
     idx = np.argwhere(region)
     lo = grid.origin + (idx.min(axis=0)) * grid.spacing
     hi = grid.origin + (idx.max(axis=0) + 1) * grid.spacing
-    idx_l = np.argwhere(liquid)
     extent = (idx_l.max(axis=0) - idx_l.min(axis=0) + 1) * grid.spacing
     for a in mirrors.axes:
         m = mirrors.planes[a]

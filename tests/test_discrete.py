@@ -66,6 +66,29 @@ def test_band_energy_gradient_volume_and_forces_are_the_whole_box_s(bridge):
         np.testing.assert_allclose(nb.forces(values, -2.0), problem.forces(whole, -2.0), rtol=1e-12, atol=1e-14)
 
 
+def test_a_rebuilt_band_carries_the_held_forces_over(bridge):
+    """A band rebuilt around a field whose interface has moved (the cylinder widened and shifted) takes the
+    held cells' part of the forces from the band it replaces, evaluating only the cells that join or leave
+    the band's neighbourhood: the whole box's forces, as a band made afresh gives them."""
+    problem, phi = bridge
+    first = NarrowBand(problem, phi, narrow_band(problem, phi))
+    first.forces(first.values(phi), -2.0)  # its held part, made on first use
+    g = problem.grid
+    eps = g.interface_width
+    radius = np.linalg.norm(g.points()[..., :2] - np.array([0.06, -0.04]), axis=-1)
+    moved = np.tanh((0.36 - radius) / (np.sqrt(2) * eps))
+    moved[g.active == 0] = -1.0
+    # what the first band's relaxation could have reached: its cells moved, every held cell as it was
+    phi2 = first.expand(first.values(moved))
+    band = narrow_band(problem, phi2)
+    carried, fresh = NarrowBand(problem, phi2, band, previous=first), NarrowBand(problem, phi2, band)
+    assert carried._held_forces is not None and (carried._near != first._near).any()
+    for values in (carried.values(phi2), carried.values(phi2) + 0.02):
+        expected = problem.forces(carried.expand(values), -2.0)
+        np.testing.assert_allclose(carried.forces(values, -2.0), expected, rtol=1e-11, atol=1e-13)
+        np.testing.assert_allclose(fresh.forces(values, -2.0), expected, rtol=1e-11, atol=1e-13)
+
+
 def test_cell_volume_gradient_matches_reference():
     rng = np.random.default_rng(7)
     phi, w = rng.uniform(-1.2, 1.2, 1001), rng.uniform(0, 1e-3, 1001)

@@ -39,3 +39,15 @@ def test_sample_onto_a_lattice_is_sample_at_its_cell_centres(mirrored, ratio):
     assert got.shape == target.shape
     np.testing.assert_allclose(got, expected, rtol=0, atol=1e-14)
     assert (got == -1.0).any() and (got > -1.0).any()  # both gas beyond the box and values inside
+
+
+def test_a_field_sampled_onto_its_own_lattice_is_itself():
+    """The cell centres of a grid, sampled onto the grid itself, are its values, the first and last layers
+    included: a centre that (x - origin) / h - 1/2 puts a rounding error past the last index is that centre,
+    not gas (it is in about one lattice in ten)."""
+    rng = np.random.default_rng(11)
+    for _ in range(40):
+        h = float(rng.uniform(0.005, 0.2))
+        g = _grid(rng.uniform(-2, 2, 3), h, tuple(int(n) for n in rng.integers(2, 9, 3)))
+        phi = rng.uniform(-0.9, 0.9, g.shape)
+        np.testing.assert_allclose(g.sample_onto(phi, g), phi, rtol=0, atol=1e-12)

@@ -131,6 +131,42 @@ def test_gather_and_scatter_are_numpy_indexing(n):
     np.testing.assert_array_equal(target, expected)
 
 
+@pytest.mark.parametrize("shape", [(1, 1, 1), (5, 1, 7), (3, 3, 2), (30, 20, 25)])
+def test_dilation_matches_reference(shape):
+    """The narrow band's dilation is scipy's with the 6-connected structure, with and without a mask, on
+    boxes down to one cell thick (where every row is a boundary row)."""
+    rng = np.random.default_rng(sum(shape))
+    for density in (0.01, 0.3):
+        mask, allowed = rng.random(shape) < density, rng.random(shape) < 0.8
+        for iterations in (1, 4):
+            for ok in (None, allowed):
+                got = kernels.dilate(mask, iterations, ok)
+                np.testing.assert_array_equal(got, kernels_reference.dilate(mask, iterations, ok))
+
+
+@pytest.mark.parametrize("shape", [(1, 1, 1), (4, 1, 9), (30, 20, 25)])
+def test_row_runs_match_reference(shape):
+    """The runs of a mask, row by row in the grid's order, from empty and full rows to scattered cells."""
+    rng = np.random.default_rng(len(shape) + shape[0])
+    for density in (0.0, 0.2, 0.7, 1.0):
+        mask = rng.random(shape) < density
+        got = kernels.row_runs(mask)
+        assert got.dtype == np.int64 and got.shape[1] == 4
+        np.testing.assert_array_equal(got, kernels_reference.row_runs(mask))
+
+
+@pytest.mark.parametrize("tilt", [0.0, 0.3])
+def test_displacement_field_matches_reference(tilt):
+    rng = np.random.default_rng(5)
+    distances = rng.uniform(-0.5, 2.0, (4, 1000))
+    displacements = rng.standard_normal((4, 3))
+    displacements[3] = 0.0  # a wall
+    a, b = np.empty((1000, 3)), np.empty((1000, 3))
+    kernels.displacement_field(distances, displacements, 0.02, tilt, a)
+    kernels_reference.displacement_field(distances, displacements, 0.02, tilt, b)
+    np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-15)
+
+
 def test_force_matches_reference(small):
     """The force kernel against its numpy twin: on the whole box and on a part of it (row runs), with one
     pressure and with the pressures of two regions."""

@@ -6,6 +6,8 @@ r"""The numba-compiled kernels, one module per grid or task, each beside its num
 * :mod:`.lbfgs_rz`: the (r, z) L-BFGS iteration fused into one compiled loop;
 * :mod:`.chebyshev`: the bulk-Hessian preconditioner of the 3-D L-BFGS iteration;
 * :mod:`.crossings`: the sharp meniscus of the shape measures;
+* :mod:`.morphology`: binary dilation on the 3-D grid (the narrow band's);
+* :mod:`.displacement`: the displacement field that carries a field onto moved spheres;
 * :mod:`.reference`: plain-numpy twins of the stencils (same signatures, same results to rounding),
   used by the tests only.
 
@@ -43,7 +45,9 @@ from .cartesian import (
     volume_gradient,
 )
 from .crossings import meridian_crossings
+from .displacement import displacement_field
 from .lbfgs_rz import axisym_lbfgs_iterations
+from .morphology import dilate
 from .vector import (
     PARALLEL,
     SERIAL,
@@ -74,6 +78,8 @@ __all__ = [
     "axpy_dot",
     "axpy_weighted",
     "cell_volume_gradient",
+    "dilate",
+    "displacement_field",
     "dot",
     "gather",
     "energy_gradient",

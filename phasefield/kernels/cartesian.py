@@ -277,16 +277,55 @@ def runs_potential_energy_gradient(phi, weight, runs, grad):
     return parts.sum()
 
 
+@nb.njit(**_OPTS)
+def _count_runs(mask, counts):
+    """counts[i * ny + j] <- the number of runs of True cells in row (i, j)."""
+    nx, ny, nz = mask.shape
+    for i in nb.prange(nx):
+        for j in range(ny):
+            c = 0
+            inside = False
+            for k in range(nz):
+                if mask[i, j, k] and not inside:
+                    c += 1
+                inside = mask[i, j, k]
+            counts[i * ny + j] = c
+
+
+@nb.njit(**_OPTS)
+def _fill_runs(mask, starts, out):
+    """out[starts[r] ...] <- the runs (i, j, k0, k1) of row r = i * ny + j."""
+    nx, ny, nz = mask.shape
+    for i in nb.prange(nx):
+        for j in range(ny):
+            n = starts[i * ny + j]
+            k = 0
+            while k < nz:
+                if mask[i, j, k]:
+                    k0 = k
+                    while k < nz and mask[i, j, k]:
+                        k += 1
+                    out[n, 0] = i
+                    out[n, 1] = j
+                    out[n, 2] = k0
+                    out[n, 3] = k
+                    n += 1
+                else:
+                    k += 1
+
+
 def row_runs(mask) -> np.ndarray:
     """The runs (i, j, k0, k1) of the True cells of a 3-D boolean ``mask``, row by row (int64, shape
-    (n, 4), in the grid's order)."""
-    nx, ny, nz = mask.shape
-    rows = np.zeros((nx * ny, nz + 2), dtype=np.int8)
-    rows[:, 1:-1] = mask.reshape(nx * ny, nz)
-    step = np.diff(rows, axis=1)
-    row, k0 = np.nonzero(step == 1)
-    _, k1 = np.nonzero(step == -1)
-    return np.ascontiguousarray(np.stack([row // ny, row % ny, k0, k1], axis=1), dtype=np.int64)
+    (n, 4), in the grid's order): the cells k0 <= k < k1 of row (i, j)."""
+    mask = np.ascontiguousarray(mask, dtype=np.bool_)
+    nx, ny, _ = mask.shape
+    counts = np.empty(nx * ny, dtype=np.int64)
+    _count_runs(mask, counts)
+    starts = np.zeros(nx * ny + 1, dtype=np.int64)
+    np.cumsum(counts, out=starts[1:])
+    out = np.empty((int(starts[-1]), 4), dtype=np.int64)
+    _fill_runs(mask, starts, out)
+    return out
 
 
 @nb.njit(**_OPTS)

@@ -320,3 +320,33 @@ def meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps, out):
         if not np.any(alive & np.isnan(out[:, -1])):
             break
     return out
+
+
+# -- the narrow band's dilation and the carry's displacement field -----------------------------------
+
+
+def dilate(mask, iterations=1, allowed=None):
+    from scipy import ndimage  # imported on use: the twins are for the tests, and only this one needs scipy
+
+    structure = ndimage.generate_binary_structure(3, 1)
+    return ndimage.binary_dilation(mask, structure=structure, iterations=iterations, mask=allowed) | mask
+
+
+def displacement_field(distances, displacements, eps, tilt, out):
+    w = 1.0 / (np.maximum(distances, 0.0) + eps) ** 2  # (n_solids, N)
+    den = w.sum(axis=0)
+    u = (w.T @ displacements) / den[:, None]
+    for a in range(len(w)):
+        for b in range(a + 1, len(w)):
+            u += tilt * (4.0 * w[a] * w[b] / den**2)[:, None] * (displacements[b] - displacements[a])
+    out[:] = u
+
+
+def row_runs(mask):
+    nx, ny, nz = mask.shape
+    rows = np.zeros((nx * ny, nz + 2), dtype=np.int8)
+    rows[:, 1:-1] = mask.reshape(nx * ny, nz)
+    step = np.diff(rows, axis=1)
+    row, k0 = np.nonzero(step == 1)
+    _, k1 = np.nonzero(step == -1)
+    return np.stack([row // ny, row % ny, k0, k1], axis=1).astype(np.int64)
