@@ -1,6 +1,6 @@
 # A parameter study of the equilateral trimer of trimer.yaml: the contact angle, the liquid volume and the
 # morphology the relaxation starts from (one funicular body, or three pendular rings), at fixed volume.
-# 18 static 3-D states (4.4 min on 2 cores); each row of study.csv gives the forces, the pressure, the energy and the
+# 18 static 3-D states (about 2 min on 2 cores); each row of study.csv gives the forces, the pressure, the energy and the
 # morphology, and branches.csv compares the two starts at every (contact angle, volume).
 #
 # Run with:  phasefield study configs/study_funicular.yaml --out runs/study_funicular

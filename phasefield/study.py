@@ -512,7 +512,8 @@ def branch_rows(study: Study, states: list[dict]) -> list[dict]:
     energy, morphology and point, the branch of the lowest energy (``lower``) and the energy difference
     :math:`E_{funicular} - E_{rings}` where both were run (``energy_difference``, negative where the funicular
     body is the lower).  ``same_morphology`` is 1 where the branches ended in the same bodies: then they are
-    one state and ``lower`` says nothing.  Empty when the study does not vary ``liquid.initial``."""
+    one state, their energies differ by the solver's tolerance only, and ``lower`` is left empty.  Empty when
+    the study does not vary ``liquid.initial``."""
     if BRANCH_KEY not in study.keys:
         return []
     others = [k for k in study.keys if k != BRANCH_KEY]
@@ -533,10 +534,12 @@ def branch_rows(study: Study, states: list[dict]) -> list[dict]:
             line[f"energy_{branch}"] = row["energy"]
             line[f"morphology_{branch}"] = row["morphology"]
             line[f"point_{branch}"] = row["point"]
-        line["lower"] = min(rows, key=lambda b: rows[b]["energy"])
+        same = len({row["morphology"] for row in rows.values()}) == 1
+        # one state reached from both starts: which energy is lower is the solvers' round-off (1e-9-1e-7)
+        line["lower"] = None if same else min(rows, key=lambda b: rows[b]["energy"])
         if "funicular" in rows and "rings" in rows:
             line["energy_difference"] = rows["funicular"]["energy"] - rows["rings"]["energy"]
-        line["same_morphology"] = int(len({row["morphology"] for row in rows.values()}) == 1)
+        line["same_morphology"] = int(same)
         out.append(line)
     return out
 

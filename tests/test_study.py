@@ -120,8 +120,8 @@ def test_the_tables_hold_every_state_and_every_sweep(tmp_path):
 def test_the_branches_of_a_trimer_are_compared(tmp_path):
     """The trimer (theta 20, gaps 0.05, 6 cells per meniscus) from a funicular and from a rings start, at V 0.3
     (both end in one funicular body) and V 0.06 (the funicular start drains into rings): branches.csv has one
-    row per volume with each branch's energy (that of its result.json), its morphology, the lower one and
-    whether the two ended in the same bodies."""
+    row per volume with each branch's energy (that of its result.json), its morphology, whether the two ended
+    in the same bodies and, where they did not, the lower one."""
     study = load_study(
         {
             "scene": {
@@ -145,9 +145,10 @@ def test_the_branches_of_a_trimer_are_compared(tmp_path):
             data = json.loads((out / "points" / row[f"point_{branch}"] / "result.json").read_text())
             assert float(row[f"energy_{branch}"]) == pytest.approx(data["energy"], rel=1e-12)
             energies[branch] = data["energy"]
-        assert row["lower"] == min(energies, key=energies.get)
-        assert float(row["energy_difference"]) == pytest.approx(energies["funicular"] - energies["rings"], rel=1e-9)
         same = row["morphology_rings"] == row["morphology_funicular"]
+        # one state from both starts: no branch is the lower one
+        assert row["lower"] == ("" if same else min(energies, key=energies.get))
+        assert float(row["energy_difference"]) == pytest.approx(energies["funicular"] - energies["rings"], rel=1e-9)
         assert row["same_morphology"] == str(int(same))
     # at this coarse resolution both starts end in one state at each volume: one body, or rings
     assert rows[0.3]["morphology_funicular"] == "trimer[0,1,2]" and rows[0.3]["same_morphology"] == "1"
