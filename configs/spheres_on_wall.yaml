@@ -6,7 +6,7 @@
 # liquid started as one body over the three spheres (liquid.initial: funicular).  The lenses of the start
 # reach the floor too: the run ends in a trimer over the spheres and two sphere-floor rings.  It runs on the
 # 3-D grid, on a quarter of the box (the mirror planes x = 0 and y = 0; the floor keeps every plane that
-# contains its normal): about 12 s on 2 cores.  result.json gives the force on the floor (walls[0].force);
+# contains its normal): about 8 s on 2 cores.  result.json gives the force on the floor (walls[0].force);
 # with the spheres' it adds up to zero.
 #
 # Run with:  phasefield run configs/spheres_on_wall.yaml --out runs/spheres_on_wall --render

@@ -79,6 +79,7 @@ def test_a_sweep_at_fixed_pressure_estimates_the_volume():
         assert abs(-s["forces"][1][2] - ex.force) <= est["force"][1]
 
 
+@pytest.mark.slow  # 13 s cold: the default tier's budget
 def test_a_fast_sweep_has_no_companion():
     """``fast``'s half resolution (4 cells per meniscus) is below what a sweep's companion needs to
     resolve a bridge's topology: the sweep runs at 8 cells per meniscus and says its states have no

@@ -122,6 +122,7 @@ def test_reference_point_sets_where_the_pressure_is_reported(exact):
 # -- the 3-D grid ------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow  # 9 s cold: the default tier's budget
 def test_horizontal_bridge_on_the_3d_grid_carries_its_weight():
     """Gravity across the axis: no axis of revolution, so the 3-D grid (auto), and the mirror plane normal
     to g is dropped; the spheres' forces along g add up to the liquid's weight (within 1%), and their
