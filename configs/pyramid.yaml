@@ -4,7 +4,7 @@
 # the base's diagonals are not close; phasefield.builders.pyramid_centers), contact angle 20 degrees, 1.2 of
 # liquid started as one body (liquid.initial: funicular).  With 0.5 the same start drains into eight
 # pendular rings (the run says so in a warning).  It runs on the 3-D grid, on a quarter of the box (the
-# mirror planes x = 0 and y = 0): about 35 s on 2 cores.
+# mirror planes x = 0 and y = 0): about 11 s on 2 cores.
 #
 # Run with:  phasefield run configs/pyramid.yaml --out runs/pyramid
 
