@@ -415,14 +415,19 @@ class NarrowBand:
         if np.ndim(dp) and inner.regions is None:
             raise ValueError("one pressure per body needs the bodies' regions")
         if self._force_runs is None:
-            self._near = kernels.dilate(self.band) & inner.grid.active.astype(bool)
-            self._force_runs = kernels.row_runs(self._near)
-            self._held_forces = inner.force_parts(
-                self.field, kernels.row_runs(inner.grid.active.astype(bool) & ~self._near)
-            )
+            act = self._evaluated_cells()
+            self._held_forces = inner.force_parts(self.field, kernels.row_runs(act & ~self._near))
         field = self._scatter(values)
         parts = self._held_forces + inner.force_parts(field, self._force_runs)
         return inner.mirrors.symmetrize_forces(combine_force_parts(parts, dp))
+
+    def _evaluated_cells(self) -> np.ndarray:
+        """Set ``_near``, the active cells whose force terms depend on the band (the band and its face
+        neighbours), and ``_force_runs``, their row runs; returns the grid's active mask."""
+        act = self.inner.grid.active.astype(bool)
+        self._near = kernels.dilate(self.band) & act
+        self._force_runs = kernels.row_runs(self._near)
+        return act
 
     def _held_forces_from(self, previous):
         r"""The held cells' constant part of the forces from that of ``previous``, the band this one replaces
@@ -431,8 +436,7 @@ class NarrowBand:
         only the cells that join the evaluated set (subtracted) and those that leave it (added) are
         evaluated, not the whole box."""
         inner = self.inner
-        self._near = kernels.dilate(self.band) & inner.grid.active.astype(bool)
-        self._force_runs = kernels.row_runs(self._near)
+        self._evaluated_cells()
         joined = kernels.row_runs(self._near & ~previous._near)
         left = kernels.row_runs(previous._near & ~self._near)
         self._held_forces = (
