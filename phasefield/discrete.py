@@ -283,19 +283,22 @@ BAND_DEPTH = 1e-3
 BAND_MARGIN = 4
 
 
-def narrow_band(problem: DiscreteProblem, phi, dp=0.0, depth=BAND_DEPTH, margin=BAND_MARGIN) -> np.ndarray:
+def narrow_band(problem: DiscreteProblem, phi, dp=0.0, depth=BAND_DEPTH, margin=BAND_MARGIN, with_parts=False):
     r"""The cells of a narrow band around the interfaces of ``phi`` on ``problem``'s grid: the active cells
     within ``margin`` cells (6-connected steps) of a core cell.  A core cell is short of the bulk,
     :math:`|\phi_c| < 1 -` ``depth``, or not at its own equilibrium: its Newton step
     :math:`|\partial\Omega_h/\partial\phi_c| / D_c` (:meth:`DiscreteProblem.diagonal_scale`, at pressure
     ``dp``) exceeds ``depth`` (a cell inside a solid's diffuse wall that the liquid is about to wet sits
-    at -1 with its wall term pulling it to +1).  Returns a boolean mask of the grid's shape."""
+    at -1 with its wall term pulling it to +1).  Returns a boolean mask of the grid's shape, and with
+    ``with_parts`` also the parts of the whole box's energy at ``phi`` (which :class:`NarrowBand` needs:
+    they do not depend on ``dp``)."""
     g = problem.grid
     act = g.active.astype(bool)
     grad = np.zeros(g.shape)
-    problem.energy_gradient(phi, dp, grad)
+    _, parts = problem.energy_gradient(phi, dp, grad)
     core = act & ((np.abs(phi) < 1.0 - depth) | (np.abs(grad) > depth * problem.diagonal_scale()))
-    return kernels.dilate(core, margin, act)
+    band = kernels.dilate(core, margin, act)
+    return (band, parts) if with_parts else band
 
 
 class NarrowBand:
@@ -310,11 +313,13 @@ class NarrowBand:
     cells; the volume is :math:`V_h = V_{held} + \sum_{c\in band} h^3\psi_c h(\phi_c)`
     (:func:`phasefield.kernels.cell_volume_gradient`).  ``edge`` are the band cells next to a held
     cell: when the interface reaches them, the band is rebuilt (:mod:`phasefield.relaxation`).
+    ``previous`` is the band this one replaces (its held cells' forces are carried over), ``whole_parts``
+    the parts of the whole box's energy at ``phi`` when the caller has them (:func:`narrow_band`).
     """
 
     vector_kernels = kernels.PARALLEL
 
-    def __init__(self, problem: DiscreteProblem, phi, band: np.ndarray, previous=None):
+    def __init__(self, problem: DiscreteProblem, phi, band: np.ndarray, previous=None, whole_parts=None):
         self.inner = problem
         self.scene, self.mirrors, self.model = problem.scene, problem.mirrors, problem.model
         g = problem.grid
@@ -351,9 +356,12 @@ class NarrowBand:
             owners[:, :-1] |= band[:, 1:]
             owners[:, :, :-1] |= band[:, :, 1:]
             self._runs = kernels.row_runs(owners)
-            _, whole = problem.energy_gradient(self.field, 0.0, self._grad)
+            whole = whole_parts
+            if whole is None:
+                _, whole = problem.energy_gradient(self.field, 0.0, self._grad)
+                problem.evaluations -= 1  # set-up, not the solver's
             part = problem.runs_energy_gradient(self.field, self._runs, 0.0, self._grad)
-            problem.evaluations -= 2  # set-up, not the solver's
+            problem.evaluations -= 1
             self._held_parts = tuple(whole[key] - value for key, value in zip(PART_NAMES, part))
 
     @property

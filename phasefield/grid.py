@@ -74,19 +74,24 @@ class Grid:
         self._distances = (key, d)
         return d
 
-    def sample(self, phi, points, mirrors=NO_MIRRORS) -> np.ndarray:
-        """phi at arbitrary ``points`` (shape (..., 3)) of the full scene: trilinear, gas (-1) outside
-        the box; points are folded into the reduced box of ``mirrors`` first."""
+    def sample_indices(self, points, mirrors=NO_MIRRORS) -> np.ndarray:
+        """The fractional cell indices (m, 3) of ``points`` (shape (..., 3)) of the full scene, folded
+        into the reduced box of ``mirrors`` first (what :meth:`sample` interpolates at)."""
         idx = (mirrors.fold_points(points) - self.origin) / self.spacing - 0.5
         for a in mirrors.axes:
             # between a mirror plane and the first cell centre phi is constant under
             # linear interpolation (the image cell holds the same value)
             idx[..., a] = np.maximum(idx[..., a], 0.0)
+        return idx.reshape(-1, 3)
+
+    def sample(self, phi, points, mirrors=NO_MIRRORS) -> np.ndarray:
+        """phi at arbitrary ``points`` (shape (..., 3)) of the full scene: trilinear, gas (-1) outside
+        the box; points are folded into the reduced box of ``mirrors`` first (the measures use the
+        compiled twin, :func:`phasefield.analysis.measures.sample`)."""
         from scipy import ndimage  # imported on first use (0.2 s): the (r, z) solver does without it
 
-        return ndimage.map_coordinates(phi, idx.reshape(-1, 3).T, order=1, mode="constant", cval=-1.0).reshape(
-            np.shape(points)[:-1]
-        )
+        idx = self.sample_indices(points, mirrors)
+        return ndimage.map_coordinates(phi, idx.T, order=1, mode="constant", cval=-1.0).reshape(np.shape(points)[:-1])
 
     def sample_onto(self, phi, other, mirrors=NO_MIRRORS) -> np.ndarray:
         """:meth:`sample` at the cell centres of the 3-D grid ``other`` (axes parallel to this grid's), the

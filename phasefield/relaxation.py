@@ -135,8 +135,8 @@ def relax_until_settled(
             watched = (grid, callback_for(grid) if callback_for is not None else None)
         banded = narrow_band and rebuilds < MAX_BAND_REBUILDS and (constraint is None or BODIES_ON_BAND)
         if banded:
-            band = discrete.narrow_band(problem, phi, pressure or 0.0)
-            problem = discrete.NarrowBand(problem, phi, band, previous=previous_band)
+            band, whole = discrete.narrow_band(problem, phi, pressure or 0.0, with_parts=True)
+            problem = discrete.NarrowBand(problem, phi, band, previous=previous_band, whole_parts=whole)
             previous_band = problem
         user = watched[1]
         # a relaxation that stops at the rupture also stops where a bridge loses its neck without its body

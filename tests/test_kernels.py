@@ -155,6 +155,25 @@ def test_row_runs_match_reference(shape):
         np.testing.assert_array_equal(got, kernels_reference.row_runs(mask))
 
 
+@pytest.mark.parametrize("shape", [(1, 6, 7), (2, 2, 2), (9, 6, 5)])
+def test_trilinear_samples_match_scipy(shape):
+    """The measures' samples are scipy's map_coordinates at order 1: inside, on the last cell centre (where
+    the upper neighbour does not exist), outside (the constant, or the nearest face with clamp) and at NaN
+    indices, on boxes down to one cell thick."""
+    rng = np.random.default_rng(sum(shape))
+    field = rng.random(shape)
+    coords = np.column_stack([rng.uniform(-1.5, n + 0.5, 4000) for n in shape])
+    coords[:40] = np.round(coords[:40])  # on cell centres, the faces included
+    coords[40:50] = np.array(shape) - 1.0  # the last cell centre
+    coords[50:60, 1] = np.nan
+    for clamp in (False, True):
+        got, expected = np.empty(len(coords)), np.empty(len(coords))
+        kernels.trilinear(field, coords, -1.0, clamp, got)
+        kernels_reference.trilinear(field, coords, -1.0, clamp, expected)
+        np.testing.assert_allclose(got, expected, rtol=0, atol=1e-15, equal_nan=True)
+        assert np.isnan(got).sum() == (10 if clamp else 0)
+
+
 @pytest.mark.parametrize("tilt", [0.0, 0.3])
 def test_displacement_field_matches_reference(tilt):
     rng = np.random.default_rng(5)

@@ -172,6 +172,24 @@ def test_liquid_surface_of_a_reduced_box_is_that_of_the_full_box():
     assert len(topo) == 1 and topo[0]["boundary_loops"] == 2 and topo[0]["euler_characteristic"] == 0
 
 
+def test_the_liquid_crop_gives_the_surface_of_the_whole_box():
+    """The surface is extracted from the liquid's box only: the same triangles as from the whole field, for a
+    drop that crosses one mirror plane and lies clear of the other (its image is a second drop)."""
+    mirrors = Mirrors(axes=(0, 2), planes=(0.0, 0.0, 0.0), permutations=((),))
+    h = 0.02
+    grid = box_grid([0.0, -0.6, 0.0], (40, 60, 40), h)
+    phi = droplet(grid, (0.1, 0.13, 0.35), 0.2, 1.5 * h)
+    box, cropped = S._liquid_crop(grid, phi, mirrors)
+    assert cropped.size < phi.size / 4 and np.allclose(box.origin[[0, 2]], 0.0)
+    field, origin = S.full_field(grid, phi, mirrors)
+    whole = S.clip_outside_spheres(NO_SPHERES, *S._isosurface_arrays(field, origin, h))
+    points, faces, normals = S.surface_arrays(NO_SPHERES, grid, phi, mirrors)
+    np.testing.assert_allclose(points, whole[0], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(faces, whole[1])
+    np.testing.assert_allclose(normals, whole[2], rtol=0, atol=1e-12)
+    assert len(S.mesh_topology(points, faces)) == 2
+
+
 # --------------------------------------------------------------------------
 # clipping at the spheres
 # --------------------------------------------------------------------------

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import geometry
+from .. import geometry, kernels
 from ..model import liquid_fraction
 from ..symmetry import NO_MIRRORS
 
@@ -42,12 +42,16 @@ def wall_wetted_areas(scene, grid, phi, mirrors=NO_MIRRORS) -> np.ndarray:
 
 
 def sample(grid, phi, points, mirrors=NO_MIRRORS) -> np.ndarray:
-    """phi at arbitrary points of the full scene (:meth:`phasefield.grid.Grid.sample`: trilinear, gas
-    outside the box, points folded into the reduced box first).  A ``grid`` with a ``sample_points``
+    """phi at arbitrary points of the full scene (as :meth:`phasefield.grid.Grid.sample`: trilinear, gas
+    outside the box, points folded into the reduced box first; compiled, :func:`phasefield.kernels.trilinear`).  A ``grid`` with a ``sample_points``
     method (an (r, z) field seen in 3-D, :class:`phasefield.axisymmetric.RevolvedView`) samples itself."""
     if hasattr(grid, "sample_points"):
         return grid.sample_points(phi, points)
-    return grid.sample(phi, points, mirrors)
+    idx = np.ascontiguousarray(grid.sample_indices(points, mirrors))
+    out = np.empty(len(idx))
+    return kernels.trilinear(np.ascontiguousarray(phi, dtype=float), idx, -1.0, False, out).reshape(
+        np.shape(points)[:-1]
+    )
 
 
 def neck_radius(scene, grid, phi, i, j, n_dirs=16, mirrors=NO_MIRRORS) -> float | None:

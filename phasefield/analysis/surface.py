@@ -50,6 +50,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .. import kernels
 from ..symmetry import NO_MIRRORS
 
 if TYPE_CHECKING:
@@ -93,8 +94,7 @@ def full_field(grid, phi, mirrors=NO_MIRRORS):
 def _isosurface_arrays(field, origin, spacing, level=0.0, pad_value=-1.0):
     """(vertices (n, 3), triangles (m, 3), unit point normals (n, 3)) of :func:`isosurface`; None
     where the field does not cross ``level``."""
-    # imported on use: scipy's submodules add 0.1-0.3 s each to start-up; only this step needs this one
-    from scipy import ndimage
+    # imported on use: scikit-image adds to start-up; only this step needs it
     from skimage import measure
 
     h = float(spacing)
@@ -118,7 +118,8 @@ def _isosurface_arrays(field, origin, spacing, level=0.0, pad_value=-1.0):
     # -grad(field) at the vertices (central differences, trilinear interpolation)
     grads = np.gradient(padded, h)
     idx = (verts - corner) / h
-    normals = -np.stack([ndimage.map_coordinates(g, idx.T, order=1, mode="nearest") for g in grads], axis=1)
+    idx = np.ascontiguousarray(idx)
+    normals = -np.stack([kernels.trilinear(g, idx, 0.0, True, np.empty(len(idx))) for g in grads], axis=1)
     norm = np.linalg.norm(normals, axis=1, keepdims=True)
     normals = np.divide(normals, norm, out=np.zeros_like(normals), where=norm > 0)
     # wind every triangle so that its geometric normal agrees with the field's
@@ -280,10 +281,42 @@ def triangle_mesh(points, faces, normals=None) -> pv.PolyData:
     return mesh
 
 
+#: cells kept beyond the last liquid cell by :func:`_liquid_crop`: the surface's vertices lie within one
+#: cell of a liquid cell, and their normals' central differences reach one cell further
+CROP_MARGIN = 3
+
+
+class _Box:
+    """The origin and spacing of a box of cells (what :func:`full_field` reads of a grid)."""
+
+    def __init__(self, origin, spacing):
+        self.origin, self.spacing = origin, spacing
+
+
+def _liquid_crop(grid, phi, mirrors=NO_MIRRORS, level=0.0):
+    r"""(box, field): ``phi`` cut to the cells above ``level`` grown by :data:`CROP_MARGIN` cells, and that
+    box's origin and spacing; along a mirror axis the cut keeps the plane's side, so that the crop still
+    unfolds (:func:`full_field`).  Outside it every cell is below ``level``, as the pad of
+    :func:`_isosurface_arrays` is, so the isosurface is that of the whole field; the unfolding and the
+    marching cubes then walk the liquid's box instead of the whole one (a trimer's is a tenth of it)."""
+    phi = np.asarray(phi)
+    above = phi > level
+    if not above.any():
+        return grid, phi
+    lo, hi = [], []
+    for a in range(phi.ndim):
+        hit = np.flatnonzero(above.any(axis=tuple(b for b in range(phi.ndim) if b != a)))
+        lo.append(0 if a in mirrors.axes else max(int(hit[0]) - CROP_MARGIN, 0))
+        hi.append(min(int(hit[-1]) + CROP_MARGIN + 1, phi.shape[a]))
+    h = float(grid.spacing)
+    origin = np.array(grid.origin, dtype=float) + h * np.array(lo)
+    return _Box(origin, h), phi[tuple(slice(a, b) for a, b in zip(lo, hi))]
+
+
 def surface_arrays(scene, grid, phi, mirrors=NO_MIRRORS):
     """(points (n, 3), triangles (m, 3), point normals (n, 3) or None) of :func:`liquid_surface`,
     as plain arrays (no pyvista)."""
-    field, origin = full_field(grid, phi, mirrors)
+    field, origin = full_field(*_liquid_crop(grid, phi, mirrors), mirrors)
     made = _isosurface_arrays(field, origin, grid.spacing, level=0.0, pad_value=-1.0)
     if made is None:
         return np.zeros((0, 3)), np.zeros((0, 3), np.int64), None

@@ -6,6 +6,7 @@ r"""The numba-compiled kernels, one module per grid or task, each beside its num
 * :mod:`.lbfgs_rz`: the (r, z) L-BFGS iteration fused into one compiled loop;
 * :mod:`.chebyshev`: the bulk-Hessian preconditioner of the 3-D L-BFGS iteration;
 * :mod:`.crossings`: the sharp meniscus of the shape measures;
+* :mod:`.interpolation`: trilinear samples of a 3-D field (the shape measures', the surface normals');
 * :mod:`.morphology`: binary dilation on the 3-D grid (the narrow band's);
 * :mod:`.displacement`: the displacement field that carries a field onto moved spheres;
 * :mod:`.reference`: plain-numpy twins of the stencils (same signatures, same results to rounding),
@@ -46,6 +47,7 @@ from .cartesian import (
 )
 from .crossings import meridian_crossings
 from .displacement import displacement_field
+from .interpolation import trilinear
 from .lbfgs_rz import axisym_lbfgs_iterations
 from .morphology import dilate
 from .vector import (
@@ -86,6 +88,7 @@ __all__ = [
     "lincomb",
     "max_abs",
     "meridian_crossings",
+    "trilinear",
     "psi_derivative_weight",
     "row_runs",
     "runs_energy_gradient",

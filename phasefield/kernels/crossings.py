@@ -6,13 +6,15 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from ._options import _OPTS
+
 
 @nb.njit(cache=True, nogil=True)
 def _meridian_rates(r, z, a, k0, kr, kz):
     return np.cos(a), np.sin(a), k0 + kr * r + kz * z - np.sin(a) / max(r, 1e-12)
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(**_OPTS)
 def meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps, out):
     r"""Polar angle at which each Young-Laplace meridian crosses the shells ``radii`` (into ``out``,
     (n, K), NaN where a shell is not reached).
@@ -27,7 +29,8 @@ def meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps, out):
     once it has crossed the last shell (the shells increase outward)."""
     n, K = beta.size, radii.size
     h = -ds
-    for i in range(n):
+    # the meridians are independent: one per thread
+    for i in nb.prange(n):
         for k in range(K):
             out[i, k] = np.nan
         r = R * np.sin(beta[i])

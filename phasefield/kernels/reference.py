@@ -322,7 +322,7 @@ def meridian_crossings(beta, theta, curvature, R, radii, ds, max_steps, out):
     return out
 
 
-# -- the narrow band's dilation and the carry's displacement field -----------------------------------
+# -- the narrow band's dilation, the measures' samples and the carry's displacement field -----------------------------------
 
 
 def dilate(mask, iterations=1, allowed=None):
@@ -330,6 +330,13 @@ def dilate(mask, iterations=1, allowed=None):
 
     structure = ndimage.generate_binary_structure(3, 1)
     return ndimage.binary_dilation(mask, structure=structure, iterations=iterations, mask=allowed) | mask
+
+
+def trilinear(field, coords, cval, clamp, out):
+    from scipy import ndimage  # imported on use, as in dilate
+
+    out[:] = ndimage.map_coordinates(field, coords.T, order=1, mode="nearest" if clamp else "constant", cval=cval)
+    return out
 
 
 def displacement_field(distances, displacements, eps, tilt, out):
