@@ -13,7 +13,6 @@ always rescaled to the scene's volume, so it is conserved to round-off.
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
 from .analysis import topology
 from .solvers.constraints import BodyVolumes, components, match_bodies, volume_density
@@ -53,6 +52,9 @@ def pool_close_bodies(g, regions, targets, labels, reach):
     coalesce within the step anyway, so they are given one volume (and one
     pressure) before they do.
     """
+    # imported on use: scipy.ndimage adds 0.2 s to start-up; only several bodies need it
+    from scipy import ndimage
+
     n = len(targets)
     edges = []
     for a in range(n):

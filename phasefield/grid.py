@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import geometry
+from . import geometry, lattice
 from . import initial as initial_mod
 from .errors import ConfigError
 from .initial import InitialLiquid
@@ -534,15 +534,12 @@ def initial_box(scene, h, eps, liquid, sample=None):
     auto start); ``sample`` is ``liquid_region_sample(scene, liquid, n=96)`` when the caller has it (it
     depends on the spheres and the liquid only: a coarse start asks for the boxes of two spacings).
     """
-    # imported on use: scipy's submodules add 0.1-0.3 s each to start-up; only this step needs this one
-    from scipy import ndimage
-
     sample = sample if sample is not None else liquid_region_sample(scene, liquid, n=96)
     mask, cell, dmin = sample.liquid, sample.spacing, sample.nearest
     if not mask.any():
         raise ConfigError("liquid", "the initial liquid region is empty")
     wall = scene.grid.solid_margin * eps
-    grown = ndimage.binary_dilation(mask, iterations=int(np.ceil(wall / cell)) + 1)
+    grown = lattice.dilate(mask, iterations=int(np.ceil(wall / cell)) + 1)
     region = mask | (grown & (dmin < 0) & (dmin > -wall - cell))
     lo, hi = sample.bounds(region)
     extent = np.subtract(*sample.bounds(mask)[::-1])

@@ -17,7 +17,6 @@ it back onto the constraint before its first step.
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
 from . import grid as gridmod
 from . import kernels
@@ -73,6 +72,9 @@ def needed_box(scene_old, grid, phi, mirrors, displacements, h, eps):
         for a, b, n in zip(idx_l.min(axis=0), idx_l.max(axis=0), liquid.shape)
     )
     near = np.zeros_like(liquid)
+    # imported on use: scipy.ndimage adds 0.2 s to start-up; only a carry needs it
+    from scipy import ndimage
+
     near[crop] = ndimage.distance_transform_edt(~liquid[crop]) * grid.spacing <= depth + grid.spacing
     region = liquid | (near & (dmin < 0) & (dmin > -depth - grid.spacing))
     idx = np.argwhere(region)

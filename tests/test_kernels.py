@@ -155,6 +155,20 @@ def test_row_runs_match_reference(shape):
         np.testing.assert_array_equal(got, kernels_reference.row_runs(mask))
 
 
+@pytest.mark.parametrize("shape", [(1, 1, 1), (1, 5, 7), (17, 12, 9), (20, 30), (1, 9)])
+def test_labels_match_reference(shape):
+    """The components and their numbering (first cell in C order) are scipy's, through faces and through
+    every neighbour, on 2-D and 3-D masks from sparse (many components) to dense (one that winds)."""
+    rng = np.random.default_rng(sum(shape))
+    for density in (0.0, 0.05, 0.3, 0.5, 0.8):
+        mask = rng.random(shape) < density
+        for box in (False, True):
+            got, n = kernels.label(mask, box)
+            expected, m = kernels_reference.label(mask, box)
+            assert n == m
+            np.testing.assert_array_equal(got, expected)
+
+
 @pytest.mark.parametrize("shape", [(1, 6, 7), (2, 2, 2), (9, 6, 5)])
 def test_trilinear_samples_match_scipy(shape):
     """The measures' samples are scipy's map_coordinates at order 1: inside, on the last cell centre (where

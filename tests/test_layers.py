@@ -30,7 +30,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "phasefield"
 
 LAYERS = [
     ["errors", "_version", "interrupts"],
-    ["geometry"],
+    ["geometry", "lattice"],
     ["scene", "presets", "symmetry"],
     [
         "io",

@@ -90,7 +90,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
 from skimage import measure as skmeasure
 
 from .. import kernels
@@ -251,7 +250,7 @@ def wet_caps(scene, grid, phi, s, mirrors=NO_MIRRORS, delta=None, n_polar=90):
     wet = valid & (ph > 0)
     if not wet.any():
         return []
-    labels, n = ndimage.label(wet)
+    labels, n = kernels.label(wet)
     pairs = [(labels[i, 0], labels[i, -1]) for i in range(n_polar) if wet[i, 0] and wet[i, -1]]
     for row in (0, n_polar - 1):
         ls = np.unique(labels[row][wet[row]])

@@ -18,12 +18,10 @@ interface widths plus 2 cells of its surface.
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
+from .. import kernels, lattice
 from ..model import liquid_fraction
 from ..symmetry import NO_MIRRORS
-
-STRUCTURE = ndimage.generate_binary_structure(3, 3)  # face, edge and corner neighbours
 
 MORPHOLOGIES = {0: "free droplet", 1: "isolated drop", 2: "pendular ring", 3: "trimer"}
 
@@ -50,12 +48,12 @@ def body_labels(scene, grid, phi):
     box = _padded_box(liquid, 3)
     if box is None:
         return labels, []
-    # the same rule on the (r, z) plane of an axisymmetric grid, whose connected sets revolve into bodies
-    structure = STRUCTURE if phi.ndim == 3 else ndimage.generate_binary_structure(phi.ndim, phi.ndim)
-    # on the box of the liquid cells padded by 3: the opening (2 cells) and the joining dilation (1) see
-    # nothing beyond it, so the labels are those of the whole grid at a fraction of the cost
-    core = ndimage.binary_opening(liquid[box], structure=structure)
-    joined, n = ndimage.label(ndimage.binary_dilation(core, structure=structure), structure=structure)
+    # face, edge and corner neighbours (3x3x3; the same rule on the (r, z) plane of an axisymmetric grid,
+    # whose connected sets revolve into bodies), on the box of the liquid cells padded by 3: the opening
+    # (2 cells) and the joining dilation (1) see nothing beyond it, so the labels are those of the whole
+    # grid at a fraction of the cost
+    core = lattice.opening(liquid[box], box=True)
+    joined, n = kernels.label(lattice.dilate(core, box=True), box=True)
     inner = np.where(core, joined, 0).astype(np.int32)
     if n == 0:
         return labels, []
@@ -104,6 +102,9 @@ def body_regions(scene, grid, phi):
     if n == 1:
         regions = np.zeros(labels.shape, dtype=labels.dtype)  # one body: every cell is nearest to it
     else:
+        # imported on use: scipy.ndimage adds 0.2 s to start-up; only several bodies need it
+        from scipy import ndimage
+
         _, nearest = ndimage.distance_transform_edt(labels == 0, return_indices=True)
         regions = labels[tuple(nearest)] - 1
     act = grid.active.astype(bool)
@@ -163,7 +164,8 @@ def neck_partition(scene, grid, phi, groups) -> np.ndarray:
     the narrowest section between them.  Every other cell goes to the nearest
     piece.  Returns an int array over the grid, the group index of each cell.
     """
-    # imported on use: scikit-image adds about 0.3 s to start-up; only the surface and shape measures need it
+    # imported on use: scikit-image adds about 0.3 s to start-up, scipy.ndimage 0.2 s; only a split needs them
+    from scipy import ndimage
     from skimage.segmentation import watershed
 
     act = grid.active.astype(bool)
@@ -200,5 +202,5 @@ def cut_at_region_boundaries(grid, phi, regions, width, within=None) -> np.ndarr
     if not boundary.any():
         return np.array(phi, copy=True)
     n = max(1, int(np.ceil(width / grid.spacing)))
-    band = ndimage.binary_dilation(boundary, iterations=n)
+    band = lattice.dilate(boundary, iterations=n)
     return np.where(band & grid.active.astype(bool), -1.0, phi)

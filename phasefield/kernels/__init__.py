@@ -7,7 +7,7 @@ r"""The numba-compiled kernels, one module per grid or task, each beside its num
 * :mod:`.chebyshev`: the bulk-Hessian preconditioner of the 3-D L-BFGS iteration;
 * :mod:`.crossings`: the sharp meniscus of the shape measures;
 * :mod:`.interpolation`: trilinear samples of a 3-D field (the shape measures', the surface normals');
-* :mod:`.morphology`: binary dilation on the 3-D grid (the narrow band's);
+* :mod:`.morphology`: binary dilation on the 3-D grid (the narrow band's) and connected components;
 * :mod:`.displacement`: the displacement field that carries a field onto moved spheres;
 * :mod:`.reference`: plain-numpy twins of the stencils (same signatures, same results to rounding),
   used by the tests only.
@@ -49,7 +49,7 @@ from .crossings import meridian_crossings
 from .displacement import displacement_field
 from .interpolation import trilinear
 from .lbfgs_rz import axisym_lbfgs_iterations
-from .morphology import dilate
+from .morphology import dilate, label
 from .vector import (
     PARALLEL,
     SERIAL,
@@ -89,6 +89,7 @@ __all__ = [
     "max_abs",
     "meridian_crossings",
     "trilinear",
+    "label",
     "psi_derivative_weight",
     "row_runs",
     "runs_energy_gradient",

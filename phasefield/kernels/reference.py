@@ -332,6 +332,14 @@ def dilate(mask, iterations=1, allowed=None):
     return ndimage.binary_dilation(mask, structure=structure, iterations=iterations, mask=allowed) | mask
 
 
+def label(mask, box=False):
+    from scipy import ndimage  # imported on use, as in dilate
+
+    mask = np.asarray(mask, dtype=bool)
+    labels, n = ndimage.label(mask, structure=ndimage.generate_binary_structure(mask.ndim, mask.ndim if box else 1))
+    return labels.astype(np.int32), int(n)
+
+
 def trilinear(field, coords, cval, clamp, out):
     from scipy import ndimage  # imported on use, as in dilate
 

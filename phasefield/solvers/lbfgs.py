@@ -467,8 +467,10 @@ def relax_lbfgs(
 
 def relax_result(problem, phi, lam, parts, converged, it, reason, monotone, monitor, objectives, t0, evals0):
     """The :class:`RelaxResult` of a finished relaxation (either solver): the forces at ``phi``, the energy
-    E = bulk + gradient + wall of ``parts``, and the wall time and evaluations since ``t0``, ``evals0``."""
-    forces = problem.forces(phi, lam)
+    E = bulk + gradient + wall of ``parts``, and the wall time and evaluations since ``t0``, ``evals0``.  A state
+    the monitor has just checked (iteration ``it``: each accepted step has its own) keeps the check's forces."""
+    checked = monitor.history[-1]["iteration"] == it if monitor.history else False
+    forces = monitor.forces if checked else problem.forces(phi, lam)
     mu = None
     if isinstance(problem, PinnedProblem):
         lam, mu = problem.split(lam)
