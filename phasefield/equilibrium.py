@@ -699,91 +699,107 @@ def _measured_result(
             f"({RESOLVING_CELLS_PER_MENISCUS:g} cells per meniscus length)"
         )
     _resolution_warnings(scene, bridges, bodies, float(pressures), eps, cells_per_width, mirrors, warnings)
-    # sharp-interface shape measures and their consistency checks (phasefield.analysis.contact, docs/shape.md)
-    # imported on use: it imports scikit-image (0.3 s of a start-up that the measures may not need)
-    from .analysis import contact
-
-    t_shape = time.perf_counter()
+    if state is None:
+        state = EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors, model=model, bodies=bodies)
+    # the snapshot's arrays are compressed on a thread of their own while the state is measured
+    pending = start_result_snapshot(state, res.iterations, float(pressures), snapshot_path) if snapshot_path else None
     try:
-        # rays about the cap's pole all see the same meridian of a field of revolution: 8 give what 32 do
-        # (to 1e-10 in angle and force; 3.5x faster)
-        n_azimuth = AXISYMMETRIC_AZIMUTHS if hasattr(g, "sample_points") else contact.DEFAULT_AZIMUTHS
-        shape = contact.shape_measures(
-            scene,
-            g,
-            phi,
-            mirrors,
-            float(pressures),
-            bodies=bodies,
-            n_azimuth=n_azimuth,
+        # sharp-interface shape measures and their consistency checks (phasefield.analysis.contact, docs/shape.md)
+        # imported on use: it imports scikit-image (0.3 s of a start-up that the measures may not need)
+        from .analysis import contact
+
+        t_shape = time.perf_counter()
+        try:
+            # rays about the cap's pole all see the same meridian of a field of revolution: 8 give what 32 do
+            # (to 1e-10 in angle and force; 3.5x faster)
+            n_azimuth = AXISYMMETRIC_AZIMUTHS if hasattr(g, "sample_points") else contact.DEFAULT_AZIMUTHS
+            shape = contact.shape_measures(
+                scene,
+                g,
+                phi,
+                mirrors,
+                float(pressures),
+                bodies=bodies,
+                n_azimuth=n_azimuth,
+                volume=float(res.volume) * factor,
+            )
+            if np.all(np.isfinite(forces)):
+                warnings.extend(contact.consistency_warnings(scene, shape, forces))
+        except Exception as exc:  # a failed measurement must not lose the relaxation
+            shape = {
+                "spheres": [dict.fromkeys(contact.SHAPE_KEYS) for _ in scene.spheres],
+                "bodies": [],
+                "settings": {},
+            }
+            warnings.append(f"the sharp shape measures failed: {type(exc).__name__}: {exc}")
+        shape["settings"]["time_s"] = time.perf_counter() - t_shape
+        for b, sharp in zip(bodies, shape.get("bodies") or [{} for _ in bodies]):
+            b.update(sharp)
+        surface_info = _surface_measures(scene, g, phi, mirrors, warnings, measure=surface)
+        if surface_info is not None:
+            sharp = [b.get("liquid_gas_area_sharp") for b in bodies]
+            surface_info["liquid_gas_area_sharp"] = (
+                float(sum(sharp)) if sharp and all(a is not None for a in sharp) else None
+            )
+        if not res.converged:
+            warnings.append(f"not converged after {res.iterations} iterations ({res.reason})")
+        if not res.energy_monotone:
+            warnings.append("the energy increased during the relaxation")
+        if not np.all(np.isfinite(forces)):
+            warnings.append("non-finite force")
+        last = res.history[-1] if res.history else {}
+        result = Result(
+            converged=bool(res.converged),
+            iterations=int(res.iterations),
+            wall_time_s=time.perf_counter() - t_start,
+            mode=scene.mode,
             volume=float(res.volume) * factor,
+            laplace_pressure=float(pressures),
+            energy=float(res.energy) * factor,
+            spheres=[
+                {"force": [float(v) for v in forces[s]], "wetted_area": float(areas[s]), **shape["spheres"][s]}
+                for s in range(len(scene.spheres))
+            ],
+            clusters=bodies,
+            bridges=bridges,
+            surface=surface_info,
+            settings={**settings, "shape_measures": shape["settings"]},
+            convergence={
+                "reason": res.reason,
+                "pressure_spread": last.get("pressure_spread"),
+                "energy_change": last.get("energy_change"),
+                "force_change": last.get("force_change"),
+                "energy_monotone": bool(res.energy_monotone),
+                "evaluations": int(res.evaluations if evaluations is None else evaluations),
+                "solve_time_s": res.wall_time_s if solve_time_s is None else solve_time_s,
+            },
+            warnings=warnings,
+            status=0 if (res.converged and not warnings) else 1,
+            state=state,
+            stability=stability,
+            walls=walls or [],
         )
-        if np.all(np.isfinite(forces)):
-            warnings.extend(contact.consistency_warnings(scene, shape, forces))
-    except Exception as exc:  # a failed measurement must not lose the relaxation
-        shape = {"spheres": [dict.fromkeys(contact.SHAPE_KEYS) for _ in scene.spheres], "bodies": [], "settings": {}}
-        warnings.append(f"the sharp shape measures failed: {type(exc).__name__}: {exc}")
-    shape["settings"]["time_s"] = time.perf_counter() - t_shape
-    for b, sharp in zip(bodies, shape.get("bodies") or [{} for _ in bodies]):
-        b.update(sharp)
-    surface_info = _surface_measures(scene, g, phi, mirrors, warnings, measure=surface)
-    if surface_info is not None:
-        sharp = [b.get("liquid_gas_area_sharp") for b in bodies]
-        surface_info["liquid_gas_area_sharp"] = (
-            float(sum(sharp)) if sharp and all(a is not None for a in sharp) else None
-        )
-    if not res.converged:
-        warnings.append(f"not converged after {res.iterations} iterations ({res.reason})")
-    if not res.energy_monotone:
-        warnings.append("the energy increased during the relaxation")
-    if not np.all(np.isfinite(forces)):
-        warnings.append("non-finite force")
-    last = res.history[-1] if res.history else {}
-    result = Result(
-        converged=bool(res.converged),
-        iterations=int(res.iterations),
-        wall_time_s=time.perf_counter() - t_start,
-        mode=scene.mode,
-        volume=float(res.volume) * factor,
-        laplace_pressure=float(pressures),
-        energy=float(res.energy) * factor,
-        spheres=[
-            {"force": [float(v) for v in forces[s]], "wetted_area": float(areas[s]), **shape["spheres"][s]}
-            for s in range(len(scene.spheres))
-        ],
-        clusters=bodies,
-        bridges=bridges,
-        surface=surface_info,
-        settings={**settings, "shape_measures": shape["settings"]},
-        convergence={
-            "reason": res.reason,
-            "pressure_spread": last.get("pressure_spread"),
-            "energy_change": last.get("energy_change"),
-            "force_change": last.get("force_change"),
-            "energy_monotone": bool(res.energy_monotone),
-            "evaluations": int(res.evaluations if evaluations is None else evaluations),
-            "solve_time_s": res.wall_time_s if solve_time_s is None else solve_time_s,
-        },
-        warnings=warnings,
-        status=0 if (res.converged and not warnings) else 1,
-        state=state
-        if state is not None
-        else EquilibriumState(scene=scene, grid=g, phi=phi, mirrors=mirrors, model=model, bodies=bodies),
-        stability=stability,
-        walls=walls or [],
-    )
-    if snapshot_path:
-        write_result_snapshot(result, snapshot_path)
+    except BaseException:
+        if pending is not None:
+            pending.abandon()
+        raise
+    if pending is not None:
+        pending.finish(result.to_dict())
     return result
 
 
 def write_result_snapshot(result, path) -> None:
     """Write ``result``'s final state and measures to the snapshot ``path`` (atomically)."""
-    st = result.state
-    g = st.grid
-    _SnapshotWriter(st.scene, g, path, st.model, g.spacing, g.interface_width, st.mirrors)(
-        result.iterations, st.phi, {}, result=result
-    )
+    start_result_snapshot(result.state, result.iterations, result.laplace_pressure, path).finish(result.to_dict())
+
+
+def start_result_snapshot(state, iterations, laplace_pressure, path):
+    """Start writing the snapshot of ``state`` (an :class:`EquilibriumState`, ``iterations`` and
+    ``laplace_pressure`` those of its result) to ``path`` in the background: a
+    :class:`~phasefield.io.snapshot.PendingSnapshot`, to finish with the result's measures."""
+    g = state.grid
+    writer = _SnapshotWriter(state.scene, g, path, state.model, g.spacing, g.interface_width, state.mirrors)
+    return writer.start(iterations, state.phi, laplace_pressure)
 
 
 #: a neck narrower than this many interface widths, or a meniscus whose curvature radius is below
@@ -916,10 +932,15 @@ class _SnapshotWriter:
         return it
 
     def _write(self, it, phi, measures_):
-        # imported on use: h5py only when a snapshot is written
-        from .io.snapshot import write_snapshot
+        self.start(it, phi, measures_.get("laplace_pressure")).finish(measures_)
 
-        write_snapshot(
+    def start(self, it, phi, laplace_pressure):
+        """The snapshot of ``phi`` at iteration ``it``, written in the background until its measures are
+        given (:func:`phasefield.io.snapshot.start_snapshot`)."""
+        # imported on use: h5py only when a snapshot is written
+        from .io.snapshot import start_snapshot
+
+        return start_snapshot(
             self.path,
             config=self.config,
             phi=phi,
@@ -931,9 +952,8 @@ class _SnapshotWriter:
                 "interface_width": self.eps,
                 "mirror_factor": self.mirrors.factor,
                 "kappa": self.model.kappa,
-                "laplace_pressure": measures_.get("laplace_pressure"),
+                "laplace_pressure": laplace_pressure,
             },
-            measures=measures_,
             # psi is for viewing (a restart rebuilds it from the scene): single precision halves its cost
             extra_arrays={"psi": self.g.psi.astype(np.float32), "active": self.g.active},
         )

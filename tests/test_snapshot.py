@@ -12,7 +12,14 @@ import pytest
 from phasefield.errors import PhasefieldError, SnapshotError
 from phasefield.io.config import load_scene, scene_to_config
 from phasefield.io.results import read_json, write_json_atomic
-from phasefield.io.snapshot import FORMAT_NAME, FORMAT_VERSION, Snapshot, read_snapshot, write_snapshot
+from phasefield.io.snapshot import (
+    FORMAT_NAME,
+    FORMAT_VERSION,
+    Snapshot,
+    read_snapshot,
+    start_snapshot,
+    write_snapshot,
+)
 
 CONFIG = {
     "spheres": [
@@ -133,6 +140,31 @@ def test_atomic_write_leaves_no_temp_file(tmp_path):
     write_snapshot(path, **{**snapshot_kwargs(), "iteration": 2000})  # replace an existing one
     assert list_dir(tmp_path) == ["snapshot.h5"]
     assert read_snapshot(path).iteration == 2000
+
+
+def test_a_snapshot_written_in_the_background_is_the_same_file_and_atomic(tmp_path):
+    """start_snapshot writes the arrays on a thread while the caller goes on (here: changes its phi), finish
+    adds the measures and renames: the same content as write_snapshot, and until then the previous file
+    stays; abandon leaves it too, and nothing else behind."""
+    path = tmp_path / "snapshot.h5"
+    kwargs = snapshot_kwargs()
+    write_snapshot(path, **{**kwargs, "iteration": 7})
+    measures = kwargs.pop("measures")
+    phi = kwargs["phi"].copy()
+    pending = start_snapshot(path, **{**kwargs, "phi": phi})
+    phi[...] = 0.0  # the snapshot holds the field as it was given
+    assert read_snapshot(path).iteration == 7
+    pending.finish(measures)
+    snap = read_snapshot(path)
+    assert snap.iteration == 1234 and snap.measures["force"] == [0.0, 0.0, -1.5]
+    np.testing.assert_array_equal(snap.phi, kwargs["phi"])
+    np.testing.assert_array_equal(snap.extra_arrays["psi"], kwargs["extra_arrays"]["psi"])
+    start_snapshot(path, **{**kwargs, "iteration": 99}).abandon()
+    assert list_dir(tmp_path) == ["snapshot.h5"] and read_snapshot(path).iteration == 1234
+    # measures that cannot be serialised: refused at finish, the previous file kept
+    with pytest.raises(TypeError):
+        start_snapshot(path, **{**kwargs, "iteration": 5}).finish({"bad": object()})
+    assert list_dir(tmp_path) == ["snapshot.h5"] and read_snapshot(path).iteration == 1234
 
 
 def test_failed_write_keeps_previous_snapshot(tmp_path):

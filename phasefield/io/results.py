@@ -56,21 +56,22 @@ def _fsync_directory(directory: Path) -> None:
         os.close(fd)
 
 
-@contextlib.contextmanager
-def atomic_target(path: str | os.PathLike, *, suffix: str = ".tmp") -> Iterator[Path]:
-    """Yield a temporary path to write to; on success it atomically replaces ``path``.
-
-    On any exception the temporary file is removed and ``path`` is left as it was.
-    The caller must have closed the temporary file when the block ends.  ``suffix`` ends the temporary
-    name (a writer that picks its format from the extension needs the target's).
-    """
+def temporary_beside(path: str | os.PathLike, *, suffix: str = ".tmp") -> Path:
+    """A new empty temporary file in the directory of ``path`` (to be renamed over it by
+    :func:`commit_temporary`, or removed)."""
     target = Path(path)
     directory = target.parent if str(target.parent) else Path(".")
     fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix, dir=directory)
     os.close(fd)
-    tmp = Path(tmp_name)
+    return Path(tmp_name)
+
+
+def commit_temporary(tmp: Path, path: str | os.PathLike) -> None:
+    """Replace ``path`` by the closed temporary file ``tmp`` atomically: fsync, the permissions of the file
+    it replaces (or the umask's), rename, fsync of the directory.  On failure ``tmp`` is removed and
+    ``path`` is left as it was."""
+    target = Path(path)
     try:
-        yield tmp
         # fsync before the rename: otherwise a crash could leave the new name on a file with no data.
         with open(tmp, "rb+") as handle:
             os.fsync(handle.fileno())
@@ -84,7 +85,25 @@ def atomic_target(path: str | os.PathLike, *, suffix: str = ".tmp") -> Iterator[
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
         raise
-    _fsync_directory(directory)
+    _fsync_directory(target.parent if str(target.parent) else Path("."))
+
+
+@contextlib.contextmanager
+def atomic_target(path: str | os.PathLike, *, suffix: str = ".tmp") -> Iterator[Path]:
+    """Yield a temporary path to write to; on success it atomically replaces ``path``.
+
+    On any exception the temporary file is removed and ``path`` is left as it was.
+    The caller must have closed the temporary file when the block ends.  ``suffix`` ends the temporary
+    name (a writer that picks its format from the extension needs the target's).
+    """
+    tmp = temporary_beside(path, suffix=suffix)
+    try:
+        yield tmp
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()
+        raise
+    commit_temporary(tmp, path)
 
 
 def to_jsonable(obj: Any, *, nonfinite: str = "null", _where: str = "") -> Any:

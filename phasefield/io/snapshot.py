@@ -20,9 +20,11 @@ during a write never destroys the previous snapshot.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
+import threading
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -35,9 +37,18 @@ import yaml
 from .._version import __version__
 from ..errors import ConfigError, SnapshotError
 from .config import parse_yaml
-from .results import atomic_target, to_jsonable
+from .results import commit_temporary, temporary_beside, to_jsonable
 
-__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "Snapshot", "phasefield_version", "read_snapshot", "write_snapshot"]
+__all__ = [
+    "FORMAT_NAME",
+    "FORMAT_VERSION",
+    "PendingSnapshot",
+    "Snapshot",
+    "phasefield_version",
+    "read_snapshot",
+    "start_snapshot",
+    "write_snapshot",
+]
 
 #: Value of the root attribute ``format`` that marks our files.
 FORMAT_NAME = "phasefield-snapshot"
@@ -131,6 +142,75 @@ def write_snapshot(
     Arguments are checked before anything is written; bad ones raise
     ValueError / TypeError (they are programming errors, not user input).
     """
+    start_snapshot(
+        path,
+        config=config,
+        phi=phi,
+        grid_origin=grid_origin,
+        grid_spacing=grid_spacing,
+        iteration=iteration,
+        solver_state=solver_state,
+        extra_arrays=extra_arrays,
+    ).finish(measures)
+
+
+class PendingSnapshot:
+    """A snapshot being written: its arrays are compressed into a temporary file beside the target on a
+    thread of their own (HDF5's compression releases the interpreter, so the caller measures the state
+    meanwhile), and :meth:`finish` adds the measures and renames the file over the target, atomically as
+    :func:`write_snapshot`.  :meth:`abandon` removes the temporary file; until one of them is called
+    the target is untouched."""
+
+    def __init__(self, path, write):
+        self.path = Path(path)
+        self.tmp = temporary_beside(path)
+        self._error = None
+
+        def run():
+            try:
+                write(self.tmp)
+            except BaseException as exc:  # re-raised by finish
+                self._error = exc
+
+        self._thread = threading.Thread(target=run, name="phasefield-snapshot", daemon=True)
+        self._thread.start()
+
+    def finish(self, measures: dict[str, Any]) -> None:
+        """Add ``measures`` (JSON text) and replace the target by the snapshot."""
+        try:
+            measures_text = json.dumps(to_jsonable(dict(measures), nonfinite="keep"))
+            self._thread.join()
+            if self._error is not None:
+                raise self._error
+            with h5py.File(self.tmp, "r+") as f:
+                _write_text(f, "measures", measures_text)
+        except BaseException:
+            self.abandon()
+            raise
+        commit_temporary(self.tmp, self.path)
+
+    def abandon(self) -> None:
+        """Stop here: the temporary file is removed (after its writer ends) and the target left as it was."""
+        self._thread.join()
+        with contextlib.suppress(FileNotFoundError):
+            self.tmp.unlink()
+
+
+def start_snapshot(
+    path: str | os.PathLike,
+    *,
+    config: dict[str, Any],
+    phi: np.ndarray,
+    grid_origin: Any,
+    grid_spacing: float,
+    iteration: int,
+    solver_state: dict[str, Any],
+    extra_arrays: dict[str, np.ndarray] | None = None,
+) -> PendingSnapshot:
+    """Start writing the snapshot of :func:`write_snapshot` (all but its measures) to a temporary file beside
+    ``path``, in the background; the :class:`PendingSnapshot` returned finishes it.  The arguments are checked
+    and serialised here, before anything is written; ``phi`` and the arrays are copied, so the caller may
+    change its own."""
     phi = np.asarray(phi)
     if phi.ndim != 3:
         raise ValueError(f"phi must be a 3-d array, got shape {phi.shape}")
@@ -144,21 +224,27 @@ def write_snapshot(
         raise ValueError(f"iteration must be a non-negative integer, got {iteration!r}")
     if not isinstance(config, dict):
         raise TypeError(f"config must be a dict, got {type(config).__name__}")
-    extras = {_check_name(k, "extra array"): np.asarray(v) for k, v in (extra_arrays or {}).items()}
+    extras = {_check_name(k, "extra array"): np.array(v) for k, v in (extra_arrays or {}).items()}
     state, state_arrays = _split_arrays(dict(solver_state))
+    state_arrays = {k: np.array(v) for k, v in state_arrays.items()}
+    phi = np.array(phi)
 
     # Serialise before opening the file so that a conversion error leaves nothing behind.
     # nan/inf are kept: only phasefield reads these, and Python's json round-trips them.
     config_text = yaml.safe_dump(to_jsonable(config, nonfinite="keep"), sort_keys=False, allow_unicode=True)
     state_text = json.dumps(to_jsonable(state, nonfinite="keep"))
-    measures_text = json.dumps(to_jsonable(dict(measures), nonfinite="keep"))
+    # an array h5py cannot store (object dtype) is refused here, not on the writer's thread
+    for name, array in {"phi": phi, **state_arrays, **extras}.items():
+        if array.dtype.hasobject:
+            raise TypeError(f"{name}: an array of Python objects cannot be stored in a snapshot")
+    created = datetime.now(timezone.utc).isoformat(timespec="seconds")
 
-    with atomic_target(path) as tmp:
+    def write(tmp):
         with h5py.File(tmp, "w") as f:
             f.attrs["format"] = FORMAT_NAME
             f.attrs["format_version"] = FORMAT_VERSION
             f.attrs["phasefield_version"] = phasefield_version()
-            f.attrs["created"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
+            f.attrs["created"] = created
             f.attrs["iteration"] = int(iteration)
             _write_array(f, "phi", phi)
             grid = f.create_group("grid")
@@ -167,13 +253,14 @@ def write_snapshot(
             grid.attrs["shape"] = np.asarray(phi.shape, dtype=np.int64)
             _write_text(f, "config", config_text)
             _write_text(f, "solver_state", state_text)
-            _write_text(f, "measures", measures_text)
             arrays_group = f.create_group("solver_state_arrays")
             for name, array in state_arrays.items():
                 _write_array(arrays_group, name, array)
             extra_group = f.create_group("extra")
             for name, array in extras.items():
                 _write_array(extra_group, name, array)
+
+    return PendingSnapshot(path, write)
 
 
 # --------------------------------------------------------------------------
