@@ -37,8 +37,11 @@ from . import grid as gridmod
 from .analysis import topology
 from .symmetry import NO_MIRRORS
 
-#: how many times a narrow band is rebuilt in one relaxation before the rest of it runs on the whole box
-MAX_BAND_REBUILDS = 20
+#: how many times a narrow band is rebuilt in one relaxation before the rest of it runs on the whole box (a
+#: safety net: a rebuild follows an interface that has crossed the band's margin, so each one means progress).
+#: The liquid of a broken trimer bridge retracting into its rings crosses it 20-25 times, and the whole box costs
+#: 10-15 times the band per iteration (docs/notes/measurement-history.md)
+MAX_BAND_REBUILDS = 60
 
 
 @dataclass
@@ -127,7 +130,13 @@ def relax_until_settled(
     made = (None, None, None)  # (grid, constraint, problem): a band rebuild keeps the problem
     watched = (None, None)  # (grid, callback): one callback per grid, kept across band rebuilds
     previous_band = None  # the band a rebuild replaces: its held cells' forces carry over
+    # the last field seen still bridged (watch), on its grid: kept across band rebuilds, so that a rupture seen
+    # after one is cut from just before it, not from the start of the relaxation
+    last_bridged = [watch_field[1] if watch_field[0] is grid else None]
+    bridged_on = grid
     while True:
+        if grid is not bridged_on:
+            last_bridged, bridged_on = [None], grid  # the box grew: no earlier field lies on this grid
         if made[0] is not grid or made[1] is not constraint:
             made = (grid, constraint, problem_for(grid, constraint.regions if constraint is not None else None))
         problem = made[2]
@@ -147,7 +156,6 @@ def relax_until_settled(
             else None
         )
         events = {"stopped": False, "ruptured": False, "reached": False, "band": False}
-        last_bridged = [watch_field[1] if watch_field[0] is grid else None]
 
         def check(
             it, x, info, _g=grid, _user=user, _watch=watch, _growths=growths, _p=problem, _banded=banded, _necks=necks

@@ -218,6 +218,8 @@ class SweepSettings:
     last step, or the step past the first rupture with ``stop_at_rupture``) to the start in the same
     steps, each state carried from the one before; a bridge that forms again on the way back is a
     coalescence, located by bisection to the rupture tolerance.
+    ``stop_when_apart`` (with ``stop_at_rupture`` false): the way out ends at the first step where no liquid
+    bridges two solids any more (every body a drop on one solid, or free), the last rupture located.
     """
 
     move: tuple[int, ...]
@@ -233,6 +235,7 @@ class SweepSettings:
     #: ``sweep.return``: after the way out, come back along the same path to the start (an approach-retract
     #: cycle in one run), each coalescence on the way back located by bisection
     return_to_start: bool = False
+    stop_when_apart: bool = False
 
     @property
     def tolerance(self) -> float:

@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
 SCRIPTS = sorted((ROOT / "validation").glob("*.py")) + sorted((ROOT / "benchmarks").glob("*.py"))
 #: smoke runs that take longer than the default tier affords (each still well under a minute)
-SLOW_EXAMPLES = {"trimer.py", "pull_off_rupture.py"}
+SLOW_EXAMPLES = {"trimer.py", "pull_off_rupture.py", "funicular_study.py"}
 
 
 def load(path: Path):

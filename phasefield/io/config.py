@@ -86,6 +86,7 @@ SWEEP_KEYS = (
     "extrapolate_rupture",
     "stability_test",
     "return",
+    "stop_when_apart",
 )
 _SWEEP_REQUIRED = ("move", "direction", "step", "max_displacement")
 _TOP_REQUIRED = ("spheres", "liquid")
@@ -591,6 +592,11 @@ def _parse_sweep(value: Any, n_spheres: int) -> SweepSettings | None:
         raise ConfigError(
             "sweep.step", f"{_fmt(step)} is larger than sweep.max_displacement ({_fmt(max_displacement)})"
         )
+    apart = boolean()(block.get("stop_when_apart", False), "sweep.stop_when_apart")
+    if apart and boolean()(block.get("stop_at_rupture", True), "sweep.stop_at_rupture"):
+        raise ConfigError(
+            "sweep.stop_when_apart", "goes on past the first rupture to the last: it needs sweep.stop_at_rupture: false"
+        )
     tol = number(gt=0, optional=True)(block.get("rupture_tolerance"), "sweep.rupture_tolerance")
     if tol is not None and tol >= step:
         raise ConfigError("sweep.rupture_tolerance", f"{_fmt(tol)} must be smaller than sweep.step ({_fmt(step)})")
@@ -606,6 +612,7 @@ def _parse_sweep(value: Any, n_spheres: int) -> SweepSettings | None:
         extrapolate_rupture=boolean()(block.get("extrapolate_rupture", False), "sweep.extrapolate_rupture"),
         stability_test=boolean()(block.get("stability_test", True), "sweep.stability_test"),
         return_to_start=boolean()(block.get("return", False), "sweep.return"),
+        stop_when_apart=apart,
     )
 
 

@@ -444,18 +444,32 @@ def run_sweep(
         res_hi, rec_hi), with res_hi / rec_hi the first ruptured trial of the final bracket (None when
         every trial was still bridged)."""
         res_hi = rec_hi = None
+        first_look = None  # (kind, trial, its start, the start's displacement) of a ruptured trial stopped early
         guided = 0
         while hi - lo > sw.tolerance:
             # on the (r, z) grid: trials either side of the zero of the lowest eigenvalue predicted
             # from the last stable states (the refinement of rupture.next_trial), else the midpoint
             mid, kind = next_trial(stable_lowest, lo, hi, sw.tolerance, guided)
             guided += kind == "refinement"
-            sc_m, res_m = solve(mid, res_lo, lo)
-            rec_m = record(kind, mid, sc_m, res_m, [])
+            # a trial past the rupture need only be seen to rupture (on the 3-D grid its relaxation stops
+            # there): the liquid of a broken bridge takes a thousand iterations and more to settle into its
+            # pieces, and only the last such trial, the bracket's end, is a state of the sweep
+            sc_m, res_m = solve(mid, res_lo, lo, stop_on_rupture=True)
+            if _stopped(res_m) and not _is_rupture(events_between(res_lo, res_m)):
+                sc_m, res_m = solve(mid, res_lo, lo)  # the measured bodies do not show what the check saw
             if _is_rupture(events_between(res_lo, res_m)):
-                hi, res_hi, rec_hi = mid, res_m, rec_m
+                if _stopped(res_m):
+                    hi, res_hi, rec_hi, first_look = mid, None, None, (kind, mid, res_lo, lo)
+                else:
+                    hi, res_hi, rec_hi, first_look = mid, res_m, record(kind, mid, sc_m, res_m, []), None
             else:
                 lo, res_lo = mid, res_m
+                record(kind, mid, sc_m, res_m, [])
+        if first_look is not None:
+            # the bracket's end relaxed in full, from where its trial started (the state it would have been)
+            kind, mid, start, lam_start = first_look
+            sc_m, res_hi = solve(mid, start, lam_start)
+            rec_hi = record(kind, mid, sc_m, res_hi, [])
         return lo, hi, res_lo, res_hi, rec_hi
 
     def located(lo, hi, evs, res_lo=None, res_hi=None):
@@ -522,6 +536,8 @@ def run_sweep(
         lam_prev, res_prev = lam, res
         if ruptures and sw.stop_at_rupture:
             break
+        if ruptures and sw.stop_when_apart and not res.bridges:
+            break  # the last bridge broke: nothing is left to rupture
     coalescences: list[dict] = []
     if sw.return_to_start:
         res_prev = _return_leg(
@@ -551,6 +567,7 @@ def run_sweep(
         "stop_at_rupture": sw.stop_at_rupture,
         "stability_test": sw.stability_test,
         "return": sw.return_to_start,
+        "stop_when_apart": sw.stop_when_apart,
         "mode": scene.mode,
         "grid": res.settings,
     }
