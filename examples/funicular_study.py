@@ -229,7 +229,7 @@ def write_ruptures(points, out: Path) -> list[str]:
                 "last_gap": None if pair is None else last["gaps"][f"{pair[0]}-{pair[1]}"],
                 "ruptures": len(rup),
                 "ring_volume": ring,
-                "exact_ring_rupture_gap": None if ring is None else rupture_gap(ring, theta),
+                "exact_ring_rupture_gap": None if ring is None else rupture_gap(ring, theta).gap,
                 "lian_gap_ring_V/3": lian_gap(float(v[VOLUME]) / 3.0, theta),
             }
         )

@@ -57,9 +57,16 @@ def pool_close_bodies(g, regions, targets, labels, reach):
 
     n = len(targets)
     edges = []
+    pad = int(np.ceil(reach / g.spacing)) + 1
     for a in range(n):
-        near = ndimage.distance_transform_edt(labels != a + 1) * g.spacing <= reach
-        edges.extend((a, int(b) - 1) for b in np.unique(labels[near & (labels > 0)]) if b - 1 != a)
+        # the cells within reach of body a, by the distance transform of its box grown by the reach (no cell
+        # beyond it is that near)
+        box = topology._padded_box(labels == a + 1, pad)
+        if box is None:
+            continue
+        sub = labels[box]
+        near = ndimage.distance_transform_edt(sub != a + 1) * g.spacing <= reach
+        edges.extend((a, int(b) - 1) for b in np.unique(sub[near & (sub > 0)]) if b - 1 != a)
     mapping = components(n, edges)
     if mapping.max() + 1 == n:
         return regions, targets

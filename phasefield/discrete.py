@@ -139,7 +139,10 @@ class DiscreteProblem:
                 self._one_region = np.zeros(g.shape, dtype=np.int32)
             regions, n = self._one_region, 1
         else:
-            regions, n = self.regions.astype(np.int32, copy=False), int(self.regions.max()) + 1
+            # made once per problem (a copy of the whole grid): the forces are evaluated at every check
+            if getattr(self, "_regions32", None) is None:
+                self._regions32 = (self.regions.astype(np.int32, copy=False), int(self.regions.max()) + 1)
+            regions, n = self._regions32
         if not self.scene.spheres:
             return np.zeros((0, 1 + n, 3))
         with_potential = m.gravity is not None

@@ -30,6 +30,7 @@ def load(path: Path):
 
 def test_every_example_and_script_is_collected():
     assert [p.name for p in EXAMPLES] == [
+        "funicular_study.py",
         "pendular_bridge.py",
         "pressure_bridge.py",
         "pull_off_rupture.py",

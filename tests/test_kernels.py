@@ -155,6 +155,17 @@ def test_row_runs_match_reference(shape):
         np.testing.assert_array_equal(got, kernels_reference.row_runs(mask))
 
 
+@pytest.mark.parametrize("size", [1, 1000, 100_003])
+def test_region_sums_are_bincount(size):
+    """One volume per body: the sums over each region, over several blocks and a region with no cell."""
+    rng = np.random.default_rng(size)
+    regions = rng.integers(0, 3, size).astype(np.intp)
+    values = rng.standard_normal(size)
+    got = kernels.region_sums(regions, values, 4)
+    np.testing.assert_allclose(got, kernels_reference.region_sums(regions, values, 4), rtol=1e-12, atol=1e-12)
+    assert got[3] == 0.0
+
+
 @pytest.mark.parametrize("shape", [(1, 1, 1), (1, 5, 7), (17, 12, 9), (20, 30), (1, 9)])
 def test_labels_match_reference(shape):
     """The components and their numbering (first cell in C order) are scipy's, through faces and through

@@ -84,6 +84,32 @@ def _padded_box(mask, pad):
     return tuple(box)
 
 
+#: cells around the bodies' box within which :func:`nearest_labels` is the exact nearest-body rule
+REGION_PAD = 16
+
+
+def nearest_labels(labels, pad=REGION_PAD) -> np.ndarray:
+    """The label of the nearest labelled cell (Euclidean, between cell centres) of every cell of ``labels``
+    (0 = none).  The distance transform runs on the box of the labelled cells grown by ``pad`` cells: it holds
+    every labelled cell, so inside it the rule is exact.  A cell beyond it takes the label of the box's cell
+    nearest to it (its indices clamped into the box), the body nearest to that cell.  Such cells lie ``pad``
+    cells or more from every body and hold no liquid; the transform of the whole box, which would place the
+    boundaries between their regions exactly, cost 0.6-0.8 s per call on a trimer's box."""
+    # imported on use: scipy.ndimage adds 0.2 s to start-up; only several bodies need it
+    from scipy import ndimage
+
+    box = _padded_box(labels > 0, pad)
+    if box is None:
+        return np.zeros_like(labels)
+    sub = labels[box]
+    _, nearest = ndimage.distance_transform_edt(sub == 0, return_indices=True)
+    inner = sub[tuple(nearest)]
+    if inner.shape == labels.shape:
+        return inner
+    clamp = [np.clip(np.arange(n) - s.start, 0, s.stop - s.start - 1) for n, s in zip(labels.shape, box)]
+    return inner[np.ix_(*clamp)]
+
+
 def body_regions(scene, grid, phi):
     r"""Bodies of the box ``grid`` itself (no mirror images): (regions, volumes, wets, core).
 
@@ -102,11 +128,7 @@ def body_regions(scene, grid, phi):
     if n == 1:
         regions = np.zeros(labels.shape, dtype=labels.dtype)  # one body: every cell is nearest to it
     else:
-        # imported on use: scipy.ndimage adds 0.2 s to start-up; only several bodies need it
-        from scipy import ndimage
-
-        _, nearest = ndimage.distance_transform_edt(labels == 0, return_indices=True)
-        regions = labels[tuple(nearest)] - 1
+        regions = nearest_labels(labels) - 1
     act = grid.active.astype(bool)
     dv = np.where(act, grid.cell_volume * grid.psi * liquid_fraction(phi), 0.0)
     volumes = np.bincount(regions.ravel(), weights=dv.ravel(), minlength=n)

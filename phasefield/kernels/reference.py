@@ -332,6 +332,10 @@ def dilate(mask, iterations=1, allowed=None):
     return ndimage.binary_dilation(mask, structure=structure, iterations=iterations, mask=allowed) | mask
 
 
+def region_sums(regions, values, n):
+    return np.bincount(regions, weights=values, minlength=n)
+
+
 def label(mask, box=False):
     from scipy import ndimage  # imported on use, as in dilate
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import types
 
 import numba as nb
+import numpy as np
 
 from ._options import _OPTS
 
@@ -122,6 +123,28 @@ def scatter(target, index, values):
     """target[index] <- values for flat arrays and distinct indices."""
     for i in nb.prange(index.size):
         target[index[i]] = values[i]
+
+
+#: cells per block of :func:`region_sums` (each block's partial sums, then the blocks' in order: the same
+#: result for any number of threads)
+REGION_BLOCK = 32768
+
+
+@nb.njit(**_OPTS)
+def region_sums(regions, values, n):
+    """sum_i values_i over the cells i of each region r = regions_i (0..n-1): numpy's
+    ``bincount(regions, weights=values, minlength=n)`` for flat arrays (one volume per body), threaded."""
+    size = regions.size
+    blocks = (size + REGION_BLOCK - 1) // REGION_BLOCK
+    parts = np.zeros((blocks, n))
+    for b in nb.prange(blocks):
+        for i in range(b * REGION_BLOCK, min(size, (b + 1) * REGION_BLOCK)):
+            parts[b, regions[i]] += values[i]
+    out = np.zeros(n)
+    for b in range(blocks):
+        for r in range(n):
+            out[r] += parts[b, r]
+    return out
 
 
 def _serial_twin(kernel):

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import kernels
 from ..geometry import solid_indicator_prime
 from ..scene import solid_ids
 
@@ -52,8 +53,9 @@ class BodyVolumes:
         return float(self.targets.sum())
 
     def sums(self, values: np.ndarray) -> np.ndarray:
-        """sum over each region of ``values`` (grid-shaped)."""
-        return np.bincount(self._flat, weights=np.ravel(values), minlength=self.count)
+        """sum over each region of ``values`` (grid-shaped; compiled and threaded,
+        :func:`phasefield.kernels.region_sums`)."""
+        return kernels.region_sums(self._flat, np.ascontiguousarray(values, dtype=float).ravel(), self.count)
 
     def spread(self, per_region: np.ndarray) -> np.ndarray:
         """The grid-shaped field equal to ``per_region[b]`` on region b."""
