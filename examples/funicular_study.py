@@ -278,21 +278,10 @@ def _plot_ruptures(rows, out: Path):
             (r for r in rows if r["contact_angle"] == theta and r["initial"] == "funicular"), key=lambda r: r["volume"]
         )
         c = colours[theta]
-        if sel:
-            ax.plot(
-                [r["volume"] for r in sel],
-                [r["first_gap_1-2"] for r in sel],
-                "o-",
-                color=c,
-                label=f"θ {theta:g}°: first (gap 1-2)",
-            )
-            ax.plot(
-                [r["volume"] for r in sel],
-                [r["last_gap"] for r in sel],
-                "s-",
-                color=c,
-                label=f"θ {theta:g}°: last (gap 0-1)",
-            )
+        for key, marker, which in (("first_gap_1-2", "o-", "first (gap 1-2)"), ("last_gap", "s-", "last (gap 0-1)")):
+            if sel:
+                gaps = [r[key] for r in sel]
+                ax.plot([r["volume"] for r in sel], gaps, marker, color=c, label=f"θ {theta:g}°: {which}")
         ax.plot(vv, [lian_gap(v / 3.0, theta) for v in vv], ":", color=c, lw=0.8)
     ax.set_xlabel("V / R³ (total)")
     ax.set_ylabel("gap at rupture / R")
