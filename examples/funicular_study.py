@@ -155,7 +155,9 @@ def write_force_distance(points, out: Path):
                     "F0": float(np.linalg.norm(f[0])),
                     "F1": float(np.linalg.norm(f[1])),
                     "F_total": float(np.linalg.norm(f.sum(axis=0))),
-                    "laplace_pressures": " ".join(f"{b['laplace_pressure']:.6g}" for b in s["bodies"]),
+                    "laplace_pressures": " ".join(
+                        "" if b["laplace_pressure"] is None else f"{b['laplace_pressure']:.6g}" for b in s["bodies"]
+                    ),
                     "bodies": " ".join(f"{b.get('morphology')}{b.get('spheres')}" for b in s["bodies"]),
                     "converged": int(bool(s["converged"])),
                 }
@@ -168,7 +170,11 @@ def write_force_distance(points, out: Path):
     colours = dict(zip(volumes, plt.cm.viridis(np.linspace(0.0, 0.85, len(volumes)))))
     for name, quantity, label in (
         ("force_distance", lambda s: np.linalg.norm(np.asarray(s["forces"])[[0, 1]], axis=1), "|F| / σR"),
-        ("pressure_distance", lambda s: np.array([b["laplace_pressure"] for b in s["bodies"]]), "Δp R / σ"),
+        (
+            "pressure_distance",
+            lambda s: np.array([b["laplace_pressure"] for b in s["bodies"] if b["laplace_pressure"] is not None]),
+            "Δp R / σ",
+        ),
     ):
         fig, axes = plt.subplots(1, len(thetas), figsize=(4.2 * len(thetas), 3.6), squeeze=False)
         for ax, theta in zip(axes[0], thetas):
@@ -239,8 +245,10 @@ def write_ruptures(points, out: Path) -> list[str]:
     funicular = [r for r in rows if r["initial"] == "funicular"]
     for which, key in (("first rupture (gap 1-2)", "first_gap_1-2"), ("last rupture (gap 0-1)", "last_gap")):
         data = [r for r in funicular if r[key] is not None]
-        if len({r["contact_angle"] for r in data}) < 2 or len({r["volume"] for r in data}) < 2:
-            lines.append(f"{which}: not fitted ({len(data)} sweeps; two angles and two volumes are needed)")
+        if len({r["contact_angle"] for r in data}) < 2 or len({r["volume"] for r in data}) < 2 or len(data) < 4:
+            lines.append(
+                f"{which}: not fitted ({len(data)} sweeps; two angles, two volumes and four sweeps are needed)"
+            )
             continue
         p, err, rms = fit_criterion(
             [r["contact_angle"] for r in data], [r["volume"] for r in data], [r[key] for r in data]

@@ -779,12 +779,12 @@ def _measured_result(
             stability=stability,
             walls=walls or [],
         )
+        if pending is not None:
+            pending.finish(result.to_dict())
     except BaseException:
         if pending is not None:
             pending.abandon()
         raise
-    if pending is not None:
-        pending.finish(result.to_dict())
     return result
 
 

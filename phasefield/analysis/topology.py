@@ -93,8 +93,9 @@ def nearest_labels(labels, pad=REGION_PAD) -> np.ndarray:
     (0 = none).  The distance transform runs on the box of the labelled cells grown by ``pad`` cells: it holds
     every labelled cell, so inside it the rule is exact.  A cell beyond it takes the label of the box's cell
     nearest to it (its indices clamped into the box), the body nearest to that cell.  Such cells lie ``pad``
-    cells or more from every body and hold no liquid; the transform of the whole box, which would place the
-    boundaries between their regions exactly, cost 0.6-0.8 s per call on a trimer's box."""
+    cells or more from every body: what liquid they hold (none but a film the bodies' opening dropped) goes to
+    a body near them rather than the nearest; the transform of the whole box, which would place the boundaries
+    between their regions exactly, cost 0.6-0.8 s per call on a trimer's box."""
     # imported on use: scipy.ndimage adds 0.2 s to start-up; only several bodies need it
     from scipy import ndimage
 

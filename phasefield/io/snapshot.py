@@ -190,7 +190,8 @@ class PendingSnapshot:
         commit_temporary(self.tmp, self.path)
 
     def abandon(self) -> None:
-        """Stop here: the temporary file is removed (after its writer ends) and the target left as it was."""
+        """Stop here: the temporary file is removed (after its writer ends) and the target left as it was (a
+        call after :meth:`finish` has nothing left to remove)."""
         self._thread.join()
         with contextlib.suppress(FileNotFoundError):
             self.tmp.unlink()

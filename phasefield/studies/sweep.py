@@ -444,32 +444,44 @@ def run_sweep(
         res_hi, rec_hi), with res_hi / rec_hi the first ruptured trial of the final bracket (None when
         every trial was still bridged)."""
         res_hi = rec_hi = None
-        first_look = None  # (kind, trial, its start, the start's displacement) of a ruptured trial stopped early
+        # the ruptured trials only seen to rupture (their relaxations stopped there), innermost last: (kind,
+        # displacement, its start, the start's displacement, and the bracket's upper end before it)
+        seen: list[tuple] = []
         guided = 0
-        while hi - lo > sw.tolerance:
-            # on the (r, z) grid: trials either side of the zero of the lowest eigenvalue predicted
-            # from the last stable states (the refinement of rupture.next_trial), else the midpoint
-            mid, kind = next_trial(stable_lowest, lo, hi, sw.tolerance, guided)
-            guided += kind == "refinement"
-            # a trial past the rupture need only be seen to rupture (on the 3-D grid its relaxation stops
-            # there): the liquid of a broken bridge takes a thousand iterations and more to settle into its
-            # pieces, and only the last such trial, the bracket's end, is a state of the sweep
-            sc_m, res_m = solve(mid, res_lo, lo, stop_on_rupture=True)
-            if _stopped(res_m) and not _is_rupture(events_between(res_lo, res_m)):
-                sc_m, res_m = solve(mid, res_lo, lo)  # the measured bodies do not show what the check saw
-            if _is_rupture(events_between(res_lo, res_m)):
-                if _stopped(res_m):
-                    hi, res_hi, rec_hi, first_look = mid, None, None, (kind, mid, res_lo, lo)
+        while True:
+            while hi - lo > sw.tolerance:
+                # on the (r, z) grid: trials either side of the zero of the lowest eigenvalue predicted
+                # from the last stable states (the refinement of rupture.next_trial), else the midpoint
+                mid, kind = next_trial(stable_lowest, lo, hi, sw.tolerance, guided)
+                guided += kind == "refinement"
+                # a trial past the rupture need only be seen to rupture (on the 3-D grid its relaxation stops
+                # there): the liquid of a broken bridge takes a thousand iterations and more to settle into its
+                # pieces, and only the last such trial, the bracket's end, is a state of the sweep
+                sc_m, res_m = solve(mid, res_lo, lo, stop_on_rupture=True)
+                if _stopped(res_m) and not _is_rupture(events_between(res_lo, res_m)):
+                    sc_m, res_m = solve(mid, res_lo, lo)  # the measured bodies do not show what the check saw
+                if not _is_rupture(events_between(res_lo, res_m)):
+                    lo, res_lo = mid, res_m
+                    record(kind, mid, sc_m, res_m, [])
+                elif _stopped(res_m):
+                    seen.append((kind, mid, res_lo, lo, (hi, res_hi, rec_hi)))
+                    hi, res_hi, rec_hi = mid, None, None
                 else:
-                    hi, res_hi, rec_hi, first_look = mid, res_m, record(kind, mid, sc_m, res_m, []), None
-            else:
-                lo, res_lo = mid, res_m
-                record(kind, mid, sc_m, res_m, [])
-        if first_look is not None:
-            # the bracket's end relaxed in full, from where its trial started (the state it would have been)
-            kind, mid, start, lam_start = first_look
-            sc_m, res_hi = solve(mid, start, lam_start)
-            rec_hi = record(kind, mid, sc_m, res_hi, [])
+                    hi, res_hi, rec_hi = mid, res_m, record(kind, mid, sc_m, res_m, [])
+            if res_hi is not None or not seen:
+                break
+            # the bracket's end was only seen to rupture: relaxed in full from where its trial started (the state
+            # it would have been), it is the sweep's state past the rupture ...
+            kind, mid, start, lam_start, before = seen.pop()
+            sc_m, res_m = solve(mid, start, lam_start)
+            rec_m = record(kind, mid, sc_m, res_m, [])
+            if _is_rupture(events_between(start, res_m)):
+                res_hi, rec_hi = res_m, rec_m
+                break
+            # ... unless, relaxed in full, it holds the bridge (the check saw a neck that the state keeps): then it
+            # is the bracket's lower end, and the end before it the upper one
+            lo, res_lo = mid, res_m
+            hi, res_hi, rec_hi = before
         return lo, hi, res_lo, res_hi, rec_hi
 
     def located(lo, hi, evs, res_lo=None, res_hi=None):
