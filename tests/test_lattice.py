@@ -31,6 +31,7 @@ def test_morphology_matches_scipy(shape):
         np.testing.assert_array_equal(lattice.opening(mask), ndimage.binary_opening(mask, structure=box))
 
 
+@pytest.mark.slow
 def test_a_run_of_the_trimer_modules_does_not_import_scipy_ndimage():
     """The single-state measures use the lattice and the compiled components: scipy.ndimage (0.2 s of
     start-up) is imported by the operations that need distance transforms only."""
