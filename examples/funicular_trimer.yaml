@@ -3,6 +3,8 @@
 # funicular body wetting all three.  The sweep pulls spheres 1 and 2 radially away from the centroid of the three
 # centres (sphere 0 stays), in steps of 0.05, past every rupture: the bridge between the two moving spheres is lost,
 # the body splits into the two rings that sphere 0 holds, and the rings break; it stops when no bridge is left.
+# Once the liquid lies in separate rings, each state is the exact bridge of each ring's volume (exact_rings), and
+# each ring breaks at its exact fold or antisymmetric onset.
 #
 # Run with:  phasefield run examples/funicular_trimer.yaml --out runs/funicular_trimer
 
@@ -22,3 +24,4 @@ sweep:
   max_displacement: 1.0
   stop_at_rupture: false
   stop_when_apart: true
+  exact_rings: true

@@ -220,6 +220,8 @@ class SweepSettings:
     coalescence, located by bisection to the rupture tolerance.
     ``stop_when_apart`` (with ``stop_at_rupture`` false): the way out ends at the first step where no liquid
     bridges two solids any more (every body a drop on one solid, or free), the last rupture located.
+    ``exact_rings``: where the liquid lies in separate pendular rings (and drops), its states are the exact
+    bridges of the rings' volumes rather than relaxations on the grid (:mod:`phasefield.studies.rings`).
     """
 
     move: tuple[int, ...]
@@ -236,6 +238,7 @@ class SweepSettings:
     #: cycle in one run), each coalescence on the way back located by bisection
     return_to_start: bool = False
     stop_when_apart: bool = False
+    exact_rings: bool = False
 
     @property
     def tolerance(self) -> float:

@@ -451,6 +451,7 @@ def _state_rows(p: StudyPoint, kind: str, data: dict) -> list[dict]:
                 morphology=_morphology(r["bodies"]),
                 events=" ".join(f"{e.get('what', e['type'])}[{solids_label(solid_ids(e))}]" for e in r["events"]),
                 converged=int(bool(r["converged"])),
+                model=r.get("model", "grid"),
             )
             rows.append(row)
         return rows
@@ -467,6 +468,7 @@ def _state_rows(p: StudyPoint, kind: str, data: dict) -> list[dict]:
         morphology=_morphology(data.get("clusters", [])),
         events="",
         converged=int(bool(data["converged"])),
+        model="grid",
     )
     return [row]
 
@@ -511,7 +513,8 @@ def branch_rows(study: Study, states: list[dict]) -> list[dict]:
     start or step) relaxed from every start at the same other values and displacement, with each branch's
     energy, morphology and point, the branch of the lowest energy (``lower``) and the energy difference
     :math:`E_{funicular} - E_{rings}` where both were run (``energy_difference``, negative where the funicular
-    body is the lower).  ``same_morphology`` is 1 where the branches ended in the same bodies: then they are
+    body is the lower), both only where the branches' states come from one model (``models``: the grid, or
+    the exact rings of :mod:`phasefield.studies.rings`).  ``same_morphology`` is 1 where the branches ended in the same bodies: then they are
     one state, their energies differ by the solver's tolerance only, and ``lower`` is left empty.  Empty when
     the study does not vary ``liquid.initial``."""
     if BRANCH_KEY not in study.keys:
@@ -535,9 +538,14 @@ def branch_rows(study: Study, states: list[dict]) -> list[dict]:
             line[f"morphology_{branch}"] = row["morphology"]
             line[f"point_{branch}"] = row["point"]
         same = len({row["morphology"] for row in rows.values()}) == 1
+        # energies compare within one model: the grid's diffuse energy is a few percent off the exact
+        # rings' (studies.rings), more than the branches differ by near their crossover
+        one_model = len({row.get("model", "grid") for row in rows.values()}) == 1
+        line["models"] = " ".join(sorted({row.get("model", "grid") for row in rows.values()}))
         # one state reached from both starts: which energy is lower is the solvers' round-off (1e-9-1e-7)
-        line["lower"] = None if same else min(rows, key=lambda b: rows[b]["energy"])
-        if "funicular" in rows and "rings" in rows:
+        comparable = one_model and all(row["energy"] is not None for row in rows.values())
+        line["lower"] = None if same or not comparable else min(rows, key=lambda b: rows[b]["energy"])
+        if "funicular" in rows and "rings" in rows and comparable:
             line["energy_difference"] = rows["funicular"]["energy"] - rows["rings"]["energy"]
         line["same_morphology"] = int(same)
         out.append(line)

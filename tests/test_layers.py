@@ -42,6 +42,7 @@ LAYERS = [
         "exact.young_laplace",
         "exact.unequal",
         "exact.plate",
+        "exact.drop",
     ],
     ["grid", "model", "initial"],
     ["kernels", "kernels.*", "discrete"],

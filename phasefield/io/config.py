@@ -87,6 +87,7 @@ SWEEP_KEYS = (
     "stability_test",
     "return",
     "stop_when_apart",
+    "exact_rings",
 )
 _SWEEP_REQUIRED = ("move", "direction", "step", "max_displacement")
 _TOP_REQUIRED = ("spheres", "liquid")
@@ -613,6 +614,7 @@ def _parse_sweep(value: Any, n_spheres: int) -> SweepSettings | None:
         stability_test=boolean()(block.get("stability_test", True), "sweep.stability_test"),
         return_to_start=boolean()(block.get("return", False), "sweep.return"),
         stop_when_apart=apart,
+        exact_rings=boolean()(block.get("exact_rings", False), "sweep.exact_rings"),
     )
 
 

@@ -69,7 +69,7 @@ from ..io.results import atomic_target
 from ..scene import solid_ids, solids_entry, solids_label
 from ..solvers.constraints import components
 from ..symmetry import scene_mirrors
-from . import hysteresis
+from . import hysteresis, rings
 from .rupture import (
     EXTRAPOLATION_RATIO,
     coarser_scene,
@@ -285,6 +285,8 @@ def _step_record(index, kind, lam, scene, result) -> dict:
         ],
         "bridges": result.bridges,
         "converged": result.converged,
+        # "grid", or "exact rings" (studies.rings)
+        "model": result.settings.get("model", "grid"),
         "iterations": result.iterations,
         # the relaxation alone, and the whole state (relaxation, measures and snapshot)
         "solve_time_s": result.convergence.get("solve_time_s"),
@@ -396,10 +398,50 @@ def run_sweep(
 
     written = [-math.inf, None]  # when the snapshot was last written, and the latest result
     stable_lowest: dict[float, float] = {}  # displacement -> lowest eigenvalue of each stable state (r, z)
+    if sw.exact_rings and rings.applies(base) is not None:
+        raise ConfigError(
+            "sweep.exact_rings",
+            "the rings are solved exactly at fixed volume on the 3-D grid, without gravity, walls or "
+            f"contact-angle hysteresis: not {rings.applies(base)}",
+        )
+    # sweep.exact_rings (studies.rings): whether the way out may take exact states, the last state relaxed on
+    # the grid with its displacement (where the grid takes over again from an exact state), and the comparisons
+    # of the grid and the exact states where the exact description took over
+    exact_on = [sw.exact_rings]
+    anchor: list = [None, 0.0]
+    handovers: list[dict] = []
+
+    def exact_solve(sc, lam, previous, lam_from, stop_on_rupture):
+        """The exact state at ``lam`` of the rings of ``previous`` (or, with ``stop_on_rupture``, a look at a
+        ring that broke), or None where the liquid is not in separate rings and drops."""
+        liquid = rings.liquid_of(previous, sc)
+        if liquid is None:
+            return None
+        res = rings.exact_state(sc, liquid)
+        if res is None and stop_on_rupture:
+            return rings.seen_broken(sc, liquid)
+        if res is not None and "exact_rings" not in previous.settings:
+            # the exact description takes over: compare it with the grid state it takes over from
+            same = rings.exact_state(base.moved(unit * lam_from), liquid)
+            if same is not None:
+                check = {"displacement": float(lam_from), **rings.handover_check(previous, same)}
+                handovers.append(check)
+                if check["force"] is not None and check["force"] > rings.HANDOVER_FORCE_TOLERANCE:
+                    warnings.append(
+                        f"at displacement {lam_from:.6g} the grid's rings differ from the exact ones by "
+                        f"{100 * check['force']:.1f}% in force: refine the grid"
+                    )
+        return res
 
     def solve(lam, previous=None, lam_from=0.0, stop_on_rupture=False):
         """The state at ``lam``, relaxed from the result ``previous`` at ``lam_from`` (None: afresh)."""
         sc = base.moved(unit * lam)
+        if exact_on[0] and previous is not None:
+            res = exact_solve(sc, lam, previous, lam_from, stop_on_rupture)
+            if res is not None:
+                return sc, res
+            if previous.state is None:
+                previous, lam_from = anchor  # the grid takes over again from its last state, carried
         ws = None if previous is None else (previous.state, unit * (lam - lam_from))
         if sc.hysteresis:
             res = _hysteresis_solve(sc, sw, ws, previous, stop_on_rupture)
@@ -409,6 +451,7 @@ def run_sweep(
         if _stopped(res):
             return sc, res  # a first look past a rupture, relaxed again later: not a state to keep
         written[1] = res
+        anchor[:] = [res, lam]
         if sw.stability_test and res.stability is not None and res.stability["stable"] and res.bridges:
             stable_lowest[float(lam)] = float(res.stability["lowest_eigenvalue"])
         if snapshot_path is not None and time.perf_counter() - written[0] >= SNAPSHOT_INTERVAL_S:
@@ -492,13 +535,22 @@ def run_sweep(
             # the onset is the zero of the lowest eigenvalue (linear in the displacement there), known
             # within the bracket
             lam, unc = root, max(root - lo, hi - root)
+        by = "instability" if any(e["what"] == "bridge unstable" for e in evs) else "topology"
+        exact_end = any(r is not None and "exact_rings" in r.settings for r in (res_lo, res_hi))
+        liquid = rings.liquid_of(res_lo, base) if exact_end and res_lo is not None else None
+        lost = [tuple(e["spheres"]) for e in evs if e["what"] == "bridge lost"]
+        if liquid is not None and len(lost) >= 1:
+            # a ring described exactly breaks at a known gap: where the bracket reaches it (to round-off)
+            found = [rings.rupture_displacement(lambda x: base.moved(unit * x), liquid, p, lo, hi) for p in lost]
+            if all(f is not None for f in found):
+                lam, unc, by = min(f[0] for f in found), 0.0, "exact " + min(found)[1]
         out = {
             "displacement": float(lam),
             "uncertainty": float(unc),
             "bracket": [float(lo), float(hi)],
             "gaps": surface_gaps(base.moved(unit * lam)),
             "events": [{k: v for k, v in e.items() if k not in ("step", "displacement")} for e in evs],
-            "by": "instability" if any(e["what"] == "bridge unstable" for e in evs) else "topology",
+            "by": by,
         }
         ruptures.append(out)
         return out
@@ -552,6 +604,10 @@ def run_sweep(
             break  # the last bridge broke: nothing is left to rupture
     coalescences: list[dict] = []
     if sw.return_to_start:
+        # on the way back rings may meet and bridges form: every state on the grid, from the last grid state
+        exact_on[0] = False
+        if res_prev.state is None:
+            res_prev = solve(lam_prev, anchor[0], anchor[1])[1]
         res_prev = _return_leg(
             sw, base, unit, lam_prev, res_prev, ruptures, solve, record, events_between, coalescences, warnings
         )
@@ -581,7 +637,8 @@ def run_sweep(
         "return": sw.return_to_start,
         "stop_when_apart": sw.stop_when_apart,
         "mode": scene.mode,
-        "grid": res.settings,
+        "grid": (anchor[0] or res).settings,
+        **({"exact_rings": {"handovers": handovers}} if sw.exact_rings else {}),
     }
     return SweepResult(
         steps=steps,
@@ -593,6 +650,7 @@ def run_sweep(
         wall_time_s=time.perf_counter() - t0,
         warnings=warnings,
         status=status,
+        # the last state on the grid, where the sweep's last state is one (not an exact one)
         last_state=res_prev.state,
         rupture_extrapolation=extrapolation,
         rupture_bracket=bracket,

@@ -1,0 +1,126 @@
+"""Separate pendular rings solved exactly (phasefield.studies.rings): forces, contacts, ruptures, drops.
+
+The exact states are checked against the exact bridge and drop solutions they are built from and
+against the geometry that decides contact (the filling angles of two rings on a shared sphere, the
+distance of a third sphere from a ring's meniscus), each on both sides of the threshold.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from phasefield import builders
+from phasefield.exact import bridge_fixed_volume, rupture_gap
+from phasefield.exact.drop import drop_on_sphere
+from phasefield.exact.unequal import antisymmetric_onset
+from phasefield.scene import Scene, Sphere
+from phasefield.studies import rings
+from phasefield.studies.rings import Drop, Ring, RingLiquid
+
+
+def _pair(gap, angle=20.0, volume=0.05):
+    return builders.two_spheres(angle, gap, volume=volume)
+
+
+def test_a_ring_pulls_its_spheres_together_with_the_exact_bridge_force():
+    scene = _pair(0.2)
+    res = rings.exact_state(scene, RingLiquid((Ring((0, 1), 0.05),)))
+    br = bridge_fixed_volume(0.05, 0.2, 20.0)
+    f = np.array([s["force"] for s in res.spheres])
+    axis = scene.centers[1] - scene.centers[0]
+    axis /= np.linalg.norm(axis)
+    assert f[0] @ axis == pytest.approx(br.force, rel=1e-12)
+    assert np.allclose(f[0] + f[1], 0.0) and np.linalg.norm(f[0] - (f[0] @ axis) * axis) < 1e-12
+    assert res.laplace_pressure == pytest.approx(br.laplace_pressure)
+    assert res.energy == pytest.approx(br.surface_energy)
+    assert res.bridges == [{"spheres": [0, 1], "neck_radius": pytest.approx(br.neck_radius)}]
+    assert res.clusters[0]["morphology"] == "pendular ring" and res.converged and not res.warnings
+
+
+@pytest.mark.parametrize("volume", [0.02, 0.2])
+def test_two_rings_on_a_sphere_are_separate_until_their_wetted_caps_meet(volume):
+    # on an equilateral trimer two rings meet on their shared sphere where their filling angles add to 60 deg
+    scene = builders.three_spheres(20.0, 0.05, volume=3 * volume)
+    liquid = RingLiquid(tuple(Ring(p, volume) for p in [(0, 1), (0, 2), (1, 2)]))
+    beta = bridge_fixed_volume(volume, 0.05, 20.0).half_filling_angle
+    res = rings.exact_state(scene, liquid)
+    assert (res is None) == (2 * beta > 60.0)
+    assert abs(2 * beta - 60.0) > 5.0  # the two cases sit clearly on either side
+    if res is not None:
+        # each sphere holds two rings: their forces add along the two lines of centres
+        f = np.linalg.norm([s["force"] for s in res.spheres], axis=1)
+        assert f == pytest.approx(math.sqrt(3) * bridge_fixed_volume(volume, 0.05, 20.0).force, rel=1e-9)
+
+
+@pytest.mark.parametrize("clearance", [-0.01, 0.01])
+def test_a_ring_that_reaches_a_third_sphere_is_not_separate(clearance):
+    br = bridge_fixed_volume(0.05, 0.2, 20.0)
+    # a small third sphere beside the neck, in the midplane, its surface `clearance` from the meniscus's
+    # waist (the meniscus is nearest there: the sphere is smaller than the meridian's curvature radius)
+    x = br.neck_radius + 0.1 + clearance
+    spheres = (
+        Sphere(center=(0.0, 0.0, -1.1), radius=1.0, contact_angle=20.0),
+        Sphere(center=(0.0, 0.0, 1.1), radius=1.0, contact_angle=20.0),
+        Sphere(center=(x, 0.0, 0.0), radius=0.1, contact_angle=20.0),
+    )
+    res = rings.exact_state(Scene(spheres=spheres, volume=0.05), RingLiquid((Ring((0, 1), 0.05),)))
+    assert (res is None) == (clearance < 0)
+
+
+@pytest.mark.slow  # two folds (seconds each)
+def test_past_its_fold_a_ring_leaves_half_its_liquid_on_each_sphere():
+    fold = rupture_gap(0.05, 20.0).gap
+    res = rings.exact_state(_pair(fold * 1.001), RingLiquid((Ring((0, 1), 0.05),)))
+    drop = drop_on_sphere(0.025, 20.0)
+    assert res.bridges == [] and np.allclose([s["force"] for s in res.spheres], 0.0)
+    assert [(b["spheres"], b["volume"]) for b in res.clusters] == [([0], 0.025), ([1], 0.025)]
+    assert res.laplace_pressure == pytest.approx(drop.laplace_pressure)
+    assert res.energy == pytest.approx(2 * drop.surface_energy)
+    assert res.settings["exact_rings"]["broke"] == [{"spheres": [0, 1], "gap": pytest.approx(fold), "by": "fold"}]
+    # just inside the fold it holds
+    assert rings.exact_state(_pair(fold * 0.999), RingLiquid((Ring((0, 1), 0.05),))).bridges
+
+
+@pytest.mark.slow  # two antisymmetric onsets (five seconds each)
+def test_at_a_large_angle_a_ring_breaks_at_its_antisymmetric_onset_leaving_drops_of_unknown_volume():
+    onset = antisymmetric_onset(0.03, 40.0)
+    assert onset < rupture_gap(0.03, 40.0).gap
+    liquid = RingLiquid((Ring((0, 1), 0.03),))
+    assert rings.exact_state(_pair(0.999 * onset, 40.0, 0.03), liquid).bridges
+    res = rings.exact_state(_pair(1.001 * onset, 40.0, 0.03), liquid)
+    assert res.settings["exact_rings"]["broke"][0]["by"] == "antisymmetric onset"
+    assert [b["volume"] for b in res.clusters] == [None, None] and res.energy is None
+    assert np.allclose([s["force"] for s in res.spheres], 0.0) and res.warnings
+
+
+def test_a_drop_that_reaches_a_ring_on_its_sphere_drains_into_it():
+    scene = builders.three_spheres(20.0, 0.05, volume=0.07)
+    c = scene.centers
+    towards_0 = (c[0] - c[1]) / np.linalg.norm(c[0] - c[1])
+    ring = Ring((0, 1), 0.03)
+    # a drop on sphere 1 over the ring's wetted cap drains into it; one on the far side stays
+    over = RingLiquid((ring,), (Drop(1, 0.02, tuple(towards_0), 0.02),))
+    res = rings.exact_state(scene, over)
+    assert [(b["spheres"], b["volume"]) for b in res.clusters] == [([0, 1], pytest.approx(0.05))]
+    assert res.energy == pytest.approx(bridge_fixed_volume(0.05, 0.05, 20.0).surface_energy)
+    away = RingLiquid((ring,), (Drop(1, 0.02, (0.0, 0.0, 1.0), 0.02),))
+    res = rings.exact_state(scene, away)
+    assert sorted((b["spheres"], b["volume"]) for b in res.clusters) == [([0, 1], 0.03), ([1], 0.02)]
+    # of unknown volume, a drop that could reach the ring ends the exact description
+    assert rings.exact_state(scene, RingLiquid((ring,), (Drop(1, None, tuple(towards_0), 0.04),))) is None
+
+
+def test_the_rupture_of_a_ring_is_located_where_its_gap_reaches_the_fold():
+    scene = _pair(0.2)
+    unit = np.array([[0.0, 0.0, -0.5], [0.0, 0.0, 0.5]])
+    liquid = RingLiquid((Ring((0, 1), 0.05),))
+    lam, by = rings.rupture_displacement(lambda x: scene.moved(unit * x), liquid, (0, 1), 0.0, 1.0)
+    assert 0.2 + lam == pytest.approx(rupture_gap(0.05, 20.0).gap, abs=1e-10) and by == "fold"
+    assert rings.rupture_displacement(lambda x: scene.moved(unit * x), liquid, (0, 1), 0.0, 0.1) is None
+
+
+def test_only_plain_scenes_at_fixed_volume_are_described_exactly():
+    assert rings.applies(builders.three_spheres(20.0, 0.05, volume=0.1)) is None
+    assert rings.applies(_pair(0.2)) == "on the (r, z) grid"
+    assert rings.applies(builders.two_spheres(20.0, 0.2, pressure=-1.0)) == "at fixed pressure"
