@@ -7,9 +7,11 @@ pull them apart quasi-statically: spheres 1 and 2 radially away from the centroi
 three.  At fixed volume each body keeps its liquid; the capillary force on each sphere, the Laplace pressure
 (the suction is its opposite) and the energy follow the shape.  As the gaps open, the funicular body loses the
 bridge between the moving spheres, splits into rings and the rings break: each event is located by bisection.
-A ring that a split leaves between two spheres is an axisymmetric two-sphere bridge, so its rupture gap can be
-checked against the exact Young-Laplace fold (:func:`phasefield.exact.young_laplace.rupture_gap`) at the volume
-it holds, and against Lian's law D = (1 + θ/2) V^(1/3) (Lian, Thornton & Adams 1993).
+A ring that a split leaves between two spheres is an axisymmetric two-sphere bridge: from there on the sweep
+takes each state from the exact bridge of the ring's volume (``sweep.exact_rings``, :mod:`phasefield.studies.rings`),
+which breaks at its exact fold or antisymmetric onset, and compares the grid's last state with the exact one at
+the same place (the hand-over).  The ruptures are compared with Lian's law D = (1 + θ/2) V^(1/3) (Lian, Thornton
+& Adams 1993).
 
 What it does.  It runs the study ``examples/funicular_study.yaml`` in ``--study DIR`` (or reads what a run of it
 has finished: the study is resumable), then writes to ``--figures DIR`` (default ``docs/funicular``):
@@ -21,7 +23,9 @@ has finished: the study is resumable), then writes to ``--figures DIR`` (default
   at the last (the rings on sphere 0) against the volume, with the fitted criterion, the exact fold of a ring of
   the volume it held and Lian's law for a ring of V/3;
 * ``criterion.txt``: the rupture criterion D/R = (a + b θ)(V/R^3)^c fitted to the first and to the last
-  rupture, with its residuals;
+  rupture, with its residuals, and what broke each ring;
+* ``handover.csv``: at every hand-over from the grid to the exact rings, the grid's force, ring pressures and
+  energy against the exact ones (a check of the 3-D grid on the study's own ring states);
 * ``branches.csv``: where both starts were run, the energy of each branch at the start and which is lower, and
   the volume above which the funicular body has the lower energy at each contact angle (interpolated).
 
@@ -116,7 +120,13 @@ def collect(study_dir: Path, study) -> dict:
         data = json.loads(path.read_text(encoding="utf-8"))
         if not data.get("complete"):
             continue
-        points[p.id] = {"values": p.values, "steps": data["steps"], "ruptures": ruptures_of(data)}
+        points[p.id] = {
+            "values": p.values,
+            "steps": data["steps"],
+            "ruptures": ruptures_of(data),
+            "handovers": (data["settings"].get("exact_rings") or {}).get("handovers", []),
+            "wall_time_s": data.get("wall_time_s"),
+        }
     return points
 
 
@@ -235,7 +245,8 @@ def write_ruptures(points, out: Path) -> list[str]:
                 "last_gap": None if pair is None else last["gaps"][f"{pair[0]}-{pair[1]}"],
                 "ruptures": len(rup),
                 "ring_volume": ring,
-                "exact_ring_rupture_gap": None if ring is None else rupture_gap(ring, theta).gap,
+                "last_by": last.get("by"),
+                "exact_ring_fold_gap": None if ring is None else rupture_gap(ring, theta).gap,
                 "lian_gap_ring_V/3": lian_gap(float(v[VOLUME]) / 3.0, theta),
             }
         )
@@ -257,16 +268,53 @@ def write_ruptures(points, out: Path) -> list[str]:
             f"{which}: D/R = ({p[0]:.4f} ± {err[0]:.4f} + ({p[1]:.4f} ± {err[1]:.4f}) θ) (V/R^3)^({p[2]:.4f} ± "
             f"{err[2]:.4f}), θ in radians; rms residual {rms:.4f} R over {len(data)} sweeps"
         )
-    checked = [r for r in rows if r["exact_ring_rupture_gap"] is not None and r["last_gap"] is not None]
+    checked = [r for r in rows if r["exact_ring_fold_gap"] is not None and r["last_gap"] is not None]
     for r in checked:
+        # a ring solved exactly breaks at its fold or, before it, at its antisymmetric onset; one on the grid
+        # where the rings are not separate (they touch) breaks where the grid has it
         lines.append(
             f"ring {r['last_pair']} of θ {r['contact_angle']:g}°, V {r['volume']:g} ({r['initial']}): it held "
-            f"{r['ring_volume']:.4f} and broke at gap {r['last_gap']:.4f}; the exact fold of that ring is at "
-            f"{r['exact_ring_rupture_gap']:.4f} ({100 * (r['last_gap'] / r['exact_ring_rupture_gap'] - 1):+.1f}%)"
+            f"{r['ring_volume']:.4f} and broke at gap {r['last_gap']:.4f} ({r['last_by']}); the fold of that ring "
+            f"is at {r['exact_ring_fold_gap']:.4f} ({100 * (r['last_gap'] / r['exact_ring_fold_gap'] - 1):+.1f}%)"
         )
     (out / "criterion.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
     _plot_ruptures(rows, out)
     return lines
+
+
+def write_handovers(points, out: Path) -> list[str]:
+    """handover.csv: every comparison of the grid's rings with the exact ones where the exact description took
+    over, and a line with the largest differences."""
+    rows = []
+    for pt in points.values():
+        v = pt["values"]
+        for h in pt["handovers"]:
+            pressures = h.get("laplace_pressure") or {}
+            rows.append(
+                {
+                    "contact_angle": float(v[ANGLE]),
+                    "volume": float(v[VOLUME]),
+                    "initial": v[INITIAL],
+                    "move": json.dumps(v[MOVE]),
+                    "displacement": h["displacement"],
+                    "force_difference": h["force"],
+                    "pressure_difference_max": max((abs(x) for x in pressures.values()), default=None),
+                    "energy_difference": h["energy"],
+                }
+            )
+    rows.sort(key=lambda r: (r["contact_angle"], r["volume"], r["initial"], r["move"]))
+    _write_csv(out / "handover.csv", rows)
+    if not rows:
+        return ["no hand-over from the grid to the exact rings yet"]
+
+    def worst(key):
+        vals = [abs(r[key]) for r in rows if r[key] is not None]
+        return f"{100 * max(vals):.2f}% (median {100 * float(np.median(vals)):.2f}%)" if vals else "-"
+
+    return [
+        f"the grid's rings against the exact ones at {len(rows)} hand-overs: force within {worst('force_difference')}, "
+        f"ring pressures within {worst('pressure_difference_max')}, energy within {worst('energy_difference')}"
+    ]
 
 
 def _plot_ruptures(rows, out: Path):
@@ -395,7 +443,7 @@ def smoke() -> int:
         figures = Path(tmp) / "figures"
         figures.mkdir()
         write_force_distance(points, figures)
-        lines = write_ruptures(points, figures) + write_branches(Path(tmp), figures)
+        lines = write_ruptures(points, figures) + write_handovers(points, figures) + write_branches(Path(tmp), figures)
         print("\n".join(lines))
         made = sorted(p.name for p in figures.iterdir())
         print("made:", ", ".join(made))
@@ -426,7 +474,8 @@ def main(argv=None):
     args.figures.mkdir(parents=True, exist_ok=True)
     points = collect(args.study, study)
     write_force_distance(points, args.figures)
-    lines = write_ruptures(points, args.figures) + write_branches(args.study, args.figures)
+    lines = write_ruptures(points, args.figures) + write_handovers(points, args.figures)
+    lines += write_branches(args.study, args.figures)
     missing = [p for p in study.points if p.id not in points]
     status = [f"{len(points)} of {len(study.points)} points finished"] + [
         "missing: " + ", ".join(f"{k} = {json.dumps(v)}" for k, v in p.values.items()) for p in missing
