@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from phasefield import builders
-from phasefield.exact import bridge_fixed_volume, rupture_gap
+from phasefield.exact import bridge_fixed_pressure, bridge_fixed_volume, rupture_gap
 from phasefield.exact.drop import drop_on_sphere
 from phasefield.exact.unequal import antisymmetric_onset
 from phasefield.scene import Scene, Sphere
@@ -123,4 +123,31 @@ def test_the_rupture_of_a_ring_is_located_where_its_gap_reaches_the_fold():
 def test_only_plain_scenes_at_fixed_volume_are_described_exactly():
     assert rings.applies(builders.three_spheres(20.0, 0.05, volume=0.1)) is None
     assert rings.applies(_pair(0.2)) == "on the (r, z) grid"
-    assert rings.applies(builders.two_spheres(20.0, 0.2, pressure=-1.0)) == "at fixed pressure"
+    assert rings.applies(builders.three_spheres(20.0, 0.05, pressure=-1.0)) is None
+    assert rings.applies(builders.three_spheres(20.0, 0.05, pressure=1.0)) == "at a fixed pressure that is not negative"
+
+
+def test_at_fixed_pressure_each_ring_holds_the_volume_of_the_stable_bridge_at_that_pressure():
+    scene = builders.three_spheres(20.0, 0.05, pressure=-6.0)
+    res = rings.exact_state(scene, RingLiquid(tuple(Ring(p, 0.05) for p in [(0, 1), (0, 2), (1, 2)])))
+    br = bridge_fixed_pressure(-6.0, 0.05, 20.0)
+    assert [b["volume"] for b in res.clusters] == pytest.approx([br.volume] * 3, rel=1e-12)
+    assert res.volume == pytest.approx(3 * br.volume) and res.laplace_pressure == -6.0
+    f = np.linalg.norm([s["force"] for s in res.spheres], axis=1)
+    assert f == pytest.approx(math.sqrt(3) * br.force, rel=1e-9)
+
+
+@pytest.mark.slow  # the end of the stable branch, by bisection on its existence (seconds)
+def test_at_fixed_pressure_a_ring_breaks_where_its_stable_bridge_ends_and_its_liquid_leaves():
+    end, by = rings._pressure_breaks_at(-6.0, 20.0, 1.0)
+    assert by == "pressure fold"
+    # the stable bridge exists just inside that gap and not just beyond it
+    assert bridge_fixed_pressure(-6.0, end * (1 - 1e-6), 20.0).volume > 0
+    with pytest.raises(ValueError):
+        bridge_fixed_pressure(-6.0, end * (1 + 1e-6), 20.0)
+    liquid = RingLiquid((Ring((0, 1), 0.03),))
+    res = rings.exact_state(builders.two_spheres(20.0, end * 1.01, pressure=-6.0), liquid)
+    assert res.clusters == [] and res.bridges == [] and np.allclose([s["force"] for s in res.spheres], 0.0)
+    assert res.settings["exact_rings"]["broke"] == [
+        {"spheres": [0, 1], "gap": pytest.approx(end), "by": "pressure fold"}
+    ]

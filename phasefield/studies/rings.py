@@ -32,8 +32,18 @@ Contact
     against a drop on another sphere) ends the exact description: :func:`exact_state` returns None and the
     sweep relaxes the state on the grid.
 
-Only scenes at fixed volume, without gravity, walls or contact-angle hysteresis, on the 3-D grid, and
-rings between spheres of one radius and one contact angle below 90 degrees qualify (:func:`applies`).
+At fixed pressure
+    Every ring holds the volume of the stable bridge at the scene's pressure and its gap
+    (:func:`phasefield.exact.bridge_fixed_pressure`).  It breaks at the smaller of the largest gap at which
+    that bridge exists (the end of the branch stable under pressure control) and the antisymmetric onset:
+    the odd mode changes no volume to first order, so it turns unstable where it does at fixed volume, at the
+    gap where the symmetric bridge of the volume the pressure gives there reaches its onset (the sign change of
+    the determinant that :func:`~phasefield.exact.unequal.antisymmetric_onset` follows).  At a negative
+    pressure no drop is in equilibrium with the reservoir: a broken ring's liquid leaves.
+
+Only scenes without gravity, walls or contact-angle hysteresis, on the 3-D grid, at fixed volume or at a
+negative fixed pressure, and rings between spheres of one radius and one contact angle below 90 degrees
+qualify (:func:`applies`).
 """
 
 from __future__ import annotations
@@ -47,9 +57,9 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..equilibrium import Result
-from ..exact import BridgeNotResolvedError, NoBridgeError, bridge_fixed_volume, rupture_gap
+from ..exact import BridgeNotResolvedError, NoBridgeError, bridge_fixed_pressure, bridge_fixed_volume, rupture_gap
 from ..exact.drop import drop_on_sphere
-from ..exact.unequal import antisymmetric_onset
+from ..exact.unequal import _symmetric_jacobian_det, antisymmetric_onset
 
 #: bodies closer than this (in units of the smallest radius) are in contact
 CONTACT_MARGIN = 1e-3
@@ -110,8 +120,8 @@ class RingLiquid:
 
 def applies(scene) -> str | None:
     """Why the scene's states cannot be described exactly (a sentence), or None where they can."""
-    if scene.volume is None:
-        return "at fixed pressure"
+    if scene.volume is None and scene.pressure >= 0:
+        return "at a fixed pressure that is not negative"
     if scene.gravity is not None:
         return "with gravity"
     if scene.walls:
@@ -162,20 +172,61 @@ def _breaks_at(volume: float, contact_angle: float, radius: float) -> tuple[floa
     return fold, "fold"
 
 
+def _pressure_bridge(pressure, gap, contact_angle, radius, surface_tension=1.0):
+    try:
+        return bridge_fixed_pressure(pressure, gap, contact_angle, radius, surface_tension)
+    except (NoBridgeError, BridgeNotResolvedError):
+        return None
+
+
+#: the gaps between half the largest gap and just below it where the odd mode's determinant is sampled
+PRESSURE_ONSET_SAMPLES = 12
+
+
+@functools.lru_cache(maxsize=64)
+def _pressure_breaks_at(pressure: float, contact_angle: float, radius: float) -> tuple[float, str]:
+    """Under pressure control: the gap at which a ring breaks and by what ("pressure fold", the largest gap
+    with a stable bridge, found by bisection on its existence; or "antisymmetric onset", module docstring)."""
+    lo, hi = 0.0, 0.05 * radius
+    while _pressure_bridge(pressure, hi, contact_angle, radius) is not None:
+        lo, hi = hi, 2.0 * hi
+        if hi > 8.0 * radius:
+            raise _NotSeparate(f"no end found to the bridges at pressure {pressure:g}")
+    while hi - lo > 1e-10 * radius:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if _pressure_bridge(pressure, mid, contact_angle, radius) is not None else (lo, mid)
+    end = lo
+    angle = max(contact_angle, ONSET_MIN_ANGLE)
+
+    def det(g):
+        b = _pressure_bridge(pressure, g, contact_angle, radius)
+        return _symmetric_jacobian_det(b.volume / radius**3, g / radius, angle)
+
+    gaps = np.linspace(0.5 * end, 0.998 * end, PRESSURE_ONSET_SAMPLES)
+    dets = [det(g) for g in gaps]
+    for (g0, d0), (g1, d1) in zip(zip(gaps, dets), zip(gaps[1:], dets[1:])):
+        if d0 * d1 < 0:
+            return float(brentq(det, g0, g1, xtol=1e-9 * radius)), "antisymmetric onset"
+    return float(end), "pressure fold"
+
+
 def ring_rupture(scene, ring: Ring) -> dict:
     """The gap at which ``ring`` breaks in ``scene`` and by what (module docstring)."""
     sp = scene.spheres[ring.spheres[0]]
-    gap, by = _breaks_at(float(ring.volume), float(sp.contact_angle), float(sp.radius))
+    if scene.volume is None:
+        gap, by = _pressure_breaks_at(float(scene.pressure), float(sp.contact_angle), float(sp.radius))
+    else:
+        gap, by = _breaks_at(float(ring.volume), float(sp.contact_angle), float(sp.radius))
     return {"gap": gap, "by": by}
 
 
 def _holds(scene, ring: Ring) -> dict | None:
-    """None where ``ring`` holds at the scene's gap, else :func:`ring_rupture`.  The onset lies past half the
-    fold (where :func:`~phasefield.exact.unequal.antisymmetric_onset` starts looking), so a ring closer than
-    that holds without it (the onset takes seconds to find)."""
+    """None where ``ring`` holds at the scene's gap, else :func:`ring_rupture`.  At fixed volume the onset lies
+    past half the fold (where :func:`~phasefield.exact.unequal.antisymmetric_onset` starts looking), so a ring
+    closer than that holds without it (the onset takes seconds to find)."""
     sp = scene.spheres[ring.spheres[0]]
     gap = _gap(scene, *ring.spheres)
-    if gap < 0.5 * _fold(float(ring.volume), float(sp.contact_angle), float(sp.radius)):
+    if scene.volume is not None and gap < 0.5 * _fold(float(ring.volume), float(sp.contact_angle), float(sp.radius)):
         return None
     end = ring_rupture(scene, ring)
     return None if gap < end["gap"] else end
@@ -319,6 +370,8 @@ def _broken(scene, liquid: RingLiquid) -> tuple[list[Ring], list[Drop], list[dic
             rings.append(ring)
             continue
         broke.append({"spheres": [i, j], **end})
+        if scene.volume is None:
+            continue  # at a negative pressure the liquid of a broken ring leaves for the reservoir
         e = scene.centers[j] - scene.centers[i]
         e = e / np.linalg.norm(e)
         half = 0.5 * ring.volume if end["by"] == "fold" else None
@@ -333,6 +386,12 @@ def _solve_bodies(scene, rings, drops):
     for ring in rings:
         i, j = ring.spheres
         sp = scene.spheres[i]
+        if scene.volume is None:
+            br = _pressure_bridge(scene.pressure, _gap(scene, i, j), sp.contact_angle, sp.radius, scene.surface_tension)
+            if br is None:
+                raise _NotSeparate(f"ring {i}-{j}: no stable bridge at pressure {scene.pressure:g}")
+            bridges.append(br)
+            continue
         try:
             bridges.append(
                 bridge_fixed_volume(ring.volume, _gap(scene, i, j), sp.contact_angle, sp.radius, scene.surface_tension)
@@ -408,11 +467,13 @@ def exact_state(scene, liquid: RingLiquid, margin: float | None = None):
     docstring)."""
     t0 = time.perf_counter()
     margin = CONTACT_MARGIN * float(scene.radii.min()) if margin is None else margin
-    rings, drops, broke = _broken(scene, liquid)
     try:
+        rings, drops, broke = _broken(scene, liquid)
         rings, drops, bridges, sols, _ = _settle(scene, rings, drops, margin)
     except _NotSeparate:
         return None
+    if scene.volume is None:
+        rings = [Ring(r.spheres, float(b.volume)) for r, b in zip(rings, bridges)]
     n = len(scene.spheres)
     forces = np.zeros((n, 3))
     wetted = np.zeros(n)
@@ -476,7 +537,7 @@ def exact_state(scene, liquid: RingLiquid, margin: float | None = None):
         volume=float(
             sum(r.volume for r in rings) + sum(d.volume if d.volume is not None else d.max_volume / 2 for d in drops)
         ),
-        laplace_pressure=bodies[0]["laplace_pressure"] if bodies else None,
+        laplace_pressure=scene.pressure if scene.volume is None else bodies[0]["laplace_pressure"] if bodies else None,
         energy=float(sum(energies)) if known else None,
         spheres=[
             {"force": [float(v) for v in forces[s]], "wetted_area": float(wetted[s]) if known else None}
@@ -496,7 +557,10 @@ def seen_broken(scene, liquid: RingLiquid):
     more (``settings["stopped_at_rupture"]``, as a relaxation stopped where it saw one), its bodies the rings
     that hold and the drops, with the forces of the rings that hold; None where every ring holds.  A sweep's
     bisection needs no more of a trial past a rupture, also where what the rupture leaves is not known."""
-    rings, drops, broke = _broken(scene, liquid)
+    try:
+        rings, drops, broke = _broken(scene, liquid)
+    except _NotSeparate:
+        return None
     if not broke:
         return None
     n = len(scene.spheres)
@@ -513,8 +577,8 @@ def seen_broken(scene, liquid: RingLiquid):
         iterations=0,
         wall_time_s=0.0,
         mode=scene.mode,
-        volume=float(scene.volume),
-        laplace_pressure=None,
+        volume=float(sum(r.volume for r in liquid.rings)),
+        laplace_pressure=scene.pressure,
         energy=None,
         spheres=[{"force": [math.nan] * 3, "wetted_area": None} for _ in range(n)],
         clusters=bodies,
@@ -530,23 +594,26 @@ def seen_broken(scene, liquid: RingLiquid):
 
 def handover_check(grid_result, exact_result) -> dict:
     """A grid state and the exact state of the same liquid at the same place, compared: the largest force
-    difference over the spheres relative to the largest exact force, each ring's pressure and the energy
-    relative to the exact ones (signed, grid minus exact)."""
+    difference over the spheres relative to the largest exact force, each ring's pressure and volume (at fixed
+    volume the grid's by construction, at fixed pressure the exact bridge's) and the energy relative to the
+    exact ones (signed, grid minus exact)."""
     fg = np.array([s["force"] for s in grid_result.spheres], float)
     fe = np.array([s["force"] for s in exact_result.spheres], float)
     scale = float(np.linalg.norm(fe, axis=1).max())
-    pressures = {}
+    pressures, volumes = {}, {}
     for b in exact_result.clusters:
         if len(b["spheres"]) != 2:
             continue
         mine = [g for g in grid_result.clusters if g["spheres"] == b["spheres"]]
+        key = "-".join(map(str, b["spheres"]))
         if mine and mine[0].get("laplace_pressure") is not None:
-            pressures["-".join(map(str, b["spheres"]))] = (mine[0]["laplace_pressure"] - b["laplace_pressure"]) / abs(
-                b["laplace_pressure"]
-            )
+            pressures[key] = (mine[0]["laplace_pressure"] - b["laplace_pressure"]) / abs(b["laplace_pressure"])
+        if mine:
+            volumes[key] = (mine[0]["volume"] - b["volume"]) / b["volume"]
     return {
         "force": float(np.linalg.norm(fg - fe, axis=1).max() / scale) if scale > 0 else None,
         "laplace_pressure": pressures,
+        "volume": volumes,
         "energy": None
         if exact_result.energy is None
         else (grid_result.energy - exact_result.energy) / abs(exact_result.energy),
@@ -560,7 +627,10 @@ def rupture_displacement(scene_at, liquid: RingLiquid, pair, lo: float, hi: floa
     ring = next((r for r in liquid.rings if tuple(r.spheres) == tuple(pair)), None)
     if ring is None:
         return None
-    end = ring_rupture(scene_at(lo), ring)
+    try:
+        end = ring_rupture(scene_at(lo), ring)
+    except _NotSeparate:
+        return None
 
     def past(lam):
         return _gap(scene_at(lam), *ring.spheres) - end["gap"]
