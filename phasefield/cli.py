@@ -404,6 +404,11 @@ def _run_sweep(scene: Scene, out: Path, args: argparse.Namespace, render_path: P
                 render_path,
             ),
         )
+    if render_path is not None and result.last_state is None:
+        # sweep.exact_rings: the last state is the exact rings', which has no field on a grid
+        log.warning(
+            f"--render: the sweep's last state is solved exactly (sweep.exact_rings), not on a grid: {render_path} not drawn"
+        )
     if not args.quiet:
         print(format_sweep_summary(result.to_dict(), out))
     return status

@@ -59,3 +59,12 @@ def test_a_wetting_drop_is_a_film_over_the_whole_sphere():
 def test_a_drop_refuses_what_has_no_meaning(volume, angle):
     with pytest.raises(PhasefieldError):
         drop_on_sphere(volume, angle)
+
+
+@pytest.mark.parametrize("angle", [20.0, 60.0, 120.0])
+def test_the_drops_pressure_is_the_derivative_of_its_energy_in_its_volume(angle):
+    # an equilibrium of E - dp V: dE/dV = dp, with E from the areas (an identity of the equilibrium, not of
+    # the formulas: a wrong area or a wrong centre distance breaks it)
+    v, h = 0.05, 1e-6
+    de = (drop_on_sphere(v + h, angle).surface_energy - drop_on_sphere(v - h, angle).surface_energy) / (2 * h)
+    assert de == pytest.approx(drop_on_sphere(v, angle).laplace_pressure, rel=1e-6)

@@ -11,12 +11,14 @@ import numpy as np
 import pytest
 
 from phasefield import builders
+from phasefield.errors import ConfigError
 from phasefield.exact import bridge_fixed_pressure, bridge_fixed_volume, rupture_gap
 from phasefield.exact.drop import drop_on_sphere
 from phasefield.exact.unequal import antisymmetric_onset
 from phasefield.scene import Scene, Sphere
 from phasefield.studies import rings
 from phasefield.studies.rings import Drop, Ring, RingLiquid
+from phasefield.studies.sweep import run_sweep, sweep_csv
 
 
 def _pair(gap, angle=20.0, volume=0.05):
@@ -107,10 +109,18 @@ def test_a_drop_that_reaches_a_ring_on_its_sphere_drains_into_it():
     away = RingLiquid((ring,), (Drop(1, 0.02, (0.0, 0.0, 1.0), 0.02),))
     res = rings.exact_state(scene, away)
     assert sorted((b["spheres"], b["volume"]) for b in res.clusters) == [([0, 1], 0.03), ([1], 0.02)]
+    # a drop on a third sphere that reaches the ring would make a body over three spheres: not separate
+    c2 = scene.centers[2]
+    towards_ring = 0.5 * (c[0] + c[1]) - c2
+    on_third = RingLiquid(
+        (Ring((0, 1), 0.1),), (Drop(2, 0.15, tuple(towards_ring / np.linalg.norm(towards_ring)), 0.15),)
+    )
+    assert rings.exact_state(scene, on_third) is None
     # of unknown volume, a drop that could reach the ring ends the exact description
     assert rings.exact_state(scene, RingLiquid((ring,), (Drop(1, None, tuple(towards_0), 0.04),))) is None
 
 
+@pytest.mark.slow  # a fold and an antisymmetric onset (seconds)
 def test_the_rupture_of_a_ring_is_located_where_its_gap_reaches_the_fold():
     scene = _pair(0.2)
     unit = np.array([[0.0, 0.0, -0.5], [0.0, 0.0, 0.5]])
@@ -127,6 +137,7 @@ def test_only_plain_scenes_at_fixed_volume_are_described_exactly():
     assert rings.applies(builders.three_spheres(20.0, 0.05, pressure=1.0)) == "at a fixed pressure that is not negative"
 
 
+@pytest.mark.slow  # the end of the stable branch at that pressure, found once (seconds)
 def test_at_fixed_pressure_each_ring_holds_the_volume_of_the_stable_bridge_at_that_pressure():
     scene = builders.three_spheres(20.0, 0.05, pressure=-6.0)
     res = rings.exact_state(scene, RingLiquid(tuple(Ring(p, 0.05) for p in [(0, 1), (0, 2), (1, 2)])))
@@ -151,3 +162,45 @@ def test_at_fixed_pressure_a_ring_breaks_where_its_stable_bridge_ends_and_its_li
     assert res.settings["exact_rings"]["broke"] == [
         {"spheres": [0, 1], "gap": pytest.approx(end), "by": "pressure fold"}
     ]
+
+
+def test_exact_rings_refuse_a_scene_they_cannot_describe():
+    scene = builders.three_spheres(
+        20.0,
+        0.05,
+        pressure=1.0,
+        sweep={"move": [1, 2], "direction": "radial", "step": 0.1, "max_displacement": 0.2, "exact_rings": True},
+    )
+    with pytest.raises(ConfigError, match="sweep.exact_rings"):
+        run_sweep(scene)
+
+
+@pytest.mark.slow  # a coarse grid state, then exact states with their folds and onsets (about a minute)
+def test_a_sweep_of_separate_rings_takes_its_states_and_ruptures_from_the_exact_bridges():
+    sweep = {
+        "move": [1, 2],
+        "direction": "radial",
+        "step": 0.1,
+        "max_displacement": 1.0,
+        "stop_at_rupture": False,
+        "stop_when_apart": True,
+        "exact_rings": True,
+    }
+    scene = builders.three_spheres(
+        20.0, 0.05, volume=0.06, initial="rings", grid={"cells_per_meniscus": 8}, sweep=sweep
+    )
+    res = run_sweep(scene)
+    models = [s["model"] for s in res.steps]
+    assert models[0] == "grid" and set(models[1:]) == {"exact rings"}
+    start = {tuple(b["spheres"]): b["volume"] for b in res.steps[0]["bodies"]}
+    assert sorted(start) == [(0, 1), (0, 2), (1, 2)]
+    (check,) = res.settings["exact_rings"]["handovers"]
+    assert check["displacement"] == 0.0 and check["force"] < 0.03
+    # the moving pair's ring breaks first, at the exact fold of the volume it held; its drops stay apart
+    # from the other rings; then the two rings on sphere 0 at theirs
+    first, *rest = res.ruptures
+    assert first["by"] == "exact fold" and first["uncertainty"] == 0.0
+    assert first["gaps"]["1-2"] == pytest.approx(rupture_gap(start[(1, 2)], 20.0).gap, abs=1e-9)
+    assert rest and rest[-1]["gaps"]["0-1"] == pytest.approx(rupture_gap(start[(0, 1)], 20.0).gap, abs=1e-9)
+    assert not res.steps[-1]["bridges"] and res.rupture_by == "exact fold"
+    assert "None" not in sweep_csv(res)

@@ -57,6 +57,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..equilibrium import Result
+from ..errors import PhasefieldError
 from ..exact import BridgeNotResolvedError, NoBridgeError, bridge_fixed_pressure, bridge_fixed_volume, rupture_gap
 from ..exact.drop import drop_on_sphere
 from ..exact.unequal import _symmetric_jacobian_det, antisymmetric_onset
@@ -200,6 +201,8 @@ def _pressure_breaks_at(pressure: float, contact_angle: float, radius: float) ->
 
     def det(g):
         b = _pressure_bridge(pressure, g, contact_angle, radius)
+        if b is None:
+            raise _NotSeparate(f"no stable bridge at pressure {pressure:g} and gap {g:g}")
         return _symmetric_jacobian_det(b.volume / radius**3, g / radius, angle)
 
     gaps = np.linspace(0.5 * end, 0.998 * end, PRESSURE_ONSET_SAMPLES)
@@ -445,6 +448,8 @@ def _settle(scene, rings, drops, margin):
         if len(partners) > 1:
             raise _NotSeparate("a drop touches two bodies")
         if a < nr:
+            if drop.sphere not in rings[a].spheres:
+                raise _NotSeparate("a drop reaches a ring that does not wet its sphere (a body over three spheres)")
             # the drop drains into the ring
             rings = [Ring(r.spheres, r.volume + drop.volume) if k == a else r for k, r in enumerate(rings)]
             drops = [d for k, d in enumerate(drops) if k != b - nr]
@@ -470,7 +475,9 @@ def exact_state(scene, liquid: RingLiquid, margin: float | None = None):
     try:
         rings, drops, broke = _broken(scene, liquid)
         rings, drops, bridges, sols, _ = _settle(scene, rings, drops, margin)
-    except _NotSeparate:
+    except (_NotSeparate, PhasefieldError):
+        # not separate rings and drops, or an exact solution not found (a shooting that fails near a fold):
+        # either way the grid takes the state
         return None
     if scene.volume is None:
         rings = [Ring(r.spheres, float(b.volume)) for r, b in zip(rings, bridges)]
@@ -500,7 +507,9 @@ def exact_state(scene, liquid: RingLiquid, margin: float | None = None):
         )
         necks.append({"spheres": [i, j], "neck_radius": br.neck_radius})
     for d, sol in zip(drops, sols):
-        if sol is not None:
+        if sol is None:
+            wetted[d.sphere] = math.nan  # the sphere's wetted area is not known
+        else:
             wetted[d.sphere] += sol.wetted_area
         bodies.append(
             {
@@ -540,7 +549,10 @@ def exact_state(scene, liquid: RingLiquid, margin: float | None = None):
         laplace_pressure=scene.pressure if scene.volume is None else bodies[0]["laplace_pressure"] if bodies else None,
         energy=float(sum(energies)) if known else None,
         spheres=[
-            {"force": [float(v) for v in forces[s]], "wetted_area": float(wetted[s]) if known else None}
+            {
+                "force": [float(v) for v in forces[s]],
+                "wetted_area": float(wetted[s]) if math.isfinite(wetted[s]) else None,
+            }
             for s in range(n)
         ],
         clusters=bodies,
@@ -555,11 +567,12 @@ def exact_state(scene, liquid: RingLiquid, margin: float | None = None):
 def seen_broken(scene, liquid: RingLiquid):
     """Where a ring of ``liquid`` has broken at the scene's gaps: a result that shows the rupture and no
     more (``settings["stopped_at_rupture"]``, as a relaxation stopped where it saw one), its bodies the rings
-    that hold and the drops, with the forces of the rings that hold; None where every ring holds.  A sweep's
+    that hold and the drops (its forces, necks, pressure and energy not evaluated: NaN or None); None where
+    every ring holds.  A sweep's
     bisection needs no more of a trial past a rupture, also where what the rupture leaves is not known."""
     try:
         rings, drops, broke = _broken(scene, liquid)
-    except _NotSeparate:
+    except (_NotSeparate, PhasefieldError):
         return None
     if not broke:
         return None
@@ -629,7 +642,7 @@ def rupture_displacement(scene_at, liquid: RingLiquid, pair, lo: float, hi: floa
         return None
     try:
         end = ring_rupture(scene_at(lo), ring)
-    except _NotSeparate:
+    except (_NotSeparate, PhasefieldError):
         return None
 
     def past(lam):

@@ -401,8 +401,8 @@ def run_sweep(
     if sw.exact_rings and rings.applies(base) is not None:
         raise ConfigError(
             "sweep.exact_rings",
-            "the rings are solved exactly at fixed volume on the 3-D grid, without gravity, walls or "
-            f"contact-angle hysteresis: not {rings.applies(base)}",
+            "the rings are solved exactly on the 3-D grid at fixed volume or at a negative fixed pressure, without "
+            f"gravity, walls or contact-angle hysteresis: not {rings.applies(base)}",
         )
     # sweep.exact_rings (studies.rings): whether the way out may take exact states, the last state relaxed on
     # the grid with its displacement (where the grid takes over again from an exact state), and the comparisons
@@ -410,6 +410,7 @@ def run_sweep(
     exact_on = [sw.exact_rings]
     anchor: list = [None, 0.0]
     handovers: list[dict] = []
+    checked: set[int] = set()  # the grid states already compared with their exact twins
 
     def exact_solve(sc, lam, previous, lam_from, stop_on_rupture):
         """The exact state at ``lam`` of the rings of ``previous`` (or, with ``stop_on_rupture``, a look at a
@@ -420,17 +421,22 @@ def run_sweep(
         res = rings.exact_state(sc, liquid)
         if res is None and stop_on_rupture:
             return rings.seen_broken(sc, liquid)
-        if res is not None and "exact_rings" not in previous.settings:
-            # the exact description takes over: compare it with the grid state it takes over from
-            same = rings.exact_state(base.moved(unit * lam_from), liquid)
-            if same is not None:
-                check = {"displacement": float(lam_from), **rings.handover_check(previous, same)}
-                handovers.append(check)
-                if check["force"] is not None and check["force"] > rings.HANDOVER_FORCE_TOLERANCE:
-                    warnings.append(
-                        f"at displacement {lam_from:.6g} the grid's rings differ from the exact ones by "
-                        f"{100 * check['force']:.1f}% in force: refine the grid"
-                    )
+        if res is not None and previous.state is not None:
+            # the exact description takes over from this grid state: where the grid takes over again, it starts
+            # from it; and it is compared with the exact state at the same place (once per grid state, and
+            # only where that exact state still holds every ring)
+            anchor[:] = [previous, lam_from]
+            if id(previous) not in checked:
+                checked.add(id(previous))
+                same = rings.exact_state(base.moved(unit * lam_from), liquid)
+                if same is not None and not same.settings["exact_rings"]["broke"]:
+                    check = {"displacement": float(lam_from), **rings.handover_check(previous, same)}
+                    handovers.append(check)
+                    if check["force"] is not None and check["force"] > rings.HANDOVER_FORCE_TOLERANCE:
+                        warnings.append(
+                            f"at displacement {lam_from:.6g} the grid's rings differ from the exact ones by "
+                            f"{100 * check['force']:.1f}% in force: refine the grid"
+                        )
         return res
 
     def solve(lam, previous=None, lam_from=0.0, stop_on_rupture=False):
@@ -441,7 +447,12 @@ def run_sweep(
             if res is not None:
                 return sc, res
             if previous.state is None:
-                previous, lam_from = anchor  # the grid takes over again from its last state, carried
+                # the grid takes over again from the state the exact description took over from, carried
+                warnings.append(
+                    f"the liquid at displacement {lam:.6g} is not in separate rings and drops any more: relaxed on "
+                    f"the grid from its state at displacement {anchor[1]:.6g}"
+                )
+                previous, lam_from = anchor
         ws = None if previous is None else (previous.state, unit * (lam - lam_from))
         if sc.hysteresis:
             res = _hysteresis_solve(sc, sw, ws, previous, stop_on_rupture)
@@ -451,7 +462,6 @@ def run_sweep(
         if _stopped(res):
             return sc, res  # a first look past a rupture, relaxed again later: not a state to keep
         written[1] = res
-        anchor[:] = [res, lam]
         if sw.stability_test and res.stability is not None and res.stability["stable"] and res.bridges:
             stable_lowest[float(lam)] = float(res.stability["lowest_eigenvalue"])
         if snapshot_path is not None and time.perf_counter() - written[0] >= SNAPSHOT_INTERVAL_S:
@@ -473,8 +483,9 @@ def run_sweep(
             lines = (rec.get("hysteresis") or {}).get("contact_lines")
             if lines:
                 ev = " ".join(x for x in [f"lines={','.join(str(x) for x in lines)}", ev] if x)
+            dp = "n/a" if res.laplace_pressure is None else f"{res.laplace_pressure:.6g}"
             log.info(
-                f"{kind:10s} {rec['step']:4d}  displacement={lam:.6g}  dp={res.laplace_pressure:.6g}  "
+                f"{kind:10s} {rec['step']:4d}  displacement={lam:.6g}  dp={dp}  "
                 f"|F|={' '.join(f'{x:.5g}' for x in f)}  bodies={len(res.clusters)}  "
                 f"its={res.iterations}  {res.wall_time_s:.1f}s  {ev}"
             )
@@ -527,8 +538,9 @@ def run_sweep(
             hi, res_hi, rec_hi = before
         return lo, hi, res_lo, res_hi, rec_hi
 
-    def located(lo, hi, evs, res_lo=None, res_hi=None):
-        """The record of a rupture in [lo, hi] with its events ``evs`` (``ruptures`` of the result)."""
+    def located(lo, hi, evs, res_lo=None, res_hi=None, exact_from=None):
+        """The record of a rupture in [lo, hi] with its events ``evs`` (``ruptures`` of the result); ``exact_from``
+        (without a bisection) the state at ``lo``, whose exact rings locate their own rupture."""
         lam, unc = 0.5 * (lo + hi), 0.5 * (hi - lo)
         root = eigenvalue_root(stable_lowest, lo, hi) if res_hi is not None else None
         if root is not None and any(e["what"] == "bridge unstable" for e in evs):
@@ -536,8 +548,9 @@ def run_sweep(
             # within the bracket
             lam, unc = root, max(root - lo, hi - root)
         by = "instability" if any(e["what"] == "bridge unstable" for e in evs) else "topology"
-        exact_end = any(r is not None and "exact_rings" in r.settings for r in (res_lo, res_hi))
-        liquid = rings.liquid_of(res_lo, base) if exact_end and res_lo is not None else None
+        start = res_lo if res_lo is not None else exact_from
+        exact_end = any(r is not None and "exact_rings" in r.settings for r in (start, res_hi))
+        liquid = rings.liquid_of(start, base) if exact_end and start is not None else None
         lost = [tuple(e["spheres"]) for e in evs if e["what"] == "bridge lost"]
         if liquid is not None and len(lost) >= 1:
             # a ring described exactly breaks at a known gap: where the bracket reaches it (to round-off)
@@ -595,7 +608,8 @@ def run_sweep(
             evs = events_between(res_hi, res)
             lo, res_lo = hi, res_hi
         if _is_rupture(_new_ruptures(evs, ruptures)):
-            located(lo, lam, [e for e in _new_ruptures(evs, ruptures) if e["type"] == "rupture"])
+            exact_from = res_lo if "exact_rings" in res.settings or "exact_rings" in res_lo.settings else None
+            located(lo, lam, [e for e in _new_ruptures(evs, ruptures) if e["type"] == "rupture"], exact_from=exact_from)
         record("step", lam, sc, res, evs)
         lam_prev, res_prev = lam, res
         if ruptures and sw.stop_at_rupture:
@@ -654,7 +668,8 @@ def run_sweep(
         last_state=res_prev.state,
         rupture_extrapolation=extrapolation,
         rupture_bracket=bracket,
-        rupture_by=rupture_cause(events),
+        # a ring described exactly breaks at its fold or onset: "exact fold", "exact antisymmetric onset", ...
+        rupture_by=first["by"] if first is not None and first["by"].startswith("exact") else rupture_cause(events),
         companion=companion,
         ruptures=ruptures,
         coalescences=coalescences,
@@ -832,9 +847,9 @@ def sweep_csv(result: SweepResult) -> str:
             + [repr(v) for f in r["forces"] for v in f]
             + [repr(v) for f in r.get("wall_forces", ()) for v in f]
             + [
-                repr(r["laplace_pressure"]),
-                repr(r["volume"]),
-                repr(r["energy"]),
+                _number_cell(r["laplace_pressure"]),
+                _number_cell(r["volume"]),
+                _number_cell(r["energy"]),
                 len(r["bodies"]),
                 bodies,
                 evs,
@@ -846,6 +861,11 @@ def sweep_csv(result: SweepResult) -> str:
             + (_pinning_cells(r.get("hysteresis"), n) if pinning else [])
         )
     return buf.getvalue()
+
+
+def _number_cell(value) -> str:
+    """A number as sweep.csv writes it (round-trip), empty where it is not known (None)."""
+    return "" if value is None else repr(value)
 
 
 def _pinning_cells(record: dict | None, n: int) -> list[str]:
