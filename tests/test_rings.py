@@ -120,6 +120,20 @@ def test_a_drop_that_reaches_a_ring_on_its_sphere_drains_into_it():
     assert rings.exact_state(scene, RingLiquid((ring,), (Drop(1, None, tuple(towards_0), 0.04),))) is None
 
 
+def test_drops_of_unknown_volume_that_meet_on_their_sphere_merge_into_one():
+    # what two rings broken at their onset leave on the sphere they shared: the forces stay exact
+    scene = builders.two_spheres(40.0, 2.0, volume=0.2, grid={"axisymmetric": False})
+    a, b = math.radians(20.0), math.radians(-20.0)
+    drops = tuple(Drop(0, None, (math.sin(t), 0.0, math.cos(t)), 0.1) for t in (a, b))
+    res = rings.exact_state(scene, RingLiquid((), drops))
+    assert [(c["spheres"], c["volume"]) for c in res.clusters] == [([0], None)]
+    assert res.settings["exact_rings"]["liquid"]["drops"][0]["max_volume"] == pytest.approx(0.2)
+    assert np.allclose([s["force"] for s in res.spheres], 0.0) and res.volume == 0.2
+    # far apart on the sphere they stay two
+    apart = tuple(Drop(0, None, (math.sin(t), 0.0, math.cos(t)), 0.1) for t in (2 * a, 2 * b))
+    assert len(rings.exact_state(scene, RingLiquid((), apart)).clusters) == 2
+
+
 @pytest.mark.slow  # a fold and an antisymmetric onset (seconds)
 def test_the_rupture_of_a_ring_is_located_where_its_gap_reaches_the_fold():
     scene = _pair(0.2)

@@ -83,8 +83,9 @@ class Ring:
 
 @dataclass(frozen=True)
 class Drop:
-    """A drop on sphere ``sphere``: its ``volume`` (None where unknown, then at most ``max_volume``) and the
-    unit vector from the sphere's centre to the middle of its wetted cap (``direction``)."""
+    """A drop on sphere ``sphere``: its ``volume`` (None where unknown), the most it may hold (``max_volume``:
+    its volume where known) and the unit vector from the sphere's centre to the middle of its wetted cap
+    (``direction``)."""
 
     sphere: int
     volume: float | None
@@ -378,8 +379,9 @@ def _broken(scene, liquid: RingLiquid) -> tuple[list[Ring], list[Drop], list[dic
         e = scene.centers[j] - scene.centers[i]
         e = e / np.linalg.norm(e)
         half = 0.5 * ring.volume if end["by"] == "fold" else None
-        drops.append(Drop(i, half, tuple(e), ring.volume))
-        drops.append(Drop(j, half, tuple(-e), ring.volume))
+        most = ring.volume if half is None else half
+        drops.append(Drop(i, half, tuple(e), most))
+        drops.append(Drop(j, half, tuple(-e), most))
     return rings, drops, broke
 
 
@@ -442,12 +444,12 @@ def _settle(scene, rings, drops, margin):
         if b < nr:
             raise _NotSeparate(f"rings {rings[a].spheres} and {rings[b].spheres} touch")
         drop = drops[b - nr]
-        if drop.volume is None or (a >= nr and drops[a - nr].volume is None):
-            raise _NotSeparate("a drop of unknown volume could touch another body")
         partners = [x for x, y in touching if y == b] + [y for x, y in touching if x == b]
         if len(partners) > 1:
             raise _NotSeparate("a drop touches two bodies")
         if a < nr:
+            if drop.volume is None:
+                raise _NotSeparate("a drop of unknown volume could reach a ring")
             if drop.sphere not in rings[a].spheres:
                 raise _NotSeparate("a drop reaches a ring that does not wet its sphere (a body over three spheres)")
             # the drop drains into the ring
@@ -457,10 +459,11 @@ def _settle(scene, rings, drops, margin):
         other = drops[a - nr]
         if other.sphere != drop.sphere:
             raise _NotSeparate("drops on two spheres touch (a bridge would form)")
-        w = np.asarray(other.direction) * other.volume + np.asarray(drop.direction) * drop.volume
-        merged = Drop(
-            drop.sphere, other.volume + drop.volume, tuple(w / np.linalg.norm(w)), other.max_volume + drop.max_volume
-        )
+        # two drops on one sphere merge, centred between them (weighted by what they hold, or may hold); of
+        # unknown volume if either is
+        w = np.asarray(other.direction) * other.max_volume + np.asarray(drop.direction) * drop.max_volume
+        volume = None if other.volume is None or drop.volume is None else other.volume + drop.volume
+        merged = Drop(drop.sphere, volume, tuple(w / np.linalg.norm(w)), other.max_volume + drop.max_volume)
         drops = [d for k, d in enumerate(drops) if k not in (a - nr, b - nr)] + [merged]
     raise _NotSeparate("the drops did not settle")
 
@@ -543,9 +546,8 @@ def exact_state(scene, liquid: RingLiquid, margin: float | None = None):
         iterations=0,
         wall_time_s=elapsed,
         mode=scene.mode,
-        volume=float(
-            sum(r.volume for r in rings) + sum(d.volume if d.volume is not None else d.max_volume / 2 for d in drops)
-        ),
+        # at fixed volume the total is the scene's (each body keeps its own); at fixed pressure the rings'
+        volume=float(scene.volume) if scene.volume is not None else float(sum(r.volume for r in rings)),
         laplace_pressure=scene.pressure if scene.volume is None else bodies[0]["laplace_pressure"] if bodies else None,
         energy=float(sum(energies)) if known else None,
         spheres=[
@@ -590,7 +592,7 @@ def seen_broken(scene, liquid: RingLiquid):
         iterations=0,
         wall_time_s=0.0,
         mode=scene.mode,
-        volume=float(sum(r.volume for r in liquid.rings)),
+        volume=float(scene.volume) if scene.volume is not None else float(sum(r.volume for r in rings)),
         laplace_pressure=scene.pressure,
         energy=None,
         spheres=[{"force": [math.nan] * 3, "wetted_area": None} for _ in range(n)],
