@@ -7,9 +7,13 @@
 # then:      python examples/funicular_study.py --study runs/funicular_study   (figures, fitted rupture criterion)
 # Resumable: the same command on the same folder runs only the points not yet finished.
 
+#
+# The points run in the order of this product, the first key slowest: the motion of the figures first, and the
+# complete wetting of 0 degrees (whose films make the largest boxes) last.
+
 scene: funicular_trimer.yaml
 vary:
-  spheres.*.contact_angle: [0, 20, 40]
+  sweep.move: [[1, 2], [0, 1, 2]]
+  spheres.*.contact_angle: [20, 40, 0]
   liquid.volume: [0.1, 0.2, 0.3]
   liquid.initial: [funicular, rings]
-  sweep.move: [[1, 2], [0, 1, 2]]
