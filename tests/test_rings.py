@@ -26,9 +26,9 @@ def _pair(gap, angle=20.0, volume=0.05):
 
 
 def test_a_ring_pulls_its_spheres_together_with_the_exact_bridge_force():
-    scene = _pair(0.2)
+    scene = _pair(0.08)
     res = rings.exact_state(scene, RingLiquid((Ring((0, 1), 0.05),)))
-    br = bridge_fixed_volume(0.05, 0.2, 20.0)
+    br = bridge_fixed_volume(0.05, 0.08, 20.0)
     f = np.array([s["force"] for s in res.spheres])
     axis = scene.centers[1] - scene.centers[0]
     axis /= np.linalg.norm(axis)
@@ -218,3 +218,11 @@ def test_a_sweep_of_separate_rings_takes_its_states_and_ruptures_from_the_exact_
     assert rest and rest[-1]["gaps"]["0-1"] == pytest.approx(rupture_gap(start[(0, 1)], 20.0).gap, abs=1e-9)
     assert not res.steps[-1]["bridges"] and res.rupture_by == "exact fold"
     assert "None" not in sweep_csv(res)
+
+
+@pytest.mark.slow  # 35 folds (a second each)
+def test_the_fold_lies_beyond_the_cube_root_of_the_volume():
+    # what lets a ring well inside its fold hold without finding it (rings.FOLD_LOWER_FRACTION)
+    for volume in [1e-3, 1e-2, 0.05, 0.1, 0.2, 0.3, 0.5]:
+        for angle in [0.0, 20.0, 40.0, 60.0, 80.0]:
+            assert rupture_gap(volume, angle).gap > volume ** (1 / 3)

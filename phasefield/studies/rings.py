@@ -69,6 +69,8 @@ CONTACT_MARGIN = 1e-3
 ONSET_MIN_ANGLE = 1.0
 #: points along a ring's meridian and around its axis where its surface is sampled for contact
 MERIDIAN_SAMPLES, AZIMUTH_SAMPLES = 96, 72
+#: a ring whose gap is below this fraction of (V/R^3)^(1/3) R is far inside half its fold (:func:`_holds`)
+FOLD_LOWER_FRACTION = 0.25
 #: a hand-over whose grid state differs from the exact one by more than this in force is reported
 HANDOVER_FORCE_TOLERANCE = 0.05
 
@@ -230,8 +232,13 @@ def _holds(scene, ring: Ring) -> dict | None:
     closer than that holds without it (the onset takes seconds to find)."""
     sp = scene.spheres[ring.spheres[0]]
     gap = _gap(scene, *ring.spheres)
-    if scene.volume is not None and gap < 0.5 * _fold(float(ring.volume), float(sp.contact_angle), float(sp.radius)):
-        return None
+    if scene.volume is not None:
+        # the fold lies beyond (V/R^3)^(1/3) R at every angle below 90 degrees (tests/test_rings.py checks it from
+        # V = 0.001 to 0.5): a ring closer than a quarter of that holds without finding its fold (a second)
+        if gap < FOLD_LOWER_FRACTION * sp.radius * (ring.volume / sp.radius**3) ** (1.0 / 3.0):
+            return None
+        if gap < 0.5 * _fold(float(ring.volume), float(sp.contact_angle), float(sp.radius)):
+            return None
     end = ring_rupture(scene, ring)
     return None if gap < end["gap"] else end
 
