@@ -230,6 +230,10 @@ def write_ruptures(points, out: Path) -> list[str]:
             continue
         first, last = rup[0], rup[-1]
         pair = last["pairs"][0] if last["pairs"] else None
+        start = min(pt["steps"], key=lambda r: r["displacement"])
+        # what the start relaxed into: one funicular body over the three, or rings (a funicular start at a small
+        # volume drains into rings, a rings start at a large one merges into the body)
+        held = "funicular" if any(len(b["spheres"]) >= 3 for b in start["bodies"]) else "rings"
         ring = last["body_volume"]
         theta = float(v[ANGLE])
         rows.append(
@@ -237,6 +241,7 @@ def write_ruptures(points, out: Path) -> list[str]:
                 "contact_angle": theta,
                 "volume": float(v[VOLUME]),
                 "initial": v[INITIAL],
+                "start_state": held,
                 "first_displacement": first["displacement"],
                 "first_gap_1-2": first["gaps"]["1-2"],
                 "first_events": "; ".join(e.get("what", e["type"]) + str(e.get("spheres")) for e in first["events"]),
@@ -253,7 +258,8 @@ def write_ruptures(points, out: Path) -> list[str]:
     rows.sort(key=lambda r: (r["initial"], r["contact_angle"], r["volume"]))
     _write_csv(out / "ruptures.csv", rows)
     lines = []
-    funicular = [r for r in rows if r["initial"] == "funicular"]
+    # the funicular body's ruptures: the sweeps whose start is one body over the three spheres
+    funicular = [r for r in rows if r["initial"] == "funicular" and r["start_state"] == "funicular"]
     for which, key in (("first rupture (gap 1-2)", "first_gap_1-2"), ("last rupture (gap 0-1)", "last_gap")):
         data = [r for r in funicular if r[key] is not None]
         if len({r["contact_angle"] for r in data}) < 2 or len({r["volume"] for r in data}) < 2 or len(data) < 4:
@@ -331,7 +337,8 @@ def _plot_ruptures(rows, out: Path):
     vv = np.linspace(0.05, max(r["volume"] for r in rows) * 1.1, 50)
     for theta in thetas:
         sel = sorted(
-            (r for r in rows if r["contact_angle"] == theta and r["initial"] == "funicular"), key=lambda r: r["volume"]
+            (r for r in rows if r["contact_angle"] == theta and r["start_state"] == "funicular"),
+            key=lambda r: r["volume"],
         )
         c = colours[theta]
         for key, marker, which in (("first_gap_1-2", "o-", "first (gap 1-2)"), ("last_gap", "s-", "last (gap 0-1)")):
@@ -341,7 +348,7 @@ def _plot_ruptures(rows, out: Path):
         ax.plot(vv, [lian_gap(v / 3.0, theta) for v in vv], ":", color=c, lw=0.8)
     ax.set_xlabel("V / R³ (total)")
     ax.set_ylabel("gap at rupture / R")
-    ax.set_title("funicular start, spheres 1 and 2 pulled; dotted: Lian's law for a ring of V/3")
+    ax.set_title("funicular body at the start, spheres 1 and 2 pulled; dotted: Lian's law for a ring of V/3")
     ax.legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(out / "ruptures.png", dpi=120)
