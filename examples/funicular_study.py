@@ -348,7 +348,7 @@ def _plot_ruptures(rows, out: Path):
         ax.plot(vv, [lian_gap(v / 3.0, theta) for v in vv], ":", color=c, lw=0.8)
     ax.set_xlabel("V / R³ (total)")
     ax.set_ylabel("gap at rupture / R")
-    ax.set_title("funicular body at the start, spheres 1 and 2 pulled; dotted: Lian's law for a ring of V/3")
+    ax.set_title("one body at the start, spheres 1 and 2 pulled\ndotted: Lian's law for a ring of V/3", fontsize=9)
     ax.legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(out / "ruptures.png", dpi=120)

@@ -433,7 +433,9 @@ def _cell(value) -> str:
 
 
 def _morphology(bodies) -> str:
-    return " ".join(f"{b.get('morphology', '')}[{solids_label(solid_ids(b))}]" for b in bodies)
+    """The bodies of a state as one label each, sorted: the same bodies give the same text, whatever order the
+    state lists them in (the grid lists them by volume, which round-off can reorder)."""
+    return " ".join(sorted(f"{b.get('morphology', '')}[{solids_label(solid_ids(b))}]" for b in bodies))
 
 
 def _state_rows(p: StudyPoint, kind: str, data: dict) -> list[dict]:

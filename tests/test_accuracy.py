@@ -199,6 +199,7 @@ def test_accurate_extrapolates_to_a_third_of_a_percent(monkeypatch):
     assert r.volume == pytest.approx(0.01, rel=1e-10)
 
 
+@pytest.mark.slow  # a second or more: the default tier keeps to its budget
 def test_accurate_on_the_axisymmetric_grid_refines_the_lattice():
     """On the (r, z) grid ``accurate`` puts 3 cells across an interface of 160 cells per meniscus
     (companion 80) and does not extrapolate.  theta 30, V 0.1, gap 0.1 missed 0.5% in pressure at 80

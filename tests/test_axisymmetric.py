@@ -587,6 +587,7 @@ def testeigenvalue_root_is_the_secant_zero_inside_the_bracket():
     assert eigenvalue_root({}, 0.28, 0.30) is None
 
 
+@pytest.mark.slow  # a second or more: the default tier keeps to its budget
 def test_lowest_eigenvalue_is_that_of_the_dense_constrained_hessian():
     """Both stability tests against LAPACK on the dense constrained Hessian of the same (r, z) bridge
     (built column by column from central differences of the exact gradient, in the solver's metric,

@@ -34,6 +34,7 @@ def test_a_plate_is_the_limit_of_a_large_sphere():
     assert errors[0] < 0.006 and 7 < errors[0] / errors[1] < 13
 
 
+@pytest.mark.slow  # a second or more: the default tier keeps to its budget
 def test_a_more_wettable_plate_pulls_harder():
     forces = [bridge_sphere_plate(0.05, 0.1, 30.0, tp).force for tp in (10.0, 60.0, 120.0)]
     assert all(a > b for a, b in zip(forces, forces[1:]))

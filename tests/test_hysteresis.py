@@ -54,6 +54,7 @@ def loop(step, maximum, grid=None):
     return run_sweep(load_scene(config(sweep=sweep, grid=grid)))
 
 
+@pytest.mark.slow  # a second or more: the default tier keeps to its budget
 def test_a_pull_off_and_return_follows_the_exact_path():
     res = loop(0.02, 0.06)
     gaps = [GAP + r["displacement"] for r in res.steps]

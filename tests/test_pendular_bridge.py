@@ -121,6 +121,7 @@ def test_symmetry_reduction_gives_the_full_box_answer():
     assert sym.laplace_pressure == pytest.approx(full.laplace_pressure, rel=0.01)
 
 
+@pytest.mark.slow  # a second or more: the default tier keeps to its budget
 def test_cahn_hilliard_reaches_the_same_equilibrium():
     lb = simulate(two_spheres(30.0, 0.1, volume=0.05, resolution=10.0))
     ch = simulate(two_spheres(30.0, 0.1, volume=0.05, resolution=10.0, method="cahn-hilliard"))

@@ -209,3 +209,12 @@ def test_a_study_survives_a_killed_worker_and_resumes(tmp_path):
     finally:
         client.close()
         cluster.close()
+
+
+def test_a_states_morphology_does_not_depend_on_the_order_of_its_bodies():
+    from phasefield.study import _morphology
+
+    rings = [{"morphology": "pendular ring", "spheres": p} for p in ([0, 2], [0, 1], [1, 2])]
+    assert (
+        _morphology(rings) == _morphology(rings[::-1]) == ("pendular ring[0,1] pendular ring[0,2] pendular ring[1,2]")
+    )

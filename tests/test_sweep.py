@@ -219,6 +219,7 @@ def _two_droplets(h=0.04, radii=(0.3, 0.45)):
     return scene, g, phi, model
 
 
+@pytest.mark.slow  # a second or more: the default tier keeps to its budget
 def test_each_body_keeps_its_volume_and_gets_its_own_pressure():
     """Two free droplets with one volume constraint each: the volumes stay put to round-off and each
     pressure is its own Laplace pressure 2 sigma / r, the smaller drop's higher (with a single shared
