@@ -139,6 +139,7 @@ def relax_scene(
     stop_on_rupture: bool = False,
     pinned: dict | None = None,
     checkpoint_every: float | None = None,
+    initial=None,
 ) -> Result:
     """Relax ``scene`` to equilibrium and measure it.
 
@@ -156,7 +157,9 @@ def relax_scene(
     spheres as well: their contact lines pinned.  The result is then the free equilibrium at the lines'
     apparent angles (:meth:`~phasefield.solvers.constraints.WettedAreas.apparent_scene`: ``state.scene``
     holds them, and ``settings["pinned_lines"]`` the multipliers), and the (r, z) stability test keeps the
-    areas fixed too.
+    areas fixed too.  ``initial`` (an :class:`~phasefield.initial.InitialLiquid`) is the liquid a fresh 3-D
+    start begins from instead of the scene's ``liquid.initial`` (a sweep's rings, each of its own volume:
+    :func:`phasefield.grid.rings_liquid`).
     """
     t_start = time.perf_counter()
     if scene.accuracy is not None:
@@ -214,7 +217,7 @@ def relax_scene(
     coarse = None
     liquid = None  # the initial liquid of a fresh start (phasefield.initial)
     if restart is None and warm_start is None:
-        liquid = gridmod.initial_liquid(scene)
+        liquid = gridmod.initial_liquid(scene) if initial is None else initial
         region = gridmod.liquid_region_sample(scene, liquid, n=96)
         g = _initial_grid(scene, h, eps, mirrors, liquid, region)
         if method == "lbfgs" and scene.solver.coarse_start:

@@ -381,11 +381,20 @@ def initial_liquid(scene) -> InitialLiquid:
             return make(_reach_by_volume(lambda t: sampled_volume(scene, make(t)), scene.volume, min_gap, rmin))
 
         return initial_mod.funicular(scene, reach_of, pairs)
-    lenses = []
     shares = initial_mod.ring_shares(scene, pairs) if scene.volume is not None else None
+    return rings_liquid(scene, pairs, shares)
+
+
+def rings_liquid(scene, pairs, volumes=None) -> InitialLiquid:
+    """The initial liquid of a ``rings`` start: a lens on each pair (i, j) of ``pairs``, its reach chosen
+    to hold its own volume of ``volumes`` (by bisection on a sample lattice; each ring then keeps it at
+    fixed volume), or, at fixed pressure (``volumes`` None), by the fixed-pressure rule."""
+    gaps = geometry.solid_gaps(scene)
+    rmin = float(scene.radii.min())
+    lenses = []
     for k, (i, j) in enumerate(pairs):
         gap = max(gaps[(i, j)], 0.0)
-        if shares is None:
+        if volumes is None:
             t = _pressure_reach(scene, gap)
         else:
 
@@ -393,9 +402,13 @@ def initial_liquid(scene) -> InitialLiquid:
                 return sampled_volume(scene, InitialLiquid(lenses=((i, j, t),)))
 
             label = initial_mod.pair_label(scene, i, j)
-            t = _reach_by_volume(ring_volume, shares[k], gap, rmin, what=f"the volume of ring {label}")
+            t = _reach_by_volume(ring_volume, volumes[k], gap, rmin, what=f"the volume of ring {label}")
         lenses.append((i, j, float(t)))
-    return InitialLiquid(lenses=tuple(lenses), morphology="rings", ring_volumes=shares)
+    return InitialLiquid(
+        lenses=tuple(lenses),
+        morphology="rings",
+        ring_volumes=None if volumes is None else tuple(float(v) for v in volumes),
+    )
 
 
 #: float64 grid-sized arrays a relaxation holds besides the L-BFGS history (counted in

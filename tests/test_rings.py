@@ -55,6 +55,53 @@ def test_two_rings_on_a_sphere_are_separate_until_their_wetted_caps_meet(volume)
         assert f == pytest.approx(math.sqrt(3) * bridge_fixed_volume(volume, 0.05, 20.0).force, rel=1e-9)
 
 
+@pytest.mark.slow  # two folds (a second each)
+def test_at_complete_wetting_the_rings_on_a_shared_sphere_meet_just_before_their_fold():
+    # two rings of 0.1 on sphere 0 of the trimer whose spheres 1 and 2 are pulled away: at 0 degrees their
+    # filling angles reach half the angle between their axes just before the fold, at 10 degrees not
+    trimer = builders.three_spheres(0.0, 0.05, volume=0.2)
+    c = trimer.centers
+    unit = (c - c.mean(axis=0)) / np.linalg.norm(c - c.mean(axis=0), axis=1)[:, None]
+    liquid = RingLiquid((Ring((0, 1), 0.1), Ring((0, 2), 0.1)))
+    for angle, meet in [(0.0, True), (10.0, False)]:
+        fold = rupture_gap(0.1, angle).gap
+
+        def at(gap, angle=angle):
+            # spheres 1 and 2 moved radially until the gap 0-1 is ``gap``
+            from scipy.optimize import brentq
+
+            def gap_of(lam):
+                return np.linalg.norm(c[1] + lam * unit[1] - c[0]) - 2.0 - gap
+
+            lam = brentq(gap_of, 0.0, 2.0)
+            moved = c.copy()
+            moved[1:] += lam * unit[1:]
+            return Scene(spheres=[Sphere(tuple(x), 1.0, angle) for x in moved], volume=0.2)
+
+        scene = at(0.999 * fold)
+        e1, e2 = (scene.centers[k] - scene.centers[0] for k in (1, 2))
+        between = math.degrees(math.acos(e1 @ e2 / np.linalg.norm(e1) / np.linalg.norm(e2)))
+        beta = bridge_fixed_volume(0.1, 0.999 * fold, angle).half_filling_angle
+        assert (2 * beta > between) == meet
+        why = rings.why_not_exact(scene, liquid)
+        assert (why == "rings 0-1 and 0-2 touch: their wetted caps meet on sphere 0") == meet
+        assert meet or why is None
+        # well inside the fold they are separate at either angle
+        assert rings.why_not_exact(at(0.95 * fold), liquid) is None
+
+
+def test_the_grid_takes_over_from_the_rings_where_they_are_each_with_its_own_volume():
+    scene = builders.three_spheres(20.0, 0.05, volume=0.08)
+    fresh, start = rings.grid_start(scene, RingLiquid((Ring((0, 1), 0.03), Ring((0, 2), 0.05))))
+    assert fresh.initial_morphology == "rings" and fresh.ring_volumes == (0.03, 0.05)
+    assert start.morphology == "rings" and start.pairs() == [(0, 1), (0, 2)]
+    assert start.ring_volumes == (0.03, 0.05)
+    assert start.lenses[0][2] < start.lenses[1][2]  # the larger ring reaches further
+    # drops are not placed by a fresh start: the grid then carries its own last state
+    drop = Drop(2, 0.01, (0.0, 0.0, 1.0), 0.01)
+    assert rings.grid_start(scene, RingLiquid((Ring((0, 1), 0.07),), (drop,))) is None
+
+
 @pytest.mark.parametrize("clearance", [-0.01, 0.01])
 def test_a_ring_that_reaches_a_third_sphere_is_not_separate(clearance):
     br = bridge_fixed_volume(0.05, 0.2, 20.0)

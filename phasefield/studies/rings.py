@@ -51,11 +51,12 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import brentq
 
+from .. import grid as gridmod
 from ..equilibrium import Result
 from ..errors import PhasefieldError
 from ..exact import BridgeNotResolvedError, NoBridgeError, bridge_fixed_pressure, bridge_fixed_volume, rupture_gap
@@ -333,14 +334,21 @@ class _NotSeparate(Exception):
     """The liquid is not in separate rings and drops (the exact description does not hold)."""
 
 
-def _in_contact(scene, a, b, margin) -> bool:
-    """Whether the shapes ``a`` and ``b`` touch: caps that meet on a shared sphere, or a free surface in
-    the other's liquid."""
-    for s in set(a.caps) & set(b.caps):
+def _contact(scene, a, b, margin) -> str | None:
+    """How the shapes ``a`` and ``b`` touch (a phrase), or None where they do not: caps that meet on a
+    shared sphere, or a free surface in the other's liquid."""
+    for s in sorted(set(a.caps) & set(b.caps)):
         (ea, ba), (eb, bb) = a.caps[s], b.caps[s]
         if math.acos(float(np.clip(ea @ eb, -1, 1))) < ba + bb + margin / scene.spheres[s].radius:
-            return True
-    return bool(np.any(b.holds(a.surface(), margin)) or np.any(a.holds(b.surface(), margin)))
+            return f"their wetted caps meet on sphere {s}"
+    if np.any(b.holds(a.surface(), margin)) or np.any(a.holds(b.surface(), margin)):
+        return "a free surface reaches the other's liquid"
+    return None
+
+
+def _in_contact(scene, a, b, margin) -> bool:
+    """Whether the shapes ``a`` and ``b`` touch (:func:`_contact`)."""
+    return _contact(scene, a, b, margin) is not None
 
 
 def _touches_a_sphere(scene, shape, margin) -> bool:
@@ -449,7 +457,8 @@ def _settle(scene, rings, drops, margin):
         a, b = touching[0]
         nr = len(rings)
         if b < nr:
-            raise _NotSeparate(f"rings {rings[a].spheres} and {rings[b].spheres} touch")
+            (i, j), (k, m) = rings[a].spheres, rings[b].spheres
+            raise _NotSeparate(f"rings {i}-{j} and {k}-{m} touch: {_contact(scene, shapes[a], shapes[b], margin)}")
         drop = drops[b - nr]
         partners = [x for x, y in touching if y == b] + [y for x, y in touching if x == b]
         if len(partners) > 1:
@@ -571,6 +580,46 @@ def exact_state(scene, liquid: RingLiquid, margin: float | None = None):
         warnings=warnings,
         status=0 if not warnings else 1,
     )
+
+
+def why_not_exact(scene, liquid: RingLiquid, margin: float | None = None) -> str | None:
+    """Why ``liquid`` at the scene's spheres is not separate rings and drops described exactly (a phrase:
+    the contact, or the exact solution not found), or None where it is (:func:`exact_state`)."""
+    margin = CONTACT_MARGIN * float(scene.radii.min()) if margin is None else margin
+    try:
+        rings, drops, _ = _broken(scene, liquid)
+        _settle(scene, rings, drops, margin)
+    except _NotSeparate as exc:
+        return str(exc)
+    except PhasefieldError as exc:
+        return f"its exact solution was not found ({exc})"
+    return None
+
+
+def grid_start(scene, liquid: RingLiquid | None):
+    """A fresh grid relaxation that holds the rings of ``liquid`` at the scene's spheres, each ring its own
+    volume: (the scene as a ``rings`` start, its initial liquid :func:`phasefield.grid.rings_liquid`).  Where
+    the exact description ends in a contact it cannot follow, the grid starts from the rings where they
+    are, not from a grid state carried over the way since.  None where ``liquid`` holds drops (which a
+    fresh start does not place) or no ring."""
+    if liquid is None or liquid.drops or not liquid.rings:
+        return None
+    pairs = [r.spheres for r in liquid.rings]
+    volumes = None if scene.volume is None else [r.volume for r in liquid.rings]
+    try:
+        start = gridmod.rings_liquid(scene, pairs, volumes)
+    except PhasefieldError:
+        return None
+    held = None
+    if volumes is not None:
+        # in the order of every pair where every pair holds a ring: then a mirror plane that maps a ring onto
+        # one of another volume is dropped (phasefield.symmetry); any other list keeps only the planes that
+        # swap no sphere
+        n = len(scene.spheres)
+        order = [(i, j) for i in range(n) for j in range(i + 1, n)]
+        by_pair = dict(zip(pairs, volumes))
+        held = tuple(by_pair[p] for p in order) if set(order) == set(by_pair) else tuple(volumes)
+    return replace(scene, initial_morphology="rings", ring_volumes=held), start
 
 
 def seen_broken(scene, liquid: RingLiquid):

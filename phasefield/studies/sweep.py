@@ -447,10 +447,24 @@ def run_sweep(
             if res is not None:
                 return sc, res
             if previous.state is None:
+                liquid = rings.liquid_of(previous, sc)
+                why = rings.why_not_exact(sc, liquid) or "not separate rings and drops"
+                fresh = rings.grid_start(sc, liquid)
+                if fresh is not None:
+                    # the grid takes over afresh from the exact rings where they are (each its own volume): the
+                    # state the exact description took over from lies a long way back, and carrying it here
+                    # relaxes all of the way between on the grid (at 0 degrees: into films over every sphere)
+                    warnings.append(
+                        f"the liquid at displacement {lam:.6g} is not separate rings and drops any more ({why}): "
+                        "relaxed on the grid afresh from the rings"
+                    )
+                    res = relax_scene(dataclasses.replace(fresh[0], sweep=sw), initial=fresh[1])
+                    written[1] = res
+                    return sc, res
                 # the grid takes over again from the state the exact description took over from, carried
                 warnings.append(
-                    f"the liquid at displacement {lam:.6g} is not in separate rings and drops any more: relaxed on "
-                    f"the grid from its state at displacement {anchor[1]:.6g}"
+                    f"the liquid at displacement {lam:.6g} is not separate rings and drops any more ({why}): "
+                    f"relaxed on the grid from its state at displacement {anchor[1]:.6g}"
                 )
                 previous, lam_from = anchor
         ws = None if previous is None else (previous.state, unit * (lam - lam_from))
