@@ -87,15 +87,16 @@ def wall_energy_density(distances, cos_thetas, surface_tension, width, tanh=None
     return w
 
 
+def surface_gap(centers, radii, i, j) -> float:
+    """The surface-to-surface distance |c_i - c_j| - R_i - R_j of spheres i and j (negative where they
+    overlap)."""
+    return float(np.linalg.norm(np.asarray(centers[i]) - np.asarray(centers[j])) - radii[i] - radii[j])
+
+
 def surface_gaps(centers, radii) -> dict[tuple[int, int], float]:
-    """The surface-to-surface distance |c_i - c_j| - R_i - R_j of every pair (i, j), i < j (negative where
-    the spheres overlap)."""
+    """The :func:`surface_gap` of every pair (i, j), i < j."""
     n = len(radii)
-    return {
-        (i, j): float(np.linalg.norm(np.asarray(centers[i]) - np.asarray(centers[j])) - radii[i] - radii[j])
-        for i in range(n)
-        for j in range(i + 1, n)
-    }
+    return {(i, j): surface_gap(centers, radii, i, j) for i in range(n) for j in range(i + 1, n)}
 
 
 def sphere_pairs_within(centers, radii, reach):

@@ -66,3 +66,20 @@ def test_a_broken_bridge_forms_again_closer_on_the_way_back():
     assert not any(
         [0, 1] == b["spheres"] for lam in back if lam > coalescence["bracket"][1] for b in back[lam]["bodies"]
     )
+
+
+@pytest.mark.slow  # coarse 3-D states (seconds each)
+def test_with_exact_rings_the_way_back_starts_on_the_grid_from_the_ring_where_it_is():
+    scene = _pull_off(
+        {"axisymmetric": False, "cells_per_meniscus": 8}, step=0.05, max_displacement=0.1, exact_rings=True
+    )
+    result = sweep(scene)
+    out, back = _by_leg(result)
+    assert [out[lam]["model"] for lam in sorted(out)] == ["grid", "exact rings", "exact rings"]
+    # the way back is a state of the grid at every displacement, the last one of the way out included
+    assert sorted(back) == pytest.approx([0.0, 0.05, 0.1]) and {r["model"] for r in back.values()} == {"grid"}
+    # at the far end the grid's ring is the exact one within the grid's error at 8 cells per meniscus, and at
+    # the start it is the way out's first state again
+    np.testing.assert_allclose(back[0.1]["forces"], out[0.1]["forces"], rtol=0.05, atol=1e-6)
+    np.testing.assert_allclose(back[0.0]["forces"], out[0.0]["forces"], rtol=5e-3, atol=1e-6)
+    assert not any("relaxed on the grid" in w for w in result.warnings)

@@ -56,6 +56,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import brentq
 
+from .. import geometry
 from .. import grid as gridmod
 from ..equilibrium import Result
 from ..errors import PhasefieldError
@@ -374,9 +375,7 @@ def contacts(scene, shapes, margin) -> list[tuple[int, int]]:
 
 
 def _gap(scene, i, j) -> float:
-    return float(
-        np.linalg.norm(scene.centers[j] - scene.centers[i]) - scene.spheres[i].radius - scene.spheres[j].radius
-    )
+    return geometry.surface_gap(scene.centers, scene.radii, i, j)
 
 
 def _broken(scene, liquid: RingLiquid) -> tuple[list[Ring], list[Drop], list[dict]]:

@@ -439,6 +439,27 @@ def run_sweep(
                         )
         return res
 
+    def grid_again(sc, lam, previous, what):
+        """The grid's state at ``lam`` of the exact state ``previous``, relaxed afresh from its rings where they
+        are, each holding its own volume (:func:`rings.grid_start`): the grid state the exact description took
+        over from lies a long way back, and carrying it here would relax all of the way between on the grid (at
+        0 degrees, into films over every sphere).  None where the liquid holds drops: the grid then carries
+        the ``anchor``.  ``what``, where the grid takes over because the exact description ends, says so in a
+        warning (None: the way back, which always runs on the grid)."""
+        liquid = rings.liquid_of(previous, sc)
+        fresh = rings.grid_start(sc, liquid)
+        if what is not None:
+            why = rings.why_not_exact(sc, liquid)
+            where = "afresh from the rings" if fresh is not None else f"from its state at displacement {anchor[1]:.6g}"
+            warnings.append(
+                f"the liquid at displacement {lam:.6g} {what}{f' ({why})' if why else ''}: relaxed on the grid {where}"
+            )
+        if fresh is None:
+            return None
+        res = relax_scene(dataclasses.replace(fresh[0], sweep=sw), initial=fresh[1])
+        written[1] = res
+        return res
+
     def solve(lam, previous=None, lam_from=0.0, stop_on_rupture=False):
         """The state at ``lam``, relaxed from the result ``previous`` at ``lam_from`` (None: afresh)."""
         sc = base.moved(unit * lam)
@@ -447,25 +468,9 @@ def run_sweep(
             if res is not None:
                 return sc, res
             if previous.state is None:
-                liquid = rings.liquid_of(previous, sc)
-                why = rings.why_not_exact(sc, liquid) or "not separate rings and drops"
-                fresh = rings.grid_start(sc, liquid)
+                fresh = grid_again(sc, lam, previous, "is not separate rings and drops any more")
                 if fresh is not None:
-                    # the grid takes over afresh from the exact rings where they are (each its own volume): the
-                    # state the exact description took over from lies a long way back, and carrying it here
-                    # relaxes all of the way between on the grid (at 0 degrees: into films over every sphere)
-                    warnings.append(
-                        f"the liquid at displacement {lam:.6g} is not separate rings and drops any more ({why}): "
-                        "relaxed on the grid afresh from the rings"
-                    )
-                    res = relax_scene(dataclasses.replace(fresh[0], sweep=sw), initial=fresh[1])
-                    written[1] = res
-                    return sc, res
-                # the grid takes over again from the state the exact description took over from, carried
-                warnings.append(
-                    f"the liquid at displacement {lam:.6g} is not separate rings and drops any more ({why}): "
-                    f"relaxed on the grid from its state at displacement {anchor[1]:.6g}"
-                )
+                    return sc, fresh
                 previous, lam_from = anchor
         ws = None if previous is None else (previous.state, unit * (lam - lam_from))
         if sc.hysteresis:
@@ -635,7 +640,14 @@ def run_sweep(
         # on the way back rings may meet and bridges form: every state on the grid, from the last grid state
         exact_on[0] = False
         if res_prev.state is None:
-            res_prev = solve(lam_prev, anchor[0], anchor[1])[1]
+            # the way back starts from the grid's state at the last displacement: a state of the way back
+            sc = base.moved(unit * lam_prev)
+            res_grid = grid_again(sc, lam_prev, res_prev, None)
+            if res_grid is None:
+                res_grid = solve(lam_prev, anchor[0], anchor[1])[1]
+            rec = record("return", lam_prev, sc, res_grid, [])
+            rec["leg"] = "back"
+            res_prev = res_grid
         res_prev = _return_leg(
             sw, base, unit, lam_prev, res_prev, ruptures, solve, record, events_between, coalescences, warnings
         )
