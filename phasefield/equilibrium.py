@@ -158,8 +158,9 @@ def relax_scene(
     apparent angles (:meth:`~phasefield.solvers.constraints.WettedAreas.apparent_scene`: ``state.scene``
     holds them, and ``settings["pinned_lines"]`` the multipliers), and the (r, z) stability test keeps the
     areas fixed too.  ``initial`` (an :class:`~phasefield.initial.InitialLiquid`) is the liquid a fresh 3-D
-    start begins from instead of the scene's ``liquid.initial`` (a sweep's rings, each of its own volume:
-    :func:`phasefield.grid.rings_liquid`).
+    start begins from instead of the scene's ``liquid.initial`` (a sweep's rings, each lens sized to its
+    ring's volume: :func:`phasefield.grid.rings_liquid`); the result then has no warning about the scene's
+    ``liquid.initial``.
     """
     t_start = time.perf_counter()
     if scene.accuracy is not None:
@@ -336,7 +337,9 @@ def relax_scene(
         snapshot_path=snapshot_path,
         solve_time_s=settled.solve_time_s + (coarse["solve_time_s"] if coarse else 0.0),
         evaluations=settled.evaluations,
-        initial=liquid,
+        # whether the bodies kept the morphology that the scene's liquid.initial asked for (not a start the
+        # caller gave: a sweep's rings that meet on the grid are what it hands the grid to find out)
+        initial=liquid if initial is None else None,
     )
 
 

@@ -6,9 +6,11 @@ distance of a third sphere from a ring's meniscus), each on both sides of the th
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 from phasefield import builders
 from phasefield.errors import ConfigError
@@ -19,6 +21,7 @@ from phasefield.scene import Scene, Sphere
 from phasefield.studies import rings
 from phasefield.studies.rings import Drop, Ring, RingLiquid
 from phasefield.studies.sweep import run_sweep, sweep_csv
+from phasefield.symmetry import scene_mirrors
 
 
 def _pair(gap, angle=20.0, volume=0.05):
@@ -57,8 +60,8 @@ def test_two_rings_on_a_sphere_are_separate_until_their_wetted_caps_meet(volume)
 
 @pytest.mark.slow  # two folds (a second each)
 def test_at_complete_wetting_the_rings_on_a_shared_sphere_meet_just_before_their_fold():
-    # two rings of 0.1 on sphere 0 of the trimer whose spheres 1 and 2 are pulled away: at 0 degrees their
-    # filling angles reach half the angle between their axes just before the fold, at 10 degrees not
+    # two rings of 0.1 on sphere 0 of the trimer whose spheres 1 and 2 are pulled radially away: at 0 degrees
+    # their filling angles reach half the angle between their axes just before the fold, at 10 degrees not
     trimer = builders.three_spheres(0.0, 0.05, volume=0.2)
     c = trimer.centers
     unit = (c - c.mean(axis=0)) / np.linalg.norm(c - c.mean(axis=0), axis=1)[:, None]
@@ -66,19 +69,16 @@ def test_at_complete_wetting_the_rings_on_a_shared_sphere_meet_just_before_their
     for angle, meet in [(0.0, True), (10.0, False)]:
         fold = rupture_gap(0.1, angle).gap
 
-        def at(gap, angle=angle):
-            # spheres 1 and 2 moved radially until the gap 0-1 is ``gap``
-            from scipy.optimize import brentq
-
-            def gap_of(lam):
-                return np.linalg.norm(c[1] + lam * unit[1] - c[0]) - 2.0 - gap
-
-            lam = brentq(gap_of, 0.0, 2.0)
+        def scene_at(lam, angle=angle):
             moved = c.copy()
             moved[1:] += lam * unit[1:]
             return Scene(spheres=[Sphere(tuple(x), 1.0, angle) for x in moved], volume=0.2)
 
-        scene = at(0.999 * fold)
+        def at(gap):
+            # the displacement at which the gap 0-1 is ``gap``
+            return brentq(lambda lam: np.linalg.norm(scene_at(lam).centers[1] - c[0]) - 2.0 - gap, 0.0, 2.0)
+
+        scene = scene_at(at(0.999 * fold))
         e1, e2 = (scene.centers[k] - scene.centers[0] for k in (1, 2))
         between = math.degrees(math.acos(e1 @ e2 / np.linalg.norm(e1) / np.linalg.norm(e2)))
         beta = bridge_fixed_volume(0.1, 0.999 * fold, angle).half_filling_angle
@@ -87,16 +87,28 @@ def test_at_complete_wetting_the_rings_on_a_shared_sphere_meet_just_before_their
         assert (why == "rings 0-1 and 0-2 touch: their wetted caps meet on sphere 0") == meet
         assert meet or why is None
         # well inside the fold they are separate at either angle
-        assert rings.why_not_exact(at(0.95 * fold), liquid) is None
+        assert rings.why_not_exact(scene_at(at(0.95 * fold)), liquid) is None
+        # a step from there to past the fold crosses the contact at 0 degrees: found, although both ends of
+        # the step are states of separate bodies (rings, then drops)
+        lo, hi = at(0.95 * fold), at(1.01 * fold)
+        assert rings.exact_state(scene_at(hi), liquid) is not None
+        assert (rings.met_before_breaking(scene_at, liquid, lo, hi) is not None) == meet
 
 
-def test_the_grid_takes_over_from_the_rings_where_they_are_each_with_its_own_volume():
-    scene = builders.three_spheres(20.0, 0.05, volume=0.08)
-    fresh, start = rings.grid_start(scene, RingLiquid((Ring((0, 1), 0.03), Ring((0, 2), 0.05))))
-    assert fresh.initial_morphology == "rings" and fresh.ring_volumes == (0.03, 0.05)
+@pytest.mark.slow  # the lenses' reaches by bisection on a sample lattice (seconds)
+def test_the_grid_takes_over_from_the_rings_where_they_are_each_lens_sized_to_its_ring():
+    # a sweep's grid keeps no mirror plane that swaps spheres (studies.sweep.sweep_grid)
+    scene = builders.three_spheres(20.0, 0.05, volume=0.08, grid={"mirror_swaps": False})
+    # the larger ring listed first (as a state lists its bodies): the lenses follow the pairs' order
+    start = rings.grid_start(scene, RingLiquid((Ring((0, 2), 0.05), Ring((0, 1), 0.03))))
     assert start.morphology == "rings" and start.pairs() == [(0, 1), (0, 2)]
     assert start.ring_volumes == (0.03, 0.05)
     assert start.lenses[0][2] < start.lenses[1][2]  # the larger ring reaches further
+    # a mirror plane that swaps spheres 1 and 2 would map one ring onto the other: no fresh start then
+    swapping = builders.three_spheres(20.0, 0.05, volume=0.08)
+    assert any(p != (0, 1, 2) for p in scene_mirrors(swapping).permutations)
+    assert rings.grid_start(swapping, RingLiquid((Ring((0, 1), 0.03), Ring((0, 2), 0.05)))) is None
+    assert rings.grid_start(swapping, RingLiquid((Ring((0, 1), 0.04), Ring((0, 2), 0.04)))) is not None
     # drops are not placed by a fresh start: the grid then carries its own last state
     drop = Drop(2, 0.01, (0.0, 0.0, 1.0), 0.01)
     assert rings.grid_start(scene, RingLiquid((Ring((0, 1), 0.07),), (drop,))) is None
@@ -223,6 +235,30 @@ def test_at_fixed_pressure_a_ring_breaks_where_its_stable_bridge_ends_and_its_li
     assert res.settings["exact_rings"]["broke"] == [
         {"spheres": [0, 1], "gap": pytest.approx(end), "by": "pressure fold"}
     ]
+
+
+REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "reference" / "pendular_exact_fixed_pressure.tsv"
+
+
+def _reference_branch_end(angle, pressure):
+    """From the independent solver's fixed-pressure table: the largest gap listed with a bridge and the
+    smallest listed without one, at ``angle`` and ``pressure``."""
+    rows = [ln.split("\t") for ln in REFERENCE.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    rows = [r for r in rows[1:] if float(r[0]) == angle and float(r[1]) == pressure]
+    held = [float(r[2]) for r in rows if r[3] != "none"]
+    gone = [float(r[2]) for r in rows if r[3] == "none"]
+    return max(held), min(gone)
+
+
+@pytest.mark.slow  # three ends of the stable branch (seconds each)
+@pytest.mark.skipif(not REFERENCE.exists(), reason=f"{REFERENCE} not available")
+@pytest.mark.parametrize("angle", [0.0, 20.0, 40.0])
+def test_at_fixed_pressure_the_ring_breaks_where_the_independent_solver_finds_no_bridge(angle):
+    held, gone = _reference_branch_end(angle, -5.0)
+    end, by = rings._pressure_breaks_at(-5.0, angle, 1.0)
+    assert end < gone
+    # the end of the branch lies past the last gap with a bridge; the antisymmetric onset may come earlier
+    assert end > held or by == "antisymmetric onset"
 
 
 def test_exact_rings_refuse_a_scene_they_cannot_describe():

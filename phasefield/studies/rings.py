@@ -51,7 +51,7 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
@@ -63,6 +63,7 @@ from ..errors import PhasefieldError
 from ..exact import BridgeNotResolvedError, NoBridgeError, bridge_fixed_pressure, bridge_fixed_volume, rupture_gap
 from ..exact.drop import drop_on_sphere
 from ..exact.unequal import _symmetric_jacobian_det, antisymmetric_onset
+from ..symmetry import scene_mirrors
 
 #: bodies closer than this (in units of the smallest radius) are in contact
 CONTACT_MARGIN = 1e-3
@@ -591,34 +592,55 @@ def why_not_exact(scene, liquid: RingLiquid, margin: float | None = None) -> str
     except _NotSeparate as exc:
         return str(exc)
     except PhasefieldError as exc:
-        return f"its exact solution was not found ({exc})"
+        return f"its exact solution was not found: {exc}"
     return None
 
 
 def grid_start(scene, liquid: RingLiquid | None):
-    """A fresh grid relaxation that holds the rings of ``liquid`` at the scene's spheres, each ring its own
-    volume: (the scene as a ``rings`` start, its initial liquid :func:`phasefield.grid.rings_liquid`).  Where
-    the exact description ends in a contact it cannot follow, the grid starts from the rings where they
-    are, not from a grid state carried over the way since.  None where ``liquid`` holds drops (which a
-    fresh start does not place) or no ring."""
+    """The initial liquid (:func:`phasefield.grid.rings_liquid`) of a fresh grid relaxation of ``scene`` from
+    the rings of ``liquid`` where they are, each lens sized to its ring's volume (at fixed volume; rings about
+    to touch then share one volume constraint): where the exact description ends in a contact it cannot
+    follow, the grid starts from the rings where they are, not from a grid state carried over the way
+    since.  None where ``liquid`` holds drops (which a fresh start does not place) or no ring, where no lens
+    can be placed, or where a mirror plane of the scene's grid maps a ring onto one of another volume (the
+    reduced box would impose a symmetry the liquid does not have)."""
     if liquid is None or liquid.drops or not liquid.rings:
         return None
-    pairs = [r.spheres for r in liquid.rings]
-    volumes = None if scene.volume is None else [r.volume for r in liquid.rings]
+    ordered = sorted(liquid.rings, key=lambda r: r.spheres)
+    volume = {r.spheres: r.volume for r in ordered}
+    for perm in scene_mirrors(scene).permutations:
+        for (i, j), v in volume.items():
+            image = volume.get(tuple(sorted((perm[i], perm[j]))))
+            if image is None or abs(image - v) > 1e-9 * abs(v):
+                return None
     try:
-        start = gridmod.rings_liquid(scene, pairs, volumes)
+        return gridmod.rings_liquid(
+            scene, [r.spheres for r in ordered], None if scene.volume is None else [r.volume for r in ordered]
+        )
     except PhasefieldError:
         return None
-    held = None
-    if volumes is not None:
-        # in the order of every pair where every pair holds a ring: then a mirror plane that maps a ring onto
-        # one of another volume is dropped (phasefield.symmetry); any other list keeps only the planes that
-        # swap no sphere
-        n = len(scene.spheres)
-        order = [(i, j) for i in range(n) for j in range(i + 1, n)]
-        by_pair = dict(zip(pairs, volumes))
-        held = tuple(by_pair[p] for p in order) if set(order) == set(by_pair) else tuple(volumes)
-    return replace(scene, initial_morphology="rings", ring_volumes=held), start
+
+
+def met_before_breaking(scene_at, liquid: RingLiquid, lo: float, hi: float) -> str | None:
+    """Whether the bodies of ``liquid`` touched just before a ring of it broke between the displacements
+    ``lo`` and ``hi`` (``scene_at(x)``, the scene at x): the contact (:func:`why_not_exact`) or None.  A state
+    is checked only where a sweep visits it, and at complete wetting two rings on one sphere meet in a window
+    just before their fold (docs/theory.md): a step across both would otherwise break the rings at their
+    folds as if they had stayed apart."""
+    for ring in liquid.rings:
+        try:
+            if _holds(scene_at(hi), ring) is None:
+                continue
+        except (_NotSeparate, PhasefieldError):
+            continue
+        found = rupture_displacement(scene_at, liquid, ring.spheres, lo, hi)
+        if found is None:
+            continue
+        before = lo + (found[0] - lo) * (1.0 - 1e-9)
+        why = why_not_exact(scene_at(before), liquid)
+        if why is not None:
+            return why
+    return None
 
 
 def seen_broken(scene, liquid: RingLiquid):

@@ -405,26 +405,34 @@ def run_sweep(
             f"gravity, walls or contact-angle hysteresis: not {rings.applies(base)}",
         )
     # sweep.exact_rings (studies.rings): whether the way out may take exact states, the last state relaxed on
-    # the grid with its displacement (where the grid takes over again from an exact state), and the comparisons
-    # of the grid and the exact states where the exact description took over
+    # the grid with its displacement (carried where the grid takes over again from an exact state and cannot
+    # start afresh from its rings), and the comparisons of the grid and the exact states where the exact
+    # description took over
     exact_on = [sw.exact_rings]
     anchor: list = [None, 0.0]
+    contact: list = [None]  # the contact of bodies found on the way to the last exact state asked for
     handovers: list[dict] = []
     checked: set[int] = set()  # the grid states already compared with their exact twins
 
     def exact_solve(sc, lam, previous, lam_from, stop_on_rupture):
         """The exact state at ``lam`` of the rings of ``previous`` (or, with ``stop_on_rupture``, a look at a
         ring that broke), or None where the liquid is not in separate rings and drops."""
+        contact[0] = None
         liquid = rings.liquid_of(previous, sc)
         if liquid is None:
             return None
+        met = rings.met_before_breaking(lambda x: base.moved(unit * x), liquid, lam_from, lam)
+        if met is not None:
+            contact[0] = f"before a ring broke on the way from displacement {lam_from:.6g}, {met}"
+            return None  # the bodies touched before a ring broke on the way here: the grid's to follow
         res = rings.exact_state(sc, liquid)
         if res is None and stop_on_rupture:
             return rings.seen_broken(sc, liquid)
         if res is not None and previous.state is not None:
-            # the exact description takes over from this grid state: where the grid takes over again, it starts
-            # from it; and it is compared with the exact state at the same place (once per grid state, and
-            # only where that exact state still holds every ring)
+            # the exact description takes over from this grid state: where the grid takes over again and no
+            # fresh start from the rings can be made, it carries this state; and it is compared with the exact
+            # state at the same place (once per grid state, and only where that exact state still holds every
+            # ring)
             anchor[:] = [previous, lam_from]
             if id(previous) not in checked:
                 checked.add(id(previous))
@@ -443,20 +451,21 @@ def run_sweep(
         """The grid's state at ``lam`` of the exact state ``previous``, relaxed afresh from its rings where they
         are, each holding its own volume (:func:`rings.grid_start`): the grid state the exact description took
         over from lies a long way back, and carrying it here would relax all of the way between on the grid (at
-        0 degrees, into films over every sphere).  None where the liquid holds drops: the grid then carries
-        the ``anchor``.  ``what``, where the grid takes over because the exact description ends, says so in a
+        0 degrees, into films over every sphere).  None where no such start can be made (drops, which a fresh
+        start does not place, and the other cases of :func:`rings.grid_start`): the grid then carries the
+        ``anchor``.  ``what``, where the grid takes over because the exact description ends, says so in a
         warning (None: the way back, which always runs on the grid)."""
         liquid = rings.liquid_of(previous, sc)
         fresh = rings.grid_start(sc, liquid)
         if what is not None:
-            why = rings.why_not_exact(sc, liquid)
+            why = rings.why_not_exact(sc, liquid) or contact[0]
             where = "afresh from the rings" if fresh is not None else f"from its state at displacement {anchor[1]:.6g}"
             warnings.append(
                 f"the liquid at displacement {lam:.6g} {what}{f' ({why})' if why else ''}: relaxed on the grid {where}"
             )
         if fresh is None:
             return None
-        res = relax_scene(dataclasses.replace(fresh[0], sweep=sw), initial=fresh[1])
+        res = relax_scene(dataclasses.replace(sc, sweep=sw), initial=fresh)
         written[1] = res
         return res
 
@@ -468,7 +477,7 @@ def run_sweep(
             if res is not None:
                 return sc, res
             if previous.state is None:
-                fresh = grid_again(sc, lam, previous, "is not separate rings and drops any more")
+                fresh = grid_again(sc, lam, previous, "is not described exactly any more")
                 if fresh is not None:
                     return sc, fresh
                 previous, lam_from = anchor
@@ -488,9 +497,10 @@ def run_sweep(
             written[:] = [time.perf_counter(), None]
         return sc, res
 
-    def record(kind, lam, sc, res, evs):
+    def record(kind, lam, sc, res, evs, leg="out"):
         rec = _step_record(len(steps), kind, lam, sc, res)
         rec["events"] = evs
+        rec["leg"] = leg
         for e in evs:
             events.append({**e, "step": rec["step"], "displacement": float(lam)})
         steps.append(rec)
@@ -637,7 +647,8 @@ def run_sweep(
             break  # the last bridge broke: nothing is left to rupture
     coalescences: list[dict] = []
     if sw.return_to_start:
-        # on the way back rings may meet and bridges form: every state on the grid, from the last grid state
+        # on the way back rings may meet and bridges form: every state on the grid, from the grid's state at the
+        # last displacement
         exact_on[0] = False
         if res_prev.state is None:
             # the way back starts from the grid's state at the last displacement: a state of the way back
@@ -645,8 +656,7 @@ def run_sweep(
             res_grid = grid_again(sc, lam_prev, res_prev, None)
             if res_grid is None:
                 res_grid = solve(lam_prev, anchor[0], anchor[1])[1]
-            rec = record("return", lam_prev, sc, res_grid, [])
-            rec["leg"] = "back"
+            record("return", lam_prev, sc, res_grid, [], leg="back")
             res_prev = res_grid
         res_prev = _return_leg(
             sw, base, unit, lam_prev, res_prev, ruptures, solve, record, events_between, coalescences, warnings
@@ -732,8 +742,7 @@ def _return_leg(sw, base, unit, lam_end, res_end, ruptures, solve, record, event
             while hi - lo > sw.tolerance:
                 mid = 0.5 * (lo + hi)
                 sc_m, res_m = solve(mid, res_hi, hi)
-                rec_m = record("bisection", mid, sc_m, res_m, [])
-                rec_m["leg"] = "back"
+                record("bisection", mid, sc_m, res_m, [], leg="back")
                 if _is_coalescence(events_between(res_hi, res_m)):
                     lo = mid
                 else:
@@ -749,8 +758,7 @@ def _return_leg(sw, base, unit, lam_end, res_end, ruptures, solve, record, event
                     "events": [e for e in evs if e["type"] == "coalescence"],
                 }
             )
-        rec = record("return", lam, sc, res, evs)
-        rec["leg"] = "back"
+        record("return", lam, sc, res, evs, leg="back")
         lam_prev, res_prev = lam, res
     return res_prev
 
