@@ -17,8 +17,9 @@ What it does.  It runs the study ``examples/funicular_study.yaml`` in ``--study 
 has finished: the study is resumable), then writes to ``--figures DIR`` (default ``docs/funicular``):
 
 * ``force_distance.png`` / ``.csv``: the force on the fixed sphere 0 and on the moving sphere 1 against the gap
-  between spheres 0 and 1, funicular against rings at equal total volume, one panel per contact angle;
-* ``pressure_distance.png`` / ``.csv``: the Laplace pressure of every body against the same gap;
+  between spheres 0 and 1, funicular against rings at equal total volume, one panel per contact angle
+  (``force_distance_all``: the same of the motion of all three);
+* ``pressure_distance.png``: the Laplace pressure of every body against the same gap (``_all`` likewise);
 * ``ruptures.png`` / ``ruptures.csv``: the gap at the first rupture (the bridge between the moving spheres) and
   at the last (the rings on sphere 0) against the volume, with the fitted criterion, the exact fold of a ring of
   the volume it held and Lian's law for a ring of V/3;
@@ -29,6 +30,12 @@ has finished: the study is resumable), then writes to ``--figures DIR`` (default
 * ``branches.csv``: where both starts were run, the energy of each branch at the start and which is lower, and
   the volume above which the funicular body has the lower energy at each contact angle (interpolated).
 
+With ``--pressure-study DIR`` it does the same for ``examples/funicular_study_pressure.yaml`` (the trimer at fixed
+Laplace pressure, funicular against rings at equal pressure): ``force_distance_pressure.png`` / ``.csv``,
+``volume_distance_pressure.png`` (the liquid the bodies hold at that pressure), ``ruptures_pressure.csv`` (each
+sweep's first and last rupture, the last against the exact end of a ring's stable branch at that pressure) and
+``handover_pressure.csv``.
+
 Only the points a run has finished enter the figures; the note ``--figures``/``status.txt`` lists what is
 missing.  ``--smoke`` runs a tiny study (one contact angle and volume, both starts, a coarse grid, two steps) in
 a temporary folder and checks what must hold whatever the resolution: the forces on the three spheres add up to
@@ -37,6 +44,7 @@ towards the moving pair.
 
     phasefield study examples/funicular_study.yaml --out runs/funicular_study
     python examples/funicular_study.py --study runs/funicular_study
+    python examples/funicular_study.py --study runs/funicular_study --pressure-study runs/funicular_study_pressure
     python examples/funicular_study.py --smoke
 """
 
@@ -57,6 +65,9 @@ STUDY = HERE / "funicular_study.yaml"
 DOCS = HERE.parent / "docs" / "funicular"
 ANGLE, VOLUME, INITIAL, MOVE = "spheres.*.contact_angle", "liquid.volume", "liquid.initial", "sweep.move"
 TWO = "[1, 2]"  # the motion of spheres 1 and 2 (sphere 0 fixed), as study.csv writes it
+ALL = "[0, 1, 2]"  # all three pulled radially
+PRESSURE = "liquid.pressure"
+PRESSURE_STUDY = HERE / "funicular_study_pressure.yaml"
 
 
 def read_rows(path: Path) -> list[dict]:
@@ -130,34 +141,41 @@ def collect(study_dir: Path, study) -> dict:
     return points
 
 
-def _curves(points, motion):
-    """(θ, V, initial) -> states sorted by displacement, of the points with this motion."""
+def _curves(points, motion=None, level=VOLUME):
+    """(θ, level, initial) -> states sorted by displacement, of the points with this motion (None: every
+    point; a study that does not vary the motion has the scene's); ``level`` the varied key of the liquid."""
     out = {}
     for pt in points.values():
         v = pt["values"]
-        if json.dumps(v[MOVE]) != motion:
+        if motion is not None and json.dumps(v.get(MOVE, [1, 2])) != motion:
             continue
-        key = (float(v[ANGLE]), float(v[VOLUME]), v[INITIAL])
+        key = (float(v[ANGLE]), float(v[level]), v[INITIAL])
         out[key] = sorted(pt["steps"], key=lambda r: r["displacement"])
     return out
 
 
-def write_force_distance(points, out: Path):
-    """force_distance.png/.csv and pressure_distance.png/.csv of the two-sphere motion."""
+#: the figures of each motion: (motion as study.csv writes it, the suffix of its files, its title)
+MOTIONS = ((TWO, "", "spheres 1 and 2 pulled away from the centroid"), (ALL, "_all", "all three pulled radially"))
+
+
+def write_force_distance(points, out: Path, motion=TWO, suffix="", title=MOTIONS[0][2], level=VOLUME):
+    """force_distance{suffix}.png/.csv and pressure_distance{suffix}.png/.csv of one motion (``level``:
+    ``liquid.volume``, or ``liquid.pressure`` for a study at fixed pressure)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    curves = _curves(points, TWO)
+    curves = _curves(points, motion, level)
+    short = "volume" if level == VOLUME else "pressure"
     rows = []
-    for (theta, volume, initial), steps in sorted(curves.items()):
+    for (theta, value, initial), steps in sorted(curves.items()):
         for s in steps:
             f = np.asarray(s["forces"])
             rows.append(
                 {
                     "contact_angle": theta,
-                    "volume": volume,
+                    short: value,
                     "initial": initial,
                     "displacement": s["displacement"],
                     "gap_0-1": s["gaps"]["0-1"],
@@ -165,53 +183,61 @@ def write_force_distance(points, out: Path):
                     "F0": float(np.linalg.norm(f[0])),
                     "F1": float(np.linalg.norm(f[1])),
                     "F_total": float(np.linalg.norm(f.sum(axis=0))),
+                    "liquid_volume": s.get("volume"),
                     "laplace_pressures": " ".join(
                         "" if b["laplace_pressure"] is None else f"{b['laplace_pressure']:.6g}" for b in s["bodies"]
                     ),
                     "bodies": " ".join(f"{b.get('morphology')}{b.get('spheres')}" for b in s["bodies"]),
+                    "model": s.get("model", "grid"),
                     "converged": int(bool(s["converged"])),
                 }
             )
-    _write_csv(out / "force_distance.csv", rows)
-    thetas = sorted({k[0] for k in curves})
-    if not thetas:
+    if not rows:
         return rows
-    volumes = sorted({k[1] for k in curves})
-    colours = dict(zip(volumes, plt.cm.viridis(np.linspace(0.0, 0.85, len(volumes)))))
+    _write_csv(out / f"force_distance{suffix}.csv", rows)
+    thetas = sorted({k[0] for k in curves})
+    values = sorted({k[1] for k in curves})
+    colours = dict(zip(values, plt.cm.viridis(np.linspace(0.0, 0.85, len(values)))))
+    tag = "V" if level == VOLUME else "Δp"
+    second = "volume" if level != VOLUME else "pressure"
     for name, quantity, label in (
         ("force_distance", lambda s: np.linalg.norm(np.asarray(s["forces"])[[0, 1]], axis=1), "|F| / σR"),
         (
-            "pressure_distance",
-            lambda s: np.array([b["laplace_pressure"] for b in s["bodies"] if b["laplace_pressure"] is not None]),
-            "Δp R / σ",
+            f"{second}_distance",
+            (
+                (lambda s: np.array([b["laplace_pressure"] for b in s["bodies"] if b["laplace_pressure"] is not None]))
+                if level == VOLUME
+                else (lambda s: np.array([s["volume"]]))
+            ),
+            "Δp R / σ" if level == VOLUME else "V / R³ (all bodies)",
         ),
     ):
         fig, axes = plt.subplots(1, len(thetas), figsize=(4.2 * len(thetas), 3.6), squeeze=False)
         for ax, theta in zip(axes[0], thetas):
-            for (t, volume, initial), steps in sorted(curves.items()):
+            for (t, value, initial), steps in sorted(curves.items()):
                 if t != theta:
                     continue
                 style = "-" if initial == "funicular" else "--"
                 gap = [s["gaps"]["0-1"] for s in steps]
                 if name == "force_distance":
                     vals = np.array([quantity(s) for s in steps])
-                    ax.plot(gap, vals[:, 0], style, color=colours[volume], label=f"V {volume:g} {initial}, sphere 0")
-                    ax.plot(gap, vals[:, 1], style, color=colours[volume], marker=".", ms=3, lw=0.8)
+                    ax.plot(gap, vals[:, 0], style, color=colours[value], label=f"{tag} {value:g} {initial}, sphere 0")
+                    ax.plot(gap, vals[:, 1], style, color=colours[value], marker=".", ms=3, lw=0.8)
                 else:
                     for g, s in zip(gap, steps):
                         p = quantity(s)
-                        ax.plot([g] * len(p), p, "o" if initial == "funicular" else "x", color=colours[volume], ms=3)
+                        ax.plot([g] * len(p), p, "o" if initial == "funicular" else "x", color=colours[value], ms=3)
             ax.set_title(f"θ = {theta:g}°")
             ax.set_xlabel("gap between spheres 0 and 1 / R")
             ax.set_ylabel(label)
         if name == "force_distance":
             axes[0][0].legend(fontsize=6)
         fig.suptitle(
-            "spheres 1 and 2 pulled away from the centroid; solid: funicular start, dashed: three rings"
-            + ("; dots: moving sphere 1" if name == "force_distance" else "")
+            f"{title}; solid: funicular start, dashed: three rings"
+            + ("; dots: sphere 1" if name == "force_distance" else "")
         )
         fig.tight_layout()
-        fig.savefig(out / f"{name}.png", dpi=120)
+        fig.savefig(out / f"{name}{suffix}.png", dpi=120)
         plt.close(fig)
     return rows
 
@@ -223,8 +249,7 @@ def write_ruptures(points, out: Path) -> list[str]:
     rows = []
     for pt in points.values():
         v = pt["values"]
-        if json.dumps(v[MOVE]) != TWO:
-            continue
+        motion = json.dumps(v[MOVE])
         rup = pt["ruptures"]
         if not rup:
             continue
@@ -238,6 +263,7 @@ def write_ruptures(points, out: Path) -> list[str]:
         theta = float(v[ANGLE])
         rows.append(
             {
+                "motion": "spheres 1, 2" if motion == TWO else "all three",
                 "contact_angle": theta,
                 "volume": float(v[VOLUME]),
                 "initial": v[INITIAL],
@@ -255,40 +281,93 @@ def write_ruptures(points, out: Path) -> list[str]:
                 "lian_gap_ring_V/3": lian_gap(float(v[VOLUME]) / 3.0, theta),
             }
         )
-    rows.sort(key=lambda r: (r["initial"], r["contact_angle"], r["volume"]))
+    rows.sort(key=lambda r: (r["motion"] != "spheres 1, 2", r["initial"], r["contact_angle"], r["volume"]))
     _write_csv(out / "ruptures.csv", rows)
     lines = []
-    # the funicular body's ruptures: the sweeps whose start is one body over the three spheres
-    funicular = [r for r in rows if r["initial"] == "funicular" and r["start_state"] == "funicular"]
-    for which, key in (("first rupture (gap 1-2)", "first_gap_1-2"), ("last rupture (gap 0-1)", "last_gap")):
-        data = [r for r in funicular if r[key] is not None]
-        if len({r["contact_angle"] for r in data}) < 2 or len({r["volume"] for r in data}) < 2 or len(data) < 4:
-            lines.append(
-                f"{which}: not fitted ({len(data)} sweeps; two angles, two volumes and four sweeps are needed)"
+    for motion in ("spheres 1, 2", "all three"):
+        # the funicular body's ruptures: the sweeps whose start is one body over the three spheres
+        funicular = [
+            r for r in rows if r["motion"] == motion and r["initial"] == "funicular" and r["start_state"] == "funicular"
+        ]
+        last_key = "last rupture (gap 0-1)" if motion == "spheres 1, 2" else "last rupture"
+        for which, key in (("first rupture (gap 1-2)", "first_gap_1-2"), (last_key, "last_gap")):
+            which = f"{motion} pulled, {which}"
+            data = [r for r in funicular if r[key] is not None]
+            if len({r["contact_angle"] for r in data}) < 2 or len({r["volume"] for r in data}) < 2 or len(data) < 4:
+                lines.append(
+                    f"{which}: not fitted ({len(data)} sweeps; two angles, two volumes and four sweeps are needed)"
+                )
+                continue
+            p, err, rms = fit_criterion(
+                [r["contact_angle"] for r in data], [r["volume"] for r in data], [r[key] for r in data]
             )
-            continue
-        p, err, rms = fit_criterion(
-            [r["contact_angle"] for r in data], [r["volume"] for r in data], [r[key] for r in data]
-        )
-        lines.append(
-            f"{which}: D/R = ({p[0]:.4f} ± {err[0]:.4f} + ({p[1]:.4f} ± {err[1]:.4f}) θ) (V/R^3)^({p[2]:.4f} ± "
-            f"{err[2]:.4f}), θ in radians; rms residual {rms:.4f} R over {len(data)} sweeps"
-        )
+            lines.append(
+                f"{which}: D/R = ({p[0]:.4f} ± {err[0]:.4f} + ({p[1]:.4f} ± {err[1]:.4f}) θ) (V/R^3)^({p[2]:.4f} ± "
+                f"{err[2]:.4f}), θ in radians; rms residual {rms:.4f} R over {len(data)} sweeps"
+            )
     checked = [r for r in rows if r["exact_ring_fold_gap"] is not None and r["last_gap"] is not None]
     for r in checked:
         # a ring solved exactly breaks at its fold or, before it, at its antisymmetric onset; one on the grid
         # where the rings are not separate (they touch) breaks where the grid has it
         lines.append(
-            f"ring {r['last_pair']} of θ {r['contact_angle']:g}°, V {r['volume']:g} ({r['initial']}): it held "
+            f"{r['motion']} pulled, ring {r['last_pair']} of θ {r['contact_angle']:g}°, V {r['volume']:g} "
+            f"({r['initial']}): it held "
             f"{r['ring_volume']:.4f} and broke at gap {r['last_gap']:.4f} ({r['last_by']}); the fold of that ring "
             f"is at {r['exact_ring_fold_gap']:.4f} ({100 * (r['last_gap'] / r['exact_ring_fold_gap'] - 1):+.1f}%)"
         )
     (out / "criterion.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
-    _plot_ruptures(rows, out)
+    _plot_ruptures([r for r in rows if r["motion"] == "spheres 1, 2"], out)
     return lines
 
 
-def write_handovers(points, out: Path) -> list[str]:
+def write_pressure_ruptures(points, out: Path) -> list[str]:
+    """ruptures_pressure.csv of the study at fixed pressure and its lines: each sweep's first and last rupture
+    and, for the last (a ring on sphere 0), the exact end of the ring's stable branch at that pressure."""
+    from phasefield.studies.rings import _pressure_breaks_at
+
+    rows, lines = [], []
+    for pt in points.values():
+        v = pt["values"]
+        rup = pt["ruptures"]
+        if not rup:
+            continue
+        first, last = rup[0], rup[-1]
+        pair = last["pairs"][0] if last["pairs"] else None
+        start = min(pt["steps"], key=lambda r: r["displacement"])
+        theta, dp = float(v[ANGLE]), float(v[PRESSURE])
+        end, by = _pressure_breaks_at(dp, theta, 1.0)
+        rows.append(
+            {
+                "contact_angle": theta,
+                "pressure": dp,
+                "initial": v[INITIAL],
+                "start_state": "funicular" if any(len(b["spheres"]) >= 3 for b in start["bodies"]) else "rings",
+                "start_volume": start["volume"],
+                "first_displacement": first["displacement"],
+                "first_gap_1-2": first["gaps"]["1-2"],
+                "first_events": "; ".join(e.get("what", e["type"]) + str(e.get("spheres")) for e in first["events"]),
+                "last_displacement": last["displacement"],
+                "last_pair": "" if pair is None else f"{pair[0]}-{pair[1]}",
+                "last_gap": None if pair is None else last["gaps"][f"{pair[0]}-{pair[1]}"],
+                "last_by": last.get("by"),
+                "exact_ring_end_gap": end,
+                "exact_ring_end_by": by,
+                "ruptures": len(rup),
+            }
+        )
+    rows.sort(key=lambda r: (r["initial"], r["contact_angle"], r["pressure"]))
+    _write_csv(out / "ruptures_pressure.csv", rows)
+    for r in rows:
+        lines.append(
+            f"fixed pressure {r['pressure']:g}, θ {r['contact_angle']:g}° ({r['initial']} start, {r['start_state']} "
+            f"at the start, V {r['start_volume']:.4f}): first rupture at gap 1-2 {r['first_gap_1-2']:.4f}, last at gap "
+            f"{r['last_pair']} {r['last_gap']:.4f} ({r['last_by']}; the exact ring's end {r['exact_ring_end_gap']:.4f},"
+            f" {r['exact_ring_end_by']})"
+        )
+    return lines
+
+
+def write_handovers(points, out: Path, name="handover.csv", level=VOLUME) -> list[str]:
     """handover.csv: every comparison of the grid's rings with the exact ones where the exact description took
     over, and a line with the largest differences."""
     rows = []
@@ -299,17 +378,20 @@ def write_handovers(points, out: Path) -> list[str]:
             rows.append(
                 {
                     "contact_angle": float(v[ANGLE]),
-                    "volume": float(v[VOLUME]),
+                    ("volume" if level == VOLUME else "pressure"): float(v[level]),
                     "initial": v[INITIAL],
-                    "move": json.dumps(v[MOVE]),
+                    "move": json.dumps(v.get(MOVE, [1, 2])),
                     "displacement": h["displacement"],
                     "force_difference": h["force"],
                     "pressure_difference_max": max((abs(x) for x in pressures.values()), default=None),
+                    # at fixed pressure each ring holds what the pressure gives: its volume is what differs
+                    "volume_difference_max": max((abs(x) for x in (h.get("volume") or {}).values()), default=None),
                     "energy_difference": h["energy"],
                 }
             )
-    rows.sort(key=lambda r: (r["contact_angle"], r["volume"], r["initial"], r["move"]))
-    _write_csv(out / "handover.csv", rows)
+    key = "volume" if level == VOLUME else "pressure"
+    rows.sort(key=lambda r: (r["contact_angle"], r[key], r["initial"], r["move"]))
+    _write_csv(out / name, rows)
     if not rows:
         return ["no hand-over from the grid to the exact rings yet"]
 
@@ -318,7 +400,8 @@ def write_handovers(points, out: Path) -> list[str]:
         return f"{100 * max(vals):.2f}% (median {100 * float(np.median(vals)):.2f}%)" if vals else "-"
 
     return [
-        f"the grid's rings against the exact ones at {len(rows)} hand-overs: force within {worst('force_difference')}, "
+        f"{'' if level == VOLUME else 'at fixed pressure, '}the grid's rings against the exact ones at {len(rows)} "
+        f"hand-overs: force within {worst('force_difference')}, "
         f"ring pressures within {worst('pressure_difference_max')}, energy within {worst('energy_difference')}"
     ]
 
@@ -466,6 +549,11 @@ def main(argv=None):
         "--figures", type=Path, default=DOCS, help="where the figures and tables go (default docs/funicular)"
     )
     ap.add_argument("--figures-only", action="store_true", help="do not run the study: use what its folder holds")
+    ap.add_argument(
+        "--pressure-study",
+        type=Path,
+        help="the folder of examples/funicular_study_pressure.yaml as well (run there first unless --figures-only)",
+    )
     ap.add_argument("--workers", type=int, default=None, help="worker processes of the local cluster")
     ap.add_argument("--smoke", action="store_true", help="a tiny study on a coarse grid, checked")
     args = ap.parse_args(argv)
@@ -480,13 +568,30 @@ def main(argv=None):
         run_study(study, args.study, workers=args.workers, progress=True)
     args.figures.mkdir(parents=True, exist_ok=True)
     points = collect(args.study, study)
-    write_force_distance(points, args.figures)
+    for motion, suffix, title in MOTIONS:
+        write_force_distance(points, args.figures, motion, suffix, title)
     lines = write_ruptures(points, args.figures) + write_handovers(points, args.figures)
     lines += write_branches(args.study, args.figures)
     missing = [p for p in study.points if p.id not in points]
     status = [f"{len(points)} of {len(study.points)} points finished"] + [
         "missing: " + ", ".join(f"{k} = {json.dumps(v)}" for k, v in p.values.items()) for p in missing
     ]
+    if args.pressure_study is not None:
+        at_pressure = load_study(PRESSURE_STUDY)
+        if not args.figures_only:
+            run_study(at_pressure, args.pressure_study, workers=args.workers, progress=True)
+        pressure_points = collect(args.pressure_study, at_pressure)
+        write_force_distance(
+            pressure_points, args.figures, None, "_pressure", "at fixed pressure, spheres 1 and 2 pulled", PRESSURE
+        )
+        lines += write_pressure_ruptures(pressure_points, args.figures)
+        lines += write_handovers(pressure_points, args.figures, "handover_pressure.csv", level=PRESSURE)
+        status.append(f"at fixed pressure: {len(pressure_points)} of {len(at_pressure.points)} points finished")
+        status += [
+            "missing at fixed pressure: " + ", ".join(f"{k} = {json.dumps(v)}" for k, v in p.values.items())
+            for p in at_pressure.points
+            if p.id not in pressure_points
+        ]
     (args.figures / "status.txt").write_text("\n".join(status + lines) + "\n", encoding="utf-8")
     print("\n".join(status[:1] + lines))
     return 0
