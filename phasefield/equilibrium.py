@@ -149,8 +149,9 @@ def relax_scene(
     moved, carried onto ``scene`` (:mod:`phasefield.remap`).
     ``snapshot_path`` gets an HDF5 snapshot at the end and, on the 3-D grid, a checkpoint at the first
     convergence check ``checkpoint_every`` seconds (default :data:`CHECKPOINT_INTERVAL_S`; 0: every check)
-    after the last one or the start (written atomically).  With ``stop_on_rupture`` a warm-started 3-D relaxation stops at the
-    first check that sees a bridge of the carried state break (``settings["stopped_at_rupture"]``; not
+    after the last one or the start (written atomically).  With ``stop_on_rupture`` a warm-started 3-D relaxation
+    (or one started afresh from a given ``initial`` at fixed volume) stops at the first check that sees a bridge of
+    the carried (initial) state break (``settings["stopped_at_rupture"]``; not
     converged): a sweep that relaxes the state past a rupture again from the bisection's bracket needs
     no more of it.  The (r, z) grid ignores it.  ``pinned`` = {sphere: wetted area} holds the diffuse
     wetted area (:func:`phasefield.solvers.constraints.wetted_area_weight`, of the full scene) of those
@@ -225,6 +226,9 @@ def relax_scene(
             coarse = _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region)
         phi = coarse.pop("phi") if coarse is not None else gridmod.initial_field(scene, g, liquid)
         constraint = _ring_volumes(scene, g, phi, mirrors, liquid, method)
+        if stop_on_rupture and initial is not None and scene.volume is not None and method == "lbfgs":
+            # a sweep's rings started afresh where the exact description ended: a trial need only see them break
+            watch, watch_field = body_volumes.topology_signature(scene, g, phi), (g, phi.copy())
 
     show = _progress_printer(mirrors.factor) if progress else None
     if method == "lbfgs":

@@ -309,3 +309,20 @@ def test_the_fold_lies_beyond_the_cube_root_of_the_volume():
     for volume in [1e-3, 1e-2, 0.05, 0.1, 0.2, 0.3, 0.5]:
         for angle in [0.0, 20.0, 40.0, 60.0, 80.0]:
             assert rupture_gap(volume, angle).gap > volume ** (1 / 3)
+
+
+@pytest.mark.slow  # two coarse 3-D relaxations (seconds)
+def test_a_trial_started_afresh_from_a_ring_past_its_fold_stops_where_it_sees_it_break():
+    # what makes a bisection's trial on the grid cheap where the exact description ended: the relaxation of a
+    # ring started past its fold stops at the first check that sees it break, the full one relaxes the drops
+    from phasefield import grid as gridmod
+    from phasefield.equilibrium import relax_scene
+
+    gap = 1.3 * rupture_gap(0.02, 20.0).gap
+    scene = builders.two_spheres(20.0, gap, volume=0.02, grid={"axisymmetric": False, "cells_per_meniscus": 8})
+    start = gridmod.rings_liquid(scene, [(0, 1)], [0.02])
+    seen = relax_scene(scene, initial=start, stop_on_rupture=True)
+    assert seen.settings.get("stopped_at_rupture") and not seen.converged
+    full = relax_scene(scene, initial=start)
+    assert full.converged and not full.bridges  # (its drops are thinner than the coarse grid resolves)
+    assert seen.iterations < full.iterations / 2

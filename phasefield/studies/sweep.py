@@ -447,14 +447,15 @@ def run_sweep(
                         )
         return res
 
-    def grid_again(sc, lam, previous, what):
+    def grid_again(sc, lam, previous, what, stop_on_rupture=False):
         """The grid's state at ``lam`` of the exact state ``previous``, relaxed afresh from its rings where they
         are, each holding its own volume (:func:`rings.grid_start`): the grid state the exact description took
         over from lies a long way back, and carrying it here would relax all of the way between on the grid (at
         0 degrees, into films over every sphere).  None where no such start can be made (drops, which a fresh
         start does not place, and the other cases of :func:`rings.grid_start`): the grid then carries the
         ``anchor``.  ``what``, where the grid takes over because the exact description ends, says so in a
-        warning (None: the way back, which always runs on the grid)."""
+        warning (None: the way back, which always runs on the grid).  With ``stop_on_rupture`` (a bisection's
+        trial) the relaxation stops where it sees a ring break."""
         liquid = rings.liquid_of(previous, sc)
         fresh = rings.grid_start(sc, liquid)
         if what is not None:
@@ -465,8 +466,9 @@ def run_sweep(
             )
         if fresh is None:
             return None
-        res = relax_scene(dataclasses.replace(sc, sweep=sw), initial=fresh)
-        written[1] = res
+        res = relax_scene(dataclasses.replace(sc, sweep=sw), initial=fresh, stop_on_rupture=stop_on_rupture)
+        if not _stopped(res):
+            written[1] = res
         return res
 
     def solve(lam, previous=None, lam_from=0.0, stop_on_rupture=False):
@@ -477,7 +479,7 @@ def run_sweep(
             if res is not None:
                 return sc, res
             if previous.state is None:
-                fresh = grid_again(sc, lam, previous, "is not described exactly any more")
+                fresh = grid_again(sc, lam, previous, "is not described exactly any more", stop_on_rupture)
                 if fresh is not None:
                     return sc, fresh
                 previous, lam_from = anchor
