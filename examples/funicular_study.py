@@ -387,6 +387,7 @@ def write_handovers(points, out: Path, name="handover.csv", level=VOLUME) -> lis
                     # at fixed pressure each ring holds what the pressure gives: its volume is what differs
                     "volume_difference_max": max((abs(x) for x in (h.get("volume") or {}).values()), default=None),
                     "energy_difference": h["energy"],
+                    "energy_difference_per_area": h.get("energy_per_area"),
                 }
             )
     key = "volume" if level == VOLUME else "pressure"
@@ -401,7 +402,8 @@ def write_handovers(points, out: Path, name="handover.csv", level=VOLUME) -> lis
 
     return [
         f"{'' if level == VOLUME else 'at fixed pressure, '}the grid's rings against the exact ones at {len(rows)} "
-        f"hand-overs: force within {worst('force_difference')}, "
+        f"hand-overs: force within {worst('force_difference')}, energy per σ A_lg within "
+        f"{worst('energy_difference_per_area')}, "
         f"ring pressures within {worst('pressure_difference_max')}, energy within {worst('energy_difference')}"
     ]
 

@@ -326,3 +326,18 @@ def test_a_trial_started_afresh_from_a_ring_past_its_fold_stops_where_it_sees_it
     full = relax_scene(scene, initial=start)
     assert full.converged and not full.bridges  # (its drops are thinner than the coarse grid resolves)
     assert seen.iterations < full.iterations / 2
+
+
+def test_a_handover_compares_the_energy_per_liquid_gas_area_too():
+    import dataclasses
+
+    scene = _pair(0.08)
+    exact = rings.exact_state(scene, RingLiquid((Ring((0, 1), 0.05),)))
+    area = bridge_fixed_volume(0.05, 0.08, 20.0).liquid_gas_area
+    same = rings.handover_check(exact, exact)
+    assert same["force"] == 0.0 and same["energy"] == 0.0 and same["energy_per_area"] == 0.0
+    shifted = dataclasses.replace(exact, energy=exact.energy + 0.01 * area)
+    check = rings.handover_check(shifted, exact)
+    assert check["energy_per_area"] == pytest.approx(0.01)
+    assert check["energy"] == pytest.approx(0.01 * area / abs(exact.energy))
+    assert rings.handover_check(shifted, exact, surface_tension=2.0)["energy_per_area"] == pytest.approx(0.005)

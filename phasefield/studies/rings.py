@@ -684,15 +684,18 @@ def seen_broken(scene, liquid: RingLiquid):
     )
 
 
-def handover_check(grid_result, exact_result) -> dict:
+def handover_check(grid_result, exact_result, surface_tension: float = 1.0) -> dict:
     """A grid state and the exact state of the same liquid at the same place, compared: the largest force
     difference over the spheres relative to the largest exact force, each ring's pressure and volume (at fixed
     volume the grid's by construction, at fixed pressure the exact bridge's) and the energy relative to the
-    exact ones (signed, grid minus exact)."""
+    exact ones (signed, grid minus exact); and the energy difference per σ A_lg of the exact bodies
+    (``energy_per_area``: the energy σ(A_lg − cos θ A_wet) of a ring goes through zero as its gap grows, where
+    the relative difference means little)."""
     fg = np.array([s["force"] for s in grid_result.spheres], float)
     fe = np.array([s["force"] for s in exact_result.spheres], float)
     scale = float(np.linalg.norm(fe, axis=1).max())
     pressures, volumes = {}, {}
+    area = sum(b.get("liquid_gas_area") or 0.0 for b in exact_result.clusters)
     for b in exact_result.clusters:
         if len(b["spheres"]) != 2:
             continue
@@ -709,6 +712,9 @@ def handover_check(grid_result, exact_result) -> dict:
         "energy": None
         if exact_result.energy is None
         else (grid_result.energy - exact_result.energy) / abs(exact_result.energy),
+        "energy_per_area": None
+        if exact_result.energy is None or not area
+        else (grid_result.energy - exact_result.energy) / (surface_tension * area),
     }
 
 

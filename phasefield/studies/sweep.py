@@ -438,7 +438,10 @@ def run_sweep(
                 checked.add(id(previous))
                 same = rings.exact_state(base.moved(unit * lam_from), liquid)
                 if same is not None and not same.settings["exact_rings"]["broke"]:
-                    check = {"displacement": float(lam_from), **rings.handover_check(previous, same)}
+                    check = {
+                        "displacement": float(lam_from),
+                        **rings.handover_check(previous, same, base.surface_tension),
+                    }
                     handovers.append(check)
                     if check["force"] is not None and check["force"] > rings.HANDOVER_FORCE_TOLERANCE:
                         warnings.append(
