@@ -233,8 +233,9 @@ def write_force_distance(points, out: Path, motion=TWO, suffix="", title=MOTIONS
         if name == "force_distance":
             axes[0][0].legend(fontsize=6)
         fig.suptitle(
-            f"{title}; solid: funicular start, dashed: three rings"
-            + ("; dots: sphere 1" if name == "force_distance" else "")
+            f"{title}\nsolid: funicular start, dashed: three rings"
+            + ("; dots: sphere 1" if name == "force_distance" else ""),
+            fontsize=9,
         )
         fig.tight_layout()
         fig.savefig(out / f"{name}{suffix}.png", dpi=120)
@@ -398,14 +399,17 @@ def write_handovers(points, out: Path, name="handover.csv", level=VOLUME) -> lis
 
     def worst(key):
         vals = [abs(r[key]) for r in rows if r[key] is not None]
-        return f"{100 * max(vals):.2f}% (median {100 * float(np.median(vals)):.2f}%)" if vals else "-"
+        return f"{100 * max(vals):.2f}% (median {100 * float(np.median(vals)):.2f}%)" if vals else None
 
-    return [
-        f"{'' if level == VOLUME else 'at fixed pressure, '}the grid's rings against the exact ones at {len(rows)} "
-        f"hand-overs: force within {worst('force_difference')}, energy per σ A_lg within "
-        f"{worst('energy_difference_per_area')}, "
-        f"ring pressures within {worst('pressure_difference_max')}, energy within {worst('energy_difference')}"
-    ]
+    # at fixed volume a ring's pressure is what differs, at fixed pressure its volume
+    parts = [("force", "force_difference")]
+    parts.append(
+        ("ring pressures", "pressure_difference_max") if level == VOLUME else ("ring volumes", "volume_difference_max")
+    )
+    parts += [("energy", "energy_difference"), ("energy per σ A_lg", "energy_difference_per_area")]
+    found = [f"{what} within {worst(key)}" for what, key in parts if worst(key) is not None]
+    where = "" if level == VOLUME else "at fixed pressure, "
+    return [f"{where}the grid's rings against the exact ones at {len(rows)} hand-overs: " + ", ".join(found)]
 
 
 def _plot_ruptures(rows, out: Path):
