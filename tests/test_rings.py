@@ -17,7 +17,7 @@ from phasefield.errors import ConfigError
 from phasefield.exact import bridge_fixed_pressure, bridge_fixed_volume, rupture_gap
 from phasefield.exact.drop import drop_on_sphere
 from phasefield.exact.unequal import antisymmetric_onset
-from phasefield.scene import Scene, Sphere
+from phasefield.scene import GridSettings, Scene, Sphere, SweepSettings
 from phasefield.studies import rings
 from phasefield.studies.rings import Drop, Ring, RingLiquid
 from phasefield.studies.sweep import run_sweep, sweep_csv
@@ -341,3 +341,26 @@ def test_a_handover_compares_the_energy_per_liquid_gas_area_too():
     assert check["energy_per_area"] == pytest.approx(0.01)
     assert check["energy"] == pytest.approx(0.01 * area / abs(exact.energy))
     assert rings.handover_check(shifted, exact, surface_tension=2.0)["energy_per_area"] == pytest.approx(0.005)
+
+
+@pytest.mark.slow  # coarse 3-D states (about half a minute)
+def test_where_a_ring_reaches_another_sphere_the_grid_takes_over_afresh_from_the_ring():
+    # a small sphere moved towards the waist of a ring between two spheres: the exact ring holds until its
+    # surface reaches the small sphere (at x = 0.338, the ring's neck radius 0.238 plus the radius 0.1), then the
+    # grid relaxes the state afresh from the ring where it is, and the liquid wets the small sphere too
+    scene = Scene(
+        spheres=[Sphere((0, 0, -1.1), 1.0, 20.0), Sphere((0, 0, 1.1), 1.0, 20.0), Sphere((1.5, 0, 0), 0.1, 20.0)],
+        volume=0.05,
+        initial_morphology="rings",
+        grid=GridSettings(cells_per_meniscus=8),
+        sweep=SweepSettings(move=(2,), direction=(-1.0, 0.0, 0.0), step=0.4, max_displacement=1.2, exact_rings=True),
+    )
+    res = run_sweep(scene)
+    models = [s["model"] for s in sorted(res.steps, key=lambda r: r["displacement"])]
+    assert models == ["grid", "exact rings", "exact rings", "grid"]
+    (why,) = [w for w in res.warnings if "relaxed on the grid" in w]
+    assert "a ring reaches a sphere it does not wet" in why and "afresh from the rings" in why
+    last = max(res.steps, key=lambda r: r["displacement"])
+    assert [sorted(b["spheres"]) for b in last["bodies"]] == [[0, 1, 2]]
+    assert last["volume"] == pytest.approx(0.05, rel=1e-6)
+    assert any(e["type"] == "coalescence" for e in last["events"])
