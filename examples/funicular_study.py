@@ -243,6 +243,18 @@ def write_force_distance(points, out: Path, motion=TWO, suffix="", title=MOTIONS
     return rows
 
 
+def _sweep_ends(pt):
+    """A point's first and last rupture, the pair of the last and what its start relaxed into: "funicular" (one
+    body over the three) or "rings" (a funicular start at a small volume drains into rings, a rings start at a
+    large one merges into the body); None for a sweep without a rupture."""
+    rup = pt["ruptures"]
+    if not rup:
+        return None
+    start = min(pt["steps"], key=lambda r: r["displacement"])
+    held = "funicular" if any(len(b["spheres"]) >= 3 for b in start["bodies"]) else "rings"
+    return rup[0], rup[-1], (rup[-1]["pairs"][0] if rup[-1]["pairs"] else None), held
+
+
 def write_ruptures(points, out: Path) -> list[str]:
     """ruptures.png/.csv and criterion.txt; returns the criterion's lines."""
     from phasefield.exact.young_laplace import rupture_gap
@@ -251,15 +263,10 @@ def write_ruptures(points, out: Path) -> list[str]:
     for pt in points.values():
         v = pt["values"]
         motion = json.dumps(v[MOVE])
-        rup = pt["ruptures"]
-        if not rup:
+        ends = _sweep_ends(pt)
+        if ends is None:
             continue
-        first, last = rup[0], rup[-1]
-        pair = last["pairs"][0] if last["pairs"] else None
-        start = min(pt["steps"], key=lambda r: r["displacement"])
-        # what the start relaxed into: one funicular body over the three, or rings (a funicular start at a small
-        # volume drains into rings, a rings start at a large one merges into the body)
-        held = "funicular" if any(len(b["spheres"]) >= 3 for b in start["bodies"]) else "rings"
+        first, last, pair, held = ends
         ring = last["body_volume"]
         theta = float(v[ANGLE])
         rows.append(
@@ -275,7 +282,7 @@ def write_ruptures(points, out: Path) -> list[str]:
                 "last_displacement": last["displacement"],
                 "last_pair": "" if pair is None else f"{pair[0]}-{pair[1]}",
                 "last_gap": None if pair is None else last["gaps"][f"{pair[0]}-{pair[1]}"],
-                "ruptures": len(rup),
+                "ruptures": len(pt["ruptures"]),
                 "ring_volume": ring,
                 "last_by": last.get("by"),
                 "exact_ring_fold_gap": None if ring is None else rupture_gap(ring, theta).gap,
@@ -329,11 +336,10 @@ def write_pressure_ruptures(points, out: Path) -> list[str]:
     rows, lines = [], []
     for pt in points.values():
         v = pt["values"]
-        rup = pt["ruptures"]
-        if not rup:
+        ends = _sweep_ends(pt)
+        if ends is None:
             continue
-        first, last = rup[0], rup[-1]
-        pair = last["pairs"][0] if last["pairs"] else None
+        first, last, pair, held = ends
         start = min(pt["steps"], key=lambda r: r["displacement"])
         theta, dp = float(v[ANGLE]), float(v[PRESSURE])
         end, by = _pressure_breaks_at(dp, theta, 1.0)
@@ -342,7 +348,7 @@ def write_pressure_ruptures(points, out: Path) -> list[str]:
                 "contact_angle": theta,
                 "pressure": dp,
                 "initial": v[INITIAL],
-                "start_state": "funicular" if any(len(b["spheres"]) >= 3 for b in start["bodies"]) else "rings",
+                "start_state": held,
                 "start_volume": start["volume"],
                 "first_displacement": first["displacement"],
                 "first_gap_1-2": first["gaps"]["1-2"],
@@ -353,7 +359,7 @@ def write_pressure_ruptures(points, out: Path) -> list[str]:
                 "last_by": last.get("by"),
                 "exact_ring_end_gap": end,
                 "exact_ring_end_by": by,
-                "ruptures": len(rup),
+                "ruptures": len(pt["ruptures"]),
             }
         )
     rows.sort(key=lambda r: (r["initial"], r["contact_angle"], r["pressure"]))
