@@ -244,15 +244,27 @@ def write_force_distance(points, out: Path, motion=TWO, suffix="", title=MOTIONS
 
 
 def _sweep_ends(pt):
-    """A point's first and last rupture, the pair of the last and what its start relaxed into: "funicular" (one
-    body over the three) or "rings" (a funicular start at a small volume drains into rings, a rings start at a
-    large one merges into the body); None for a sweep without a rupture."""
+    """A point's rupture columns (what its start relaxed into: "funicular", one body over the three, or "rings",
+    as a funicular start at a small volume drains into rings and a rings start at a large one merges into the
+    body; its first and last rupture), its last rupture and that one's pair; None for a sweep without a
+    rupture."""
     rup = pt["ruptures"]
     if not rup:
         return None
     start = min(pt["steps"], key=lambda r: r["displacement"])
-    held = "funicular" if any(len(b["spheres"]) >= 3 for b in start["bodies"]) else "rings"
-    return rup[0], rup[-1], (rup[-1]["pairs"][0] if rup[-1]["pairs"] else None), held
+    first, last = rup[0], rup[-1]
+    pair = last["pairs"][0] if last["pairs"] else None
+    columns = {
+        "start_state": "funicular" if any(len(b["spheres"]) >= 3 for b in start["bodies"]) else "rings",
+        "first_displacement": first["displacement"],
+        "first_gap_1-2": first["gaps"]["1-2"],
+        "first_events": "; ".join(e.get("what", e["type"]) + str(e.get("spheres")) for e in first["events"]),
+        "last_displacement": last["displacement"],
+        "last_pair": "" if pair is None else f"{pair[0]}-{pair[1]}",
+        "last_gap": None if pair is None else last["gaps"][f"{pair[0]}-{pair[1]}"],
+        "ruptures": len(rup),
+    }
+    return columns, last, pair
 
 
 def write_ruptures(points, out: Path) -> list[str]:
@@ -266,7 +278,7 @@ def write_ruptures(points, out: Path) -> list[str]:
         ends = _sweep_ends(pt)
         if ends is None:
             continue
-        first, last, pair, held = ends
+        columns, last, pair = ends
         ring = last["body_volume"]
         theta = float(v[ANGLE])
         rows.append(
@@ -275,14 +287,7 @@ def write_ruptures(points, out: Path) -> list[str]:
                 "contact_angle": theta,
                 "volume": float(v[VOLUME]),
                 "initial": v[INITIAL],
-                "start_state": held,
-                "first_displacement": first["displacement"],
-                "first_gap_1-2": first["gaps"]["1-2"],
-                "first_events": "; ".join(e.get("what", e["type"]) + str(e.get("spheres")) for e in first["events"]),
-                "last_displacement": last["displacement"],
-                "last_pair": "" if pair is None else f"{pair[0]}-{pair[1]}",
-                "last_gap": None if pair is None else last["gaps"][f"{pair[0]}-{pair[1]}"],
-                "ruptures": len(pt["ruptures"]),
+                **columns,
                 "ring_volume": ring,
                 "last_by": last.get("by"),
                 "exact_ring_fold_gap": None if ring is None else rupture_gap(ring, theta).gap,
@@ -339,7 +344,7 @@ def write_pressure_ruptures(points, out: Path) -> list[str]:
         ends = _sweep_ends(pt)
         if ends is None:
             continue
-        first, last, pair, held = ends
+        columns, last, pair = ends
         start = min(pt["steps"], key=lambda r: r["displacement"])
         theta, dp = float(v[ANGLE]), float(v[PRESSURE])
         end, by = _pressure_breaks_at(dp, theta, 1.0)
@@ -348,18 +353,11 @@ def write_pressure_ruptures(points, out: Path) -> list[str]:
                 "contact_angle": theta,
                 "pressure": dp,
                 "initial": v[INITIAL],
-                "start_state": held,
                 "start_volume": start["volume"],
-                "first_displacement": first["displacement"],
-                "first_gap_1-2": first["gaps"]["1-2"],
-                "first_events": "; ".join(e.get("what", e["type"]) + str(e.get("spheres")) for e in first["events"]),
-                "last_displacement": last["displacement"],
-                "last_pair": "" if pair is None else f"{pair[0]}-{pair[1]}",
-                "last_gap": None if pair is None else last["gaps"][f"{pair[0]}-{pair[1]}"],
+                **columns,
                 "last_by": last.get("by"),
                 "exact_ring_end_gap": end,
                 "exact_ring_end_by": by,
-                "ruptures": len(pt["ruptures"]),
             }
         )
     rows.sort(key=lambda r: (r["initial"], r["contact_angle"], r["pressure"]))
