@@ -84,6 +84,7 @@ def test_a_study_is_checked_point_by_point_before_anything_runs(tmp_path):
         load_study({"scene": BASE})
 
 
+@pytest.mark.slow  # a static point and a pull-off sweep (about 4 s)
 def test_the_tables_hold_every_state_and_every_sweep(tmp_path):
     """A static point and a sweep point (a pull-off to rupture on the (r, z) grid): study.csv has the
     state and every state of the sweep with the varied keys as columns; ruptures.csv the sweep's rupture;
