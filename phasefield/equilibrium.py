@@ -222,13 +222,17 @@ def relax_scene(
         liquid = gridmod.initial_liquid(scene) if initial is None else initial
         region = gridmod.liquid_region_sample(scene, liquid, n=96)
         g = _initial_grid(scene, h, eps, mirrors, liquid, region)
+        # a sweep's rings started afresh where the exact description ended: a trial need only see them break
+        watching = stop_on_rupture and initial is not None and scene.volume is not None and method == "lbfgs"
         if method == "lbfgs" and scene.solver.coarse_start:
-            coarse = _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region)
+            coarse = _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region, watch=watching)
         phi = coarse.pop("phi") if coarse is not None else gridmod.initial_field(scene, g, liquid)
         constraint = _ring_volumes(scene, g, phi, mirrors, liquid, method)
-        if stop_on_rupture and initial is not None and scene.volume is not None and method == "lbfgs":
-            # a sweep's rings started afresh where the exact description ended: a trial need only see them break
-            watch, watch_field = body_volumes.topology_signature(scene, g, phi), (g, phi.copy())
+        if watching:
+            # the bridges watched are those of the rings asked for (the lenses), not of the coarse start, which
+            # holds them all (a coarse start that lost one is not used)
+            lenses = phi if coarse is None else gridmod.initial_field(scene, g, liquid)
+            watch, watch_field = body_volumes.topology_signature(scene, g, lenses), (g, phi.copy())
 
     show = _progress_printer(mirrors.factor) if progress else None
     if method == "lbfgs":
@@ -419,22 +423,33 @@ def _initial_grid(scene, h, eps, mirrors, liquid, region):
     return gridmod.build_grid(scene, h, eps, lo, hi)
 
 
-def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region) -> dict | None:
+def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region, watch=False) -> dict | None:
     """The start of a fresh 3-D relaxation on ``g``: the scene relaxed on a grid :data:`COARSE_START_RATIO`
     times coarser (spacing and interface width both, so the same cells per width and the same lattice
     correction ``kappa_scale``), itself started the same way when large, sampled onto ``g``.  Most of what a
     relaxation from the initial lens does is move liquid over many cells (lenses that coalesce into one
     body), which costs the same number of iterations on the coarse grid at an eighth of the cells.  Returns
     None where ``g`` holds at most :data:`COARSE_START_CELLS` active cells or the coarse relaxation does not
-    end at a finite state, else {"phi", "spacing", "iterations", "solve_time_s"}."""
+    end at a finite state, else {"phi", "spacing", "iterations", "solve_time_s"}.  With ``watch`` (a bisection's
+    trial from the rings of ``liquid``) the coarse relaxation stops where it sees a bridge of the lenses break,
+    and there is no coarse start (None): whether the rings hold is the fine grid's to say, and the coarse
+    grid's rings break elsewhere."""
     if g.n_active <= COARSE_START_CELLS:
         return None
     hc, epsc = h * COARSE_START_RATIO, eps * COARSE_START_RATIO
     coarse = dataclasses.replace(scene, grid=dataclasses.replace(scene.grid, spacing=hc, interface_width=epsc))
     model = EnergyModel.for_scene(coarse, epsc, kappa_scale=kappa_scale)
     gc = _initial_grid(coarse, hc, epsc, mirrors, liquid, region)
-    deeper = _coarse_start(coarse, gc, hc, epsc, mirrors, kappa_scale, liquid, region)
+    deeper = _coarse_start(coarse, gc, hc, epsc, mirrors, kappa_scale, liquid, region, watch)
     phic = deeper["phi"] if deeper is not None else gridmod.initial_field(coarse, gc, liquid)
+    watching = {}
+    if watch:
+        lenses = phic if deeper is None else gridmod.initial_field(coarse, gc, liquid)
+        watching = {
+            "watch": body_volumes.topology_signature(coarse, gc, lenses),
+            "watch_field": (gc, phic.copy()),
+            "stop_on_rupture": True,
+        }
     settled = _settle(
         coarse,
         gc,
@@ -445,8 +460,9 @@ def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region) -> dic
         constraint=_ring_volumes(coarse, gc, phic, mirrors, liquid, "lbfgs"),
         warnings=[],  # the coarse state is only a start: what the fine relaxation ends at is reported
         narrow_band=scene.solver.narrow_band,
+        **watching,
     )
-    if settled.result.reason == "non_finite":
+    if settled.result.reason == "non_finite" or settled.stopped_at_rupture:
         return None
     # with the mirrors: next to a mirror plane the coarse field is even, not gas, beyond its first cell centre
     phi = settled.grid.sample_onto(settled.phi, g, mirrors)

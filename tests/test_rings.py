@@ -328,6 +328,32 @@ def test_a_trial_started_afresh_from_a_ring_past_its_fold_stops_where_it_sees_it
     assert seen.iterations < full.iterations / 2
 
 
+@pytest.mark.slow  # coarse 3-D relaxations (10 s)
+def test_a_trial_whose_coarse_start_breaks_the_ring_watches_the_ring_on_the_fine_grid(monkeypatch):
+    # where the coarse start's relaxation had already broken the ring, the fine relaxation watched the coarse
+    # start's field, which had no bridge left to lose (the theta = 0 trials of the funicular study ran for tens
+    # of minutes): the watch is now the lenses' ring, on every level, and a coarse start that sees it break is
+    # not used
+    from phasefield import equilibrium
+    from phasefield import grid as gridmod
+    from phasefield.equilibrium import relax_scene
+
+    monkeypatch.setattr(equilibrium, "COARSE_START_CELLS", 30_000)  # one coarse level on this small grid
+    gap = 1.2 * rupture_gap(0.02, 20.0).gap
+    # no mirror plane between the spheres (as in a sweep): the box holds both, and the ring's pair is seen
+    grid = {"axisymmetric": False, "cells_per_meniscus": 12, "mirror_swaps": False}
+    scene = builders.two_spheres(20.0, gap, volume=0.02, grid=grid)
+    start = gridmod.rings_liquid(scene, [(0, 1)], [0.02])
+    full = relax_scene(scene, initial=start)
+    assert full.settings["coarse_start"] is not None  # the full relaxation does start coarse
+    seen = relax_scene(scene, initial=start, stop_on_rupture=True)
+    assert seen.settings.get("stopped_at_rupture") and not seen.converged
+    # past its fold the ring breaks at once: its first check sees it (the coarse start's field was watched
+    # before, and the trial stopped only when the drops had broken into fragments, 398 iterations)
+    assert seen.iterations <= 2 * scene.solver.check_every < full.iterations / 4
+    assert seen.settings["coarse_start"] is None
+
+
 def test_a_handover_compares_the_energy_per_liquid_gas_area_too():
     import dataclasses
 

@@ -69,7 +69,7 @@ from ..io.results import atomic_target
 from ..scene import solid_ids, solids_entry, solids_label
 from ..solvers.constraints import components
 from ..symmetry import scene_mirrors
-from . import hysteresis, rings
+from . import hysteresis
 from .rupture import (
     EXTRAPOLATION_RATIO,
     coarser_scene,
@@ -373,6 +373,9 @@ def run_sweep(
     wall time, and at the end that of the last state relaxed (a snapshot of a
     few-millisecond (r, z) state takes longer to write than the state to relax).
     """
+    # imported here: the exact rings import scipy.optimize and scipy.integrate (0.2-0.4 s), which a run
+    # without a sweep does not need
+    from . import rings
 
     sw = scene.sweep
     if sw is None:
