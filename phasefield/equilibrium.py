@@ -941,8 +941,14 @@ class _SnapshotWriter:
 
     def __call__(self, it, phi, info, result=None):
         if result is None:
-            # the solver reuses its buffers: keep a copy for flush_last
-            self.last = (int(it), np.array(phi, copy=True), dict(info))
+            # the solver reuses its buffers: keep a copy for flush_last (in the buffer of the last one: a
+            # fresh copy of the field at every check costs its pages again)
+            kept = self.last[1] if self.last is not None and self.last[1].shape == np.shape(phi) else None
+            if kept is None:
+                kept = np.array(phi, copy=True)
+            else:
+                np.copyto(kept, phi)
+            self.last = (int(it), kept, dict(info))
         now = time.perf_counter()
         if result is None and now - self.written < self.interval:
             return

@@ -140,17 +140,26 @@ def solid_distances(axes, scene) -> np.ndarray:
     """The signed distances to every solid of ``scene`` on the lattice of ``axes``: the spheres'
     (:func:`lattice_distance`), then the walls' (:func:`plane_lattice_distance`), shape
     (n_solids, len(x), len(y), len(z))."""
-    rows = [lattice_distance(axes, s.center, s.radius) for s in scene.spheres]
-    rows += [plane_lattice_distance(axes, w.point, w.normal) for w in getattr(scene, "walls", ())]
-    return np.stack(rows)
+    walls = getattr(scene, "walls", ())
+    out = np.empty((len(scene.spheres) + len(walls), *(len(a) for a in axes)))
+    for k, s in enumerate(scene.spheres):
+        lattice_distance(axes, s.center, s.radius, out=out[k])
+    for k, w in enumerate(walls):
+        out[len(scene.spheres) + k] = plane_lattice_distance(axes, w.point, w.normal)
+    return out
 
 
-def lattice_distance(axes, center, radius):
+def lattice_distance(axes, center, radius, out=None):
     """Signed distance d = |x - c| - R (negative inside) on the lattice of the 1-D coordinate ``axes``
     (x, y, z), shape (len(x), len(y), len(z)): :func:`sphere_distance` of the lattice's points, summed
-    axis by axis by broadcasting instead of through an (..., 3) array of points."""
+    axis by axis by broadcasting instead of through an (..., 3) array of points (in place in ``out`` when
+    given: the grid's distances are its largest set-up arrays)."""
     sq = [(np.asarray(a, float) - float(c)) ** 2 for a, c in zip(axes, center)]
-    return np.sqrt((sq[0][:, None, None] + sq[1][None, :, None]) + sq[2][None, None, :]) - float(radius)
+    d = np.add(sq[0][:, None, None], sq[1][None, :, None], out=out)
+    d += sq[2][None, None, :]
+    np.sqrt(d, out=d)
+    d -= float(radius)
+    return d
 
 
 # -- the frame of coaxial spheres -------------------------------------------

@@ -38,10 +38,12 @@ from .analysis import topology
 from .symmetry import NO_MIRRORS
 
 #: how many times a narrow band is rebuilt in one relaxation before the rest of it runs on the whole box (a
-#: safety net: a rebuild follows an interface that has crossed the band's margin, so each one means progress).
-#: The liquid of a broken trimer bridge retracting into its rings crosses it 20-25 times, and the whole box costs
-#: 10-15 times the band per iteration (docs/notes/measurement-history.md)
-MAX_BAND_REBUILDS = 60
+#: safety net: a rebuild follows an interface that has crossed the band's margin, so each one means progress,
+#: and it comes at a check, so a relaxation's iterations bound the rebuilds too).  The liquid of a broken trimer
+#: bridge retracting into its rings crosses it 20-25 times, liquid spreading into films at complete wetting
+#: 80 times and more, and the whole box costs 10-15 times the band per iteration
+#: (docs/notes/measurement-history.md)
+MAX_BAND_REBUILDS = 400
 
 
 @dataclass
