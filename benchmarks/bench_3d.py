@@ -24,19 +24,22 @@ the same trimer (validation/compare_evolver_trimer.py, levels 0-2, extrapolated)
 ``python -m phasefield run configs/trimer.yaml`` (the defaults: 22 cells per meniscus), and prints both
 whole-process times, phasefield's force and pressure against Evolver's extrapolated ones, and the ratio of
 phasefield's time to Evolver's time to 1% in force (its cheapest level within 1% of the extrapolation);
-``--rounds N`` repeats both N times, interleaved, and gives the best and the median of each.
+``--rounds N`` repeats both N times, interleaved, and gives the best and the median of each; ``--against
+DIR`` times the ``phasefield run`` of another checkout (the code before a change) in the same rounds.
 
     python benchmarks/bench_3d.py                      # levels 10 14 22 (about 5 min on 2 cores)
     python benchmarks/bench_3d.py --levels 10 14 22 32 --evolver
     python benchmarks/bench_3d.py --levels 10 --scenes trimer
     python benchmarks/bench_3d.py --levels 10 14 22 32 --variants band+coarse default --evolver
     python benchmarks/bench_3d.py --levels 10 --scenes trimer --variants default --evolver --rounds 5
+    python benchmarks/bench_3d.py --levels 10 --scenes trimer --variants default --evolver --rounds 9 --against ../old
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -90,17 +93,35 @@ SCENES = {"pendular": pendular, "trimer": trimer}
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def evolver_anchor(rounds: int = 1) -> int:
+def _run_trimer(code: Path, out: str) -> float:
+    """Seconds of the whole process ``python -m phasefield run configs/trimer.yaml`` of the package in the
+    checkout ``code`` (first on the path, run from outside any checkout so that no other copy shadows it)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}  # as a user's install runs
+    env["PYTHONPATH"] = os.pathsep.join([str(code)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+    t0 = time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-m", "phasefield", "run", str(ROOT / "configs" / "trimer.yaml"), "--out", out, "--overwrite"],
+        check=True,
+        capture_output=True,
+        cwd=tempfile.gettempdir(),
+        env=env,
+    )
+    return time.perf_counter() - t0
+
+
+def evolver_anchor(rounds: int = 1, against: Path | None = None) -> int:
     """Surface Evolver and ``phasefield run`` on the trimer of configs/trimer.yaml, each a whole process,
-    ``rounds`` times interleaved (one after the other in each round): the best and the median of each."""
+    ``rounds`` times interleaved (one after the other in each round), after a round that is not counted (it
+    writes the bytecode and warms the caches): the best and the median of each.  ``against``: another
+    checkout (the code before a change) whose ``phasefield run`` joins every round."""
     from phasefield import evolver
 
     if not evolver.available():
         print("\nSurface Evolver is not installed (apt-get install evolver-nox): no anchor")
         return 0
-    t_pf, t_ev = [], []
+    t_pf, t_ev, t_against = [], [], []
     with tempfile.TemporaryDirectory() as tmp:
-        for _ in range(rounds):
+        for n in range(rounds + 1):
             out = Path(tmp) / "evolver.json"
             script = ROOT / "validation" / "compare_evolver_trimer.py"
             subprocess.run(
@@ -109,23 +130,18 @@ def evolver_anchor(rounds: int = 1) -> int:
                 capture_output=True,
             )
             case = json.loads(out.read_text())["cases"][0]
-            t0 = time.perf_counter()
-            subprocess.run(
-                [
-                    sys.executable,
-                    "-m",
-                    "phasefield",
-                    "run",
-                    str(ROOT / "configs" / "trimer.yaml"),
-                    "--out",
-                    tmp + "/run",
-                ]
-                + ["--overwrite"],
-                check=True,
-                capture_output=True,
-            )
-            t_pf.append(time.perf_counter() - t0)
+            t_other = None
+            if against is not None and n % 2:  # the two codes in turn first, so that neither always follows Evolver
+                t_other = _run_trimer(against, tmp + "/against")
+            t = _run_trimer(ROOT, tmp + "/run")
+            if against is not None and not n % 2:
+                t_other = _run_trimer(against, tmp + "/against")
             t1 = case["time_to_1pct"]
+            if n == 0:
+                continue  # the warm-up round
+            t_pf.append(t)
+            if t_other is not None:
+                t_against.append(t_other)
             if t1:
                 t_ev.append(t1["wall_s"])
         res = json.loads((Path(tmp) / "run" / "result.json").read_text())
@@ -153,6 +169,14 @@ def evolver_anchor(rounds: int = 1) -> int:
             f"ratio {min(t_pf) / min(t_ev):.1f}x best to best, {np.median(t_pf) / np.median(t_ev):.1f}x median to median "
             "(target 10x)"
         )
+    if t_against:
+        line = f"  {against}: best {min(t_against):.2f} s, median {np.median(t_against):.2f} s"
+        if t_ev:
+            line += (
+                f"; ratio {min(t_against) / min(t_ev):.1f}x best to best, "
+                f"{np.median(t_against) / np.median(t_ev):.1f}x median to median"
+            )
+        print(line)
     return 0
 
 
@@ -181,9 +205,18 @@ def main(argv=None) -> int:
     ap.add_argument("--variants", nargs="+", choices=list(VARIANTS), default=list(VARIANTS))
     ap.add_argument("--evolver", action="store_true", help="also the Surface Evolver anchor of the trimer's cost")
     ap.add_argument("--rounds", type=int, default=1, help="interleaved rounds of the anchor (default 1)")
+    ap.add_argument(
+        "--against", type=Path, help="the anchor also times this checkout's phasefield run (the code before a change)"
+    )
     args = ap.parse_args(argv)
     if args.rounds < 1:
         ap.error("--rounds must be at least 1")
+    if args.against is not None:
+        args.against = args.against.resolve()
+        if not (args.against / "phasefield" / "__init__.py").is_file():
+            ap.error(f"--against: {args.against} is not a checkout of phasefield (no phasefield/__init__.py)")
+        if not args.evolver:
+            ap.error("--against times the anchor: give --evolver too")
     variants = {k: VARIANTS[k] for k in VARIANTS if k in args.variants or k == "whole"}
     for make in SCENES.values():  # compile every kernel before timing
         for solver in variants.values():
@@ -227,7 +260,7 @@ def main(argv=None) -> int:
     for name, level, variant, rs, rw, df, dp, de in summary:
         print(f"{name:9s} {level:5g} {variant:12s} {rs:8.2f} {rw:7.2f} {df:9.1e} {dp:9.1e} {de:9.1e}")
     if args.evolver:
-        evolver_anchor(args.rounds)
+        evolver_anchor(args.rounds, args.against)
     return 0
 
 

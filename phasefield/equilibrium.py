@@ -222,17 +222,21 @@ def relax_scene(
         liquid = gridmod.initial_liquid(scene) if initial is None else initial
         region = gridmod.liquid_region_sample(scene, liquid, n=96)
         g = _initial_grid(scene, h, eps, mirrors, liquid, region)
-        # a sweep's rings started afresh where the exact description ended: a trial need only see them break
-        watching = stop_on_rupture and initial is not None and scene.volume is not None and method == "lbfgs"
+        lenses = None  # the initial field (gridmod.initial_field), where it is needed
+        if stop_on_rupture and initial is not None and scene.volume is not None and method == "lbfgs":
+            # a sweep's rings started afresh where the exact description ended: a trial need only see them
+            # break, on every level of its coarse start too
+            lenses = gridmod.initial_field(scene, g, liquid)
+            watch, watch_field = ring_watch(scene, g, lenses, liquid), (g, lenses.copy())
         if method == "lbfgs" and scene.solver.coarse_start:
-            coarse = _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region, watch=watching)
-        phi = coarse.pop("phi") if coarse is not None else gridmod.initial_field(scene, g, liquid)
+            coarse = _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region, watch=watch)
+            if coarse is not None and watch is not None and _lost_a_ring(scene, g, coarse["phi"], watch, mirrors):
+                coarse = None  # a ring the coarse grid kept is lost on this one: whether it holds is this grid's say
+        if coarse is not None:
+            phi = coarse.pop("phi")
+        else:
+            phi = lenses if lenses is not None else gridmod.initial_field(scene, g, liquid)
         constraint = _ring_volumes(scene, g, phi, mirrors, liquid, method)
-        if watching:
-            # the bridges watched are those of the rings asked for (the lenses), not of the coarse start, which
-            # holds them all (a coarse start that lost one is not used)
-            lenses = phi if coarse is None else gridmod.initial_field(scene, g, liquid)
-            watch, watch_field = body_volumes.topology_signature(scene, g, lenses), (g, phi.copy())
 
     show = _progress_printer(mirrors.factor) if progress else None
     if method == "lbfgs":
@@ -423,7 +427,27 @@ def _initial_grid(scene, h, eps, mirrors, liquid, region):
     return gridmod.build_grid(scene, h, eps, lo, hi)
 
 
-def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region, watch=False) -> dict | None:
+def ring_watch(scene, g, lenses, liquid):
+    """The rupture watch (:func:`phasefield.body_volumes.topology_signature`'s form) of a relaxation started
+    afresh from the rings of ``liquid`` (an :class:`~phasefield.initial.InitialLiquid` of lenses): their
+    pairs that the field ``lenses`` on the box ``g`` shows bridged, as many bodies as those rings.  Not the
+    lenses' own signature: lenses about to touch start as one body that bridges the pair of the two outer
+    spheres too, and rings that then stand apart would read as a rupture; a ring across a mirror plane that
+    swaps its spheres is not seen in the box and not watched."""
+    seen = body_volumes.topology_signature(scene, g, lenses)[1]
+    pairs = frozenset((min(i, j), max(i, j)) for i, j, _ in liquid.lenses) & seen
+    return len(pairs), pairs, [list(p) for p in sorted(pairs)]
+
+
+def _lost_a_ring(scene, g, phi, watch, mirrors) -> bool:
+    """Whether ``phi`` on ``g`` has lost a bridge of ``watch`` (:func:`ring_watch`), by the bodies or by the
+    liquid at the middle of a watched gap."""
+    if body_volumes.ruptures(watch, body_volumes.topology_signature(scene, g, phi)):
+        return True
+    return bool(watch[1] - body_volumes.axis_bridged(scene, g, phi, mirrors))
+
+
+def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region, watch=None) -> dict | None:
     """The start of a fresh 3-D relaxation on ``g``: the scene relaxed on a grid :data:`COARSE_START_RATIO`
     times coarser (spacing and interface width both, so the same cells per width and the same lattice
     correction ``kappa_scale``), itself started the same way when large, sampled onto ``g``.  Most of what a
@@ -431,9 +455,10 @@ def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region, watch=
     body), which costs the same number of iterations on the coarse grid at an eighth of the cells.  Returns
     None where ``g`` holds at most :data:`COARSE_START_CELLS` active cells or the coarse relaxation does not
     end at a finite state, else {"phi", "spacing", "iterations", "solve_time_s"}.  With ``watch`` (a bisection's
-    trial from the rings of ``liquid``) the coarse relaxation stops where it sees a bridge of the lenses break,
-    and there is no coarse start (None): whether the rings hold is the fine grid's to say, and the coarse
-    grid's rings break elsewhere."""
+    trial from the rings of ``liquid``: :func:`ring_watch`) the coarse relaxation stops where it sees a watched
+    ring break, and there is no coarse start (None); nor is there where the start it was given has lost one on
+    its own grid: whether the rings hold is the fine grid's to say, and a coarser grid's rings break
+    elsewhere."""
     if g.n_active <= COARSE_START_CELLS:
         return None
     hc, epsc = h * COARSE_START_RATIO, eps * COARSE_START_RATIO
@@ -441,15 +466,13 @@ def _coarse_start(scene, g, h, eps, mirrors, kappa_scale, liquid, region, watch=
     model = EnergyModel.for_scene(coarse, epsc, kappa_scale=kappa_scale)
     gc = _initial_grid(coarse, hc, epsc, mirrors, liquid, region)
     deeper = _coarse_start(coarse, gc, hc, epsc, mirrors, kappa_scale, liquid, region, watch)
-    phic = deeper["phi"] if deeper is not None else gridmod.initial_field(coarse, gc, liquid)
+    if deeper is not None and watch is not None and _lost_a_ring(coarse, gc, deeper["phi"], watch, mirrors):
+        deeper = None
+    lenses = gridmod.initial_field(coarse, gc, liquid) if deeper is None or watch is not None else None
+    phic = deeper["phi"] if deeper is not None else lenses
     watching = {}
-    if watch:
-        lenses = phic if deeper is None else gridmod.initial_field(coarse, gc, liquid)
-        watching = {
-            "watch": body_volumes.topology_signature(coarse, gc, lenses),
-            "watch_field": (gc, phic.copy()),
-            "stop_on_rupture": True,
-        }
+    if watch is not None:
+        watching = {"watch": watch, "watch_field": (gc, lenses.copy()), "stop_on_rupture": True}
     settled = _settle(
         coarse,
         gc,

@@ -155,6 +155,8 @@ def lattice_distance(axes, center, radius, out=None):
     axis by axis by broadcasting instead of through an (..., 3) array of points (in place in ``out`` when
     given: the grid's distances are its largest set-up arrays)."""
     sq = [(np.asarray(a, float) - float(c)) ** 2 for a, c in zip(axes, center)]
+    if out is None:
+        out = np.empty((len(sq[0]), len(sq[1]), len(sq[2])))
     d = np.add(sq[0][:, None, None], sq[1][None, :, None], out=out)
     d += sq[2][None, None, :]
     np.sqrt(d, out=d)

@@ -39,7 +39,7 @@ from .symmetry import NO_MIRRORS
 
 #: how many times a narrow band is rebuilt in one relaxation before the rest of it runs on the whole box (a
 #: safety net: a rebuild follows an interface that has crossed the band's margin, so each one means progress,
-#: and it comes at a check, so a relaxation's iterations bound the rebuilds too).  The liquid of a broken trimer
+#: and it comes at a convergence check, so each band runs until its first one at least).  The liquid of a broken trimer
 #: bridge retracting into its rings crosses it 20-25 times, liquid spreading into films at complete wetting
 #: 80 times and more, and the whole box costs 10-15 times the band per iteration
 #: (docs/notes/measurement-history.md)
@@ -152,8 +152,9 @@ def relax_until_settled(
         user = watched[1]
         # a relaxation that stops at the rupture also stops where a bridge loses its neck without its body
         # splitting (the 1-2 bridge of a pulled trimer): the measures call that a rupture too
+        # (of the watched pairs only: liquid at the middle of another gap is not a bridge the watch follows)
         necks = (
-            body_volumes.axis_bridged(scene, watch_field[0], watch_field[1], mirrors)
+            body_volumes.axis_bridged(scene, watch_field[0], watch_field[1], mirrors) & watch[1]
             if stop_on_rupture and watch is not None and watch_field[0] is grid
             else None
         )

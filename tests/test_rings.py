@@ -354,6 +354,32 @@ def test_a_trial_whose_coarse_start_breaks_the_ring_watches_the_ring_on_the_fine
     assert seen.settings["coarse_start"] is None
 
 
+def test_a_trial_watches_the_rings_asked_for_not_the_lenses_that_touch():
+    # two rings on sphere 0 whose lenses touch start as one body, which bridges spheres 1 and 2 as well: rings
+    # that then stand apart are no rupture; losing one of them is
+    import dataclasses
+
+    from phasefield import body_volumes, equilibrium
+    from phasefield import grid as gridmod
+    from phasefield.io.config import load_scene
+    from phasefield.symmetry import scene_mirrors
+
+    scene = load_scene(Path(__file__).resolve().parents[1] / "examples" / "funicular_trimer.yaml")
+    grid = dataclasses.replace(scene.grid, cells_per_meniscus=8, mirror_swaps=False)
+    scene = dataclasses.replace(scene, sweep=None, grid=grid)
+    liquid = gridmod.rings_liquid(scene, [(0, 1), (0, 2)], [0.15, 0.15])
+    h, eps = gridmod.resolve_resolution(scene)
+    mirrors = scene_mirrors(scene)
+    g = equilibrium._initial_grid(scene, h, eps, mirrors, liquid, gridmod.liquid_region_sample(scene, liquid))
+    lenses = gridmod.initial_field(scene, g, liquid)
+    assert body_volumes.topology_signature(scene, g, lenses)[:2] == (1, frozenset({(0, 1), (0, 2), (1, 2)}))
+    watch = equilibrium.ring_watch(scene, g, lenses, liquid)
+    assert watch[:2] == (2, frozenset({(0, 1), (0, 2)}))
+    apart = (2, frozenset({(0, 1), (0, 2)}), [[0, 1], [0, 2]])
+    assert not body_volumes.ruptures(watch, apart)
+    assert body_volumes.ruptures(watch, (2, frozenset({(0, 2)}), [[0, 2], [1]]))
+
+
 def test_a_handover_compares_the_energy_per_liquid_gas_area_too():
     import dataclasses
 
