@@ -13,10 +13,16 @@ import pytest
 def sample(cases, every: int):
     """``cases`` as ``pytest.param`` objects, all but every ``every``-th one marked ``slow``.
 
-    A case that is a tuple is unpacked into the test's arguments; anything else is one argument.
+    A case that is a tuple is unpacked into the test's arguments; anything else is one argument; a case that
+    is already a ``pytest.param`` (a table that is not there, skipped with its reason) keeps its values, marks
+    and id.
     """
     params = []
     for i, case in enumerate(cases):
+        tier = () if i % every == 0 else (pytest.mark.slow,)
+        if isinstance(case, type(pytest.param(None))):
+            params.append(pytest.param(*case.values, marks=(*case.marks, *tier), id=case.id))
+            continue
         values = case if isinstance(case, tuple) else (case,)
-        params.append(pytest.param(*values, marks=() if i % every == 0 else (pytest.mark.slow,)))
+        params.append(pytest.param(*values, marks=tier))
     return params
