@@ -430,13 +430,15 @@ def _initial_grid(scene, h, eps, mirrors, liquid, region):
 def ring_watch(scene, g, lenses, liquid):
     """The rupture watch (:func:`phasefield.body_volumes.topology_signature`'s form) of a relaxation started
     afresh from the rings of ``liquid`` (an :class:`~phasefield.initial.InitialLiquid` of lenses): their
-    pairs that the field ``lenses`` on the box ``g`` shows bridged, as many bodies as those rings.  Not the
+    pairs that the field ``lenses`` on the box ``g`` shows bridged, and as many bodies as rings.  Not the
     lenses' own signature: lenses about to touch start as one body that bridges the pair of the two outer
-    spheres too, and rings that then stand apart would read as a rupture; a ring across a mirror plane that
-    swaps its spheres is not seen in the box and not watched."""
+    spheres too, and rings that then stand apart would read as a rupture.  A ring across a mirror plane that
+    swaps its spheres shows in the box as a body on one sphere: its pair is not watched here (the liquid at
+    the middle of its gap, on the mirror plane, is: :func:`phasefield.relaxation.relax_until_settled`'s
+    necks), and it counts among the bodies."""
     seen = body_volumes.topology_signature(scene, g, lenses)[1]
     pairs = frozenset((min(i, j), max(i, j)) for i, j, _ in liquid.lenses) & seen
-    return len(pairs), pairs, [list(p) for p in sorted(pairs)]
+    return len(liquid.lenses), pairs, [list(p) for p in sorted(pairs)]
 
 
 def _lost_a_ring(scene, g, phi, watch, mirrors) -> bool:

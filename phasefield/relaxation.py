@@ -152,9 +152,8 @@ def relax_until_settled(
         user = watched[1]
         # a relaxation that stops at the rupture also stops where a bridge loses its neck without its body
         # splitting (the 1-2 bridge of a pulled trimer): the measures call that a rupture too
-        # (of the watched pairs only: liquid at the middle of another gap is not a bridge the watch follows)
         necks = (
-            body_volumes.axis_bridged(scene, watch_field[0], watch_field[1], mirrors) & watch[1]
+            body_volumes.axis_bridged(scene, watch_field[0], watch_field[1], mirrors)
             if stop_on_rupture and watch is not None and watch_field[0] is grid
             else None
         )
